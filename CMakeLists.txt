@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.25)
+project(probedeform VERSION 0.1.0 LANGUAGES CXX)
+
+# Targets (see shared/docs/style.md): probedeform_core (math, weights, rig, deform, io),
+# probedeform (the CLI), probedeform_tests, bench programs, fuzz targets (clang only).
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PROBEDEFORM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PROBEDEFORM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(PROBEDEFORM_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(probedeform_warnings INTERFACE)
+target_compile_options(probedeform_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Wnon-virtual-dtor
+  -Wold-style-cast -Woverloaded-virtual)
+
+add_subdirectory(src)
+if(PROBEDEFORM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PROBEDEFORM_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+add_subdirectory(assets)

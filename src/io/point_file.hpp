@@ -1,0 +1,66 @@
+#pragma once
+// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz; .vdb
+// later): N points, each with named attributes kept in their own on-disk type. The
+// deformer reads positions, vectors and normals out as doubles and writes them back;
+// everything else is carried bit for bit.
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/scalar_type.hpp"
+
+namespace probedeform::io {
+
+enum class FileFormat { Ply, Xyz };
+
+// One per-point attribute. Scalars are one property ("id", "red", "mask"); lists are
+// per-point variable-length (PLY list properties on the vertex element).
+struct AttributeInfo {
+  std::string name;
+  ScalarType type = ScalarType::Float32;
+  bool is_list = false;
+};
+
+class PointFile {
+ public:
+  virtual ~PointFile() = default;
+
+  virtual FileFormat format() const = 0;
+  virtual std::size_t point_count() const = 0;
+  // The per-point attributes, in file order (positions x, y, z included).
+  virtual std::vector<AttributeInfo> attributes() const = 0;
+  bool has_attribute(std::string_view name) const;
+
+  // One scalar attribute as doubles (count = point_count()). Throws InputError naming
+  // the attribute if it is absent or a list.
+  virtual std::vector<double> read_scalar(std::string_view name) const = 0;
+  // Writes doubles back into the attribute's own type: floats round to nearest, integer
+  // types round to nearest and clamp to their range.
+  virtual void write_scalar(std::string_view name, std::span<const double> values) = 0;
+
+  // Writes the file in its own format (the format it was read in, or `format()`), to
+  // `path`, atomically. Binary PLY that was read and not changed is written back byte for
+  // byte.
+  virtual void save(const std::filesystem::path& path) const = 0;
+
+  // A short human description for `info`: format and encoding, e.g. "ply binary_little_endian".
+  virtual std::string describe() const = 0;
+  // Non-point content kept for the output, for `info`: PLY comments, other elements with
+  // their counts. Empty for formats without it.
+  virtual std::vector<std::string> extra_content() const = 0;
+};
+
+// Reads .ply or .xyz by extension. Throws InputError "<path>: <what is wrong>" (bad
+// header, truncated data, count mismatch, unknown type, unknown extension) or IoError.
+std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path);
+
+// Three scalar attributes (e.g. "x", "y", "z") interleaved: 3N doubles.
+std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names);
+void write_vec3(PointFile& file, const std::array<std::string, 3>& names,
+                std::span<const double> xyz);
+
+}  // namespace probedeform::io

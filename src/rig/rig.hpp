@@ -1,0 +1,82 @@
+#pragma once
+// The rig file (shared/spec/rig.md): probes, their rest frames and poses or keys, and how
+// their influence is weighted and blended.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "math/blend.hpp"
+#include "math/types.hpp"
+#include "weights/weight_settings.hpp"
+
+namespace probedeform {
+
+struct AxisAngle {
+  Vec3 axis = Vec3::UnitZ();  // unit length after parsing
+  double degrees = 0.0;
+};
+
+// A pose as written: a matrix (the posed frame itself), or a change of the rest frame
+// about the probe's centre: scale along the rest axes, then rotate (world axis), then
+// translate (world).
+struct PoseSpec {
+  std::optional<Mat4> matrix;
+  Vec3 scale = Vec3::Ones();
+  std::optional<AxisAngle> rotate;
+  Vec3 translate = Vec3::Zero();
+};
+
+struct Key {
+  double frame = 1.0;
+  PoseSpec pose;
+};
+
+struct ProbeSpec {
+  std::string name;                // default "probe<i>"
+  double radius = 1.0;
+  double strength = 1.0;
+  double constraint_radius = 0.5;  // default radius / 2
+  Mat4 rest = Mat4::Identity();
+  PoseSpec pose;                   // used when keys is empty
+  std::vector<Key> keys;           // sorted by frame, frames distinct
+};
+
+struct Rig {
+  int version = 1;
+  BlendMode blend = BlendMode::Lie;
+  WeightConfig weights;
+  double fps = 24.0;
+  std::vector<ProbeSpec> probes;   // never empty
+};
+
+// Parses and validates a rig. `source` names the file in messages. Throws InputError
+// "<source>: <key path>: <what is wrong>" for malformed JSON, unknown keys, wrong types,
+// NaN/Inf, out-of-range values, a mirrored or singular frame, an empty probe list.
+Rig parse_rig(std::string_view json_text, std::string_view source);
+Rig load_rig(const std::filesystem::path& path);
+
+// One probe at one frame: its frames, and the rotation vector whose branch its ω takes
+// (absent: principal).
+struct ProbeAtFrame {
+  std::string name;
+  double radius = 1.0;
+  double strength = 1.0;
+  double constraint_radius = 0.5;
+  ProbeParameters parameters;  // ψ(A) on the rig's branch
+};
+
+// Evaluates every probe at `frame` (fractional allowed). Branches come from the rig alone:
+// keys are walked in time order, each taking its stated axis·angle or, without one, the
+// branch nearest the previous key's ω; between keys the two key transforms are blended with
+// the rig's own blend (weights 1-u, u) and ω is the same blend of the keys' ω. Before the
+// first key and after the last, the end key holds.
+std::vector<ProbeAtFrame> evaluate_rig(const Rig& rig, double frame);
+
+// The posed frame a PoseSpec describes for a probe with rest frame `rest`, and the
+// rotation vector stated by it (axis · radians), if any.
+Mat4 pose_frame(const Mat4& rest, const PoseSpec& pose);
+std::optional<Vec3> stated_rotation(const PoseSpec& pose);
+
+}  // namespace probedeform
