@@ -1,15 +1,27 @@
 # The folder list is the architecture:
 #   util -> math -> weights -> rig -> deform -> io -> cli
-# No folder includes from one later in the list.
-file(GLOB PROBEDEFORM_CORE_SOURCES CONFIGURE_DEPENDS
-  util/*.cpp math/*.cpp weights/*.cpp rig/*.cpp deform/*.cpp io/*.cpp)
-add_library(probedeform_core STATIC ${PROBEDEFORM_CORE_SOURCES})
-target_include_directories(probedeform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(probedeform_core
-  PUBLIC Eigen3::Eigen TBB::tbb Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json probedeform_warnings)
+# No folder includes from one later in the list. Each folder is a static library that
+# links the ones before it; probedeform_core is all of them.
+function(probedeform_library name)
+  cmake_parse_arguments(ARG "" "" "DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  add_library(probedeform_${name} STATIC ${sources})
+  target_include_directories(probedeform_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(probedeform_${name} PUBLIC ${ARG_DEPENDS}
+    PRIVATE ${ARG_PRIVATE_DEPENDS} probedeform_warnings)
+endfunction()
 
-file(GLOB PROBEDEFORM_CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
-add_executable(probedeform ${PROBEDEFORM_CLI_SOURCES})
+probedeform_library(util DEPENDS Threads::Threads)
+probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen)
+probedeform_library(weights DEPENDS probedeform_math)
+probedeform_library(rig DEPENDS probedeform_weights PRIVATE_DEPENDS nlohmann_json::nlohmann_json)
+probedeform_library(deform DEPENDS probedeform_rig TBB::tbb)
+probedeform_library(io DEPENDS probedeform_util)
+
+add_library(probedeform_core INTERFACE)
+target_link_libraries(probedeform_core INTERFACE probedeform_deform probedeform_io)
+
+file(GLOB cli_sources CONFIGURE_DEPENDS cli/*.cpp)
+add_executable(probedeform ${cli_sources})
 target_link_libraries(probedeform PRIVATE probedeform_core CLI11::CLI11
   nlohmann_json::nlohmann_json probedeform_warnings)
