@@ -10,7 +10,7 @@ function(probedeform_tests folder library)
   endif()
   set(target probedeform_${folder}_tests)
   add_executable(${target} ${sources})
-  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # support/*.hpp
   target_link_libraries(${target} PRIVATE ${library} nlohmann_json::nlohmann_json
     GTest::gtest GTest::gtest_main probedeform_warnings)
   # Where the CLI tests find the executable, the bundled assets and a scratch folder.

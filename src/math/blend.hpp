@@ -36,8 +36,8 @@ struct BlendProbe {
   Twist twist;                          // se3: log of G: x -> R (x - c) + c + t
   Mat3 log_linear = Mat3::Zero();       // log3: principal log Â
   Mat4 log_transform = Mat4::Zero();    // log4: principal log A
-  Quat rotation = Quat(1, 0, 0, 0);     // quat, dq: q of R with w >= 0
-  DualQuat motion;                      // dq: G as a unit dual quaternion, real.w >= 0
+  Quaternion rotation = Quaternion(1, 0, 0, 0);     // quat, dq: q of R with w >= 0
+  DualQuaternion motion;                      // dq: G as a unit dual quaternion, real.w >= 0
 };
 
 // Precompute for `mode`. Throws InputError naming `probe_name` when the mode cannot

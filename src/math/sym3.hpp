@@ -9,16 +9,15 @@
 
 namespace probedeform {
 
-// Eigenvalues of a symmetric matrix (only the lower triangle is read... all entries are
-// read and averaged as (Y + Y^T)/2), in descending order, by the trigonometric closed form.
+// Eigenvalues of (Y + Yᵀ)/2 in descending order, by the trigonometric closed form.
 std::array<double, 3> eigenvalues_sym(const Mat3& y);
 
 // exp(Y) for Y in sym(3): symmetric positive definite.
 Mat3 exp_sym(const Mat3& y);
 
-// log(S) for S symmetric positive definite: symmetric. Throws InputError-free: precondition
-// is S SPD (assert); eigenvalues <= 0 give NaN-free but meaningless results clamped at
-// the smallest positive double.
+// log(S) for S symmetric positive definite: symmetric. Precondition: S is SPD (callers
+// reject singular and mirrored frames); eigenvalues <= 0 are clamped to the smallest
+// positive double so that the result is never NaN.
 Mat3 log_sym(const Mat3& s);
 
 }  // namespace probedeform

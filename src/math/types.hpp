@@ -3,6 +3,8 @@
 // matrices whose last row is (0 0 0 1). Files store matrices row-major; in memory they are
 // Eigen matrices and the storage order is Eigen's business.
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
+#include <Eigen/LU>        // determinant(), inverse() of fixed-size matrices
 
 namespace probedeform {
 

@@ -1,0 +1,243 @@
+#include "math/blend.hpp"
+
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <string>
+
+#include "math/matrix_function.hpp"
+#include "math/so3.hpp"
+#include "math/sym3.hpp"
+#include "util/error.hpp"
+
+namespace probedeform {
+
+namespace {
+
+constexpr std::array<BlendMode, 8> kModes = {BlendMode::Lie,  BlendMode::LieOrigin, BlendMode::Se3,
+                                             BlendMode::Log3, BlendMode::Log4,      BlendMode::Quat,
+                                             BlendMode::Dq,   BlendMode::Linear};
+constexpr std::array<std::string_view, 8> kModeNames = {"lie",  "lie-origin", "se3",  "log3",
+                                                        "log4", "quat",       "dq",   "linear"};
+
+double sum(std::span<const double> w) {
+  double s = 0.0;
+  for (double v : w) s += v;
+  return s;
+}
+
+// c̄ = Σ |w_i| c_i / Σ |w_i|; any value (here 0) when all weights are 0.
+Vec3 blended_centre(std::span<const BlendProbe> probes, std::span<const double> w) {
+  Vec3 centre = Vec3::Zero();
+  double total = 0.0;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    centre += std::abs(w[i]) * probes[i].parameters.centre;
+    total += std::abs(w[i]);
+  }
+  return total > 0.0 ? Vec3(centre / total) : Vec3::Zero();
+}
+
+Vec3 blended_displacement(std::span<const BlendProbe> probes, std::span<const double> w) {
+  Vec3 t = Vec3::Zero();
+  for (std::size_t i = 0; i < probes.size(); ++i) t += w[i] * probes[i].parameters.displacement;
+  return t;
+}
+
+Mat3 blended_log_stretch(std::span<const BlendProbe> probes, std::span<const double> w) {
+  Mat3 y = Mat3::Zero();
+  for (std::size_t i = 0; i < probes.size(); ++i) y += w[i] * probes[i].parameters.log_stretch;
+  return y;
+}
+
+// S̄ = I + Σ w_i (S_i - I): the quat and dq modes' linear blend of stretches.
+Mat3 blended_stretch(std::span<const BlendProbe> probes, std::span<const double> w) {
+  Mat3 s = Mat3::Identity();
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    s += w[i] * (probes[i].stretch - Mat3::Identity());
+  }
+  return s;
+}
+
+// x -> J (x - c̄) + c̄ + t̄ as linear part and offset.
+Affine about_centre(const Mat3& j, const Vec3& centre, const Vec3& displacement) {
+  return {j, centre + displacement - j * centre};
+}
+
+// x -> G (S (x - c̄) + c̄) for a rigid G: stretch about the centre, then the rigid motion.
+Affine rigid_after_stretch(const Affine& rigid, const Mat3& stretch, const Vec3& centre) {
+  return {rigid.linear * stretch, rigid.linear * (centre - stretch * centre) + rigid.offset};
+}
+
+// The sign that puts q_i in the hemisphere of the first probe with nonzero weight.
+std::size_t first_weighted(std::span<const double> w) {
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    if (w[i] != 0.0) return i;
+  }
+  return 0;
+}
+
+Affine blend_lie(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  Vec3 omega = Vec3::Zero();
+  for (std::size_t i = 0; i < probes.size(); ++i) omega += w.rotation[i] * probes[i].parameters.omega;
+  const Mat3 j = exp_so3(omega) * exp_sym(blended_log_stretch(probes, w.stretch));
+  return about_centre(j, blended_centre(probes, w.translation),
+                      blended_displacement(probes, w.translation));
+}
+
+Affine blend_lie_origin(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  Vec3 omega = Vec3::Zero();
+  Vec3 offset = Vec3::Zero();
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    omega += w.rotation[i] * probes[i].parameters.omega;
+    offset += w.translation[i] * probes[i].offset;
+  }
+  return {exp_so3(omega) * exp_sym(blended_log_stretch(probes, w.stretch)), offset};
+}
+
+Affine blend_se3(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  Twist xi;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    xi.omega += w.rotation[i] * probes[i].twist.omega;
+    xi.u += w.rotation[i] * probes[i].twist.u;
+  }
+  const Mat4 g = exp_se3(xi);
+  return rigid_after_stretch({linear_part(g), translation_part(g)},
+                             exp_sym(blended_log_stretch(probes, w.stretch)),
+                             blended_centre(probes, w.translation));
+}
+
+Affine blend_log3(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  Mat3 log = Mat3::Zero();
+  for (std::size_t i = 0; i < probes.size(); ++i) log += w.rotation[i] * probes[i].log_linear;
+  return about_centre(exp_matrix(log), blended_centre(probes, w.translation),
+                      blended_displacement(probes, w.translation));
+}
+
+Affine blend_log4(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  Mat4 log = Mat4::Zero();
+  for (std::size_t i = 0; i < probes.size(); ++i) log += w.rotation[i] * probes[i].log_transform;
+  const Mat4 a = exp_matrix(log);
+  return {linear_part(a), translation_part(a)};
+}
+
+Affine blend_quat(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  const Quaternion& reference = probes[first_weighted(w.rotation)].rotation;
+  Eigen::Vector4d q = (1.0 - sum(w.rotation)) * Quaternion::Identity().coeffs();
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    const double sign = dot(probes[i].rotation, reference) < 0.0 ? -1.0 : 1.0;
+    q += sign * w.rotation[i] * probes[i].rotation.coeffs();
+  }
+  const double norm = q.norm();
+  const Mat3 r = norm > 0.0 ? Quaternion(q / norm).toRotationMatrix() : Mat3::Identity();
+  return about_centre(r * blended_stretch(probes, w.stretch),
+                      blended_centre(probes, w.translation),
+                      blended_displacement(probes, w.translation));
+}
+
+Affine blend_dq(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  const Quaternion& reference = probes[first_weighted(w.rotation)].motion.real;
+  // The identity takes the weight the probes leave.
+  DualQuaternion sum_dq{Quaternion(0, 0, 0, 0), Quaternion(0, 0, 0, 0)};
+  add_scaled(sum_dq, 1.0 - sum(w.rotation), DualQuaternion{});
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    const double sign = dot(probes[i].motion.real, reference) < 0.0 ? -1.0 : 1.0;
+    add_scaled(sum_dq, sign * w.rotation[i], probes[i].motion);
+  }
+  return rigid_after_stretch(rigid_motion(sum_dq), blended_stretch(probes, w.stretch),
+                             blended_centre(probes, w.translation));
+}
+
+Affine blend_linear(std::span<const BlendProbe> probes, const BlendWeights& w) {
+  Affine result;
+  for (std::size_t i = 0; i < probes.size(); ++i) {
+    result.linear += w.rotation[i] * (probes[i].linear - Mat3::Identity());
+    result.offset += w.rotation[i] * probes[i].offset;
+  }
+  return result;
+}
+
+}  // namespace
+
+std::optional<BlendMode> parse_blend_mode(std::string_view name) {
+  for (std::size_t i = 0; i < kModes.size(); ++i) {
+    if (kModeNames[i] == name) return kModes[i];
+  }
+  return std::nullopt;
+}
+
+std::string_view blend_mode_name(BlendMode mode) {
+  return kModeNames[static_cast<std::size_t>(mode)];
+}
+
+std::span<const BlendMode> all_blend_modes() { return kModes; }
+
+BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters,
+                               std::string_view probe_name) {
+  BlendProbe p;
+  p.parameters = parameters;
+  const Mat4 transform = compose(parameters);
+  p.linear = linear_part(transform);
+  p.offset = translation_part(transform);
+  p.stretch = exp_sym(parameters.log_stretch);
+  const Mat3 rotation = exp_so3(parameters.omega);
+  // The rigid part G: x -> R (x - c) + c + t.
+  const Vec3 rigid_translation = parameters.centre + parameters.displacement - rotation * parameters.centre;
+  const std::string name(probe_name);
+  switch (mode) {
+    case BlendMode::Se3: {
+      const auto twist = log_se3(parameters.omega, rigid_translation);
+      if (!twist) {
+        throw InputError("probe '" + name +
+                         "': the se3 blend has no screw motion for a whole number of turns "
+                         "with a sideways translation; use another blend");
+      }
+      p.twist = *twist;
+      break;
+    }
+    case BlendMode::Log3: {
+      const auto log = log_matrix(p.linear);
+      if (!log) {
+        throw InputError("probe '" + name +
+                         "': its linear part has no real principal logarithm (a half turn?), "
+                         "which the log3 blend needs; use another blend");
+      }
+      p.log_linear = *log;
+      break;
+    }
+    case BlendMode::Log4: {
+      const auto log = log_matrix(transform);
+      if (!log) {
+        throw InputError("probe '" + name +
+                         "': its transform has no real principal logarithm (a half turn?), "
+                         "which the log4 blend needs; use another blend");
+      }
+      p.log_transform = *log;
+      break;
+    }
+    default:
+      break;
+  }
+  p.rotation = Quaternion(rotation).normalized();
+  if (p.rotation.w() < 0.0) p.rotation.coeffs() *= -1.0;
+  p.motion = make_dual_quat(p.rotation, rigid_translation);
+  return p;
+}
+
+Affine blend(BlendMode mode, std::span<const BlendProbe> probes, const BlendWeights& weights) {
+  assert(weights.rotation.size() == probes.size());
+  assert(weights.stretch.size() == probes.size());
+  assert(weights.translation.size() == probes.size());
+  switch (mode) {
+    case BlendMode::Lie: return blend_lie(probes, weights);
+    case BlendMode::LieOrigin: return blend_lie_origin(probes, weights);
+    case BlendMode::Se3: return blend_se3(probes, weights);
+    case BlendMode::Log3: return blend_log3(probes, weights);
+    case BlendMode::Log4: return blend_log4(probes, weights);
+    case BlendMode::Quat: return blend_quat(probes, weights);
+    case BlendMode::Dq: return blend_dq(probes, weights);
+    case BlendMode::Linear: return blend_linear(probes, weights);
+  }
+  return {};
+}
+
+}  // namespace probedeform
