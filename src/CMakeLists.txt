@@ -21,7 +21,13 @@ probedeform_library(io DEPENDS probedeform_util)
 add_library(probedeform_core INTERFACE)
 target_link_libraries(probedeform_core INTERFACE probedeform_deform probedeform_io)
 
+# The commands are a library so that tests can call them; main.cpp only parses arguments.
 file(GLOB cli_sources CONFIGURE_DEPENDS cli/*.cpp)
-add_executable(probedeform ${cli_sources})
-target_link_libraries(probedeform PRIVATE probedeform_core CLI11::CLI11
-  nlohmann_json::nlohmann_json probedeform_warnings)
+list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
+add_library(probedeform_cli STATIC ${cli_sources})
+target_include_directories(probedeform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(probedeform_cli PUBLIC probedeform_core
+  PRIVATE nlohmann_json::nlohmann_json probedeform_warnings)
+
+add_executable(probedeform cli/main.cpp)
+target_link_libraries(probedeform PRIVATE probedeform_cli CLI11::CLI11 probedeform_warnings)

@@ -1,1 +1,106 @@
-int main() { return 0; }
+// probedeform: deform point clouds with probes (Kaji & Liu 2014). The command line of
+// shared/spec/cli.md. Exit status: 0 done; 1 a check failed; 2 bad usage or bad input, with
+// one line "probedeform: error: <file or option>: <what is wrong>" on stderr.
+#include <unistd.h>
+
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "cli/bench_command.hpp"
+#include "cli/compare_command.hpp"
+#include "cli/deform_command.hpp"
+#include "cli/info_command.hpp"
+#include "util/error.hpp"
+
+namespace {
+
+constexpr int kBadInput = 2;
+
+int report_error(const std::string& message) {
+  std::cerr << "probedeform: error: " << message << '\n';
+  return kBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace probedeform;
+  CLI::App app{"probedeform: deform point clouds and meshes with probes (Kaji & Liu 2014)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "probedeform 0.1.0");
+
+  DeformOptions deform;
+  auto* deform_command = app.add_subcommand("deform", "Deform INPUT with the probes of RIG, into OUTPUT");
+  deform_command->add_option("rig", deform.rig, "Rig file (JSON, shared/spec/rig.md)")->required();
+  deform_command->add_option("input", deform.input, "Input points (.ply, .xyz); #### or $F4 for a sequence")->required();
+  deform_command->add_option("-o,--output", deform.output, "Output file (same format as the input)")->required();
+  deform_command->add_option("--backend", deform.backend, "vulkan or cpu (the double-precision reference)")
+      ->capture_default_str();
+  auto* frame_option = deform_command->add_option("--frame", deform.frame, "Frame to evaluate the rig at (default 1; fractional allowed)");
+  deform_command->add_option("--frames", deform.frames, "Frame range A-B of a sequence")->excludes(frame_option);
+  deform_command->add_option("--blend", deform.blend, "Blend mode: lie, lie-origin, se3, log3, log4, quat, dq, linear");
+  deform_command->add_option("--weights", deform.weights,
+                             "Weight falloff: inverse, cutoff, curve (inverse touches every probe: use cutoff for large rigs)");
+  deform_command->add_flag("--arap", deform.arap, "Mesh-based as-rigid-as-possible deformer");
+  deform_command->add_option("--iterations", deform.iterations, "ARAP refinement iterations");
+  deform_command->add_flag("--check", deform.check, "Deform with both backends and report the deviation");
+  deform_command->add_flag("--velocity-from-motion", deform.velocity_from_motion,
+                           "Add the deformer's own motion to the velocity v");
+  deform_command->add_option("--vector", deform.vectors, "Vector attribute prefix transformed by J (default v)");
+
+  std::string info_file;
+  bool info_json = false;
+  auto* info_command = app.add_subcommand("info", "Describe a point file");
+  info_command->add_option("file", info_file, "Point file")->required();
+  info_command->add_flag("--json", info_json, "Machine-readable output");
+
+  std::string compare_a, compare_b;
+  double tolerance = kDefaultTolerance;
+  bool compare_json = false;
+  auto* compare_command = app.add_subcommand("compare", "Compare two point files (exit 1 if they differ)");
+  compare_command->add_option("a", compare_a, "First file")->required();
+  compare_command->add_option("b", compare_b, "Second file")->required();
+  compare_command->add_option("--tolerance", tolerance, "Largest allowed difference, relative to A's bounding-box diagonal")
+      ->capture_default_str();
+  compare_command->add_flag("--json", compare_json, "Machine-readable output");
+
+  BenchOptions bench;
+  auto* bench_command = app.add_subcommand("bench", "Time the deformer on a synthetic cloud");
+  bench_command->add_option("--points", bench.points, "Points")->capture_default_str();
+  bench_command->add_option("--probes", bench.probes, "Probes")->capture_default_str();
+  bench_command->add_option("--blend", bench.blend, "Blend mode")->capture_default_str();
+  bench_command->add_option("--weights", bench.weights, "Weight falloff")->capture_default_str();
+  bench_command->add_option("--backend", bench.backend, "Backend")->capture_default_str();
+  bench_command->add_option("--repeats", bench.repeats, "Timed runs (the best is reported)")->capture_default_str();
+  bench_command->add_flag("--json", bench.json, "Machine-readable output");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return report_error(e.what());
+  }
+
+  try {
+    if (*deform_command) {
+      deform.progress = isatty(STDERR_FILENO) != 0;
+      return run_deform(deform, std::cerr);
+    }
+    if (*info_command) return run_info(info_file, info_json, std::cout);
+    if (*compare_command) return run_compare(compare_a, compare_b, tolerance, compare_json, std::cout);
+    if (*bench_command) return run_bench(bench, std::cout);
+  } catch (const probedeform::Error& e) {
+    return report_error(e.what());
+  } catch (const std::bad_alloc&) {
+    return report_error("out of memory");
+  } catch (const std::exception& e) {
+    return report_error(std::string("internal error: ") + e.what());
+  }
+  return 0;
+}

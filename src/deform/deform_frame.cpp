@@ -1,0 +1,24 @@
+#include "deform/deform_frame.hpp"
+
+#include "util/error.hpp"
+
+namespace probedeform {
+
+DeformFrame make_deform_frame(const Rig& rig, double frame) {
+  for (const WeightSettings* settings :
+       {&rig.weights.rotation, &rig.weights.stretch, &rig.weights.translation}) {
+    if (settings->falloff == Falloff::Harmonic) {
+      throw InputError("weights.mode: harmonic weights need a mesh and the mesh deformer (--arap)");
+    }
+  }
+  DeformFrame result;
+  result.blend = rig.blend;
+  result.weights = rig.weights;
+  for (const ProbeAtFrame& probe : evaluate_rig(rig, frame)) {
+    result.probes.push_back(prepare_blend_probe(rig.blend, probe.parameters, probe.name));
+    result.weight_probes.push_back({probe.parameters.centre, probe.radius, probe.strength});
+  }
+  return result;
+}
+
+}  // namespace probedeform

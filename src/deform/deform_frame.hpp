@@ -1,0 +1,25 @@
+#pragma once
+// Everything the vertex deformer needs for one frame, computed once per frame on the CPU:
+// each probe's blend data (its 12 numbers and what the mode derives from them) and its
+// weight data. Per point, only weights and the blend remain.
+#include <vector>
+
+#include "math/blend.hpp"
+#include "rig/rig.hpp"
+#include "weights/point_weights.hpp"
+
+namespace probedeform {
+
+struct DeformFrame {
+  BlendMode blend = BlendMode::Lie;
+  WeightConfig weights;
+  std::vector<BlendProbe> probes;
+  std::vector<WeightProbe> weight_probes;  // same order as probes
+};
+
+// The rig evaluated at `frame` (fractional allowed) and prepared for its blend mode.
+// Throws InputError when the mode cannot represent a probe, or when the weights ask for
+// harmonic weights (meshes only).
+DeformFrame make_deform_frame(const Rig& rig, double frame);
+
+}  // namespace probedeform

@@ -1,0 +1,33 @@
+#pragma once
+// The vertex-based deformer (Kaji & Liu 2014, section 3.4; math.md "Attributes carried by a
+// point"): every point follows the blend of the probes' transforms, weighted at its input
+// position. Multi-threaded with TBB; allocates nothing per point.
+//
+// Bulk data travels as caller-owned interleaved spans (x0 y0 z0 x1 y1 z1 ...), so PLY
+// columns, VDB leaf buffers and mapped GPU memory can feed the same function.
+#include <span>
+#include <vector>
+
+#include "deform/deform_frame.hpp"
+
+namespace probedeform {
+
+struct PointBuffers {
+  std::span<const double> rest;              // 3N input positions
+  std::span<double> deformed;                // 3N output positions (may not alias rest)
+  std::span<const double> mask;              // N mask values in [0, 1] (clamped), or empty
+  std::vector<std::span<double>> vectors;    // 3N each: v -> J v, in place
+  std::vector<std::span<double>> normals;    // 3N each: n -> J^-T n renormalised, in place
+};
+
+// Deforms N = rest.size() / 3 points with one frame's probes.
+void deform_points(const DeformFrame& frame, const PointBuffers& points);
+
+// Adds the deformer's own motion at each point to `velocity` (3N, in place):
+// (x'(f + ½) - x'(f - ½)) · fps, the rig evaluated half a frame either side of the same
+// input positions (math.md, --velocity-from-motion).
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                         std::span<const double> rest, std::span<const double> mask,
+                         std::span<double> velocity);
+
+}  // namespace probedeform
