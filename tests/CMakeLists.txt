@@ -16,6 +16,7 @@ function(probedeform_tests folder library)
   # Where the CLI tests find the executable, the bundled assets and a scratch folder.
   target_compile_definitions(${target} PRIVATE
     PROBEDEFORM_EXE="$<TARGET_FILE:probedeform>"
+    PROBEDEFORM_MAKE_ASSETS="$<TARGET_FILE:make_assets>"
     PROBEDEFORM_ASSETS="${PROJECT_SOURCE_DIR}/assets"
     PROBEDEFORM_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp/${folder}")
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
@@ -29,7 +30,7 @@ probedeform_tests(deform probedeform_deform)
 probedeform_tests(io probedeform_io)
 probedeform_tests(cli probedeform_cli)
 if(TARGET probedeform_cli_tests)
-  add_dependencies(probedeform_cli_tests probedeform)
+  add_dependencies(probedeform_cli_tests probedeform make_assets)
 endif()
 
 if(PROBEDEFORM_BUILD_FUZZ)

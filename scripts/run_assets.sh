@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The main job: install what is missing, build, and deform the bundled assets into out/
+# with the paper's rigs (Figures 2, 3 and 6, and two more).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install_deps.sh
+bash scripts/build.sh
+mkdir -p out
+probedeform=build/src/probedeform
+$probedeform deform assets/rigs/plate_bend.json assets/plate.ply -o out/plate_bend.ply
+$probedeform deform assets/rigs/tentacle_swirl.json assets/tentacle.ply -o 'out/tentacle_swirl.####.ply' --frames 1-48
+$probedeform deform assets/rigs/particles_six.json assets/particles.ply -o out/particles_six.ply --velocity-from-motion
+$probedeform deform assets/rigs/pillar_twist.json assets/pillar.ply -o out/pillar_twist.ply
+$probedeform deform assets/rigs/sphere_squash.json assets/sphere.xyz -o out/sphere_squash.xyz
+$probedeform info out/particles_six.ply
+echo "done: the deformed assets are in out/"
