@@ -32,7 +32,3 @@ probedeform_tests(cli probedeform_cli)
 if(TARGET probedeform_cli_tests)
   add_dependencies(probedeform_cli_tests probedeform make_assets)
 endif()
-
-if(PROBEDEFORM_BUILD_FUZZ)
-  add_subdirectory(fuzz)
-endif()

@@ -39,7 +39,9 @@ class PointFile {
   // the attribute if it is absent or a list.
   virtual std::vector<double> read_scalar(std::string_view name) const = 0;
   // Writes doubles back into the attribute's own type: floats round to nearest, integer
-  // types round to nearest and clamp to their range.
+  // types round to nearest and clamp to their range. Throws InputError naming the
+  // attribute if it is absent or a list, std::invalid_argument if values.size() is not
+  // point_count().
   virtual void write_scalar(std::string_view name, std::span<const double> values) = 0;
 
   // Writes the file in its own format (the format it was read in, or `format()`), to
@@ -52,13 +54,20 @@ class PointFile {
   // Non-point content kept for the output, for `info`: PLY comments, other elements with
   // their counts. Empty for formats without it.
   virtual std::vector<std::string> extra_content() const = 0;
+
+  // An independent copy (same concrete type), e.g. to deform one frame while keeping the
+  // rest pose.
+  virtual std::unique_ptr<PointFile> clone() const = 0;
 };
 
-// Reads .ply or .xyz by extension. Throws InputError "<path>: <what is wrong>" (bad
-// header, truncated data, count mismatch, unknown type, unknown extension) or IoError.
+// Reads .ply or .xyz by extension (case-insensitive). Throws InputError "<path>: <what is
+// wrong>" (bad header, truncated data, count mismatch, unknown type, unknown extension),
+// UnsupportedError for .vdb, .obj and .off (not read yet), IoError "<path>: cannot open:
+// <reason>".
 std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path);
 
-// Three scalar attributes (e.g. "x", "y", "z") interleaved: 3N doubles.
+// Three scalar attributes (e.g. "x", "y", "z") interleaved: 3N doubles. write_vec3 takes
+// 3N doubles (std::invalid_argument otherwise) and changes nothing if a name is missing.
 std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names);
 void write_vec3(PointFile& file, const std::array<std::string, 3>& names,
                 std::span<const double> xyz);

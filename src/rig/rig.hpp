@@ -52,8 +52,12 @@ struct Rig {
 };
 
 // Parses and validates a rig. `source` names the file in messages. Throws InputError
-// "<source>: <key path>: <what is wrong>" for malformed JSON, unknown keys, wrong types,
-// NaN/Inf, out-of-range values, a mirrored or singular frame, an empty probe list.
+// "<source>: <key path>: <what is wrong>" for malformed JSON ("<source>: invalid JSON at
+// byte N: ..."), unknown or doubled keys, missing required keys, wrong types, numbers that
+// overflow to Inf, out-of-range values (including |degrees| > 1e9), a mirrored, singular or
+// non-finite frame (FrameDefect), a probe transform out of range or ill-conditioned
+// (TransformDefect), duplicate probe names or key frames, an empty probe list. Keys come
+// back sorted by frame. load_rig throws IoError when the file cannot be read.
 Rig parse_rig(std::string_view json_text, std::string_view source);
 Rig load_rig(const std::filesystem::path& path);
 
@@ -67,16 +71,42 @@ struct ProbeAtFrame {
   ProbeParameters parameters;  // ψ(A) on the rig's branch
 };
 
-// Evaluates every probe at `frame` (fractional allowed). Branches come from the rig alone:
-// keys are walked in time order, each taking its stated axis·angle or, without one, the
-// branch nearest the previous key's ω; between keys the two key transforms are blended with
-// the rig's own blend (weights 1-u, u) and ω is the same blend of the keys' ω. Before the
-// first key and after the last, the end key holds.
+// Evaluates every probe at `frame` (fractional allowed; InputError if not finite). Branches
+// come from the rig alone: keys are walked in time order, each taking its stated axis·angle
+// or, without one, the branch nearest the previous key's ω; between keys the two key
+// transforms are blended with the rig's own blend (weights 1-u, u) and ω is the same blend
+// of the keys' ω. Before the first key and after the last, the end key holds. Between keys, throws InputError naming
+// the probe when the blend cannot represent a key (prepare_blend_probe) or gives a
+// transform that is no probe's (the linear blend of 0 and 180 degrees is flat halfway).
 std::vector<ProbeAtFrame> evaluate_rig(const Rig& rig, double frame);
 
 // The posed frame a PoseSpec describes for a probe with rest frame `rest`, and the
 // rotation vector stated by it (axis · radians), if any.
 Mat4 pose_frame(const Mat4& rest, const PoseSpec& pose);
 std::optional<Vec3> stated_rotation(const PoseSpec& pose);
+
+// Why a 4x4 matrix cannot be a probe frame (math.md "Conventions": det L(M) > 0), checked
+// for every rest frame, pose and key when a rig is parsed.
+enum class FrameDefect {
+  NotFinite,  // an entry, det L or the product of L's column norms is not finite
+  Singular,   // det L = 0, or |det L| < 1e-12 · |L e0| |L e1| |L e2| (axes nearly dependent)
+  Mirrored,   // det L < 0
+};
+std::optional<FrameDefect> frame_defect(const Mat4& frame);
+// "mirrored frame (det < 0)", "singular frame", "frame not finite".
+std::string_view frame_defect_message(FrameDefect defect);
+
+// Why a probe's transform A = M M0^-1 cannot be parametrised to useful accuracy: checked
+// for every pose and key when a rig is parsed, and for the blend between keys.
+enum class TransformDefect {
+  OutOfRange,      // not finite, or a singular value of Â beyond 1e100 or below 1e-100
+  IllConditioned,  // Â's largest singular value over its smallest exceeds 1e12
+};
+std::optional<TransformDefect> transform_defect(const Mat4& rest, const Mat4& pose);
+std::string_view transform_defect_message(TransformDefect defect);
+
+// Each key's parameters on the branch of the key walk (evaluate_rig): index k for
+// probe.keys[k]. Empty when the probe has no keys.
+std::vector<ProbeParameters> key_parameters(const ProbeSpec& probe);
 
 }  // namespace probedeform

@@ -1,0 +1,1015 @@
+#include "io/ply.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include "io/byte_order.hpp"
+#include "io/mapped_file.hpp"
+#include "io/message.hpp"
+#include "io/text_number.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+
+namespace probedeform::io {
+
+namespace {
+
+using detail::quote;
+using detail::load_scalar;
+using detail::store_scalar;
+
+constexpr std::string_view whitespace = " \t\r\n\v\f";
+
+// One of `whitespace`; a plain comparison, since the ASCII reader asks for every byte.
+constexpr bool is_space(char c) {
+  return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
+
+[[noreturn]] void fail(std::string_view source, const std::string& what) {
+  throw InputError(std::string(source) + ": " + what);
+}
+
+[[noreturn]] void fail_at_line(std::string_view source, std::size_t line, const std::string& what) {
+  fail(source, "line " + std::to_string(line) + ": " + what);
+}
+
+bool is_valid_name(std::string_view name) {
+  return !name.empty() && name.find_first_of(whitespace) == std::string_view::npos;
+}
+
+// The largest list length a count of type `type` can state.
+std::uint64_t max_list_length(ScalarType type) {
+  return visit_scalar_type(type, [](auto tag) -> std::uint64_t {
+    using T = decltype(tag);
+    if constexpr (std::is_floating_point_v<T>) {
+      return 0;
+    } else {
+      return static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    }
+  });
+}
+
+bool needs_swap(PlyEncoding encoding) {
+  const bool big = encoding == PlyEncoding::BinaryBigEndian;
+  return big != (std::endian::native == std::endian::big);
+}
+
+// ---------------------------------------------------------------------------------------
+// Header
+
+struct HeaderProperty {
+  std::string name;
+  ScalarType type = ScalarType::Float32;
+  bool is_list = false;
+  ScalarType count_type = ScalarType::UInt8;
+};
+
+struct HeaderElement {
+  std::string name;
+  std::uint64_t count = 0;
+  std::vector<HeaderProperty> properties;
+};
+
+struct Header {
+  PlyEncoding encoding = PlyEncoding::Ascii;
+  std::vector<PlyComment> comments;
+  std::vector<HeaderElement> elements;
+  std::size_t size = 0;   // bytes, through end_header's line break
+  std::size_t lines = 0;  // header lines; ASCII data starts on line lines + 1
+};
+
+std::vector<std::string_view> split_words(std::string_view line) {
+  std::vector<std::string_view> words;
+  std::size_t position = 0;
+  while (true) {
+    position = line.find_first_not_of(whitespace, position);
+    if (position == std::string_view::npos) break;
+    const std::size_t end = std::min(line.find_first_of(whitespace, position), line.size());
+    words.push_back(line.substr(position, end - position));
+    position = end;
+  }
+  return words;
+}
+
+ScalarType parse_type_word(std::string_view word, std::string_view source, std::size_t line) {
+  const auto type = parse_scalar_type(word);
+  if (!type) fail_at_line(source, line, "unknown property type " + quote(word));
+  return *type;
+}
+
+Header parse_header(std::string_view text, std::string_view source) {
+  Header header;
+  bool have_format = false;
+  std::size_t position = 0;
+  while (true) {
+    if (position >= text.size()) {
+      if (header.lines == 0) fail(source, "missing 'ply' magic: empty file");
+      fail(source, "missing end_header: the header never ends");
+    }
+    const std::size_t line_break = text.find('\n', position);
+    const std::size_t line_end = line_break == std::string_view::npos ? text.size() : line_break;
+    std::string_view line = text.substr(position, line_end - position);
+    position = line_break == std::string_view::npos ? text.size() : line_break + 1;
+    // All trailing \r, so that a comment's text never ends in one (it would not survive
+    // being written back).
+    while (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    const std::size_t number = ++header.lines;
+
+    if (number == 1) {
+      if (line != "ply") fail(source, "missing 'ply' magic: not a PLY file");
+      continue;
+    }
+    const auto words = split_words(line);
+    if (words.empty()) continue;  // tolerated, though the format has no blank lines
+    const std::string_view keyword = words[0];
+
+    if (keyword == "comment" || keyword == "obj_info") {
+      // The text after the keyword and one separator, exactly.
+      const std::size_t start = static_cast<std::size_t>(keyword.data() - line.data()) + keyword.size();
+      PlyComment comment;
+      comment.kind = keyword == "comment" ? PlyComment::Kind::Comment : PlyComment::Kind::ObjInfo;
+      comment.text = std::string(line.substr(std::min(start + 1, line.size())));
+      header.comments.push_back(std::move(comment));
+    } else if (keyword == "format") {
+      if (have_format) fail_at_line(source, number, "a second format line");
+      if (words.size() != 3) {
+        fail_at_line(source, number,
+                     "bad format line: expected 'format ascii|binary_little_endian|"
+                     "binary_big_endian 1.0'");
+      }
+      if (words[1] == "ascii") {
+        header.encoding = PlyEncoding::Ascii;
+      } else if (words[1] == "binary_little_endian") {
+        header.encoding = PlyEncoding::BinaryLittleEndian;
+      } else if (words[1] == "binary_big_endian") {
+        header.encoding = PlyEncoding::BinaryBigEndian;
+      } else {
+        fail_at_line(source, number, "bad format line: unknown encoding " + quote(words[1]));
+      }
+      if (words[2] != "1.0" && words[2] != "1") {
+        fail_at_line(source, number, "bad format line: unsupported version " + quote(words[2]));
+      }
+      have_format = true;
+    } else if (keyword == "element") {
+      if (!have_format) fail_at_line(source, number, "element before the format line");
+      if (words.size() != 3) {
+        fail_at_line(source, number, "bad element line: expected 'element <name> <count>'");
+      }
+      HeaderElement element;
+      element.name = std::string(words[1]);
+      if (detail::parse_number(words[2], element.count) != detail::ParseStatus::Ok) {
+        fail_at_line(source, number,
+                     "bad element count " + quote(words[2]) + " for element " + quote(words[1]));
+      }
+      for (const auto& other : header.elements) {
+        if (other.name == element.name) {
+          fail_at_line(source, number, "a second element named " + quote(element.name));
+        }
+      }
+      header.elements.push_back(std::move(element));
+    } else if (keyword == "property") {
+      if (header.elements.empty()) fail_at_line(source, number, "property before any element");
+      HeaderProperty property;
+      if (words.size() >= 2 && words[1] == "list") {
+        if (words.size() != 5) {
+          fail_at_line(source, number,
+                       "bad list property: expected 'property list <count type> <type> <name>'");
+        }
+        property.is_list = true;
+        property.count_type = parse_type_word(words[2], source, number);
+        property.type = parse_type_word(words[3], source, number);
+        property.name = std::string(words[4]);
+        if (is_floating(property.count_type)) {
+          fail_at_line(source, number,
+                       "list count type " + quote(words[2]) + " is not an integer type");
+        }
+      } else {
+        if (words.size() != 3) {
+          fail_at_line(source, number, "bad property line: expected 'property <type> <name>'");
+        }
+        property.type = parse_type_word(words[1], source, number);
+        property.name = std::string(words[2]);
+      }
+      auto& element = header.elements.back();
+      for (const auto& other : element.properties) {
+        if (other.name == property.name) {
+          fail_at_line(source, number,
+                       "element " + quote(element.name) + " has a second property " +
+                           quote(property.name));
+        }
+      }
+      element.properties.push_back(std::move(property));
+    } else if (keyword == "end_header") {
+      if (words.size() != 1) fail_at_line(source, number, "text after end_header");
+      if (!have_format) fail(source, "missing format line");
+      header.size = position;
+      return header;
+    } else {
+      fail_at_line(source, number, "unknown header keyword " + quote(keyword));
+    }
+  }
+}
+
+// The point-file requirement: a "vertex" element with scalar x, y, z.
+void check_vertex_element(const Header& header, std::string_view source) {
+  const auto vertex = std::find_if(header.elements.begin(), header.elements.end(),
+                                   [](const auto& element) { return element.name == "vertex"; });
+  if (vertex == header.elements.end()) fail(source, "no 'vertex' element");
+  for (const std::string_view axis : {"x", "y", "z"}) {
+    const auto property =
+        std::find_if(vertex->properties.begin(), vertex->properties.end(),
+                     [&](const auto& candidate) { return candidate.name == axis; });
+    if (property == vertex->properties.end()) {
+      fail(source, "element 'vertex' has no property " + quote(axis));
+    }
+    if (property->is_list) {
+      fail(source, "property " + quote(axis) + " of element 'vertex' is a list, not a coordinate");
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Binary data
+
+// a * b, or the largest size_t if that overflows (then larger than any input).
+std::size_t saturating_product(std::size_t a, std::size_t b) {
+  std::size_t product = 0;
+  if (__builtin_mul_overflow(a, b, &product)) return std::numeric_limits<std::size_t>::max();
+  return product;
+}
+
+[[noreturn]] void fail_truncated(std::string_view source, const std::string& element,
+                                 std::size_t needed, std::size_t available,
+                                 const std::string& detail = {}) {
+  std::string what = "truncated: element " + quote(element) + " needs ";
+  if (needed == std::numeric_limits<std::size_t>::max()) {
+    what += "more bytes than any file holds";
+  } else {
+    what += std::to_string(needed - available) + " bytes more";
+  }
+  fail(source, what + detail);
+}
+
+class BinaryReader {
+ public:
+  BinaryReader(std::span<const std::byte> data, bool swap, std::string_view source)
+      : data_(data), swap_(swap), source_(source) {}
+
+  void read_element(const HeaderElement& header, PlyFile& file) {
+    auto& element = file.add_element(header.name, header.count);
+    if (header.properties.empty()) return;
+    const bool has_lists = std::any_of(header.properties.begin(), header.properties.end(),
+                                       [](const auto& property) { return property.is_list; });
+    if (has_lists) {
+      read_rows(header, element);
+    } else {
+      read_fixed(header, element);
+    }
+  }
+
+  std::size_t left() const { return data_.size() - position_; }
+
+ private:
+  // Rows of equal size: the whole element is checked once, then each column is gathered
+  // with a stride, in its own type.
+  void read_fixed(const HeaderElement& header, PlyElement& element) {
+    std::size_t row_size = 0;
+    for (const auto& property : header.properties) row_size += scalar_size(property.type);
+    const std::size_t count = header.count;
+    const std::size_t needed = saturating_product(count, row_size);
+    if (needed > left()) fail_truncated(source_, header.name, needed, left());
+
+    const std::byte* rows = data_.data() + position_;
+    std::size_t offset = 0;
+    for (const auto& property : header.properties) {
+      Column column(property.type, count);
+      column.visit([&](auto& values) {
+        using T = typename std::remove_reference_t<decltype(values)>::value_type;
+        const std::byte* source = rows + offset;
+        // The byte order is decided once per column, so the loop is a plain strided copy.
+        const auto gather = [&](auto swap) {
+          for (std::size_t row = 0; row < count; ++row) {
+            values[row] = load_scalar<T>(source + row * row_size, swap());
+          }
+        };
+        if (swap_) {
+          gather([] { return true; });
+        } else {
+          gather([] { return false; });
+        }
+      });
+      element.add_property(property.name, std::move(column));
+      offset += scalar_size(property.type);
+    }
+    position_ += needed;
+  }
+
+  // Rows with lists: walked one by one.
+  void read_rows(const HeaderElement& header, PlyElement& element) {
+    const std::size_t count = header.count;
+    std::size_t min_row_size = 0;  // every list empty
+    for (const auto& property : header.properties) {
+      min_row_size += scalar_size(property.is_list ? property.count_type : property.type);
+    }
+    // The guard on allocations: `count` rows of at least min_row_size (>= 1) bytes.
+    const std::size_t min_needed = saturating_product(count, min_row_size);
+    if (min_needed > left()) fail_truncated(source_, header.name, min_needed, left());
+
+    struct Target {
+      Column values;
+      std::vector<std::uint64_t> offsets;
+    };
+    std::vector<Target> targets;
+    targets.reserve(header.properties.size());
+    for (const auto& property : header.properties) {
+      Target target{Column(property.type, property.is_list ? 0 : count), {}};
+      if (property.is_list) {
+        target.offsets.reserve(count + 1);
+        target.offsets.push_back(0);
+      }
+      targets.push_back(std::move(target));
+    }
+
+    for (std::size_t row = 0; row < count; ++row) {
+      for (std::size_t i = 0; i < header.properties.size(); ++i) {
+        const auto& property = header.properties[i];
+        auto& target = targets[i];
+        if (!property.is_list) {
+          require(scalar_size(property.type), header, row);
+          target.values.visit([&](auto& values) {
+            using T = typename std::remove_reference_t<decltype(values)>::value_type;
+            values[row] = load_scalar<T>(data_.data() + position_, swap_);
+          });
+          position_ += scalar_size(property.type);
+          continue;
+        }
+        require(scalar_size(property.count_type), header, row);
+        const std::uint64_t length = read_count(property, header, row);
+        const std::size_t value_size = scalar_size(property.type);
+        require(saturating_product(length, value_size), header, row,
+                ", for " + std::to_string(length) + " values of list " + quote(property.name));
+        target.values.visit([&](auto& values) {
+          using T = typename std::remove_reference_t<decltype(values)>::value_type;
+          const std::size_t first = values.size();
+          values.resize(first + length);
+          const std::byte* source = data_.data() + position_;
+          for (std::size_t k = 0; k < length; ++k) {
+            values[first + k] = load_scalar<T>(source + k * sizeof(T), swap_);
+          }
+        });
+        position_ += length * value_size;
+        target.offsets.push_back(target.offsets.back() + length);
+      }
+    }
+
+    for (std::size_t i = 0; i < header.properties.size(); ++i) {
+      const auto& property = header.properties[i];
+      if (property.is_list) {
+        element.add_list_property(property.name, property.count_type,
+                                  std::move(targets[i].offsets), std::move(targets[i].values));
+      } else {
+        element.add_property(property.name, std::move(targets[i].values));
+      }
+    }
+  }
+
+  void require(std::size_t bytes, const HeaderElement& header, std::size_t row,
+               const std::string& what = {}) const {
+    if (bytes > left()) {
+      fail_truncated(source_, header.name, bytes, left(),
+                     " (row " + std::to_string(row) + what + ")");
+    }
+  }
+
+  std::uint64_t read_count(const HeaderProperty& property, const HeaderElement& header,
+                           std::size_t row) {
+    const std::byte* at = data_.data() + position_;
+    position_ += scalar_size(property.count_type);
+    return visit_scalar_type(property.count_type, [&](auto tag) -> std::uint64_t {
+      using T = decltype(tag);
+      if constexpr (std::is_floating_point_v<T>) {
+        return 0;  // excluded by the header parser
+      } else {
+        const T count = load_scalar<T>(at, swap_);
+        if constexpr (std::is_signed_v<T>) {
+          if (count < 0) {
+            fail(source_, "element " + quote(header.name) + " row " + std::to_string(row) +
+                              ": negative list count " + std::to_string(count) + " for " +
+                              quote(property.name));
+          }
+        }
+        return static_cast<std::uint64_t>(count);
+      }
+    });
+  }
+
+  std::span<const std::byte> data_;
+  std::size_t position_ = 0;
+  bool swap_;
+  std::string_view source_;
+};
+
+// ---------------------------------------------------------------------------------------
+// ASCII data
+
+class TextReader {
+ public:
+  TextReader(std::string_view text, std::size_t first_line, std::string_view source)
+      : text_(text), line_(first_line), token_line_(first_line), source_(source) {}
+
+  void read_element(const HeaderElement& header, PlyFile& file) {
+    auto& element = file.add_element(header.name, header.count);
+    const std::size_t width = header.properties.size();
+    if (width == 0) return;
+    const std::size_t count = header.count;
+    // The guard on allocations: every value takes at least one character.
+    if (saturating_product(count, width) > left()) {
+      fail_at_line(source_, line_,
+                   "truncated: element " + quote(header.name) + " declares " +
+                       std::to_string(count) + " rows of " + std::to_string(width) +
+                       " values, more than the " + std::to_string(left()) +
+                       " bytes of data left hold");
+    }
+
+    std::vector<Column> columns;
+    std::vector<std::vector<std::uint64_t>> offsets(width);
+    columns.reserve(width);
+    for (std::size_t i = 0; i < width; ++i) {
+      const auto& property = header.properties[i];
+      columns.emplace_back(property.type, property.is_list ? 0 : count);
+      if (property.is_list) {
+        offsets[i].reserve(count + 1);
+        offsets[i].push_back(0);
+      }
+    }
+
+    for (std::size_t row = 0; row < count; ++row) {
+      for (std::size_t i = 0; i < width; ++i) {
+        const auto& property = header.properties[i];
+        if (!property.is_list) {
+          columns[i].visit([&](auto& values) {
+            values[row] = next_value<typename std::remove_reference_t<decltype(values)>::value_type>(
+                header, property, row);
+          });
+          continue;
+        }
+        const std::uint64_t length = next_count(header, property, row);
+        columns[i].visit([&](auto& values) {
+          using T = typename std::remove_reference_t<decltype(values)>::value_type;
+          for (std::uint64_t k = 0; k < length; ++k) {
+            values.push_back(next_value<T>(header, property, row));
+          }
+        });
+        offsets[i].push_back(offsets[i].back() + length);
+      }
+    }
+
+    for (std::size_t i = 0; i < width; ++i) {
+      const auto& property = header.properties[i];
+      if (property.is_list) {
+        element.add_list_property(property.name, property.count_type, std::move(offsets[i]),
+                                  std::move(columns[i]));
+      } else {
+        element.add_property(property.name, std::move(columns[i]));
+      }
+    }
+  }
+
+  // After the last element only whitespace may follow.
+  void expect_end() {
+    const auto token = next_token();
+    if (!token.empty()) {
+      fail_at_line(source_, line_,
+                   "data after the last element (" + quote(token) +
+                       "): the header's element counts do not match the data");
+    }
+  }
+
+ private:
+  std::size_t left() const { return text_.size() - position_; }
+
+  // The next whitespace-separated token, empty at the end; counts line breaks.
+  std::string_view next_token() {
+    while (position_ < text_.size()) {
+      const char c = text_[position_];
+      if (c == '\n') {
+        ++line_;
+      } else if (!is_space(c)) {
+        break;
+      }
+      ++position_;
+    }
+    const std::size_t start = position_;
+    while (position_ < text_.size() && !is_space(text_[position_])) {
+      ++position_;
+    }
+    if (position_ > start) token_line_ = line_;
+    return text_.substr(start, position_ - start);
+  }
+
+  std::string_view next_required(const HeaderElement& header, std::size_t row) {
+    const auto token = next_token();
+    if (token.empty()) {
+      // The line of the last value, not the empty one after the final line break.
+      fail_at_line(source_, token_line_,
+                   "truncated: element " + quote(header.name) + " ends after " +
+                       std::to_string(row) + " of " + std::to_string(header.count) + " rows");
+    }
+    return token;
+  }
+
+  static std::string where(const HeaderElement& header, const HeaderProperty& property) {
+    return " (property " + quote(property.name) + " of element " + quote(header.name) + ")";
+  }
+
+  template <class T>
+  T next_value(const HeaderElement& header, const HeaderProperty& property, std::size_t row) {
+    const auto token = next_required(header, row);
+    T value{};
+    switch (detail::parse_number(token, value)) {
+      case detail::ParseStatus::Ok:
+        return value;
+      case detail::ParseStatus::NotANumber:
+        fail_at_line(source_, line_,
+                     quote(token) + (std::is_floating_point_v<T> ? " is not a number"
+                                                                  : " is not an integer") +
+                         where(header, property));
+      case detail::ParseStatus::OutOfRange:
+        break;
+    }
+    fail_at_line(source_, line_,
+                 quote(token) + " is out of range for " +
+                     std::string(scalar_type_name(scalar_type_of<T>())) + where(header, property));
+  }
+
+  std::uint64_t next_count(const HeaderElement& header, const HeaderProperty& property,
+                           std::size_t row) {
+    const std::int64_t length = visit_scalar_type(property.count_type, [&](auto tag) -> std::int64_t {
+      using T = decltype(tag);
+      if constexpr (std::is_floating_point_v<T>) {
+        return 0;  // excluded by the header parser
+      } else {
+        return static_cast<std::int64_t>(next_value<T>(header, property, row));
+      }
+    });
+    if (length < 0) {
+      fail_at_line(source_, line_,
+                   "negative list count " + std::to_string(length) + where(header, property));
+    }
+    const auto size = static_cast<std::uint64_t>(length);
+    // Each value takes a character and a separator (the last may end the file).
+    if (size > left() / 2 + 1) {
+      fail_at_line(source_, line_,
+                   "list count " + std::to_string(size) + " is more than the rest of the file holds" +
+                       where(header, property));
+    }
+    return size;
+  }
+
+  std::string_view text_;
+  std::size_t position_ = 0;
+  std::size_t line_;
+  std::size_t token_line_;  // the line of the last token read
+  std::string_view source_;
+};
+
+// ---------------------------------------------------------------------------------------
+// Writing
+
+void check_consistent(const PlyFile& file) {
+  for (const auto& element : file.elements()) {
+    for (const auto& property : element.properties()) {
+      const std::size_t expected = property.is_list() ? property.offsets().back() : element.count();
+      if (property.values().size() != expected) {
+        throw std::logic_error(file.source_name() + ": property '" + property.name() +
+                               "' of element '" + element.name() + "' has " +
+                               std::to_string(property.values().size()) + " values, expected " +
+                               std::to_string(expected));
+      }
+    }
+  }
+}
+
+void write_binary(const PlyElement& element, bool swap, std::vector<std::byte>& out) {
+  const auto& properties = element.properties();
+  if (properties.empty()) return;
+  const std::size_t count = element.count();
+  std::size_t total = 0;
+  std::size_t row_size = 0;  // scalars and counts
+  for (const auto& property : properties) {
+    row_size += scalar_size(property.is_list() ? property.count_type() : property.type());
+    if (property.is_list()) total += property.values().size() * scalar_size(property.type());
+  }
+  total += count * row_size;
+  const std::size_t start = out.size();
+  out.resize(start + total);
+  std::byte* target = out.data() + start;
+
+  const bool has_lists = std::any_of(properties.begin(), properties.end(),
+                                     [](const auto& property) { return property.is_list(); });
+  if (!has_lists) {
+    std::size_t offset = 0;
+    for (const auto& property : properties) {
+      property.values().visit([&](const auto& values) {
+        const auto scatter = [&](auto swapped) {
+          for (std::size_t row = 0; row < count; ++row) {
+            store_scalar(target + offset + row * row_size, values[row], swapped());
+          }
+        };
+        if (swap) {
+          scatter([] { return true; });
+        } else {
+          scatter([] { return false; });
+        }
+      });
+      offset += scalar_size(property.type());
+    }
+    return;
+  }
+
+  for (std::size_t row = 0; row < count; ++row) {
+    for (const auto& property : properties) {
+      if (!property.is_list()) {
+        property.values().visit([&](const auto& values) { store_scalar(target, values[row], swap); });
+        target += scalar_size(property.type());
+        continue;
+      }
+      const std::uint64_t first = property.offsets()[row];
+      const std::uint64_t length = property.offsets()[row + 1] - first;
+      visit_scalar_type(property.count_type(), [&](auto tag) {
+        // The length fits: PlyProperty checks every row against the count type.
+        store_scalar(target, static_cast<decltype(tag)>(length), swap);
+      });
+      target += scalar_size(property.count_type());
+      property.values().visit([&](const auto& values) {
+        for (std::uint64_t k = 0; k < length; ++k) {
+          store_scalar(target, values[first + k], swap);
+          target += sizeof(values[0]);
+        }
+      });
+    }
+  }
+}
+
+template <class T>
+void append_number(T value, std::string& out) {
+  char buffer[detail::max_number_chars];
+  out.append(buffer, detail::format_number(value, buffer));
+}
+
+void write_ascii(const PlyElement& element, std::string& out) {
+  const auto& properties = element.properties();
+  if (properties.empty()) return;  // such rows have no text; writing none keeps huge counts cheap
+  for (std::size_t row = 0; row < element.count(); ++row) {
+    bool first_value = true;
+    const auto separate = [&] {
+      if (!first_value) out.push_back(' ');
+      first_value = false;
+    };
+    for (const auto& property : properties) {
+      if (!property.is_list()) {
+        separate();
+        property.values().visit([&](const auto& values) { append_number(values[row], out); });
+        continue;
+      }
+      const std::uint64_t first = property.offsets()[row];
+      const std::uint64_t length = property.offsets()[row + 1] - first;
+      separate();
+      append_number(length, out);
+      property.values().visit([&](const auto& values) {
+        for (std::uint64_t k = 0; k < length; ++k) {
+          out.push_back(' ');
+          append_number(values[first + k], out);
+        }
+      });
+    }
+    out.push_back('\n');
+  }
+}
+
+// The scalar vertex property `name` of a PlyFile (const or not), or InputError naming it.
+template <class File>
+auto& vertex_scalar(File& file, std::string_view name) {
+  auto* vertex = file.find_element("vertex");
+  auto* property = vertex == nullptr ? nullptr : vertex->find(name);
+  if (property == nullptr) fail(file.source_name(), "no vertex attribute " + quote(name));
+  if (property->is_list()) {
+    fail(file.source_name(), "vertex attribute " + quote(name) + " is a list, not a scalar");
+  }
+  return *property;
+}
+
+}  // namespace
+
+std::string_view ply_encoding_name(PlyEncoding encoding) {
+  switch (encoding) {
+    case PlyEncoding::Ascii: return "ascii";
+    case PlyEncoding::BinaryLittleEndian: return "binary_little_endian";
+    case PlyEncoding::BinaryBigEndian: return "binary_big_endian";
+  }
+  return "?";
+}
+
+// ---------------------------------------------------------------------------------------
+// PlyProperty, PlyElement
+
+PlyProperty::PlyProperty(std::string name, Column values)
+    : name_(std::move(name)), values_(std::move(values)) {
+  if (!is_valid_name(name_)) throw std::invalid_argument("PLY property name '" + name_ + "'");
+}
+
+PlyProperty::PlyProperty(std::string name, ScalarType count_type,
+                         std::vector<std::uint64_t> offsets, Column values)
+    : name_(std::move(name)),
+      values_(std::move(values)),
+      is_list_(true),
+      count_type_(count_type),
+      offsets_(std::move(offsets)) {
+  const auto bad = [&](const std::string& what) {
+    throw std::invalid_argument("PLY list property '" + name_ + "': " + what);
+  };
+  if (!is_valid_name(name_)) bad("bad name");
+  if (is_floating(count_type_)) bad("the count type must be an integer type");
+  if (offsets_.empty() || offsets_.front() != 0) bad("offsets must start at 0");
+  if (offsets_.back() != values_.size()) bad("the last offset must be the number of values");
+  const std::uint64_t longest = max_list_length(count_type_);
+  for (std::size_t row = 0; row + 1 < offsets_.size(); ++row) {
+    if (offsets_[row + 1] < offsets_[row]) bad("offsets must not decrease");
+    if (offsets_[row + 1] - offsets_[row] > longest) {
+      bad("row " + std::to_string(row) + " is too long for count type " +
+          std::string(scalar_type_name(count_type_)));
+    }
+  }
+}
+
+std::size_t PlyProperty::list_size(std::size_t row) const {
+  return offsets_.at(row + 1) - offsets_.at(row);
+}
+
+PlyElement::PlyElement(std::string name, std::size_t count) : name_(std::move(name)), count_(count) {
+  if (!is_valid_name(name_)) throw std::invalid_argument("PLY element name '" + name_ + "'");
+}
+
+const PlyProperty* PlyElement::find(std::string_view property) const {
+  for (const auto& candidate : properties_) {
+    if (candidate.name() == property) return &candidate;
+  }
+  return nullptr;
+}
+
+PlyProperty* PlyElement::find(std::string_view property) {
+  for (auto& candidate : properties_) {
+    if (candidate.name() == property) return &candidate;
+  }
+  return nullptr;
+}
+
+void PlyElement::check_new_name(const std::string& name) const {
+  if (find(name) != nullptr) {
+    throw std::invalid_argument("PLY element '" + name_ + "' already has a property '" + name + "'");
+  }
+}
+
+PlyProperty& PlyElement::add_property(std::string name, Column values) {
+  check_new_name(name);
+  if (values.size() != count_) {
+    throw std::invalid_argument("PLY property '" + name + "': " + std::to_string(values.size()) +
+                                " values for element '" + name_ + "' of " +
+                                std::to_string(count_) + " rows");
+  }
+  return properties_.emplace_back(std::move(name), std::move(values));
+}
+
+PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_type,
+                                           std::vector<std::uint64_t> offsets, Column values) {
+  check_new_name(name);
+  if (offsets.size() != count_ + 1) {
+    throw std::invalid_argument("PLY list property '" + name + "': " +
+                                std::to_string(offsets.size()) + " offsets for element '" +
+                                name_ + "' of " + std::to_string(count_) + " rows");
+  }
+  return properties_.emplace_back(std::move(name), count_type, std::move(offsets),
+                                  std::move(values));
+}
+
+PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_type,
+                                           std::size_t row_size, Column values) {
+  if (values.size() != count_ * row_size) {
+    throw std::invalid_argument("PLY list property '" + name + "': " +
+                                std::to_string(values.size()) + " values for " +
+                                std::to_string(count_) + " rows of " + std::to_string(row_size));
+  }
+  std::vector<std::uint64_t> offsets(count_ + 1);
+  for (std::size_t row = 0; row <= count_; ++row) offsets[row] = row * row_size;
+  return add_list_property(std::move(name), count_type, std::move(offsets), std::move(values));
+}
+
+bool PlyElement::remove_property(std::string_view property) {
+  const auto it = std::find_if(properties_.begin(), properties_.end(),
+                               [&](const auto& candidate) { return candidate.name() == property; });
+  if (it == properties_.end()) return false;
+  properties_.erase(it);
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// PlyFile
+
+PlyFile::PlyFile(PlyEncoding encoding) : encoding_(encoding) {}
+
+PlyFile PlyFile::load(const std::filesystem::path& path) {
+  const detail::MappedFile file(path);
+  return parse(file.bytes(), path.string());
+}
+
+PlyFile PlyFile::parse(std::span<const std::byte> bytes, std::string_view source_name) {
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  const Header header = parse_header(text, source_name);
+  check_vertex_element(header, source_name);
+
+  PlyFile file(header.encoding);
+  file.source_name_ = std::string(source_name);
+  file.comments_ = header.comments;
+  if (header.encoding == PlyEncoding::Ascii) {
+    TextReader reader(text.substr(header.size), header.lines + 1, source_name);
+    for (const auto& element : header.elements) reader.read_element(element, file);
+    reader.expect_end();
+  } else {
+    BinaryReader reader(bytes.subspan(header.size), needs_swap(header.encoding), source_name);
+    for (const auto& element : header.elements) reader.read_element(element, file);
+    if (reader.left() != 0) {
+      fail(source_name, std::to_string(reader.left()) +
+                            " bytes after the last element: the header's element counts do not "
+                            "match the data");
+    }
+  }
+  file.original_header_ = std::string(text.substr(0, header.size));
+  file.original_canonical_header_ = file.canonical_header();
+  return file;
+}
+
+std::string PlyFile::canonical_header() const {
+  std::string out = "ply\nformat ";
+  out += ply_encoding_name(encoding_);
+  out += " 1.0\n";
+  for (const auto& comment : comments_) {
+    out += comment.kind == PlyComment::Kind::Comment ? "comment" : "obj_info";
+    if (!comment.text.empty()) out += " " + comment.text;
+    out += "\n";
+  }
+  for (const auto& element : elements_) {
+    out += "element " + element.name() + " " + std::to_string(element.count()) + "\n";
+    for (const auto& property : element.properties()) {
+      out += "property ";
+      if (property.is_list()) {
+        out += "list ";
+        out += scalar_type_name(property.count_type());
+        out += " ";
+      }
+      out += scalar_type_name(property.type());
+      out += " " + property.name() + "\n";
+    }
+  }
+  out += "end_header\n";
+  return out;
+}
+
+std::vector<std::byte> PlyFile::serialize() const {
+  check_consistent(*this);
+  const std::string canonical = canonical_header();
+  const std::string& header =
+      !original_header_.empty() && canonical == original_canonical_header_ ? original_header_
+                                                                           : canonical;
+  std::vector<std::byte> out(header.size());
+  std::memcpy(out.data(), header.data(), header.size());
+  if (encoding_ == PlyEncoding::Ascii) {
+    std::string text;
+    for (const auto& element : elements_) write_ascii(element, text);
+    const std::size_t start = out.size();
+    out.resize(start + text.size());
+    std::memcpy(out.data() + start, text.data(), text.size());
+  } else {
+    const bool swap = needs_swap(encoding_);
+    for (const auto& element : elements_) write_binary(element, swap, out);
+  }
+  return out;
+}
+
+void PlyFile::write(std::ostream& out) const {
+  const auto bytes = serialize();
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+void PlyFile::add_comment(std::string text) {
+  if (text.find_first_of("\r\n") != std::string::npos) {
+    throw std::invalid_argument("PLY comment with a line break");
+  }
+  comments_.push_back({PlyComment::Kind::Comment, std::move(text)});
+}
+
+void PlyFile::add_obj_info(std::string text) {
+  if (text.find_first_of("\r\n") != std::string::npos) {
+    throw std::invalid_argument("PLY obj_info with a line break");
+  }
+  comments_.push_back({PlyComment::Kind::ObjInfo, std::move(text)});
+}
+
+const PlyElement* PlyFile::find_element(std::string_view name) const {
+  for (const auto& element : elements_) {
+    if (element.name() == name) return &element;
+  }
+  return nullptr;
+}
+
+PlyElement* PlyFile::find_element(std::string_view name) {
+  for (auto& element : elements_) {
+    if (element.name() == name) return &element;
+  }
+  return nullptr;
+}
+
+PlyElement& PlyFile::add_element(std::string name, std::size_t count) {
+  if (find_element(name) != nullptr) {
+    throw std::invalid_argument("PLY file already has an element '" + name + "'");
+  }
+  return elements_.emplace_back(std::move(name), count);
+}
+
+bool PlyFile::remove_element(std::string_view name) {
+  const auto it = std::find_if(elements_.begin(), elements_.end(),
+                               [&](const auto& element) { return element.name() == name; });
+  if (it == elements_.end()) return false;
+  elements_.erase(it);
+  return true;
+}
+
+std::size_t PlyFile::point_count() const {
+  const auto* vertex = find_element("vertex");
+  return vertex == nullptr ? 0 : vertex->count();
+}
+
+std::vector<AttributeInfo> PlyFile::attributes() const {
+  std::vector<AttributeInfo> out;
+  if (const auto* vertex = find_element("vertex")) {
+    for (const auto& property : vertex->properties()) {
+      out.push_back({property.name(), property.type(), property.is_list()});
+    }
+  }
+  return out;
+}
+
+std::vector<double> PlyFile::read_scalar(std::string_view name) const {
+  return vertex_scalar(*this, name).values().to_doubles();
+}
+
+void PlyFile::write_scalar(std::string_view name, std::span<const double> values) {
+  auto& property = vertex_scalar(*this, name);
+  if (values.size() != point_count()) {
+    throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) + "': " +
+                                std::to_string(values.size()) + " values for " +
+                                std::to_string(point_count()) + " points");
+  }
+  property.values().assign_doubles(values);
+}
+
+void PlyFile::save(const std::filesystem::path& path) const {
+  const auto bytes = serialize();
+  write_file_atomically(path, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  });
+}
+
+std::string PlyFile::describe() const { return "ply " + std::string(ply_encoding_name(encoding_)); }
+
+std::vector<std::string> PlyFile::extra_content() const {
+  std::vector<std::string> out;
+  for (const auto& comment : comments_) {
+    out.push_back((comment.kind == PlyComment::Kind::Comment ? "comment " : "obj_info ") +
+                  comment.text);
+  }
+  for (const auto& element : elements_) {
+    if (element.name() == "vertex") continue;
+    std::string line = "element " + element.name() + " " + std::to_string(element.count());
+    std::string separator = ": ";
+    for (const auto& property : element.properties()) {
+      line += separator;
+      separator = ", ";
+      if (property.is_list()) {
+        line += "list " + std::string(scalar_type_name(property.count_type())) + " ";
+      }
+      line += std::string(scalar_type_name(property.type())) + " " + property.name();
+    }
+    out.push_back(std::move(line));
+  }
+  return out;
+}
+
+std::unique_ptr<PointFile> PlyFile::clone() const { return std::make_unique<PlyFile>(*this); }
+
+}  // namespace probedeform::io

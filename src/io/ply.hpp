@@ -1,0 +1,204 @@
+#pragma once
+// PLY (Stanford polygon file format): read, build, write. Our own codec; Debian has none
+// that keeps everything a file holds.
+//
+// The format. A text header, then the data of each element in header order:
+//
+//   ply                                    magic, the first line
+//   format binary_little_endian 1.0        or ascii, binary_big_endian
+//   comment made by a scanner              kept, in order
+//   obj_info scanner 42                    kept, in order
+//   element vertex 8                       an element: name, row count
+//   property float x                       a column: type, name
+//   property uchar red
+//   element face 6
+//   property list uchar int vertex_indices a list: count type, value type, name
+//   end_header
+//
+// Types: char uchar short ushort int uint float double, or int8 uint8 int16 uint16 int32
+// uint32 float32 float64. A list's count type is an integer type. Binary data is the rows
+// of each element back to back, each row its properties in order, a list as its count
+// then its values, in the format's byte order with no padding. ASCII data is the same
+// values as whitespace-separated numbers (by convention one row per line; this reader
+// only counts tokens).
+//
+// What we keep. Every element, property (in its own type), comment and obj_info line.
+// The header text itself is kept verbatim and written back as long as the structure it
+// describes is unchanged (same encoding, comments, elements, counts, properties and
+// types), so a binary file that is read and saved comes back byte for byte. ASCII data is
+// rewritten one row per line with the shortest text that reads back to the same value.
+//
+// How it is stored. By column: one Column (typed array) per property; a list property is
+// offsets (rows + 1, into the values) plus one Column of all rows' values concatenated.
+// The "vertex" element's properties are the PointFile attributes; x, y and z must be
+// scalar properties of it.
+//
+// Errors. parse() and load() throw InputError "<source>: <what>", with "line N: " for
+// header and ASCII problems, "truncated: element 'vertex' needs 1200 bytes more" where
+// data ends early, and an error for data left after the last element (the header's
+// counts are wrong either way). Nothing is allocated beyond what the input's size could
+// hold, whatever the header claims.
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <ostream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/column.hpp"
+#include "io/point_file.hpp"
+
+namespace probedeform::io {
+
+enum class PlyEncoding { Ascii, BinaryLittleEndian, BinaryBigEndian };
+
+// "ascii", "binary_little_endian", "binary_big_endian".
+std::string_view ply_encoding_name(PlyEncoding encoding);
+
+// One header line that is not structure.
+struct PlyComment {
+  enum class Kind { Comment, ObjInfo };
+  Kind kind = Kind::Comment;
+  std::string text;  // after "comment " / "obj_info "; no line breaks
+
+  bool operator==(const PlyComment&) const = default;
+};
+
+// One property of an element: a scalar column (one value per row) or a list (a variable
+// number of values per row).
+class PlyProperty {
+ public:
+  // A scalar property.
+  PlyProperty(std::string name, Column values);
+  // A list property: row r's values are values[offsets[r] .. offsets[r + 1]).
+  PlyProperty(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets,
+              Column values);
+
+  const std::string& name() const { return name_; }
+  // The value type (for lists, the type of each list entry).
+  ScalarType type() const { return values_.type(); }
+  bool is_list() const { return is_list_; }
+  // The type the file stores each row's list length in; meaningful for lists only.
+  ScalarType count_type() const { return count_type_; }
+
+  // Scalars: one value per row. Lists: every row's values, concatenated. The values may
+  // be changed in place (or replaced by a column of another type for a scalar); the
+  // number of values must stay, which save() and serialize() check.
+  const Column& values() const { return values_; }
+  Column& values() { return values_; }
+
+  // Lists: rows + 1 non-decreasing offsets into values(), the first 0. Empty for scalars.
+  std::span<const std::uint64_t> offsets() const { return offsets_; }
+  // Lists: the number of values in `row`.
+  std::size_t list_size(std::size_t row) const;
+
+ private:
+  std::string name_;
+  Column values_;
+  bool is_list_ = false;
+  ScalarType count_type_ = ScalarType::UInt8;
+  std::vector<std::uint64_t> offsets_;
+};
+
+// A named set of rows with the same properties ("vertex", "face", "edge", "camera", ...).
+class PlyElement {
+ public:
+  PlyElement(std::string name, std::size_t count);
+
+  const std::string& name() const { return name_; }
+  std::size_t count() const { return count_; }
+  const std::deque<PlyProperty>& properties() const { return properties_; }
+  const PlyProperty* find(std::string_view property) const;
+  PlyProperty* find(std::string_view property);
+
+  // Appends a scalar property; values.size() must equal count(). References to
+  // properties stay valid as more are added. Throws std::invalid_argument on a wrong
+  // size, a duplicate or empty name.
+  PlyProperty& add_property(std::string name, Column values);
+  // Appends a list property from offsets (count() + 1 of them, non-decreasing, from 0 to
+  // values.size()). Throws std::invalid_argument if they are inconsistent, if count_type
+  // is not an integer type or a row is longer than count_type can say.
+  PlyProperty& add_list_property(std::string name, ScalarType count_type,
+                                 std::vector<std::uint64_t> offsets, Column values);
+  // Appends a list property in which every row has `row_size` values (a triangle or quad
+  // face list): values.size() must equal count() * row_size.
+  PlyProperty& add_list_property(std::string name, ScalarType count_type, std::size_t row_size,
+                                 Column values);
+  // Removes a property; false if there is none of that name.
+  bool remove_property(std::string_view property);
+
+ private:
+  void check_new_name(const std::string& name) const;
+
+  std::string name_;
+  std::size_t count_ = 0;
+  std::deque<PlyProperty> properties_;
+};
+
+class PlyFile final : public PointFile {
+ public:
+  // An empty file (no elements) to build: add a "vertex" element with x, y, z to make it
+  // a point file, other elements for a mesh, then save().
+  explicit PlyFile(PlyEncoding encoding = PlyEncoding::BinaryLittleEndian);
+
+  // Reads a file (memory-mapped). Throws IoError if it cannot be read, InputError
+  // "<path>: ..." if it is not a valid PLY point file (see the header comment).
+  static PlyFile load(const std::filesystem::path& path);
+  // Parses a whole file held in memory; `source_name` starts every error message.
+  static PlyFile parse(std::span<const std::byte> bytes, std::string_view source_name);
+
+  // The file's bytes: header then data in encoding(). Throws std::logic_error if a
+  // property's number of values no longer matches its element.
+  std::vector<std::byte> serialize() const;
+  void write(std::ostream& out) const;
+
+  PlyEncoding encoding() const { return encoding_; }
+  void set_encoding(PlyEncoding encoding) { encoding_ = encoding; }
+  // Where the file came from ("scan.ply"), or "(new ply)"; starts error messages.
+  const std::string& source_name() const { return source_name_; }
+
+  const std::vector<PlyComment>& comments() const { return comments_; }
+  // Throws std::invalid_argument if `text` holds a line break.
+  void add_comment(std::string text);
+  void add_obj_info(std::string text);
+  void clear_comments() { comments_.clear(); }
+
+  const std::deque<PlyElement>& elements() const { return elements_; }
+  const PlyElement* find_element(std::string_view name) const;
+  PlyElement* find_element(std::string_view name);
+  // Appends an element with `count` rows and no properties yet; references to elements
+  // stay valid as more are added. Throws std::invalid_argument on a duplicate name.
+  PlyElement& add_element(std::string name, std::size_t count);
+  // Removes an element; false if there is none of that name.
+  bool remove_element(std::string_view name);
+
+  // PointFile: the points are the rows of "vertex" (0 if there is none yet).
+  FileFormat format() const override { return FileFormat::Ply; }
+  std::size_t point_count() const override;
+  std::vector<AttributeInfo> attributes() const override;
+  std::vector<double> read_scalar(std::string_view name) const override;
+  void write_scalar(std::string_view name, std::span<const double> values) override;
+  void save(const std::filesystem::path& path) const override;
+  std::string describe() const override;
+  std::vector<std::string> extra_content() const override;
+  std::unique_ptr<PointFile> clone() const override;
+
+ private:
+  // The header text for the current structure, in our canonical spelling.
+  std::string canonical_header() const;
+
+  PlyEncoding encoding_;
+  std::string source_name_ = "(new ply)";
+  std::vector<PlyComment> comments_;
+  std::deque<PlyElement> elements_;
+  // The header as read, and canonical_header() at that moment: while the structure still
+  // gives the same canonical header, the original text is written back.
+  std::string original_header_;
+  std::string original_canonical_header_;
+};
+
+}  // namespace probedeform::io

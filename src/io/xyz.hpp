@@ -1,0 +1,65 @@
+#pragma once
+// XYZ: points as text, one per line.
+//
+//   # comment lines and blank lines are skipped
+//   0.5 1 -2                 x y z
+//   0.5 1 -2 0 0 1           or x y z nx ny nz; every line of a file has the same arity
+//
+// Numbers are separated by spaces or tabs; lines end in \n or \r\n. The attributes are x,
+// y, z and, where the file has them, nx, ny, nz, all Float64. save() writes each number in
+// the shortest form that reads back to the same double, so values round-trip exactly;
+// comment lines are not written back.
+//
+// Errors: InputError "<source>: line N: <what>" for a token that is not a number (or out
+// of double's range) and for a line of the wrong arity.
+#include <array>
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/point_file.hpp"
+
+namespace probedeform::io {
+
+class XyzFile final : public PointFile {
+ public:
+  // Points from interleaved positions (3N) and optionally interleaved normals (3N, or
+  // empty for none). Throws std::invalid_argument on sizes that do not fit.
+  explicit XyzFile(std::span<const double> positions, std::span<const double> normals = {});
+
+  // Reads a file (memory-mapped). Throws IoError or InputError "<path>: ...".
+  static XyzFile load(const std::filesystem::path& path);
+  // Parses text held in memory; `source_name` starts every error message.
+  static XyzFile parse(std::span<const std::byte> bytes, std::string_view source_name);
+
+  // The file's text, one line per point.
+  std::string serialize() const;
+
+  bool has_normals() const { return has_normals_; }
+
+  FileFormat format() const override { return FileFormat::Xyz; }
+  std::size_t point_count() const override { return columns_[0].size(); }
+  std::vector<AttributeInfo> attributes() const override;
+  std::vector<double> read_scalar(std::string_view name) const override;
+  void write_scalar(std::string_view name, std::span<const double> values) override;
+  void save(const std::filesystem::path& path) const override;
+  std::string describe() const override;
+  std::vector<std::string> extra_content() const override { return {}; }
+  std::unique_ptr<PointFile> clone() const override;
+
+ private:
+  XyzFile() = default;
+  // Index into columns_ of attribute `name`, or InputError naming it.
+  std::size_t column_index(std::string_view name) const;
+
+  static constexpr std::array<std::string_view, 6> names_{"x", "y", "z", "nx", "ny", "nz"};
+  std::string source_name_ = "(new xyz)";
+  bool has_normals_ = false;
+  std::array<std::vector<double>, 6> columns_;  // x y z nx ny nz; the last three empty without normals
+};
+
+}  // namespace probedeform::io

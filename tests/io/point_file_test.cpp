@@ -1,0 +1,101 @@
+#include "io/point_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "io/ply.hpp"
+#include "io/test_support.hpp"
+#include "io/xyz.hpp"
+#include "util/error.hpp"
+
+namespace probedeform::io {
+namespace {
+
+using test_support::contains_all;
+using test_support::message_of;
+using test_support::to_bytes;
+
+const std::string small_ply =
+    "ply\nformat ascii 1.0\nelement vertex 2\n"
+    "property float x\nproperty float y\nproperty float z\nproperty uchar mask\n"
+    "property float nx\nproperty float ny\nproperty float nz\nend_header\n"
+    "1 2 3 1 0 0 1\n4 5 6 0 1 0 0\n";
+
+TEST(LoadPointFile, PicksTheReaderByExtensionAnyCase) {
+  const auto folder = test_support::scratch_folder("load_by_extension");
+  test_support::write_file(folder / "a.ply", to_bytes(small_ply));
+  test_support::write_file(folder / "b.PLY", to_bytes(small_ply));
+  test_support::write_file(folder / "c.xyz", to_bytes("1 2 3\n"));
+  test_support::write_file(folder / "d.XyZ", to_bytes("1 2 3 0 0 1\n"));
+  EXPECT_EQ(load_point_file(folder / "a.ply")->format(), FileFormat::Ply);
+  EXPECT_EQ(load_point_file(folder / "b.PLY")->point_count(), 2u);
+  EXPECT_EQ(load_point_file(folder / "c.xyz")->format(), FileFormat::Xyz);
+  EXPECT_TRUE(load_point_file(folder / "d.XyZ")->has_attribute("nz"));
+}
+
+TEST(LoadPointFile, RefusesWhatItCannotRead) {
+  const auto folder = test_support::scratch_folder("load_refuses");
+  // Known formats that this build does not read: UnsupportedError, whether or not the
+  // file exists.
+  for (const std::string name : {"cache.vdb", "mesh.obj", "mesh.OFF"}) {
+    EXPECT_TRUE(contains_all(message_of<UnsupportedError>([&] { (void)load_point_file(folder / name); }),
+                             {(folder / name).string() + ": ", "not supported yet"}));
+  }
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)load_point_file(folder / "notes.txt"); }),
+                           {"notes.txt: ", "unknown file type '.txt'"}));
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)load_point_file(folder / "noext"); }),
+                           {"noext: ", "no file extension"}));
+  EXPECT_EQ(message_of<IoError>([&] { (void)load_point_file(folder / "missing.ply"); }),
+            (folder / "missing.ply").string() + ": cannot open: No such file or directory");
+  std::filesystem::create_directories(folder / "folder.xyz");
+  EXPECT_TRUE(contains_all(message_of<IoError>([&] { (void)load_point_file(folder / "folder.xyz"); }),
+                           {"folder.xyz: cannot open: Is a directory"}));
+  // A malformed file's message starts with its path.
+  test_support::write_file(folder / "bad.ply", to_bytes("ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\n"));
+  EXPECT_EQ(message_of<InputError>([&] { (void)load_point_file(folder / "bad.ply"); }),
+            (folder / "bad.ply").string() + ": line 4: unknown property type 'flaot'");
+}
+
+TEST(Vec3, InterleavesThreeColumns) {
+  auto file = PlyFile::parse(to_bytes(small_ply), "small.ply");
+  EXPECT_EQ(read_vec3(file, {"x", "y", "z"}), (std::vector<double>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(read_vec3(file, {"nx", "ny", "nz"}), (std::vector<double>{0, 0, 1, 1, 0, 0}));
+  write_vec3(file, {"x", "y", "z"}, std::vector<double>{-1, -2, -3, -4, -5, -6});
+  EXPECT_EQ(file.read_scalar("x"), (std::vector<double>{-1, -4}));
+  EXPECT_EQ(file.read_scalar("z"), (std::vector<double>{-3, -6}));
+  // The file type does not matter.
+  XyzFile xyz(std::vector<double>{1, 2, 3, 4, 5, 6});
+  write_vec3(xyz, {"z", "y", "x"}, std::vector<double>{1, 2, 3, 4, 5, 6});
+  EXPECT_EQ(xyz.read_scalar("x"), (std::vector<double>{3, 6}));
+}
+
+TEST(Vec3, MissingAttributeChangesNothing) {
+  auto file = PlyFile::parse(to_bytes(small_ply), "small.ply");
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] {
+                             write_vec3(file, {"x", "y", "w"}, std::vector<double>(6));
+                           }),
+                           {"small.ply", "'w'"}));
+  EXPECT_EQ(file.read_scalar("x"), (std::vector<double>{1, 4}));
+  EXPECT_THROW(write_vec3(file, {"x", "y", "z"}, std::vector<double>(5)), std::invalid_argument);
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)read_vec3(file, {"a", "y", "z"}); }),
+                           {"'a'"}));
+}
+
+TEST(PointFileSave, LeavesNoTemporaryFiles) {
+  const auto folder = test_support::scratch_folder("save_atomic");
+  auto file = load_point_file([&] {
+    test_support::write_file(folder / "in.ply", to_bytes(small_ply));
+    return folder / "in.ply";
+  }());
+  file->save(folder / "out.ply");
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(folder)) ++entries;
+  EXPECT_EQ(entries, 2u);
+  // A folder that does not exist: IoError, nothing written.
+  EXPECT_THROW(file->save(folder / "no" / "out.ply"), IoError);
+}
+
+}  // namespace
+}  // namespace probedeform::io
