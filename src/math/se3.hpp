@@ -19,7 +19,9 @@ Mat4 exp_se3(const Twist& xi);
 // The log of the rigid motion x -> R x + translation on the branch ω of log R (ω must
 // satisfy exp_so3(ω) ≈ R). Where V(ω) is singular (|ω| a non-zero multiple of 2π) the
 // motion has a log on that branch only if the translation is along the axis; otherwise
-// nullopt.
+// nullopt. "Singular" means V's in-plane gain 2|sin(θ/2)|/θ is below 1e-8 (θ within ~1e-8·θ
+// of 2πk); "along" means a sideways part below 1e-9 of the translation; the log is then
+// the least-norm u = (n·t) n.
 std::optional<Twist> log_se3(const Vec3& omega, const Vec3& translation);
 
 }  // namespace probedeform
