@@ -1,1 +1,11 @@
-# Benchmarks: see README.md
+# Benchmarks (Google Benchmark, Debian's libbenchmark-dev). Included from the top level
+# when PROBEDEFORM_BUILD_BENCH=ON.
+#
+#   cmake --build build --target bench_cpu_deform
+#   build/bench/bench_cpu_deform --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+find_package(benchmark REQUIRED)
+
+# deform_points on 1M points, 8 probes, every blend mode, 1 and 2 threads.
+add_executable(bench_cpu_deform cpu_deform.cpp)
+target_link_libraries(bench_cpu_deform PRIVATE probedeform_deform benchmark::benchmark
+  probedeform_warnings)

@@ -1,7 +1,9 @@
 #pragma once
 // The vertex-based deformer (Kaji & Liu 2014, section 3.4; math.md "Attributes carried by a
 // point"): every point follows the blend of the probes' transforms, weighted at its input
-// position. Multi-threaded with TBB; allocates nothing per point.
+// position. Multi-threaded with TBB; allocates nothing per point. The lie blend takes a
+// dedicated kernel (deform/lie_kernel.hpp), equal to the generic path to the last bit;
+// every other mode the generic per-point weights-then-blend() loop.
 //
 // Bulk data travels as caller-owned interleaved spans (x0 y0 z0 x1 y1 z1 ...), so PLY
 // columns, VDB leaf buffers and mapped GPU memory can feed the same function.
@@ -29,5 +31,17 @@ void deform_points(const DeformFrame& frame, const PointBuffers& points);
 void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
                          std::span<const double> rest, std::span<const double> mask,
                          std::span<double> velocity);
+
+namespace detail {
+
+// deform_points and add_motion_velocity by the generic path for every blend mode, lie
+// included: weights, then blend(), one point at a time. The scalar reference that the lie
+// kernel is tested against (tests/deform/lie_kernel_test.cpp).
+void deform_points_generic(const DeformFrame& frame, const PointBuffers& points);
+void add_motion_velocity_generic(const DeformFrame& before, const DeformFrame& after, double fps,
+                                 std::span<const double> rest, std::span<const double> mask,
+                                 std::span<double> velocity);
+
+}  // namespace detail
 
 }  // namespace probedeform

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "math/lie_compose.hpp"
 #include "math/matrix_function.hpp"
 #include "math/so3.hpp"
 #include "math/sym3.hpp"
@@ -76,12 +77,14 @@ std::size_t first_weighted(std::span<const double> w) {
   return 0;
 }
 
+// The scalar reference of the deformer's lie kernel (deform/lie_kernel.cpp): the same sums
+// in the same order, then the same compose_lie.
 Affine blend_lie(std::span<const BlendProbe> probes, const BlendWeights& w) {
   Vec3 omega = Vec3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) omega += w.rotation[i] * probes[i].parameters.omega;
-  const Mat3 j = exp_so3(omega) * exp_sym(blended_log_stretch(probes, w.stretch));
-  return about_centre(j, blended_centre(probes, w.translation),
-                      blended_displacement(probes, w.translation));
+  return detail::compose_lie(omega, to_sym3(blended_log_stretch(probes, w.stretch)),
+                             blended_centre(probes, w.translation),
+                             blended_displacement(probes, w.translation));
 }
 
 Affine blend_lie_origin(std::span<const BlendProbe> probes, const BlendWeights& w) {

@@ -4,15 +4,14 @@
 #include <cmath>
 #include <numbers>
 
+#include "math/so3_closed_form.hpp"
+
 namespace probedeform {
 
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-// Below this angle sin θ/θ and (1 - cos θ)/θ² are taken from their Taylor series: the
-// series' next terms are below θ⁴/120 ≈ 1e-18 there.
-constexpr double kSmallAngle = 1e-4;
+using detail::kSmallAngle;
 
 }  // namespace
 
@@ -24,23 +23,7 @@ Mat3 skew(const Vec3& w) {
   return m;
 }
 
-Mat3 exp_so3(const Vec3& omega) {
-  const double theta2 = omega.squaredNorm();
-  const double theta = std::sqrt(theta2);
-  double a;  // sin θ / θ
-  double b;  // (1 - cos θ) / θ²
-  if (theta < kSmallAngle) {
-    a = 1.0 - theta2 / 6.0 * (1.0 - theta2 / 20.0);
-    b = 0.5 - theta2 / 24.0 * (1.0 - theta2 / 30.0);
-  } else {
-    a = std::sin(theta) / theta;
-    // 2 sin²(θ/2) avoids the cancellation of 1 - cos θ at small θ.
-    const double s = std::sin(0.5 * theta);
-    b = 2.0 * s * s / theta2;
-  }
-  const Mat3 k = skew(omega);
-  return Mat3::Identity() + a * k + b * k * k;
-}
+Mat3 exp_so3(const Vec3& omega) { return detail::exp_so3_closed_form(omega); }
 
 Vec3 log_so3(const Mat3& r) {
   // The axis times sin θ comes from the skew part; cos θ from the trace. atan2 of the two
@@ -82,8 +65,10 @@ Vec3 log_so3_near(const Mat3& r, const Vec3& near) {
   const double k0 = std::round((along - theta) / kTwoPi);
   Vec3 best = principal;
   double best_distance = (principal - near).squaredNorm();
-  for (double k = k0 - 1.0; k <= k0 + 1.0; k += 1.0) {
-    const Vec3 candidate = n * (theta + kTwoPi * k);
+  // An integer offset: past 2^53 turns, k0 + 1.0 == k0 and a floating-point loop would
+  // never end (found by fuzzing the rig parser with "degrees": 1e300).
+  for (int offset = -1; offset <= 1; ++offset) {
+    const Vec3 candidate = n * (theta + kTwoPi * (k0 + offset));
     const double distance = (candidate - near).squaredNorm();
     if (distance < best_distance) {
       best = candidate;

@@ -8,8 +8,8 @@ namespace probedeform {
 // [w]x: the skew matrix with [w]x v = w x v.
 Mat3 skew(const Vec3& w);
 
-// exp([ω]x) by Rodrigues' formula, with Taylor series below small angles so that
-// exp_so3(1e-8 axis) is accurate to rounding.
+// exp([ω]x) by Rodrigues' formula (math/so3_closed_form.hpp), with Taylor series below
+// small angles so that exp_so3(1e-8 axis) is accurate to rounding.
 Mat3 exp_so3(const Vec3& omega);
 
 // The principal log: |ω| <= π. At an angle of exactly π either axis sign is a valid log;

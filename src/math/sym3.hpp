@@ -9,6 +9,8 @@
 
 namespace probedeform {
 
+// The closed forms themselves, on 6 numbers, are in math/sym3_closed_form.hpp.
+
 // Eigenvalues of (Y + Yᵀ)/2 in descending order, by the trigonometric closed form.
 std::array<double, 3> eigenvalues_sym(const Mat3& y);
 

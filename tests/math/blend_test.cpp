@@ -74,10 +74,11 @@ TEST_P(EveryMode, IsIdentityAtZeroWeight) {
 
 // A rigid motion G of the whole scene (both frames of every probe, and the point)
 // commutes with the blend: deform(G x) = G deform(x). Weights are functions of distances,
-// which G keeps, so the same weights serve both scenes.
+// which G keeps, so the same weights serve both scenes. lie-origin decomposes about the
+// world origin, so it must NOT commute: that is the difference the spec describes.
 TEST_P(EveryMode, CommutesWithRigidMotionsOfTheScene) {
-  if (GetParam() == BlendMode::LieOrigin) GTEST_SKIP() << "lie-origin decomposes about the world origin";
   RandomGeometry random(300 + static_cast<unsigned>(GetParam()));
+  double largest_deviation = 0.0;
   for (int trial = 0; trial < 20; ++trial) {
     const RandomRig rig = random_rig(random, GetParam(), 4);
     const Mat4 g = random.rigid_motion();
@@ -91,7 +92,12 @@ TEST_P(EveryMode, CommutesWithRigidMotionsOfTheScene) {
     const Vec3 deformed = blend_with(GetParam(), rig.probes, w).apply(x);
     const Vec3 moved_deformed = blend_with(GetParam(), moved, w).apply(linear_part(g) * x + translation_part(g));
     const Vec3 expected = linear_part(g) * deformed + translation_part(g);
-    EXPECT_LT((moved_deformed - expected).norm(), 1e-10) << blend_mode_name(GetParam());
+    largest_deviation = std::max(largest_deviation, (moved_deformed - expected).norm());
+  }
+  if (GetParam() == BlendMode::LieOrigin) {
+    EXPECT_GT(largest_deviation, 1e-3);
+  } else {
+    EXPECT_LT(largest_deviation, 1e-10) << blend_mode_name(GetParam());
   }
 }
 

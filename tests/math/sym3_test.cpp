@@ -98,6 +98,22 @@ TEST(LogSym, NearIdentityIsAccurate) {
   EXPECT_LT((log_sym(Mat3::Identity() + e) - e).norm(), 2e-16);
 }
 
+// A large stretch beside a repeated small one: the trigonometric eigenvalues would be off
+// by sqrt(eps)·1e8 here (found by fuzzing rigs); log must stay at its conditioning.
+TEST(LogSym, LargeSpreadWithARepeatedEigenvalue) {
+  RandomGeometry random(17);
+  for (const Vec3& d : {Vec3(1e8, 1, 1), Vec3(1e12, 1e6, 1), Vec3(10, 1, 1 + 1e-9)}) {
+    const Mat3 s = with_eigenvalues(random, d);
+    const Mat3 log = log_sym(s);
+    ASSERT_TRUE(log.allFinite());
+    Vec3 expected = d.array().log();
+    std::sort(expected.begin(), expected.end(), std::greater<>());
+    const Vec3 got = Eigen::SelfAdjointEigenSolver<Mat3>(log).eigenvalues().reverse();
+    const double condition = d.maxCoeff() / d.minCoeff();
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], expected[k], 1e-13 + 1e-15 * condition) << d.transpose();
+  }
+}
+
 TEST(LogSym, NeverNaNOnSingularInput) {
   const Mat3 s = Vec3(1.0, 0.0, 2.0).asDiagonal();
   EXPECT_TRUE(log_sym(s).allFinite());
