@@ -159,6 +159,15 @@ Affine blend_linear(std::span<const BlendProbe> probes, const BlendWeights& w) {
   return result;
 }
 
+// The value a mode needs of a probe, or an error naming the probe when it has none.
+template <class T>
+T representable(const std::optional<T>& value, std::string_view probe_name, std::string_view why) {
+  if (!value) {
+    throw InputError("probe '" + std::string(probe_name) + "': " + std::string(why) + "; use another blend");
+  }
+  return *value;
+}
+
 }  // namespace
 
 std::optional<BlendMode> parse_blend_mode(std::string_view name) {
@@ -185,38 +194,22 @@ BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters
   const Mat3 rotation = exp_so3(parameters.omega);
   // The rigid part G: x -> R (x - c) + c + t.
   const Vec3 rigid_translation = parameters.centre + parameters.displacement - rotation * parameters.centre;
-  const std::string name(probe_name);
   switch (mode) {
-    case BlendMode::Se3: {
-      const auto twist = log_se3(parameters.omega, rigid_translation);
-      if (!twist) {
-        throw InputError("probe '" + name +
-                         "': the se3 blend has no screw motion for a whole number of turns "
-                         "with a sideways translation; use another blend");
-      }
-      p.twist = *twist;
+    case BlendMode::Se3:
+      p.twist = representable(log_se3(parameters.omega, rigid_translation), probe_name,
+                              "the se3 blend has no screw motion for a whole number of turns with "
+                              "a sideways translation");
       break;
-    }
-    case BlendMode::Log3: {
-      const auto log = log_matrix(p.linear);
-      if (!log) {
-        throw InputError("probe '" + name +
-                         "': its linear part has no real principal logarithm (a half turn?), "
-                         "which the log3 blend needs; use another blend");
-      }
-      p.log_linear = *log;
+    case BlendMode::Log3:
+      p.log_linear = representable(log_matrix(p.linear), probe_name,
+                                   "its linear part has no real principal logarithm (a half turn?), "
+                                   "which the log3 blend needs");
       break;
-    }
-    case BlendMode::Log4: {
-      const auto log = log_matrix(transform);
-      if (!log) {
-        throw InputError("probe '" + name +
-                         "': its transform has no real principal logarithm (a half turn?), "
-                         "which the log4 blend needs; use another blend");
-      }
-      p.log_transform = *log;
+    case BlendMode::Log4:
+      p.log_transform = representable(log_matrix(transform), probe_name,
+                                      "its transform has no real principal logarithm (a half turn?), "
+                                      "which the log4 blend needs");
       break;
-    }
     default:
       break;
   }
