@@ -7,14 +7,14 @@
 // On a shared machine read the `_max` rows (best of the repetitions): other workers only
 // ever slow a run down. items_per_second is points per wall-clock second;
 // points_per_cpu_second divides by the CPU time of the whole process (every TBB thread),
-// so it is the throughput per core even when the cores are shared. The default weights are the rig's defaults,
-// inverse falloff with power 2 and linear normalisation.
+// so it is the throughput per core even when the cores are shared. The weights are the
+// rig's defaults: inverse falloff, power 2, linear normalisation.
 //
 // Names: deform_points/<mode>/threads:<n>; deform_points/lie+all/... adds a mask, one
 // vector attribute and one normal attribute, the deformer's every per-point feature.
 #include <algorithm>
-#include <ctime>
 #include <cstddef>
+#include <ctime>
 #include <numbers>
 #include <random>
 #include <string>
@@ -38,8 +38,12 @@ constexpr unsigned kSeed = 2014;  // Kaji & Liu
 class SceneRandom {
  public:
   explicit SceneRandom(unsigned seed) : engine_(seed) {}
-  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
-  Vec3 vector(double scale) { return {uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale)}; }
+  double uniform(double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(engine_);
+  }
+  Vec3 vector(double scale) {
+    return {uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale)};
+  }
   Vec3 unit_vector() {
     Vec3 v;
     do v = vector(1.0); while (v.norm() < 0.1 || v.norm() > 1.0);
@@ -51,7 +55,8 @@ class SceneRandom {
   // Symmetric positive definite with eigenvalues in [lo, hi].
   Mat3 stretch(double lo, double hi) {
     const Mat3 q = rotation(std::numbers::pi);
-    return q * Vec3(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi)).asDiagonal() * q.transpose();
+    const Vec3 d(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi));
+    return q * d.asDiagonal() * q.transpose();
   }
 
  private:
@@ -72,8 +77,9 @@ Scene make_scene() {
   for (int i = 0; i < kProbes; ++i) {
     const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
                                   random.vector(2.0));
-    const Mat4 pose = make_affine(random.rotation(1.5) * random.stretch(0.7, 1.4) * linear_part(rest),
-                                  translation_part(rest) + random.vector(0.5));
+    const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
+    const Mat4 pose =
+        make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
     scene.probes.push_back(parametrise(rest, pose));
     scene.weight_probes.push_back(
         {translation_part(rest), random.uniform(0.5, 2.0), random.uniform(0.5, 1.5)});
@@ -99,7 +105,9 @@ const Scene& scene() {
 DeformFrame make_frame(BlendMode mode) {
   DeformFrame frame;
   frame.blend = mode;
-  for (const ProbeParameters& p : scene().probes) frame.probes.push_back(prepare_blend_probe(mode, p, "p"));
+  for (const ProbeParameters& p : scene().probes) {
+    frame.probes.push_back(prepare_blend_probe(mode, p, "p"));
+  }
   frame.weight_probes = scene().weight_probes;
   return frame;
 }
@@ -117,22 +125,33 @@ void deform(benchmark::State& state, BlendMode mode, int threads, bool every_fea
   const DeformFrame frame = make_frame(mode);
   const Scene& s = scene();
   std::vector<double> out(3 * kPoints);
-  std::vector<double> vectors = s.vectors, normals = s.normals;
+  std::vector<double> vectors, normals;
   PointBuffers buffers{s.rest, out, {}, {}, {}};
   if (every_feature) {
     buffers.mask = s.mask;
     buffers.vectors = {vectors};
     buffers.normals = {normals};
   }
-  const double cpu_start = process_cpu_seconds();
+  double cpu_seconds = 0.0;
   for (auto _ : state) {
+    if (every_feature) {
+      // Vectors and normals are deformed in place: start each run from the same ones.
+      state.PauseTiming();
+      vectors = s.vectors;
+      normals = s.normals;
+      buffers.vectors = {vectors};
+      buffers.normals = {normals};
+      state.ResumeTiming();
+    }
+    const double cpu_start = process_cpu_seconds();
     deform_points(frame, buffers);
+    cpu_seconds += process_cpu_seconds() - cpu_start;
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
   const double points = static_cast<double>(state.iterations()) * static_cast<double>(kPoints);
   state.SetItemsProcessed(static_cast<std::int64_t>(points));
-  state.counters["points_per_cpu_second"] = points / (process_cpu_seconds() - cpu_start);
+  state.counters["points_per_cpu_second"] = points / cpu_seconds;
 }
 
 double largest(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
@@ -148,7 +167,9 @@ void register_benchmarks() {
           ->ComputeStatistics("max", largest)    // items_per_second: the best run
           ->ComputeStatistics("min", smallest);  // real_time: the best run
     };
-    for (const BlendMode mode : all_blend_modes()) add(std::string(blend_mode_name(mode)), mode, false);
+    for (const BlendMode mode : all_blend_modes()) {
+      add(std::string(blend_mode_name(mode)), mode, false);
+    }
     add("lie+all", BlendMode::Lie, true);
   }
 }

@@ -130,7 +130,9 @@ void LieKernel::generic_weights(const WeightSettings& settings, const Block& blo
   for (Eigen::Index b = 0; b < static_cast<Eigen::Index>(kB); ++b) {
     point_weights(settings, frame_.weight_probes, Vec3(block.x[b], block.y[b], block.z[b]),
                   block.scale[b], scratch.distances, scratch.weights);
-    for (std::size_t i = 0; i < probes_; ++i) w(b, static_cast<Eigen::Index>(i)) = scratch.weights[i];
+    for (std::size_t i = 0; i < probes_; ++i) {
+      w(b, static_cast<Eigen::Index>(i)) = scratch.weights[i];
+    }
   }
 }
 

@@ -10,7 +10,8 @@
 // (tests/deform/lie_kernel_test.cpp holds them to 1e-12 relative on random rigs, with every
 // falloff and normalisation, separate component weights, the mask and the envelope).
 //
-// What makes it fast (best of 5 on 1M points, 8 probes, one core: 3.7M to 7.5M points/s):
+// What makes it fast (bench/cpu_deform, 1M points, 8 probes, one core, best of 15: from
+// 3.7M to 8.5M points/s; 2700 to 1480 instructions a point):
 //  - the probes' data is copied once per call into structure of arrays: weight centre, s·r
 //    and the on-centre distance; ω (3), Y (6 unique entries), t (3), c (3);
 //  - everything runs on blocks of kLieBlock points, one SSE2 lane each (math/lanes.hpp):
@@ -22,10 +23,11 @@
 //    other falloffs and softmax call point_weights per point, exactly as the generic path;
 //  - per point, the closed forms cost one acos, two sincos, two exp, two expm1 and two sqrt.
 // Baseline x86-64 only (SSE2, 2 doubles a vector). AVX2 would double the width of the
-// vector part (about two thirds of the time; the libm calls are the rest) but needs a -march
-// the library does not assume. A build with FMA (-mfma contracts a*b + c) may round the
-// scalar and block forms differently: it keeps the 1e-12 contract, not the last bit.
-// It allocates per kernel (one per call) and per Scratch (one per TBB task), never per point.
+// vector part (a little over half of the time; the libm calls, about 40%, stay scalar) but
+// needs a -march the library does not assume. A build with FMA (-mfma contracts a*b + c)
+// may round the scalar and block forms differently: it keeps the 1e-12 contract, not the
+// last bit. It allocates per kernel (one per call) and per Scratch (one per TBB task),
+// never per point.
 #include <array>
 #include <cstddef>
 #include <span>

@@ -13,10 +13,12 @@
 
 namespace probedeform::detail {
 
-// Points per block of the lie kernel: 8 SSE2 registers of 2 doubles (of 16), so that a
-// sum over the probes keeps a block's lanes in registers; a block's weights (16 doubles
-// per probe and component) stay in L1.
-inline constexpr std::size_t kLanes = 2;
+// Points per block of the lie kernel. Measured on 1M points, 8 probes (bench/cpu_deform,
+// best of 12-24 runs): 2 lanes 6.1M points/s, 4: 8.1M, 8: 8.6M, 16: 7.7M, 32: 7.3M. At 8 a
+// sum over the probes keeps its 4 SSE2 registers of accumulators and the closed forms'
+// intermediate blocks stay small; wider blocks cost more in memory traffic than they save
+// in loop overhead.
+inline constexpr std::size_t kLanes = 8;
 
 // One double per point of a block. Eigen's fixed-size arrays are SSE2 packets, unrolled,
 // with expression templates instead of temporaries.

@@ -5,6 +5,7 @@
 // last bit; kTolerance is the contract.
 #include "deform/lie_kernel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -35,8 +36,8 @@ DeformFrame random_lie_frame(RandomGeometry& random, int probes) {
   return frame;
 }
 
-// Points in [-3, 3]³, the first few exactly on probe centres (the inverse falloff's
-// on-centre rule) and one a hair off a centre.
+// Points in [-3, 3]³, some exactly on probe centres (the inverse falloff's on-centre rule)
+// and one 1e-13 off a centre (inside the rule's 1e-12 r too).
 std::vector<double> random_points(RandomGeometry& random, const DeformFrame& frame, std::size_t n) {
   std::vector<double> xyz(3 * n);
   for (double& v : xyz) v = random.uniform(-3.0, 3.0);
@@ -60,8 +61,9 @@ double relative_difference(const Vec3& actual, const Vec3& expected) {
   double worst = 0.0;
   for (int k = 0; k < 3; ++k) {
     if (actual[k] == expected[k] || (std::isnan(actual[k]) && std::isnan(expected[k]))) continue;
-    worst = std::max(worst, std::abs(actual[k] - expected[k]) / std::max(1.0, expected.norm()));
-    if (std::isnan(worst)) return worst;
+    const double difference = std::abs(actual[k] - expected[k]) / std::max(1.0, expected.norm());
+    if (std::isnan(difference)) return difference;  // NaN on one side only
+    worst = std::max(worst, difference);
   }
   return worst;
 }
@@ -88,7 +90,8 @@ void expect_matches_reference(const DeformFrame& frame, RandomGeometry& random, 
   std::vector<double> expected_vectors = vectors, expected_normals = normals;
   std::vector<double> out(3 * n), expected(3 * n);
   deform_points(frame, {rest, out, mask, {vectors}, {normals}});
-  detail::deform_points_generic(frame, {rest, expected, mask, {expected_vectors}, {expected_normals}});
+  detail::deform_points_generic(frame,
+                                {rest, expected, mask, {expected_vectors}, {expected_normals}});
 
   int failures = 0;
   for (std::size_t i = 0; i < n && failures < 5; ++i) {
@@ -188,8 +191,9 @@ TEST(LieKernel, MatchesGenericBlendOnSmallInputs) {
   for (const int probes : {0, 1, 2}) {
     for (const std::size_t n : {std::size_t{7}, std::size_t{16}, std::size_t{17}}) {
       const DeformFrame frame = random_lie_frame(random, probes);
-      expect_matches_reference(frame, random, n, true,
-                               std::to_string(probes) + " probes, " + std::to_string(n) + " points");
+      expect_matches_reference(
+          frame, random, n, true,
+          std::to_string(probes) + " probes, " + std::to_string(n) + " points");
     }
   }
 }
