@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <numbers>
 #include <random>
 #include <thread>
 
@@ -28,7 +29,7 @@ DeformFrame synthetic_frame(std::size_t probes, BlendMode mode, Falloff falloff,
   frame.weights.rotation.falloff = frame.weights.stretch.falloff = frame.weights.translation.falloff = falloff;
   for (std::size_t i = 0; i < probes; ++i) {
     const Vec3 centre = vector();
-    const Mat3 rotation = Eigen::AngleAxisd(0.8 * unit(random) * 1.9635, vector().normalized()).toRotationMatrix();
+    const Mat3 rotation = Eigen::AngleAxisd(0.5 * std::numbers::pi * unit(random), vector().normalized()).toRotationMatrix();
     const Mat3 stretch = (Vec3::Ones() + 0.3 * vector()).asDiagonal();
     const Mat4 rest = make_affine(Mat3::Identity(), centre);
     const Mat4 pose = make_affine(rotation * stretch, centre + 0.2 * vector());

@@ -1,7 +1,6 @@
 #include "cli/deform_command.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <span>
