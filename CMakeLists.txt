@@ -2,6 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(probedeform VERSION 0.1.0 LANGUAGES CXX)
 
 # Targets (see shared/docs/style.md): probedeform_core (math, weights, rig, deform, io),
+# probedeform_gpu (the Vulkan backend, with probedeform_shaders),
 # probedeform (the CLI), probedeform_tests, bench programs, fuzz targets (clang only).
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -19,6 +20,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Vulkan 1.1 REQUIRED)
 
 add_library(probedeform_warnings INTERFACE)
 target_compile_options(probedeform_warnings INTERFACE
@@ -31,6 +33,7 @@ if(PROBEDEFORM_BUILD_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+add_subdirectory(shaders)
 add_subdirectory(src)
 if(PROBEDEFORM_BUILD_TESTS)
   enable_testing()

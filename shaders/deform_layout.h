@@ -1,0 +1,130 @@
+// The buffer layout of the vertex-deformer shader, in the one place that both GLSL
+// (shaders/*.comp, through GL_GOOGLE_include_directive) and C++ (src/gpu/deform_layout.hpp,
+// which checks sizes and offsets with static_assert) read. Plain scalars and scalar arrays
+// only: every buffer is an array of float, so std430, scalar and C++ layouts agree.
+//
+// Bindings (descriptor set 0, all storage buffers, all float32):
+//   0 rest       3N  input positions x - o, relative to the chunk's origin o
+//   1 deformed   3N  output positions y - o
+//   2 mask       N   mask values (spec constant kHasMask), else a dummy buffer
+//   3 vectors    3N per vector attribute, attribute after attribute: v -> J v, in place
+//   4 normals    3N per normal attribute, the same: n -> J^-T n renormalised, in place
+//   5 frame      probe_count records of kProbeFloats floats, then the curves' (u, f) pairs
+//
+// Every position-like quantity in a probe record (its centre, and the offsets of linear,
+// log4 and the twist of se3) is already relative to o, prepared on the CPU in double, so
+// that a cloud far from the world origin keeps its relative accuracy in float32.
+#ifndef PROBEDEFORM_DEFORM_LAYOUT_H
+#define PROBEDEFORM_DEFORM_LAYOUT_H
+
+#ifdef __cplusplus
+#include <cstdint>
+namespace probedeform::gpu {
+using uint = std::uint32_t;
+#define PROBEDEFORM_CONSTANT inline constexpr
+#else
+#define PROBEDEFORM_CONSTANT const
+#endif
+
+// Bindings.
+PROBEDEFORM_CONSTANT uint kBindingRest = 0u;
+PROBEDEFORM_CONSTANT uint kBindingDeformed = 1u;
+PROBEDEFORM_CONSTANT uint kBindingMask = 2u;
+PROBEDEFORM_CONSTANT uint kBindingVectors = 3u;
+PROBEDEFORM_CONSTANT uint kBindingNormals = 4u;
+PROBEDEFORM_CONSTANT uint kBindingFrame = 5u;
+PROBEDEFORM_CONSTANT uint kBindingCount = 6u;
+
+// Specialisation constant ids. Blend mode, falloff and normalisation take the numbers of
+// the C++ enums BlendMode, Falloff and Normalisation (src/math/blend.hpp,
+// src/weights/weight_settings.hpp), which deform_layout.hpp checks.
+PROBEDEFORM_CONSTANT uint kSpecBlendMode = 0u;
+PROBEDEFORM_CONSTANT uint kSpecFalloffRotation = 1u;
+PROBEDEFORM_CONSTANT uint kSpecFalloffStretch = 2u;
+PROBEDEFORM_CONSTANT uint kSpecFalloffTranslation = 3u;
+PROBEDEFORM_CONSTANT uint kSpecNormalisationRotation = 4u;
+PROBEDEFORM_CONSTANT uint kSpecNormalisationStretch = 5u;
+PROBEDEFORM_CONSTANT uint kSpecNormalisationTranslation = 6u;
+PROBEDEFORM_CONSTANT uint kSpecComponentsEqual = 7u;  // bool: one weight ramp serves all three
+PROBEDEFORM_CONSTANT uint kSpecHasMask = 8u;          // bool: binding 2 holds a mask
+PROBEDEFORM_CONSTANT uint kSpecWorkgroupSize = 9u;    // local_size_x
+// Optional, for llvmpipe (shared/docs/lavapipe.md; shaders/deform_points.comp measures
+// them): their defaults are always correct, setting them makes the kernel about 10x faster
+// there. llvmpipe reads a storage buffer with one scalar read only in straight-line code at
+// an index of constants and push constants (inside any loop every read goes lane by lane,
+// and a loop that runs zero times still runs once, masked), and runs both sides of every
+// branch on a push constant.
+//   kSpecUnrolledProbes: k in 1 .. kMaxUnrolledProbes runs the k probes as straight-line
+//     code; probe_count = k is then a precondition (broken: NaN positions). Set it to the
+//     rig's probe count. 0 (default), or more than the maximum: a loop over probe_count.
+//   kSpecSquarePowers: bit k set says ramp k's power (0 rotation, 1 stretch, 2 translation)
+//     is exactly 2 (default 0: the shader tests power per dispatch, paying a pow).
+//   kSpecAttributes: bool, default true; false compiles out the vector and normal loops
+//     (vector_count and normal_count are then ignored).
+PROBEDEFORM_CONSTANT uint kSpecUnrolledProbes = 10u;
+PROBEDEFORM_CONSTANT uint kSpecSquarePowers = 11u;
+PROBEDEFORM_CONSTANT uint kSpecAttributes = 12u;
+PROBEDEFORM_CONSTANT uint kMaxUnrolledProbes = 32u;
+// The curve falloff reads at most this many (u, f) points per curve (curve_count); a longer
+// curve gives NaN positions.
+PROBEDEFORM_CONSTANT uint kMaxCurvePoints = 16u;
+
+PROBEDEFORM_CONSTANT uint kBlendLie = 0u;
+PROBEDEFORM_CONSTANT uint kBlendLieOrigin = 1u;
+PROBEDEFORM_CONSTANT uint kBlendSe3 = 2u;
+PROBEDEFORM_CONSTANT uint kBlendLog3 = 3u;
+PROBEDEFORM_CONSTANT uint kBlendLog4 = 4u;
+PROBEDEFORM_CONSTANT uint kBlendQuat = 5u;
+PROBEDEFORM_CONSTANT uint kBlendDq = 6u;
+PROBEDEFORM_CONSTANT uint kBlendLinear = 7u;
+
+PROBEDEFORM_CONSTANT uint kFalloffInverse = 0u;
+PROBEDEFORM_CONSTANT uint kFalloffCutoff = 1u;
+PROBEDEFORM_CONSTANT uint kFalloffCurve = 2u;
+
+PROBEDEFORM_CONSTANT uint kNormalisationLinear = 0u;
+PROBEDEFORM_CONSTANT uint kNormalisationCap = 1u;
+PROBEDEFORM_CONSTANT uint kNormalisationNone = 2u;
+PROBEDEFORM_CONSTANT uint kNormalisationSoftmax = 3u;
+
+// One probe's record in the frame buffer: offsets in floats. Symmetric 3x3 matrices are 6
+// floats (xx, yy, zz, xy, xz, yz); general 3x3 matrices 9 floats, row-major; quaternions
+// (x, y, z, w).
+PROBEDEFORM_CONSTANT uint kProbeCentre = 0u;          // 3: c_i - o (weights and blend centre)
+PROBEDEFORM_CONSTANT uint kProbeRadius = 3u;          // r_i
+PROBEDEFORM_CONSTANT uint kProbeStrength = 4u;        // s_i
+PROBEDEFORM_CONSTANT uint kProbeStrengthRadius = 5u;  // s_i r_i: the inverse falloff's numerator
+PROBEDEFORM_CONSTANT uint kProbeOnCentre = 6u;        // (kOnCentreDistance r_i)²
+PROBEDEFORM_CONSTANT uint kProbeDisplacement = 7u;    // 3: t_i
+PROBEDEFORM_CONSTANT uint kProbeStretch = 10u;        // 6: Y_i (lie, lie-origin, se3) or S_i - I (quat, dq)
+PROBEDEFORM_CONSTANT uint kProbeModeData = 16u;       // 12, by blend mode:
+//   lie         ω_i (3)
+//   lie-origin  ω_i (3), then T(A_i) (3): the probe's A_i(0) in world coordinates; the
+//               shader adds (J - I) o, since this mode is not equivariant under translation
+//   se3         twist ω (3), then u (3) of the rigid part, conjugated to the chunk's origin
+//   log3        log Â_i (9)
+//   log4        rows 0-2 of log A_i (12; row 3 is 0), conjugated to the chunk's origin
+//   quat        q_i (4), w >= 0
+//   dq          real part (4), then dual part (4) of G_i, conjugated to the chunk's origin
+//   linear      Â_i - I (9), then T(A_i) (3), conjugated to the chunk's origin
+PROBEDEFORM_CONSTANT uint kProbeFloats = 32u;         // record stride (28 used)
+
+// Push constants: what changes per dispatch besides the frame buffer.
+struct DeformPush {
+  uint point_count;      // N of this chunk
+  uint probe_count;
+  uint vector_count;     // attributes in binding 3
+  uint normal_count;     // attributes in binding 4
+  float envelope;        // the rig's envelope, scales every weight
+  float power[3];        // falloff power: rotation, stretch, translation ramps
+  uint curve_offset[3];  // where each ramp's curve starts in the frame buffer (floats)
+  uint curve_count[3];   // (u, f) points in each ramp's curve
+  float origin[3];       // o itself: lie-origin blends about the world origin
+};
+
+#ifdef __cplusplus
+}  // namespace probedeform::gpu
+#endif
+#undef PROBEDEFORM_CONSTANT
+
+#endif  // PROBEDEFORM_DEFORM_LAYOUT_H

@@ -1,0 +1,216 @@
+// The vertex deformer on the device: the float32 twin of deform_points in
+// src/deform/vertex_deformer.cpp (blended_map, apply_map, transform_normal), for every blend
+// mode, falloff and normalisation. One invocation per point; buffers, specialisation
+// constants and push constants as deform_layout.h lays them out.
+//
+// Per point: the weights' pass 1 over the probes (normalisation sums, weights.glsl), pass 2
+// (each probe's final weights, accumulated by blend.glsl), the closed forms of the blend
+// mode, then x' = J x + offset, vectors v -> J v, normals n -> J^-T n renormalised.
+//
+// Written for llvmpipe (shared/docs/lavapipe.md) as much as for GPUs: no early return (a
+// point past the end loads the last point and only its stores are skipped, or llvmpipe
+// turns every load into a per-lane gather); every choice the rig fixes is a specialisation
+// constant, so its branches fold away, and what varies per point is a select. llvmpipe
+// reads a storage buffer with one scalar read only in straight-line code at an index made
+// of constants and push constants: inside any loop every read goes lane by lane, and both
+// sides of a branch on a push constant run. Hence the optional specialisation constants
+// kSpecUnrolledProbes (straight-line passes over the probes), kSpecSquarePowers (no pow
+// for p = 2) and kSpecAttributes (no attribute loops); with all three set, 8 probes, the lie
+// blend measured 40-60M points/s on 2 threads (Zen 5, shared machine, workgroups of 256;
+// 64 is 25% slower), linear 60-97M; with none set, 4-6M.
+#version 450
+#extension GL_GOOGLE_include_directive : require
+
+#include "deform_layout.h"
+
+layout(local_size_x_id = kSpecWorkgroupSize) in;
+
+// Blend mode, falloffs and normalisations take the numbers of the C++ enums (deform_layout.h).
+layout(constant_id = kSpecBlendMode) const uint kBlendMode = kBlendLie;
+layout(constant_id = kSpecFalloffRotation) const uint kFalloffRotation = kFalloffInverse;
+layout(constant_id = kSpecFalloffStretch) const uint kFalloffStretch = kFalloffInverse;
+layout(constant_id = kSpecFalloffTranslation) const uint kFalloffTranslation = kFalloffInverse;
+layout(constant_id = kSpecNormalisationRotation) const uint kNormalisationRotation = kNormalisationLinear;
+layout(constant_id = kSpecNormalisationStretch) const uint kNormalisationStretch = kNormalisationLinear;
+layout(constant_id = kSpecNormalisationTranslation) const uint kNormalisationTranslation = kNormalisationLinear;
+layout(constant_id = kSpecComponentsEqual) const bool kComponentsEqual = true;
+layout(constant_id = kSpecHasMask) const bool kHasMask = false;
+layout(constant_id = kSpecUnrolledProbes) const uint kUnrolledProbes = 0u;
+layout(constant_id = kSpecSquarePowers) const uint kSquarePowers = 0u;
+layout(constant_id = kSpecAttributes) const bool kAttributes = true;
+
+layout(std430, set = 0, binding = kBindingRest) restrict readonly buffer RestBuffer { float rest[]; };
+layout(std430, set = 0, binding = kBindingDeformed) restrict writeonly buffer DeformedBuffer { float deformed[]; };
+layout(std430, set = 0, binding = kBindingMask) restrict readonly buffer MaskBuffer { float mask[]; };
+layout(std430, set = 0, binding = kBindingVectors) restrict buffer VectorBuffer { float vectors[]; };
+layout(std430, set = 0, binding = kBindingNormals) restrict buffer NormalBuffer { float normals[]; };
+layout(std430, set = 0, binding = kBindingFrame) restrict readonly buffer FrameBuffer { float frame[]; };
+
+layout(push_constant) uniform PushConstants { DeformPush push; };
+
+#include "blend.glsl"
+#include "weights.glsl"
+
+// The ramp of component k (0 rotation, 1 stretch, 2 translation).
+Ramp component_ramp(uint falloff, uint normalisation, uint k) {
+  return Ramp(falloff, normalisation, (kSquarePowers & (1u << k)) != 0u, push.power[k],
+              push.curve_offset[k], push.curve_count[k]);
+}
+
+// The point and the passes' running state, global so that the per-probe steps below can be
+// called once per probe of the unrolled part (private to the invocation, like locals).
+vec3 g_x;
+Ramp g_ramp_rotation, g_ramp_stretch, g_ramp_translation;
+RampSums g_sums_rotation, g_sums_stretch, g_sums_translation;
+RampNormaliser g_normaliser_rotation, g_normaliser_stretch, g_normaliser_translation;
+BlendSums g_blend;
+
+// |x - c_p|², which pass 1 computes and pass 2 reuses.
+float probe_squared_distance(WeightProbe probe) {
+  const vec3 dx = g_x - probe.centre;
+  return dot(dx, dx);
+}
+
+// Pass 1, probe p: what normalisation needs; returns the squared distance.
+float pass_1_probe(uint p) {
+  const WeightProbe probe = load_weight_probe(p * kProbeFloats);
+  const float d2 = probe_squared_distance(probe);
+  bool on_centre;
+  float d2_floored = floored_squared_distance(g_ramp_rotation, probe, d2, on_centre);
+  ramp_sums_add(g_sums_rotation, g_ramp_rotation,
+                falloff_weight(g_ramp_rotation, probe, d2_floored), on_centre, p);
+  if (!kComponentsEqual) {
+    d2_floored = floored_squared_distance(g_ramp_stretch, probe, d2, on_centre);
+    ramp_sums_add(g_sums_stretch, g_ramp_stretch,
+                  falloff_weight(g_ramp_stretch, probe, d2_floored), on_centre, p);
+    d2_floored = floored_squared_distance(g_ramp_translation, probe, d2, on_centre);
+    ramp_sums_add(g_sums_translation, g_ramp_translation,
+                  falloff_weight(g_ramp_translation, probe, d2_floored), on_centre, p);
+  }
+  return d2;
+}
+
+// Pass 2, probe p at squared distance d2: its final weights, straight into the blend's sums.
+void pass_2_probe(uint p, float d2) {
+  const uint base = p * kProbeFloats;
+  const WeightProbe probe = load_weight_probe(base);
+  bool on_centre;  // known from pass 1
+  float d2_floored = floored_squared_distance(g_ramp_rotation, probe, d2, on_centre);
+  const float w_rotation = ramp_weight(g_ramp_rotation, g_normaliser_rotation,
+                                       falloff_weight(g_ramp_rotation, probe, d2_floored), p);
+  float w_stretch = w_rotation;
+  float w_translation = w_rotation;
+  if (!kComponentsEqual) {
+    d2_floored = floored_squared_distance(g_ramp_stretch, probe, d2, on_centre);
+    w_stretch = ramp_weight(g_ramp_stretch, g_normaliser_stretch,
+                            falloff_weight(g_ramp_stretch, probe, d2_floored), p);
+    d2_floored = floored_squared_distance(g_ramp_translation, probe, d2, on_centre);
+    w_translation = ramp_weight(g_ramp_translation, g_normaliser_translation,
+                                falloff_weight(g_ramp_translation, probe, d2_floored), p);
+  }
+  blend_accumulate(g_blend, base, probe.centre, w_rotation, w_stretch, w_translation);
+}
+
+// With kUnrolledProbes = k in 1 .. kMaxUnrolledProbes, the passes are loops of exactly k
+// trips that the driver unrolls into straight-line code, so that every record read is at a
+// constant index: one scalar read on llvmpipe. probe_count = k is then a precondition. NIR
+// unrolls a loop of constant trip count only while it is small, unless the loop indexes a
+// local array of exactly that length with its counter: g_squared_distance, pass 1's
+// distances kept for pass 2, is that array. With 0 (or more than the maximum) one loop
+// runs over probe_count probes: right for any count, but on llvmpipe every read in a loop
+// goes lane by lane, and a loop that runs zero times still runs its body once, masked.
+// Hence all or nothing, not an unrolled head and a looping tail.
+const uint kUnrolled = kUnrolledProbes <= kMaxUnrolledProbes ? kUnrolledProbes : 0u;
+float g_squared_distance[kUnrolled > 0u ? kUnrolled : 1u];
+
+// A curve longer than the curve falloff reads (kMaxCurvePoints).
+bool curve_too_long(Ramp ramp) {
+  return ramp.falloff == kFalloffCurve && ramp.curve_count > kMaxCurvePoints;
+}
+
+// J^-T n renormalised (transform_normal): the cofactor matrix is det(J) J^-T, so only det's
+// sign matters; a zero result stays zero.
+vec3 transform_normal(mat3 j, vec3 n) {
+  const vec3 c0 = cross(j[1], j[2]), c1 = cross(j[2], j[0]), c2 = cross(j[0], j[1]);
+  const vec3 result = n.x * c0 + n.y * c1 + n.z * c2;
+  const float length2 = dot(result, result);
+  const float sign = dot(j[0], c0) < 0.0 ? -1.0 : 1.0;
+  return result * (length2 > 0.0 ? sign * inversesqrt(length2) : 0.0);
+}
+
+void main() {
+  const uint point_count = push.point_count;
+  // A 2D dispatch (for more than 65535 workgroups) numbers points row by row.
+  const uint gid = gl_GlobalInvocationID.x + gl_GlobalInvocationID.y * (gl_NumWorkGroups.x * gl_WorkGroupSize.x);
+  const bool in_range = gid < point_count;
+  const uint i = min(gid, max(point_count, 1u) - 1u);
+
+  const vec3 x = vec3(rest[3u * i], rest[3u * i + 1u], rest[3u * i + 2u]);
+  g_x = x;
+  // point_scale: clamp(mask, 0, 1) times the envelope.
+  const float scale = kHasMask ? clamp(mask[i], 0.0, 1.0) * push.envelope : push.envelope;
+
+  // With equal components the rotation ramp serves all three (blended_map).
+  g_ramp_rotation = component_ramp(kFalloffRotation, kNormalisationRotation, 0u);
+  g_ramp_stretch = component_ramp(kFalloffStretch, kNormalisationStretch, 1u);
+  g_ramp_translation = component_ramp(kFalloffTranslation, kNormalisationTranslation, 2u);
+
+  // Pass 1: what normalisation needs.
+  g_sums_rotation = ramp_sums_init();
+  g_sums_stretch = ramp_sums_init();
+  g_sums_translation = ramp_sums_init();
+  if (kUnrolled == 0u) {
+    for (uint p = 0u; p < push.probe_count; ++p) pass_1_probe(p);
+  }
+  for (uint p = 0u; p < kUnrolled; ++p) g_squared_distance[p] = pass_1_probe(p);
+
+  // Pass 2: each probe's final weights, accumulated by the blend.
+  g_normaliser_rotation = ramp_normaliser(g_ramp_rotation, g_sums_rotation, scale);
+  g_normaliser_stretch = ramp_normaliser(g_ramp_stretch, g_sums_stretch, scale);
+  g_normaliser_translation = ramp_normaliser(g_ramp_translation, g_sums_translation, scale);
+  g_blend = blend_sums_init();
+  if (kUnrolled == 0u) {
+    for (uint p = 0u; p < push.probe_count; ++p) {
+      pass_2_probe(p, probe_squared_distance(load_weight_probe(p * kProbeFloats)));
+    }
+  }
+  for (uint p = 0u; p < kUnrolled; ++p) pass_2_probe(p, g_squared_distance[p]);
+  const Affine map = blend_finish(g_blend, vec3(push.origin[0], push.origin[1], push.origin[2]));
+
+  // apply_map: the position, then each vector and normal attribute (attribute after
+  // attribute, 3N floats each). A broken precondition (probe_count is not kUnrolledProbes,
+  // a curve too long) shows as NaN positions, not as a quietly wrong deformation.
+  bool broken = kUnrolled != 0u && push.probe_count != kUnrolled;
+  broken = broken || curve_too_long(g_ramp_rotation);
+  if (!kComponentsEqual) {
+    broken = broken || curve_too_long(g_ramp_stretch) || curve_too_long(g_ramp_translation);
+  }
+  const vec3 y = broken ? vec3(uintBitsToFloat(0x7fc00000u)) : map.linear * x + map.offset;
+  if (in_range) {
+    deformed[3u * i] = y.x;
+    deformed[3u * i + 1u] = y.y;
+    deformed[3u * i + 2u] = y.z;
+  }
+  // A loop that runs zero times still costs llvmpipe one masked pass of its body, reads and
+  // writes lane by lane: kAttributes = false removes both loops.
+  if (kAttributes) {
+    for (uint k = 0u; k < push.vector_count; ++k) {
+      const uint at = 3u * (k * point_count + i);
+      const vec3 v = map.linear * vec3(vectors[at], vectors[at + 1u], vectors[at + 2u]);
+      if (in_range) {
+        vectors[at] = v.x;
+        vectors[at + 1u] = v.y;
+        vectors[at + 2u] = v.z;
+      }
+    }
+    for (uint k = 0u; k < push.normal_count; ++k) {
+      const uint at = 3u * (k * point_count + i);
+      const vec3 n = transform_normal(map.linear, vec3(normals[at], normals[at + 1u], normals[at + 2u]));
+      if (in_range) {
+        normals[at] = n.x;
+        normals[at + 1u] = n.y;
+        normals[at + 2u] = n.z;
+      }
+    }
+  }
+}

@@ -1,0 +1,166 @@
+// Per-point probe weights in float32: the GLSL twin of src/weights/point_weights.cpp
+// (falloff_weights, normalise_weights, evaluate_curve; the scale step of point_weights).
+//
+// The C++ keeps a weight vector per point; a shader cannot, for the probe count is a push
+// constant. So each ramp is evaluated twice over the probes: pass 1 (ramp_sums_add) gathers
+// what normalisation needs (Σw; the running maximum and Σ exp(w - max) for softmax; the
+// first on-centre probe of the inverse falloff), pass 2 (ramp_weight) recomputes each raw
+// weight from the squared distance and normalises it on the fly, for the blend to
+// accumulate. What both passes read of a probe is in WeightProbe.
+//
+// Expects the including shader to declare the float array `frame` (the frame buffer) and
+// deform_layout.h's constants.
+#ifndef PROBEDEFORM_WEIGHTS_GLSL
+#define PROBEDEFORM_WEIGHTS_GLSL
+
+#include "scalar.glsl"
+
+// The smallest normal float: an on-centre threshold (1e-12 r)² below it (r < 1.1e-7) would
+// flush to 0 on devices without denormals, and a point exactly on the centre (d² = 0) would
+// escape the rule; flooring it keeps d² = 0 on-centre, as in double.
+const float kFloatMinNormal = 1.17549435e-38;
+
+// One ramp's settings: falloff and normalisation are specialisation constants (so every
+// branch on them folds away), power and the curve come from the push constants.
+struct Ramp {
+  uint falloff;
+  uint normalisation;
+  bool square_power;  // specialisation constant: power is known to be 2
+  float power;
+  uint curve_offset;  // in floats, into `frame`
+  uint curve_count;   // (u, f) points, >= 1 for the curve falloff
+};
+
+// What the weights read of probe i's record.
+struct WeightProbe {
+  vec3 centre;            // c_i - o
+  float radius;           // r_i
+  float strength;         // s_i
+  float strength_radius;  // s_i r_i
+  float on_centre;        // max((1e-12 r_i)², kFloatMinNormal)
+};
+
+WeightProbe load_weight_probe(uint base) {
+  WeightProbe p;
+  p.centre = vec3(frame[base + kProbeCentre], frame[base + kProbeCentre + 1u],
+                  frame[base + kProbeCentre + 2u]);
+  p.radius = frame[base + kProbeRadius];
+  p.strength = frame[base + kProbeStrength];
+  p.strength_radius = frame[base + kProbeStrengthRadius];
+  p.on_centre = max(frame[base + kProbeOnCentre], kFloatMinNormal);
+  return p;
+}
+
+// f(u) of a curve: piecewise linear through its (u, f) points, clamped to the end values
+// (evaluate_curve). Segment by segment, so that a point takes the lerp of the segment whose
+// upper end is the first u_j > u, and f_j exactly at an interior u_j. Straight-line code for
+// kMaxCurvePoints points (a loop inside the probe loops would keep the driver from
+// unrolling those, see deform_points.comp), at indices clamped to the curve: a segment past
+// its end repeats the last point, where u > u_lo fails or f is f_last already, so it changes
+// nothing. Longer curves are a precondition failure (deform_points.comp makes them NaN).
+#define PROBEDEFORM_CURVE_SEGMENT(J)                                          \
+  {                                                                           \
+    const uint at = offset + 2u * min((J), last);                             \
+    const float u_hi = frame[at];                                             \
+    const float f_hi = frame[at + 1u];                                        \
+    const float s = (u - u_lo) / (u_hi - u_lo);                               \
+    f = u > u_lo ? (u >= u_hi ? f_hi : f_lo + s * (f_hi - f_lo)) : f;         \
+    u_lo = u_hi;                                                              \
+    f_lo = f_hi;                                                              \
+  }
+
+float evaluate_curve(uint offset, uint count, float u) {
+  const uint last = max(count, 1u) - 1u;
+  float u_lo = frame[offset];
+  float f_lo = frame[offset + 1u];
+  float f = f_lo;  // u <= u_0
+  PROBEDEFORM_CURVE_SEGMENT(1u) PROBEDEFORM_CURVE_SEGMENT(2u) PROBEDEFORM_CURVE_SEGMENT(3u)
+  PROBEDEFORM_CURVE_SEGMENT(4u) PROBEDEFORM_CURVE_SEGMENT(5u) PROBEDEFORM_CURVE_SEGMENT(6u)
+  PROBEDEFORM_CURVE_SEGMENT(7u) PROBEDEFORM_CURVE_SEGMENT(8u) PROBEDEFORM_CURVE_SEGMENT(9u)
+  PROBEDEFORM_CURVE_SEGMENT(10u) PROBEDEFORM_CURVE_SEGMENT(11u) PROBEDEFORM_CURVE_SEGMENT(12u)
+  PROBEDEFORM_CURVE_SEGMENT(13u) PROBEDEFORM_CURVE_SEGMENT(14u) PROBEDEFORM_CURVE_SEGMENT(15u)
+  return f;
+}
+#undef PROBEDEFORM_CURVE_SEGMENT
+
+// The raw falloff weight of one probe at squared distance d2 (falloff_weights' loops). For
+// the inverse falloff d2 must come floored at p.on_centre (floored_squared_distance), so
+// that the weight stays finite however close the point is to a centre.
+float falloff_weight(Ramp ramp, WeightProbe p, float d2) {
+  // Unless the specialisation constant says so, p = 2 is a select between both forms: the
+  // pow is paid for even then.
+  const bool square = ramp.square_power || ramp.power == 2.0;
+  if (ramp.falloff == kFalloffInverse) {
+    // d^-p from d² without a square root in the default p = 2.
+    return square ? p.strength_radius / d2
+                  : p.strength_radius * pow_accurate(d2, -0.5 * ramp.power);
+  }
+  if (ramp.falloff == kFalloffCutoff) {
+    const float d = sqrt(d2);
+    // Floored so that pow_accurate sees a normal x; d >= r is discarded anyway.
+    const float x = max((p.radius - d) / p.radius, kFloatMinNormal);
+    return d < p.radius ? p.strength * (square ? x * x : pow_accurate(x, ramp.power)) : 0.0;
+  }
+  return p.strength * evaluate_curve(ramp.curve_offset, ramp.curve_count, sqrt(d2) / p.radius);
+}
+
+// Pass 1's sums of one ramp.
+struct RampSums {
+  float total;    // linear, cap: Σ w; softmax: Σ exp(w - largest)
+  float largest;  // softmax: max w so far
+  uint hit;       // inverse: the first probe with d < 1e-12 r, or 0xffffffff
+};
+
+RampSums ramp_sums_init() { return RampSums(0.0, uintBitsToFloat(0xff800000u), 0xffffffffu); }
+
+// The squared distance floored at the on-centre threshold, and whether it was below it
+// (then probe i takes the weight alone, if it is the first such probe).
+float floored_squared_distance(Ramp ramp, WeightProbe p, float d2, out bool on_centre) {
+  on_centre = ramp.falloff == kFalloffInverse && d2 < p.on_centre;
+  return ramp.falloff == kFalloffInverse ? max(d2, p.on_centre) : d2;
+}
+
+// Probe i's share of the sums.
+void ramp_sums_add(inout RampSums s, Ramp ramp, float raw, bool on_centre, uint i) {
+  if (ramp.falloff == kFalloffInverse) s.hit = min(s.hit, on_centre ? i : 0xffffffffu);
+  if (ramp.normalisation == kNormalisationLinear || ramp.normalisation == kNormalisationCap) {
+    s.total += raw;
+  } else if (ramp.normalisation == kNormalisationSoftmax) {
+    // Online softmax: Σ exp(w - max) rescaled whenever the maximum moves, one exp a probe.
+    // The first probe meets largest = -inf: e = 0 (or 1e-38), total = 1.
+    const float e = exp_accurate(-abs(raw - s.largest));
+    const bool larger = raw > s.largest;
+    s.total = larger ? s.total * e + 1.0 : s.total + e;
+    s.largest = max(s.largest, raw);
+  }
+}
+
+// What pass 2 needs to turn a raw weight into the final one: w = raw · factor (softmax:
+// exp(raw - largest) · factor), or, at an on-centre point, scale for the hit probe and 0
+// for the others (normalisation skipped). scale = clamp(mask, 0, 1) · envelope.
+struct RampNormaliser {
+  float factor;
+  float largest;
+  uint hit;
+  float scale;
+};
+
+RampNormaliser ramp_normaliser(Ramp ramp, RampSums s, float scale) {
+  float divisor = 1.0;  // none
+  if (ramp.normalisation == kNormalisationLinear) divisor = s.total > 0.0 ? s.total : 1.0;
+  if (ramp.normalisation == kNormalisationCap) divisor = s.total > 1.0 ? s.total : 1.0;
+  if (ramp.normalisation == kNormalisationSoftmax) divisor = s.total;
+  // At a hit, every other weight is 0; total may be inf or NaN then, hence the select.
+  const float factor = s.hit != 0xffffffffu ? 0.0 : scale / divisor;
+  return RampNormaliser(factor, s.largest, s.hit, scale);
+}
+
+// Probe i's final weight.
+float ramp_weight(Ramp ramp, RampNormaliser n, float raw, uint i) {
+  const float normalised = ramp.normalisation == kNormalisationSoftmax
+                               ? exp_accurate(raw - n.largest) * n.factor
+                               : raw * n.factor;
+  return (ramp.falloff == kFalloffInverse && i == n.hit) ? n.scale : normalised;
+}
+
+#endif  // PROBEDEFORM_WEIGHTS_GLSL
