@@ -1,0 +1,59 @@
+#include "gpu/compute_device.hpp"
+
+#include <vector>
+
+#include "gpu/vulkan_error.hpp"
+
+namespace probedeform::gpu {
+
+ComputeDevice::ComputeDevice(const DeviceCandidate& candidate)
+    : physical_(candidate.device), queue_family_(candidate.queue_family), name_(candidate.report.name) {
+  vkGetPhysicalDeviceProperties(physical_, &properties_);
+  vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
+  std::uint32_t family_count = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(physical_, &family_count, nullptr);
+  std::vector<VkQueueFamilyProperties> families(family_count);
+  vkGetPhysicalDeviceQueueFamilyProperties(physical_, &family_count, families.data());
+  timestamp_bits_ = families[queue_family_].timestampValidBits;
+
+  const float priority = 1.0f;
+  VkDeviceQueueCreateInfo queue{};
+  queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+  queue.queueFamilyIndex = queue_family_;
+  queue.queueCount = 1;
+  queue.pQueuePriorities = &priority;
+  VkDeviceCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+  info.queueCreateInfoCount = 1;
+  info.pQueueCreateInfos = &queue;
+  check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
+  vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+}
+
+ComputeDevice::~ComputeDevice() {
+  if (device_ != VK_NULL_HANDLE) {
+    vkDeviceWaitIdle(device_);
+    vkDestroyDevice(device_, nullptr);
+  }
+}
+
+std::uint32_t ComputeDevice::memory_type(std::uint32_t type_bits, HostAccess access) const {
+  constexpr VkMemoryPropertyFlags required =
+      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  const VkMemoryPropertyFlags preferred = access == HostAccess::Write
+                                              ? VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT
+                                              : VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+  std::uint32_t fallback = ~0u;
+  for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+    const VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
+    if ((type_bits & (1u << i)) == 0 || (flags & required) != required) continue;
+    if ((flags & preferred) == preferred) return i;
+    if (fallback == ~0u) fallback = i;
+  }
+  if (fallback == ~0u) {
+    throw VulkanError("Vulkan: " + name_ + " has no host-visible, host-coherent memory for buffers");
+  }
+  return fallback;
+}
+
+}  // namespace probedeform::gpu

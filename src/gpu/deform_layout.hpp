@@ -1,0 +1,42 @@
+#pragma once
+// The shader's buffer layout (shaders/deform_layout.h, shared with GLSL) seen from C++,
+// with the checks that keep the two languages in step.
+#include <cstddef>
+
+#include "deform_layout.h"
+#include "math/blend.hpp"
+#include "weights/weight_settings.hpp"
+
+namespace probedeform::gpu {
+
+// std430 / push-constant offsets of DeformPush: every member is 4-byte scalars.
+static_assert(sizeof(DeformPush) == 68);
+static_assert(offsetof(DeformPush, envelope) == 16);
+static_assert(offsetof(DeformPush, power) == 20);
+static_assert(offsetof(DeformPush, curve_offset) == 32);
+static_assert(offsetof(DeformPush, curve_count) == 44);
+static_assert(offsetof(DeformPush, origin) == 56);
+
+// The shader's numbering of modes is the C++ enums'.
+static_assert(kBlendLie == static_cast<uint>(BlendMode::Lie));
+static_assert(kBlendLieOrigin == static_cast<uint>(BlendMode::LieOrigin));
+static_assert(kBlendSe3 == static_cast<uint>(BlendMode::Se3));
+static_assert(kBlendLog3 == static_cast<uint>(BlendMode::Log3));
+static_assert(kBlendLog4 == static_cast<uint>(BlendMode::Log4));
+static_assert(kBlendQuat == static_cast<uint>(BlendMode::Quat));
+static_assert(kBlendDq == static_cast<uint>(BlendMode::Dq));
+static_assert(kBlendLinear == static_cast<uint>(BlendMode::Linear));
+static_assert(kFalloffInverse == static_cast<uint>(Falloff::Inverse));
+static_assert(kFalloffCutoff == static_cast<uint>(Falloff::Cutoff));
+static_assert(kFalloffCurve == static_cast<uint>(Falloff::Curve));
+static_assert(kNormalisationLinear == static_cast<uint>(Normalisation::Linear));
+static_assert(kNormalisationCap == static_cast<uint>(Normalisation::Cap));
+static_assert(kNormalisationNone == static_cast<uint>(Normalisation::None));
+static_assert(kNormalisationSoftmax == static_cast<uint>(Normalisation::Softmax));
+
+// The record's fields fit its stride, in order.
+static_assert(kProbeDisplacement + 3 <= kProbeStretch);
+static_assert(kProbeStretch + 6 <= kProbeModeData);
+static_assert(kProbeModeData + 12 <= kProbeFloats);
+
+}  // namespace probedeform::gpu

@@ -1,0 +1,452 @@
+#include "gpu/gpu_deformer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <chrono>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "gpu/compute_device.hpp"
+#include "gpu/deform_layout.hpp"
+#include "gpu/deform_pipeline.hpp"
+#include "gpu/device_selection.hpp"
+#include "gpu/mapped_buffer.hpp"
+#include "gpu/probe_records.hpp"
+#include "gpu/vulkan_error.hpp"
+#include "gpu/vulkan_instance.hpp"
+#include "util/error.hpp"
+
+namespace probedeform::gpu {
+
+namespace {
+
+// Chunks in flight: the host fills one while the device blends the next and the one after
+// waits its turn, so neither side idles on the other.
+constexpr std::size_t kSlots = 3;
+
+// Invocations per workgroup, where the device allows (Vulkan guarantees 128): on lavapipe
+// 256 measured about 25% faster than 64, and 1024 no faster than 256.
+constexpr std::uint32_t kPreferredWorkgroupSize = 256;
+
+// Points per chunk unless asked otherwise: 2M points is 24 MB of positions per buffer, so a
+// dispatch's 55-75 µs overhead on lavapipe is nothing, three slots stay under ~200 MB with
+// a few attributes, and the first chunk's upload is short before the device starts.
+constexpr std::size_t kDefaultChunkPoints = std::size_t{1} << 21;
+
+// Points per TBB task in the host's conversions.
+constexpr std::size_t kConvertGrain = std::size_t{1} << 15;
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct Chunk {
+  std::size_t first = 0;
+  std::size_t count = 0;
+  Vec3 origin = Vec3::Zero();  // the chunk's first point: every point is within the cloud's extent of it
+};
+
+template <class Body>
+void parallel_points(std::size_t count, Body body) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, kConvertGrain),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      for (std::size_t i = range.begin(); i < range.end(); ++i) body(i);
+                    });
+}
+
+// The shader reads a curve's points as straight-line code, so it takes a bounded number.
+void check_curves(const DeformFrame& frame) {
+  for (const WeightSettings* ramp : {&frame.weights.rotation, &frame.weights.stretch, &frame.weights.translation}) {
+    if (ramp->falloff == Falloff::Curve && ramp->curve.size() > kMaxCurvePoints) {
+      throw UnsupportedError("weights.curve: " + std::to_string(ramp->curve.size()) +
+                             " points; the Vulkan backend takes at most " + std::to_string(kMaxCurvePoints) +
+                             " (use --backend cpu)");
+    }
+  }
+}
+
+}  // namespace
+
+// One chunk's buffers and the commands that blend it.
+struct Slot {
+  MappedBuffer rest, deformed, mask, vectors, normals, frame;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  VkCommandBuffer commands = VK_NULL_HANDLE;
+  VkFence fence = VK_NULL_HANDLE;
+  bool in_flight = false;
+  Chunk chunk;
+};
+
+class GpuDeformer::Impl {
+ public:
+  Impl(VulkanInstance instance, const DeviceCandidate& candidate, std::size_t chunk_points);
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  ~Impl();
+
+  void deform_points(const DeformFrame& frame, const PointBuffers& points);
+
+  const std::string& name() const { return device_.name(); }
+  std::size_t chunk_points() const { return chunk_points_; }
+  std::size_t validation_messages() const { return instance_.validation_messages(); }
+  GpuTimings timings;
+
+ private:
+  std::size_t chunk_for(const PointBuffers& points) const;
+  void prepare(Slot& slot, const DeformFrame& frame, const PointBuffers& points, std::size_t chunk);
+  void upload_points(Slot& slot, const PointBuffers& points);
+  void set_probes(Slot& slot, const DeformFrame& frame);
+  void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points);
+  void finish(std::size_t index, const PointBuffers& points);
+  void download_points(Slot& slot, const PointBuffers& points);
+  void abandon_in_flight();
+
+  VulkanInstance instance_;  // first: destroyed last
+  ComputeDevice device_;
+  DeformPipelines pipelines_;
+  VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
+  VkCommandPool command_pool_ = VK_NULL_HANDLE;
+  VkQueryPool timestamps_ = VK_NULL_HANDLE;  // two per slot, where the queue has timestamps
+  std::array<Slot, kSlots> slots_;
+  std::size_t chunk_points_;
+  std::uint32_t workgroup_size_;
+};
+
+GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, std::size_t chunk_points)
+    : instance_(std::move(instance)), device_(candidate), pipelines_(device_) {
+  const VkPhysicalDeviceLimits& limits = device_.limits();
+  // A chunk's positions fit one binding, and its workgroups one dispatch.
+  const std::size_t by_range = limits.maxStorageBufferRange / (3 * sizeof(float));
+  workgroup_size_ = std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0],
+                              limits.maxComputeWorkGroupInvocations});
+  const std::size_t by_groups = std::size_t{limits.maxComputeWorkGroupCount[0]} * workgroup_size_;
+  chunk_points_ = std::min({chunk_points == 0 ? kDefaultChunkPoints : chunk_points, by_range, by_groups});
+  const VkDevice device = device_.handle();
+
+  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSlots * kBindingCount};
+  VkDescriptorPoolCreateInfo pool{};
+  pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
+  pool.maxSets = kSlots;
+  pool.poolSizeCount = 1;
+  pool.pPoolSizes = &size;
+  check(vkCreateDescriptorPool(device, &pool, nullptr, &descriptor_pool_), "vkCreateDescriptorPool");
+
+  VkCommandPoolCreateInfo commands{};
+  commands.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+  commands.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  commands.queueFamilyIndex = device_.queue_family();
+  check(vkCreateCommandPool(device, &commands, nullptr, &command_pool_), "vkCreateCommandPool");
+
+  if (device_.timestamp_bits() > 0) {
+    VkQueryPoolCreateInfo queries{};
+    queries.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
+    queries.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    queries.queryCount = 2 * kSlots;
+    check(vkCreateQueryPool(device, &queries, nullptr, &timestamps_), "vkCreateQueryPool");
+  }
+
+  for (Slot& slot : slots_) {
+    slot.rest = MappedBuffer(device_, 3 * chunk_points_, HostAccess::Write);
+    slot.deformed = MappedBuffer(device_, 3 * chunk_points_, HostAccess::ReadWrite);
+    slot.mask = MappedBuffer(device_, 1, HostAccess::Write);
+    slot.vectors = MappedBuffer(device_, 1, HostAccess::ReadWrite);
+    slot.normals = MappedBuffer(device_, 1, HostAccess::ReadWrite);
+    slot.frame = MappedBuffer(device_, kProbeFloats, HostAccess::Write);
+
+    const VkDescriptorSetLayout layout = pipelines_.set_layout();
+    VkDescriptorSetAllocateInfo set{};
+    set.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
+    set.descriptorPool = descriptor_pool_;
+    set.descriptorSetCount = 1;
+    set.pSetLayouts = &layout;
+    check(vkAllocateDescriptorSets(device, &set, &slot.set), "vkAllocateDescriptorSets");
+
+    VkCommandBufferAllocateInfo buffer{};
+    buffer.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+    buffer.commandPool = command_pool_;
+    buffer.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    buffer.commandBufferCount = 1;
+    check(vkAllocateCommandBuffers(device, &buffer, &slot.commands), "vkAllocateCommandBuffers");
+
+    VkFenceCreateInfo fence{};
+    fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+    check(vkCreateFence(device, &fence, nullptr, &slot.fence), "vkCreateFence");
+  }
+}
+
+GpuDeformer::Impl::~Impl() {
+  const VkDevice device = device_.handle();
+  vkDeviceWaitIdle(device);
+  for (Slot& slot : slots_) {
+    if (slot.fence != VK_NULL_HANDLE) vkDestroyFence(device, slot.fence, nullptr);
+  }
+  if (timestamps_ != VK_NULL_HANDLE) vkDestroyQueryPool(device, timestamps_, nullptr);
+  if (command_pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device, command_pool_, nullptr);
+  if (descriptor_pool_ != VK_NULL_HANDLE) vkDestroyDescriptorPool(device, descriptor_pool_, nullptr);
+  for (Slot& slot : slots_) slot = Slot{};  // buffers before the device
+}
+
+// The chunk size for these buffers: every attribute array of a chunk fits one binding.
+std::size_t GpuDeformer::Impl::chunk_for(const PointBuffers& points) const {
+  const std::size_t arrays = std::max({std::size_t{1}, points.vectors.size(), points.normals.size()});
+  const std::size_t by_range = device_.limits().maxStorageBufferRange / (3 * sizeof(float) * arrays);
+  return std::max<std::size_t>(1, std::min(chunk_points_, by_range));
+}
+
+void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffers& points) {
+  const Clock::time_point start = Clock::now();
+  const std::size_t n = points.rest.size() / 3;
+  assert(points.deformed.size() == 3 * n);
+  assert(points.mask.empty() || points.mask.size() == n);
+  const std::size_t chunk = chunk_for(points);
+  try {
+    check_curves(frame);
+    const bool attributes = !points.vectors.empty() || !points.normals.empty();
+    const VkPipeline pipeline =
+        n == 0 ? VK_NULL_HANDLE
+               : pipelines_.pipeline(specialisation_key(frame, !points.mask.empty(), attributes, workgroup_size_));
+    std::size_t index = 0;
+    for (std::size_t first = 0; first < n; first += chunk, ++index) {
+      Slot& slot = slots_[index % kSlots];
+      if (slot.in_flight) finish(index % kSlots, points);
+      slot.chunk = {first, std::min(chunk, n - first),
+                    Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2])};
+      prepare(slot, frame, points, chunk);
+      upload_points(slot, points);
+      set_probes(slot, frame);
+      dispatch(index % kSlots, pipeline, frame, points);
+      ++timings.chunks;
+    }
+    // The chunks still in flight, oldest first.
+    for (std::size_t k = 0; k < kSlots; ++k) {
+      const std::size_t oldest = (index + k) % kSlots;
+      if (slots_[oldest].in_flight) finish(oldest, points);
+    }
+  } catch (...) {
+    abandon_in_flight();
+    throw;
+  }
+  timings.points += n;
+  timings.wall += seconds_since(start);
+}
+
+// Buffers large enough for a chunk of `chunk` points of these attributes, bound to the
+// slot's descriptor set.
+void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const PointBuffers& points,
+                                std::size_t chunk) {
+  const auto grow = [&](MappedBuffer& buffer, std::size_t floats, HostAccess access) {
+    if (buffer.size() < floats) buffer = MappedBuffer(device_, floats, access);
+  };
+  grow(slot.mask, points.mask.empty() ? 1 : chunk, HostAccess::Write);
+  grow(slot.vectors, 3 * chunk * points.vectors.size(), HostAccess::ReadWrite);
+  grow(slot.normals, 3 * chunk * points.normals.size(), HostAccess::ReadWrite);
+  grow(slot.frame, frame_buffer_floats(frame), HostAccess::Write);
+
+  const std::array<const MappedBuffer*, kBindingCount> buffers = {
+      &slot.rest, &slot.deformed, &slot.mask, &slot.vectors, &slot.normals, &slot.frame};
+  std::array<VkDescriptorBufferInfo, kBindingCount> infos{};
+  std::array<VkWriteDescriptorSet, kBindingCount> writes{};
+  for (uint b = 0; b < kBindingCount; ++b) {
+    infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+    writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
+    writes[b].dstSet = slot.set;
+    writes[b].dstBinding = b;
+    writes[b].descriptorCount = 1;
+    writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[b].pBufferInfo = &infos[b];
+  }
+  vkUpdateDescriptorSets(device_.handle(), kBindingCount, writes.data(), 0, nullptr);
+}
+
+// Positions relative to the chunk's origin, then rounded to float: the rounding error is
+// relative to the chunk's extent, not to its distance from the world origin.
+void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points) {
+  const Clock::time_point start = Clock::now();
+  const Chunk& chunk = slot.chunk;
+  const std::span<float> rest = slot.rest.floats();
+  const std::span<float> mask = slot.mask.floats();
+  const std::span<float> vectors = slot.vectors.floats();
+  const std::span<float> normals = slot.normals.floats();
+  parallel_points(chunk.count, [&](std::size_t i) {
+    const std::size_t p = chunk.first + i;
+    for (int k = 0; k < 3; ++k) {
+      rest[3 * i + k] = static_cast<float>(points.rest[3 * p + k] - chunk.origin(k));
+    }
+    if (!points.mask.empty()) mask[i] = static_cast<float>(points.mask[p]);
+    for (std::size_t a = 0; a < points.vectors.size(); ++a) {
+      for (int k = 0; k < 3; ++k) vectors[3 * (a * chunk.count + i) + k] = static_cast<float>(points.vectors[a][3 * p + k]);
+    }
+    for (std::size_t a = 0; a < points.normals.size(); ++a) {
+      for (int k = 0; k < 3; ++k) normals[3 * (a * chunk.count + i) + k] = static_cast<float>(points.normals[a][3 * p + k]);
+    }
+  });
+  timings.upload += seconds_since(start);
+}
+
+void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame) {
+  write_frame_buffer(frame, slot.chunk.origin, slot.frame.floats());
+}
+
+void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame,
+                                 const PointBuffers& points) {
+  Slot& slot = slots_[index];
+  const auto query = static_cast<std::uint32_t>(2 * index);
+  const DeformPush push = make_push(frame, slot.chunk.origin, static_cast<std::uint32_t>(slot.chunk.count),
+                                    static_cast<std::uint32_t>(points.vectors.size()),
+                                    static_cast<std::uint32_t>(points.normals.size()));
+  check(vkResetCommandBuffer(slot.commands, 0), "vkResetCommandBuffer");
+  VkCommandBufferBeginInfo begin{};
+  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  check(vkBeginCommandBuffer(slot.commands, &begin), "vkBeginCommandBuffer");
+  if (timestamps_ != VK_NULL_HANDLE) {
+    vkCmdResetQueryPool(slot.commands, timestamps_, query, 2);
+    vkCmdWriteTimestamp(slot.commands, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, query);
+  }
+  vkCmdBindPipeline(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+  vkCmdBindDescriptorSets(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_.layout(), 0, 1, &slot.set,
+                          0, nullptr);
+  vkCmdPushConstants(slot.commands, pipelines_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+  const auto groups = static_cast<std::uint32_t>((slot.chunk.count + workgroup_size_ - 1) / workgroup_size_);
+  vkCmdDispatch(slot.commands, groups, 1, 1);
+  if (timestamps_ != VK_NULL_HANDLE) {
+    vkCmdWriteTimestamp(slot.commands, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps_, query + 1);
+  }
+  // The shader's writes, visible to the host's reads after the fence.
+  VkMemoryBarrier barrier{};
+  barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+  barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+  barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(slot.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
+                       &barrier, 0, nullptr, 0, nullptr);
+  check(vkEndCommandBuffer(slot.commands), "vkEndCommandBuffer");
+
+  VkSubmitInfo submit{};
+  submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &slot.commands;
+  check(vkQueueSubmit(device_.queue(), 1, &submit, slot.fence), "vkQueueSubmit");
+  slot.in_flight = true;
+}
+
+// Waits for the slot's chunk, adds its device time and downloads it.
+void GpuDeformer::Impl::finish(std::size_t index, const PointBuffers& points) {
+  Slot& slot = slots_[index];
+  const VkDevice device = device_.handle();
+  check(vkWaitForFences(device, 1, &slot.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+  check(vkResetFences(device, 1, &slot.fence), "vkResetFences");
+  slot.in_flight = false;
+  if (timestamps_ != VK_NULL_HANDLE) {
+    std::array<std::uint64_t, 2> ticks{};
+    check(vkGetQueryPoolResults(device, timestamps_, static_cast<std::uint32_t>(2 * index), 2, sizeof(ticks),
+                                ticks.data(), sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT),
+          "vkGetQueryPoolResults");
+    const std::uint32_t bits = device_.timestamp_bits();
+    const std::uint64_t mask = bits >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
+    const std::uint64_t elapsed = ((ticks[1] & mask) - (ticks[0] & mask)) & mask;
+    timings.dispatch += static_cast<double>(elapsed) * device_.limits().timestampPeriod * 1e-9;
+  }
+  download_points(slot, points);
+}
+
+void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points) {
+  const Clock::time_point start = Clock::now();
+  const Chunk& chunk = slot.chunk;
+  const std::span<const float> rest = slot.rest.floats();
+  const std::span<const float> deformed = slot.deformed.floats();
+  const std::span<const float> vectors = slot.vectors.floats();
+  const std::span<const float> normals = slot.normals.floats();
+  // A value the shader left as it was keeps its input double, so that points beyond every
+  // probe's reach (and a still rig) come out bit for bit, as on the CPU.
+  const auto keep_or_take = [](double& value, float uploaded, float result) {
+    if (result != uploaded) value = static_cast<double>(result);
+  };
+  parallel_points(chunk.count, [&](std::size_t i) {
+    const std::size_t p = chunk.first + i;
+    for (int k = 0; k < 3; ++k) {
+      const float moved = deformed[3 * i + k];
+      points.deformed[3 * p + k] =
+          moved == rest[3 * i + k] ? points.rest[3 * p + k] : chunk.origin(k) + static_cast<double>(moved);
+    }
+    for (std::size_t a = 0; a < points.vectors.size(); ++a) {
+      for (int k = 0; k < 3; ++k) {
+        double& value = points.vectors[a][3 * p + k];
+        keep_or_take(value, static_cast<float>(value), vectors[3 * (a * chunk.count + i) + k]);
+      }
+    }
+    for (std::size_t a = 0; a < points.normals.size(); ++a) {
+      for (int k = 0; k < 3; ++k) {
+        double& value = points.normals[a][3 * p + k];
+        keep_or_take(value, static_cast<float>(value), normals[3 * (a * chunk.count + i) + k]);
+      }
+    }
+  });
+  timings.download += seconds_since(start);
+}
+
+// After a failure: wait for what was submitted, and forget it (its output has no caller).
+void GpuDeformer::Impl::abandon_in_flight() {
+  for (Slot& slot : slots_) {
+    if (!slot.in_flight) continue;
+    vkWaitForFences(device_.handle(), 1, &slot.fence, VK_TRUE, UINT64_MAX);
+    vkResetFences(device_.handle(), 1, &slot.fence);
+    slot.in_flight = false;
+  }
+}
+
+Result<GpuDeformer> GpuDeformer::create(const GpuOptions& options) {
+  Result<VulkanInstance> instance = VulkanInstance::create(options.validation);
+  if (!instance) return Result<GpuDeformer>::failure(instance.reason());
+  const std::vector<DeviceCandidate> ranked = rank_devices(instance.value().handle());
+  Result<DeviceCandidate> chosen = choose_device(ranked, options.device);
+  if (!chosen) return Result<GpuDeformer>::failure(chosen.reason());
+  try {
+    return GpuDeformer(std::make_unique<Impl>(std::move(instance.value()), chosen.value(), options.chunk_points));
+  } catch (const VulkanError& error) {
+    return Result<GpuDeformer>::failure(chosen.value().report.name + ": " + error.what());
+  }
+}
+
+GpuDeformer::GpuDeformer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+GpuDeformer::GpuDeformer(GpuDeformer&&) noexcept = default;
+GpuDeformer& GpuDeformer::operator=(GpuDeformer&&) noexcept = default;
+GpuDeformer::~GpuDeformer() = default;
+
+const std::string& GpuDeformer::device_name() const { return impl_->name(); }
+std::size_t GpuDeformer::chunk_points() const { return impl_->chunk_points(); }
+
+void GpuDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) {
+  impl_->deform_points(frame, points);
+}
+
+void GpuDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                      std::span<const double> rest, std::span<const double> mask,
+                                      std::span<double> velocity) {
+  const std::size_t n = rest.size() / 3;
+  assert(velocity.size() == 3 * n);
+  // Pieces of a few chunks: enough to keep every slot busy, scratch bounded.
+  const std::size_t piece = kSlots * impl_->chunk_points();
+  std::vector<double> x0(3 * std::min(n, piece)), x1(x0.size());
+  for (std::size_t first = 0; first < n; first += piece) {
+    const std::size_t count = std::min(piece, n - first);
+    const std::span<const double> rest_piece = rest.subspan(3 * first, 3 * count);
+    const std::span<const double> mask_piece = mask.empty() ? mask : mask.subspan(first, count);
+    const std::span<double> out0(x0.data(), 3 * count), out1(x1.data(), 3 * count);
+    impl_->deform_points(before, {rest_piece, out0, mask_piece, {}, {}});
+    impl_->deform_points(after, {rest_piece, out1, mask_piece, {}, {}});
+    for (std::size_t k = 0; k < 3 * count; ++k) velocity[3 * first + k] += (out1[k] - out0[k]) * fps;
+  }
+}
+
+const GpuTimings& GpuDeformer::timings() const { return impl_->timings; }
+void GpuDeformer::reset_timings() { impl_->timings = {}; }
+std::size_t GpuDeformer::validation_messages() const { return impl_->validation_messages(); }
+
+}  // namespace probedeform::gpu

@@ -1,0 +1,79 @@
+#pragma once
+// The vertex deformer on a Vulkan device (the "GPU path"): the same work, and the same
+// signature, as deform_points / add_motion_velocity of deform/vertex_deformer.hpp, done by
+// the compute shader shaders/deform_points.comp in float32.
+//
+// Points stream through the device in chunks that fit its storage-buffer limits: for each
+// chunk, upload_points (double -> float, relative to the chunk's first point, into mapped
+// memory), set_probes (the frame's probe records, relative to the same origin, prepared in
+// double), dispatch, download_points (float -> double, plus the origin). Several chunks are
+// in flight at once, so the host converts one chunk while the device blends another, and
+// device memory is bounded whatever the point count.
+//
+// Accuracy: float32 relative to a local origin, so the error is about 1e-7 of the chunk's
+// extent wherever the cloud lies; lie-origin, which blends about the world origin, is the
+// exception (its error grows with the distance from the world origin).
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "deform/deform_frame.hpp"
+#include "deform/vertex_deformer.hpp"
+#include "gpu/result.hpp"
+
+namespace probedeform::gpu {
+
+struct GpuOptions {
+  std::optional<std::string> device;  // NAME (case-insensitive substring) or INDEX; else the preferred
+  std::size_t chunk_points = 0;       // points per chunk; 0 picks from the device's limits
+  bool validation = false;            // VK_LAYER_KHRONOS_validation, messages counted and printed
+};
+
+// Seconds spent in each phase, summed over all calls since the last reset. With chunks
+// overlapped, wall time is less than the sum.
+struct GpuTimings {
+  double upload = 0.0;    // host: convert and copy into mapped device memory
+  double dispatch = 0.0;  // device: the compute shader (timestamp queries)
+  double download = 0.0;  // host: copy back and convert
+  double wall = 0.0;      // the calls themselves, end to end
+  std::size_t points = 0;
+  std::size_t chunks = 0;
+};
+
+class GpuDeformer {
+ public:
+  // The device of `options`, or the reason no device can be used.
+  static Result<GpuDeformer> create(const GpuOptions& options = {});
+
+  GpuDeformer(GpuDeformer&&) noexcept;
+  GpuDeformer& operator=(GpuDeformer&&) noexcept;
+  ~GpuDeformer();
+
+  const std::string& device_name() const;
+  std::size_t chunk_points() const;
+
+  // As probedeform::deform_points (vertex_deformer.hpp), on the device.
+  void deform_points(const DeformFrame& frame, const PointBuffers& points);
+
+  // As probedeform::add_motion_velocity: the difference of two deformed positions per
+  // point, both taken on the device.
+  void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                           std::span<const double> rest, std::span<const double> mask,
+                           std::span<double> velocity);
+
+  const GpuTimings& timings() const;
+  void reset_timings();
+
+  // Validation-layer messages seen so far (0 unless options.validation).
+  std::size_t validation_messages() const;
+
+  class Impl;
+
+ private:
+  explicit GpuDeformer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace probedeform::gpu

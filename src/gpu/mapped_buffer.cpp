@@ -1,0 +1,66 @@
+#include "gpu/mapped_buffer.hpp"
+
+#include <algorithm>
+#include <utility>
+
+#include "gpu/vulkan_error.hpp"
+
+namespace probedeform::gpu {
+
+MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access)
+    : device_(device.handle()), floats_(std::max<std::size_t>(floats, 1)) {
+  VkBufferCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+  info.size = floats_ * sizeof(float);
+  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  check(vkCreateBuffer(device_, &info, nullptr, &buffer_), "vkCreateBuffer");
+  VkMemoryRequirements requirements;
+  vkGetBufferMemoryRequirements(device_, buffer_, &requirements);
+  VkMemoryAllocateInfo allocate{};
+  allocate.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+  allocate.allocationSize = requirements.size;
+  allocate.memoryTypeIndex = device.memory_type(requirements.memoryTypeBits, access);
+  try {
+    check(vkAllocateMemory(device_, &allocate, nullptr, &memory_), "vkAllocateMemory");
+    check(vkBindBufferMemory(device_, buffer_, memory_, 0), "vkBindBufferMemory");
+    void* data = nullptr;
+    check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &data), "vkMapMemory");
+    data_ = static_cast<float*>(data);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+MappedBuffer::MappedBuffer(MappedBuffer&& other) noexcept
+    : device_(std::exchange(other.device_, VK_NULL_HANDLE)),
+      buffer_(std::exchange(other.buffer_, VK_NULL_HANDLE)),
+      memory_(std::exchange(other.memory_, VK_NULL_HANDLE)),
+      data_(std::exchange(other.data_, nullptr)),
+      floats_(std::exchange(other.floats_, 0)) {}
+
+MappedBuffer& MappedBuffer::operator=(MappedBuffer&& other) noexcept {
+  if (this != &other) {
+    release();
+    device_ = std::exchange(other.device_, VK_NULL_HANDLE);
+    buffer_ = std::exchange(other.buffer_, VK_NULL_HANDLE);
+    memory_ = std::exchange(other.memory_, VK_NULL_HANDLE);
+    data_ = std::exchange(other.data_, nullptr);
+    floats_ = std::exchange(other.floats_, 0);
+  }
+  return *this;
+}
+
+MappedBuffer::~MappedBuffer() { release(); }
+
+void MappedBuffer::release() {
+  if (device_ == VK_NULL_HANDLE) return;
+  if (buffer_ != VK_NULL_HANDLE) vkDestroyBuffer(device_, buffer_, nullptr);
+  if (memory_ != VK_NULL_HANDLE) vkFreeMemory(device_, memory_, nullptr);  // unmaps
+  buffer_ = VK_NULL_HANDLE;
+  memory_ = VK_NULL_HANDLE;
+  data_ = nullptr;
+}
+
+}  // namespace probedeform::gpu

@@ -1,0 +1,45 @@
+#pragma once
+// What the shader receives for one chunk of points (shaders/deform_layout.h): the frame
+// buffer (one record per probe, then the weight curves), the push constants and the
+// specialisation constants, from a DeformFrame prepared on the CPU in double.
+//
+// Records are relative to the chunk's origin o. Each probe's map A is conjugated by the
+// translation by o, A'(x') = A(x' + o) - o, so the shader works on x' = x - o and writes
+// y' = y - o; the blends are equivariant under that conjugation (math.md), lie-origin
+// excepted, which gets o itself. In double, per mode:
+//   centre      c' = c - o                      (every mode, and the weights)
+//   se3         u' = u + ω × o                  (the twist [[ω]x, u] conjugated)
+//   log4        b' = b + L o                    (log A = [[L, b], [0, 0]] conjugated)
+//   dq          G'(x') = R x' + (c' + t - R c')
+//   linear      T' = Â o + T(A) - o
+// and the rest (ω, Y, S, t, log Â, q) unchanged.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "deform/deform_frame.hpp"
+#include "gpu/deform_layout.hpp"
+#include "gpu/deform_pipeline.hpp"
+#include "math/types.hpp"
+
+namespace probedeform::gpu {
+
+// Floats of the frame buffer for `frame`: its records, then its three curves.
+std::size_t frame_buffer_floats(const DeformFrame& frame);
+
+// Fills `out` (frame_buffer_floats(frame) floats) for a chunk with origin `origin`.
+// Precondition: each weight probe's centre is its probe's centre, as make_deform_frame makes
+// them (the record holds one centre).
+void write_frame_buffer(const DeformFrame& frame, const Vec3& origin, std::span<float> out);
+
+// The push constants of a chunk of `points` points with `vectors` vector attributes and
+// `normals` normal attributes.
+DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t points,
+                     std::uint32_t vectors, std::uint32_t normals);
+
+// The specialisation constants of `frame`'s blend and weights, for points with a mask or
+// not, and with vector or normal attributes or not.
+SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, bool has_attributes,
+                                     std::uint32_t workgroup_size);
+
+}  // namespace probedeform::gpu

@@ -1,0 +1,905 @@
+// The vertex deformer on a Vulkan device (src/gpu/gpu_deformer.hpp) against its reference,
+// the CPU path in double (deform/vertex_deformer.hpp): seeded random rigs for every blend
+// mode and weight mode, per-component weights, masks, far from the origin, chunking,
+// vectors and normals, the motion velocity and the bundled assets (issue 3, "Parity").
+//
+// One deformer serves the whole executable (pipelines cost 40-200 ms each to create on
+// lavapipe). PROBEDEFORM_TEST_VALIDATION=1 creates it with the Khronos validation layer,
+// and every test then fails if a validation message appeared while it ran.
+#include "gpu/gpu_deformer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <set>
+#include <span>
+#include <sstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "deform/deform_frame.hpp"
+#include "deform/vertex_deformer.hpp"
+#include "io/point_file.hpp"
+#include "math/blend.hpp"
+#include "math/probe.hpp"
+#include "rig/rig.hpp"
+#include "support/random_rig.hpp"
+#include "weights/weight_settings.hpp"
+
+namespace probedeform {
+namespace {
+
+using testing::RandomGeometry;
+
+// Issue 3, "Parity": the GPU path's largest deviation from the CPU path is at most 1e-5 of
+// the rest cloud's bounding-box diagonal. Vectors are measured against their attribute's
+// longest input vector, normals (unit length) as they are.
+constexpr double kTolerance = 1e-5;
+// float32 rounding alone (about 6e-8 relative per operation) with no blend to amplify it:
+// the identity, and one chunking of the same work against another.
+constexpr double kRounding = 1e-6;
+// Points per chunk of the second deformer: 10'500 points take 11 chunks, the last partial.
+constexpr std::size_t kSmallChunk = 1000;
+
+// ---------------------------------------------------------------------------------------
+// The shared deformers.
+
+bool validation_requested() {
+  const char* value = std::getenv("PROBEDEFORM_TEST_VALIDATION");
+  return value != nullptr && std::string_view(value) == "1";
+}
+
+struct SharedDeformers {
+  std::optional<gpu::Result<gpu::GpuDeformer>> plain;    // GpuOptions' defaults
+  std::optional<gpu::Result<gpu::GpuDeformer>> chunked;  // chunk_points = kSmallChunk
+};
+
+SharedDeformers& shared_deformers() {
+  static SharedDeformers deformers;
+  return deformers;
+}
+
+// GpuOptions for `chunk_points` (0: the device's choice), with validation if requested.
+gpu::GpuOptions options_with(std::size_t chunk_points) {
+  gpu::GpuOptions options;
+  options.chunk_points = chunk_points;
+  options.validation = validation_requested();
+  return options;
+}
+
+gpu::Result<gpu::GpuDeformer>& plain_deformer() {
+  auto& shared = shared_deformers();
+  if (!shared.plain) shared.plain.emplace(gpu::GpuDeformer::create(options_with(0)));
+  return *shared.plain;
+}
+
+gpu::Result<gpu::GpuDeformer>& chunked_deformer() {
+  auto& shared = shared_deformers();
+  if (!shared.chunked) shared.chunked.emplace(gpu::GpuDeformer::create(options_with(kSmallChunk)));
+  return *shared.chunked;
+}
+
+std::size_t validation_messages_so_far() {
+  std::size_t messages = 0;
+  for (auto* deformer : {&shared_deformers().plain, &shared_deformers().chunked}) {
+    if (*deformer && **deformer) messages += (*deformer)->value().validation_messages();
+  }
+  return messages;
+}
+
+// The largest position deviation from the CPU (relative to the diagonal) measured by the
+// running test against kTolerance; reported by the fixture, so a log shows the margin.
+double& largest_parity_deviation() {
+  static double largest = 0.0;
+  return largest;
+}
+
+// Destroys the deformers before main returns, while the Vulkan loader and driver are still
+// loaded (static destructors run in no guaranteed order).
+class ReleaseDeformers : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    shared_deformers().chunked.reset();
+    shared_deformers().plain.reset();
+  }
+};
+
+[[maybe_unused]] ::testing::Environment* const kReleaseDeformers =
+    ::testing::AddGlobalTestEnvironment(new ReleaseDeformers);
+
+class GpuDeformerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto& created = plain_deformer();
+    if (!created && validation_requested() && gpu::GpuDeformer::create()) {
+      FAIL() << "PROBEDEFORM_TEST_VALIDATION=1, but: " << created.reason();
+    }
+    if (!created) GTEST_SKIP() << "no Vulkan device: " << created.reason();
+    deformer_ = &created.value();
+    messages_before_ = validation_messages_so_far();
+    largest_parity_deviation() = 0.0;
+  }
+
+  void TearDown() override {
+    if (deformer_ == nullptr) return;
+    EXPECT_EQ(validation_messages_so_far(), messages_before_)
+        << "validation-layer messages while this test ran";
+    if (const double largest = largest_parity_deviation(); largest > 0.0) {
+      std::ostringstream text;
+      text << largest;
+      RecordProperty("largest_deviation", text.str());
+      std::cout << "[ deviation] largest " << largest << " of the diagonal (tolerance "
+                << kTolerance << ")\n";
+    }
+  }
+
+  gpu::GpuDeformer& deformer() { return *deformer_; }
+
+  // The deformer of kSmallChunk points per chunk, or nullptr (with a failure) if the
+  // device that made the default one cannot make it.
+  gpu::GpuDeformer* small_chunk_deformer() {
+    auto& created = chunked_deformer();
+    if (!created) {
+      ADD_FAILURE() << "chunk_points = " << kSmallChunk << ": " << created.reason();
+      return nullptr;
+    }
+    return &created.value();
+  }
+
+ private:
+  gpu::GpuDeformer* deformer_ = nullptr;
+  std::size_t messages_before_ = 0;
+};
+
+// ---------------------------------------------------------------------------------------
+// Scenes: seeded random probes and points.
+
+// One probe of a random rig: its two frames and how it weighs.
+struct RandomProbe {
+  Mat4 rest = Mat4::Identity();
+  Mat4 pose = Mat4::Identity();
+  std::optional<Vec3> rotation_near;  // the branch of ω, for turns past π
+  double radius = 1.0;
+  double strength = 1.0;
+};
+
+// Probes near [-2, 2]³ whose axes turn by at most max_angle (below π, so that the principal
+// logs of log3, log4 and se3 represent them), mildly stretched, centres moved.
+std::vector<RandomProbe> random_probes(RandomGeometry& random, int count, double max_angle = 1.5) {
+  std::vector<RandomProbe> probes;
+  for (int i = 0; i < count; ++i) {
+    RandomProbe p;
+    p.rest = random.frame();
+    p.pose = random.pose_of(p.rest, max_angle);
+    p.radius = random.uniform(0.5, 2.0);
+    p.strength = random.uniform(0.5, 1.5);
+    probes.push_back(p);
+  }
+  return probes;
+}
+
+// Probes turned by 1.5 to 2.25 turns either way (720 degrees is in the range), on the
+// branch of the stated angle, as a rig's axis and angle give it.
+std::vector<RandomProbe> turning_probes(RandomGeometry& random, int count) {
+  std::vector<RandomProbe> probes;
+  for (int i = 0; i < count; ++i) {
+    RandomProbe p;
+    p.rest = random.frame();
+    const Vec3 axis = random.unit_vector();
+    const double sign = random.uniform(-1.0, 1.0) < 0.0 ? -1.0 : 1.0;
+    const double angle = sign * random.uniform(3.0, 4.5) * std::numbers::pi;
+    const Mat3 change = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * random.stretch();
+    p.pose =
+        make_affine(change * linear_part(p.rest), translation_part(p.rest) + random.vector(0.5));
+    p.rotation_near = angle * axis;
+    p.radius = random.uniform(0.5, 2.0);
+    p.strength = random.uniform(0.5, 1.5);
+    probes.push_back(p);
+  }
+  return probes;
+}
+
+// The same probes with both frames moved by `offset`.
+std::vector<RandomProbe> translated(std::vector<RandomProbe> probes, const Vec3& offset) {
+  for (RandomProbe& p : probes) {
+    p.rest.topRightCorner<3, 1>() += offset;
+    p.pose.topRightCorner<3, 1>() += offset;
+  }
+  return probes;
+}
+
+DeformFrame make_frame(std::span<const RandomProbe> probes, BlendMode mode,
+                       const WeightConfig& weights = {}) {
+  DeformFrame frame;
+  frame.blend = mode;
+  frame.weights = weights;
+  for (const RandomProbe& p : probes) {
+    const ProbeParameters parameters = parametrise(p.rest, p.pose, p.rotation_near);
+    frame.probes.push_back(prepare_blend_probe(mode, parameters, "probe"));
+    frame.weight_probes.push_back({parameters.centre, p.radius, p.strength});
+  }
+  return frame;
+}
+
+// What one deformation reads: positions and, optionally, a mask and attributes.
+struct Cloud {
+  std::vector<double> rest;                  // 3N
+  std::vector<double> mask;                  // N, or empty
+  std::vector<std::vector<double>> vectors;  // 3N each
+  std::vector<std::vector<double>> normals;  // 3N each, unit length
+};
+
+Vec3 at(std::span<const double> xyz, std::size_t i) {
+  return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+}
+
+void set(std::span<double> xyz, std::size_t i, const Vec3& v) {
+  for (int k = 0; k < 3; ++k) xyz[3 * i + k] = v[k];
+}
+
+// n points uniform in [-3, 3]³.
+std::vector<double> random_points(RandomGeometry& random, std::size_t n) {
+  std::vector<double> xyz(3 * n);
+  for (std::size_t i = 0; i < n; ++i) set(xyz, i, random.vector(3.0));
+  return xyz;
+}
+
+// Vectors of length up to `length`, in random directions.
+std::vector<double> random_vectors(RandomGeometry& random, std::size_t n, double length) {
+  std::vector<double> xyz(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    set(xyz, i, random.uniform(0.1, length) * random.unit_vector());
+  }
+  return xyz;
+}
+
+std::vector<double> random_normals(RandomGeometry& random, std::size_t n) {
+  std::vector<double> xyz(3 * n);
+  for (std::size_t i = 0; i < n; ++i) set(xyz, i, random.unit_vector());
+  return xyz;
+}
+
+// Mask values in [-0.2, 1.2] (the deformer clamps them to [0, 1]), with exact 0s and 1s.
+std::vector<double> random_mask(RandomGeometry& random, std::size_t n) {
+  std::vector<double> mask(n);
+  for (double& m : mask) m = random.uniform(-0.2, 1.2);
+  for (std::size_t i = 0; i < n; i += 10) mask[i] = (i / 10) % 2 == 0 ? 0.0 : 1.0;
+  return mask;
+}
+
+double bounding_box_diagonal(std::span<const double> xyz) {
+  if (xyz.empty()) return 0.0;
+  Vec3 lo = at(xyz, 0), hi = lo;
+  for (std::size_t i = 1; 3 * i < xyz.size(); ++i) {
+    lo = lo.cwiseMin(at(xyz, i));
+    hi = hi.cwiseMax(at(xyz, i));
+  }
+  return (hi - lo).norm();
+}
+
+double longest(std::span<const double> xyz) {
+  double length = 0.0;
+  for (std::size_t i = 0; 3 * i < xyz.size(); ++i) length = std::max(length, at(xyz, i).norm());
+  return length;
+}
+
+// ---------------------------------------------------------------------------------------
+// Weights.
+
+WeightSettings inverse(double power, Normalisation normalisation) {
+  WeightSettings s;
+  s.falloff = Falloff::Inverse;
+  s.power = power;
+  s.normalisation = normalisation;
+  return s;
+}
+
+WeightSettings cutoff(double power, Normalisation normalisation) {
+  WeightSettings s = inverse(power, normalisation);
+  s.falloff = Falloff::Cutoff;
+  return s;
+}
+
+// A drawn curve: flat near the centre, a knee, and a tail past the radius.
+WeightSettings curve(Normalisation normalisation) {
+  WeightSettings s;
+  s.falloff = Falloff::Curve;
+  s.normalisation = normalisation;
+  s.curve = {{0.0, 1.0}, {0.3, 0.8}, {0.9, 0.1}, {1.4, 0.0}};
+  return s;
+}
+
+WeightConfig one_ramp(const WeightSettings& settings) {
+  return {settings, settings, settings, std::nullopt, 1.0};
+}
+
+// A number as a person writes it: 2, 0.6, 1e+05.
+std::string number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+std::string describe(const WeightSettings& s) {
+  std::string text(falloff_name(s.falloff));
+  if (s.falloff != Falloff::Curve) text += " p=" + number(s.power);
+  return text + " " + std::string(normalisation_name(s.normalisation));
+}
+
+std::string describe(const DeformFrame& frame) {
+  const WeightConfig& w = frame.weights;
+  std::string text = std::string(blend_mode_name(frame.blend)) + ", " + describe(w.rotation);
+  if (!w.components_equal()) text += " / " + describe(w.stretch) + " / " + describe(w.translation);
+  if (w.envelope != 1.0) text += ", envelope " + number(w.envelope);
+  return text;
+}
+
+// A falloff and the normalisations it is tested with. Inverse weights without
+// normalisation grow without bound near a centre (exp(Ȳ) then overflows, in double as in
+// float32), so `none` goes with the bounded falloffs only.
+struct FalloffCase {
+  WeightSettings settings;
+  std::vector<Normalisation> normalisations;
+};
+
+std::vector<FalloffCase> every_falloff() {
+  using enum Normalisation;
+  return {
+      {inverse(2.0, Linear), {Linear, Softmax, Cap}},
+      {inverse(3.0, Linear), {Cap, Linear, Softmax}},
+      {cutoff(2.0, Linear), {None, Linear, Cap, Softmax}},
+      {curve(Linear), {Softmax, None, Cap, Linear}},
+  };
+}
+
+// The falloff case's settings with the normalisation for the `index`-th blend mode: over the
+// eight modes each falloff meets each of its normalisations at least twice.
+WeightSettings settings_for(const FalloffCase& c, std::size_t index) {
+  WeightSettings s = c.settings;
+  s.normalisation = c.normalisations[index % c.normalisations.size()];
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------
+// Deforming on both sides and comparing.
+
+struct Deformed {
+  std::vector<double> positions;
+  std::vector<std::vector<double>> vectors;
+  std::vector<std::vector<double>> normals;
+};
+
+// Output buffers for `cloud`: positions NaN (so that a point never written shows), the
+// attributes copied, since they are deformed in place.
+Deformed outputs_for(const Cloud& cloud) {
+  Deformed out;
+  out.positions.assign(cloud.rest.size(), std::numeric_limits<double>::quiet_NaN());
+  out.vectors = cloud.vectors;
+  out.normals = cloud.normals;
+  return out;
+}
+
+PointBuffers buffers_for(const Cloud& cloud, Deformed& out) {
+  PointBuffers buffers{cloud.rest, out.positions, cloud.mask, {}, {}};
+  for (auto& v : out.vectors) buffers.vectors.emplace_back(v);
+  for (auto& n : out.normals) buffers.normals.emplace_back(n);
+  return buffers;
+}
+
+Deformed deform_on_cpu(const DeformFrame& frame, const Cloud& cloud) {
+  Deformed out = outputs_for(cloud);
+  deform_points(frame, buffers_for(cloud, out));
+  return out;
+}
+
+Deformed deform_on_gpu(gpu::GpuDeformer& deformer, const DeformFrame& frame, const Cloud& cloud) {
+  Deformed out = outputs_for(cloud);
+  deformer.deform_points(frame, buffers_for(cloud, out));
+  return out;
+}
+
+struct Deviation {
+  double value = 0.0;  // the largest |actual - expected| / scale
+  std::size_t point = 0;
+};
+
+// The largest |actual_i - expected_i| / scale over points i; infinite where either side is
+// not finite or the sizes differ.
+Deviation largest_deviation(std::span<const double> actual, std::span<const double> expected,
+                            double scale) {
+  constexpr double kInfinite = std::numeric_limits<double>::infinity();
+  if (actual.size() != expected.size()) return {kInfinite, 0};
+  Deviation worst;
+  for (std::size_t i = 0; 3 * i < expected.size(); ++i) {
+    double d = (at(actual, i) - at(expected, i)).norm() / scale;
+    if (!std::isfinite(d)) d = kInfinite;
+    if (d > worst.value || (d == kInfinite && worst.value != kInfinite)) worst = {d, i};
+  }
+  return worst;
+}
+
+// Expects every position within tolerance · position_scale of `expected`, every vector
+// within tolerance · its attribute's longest input vector, every normal within tolerance.
+// Returns the positions' deviation relative to position_scale.
+double expect_close(const Deformed& actual, const Deformed& expected, const Cloud& cloud,
+                    double position_scale, double tolerance, const std::string& what) {
+  const Deviation p = largest_deviation(actual.positions, expected.positions, position_scale);
+  if (actual.positions.size() != expected.positions.size()) {
+    ADD_FAILURE() << what << ": " << actual.positions.size() << " coordinates, expected "
+                  << expected.positions.size();
+  } else if (!(p.value <= tolerance)) {
+    ADD_FAILURE() << what << ": point " << p.point << " deviates by " << p.value << " of the scale "
+                  << position_scale << " (tolerance " << tolerance
+                  << "): " << at(actual.positions, p.point).transpose() << " against "
+                  << at(expected.positions, p.point).transpose();
+  }
+  EXPECT_EQ(actual.vectors.size(), expected.vectors.size()) << what;
+  EXPECT_EQ(actual.normals.size(), expected.normals.size()) << what;
+  for (std::size_t k = 0; k < std::min(actual.vectors.size(), expected.vectors.size()); ++k) {
+    const double scale = std::max(longest(cloud.vectors[k]), 1e-300);
+    const Deviation v = largest_deviation(actual.vectors[k], expected.vectors[k], scale);
+    EXPECT_LE(v.value, tolerance) << what << ": vector attribute " << k << ", point " << v.point;
+  }
+  for (std::size_t k = 0; k < std::min(actual.normals.size(), expected.normals.size()); ++k) {
+    const Deviation n = largest_deviation(actual.normals[k], expected.normals[k], 1.0);
+    EXPECT_LE(n.value, tolerance) << what << ": normal attribute " << k << ", point " << n.point;
+  }
+  if (tolerance == kTolerance) {
+    largest_parity_deviation() = std::max(largest_parity_deviation(), p.value);
+  }
+  return p.value;
+}
+
+// GPU against CPU on one frame, within kTolerance of the cloud's diagonal; returns the
+// positions' deviation.
+double expect_parity(gpu::GpuDeformer& deformer, const DeformFrame& frame, const Cloud& cloud,
+                     const std::string& what) {
+  const Deformed expected = deform_on_cpu(frame, cloud);
+  const Deformed actual = deform_on_gpu(deformer, frame, cloud);
+  return expect_close(actual, expected, cloud, bounding_box_diagonal(cloud.rest), kTolerance, what);
+}
+
+// ---------------------------------------------------------------------------------------
+// Parity on random rigs.
+
+// The CPU path is the reference (issue 3): every blend mode with every falloff, and every
+// normalisation, agrees with it to kTolerance.
+TEST_F(GpuDeformerTest, MatchesCpuForEveryBlendModeAndWeightMode) {
+  RandomGeometry random(301);
+  const auto falloffs = every_falloff();
+  const auto modes = all_blend_modes();
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    for (const FalloffCase& falloff : falloffs) {
+      const auto probes = random_probes(random, 6);
+      const DeformFrame frame = make_frame(probes, modes[m], one_ramp(settings_for(falloff, m)));
+      const Cloud cloud{random_points(random, 20'000), {}, {}, {}};
+      expect_parity(deformer(), frame, cloud, describe(frame));
+    }
+  }
+}
+
+// Rotations of several turns stay on their stated branch (math.md "Parameters"): lie and
+// lie-origin blend ω itself, so the GPU must agree with the CPU past 2π as well.
+TEST_F(GpuDeformerTest, MatchesCpuWithRotationsOfSeveralTurns) {
+  RandomGeometry random(302);
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::LieOrigin}) {
+    for (const WeightSettings& settings :
+         {inverse(2.0, Normalisation::Linear), curve(Normalisation::None)}) {
+      const auto probes = turning_probes(random, 5);
+      const DeformFrame frame = make_frame(probes, mode, one_ramp(settings));
+      ASSERT_GT(frame.probes[0].parameters.omega.norm(), 2.9 * std::numbers::pi);
+      const Cloud cloud{random_points(random, 20'000), {}, {}, {}};
+      expect_parity(deformer(), frame, cloud, describe(frame) + ", several turns");
+    }
+  }
+}
+
+// ω̄, Ȳ and t̄, c̄ each take their own ramp; the mask (clamped to [0, 1]) and an envelope
+// below 1 scale every weight: the same on both paths.
+TEST_F(GpuDeformerTest, MatchesCpuWithPerComponentWeightsMaskAndEnvelope) {
+  RandomGeometry random(303);
+  using enum Normalisation;
+  const auto modes = all_blend_modes();
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    WeightConfig weights;
+    if (m % 2 == 0) {
+      weights.rotation = inverse(2.0, Linear);
+      weights.stretch = cutoff(2.0, Cap);
+      weights.translation = curve(Softmax);
+    } else {
+      weights.rotation = curve(None);
+      weights.stretch = inverse(3.0, Softmax);
+      weights.translation = cutoff(1.5, Linear);
+    }
+    weights.envelope = 0.6;
+    ASSERT_FALSE(weights.components_equal());
+    const auto probes = random_probes(random, 6);
+    const DeformFrame frame = make_frame(probes, modes[m], weights);
+    const std::size_t n = 10'000;
+    Cloud cloud{random_points(random, n), random_mask(random, n), {}, {}};
+    expect_parity(deformer(), frame, cloud, describe(frame) + ", masked");
+  }
+}
+
+// Points and probes 1e5 from the world origin, in every falloff: positions reach float32
+// relative to a local origin, so every mode but lie-origin keeps kTolerance there
+// (issue 3, "Precision"). Lie-origin blends about the world origin (math.md: J x plus
+// Σ w_i A_i(0)), so any float32 rounding of a weight or of J is multiplied by |x| ≈ 1.7e5:
+// asserted near the origin, only recorded far from it.
+TEST_F(GpuDeformerTest, MatchesCpuFarFromTheOrigin) {
+  RandomGeometry random(304);
+  const Vec3 far(1e5, 1e5, 1e5);
+  const auto falloffs = every_falloff();
+  const auto modes = all_blend_modes();
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    for (std::size_t f = 0; f < falloffs.size(); ++f) {
+      const auto probes = random_probes(random, 6);
+      const WeightConfig weights = one_ramp(settings_for(falloffs[f], m));
+      const std::vector<double> near_points = random_points(random, 20'000);
+      Cloud far_cloud{near_points, {}, {}, {}};
+      for (std::size_t i = 0; 3 * i < near_points.size(); ++i) {
+        set(far_cloud.rest, i, at(near_points, i) + far);
+      }
+      const DeformFrame far_frame = make_frame(translated(probes, far), modes[m], weights);
+      const std::string what = describe(far_frame) + ", at (1e5, 1e5, 1e5)";
+      if (modes[m] != BlendMode::LieOrigin) {
+        expect_parity(deformer(), far_frame, far_cloud, what);
+        continue;
+      }
+      const DeformFrame near_frame = make_frame(probes, modes[m], weights);
+      expect_parity(deformer(), near_frame, Cloud{near_points, {}, {}, {}},
+                    describe(near_frame) + ", near the origin");
+      const Deformed expected = deform_on_cpu(far_frame, far_cloud);
+      const Deformed actual = deform_on_gpu(deformer(), far_frame, far_cloud);
+      const double deviation = largest_deviation(actual.positions, expected.positions,
+                                                 bounding_box_diagonal(far_cloud.rest))
+                                   .value;
+      RecordProperty("lie_origin_far_deviation_" + std::to_string(f), number(deviation));
+      std::cout << "[ recorded ] " << what << ": largest deviation " << deviation
+                << " of the diagonal (not asserted: lie-origin blends about the world origin)\n";
+    }
+  }
+}
+
+// Any number of probes (not a compile-time limit, issue 3): none is the identity on both
+// paths, one takes every point, forty overlap everywhere.
+TEST_F(GpuDeformerTest, MatchesCpuForAnyProbeCount) {
+  RandomGeometry random(305);
+  for (const int count : {0, 1, 40}) {
+    for (const BlendMode mode : all_blend_modes()) {
+      const auto probes = random_probes(random, count);
+      const DeformFrame frame = make_frame(probes, mode);
+      const Cloud cloud{random_points(random, 5'000), {}, {}, {}};
+      expect_parity(deformer(), frame, cloud,
+                    describe(frame) + ", " + std::to_string(count) + " probes");
+    }
+  }
+}
+
+// Chunks are an implementation detail: 11 chunks of kSmallChunk points (the last partial),
+// with a mask and attributes whose offsets move chunk by chunk, give the one-chunk result
+// to float rounding, and the CPU's to kTolerance.
+TEST_F(GpuDeformerTest, ChunksGiveTheResultOfOneChunk) {
+  gpu::GpuDeformer* small = small_chunk_deformer();
+  ASSERT_NE(small, nullptr);
+  EXPECT_EQ(small->chunk_points(), kSmallChunk);
+  RandomGeometry random(306);
+  const std::size_t n = 10'500;
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 5, 1.0);
+    const DeformFrame frame = make_frame(probes, mode);
+    const Cloud cloud{random_points(random, n),
+                      random_mask(random, n),
+                      {random_vectors(random, n, 2.0)},
+                      {random_normals(random, n)}};
+    const std::string what = describe(frame);
+    small->reset_timings();
+    deformer().reset_timings();
+    const Deformed chunked = deform_on_gpu(*small, frame, cloud);
+    const Deformed whole = deform_on_gpu(deformer(), frame, cloud);
+    const Deformed expected = deform_on_cpu(frame, cloud);
+    const double diagonal = bounding_box_diagonal(cloud.rest);
+    expect_close(chunked, whole, cloud, diagonal, kRounding, what + ", chunked against one chunk");
+    expect_close(chunked, expected, cloud, diagonal, kTolerance, what + ", chunked against CPU");
+    const std::size_t chunk = small->chunk_points();
+    ASSERT_GT(chunk, 0u);
+    EXPECT_EQ(small->timings().chunks, (n + chunk - 1) / chunk) << what;
+    EXPECT_EQ(small->timings().points, n) << what;
+    const std::size_t whole_chunk = deformer().chunk_points();
+    ASSERT_GT(whole_chunk, 0u);
+    EXPECT_EQ(deformer().timings().chunks, (n + whole_chunk - 1) / whole_chunk) << what;
+  }
+}
+
+// One point is one chunk of one point; no points is no work and no error.
+TEST_F(GpuDeformerTest, OnePointAndNoPoints) {
+  RandomGeometry random(307);
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 4);
+    const DeformFrame frame = make_frame(probes, mode);
+    const Cloud one{random_points(random, 1),
+                    {0.5},
+                    {random_vectors(random, 1, 1.0)},
+                    {random_normals(random, 1)}};
+    // A single point has no extent: measure against the extent of the probes and point.
+    std::vector<double> extent = one.rest;
+    for (const WeightProbe& p : frame.weight_probes) {
+      extent.insert(extent.end(), p.centre.data(), p.centre.data() + 3);
+    }
+    const Deformed expected = deform_on_cpu(frame, one);
+    const Deformed actual = deform_on_gpu(deformer(), frame, one);
+    expect_close(actual, expected, one, bounding_box_diagonal(extent), kTolerance,
+                 describe(frame) + ", one point");
+
+    const Cloud none{{}, {}, {{}}, {{}}};
+    deformer().reset_timings();
+    Deformed empty = outputs_for(none);
+    EXPECT_NO_THROW(deformer().deform_points(frame, buffers_for(none, empty))) << describe(frame);
+    EXPECT_EQ(deformer().timings().points, 0u) << describe(frame);
+  }
+}
+
+// Vectors follow J and normals J^-T, renormalised (math.md "Attributes"), two vector
+// attributes and one normal attribute in one pass, as on the CPU. Turns up to 1 rad keep
+// linear's J well conditioned, so J^-T does not amplify float32 rounding.
+TEST_F(GpuDeformerTest, VectorsAndNormalsMatchCpu) {
+  RandomGeometry random(308);
+  const std::size_t n = 10'000;
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 6, 1.0);
+    const DeformFrame frame = make_frame(probes, mode);
+    const Cloud cloud{random_points(random, n),
+                      {},
+                      {random_vectors(random, n, 1.0), random_vectors(random, n, 50.0)},
+                      {random_normals(random, n)}};
+    const Deformed expected = deform_on_cpu(frame, cloud);
+    const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
+    expect_close(actual, expected, cloud, bounding_box_diagonal(cloud.rest), kTolerance,
+                 describe(frame));
+    ASSERT_EQ(actual.normals.size(), 1u);
+    double worst = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      worst = std::max(worst, std::abs(at(actual.normals[0], i).norm() - 1.0));
+    }
+    EXPECT_LE(worst, kRounding) << describe(frame) << ": normals not unit length";
+  }
+}
+
+// Every probe in its rest pose is the identity in every mode (ψ(I) = 0): positions,
+// vectors and normals come back as they went in, to float rounding.
+TEST_F(GpuDeformerTest, RestPoseIsTheIdentity) {
+  RandomGeometry random(309);
+  const std::size_t n = 5'000;
+  for (const BlendMode mode : all_blend_modes()) {
+    auto probes = random_probes(random, 5);
+    for (RandomProbe& p : probes) p.pose = p.rest;
+    const DeformFrame frame = make_frame(probes, mode);
+    const Cloud cloud{random_points(random, n),
+                      {},
+                      {random_vectors(random, n, 1.0)},
+                      {random_normals(random, n)}};
+    const Deformed unchanged{cloud.rest, cloud.vectors, cloud.normals};
+    const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
+    expect_close(actual, unchanged, cloud, bounding_box_diagonal(cloud.rest), kRounding,
+                 describe(frame) + ", rest pose");
+  }
+}
+
+// Whatever weight is left belongs to the identity (math.md "Weights"): envelope 0, or a
+// mask of 0 at every point, leaves a posed rig's points where they are.
+TEST_F(GpuDeformerTest, ZeroWeightIsTheIdentity) {
+  RandomGeometry random(310);
+  const std::size_t n = 5'000;
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 5);
+    DeformFrame frame = make_frame(probes, mode);
+    Cloud cloud{random_points(random, n),
+                {},
+                {random_vectors(random, n, 1.0)},
+                {random_normals(random, n)}};
+    const Deformed unchanged{cloud.rest, cloud.vectors, cloud.normals};
+    const double diagonal = bounding_box_diagonal(cloud.rest);
+
+    cloud.mask.assign(n, 0.0);
+    expect_close(deform_on_gpu(deformer(), frame, cloud), unchanged, cloud, diagonal, kRounding,
+                 describe(frame) + ", mask 0");
+    cloud.mask.clear();
+    frame.weights.envelope = 0.0;
+    expect_close(deform_on_gpu(deformer(), frame, cloud), unchanged, cloud, diagonal, kRounding,
+                 describe(frame) + ", envelope 0");
+  }
+}
+
+// A point on probe k's centre takes probe k alone (the inverse falloff's on-centre rule)
+// and every mode then reproduces A_k: the point goes to the posed centre T(M_k) = c_k + t_k,
+// a vector v to Â_k v and a normal to Â_k^-T n renormalised; no CPU involved.
+TEST_F(GpuDeformerTest, PointOnAProbeCentreTakesThatProbe) {
+  RandomGeometry random(311);
+  const std::size_t n = 2'000;
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 5);
+    const DeformFrame frame = make_frame(probes, mode);
+    Cloud cloud{random_points(random, n),
+                {},
+                {random_vectors(random, n, 1.0)},
+                {random_normals(random, n)}};
+    Deformed expected = outputs_for(cloud);
+    std::vector<std::size_t> on_centre;
+    for (std::size_t k = 0; k < probes.size(); ++k) {
+      const std::size_t i = 100 + 37 * k;  // not point 0, which may be a chunk's origin
+      on_centre.push_back(i);
+      set(cloud.rest, i, translation_part(probes[k].rest));
+      const Mat3 linear = linear_part(probes[k].pose) * linear_part(probes[k].rest).inverse();
+      set(expected.positions, i, translation_part(probes[k].pose));
+      set(expected.vectors[0], i, linear * at(cloud.vectors[0], i));
+      set(expected.normals[0], i,
+          (linear.inverse().transpose() * at(cloud.normals[0], i)).normalized());
+    }
+    const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
+    const double diagonal = bounding_box_diagonal(cloud.rest);
+    for (std::size_t k = 0; k < on_centre.size(); ++k) {
+      const std::size_t i = on_centre[k];
+      const std::string what = describe(frame) + ", on the centre of probe " + std::to_string(k);
+      EXPECT_LE((at(actual.positions, i) - at(expected.positions, i)).norm(), kTolerance * diagonal)
+          << what << ": " << at(actual.positions, i).transpose() << " against "
+          << at(expected.positions, i).transpose();
+      EXPECT_LE((at(actual.vectors[0], i) - at(expected.vectors[0], i)).norm(),
+                kTolerance * longest(cloud.vectors[0]))
+          << what << ": vector";
+      EXPECT_LE((at(actual.normals[0], i) - at(expected.normals[0], i)).norm(), kTolerance)
+          << what << ": normal";
+    }
+  }
+}
+
+// The motion velocity is (x'(after) - x'(before)) · fps: each deformed position is within
+// kTolerance · diagonal of the CPU's, so the velocity is within kTolerance · diagonal · fps
+// (the two positions' errors are alike and mostly cancel; this bound is the one that
+// follows from the parity contract alone). On both deformers: several chunks and one.
+TEST_F(GpuDeformerTest, MotionVelocityMatchesCpu) {
+  gpu::GpuDeformer* small = small_chunk_deformer();
+  ASSERT_NE(small, nullptr);
+  RandomGeometry random(312);
+  const std::size_t n = 4'500;
+  const double fps = 24.0;
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto before = random_probes(random, 5);
+    auto after = before;
+    for (RandomProbe& p : after) {
+      p.pose = make_affine(random.rotation(0.1) * linear_part(p.pose),
+                           translation_part(p.pose) + random.vector(0.05));
+    }
+    const DeformFrame frame_before = make_frame(before, mode);
+    const DeformFrame frame_after = make_frame(after, mode);
+    const std::vector<double> rest = random_points(random, n);
+    const std::vector<double> mask = random_mask(random, n);
+    const std::vector<double> start = random_vectors(random, n, 1.0);
+    std::vector<double> expected = start;
+    add_motion_velocity(frame_before, frame_after, fps, rest, mask, expected);
+    const double bound = kTolerance * bounding_box_diagonal(rest) * fps;
+    for (gpu::GpuDeformer* device : {&deformer(), small}) {
+      std::vector<double> velocity = start;
+      device->add_motion_velocity(frame_before, frame_after, fps, rest, mask, velocity);
+      const Deviation d = largest_deviation(velocity, expected, 1.0);
+      EXPECT_LE(d.value, bound) << describe(frame_before) << ", chunk " << device->chunk_points()
+                                << ": point " << d.point;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// The bundled assets (README "Assets").
+
+struct AssetCase {
+  std::string rig;     // in assets/rigs/
+  std::string points;  // in assets/
+  std::vector<double> frames;
+};
+
+// Which point file each rig deforms (README's table). The tentacle's tip is keyed from 0
+// to 720 degrees over frames 1-48: halfway and at the end.
+const std::vector<AssetCase>& asset_cases() {
+  static const std::vector<AssetCase> cases = {
+      {"plate_bend.json", "plate.ply", {1.0}},
+      {"tentacle_swirl.json", "tentacle.ply", {24.0, 48.0}},
+      {"particles_six.json", "particles.ply", {1.0}},
+      {"pillar_twist.json", "pillar.ply", {1.0}},
+      {"sphere_squash.json", "sphere.xyz", {1.0}},
+  };
+  return cases;
+}
+
+// The table above names every rig of assets/rigs, so no bundled rig goes untested.
+TEST(GpuDeformerAssets, EveryBundledRigHasACase) {
+  const std::filesystem::path folder = std::filesystem::path(PROBEDEFORM_ASSETS) / "rigs";
+  std::set<std::string> listed;
+  for (const AssetCase& c : asset_cases()) listed.insert(c.rig);
+  std::size_t rigs = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.path().extension() != ".json") continue;
+    ++rigs;
+    EXPECT_TRUE(listed.contains(entry.path().filename().string())) << entry.path();
+  }
+  EXPECT_EQ(rigs, listed.size());
+}
+
+// The assets with their own rigs, at their own frames, with the attributes they carry
+// (velocity `v`, normals): the GPU path agrees with the CPU path to kTolerance.
+TEST_F(GpuDeformerTest, BundledAssetsMatchCpu) {
+  const std::filesystem::path assets = PROBEDEFORM_ASSETS;
+  for (const AssetCase& c : asset_cases()) {
+    const Rig rig = load_rig(assets / "rigs" / c.rig);
+    const auto file = io::load_point_file(assets / c.points);
+    Cloud cloud{io::read_vec3(*file, {"x", "y", "z"}), {}, {}, {}};
+    if (rig.weights.mask) cloud.mask = file->read_scalar(*rig.weights.mask);
+    if (file->has_attribute("vx")) {
+      cloud.vectors.push_back(io::read_vec3(*file, {"vx", "vy", "vz"}));
+    }
+    if (file->has_attribute("nx")) {
+      cloud.normals.push_back(io::read_vec3(*file, {"nx", "ny", "nz"}));
+    }
+    ASSERT_GT(cloud.rest.size(), 0u) << c.points;
+    for (const double frame_number : c.frames) {
+      const DeformFrame frame = make_deform_frame(rig, frame_number);
+      expect_parity(deformer(), frame, cloud,
+                    c.rig + " on " + c.points + " at frame " + number(frame_number));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Timings and validation.
+
+// timings() sums the work since reset_timings(): every point counted once per deform, at
+// least one chunk, no phase negative, and some wall time spent.
+TEST_F(GpuDeformerTest, TimingsCountTheWork) {
+  RandomGeometry random(313);
+  const auto probes = random_probes(random, 4);
+  const DeformFrame frame = make_frame(probes, BlendMode::Lie);
+  const Cloud cloud{random_points(random, 3'000), {}, {}, {}};
+  deformer().reset_timings();
+  const gpu::GpuTimings& zero = deformer().timings();
+  EXPECT_EQ(zero.points, 0u);
+  EXPECT_EQ(zero.chunks, 0u);
+  EXPECT_EQ(zero.upload + zero.dispatch + zero.download + zero.wall, 0.0);
+
+  deform_on_gpu(deformer(), frame, cloud);
+  deform_on_gpu(deformer(), frame, cloud);
+  const gpu::GpuTimings& t = deformer().timings();
+  EXPECT_EQ(t.points, 6'000u);
+  EXPECT_GE(t.chunks, 2u);
+  EXPECT_GE(t.upload, 0.0);
+  EXPECT_GE(t.dispatch, 0.0);
+  EXPECT_GE(t.download, 0.0);
+  EXPECT_GT(t.wall, 0.0);
+  EXPECT_TRUE(std::isfinite(t.upload + t.dispatch + t.download + t.wall));
+}
+
+// Last in the file: no validation-layer message over the whole run (issue 3, "Host").
+// Without PROBEDEFORM_TEST_VALIDATION=1 the count is 0 by definition; with it, this test
+// deforms in every mode itself, so that it means something when run on its own too.
+TEST_F(GpuDeformerTest, NoValidationMessages) {
+  RandomGeometry random(314);
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 3);
+    const Cloud cloud{random_points(random, 500),
+                      random_mask(random, 500),
+                      {random_vectors(random, 500, 1.0)},
+                      {random_normals(random, 500)}};
+    deform_on_gpu(deformer(), make_frame(probes, mode), cloud);
+  }
+  std::cout << "[ validation ] " << (validation_requested() ? "requested" : "not requested")
+            << ", device " << deformer().device_name() << "\n";
+  EXPECT_EQ(validation_messages_so_far(), 0u);
+}
+
+}  // namespace
+}  // namespace probedeform
