@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <iostream>
+#include <iostream>
 #include <numbers>
 #include <random>
 #include <thread>
@@ -11,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <tbb/info.h>
 
+#include "cli/backend.hpp"
+#include "cli/backend.hpp"
 #include "cli/run_summary.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "util/error.hpp"
@@ -42,9 +46,6 @@ DeformFrame synthetic_frame(std::size_t probes, BlendMode mode, Falloff falloff,
 }  // namespace
 
 int run_bench(const BenchOptions& options, std::ostream& out) {
-  if (options.backend != "cpu") {
-    throw UnsupportedError("--backend " + options.backend + ": only the cpu backend is built yet");
-  }
   const auto mode = parse_blend_mode(options.blend);
   if (!mode) throw InputError("--blend: unknown mode '" + options.blend + "'");
   const auto falloff = parse_falloff(options.weights);
@@ -56,27 +57,50 @@ int run_bench(const BenchOptions& options, std::ostream& out) {
   std::vector<double> rest(3 * options.points), deformed(3 * options.points);
   for (double& v : rest) v = unit(random);
   const DeformFrame frame = synthetic_frame(options.probes, *mode, *falloff, random);
+  Backend backend = Backend::choose({options.backend, options.device}, std::cerr);
 
-  deform_points(frame, {rest, deformed, {}, {}, {}});  // warm-up: page in the output
+  // Warm-up: pages in the output and, on Vulkan, compiles the pipeline.
+  backend.deform_points(frame, {rest, deformed, {}, {}, {}});
   double best = 1e300;
+  gpu::GpuTimings best_timings;
   for (int r = 0; r < std::max(1, options.repeats); ++r) {
+    if (backend.gpu() != nullptr) backend.gpu()->reset_timings();
     const auto start = std::chrono::steady_clock::now();
-    deform_points(frame, {rest, deformed, {}, {}, {}});
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    backend.deform_points(frame, {rest, deformed, {}, {}, {}});
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (seconds < best) {
+      best = seconds;
+      if (backend.gpu() != nullptr) best_timings = backend.gpu()->timings();
+    }
   }
   const double rate = static_cast<double>(options.points) / best;
+  const double dispatch_rate = static_cast<double>(options.points) / best_timings.dispatch;
   const int threads = tbb::info::default_concurrency();
+  const std::string name = backend.description();
   if (options.json) {
-    nlohmann::json report = {{"backend", options.backend}, {"blend", options.blend}, {"weights", options.weights},
+    nlohmann::json report = {{"backend", name}, {"blend", options.blend}, {"weights", options.weights},
                              {"points", options.points}, {"probes", options.probes}, {"threads", threads},
                              {"seconds", best}, {"points_per_second", rate}};
+    if (backend.is_vulkan()) {
+      report["upload_seconds"] = best_timings.upload;
+      report["dispatch_seconds"] = best_timings.dispatch;
+      report["download_seconds"] = best_timings.download;
+      report["dispatch_points_per_second"] = dispatch_rate;
+    }
     out << report.dump(2) << '\n';
   } else {
-    char line[200];
-    std::snprintf(line, sizeof line, "%s %s %s: %zu points, %zu probes, %d threads: %.4f s, %s points/s\n",
-                  options.backend.c_str(), options.blend.c_str(), options.weights.c_str(), options.points,
+    char line[400];
+    std::snprintf(line, sizeof line, "%s %s %s: %zu points, %zu probes, %d threads: %.4f s, %s points/s",
+                  name.c_str(), options.blend.c_str(), options.weights.c_str(), options.points,
                   options.probes, threads, best, format_rate(rate).c_str());
     out << line;
+    if (backend.is_vulkan()) {
+      std::snprintf(line, sizeof line, " (upload %.4f s, dispatch %.4f s = %s points/s, download %.4f s)",
+                    best_timings.upload, best_timings.dispatch, format_rate(dispatch_rate).c_str(),
+                    best_timings.download);
+      out << line;
+    }
+    out << '\n';
   }
   return 0;
 }

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <span>
 
+#include "cli/backend.hpp"
+#include "cli/bounds.hpp"
 #include "cli/frame_pattern.hpp"
 #include "cli/point_attributes.hpp"
 #include "cli/run_summary.hpp"
@@ -16,9 +19,6 @@ namespace probedeform {
 
 namespace {
 
-// Points per deform_points call when a progress bar is shown: each call is one tick.
-constexpr std::size_t kProgressChunk = 1u << 20;
-
 std::string lower_extension(const std::string& path) {
   std::string extension = std::filesystem::path(path).extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
@@ -28,15 +28,8 @@ std::string lower_extension(const std::string& path) {
 
 // The options that this build refuses outright, before anything is read.
 void check_supported(const DeformOptions& options) {
-  if (options.backend != "cpu" && options.backend != "vulkan") {
-    throw InputError("--backend: expected vulkan or cpu, got '" + options.backend + "'");
-  }
-  if (options.backend == "vulkan") {
-    throw UnsupportedError("--backend vulkan: the Vulkan backend is not built yet; use --backend cpu");
-  }
-  if (options.check) {
-    throw UnsupportedError("--check: compares the Vulkan backend with the CPU one, and the Vulkan "
-                           "backend is not built yet");
+  if (options.backend && *options.backend != "cpu" && *options.backend != "vulkan") {
+    throw InputError("--backend: expected vulkan or cpu, got '" + *options.backend + "'");
   }
   if (options.arap) {
     throw UnsupportedError("--arap: the mesh-based (as-rigid-as-possible) deformer is not built yet");
@@ -158,11 +151,13 @@ DeformFrame frame_of(const Rig& rig, double frame, const std::string& rig_path) 
 }
 
 void deform_buffers(FileBuffers& b, const Rig& rig, const FrameJob& job, const DeformOptions& options,
-                    Progress& progress) {
+                    Backend& backend, Progress& progress) {
   const DeformFrame frame = frame_of(rig, job.frame, options.rig);
   const std::size_t n = b.rest.size() / 3;
-  for (std::size_t begin = 0; begin < n; begin += kProgressChunk) {
-    const std::size_t count = std::min(kProgressChunk, n - begin);
+  // Each call is one tick of the progress bar.
+  const std::size_t batch = backend.batch_points();
+  for (std::size_t begin = 0; begin < n; begin += batch) {
+    const std::size_t count = std::min(batch, n - begin);
     auto slice = [&](auto& values, std::size_t stride) {
       return std::span(values).subspan(stride * begin, stride * count);
     };
@@ -170,11 +165,11 @@ void deform_buffers(FileBuffers& b, const Rig& rig, const FrameJob& job, const D
     if (!b.mask.empty()) points.mask = slice(b.mask, 1);
     for (auto& vectors : b.vectors) points.vectors.push_back(slice(vectors, 3));
     if (b.normal_names) points.normals.push_back(slice(b.normals, 3));
-    deform_points(frame, points);
+    backend.deform_points(frame, points);
     progress.advance(count);
   }
   if (options.velocity_from_motion) {
-    add_motion_velocity(frame_of(rig, job.frame - 0.5, options.rig), frame_of(rig, job.frame + 0.5, options.rig),
+    backend.add_motion_velocity(frame_of(rig, job.frame - 0.5, options.rig), frame_of(rig, job.frame + 0.5, options.rig),
                         rig.fps, b.rest, b.mask, b.vectors[*b.velocity]);
   }
 }
@@ -185,25 +180,69 @@ void write_buffers(io::PointFile& file, const FileBuffers& b) {
   if (b.normal_names) io::write_vec3(file, *b.normal_names, b.normals);
 }
 
+// The Vulkan backend that --check compares with the CPU, or why there is none.
+Backend vulkan_for_check(const DeformOptions& options) {
+  gpu::Result<Backend> vulkan = Backend::vulkan(options.device);
+  if (!vulkan) throw UnsupportedError("--check: compares the Vulkan backend with the CPU, and " + vulkan.reason());
+  return std::move(vulkan.value());
+}
+
+// The largest distance between the two backends' positions, relative to the input's
+// bounding-box diagonal (absolute where the diagonal is 0).
+double deviation(const FileBuffers& a, const FileBuffers& b) {
+  double largest = 0.0;
+  for (std::size_t i = 0; i < a.deformed.size(); i += 3) {
+    const Vec3 d(a.deformed[i] - b.deformed[i], a.deformed[i + 1] - b.deformed[i + 1],
+                 a.deformed[i + 2] - b.deformed[i + 2]);
+    largest = std::max(largest, d.norm());
+  }
+  const double diagonal = bounds_of(a.rest).diagonal();
+  return diagonal > 0.0 ? largest / diagonal : largest;
+}
+
 }  // namespace
 
 int run_deform(const DeformOptions& options, std::ostream& log) {
   check_supported(options);
   const Rig rig = load_rig_with_overrides(options);
   const std::vector<FrameJob> jobs = plan_frames(options);
+  // With --check the default backend does not fall back: the check needs both.
+  Backend backend = options.check && !options.backend ? vulkan_for_check(options)
+                                                      : Backend::choose({options.backend, options.device}, log);
+  std::optional<Backend> second;
+  if (options.check) second = backend.is_vulkan() ? Backend::cpu() : vulkan_for_check(options);
   RunSummary summary("deformed");
   Progress progress(log, options.progress, jobs.size());
+  double largest_deviation = 0.0;
   for (const FrameJob& job : jobs) {
     auto file = io::load_point_file(job.input);
     progress.start_frame(job.frame, file->point_count());
     FileBuffers buffers = read_buffers(*file, rig, options, job.input);
-    deform_buffers(buffers, rig, job, options, progress);
+    std::optional<FileBuffers> reference;
+    if (second) reference = buffers;  // before the in-place vectors and normals change
+    deform_buffers(buffers, rig, job, options, backend, progress);
+    if (second) {
+      Progress silent(log, false, 1);
+      deform_buffers(*reference, rig, job, options, *second, silent);
+      largest_deviation = std::max(largest_deviation, deviation(buffers, *reference));
+    }
     write_buffers(*file, buffers);
     file->save(job.output);
     summary.add_frame(file->point_count());
   }
   progress.finish();
   log << summary.line() << '\n';
+  if (second) {
+    const Backend& vulkan = backend.is_vulkan() ? backend : *second;
+    const bool passed = largest_deviation <= kCheckTolerance;
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "probedeform: check %s: largest deviation %.3g of the bounding-box diagonal between %s "
+                  "and cpu (tolerance %.0e)",
+                  passed ? "passed" : "FAILED", largest_deviation, vulkan.description().c_str(), kCheckTolerance);
+    log << line << '\n';
+    if (!passed) return 1;
+  }
   return 0;
 }
 

@@ -11,7 +11,8 @@ struct DeformOptions {
   std::string rig;
   std::string input;
   std::string output;
-  std::string backend = "cpu";         // cpu until the Vulkan backend lands
+  std::optional<std::string> backend;  // vulkan or cpu; none: vulkan, else the CPU with a note
+  std::optional<std::string> device;   // --device NAME|INDEX of the Vulkan backend
   std::optional<double> frame;         // default 1
   std::optional<std::string> frames;   // "A-B"
   std::optional<std::string> blend;    // overrides the rig's blend
@@ -24,7 +25,11 @@ struct DeformOptions {
   bool progress = false;               // stderr is a terminal
 };
 
-// Runs the command; returns the exit status. Throws probedeform::Error for bad input.
+// The largest deviation --check allows, relative to the input's bounding-box diagonal.
+inline constexpr double kCheckTolerance = 1e-5;
+
+// Runs the command; returns the exit status (1: --check found a deviation above
+// kCheckTolerance). Throws probedeform::Error for bad input.
 int run_deform(const DeformOptions& options, std::ostream& log);
 
 }  // namespace probedeform

@@ -10,6 +10,7 @@
 #include "cli/bench_command.hpp"
 #include "cli/compare_command.hpp"
 #include "cli/deform_command.hpp"
+#include "cli/devices_command.hpp"
 #include "cli/info_command.hpp"
 #include "util/error.hpp"
 
@@ -35,8 +36,9 @@ int main(int argc, char** argv) {
   deform_command->add_option("rig", deform.rig, "Rig file (JSON, shared/spec/rig.md)")->required();
   deform_command->add_option("input", deform.input, "Input points (.ply, .xyz); #### or $F4 for a sequence")->required();
   deform_command->add_option("-o,--output", deform.output, "Output file (same format as the input)")->required();
-  deform_command->add_option("--backend", deform.backend, "vulkan or cpu (the double-precision reference)")
-      ->capture_default_str();
+  deform_command->add_option("--backend", deform.backend,
+                             "vulkan (default; the CPU where no device exists) or cpu (the double-precision reference)");
+  deform_command->add_option("--device", deform.device, "Vulkan device: index or part of the name (see `devices`)");
   auto* frame_option = deform_command->add_option("--frame", deform.frame, "Frame to evaluate the rig at (default 1; fractional allowed)");
   deform_command->add_option("--frames", deform.frames, "Frame range A-B of a sequence")->excludes(frame_option);
   deform_command->add_option("--blend", deform.blend, "Blend mode: lie, lie-origin, se3, log3, log4, quat, dq, linear");
@@ -44,7 +46,8 @@ int main(int argc, char** argv) {
                              "Weight falloff: inverse, cutoff, curve (inverse touches every probe: use cutoff for large rigs)");
   deform_command->add_flag("--arap", deform.arap, "Mesh-based as-rigid-as-possible deformer");
   deform_command->add_option("--iterations", deform.iterations, "ARAP refinement iterations");
-  deform_command->add_flag("--check", deform.check, "Deform with both backends and report the deviation");
+  deform_command->add_flag("--check", deform.check,
+                           "Deform with both backends and report the deviation (exit 1 above 1e-5 of the diagonal)");
   deform_command->add_flag("--velocity-from-motion", deform.velocity_from_motion,
                            "Add the deformer's own motion to the velocity v");
   deform_command->add_option("--vector", deform.vectors, "Vector attribute prefix transformed by J (default v)");
@@ -65,13 +68,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   compare_command->add_flag("--json", compare_json, "Machine-readable output");
 
+  bool devices_json = false;
+  auto* devices_command = app.add_subcommand("devices", "List the Vulkan devices and why any is passed over");
+  devices_command->add_flag("--json", devices_json, "Machine-readable output");
+
   BenchOptions bench;
   auto* bench_command = app.add_subcommand("bench", "Time the deformer on a synthetic cloud");
   bench_command->add_option("--points", bench.points, "Points")->capture_default_str();
   bench_command->add_option("--probes", bench.probes, "Probes")->capture_default_str();
   bench_command->add_option("--blend", bench.blend, "Blend mode")->capture_default_str();
   bench_command->add_option("--weights", bench.weights, "Weight falloff")->capture_default_str();
-  bench_command->add_option("--backend", bench.backend, "Backend")->capture_default_str();
+  bench_command->add_option("--backend", bench.backend, "vulkan or cpu")->capture_default_str();
+  bench_command->add_option("--device", bench.device, "Vulkan device: index or part of the name");
   bench_command->add_option("--repeats", bench.repeats, "Timed runs (the best is reported)")->capture_default_str();
   bench_command->add_flag("--json", bench.json, "Machine-readable output");
 
@@ -95,6 +103,7 @@ int main(int argc, char** argv) {
     if (*info_command) return run_info(info_file, info_json, std::cout);
     if (*compare_command) return run_compare(compare_a, compare_b, tolerance, compare_json, std::cout);
     if (*bench_command) return run_bench(bench, std::cout);
+    if (*devices_command) return run_devices(devices_json, std::cout);
   } catch (const probedeform::Error& e) {
     return report_error(e.what());
   } catch (const std::bad_alloc&) {

@@ -1,0 +1,68 @@
+#include "cli/backend.hpp"
+
+#include "util/error.hpp"
+
+namespace probedeform {
+
+namespace {
+
+// One deform_points call per million points on the CPU, so that a progress bar moves.
+constexpr std::size_t kCpuBatchPoints = std::size_t{1} << 20;
+// On the GPU, enough chunks per call that uploads, dispatches and downloads overlap.
+constexpr std::size_t kGpuBatchChunks = 4;
+
+}  // namespace
+
+gpu::Result<Backend> Backend::vulkan(const std::optional<std::string>& device) {
+  gpu::GpuOptions options;
+  options.device = device;
+  gpu::Result<gpu::GpuDeformer> deformer = gpu::GpuDeformer::create(options);
+  if (!deformer) return gpu::Result<Backend>::failure(deformer.reason());
+  return Backend(std::move(deformer.value()));
+}
+
+Backend Backend::choose(const BackendRequest& request, std::ostream& log) {
+  const std::string name = request.backend.value_or("vulkan");
+  if (name != "vulkan" && name != "cpu") {
+    throw InputError("--backend: expected vulkan or cpu, got '" + name + "'");
+  }
+  if (name == "cpu") {
+    if (request.device) throw InputError("--device: chooses a Vulkan device, and --backend is cpu");
+    return cpu();
+  }
+  gpu::Result<Backend> backend = vulkan(request.device);
+  if (backend) return std::move(backend.value());
+  if (request.backend || request.device) {
+    throw UnsupportedError("--backend vulkan: " + backend.reason());
+  }
+  log << "probedeform: no Vulkan device (" << backend.reason() << "); deforming on the CPU\n";
+  return cpu();
+}
+
+std::string Backend::description() const {
+  return gpu_ ? "vulkan (" + gpu_->device_name() + ")" : "cpu";
+}
+
+std::size_t Backend::batch_points() const {
+  return gpu_ ? kGpuBatchChunks * gpu_->chunk_points() : kCpuBatchPoints;
+}
+
+void Backend::deform_points(const DeformFrame& frame, const PointBuffers& points) {
+  if (gpu_) {
+    gpu_->deform_points(frame, points);
+  } else {
+    probedeform::deform_points(frame, points);
+  }
+}
+
+void Backend::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                  std::span<const double> rest, std::span<const double> mask,
+                                  std::span<double> velocity) {
+  if (gpu_) {
+    gpu_->add_motion_velocity(before, after, fps, rest, mask, velocity);
+  } else {
+    probedeform::add_motion_velocity(before, after, fps, rest, mask, velocity);
+  }
+}
+
+}  // namespace probedeform

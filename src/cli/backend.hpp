@@ -1,0 +1,50 @@
+#pragma once
+// The deformer a command runs on, chosen once at the entry point (shared/spec/cli.md):
+// the Vulkan device by default, the CPU's double-precision reference with --backend cpu,
+// and the CPU, said once on the log, where no Vulkan device can be created and none was
+// asked for by name.
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+
+#include "deform/deform_frame.hpp"
+#include "deform/vertex_deformer.hpp"
+#include "gpu/gpu_deformer.hpp"
+
+namespace probedeform {
+
+struct BackendRequest {
+  std::optional<std::string> backend;  // "vulkan" or "cpu"; none: vulkan, falling back to the CPU
+  std::optional<std::string> device;   // --device NAME|INDEX (implies an explicit vulkan)
+};
+
+class Backend {
+ public:
+  // Throws InputError for an unknown backend, and UnsupportedError where the Vulkan backend
+  // was asked for explicitly and no device can be used; writes the fallback line to `log`.
+  static Backend choose(const BackendRequest& request, std::ostream& log);
+  // The Vulkan backend or the reason there is none.
+  static gpu::Result<Backend> vulkan(const std::optional<std::string>& device);
+  static Backend cpu() { return Backend(); }
+
+  bool is_vulkan() const { return gpu_.has_value(); }
+  // "vulkan (llvmpipe (LLVM 15.0.6, 256 bits))" or "cpu".
+  std::string description() const;
+  // Points per deform_points call that keep the backend busy: the GPU overlaps the chunks
+  // within one call only.
+  std::size_t batch_points() const;
+
+  void deform_points(const DeformFrame& frame, const PointBuffers& points);
+  void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                           std::span<const double> rest, std::span<const double> mask,
+                           std::span<double> velocity);
+  gpu::GpuDeformer* gpu() { return gpu_ ? &*gpu_ : nullptr; }
+
+ private:
+  Backend() = default;
+  explicit Backend(gpu::GpuDeformer deformer) : gpu_(std::move(deformer)) {}
+  std::optional<gpu::GpuDeformer> gpu_;
+};
+
+}  // namespace probedeform
