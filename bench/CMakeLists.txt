@@ -9,3 +9,11 @@ find_package(benchmark REQUIRED)
 add_executable(bench_cpu_deform cpu_deform.cpp)
 target_link_libraries(bench_cpu_deform PRIVATE probedeform_deform benchmark::benchmark
   probedeform_warnings)
+
+# The Vulkan backend beside the CPU: 10M points, 8 probes, every blend mode; upload,
+# dispatch and download reported apart.
+#
+#   LP_NUM_THREADS=2 build/bench/bench_gpu_deform
+add_executable(bench_gpu_deform gpu_deform.cpp)
+target_link_libraries(bench_gpu_deform PRIVATE probedeform_gpu probedeform_deform benchmark::benchmark
+  probedeform_warnings)

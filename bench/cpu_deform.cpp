@@ -15,14 +15,13 @@
 #include <algorithm>
 #include <cstddef>
 #include <ctime>
-#include <numbers>
-#include <random>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include "bench_scene.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "math/blend.hpp"
 #include "math/probe.hpp"
@@ -32,84 +31,11 @@ namespace {
 
 constexpr std::size_t kPoints = 1'000'000;
 constexpr int kProbes = 8;
-constexpr unsigned kSeed = 2014;  // Kaji & Liu
 
-// Seeded random probes and points, the same for every benchmark and every run.
-class SceneRandom {
- public:
-  explicit SceneRandom(unsigned seed) : engine_(seed) {}
-  double uniform(double lo, double hi) {
-    return std::uniform_real_distribution<double>(lo, hi)(engine_);
-  }
-  Vec3 vector(double scale) {
-    return {uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale)};
-  }
-  Vec3 unit_vector() {
-    Vec3 v;
-    do v = vector(1.0); while (v.norm() < 0.1 || v.norm() > 1.0);
-    return v.normalized();
-  }
-  Mat3 rotation(double max_angle) {
-    return Eigen::AngleAxisd(uniform(0.0, max_angle), unit_vector()).toRotationMatrix();
-  }
-  // Symmetric positive definite with eigenvalues in [lo, hi].
-  Mat3 stretch(double lo, double hi) {
-    const Mat3 q = rotation(std::numbers::pi);
-    const Vec3 d(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi));
-    return q * d.asDiagonal() * q.transpose();
-  }
-
- private:
-  std::mt19937 engine_;
-};
-
-struct Scene {
-  std::vector<ProbeParameters> probes;
-  std::vector<WeightProbe> weight_probes;
-  std::vector<double> rest, mask, vectors, normals;
-};
-
-// Probes spread over [-2, 2]³, posed by turns of up to 1.5 rad (below π, so that every mode,
-// log3, log4 and se3 included, can represent them) and mild stretches; points in [-3, 3]³.
-Scene make_scene() {
-  SceneRandom random(kSeed);
-  Scene scene;
-  for (int i = 0; i < kProbes; ++i) {
-    const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
-                                  random.vector(2.0));
-    const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
-    const Mat4 pose =
-        make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
-    scene.probes.push_back(parametrise(rest, pose));
-    scene.weight_probes.push_back(
-        {translation_part(rest), random.uniform(0.5, 2.0), random.uniform(0.5, 1.5)});
-  }
-  scene.rest.resize(3 * kPoints);
-  for (double& v : scene.rest) v = random.uniform(-3.0, 3.0);
-  scene.mask.resize(kPoints);
-  for (double& m : scene.mask) m = random.uniform(0.0, 1.0);
-  scene.vectors.resize(3 * kPoints);
-  scene.normals.resize(3 * kPoints);
-  for (std::size_t i = 0; i < kPoints; ++i) {
-    const Vec3 v = random.unit_vector();
-    for (int k = 0; k < 3; ++k) scene.vectors[3 * i + k] = scene.normals[3 * i + k] = v[k];
-  }
-  return scene;
-}
-
-const Scene& scene() {
-  static const Scene s = make_scene();
+// Seeded random probes and points (bench/bench_scene.hpp), the same for every benchmark.
+const bench::Scene& scene() {
+  static const bench::Scene s = bench::make_scene(kPoints, kProbes, /*attributes=*/true);
   return s;
-}
-
-DeformFrame make_frame(BlendMode mode) {
-  DeformFrame frame;
-  frame.blend = mode;
-  for (const ProbeParameters& p : scene().probes) {
-    frame.probes.push_back(prepare_blend_probe(mode, p, "p"));
-  }
-  frame.weight_probes = scene().weight_probes;
-  return frame;
 }
 
 // CPU time of every thread of this process, in seconds.
@@ -122,8 +48,8 @@ double process_cpu_seconds() {
 void deform(benchmark::State& state, BlendMode mode, int threads, bool every_feature) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                   static_cast<std::size_t>(threads));
-  const DeformFrame frame = make_frame(mode);
-  const Scene& s = scene();
+  const DeformFrame frame = bench::make_frame(scene(), mode);
+  const bench::Scene& s = scene();
   std::vector<double> out(3 * kPoints);
   std::vector<double> vectors, normals;
   PointBuffers buffers{s.rest, out, {}, {}, {}};

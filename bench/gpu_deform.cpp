@@ -1,0 +1,270 @@
+// Throughput of the vertex deformer on a Vulkan device (gpu::GpuDeformer, the default
+// device: lavapipe here) beside the CPU backend (deform_points, every core TBB is given) in
+// the same run: 10M points, 8 probes, every blend mode, in points per second
+// (items_per_second, wall clock). Issue 3, "Performance".
+//
+//   cmake --build build-perf --target bench_gpu_deform
+//   LP_NUM_THREADS=2 build-perf/bench/bench_gpu_deform --benchmark_min_time=2
+//                    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//
+// (--benchmark_filter=gpu/ or =cpu/ for one backend; --benchmark_min_time takes seconds.)
+// LP_NUM_THREADS=2 gives lavapipe the two cores the CPU backend uses. On a shared machine
+// read the `_max` rows of items_per_second: other work only ever slows a run down.
+//
+// Aims (issue 3): gpu/lie at least 3x cpu/lie; gpu/lie at most 2x the time of gpu/linear;
+// gpu/lie's dispatch alone at least 75M points/s (a plain GLSL shader of the same math, 8
+// probes, on lavapipe with two threads), against about 230M for the same math as native
+// AVX-512 C++. A summary of the three is printed on stderr after the run.
+//
+// Counters of the gpu/ rows, from GpuTimings, per iteration: upload_seconds (convert and
+// copy into mapped memory), dispatch_seconds (the shader, timestamp queries),
+// download_seconds (copy back and convert), chunks; dispatch_points_per_second is the
+// shader alone. Chunks overlap, so the phases sum to more than the wall time. Every row:
+// points_per_cpu_second divides by the CPU time of the whole process (TBB workers and
+// llvmpipe threads alike). Each gpu/ row first deforms a few points untimed, as a warm-up:
+// the first dispatch of a pipeline compiles it (40-210 ms on lavapipe).
+//
+// Names: gpu/<mode>, cpu/<mode>; gpu/lie+all and cpu/lie+all add a mask, one vector and one
+// normal attribute. Memory: the scene is about 0.8 GB (positions, mask, vector, normal), each
+// row adds 240 MB of output (and 480 MB of attribute copies for lie+all).
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
+
+#include "bench_scene.hpp"
+#include "deform/vertex_deformer.hpp"
+#include "gpu/gpu_deformer.hpp"
+#include "math/blend.hpp"
+
+namespace probedeform {
+namespace {
+
+constexpr std::size_t kPoints = 10'000'000;
+constexpr int kProbes = 8;
+// The warm-up deforms this many points: enough for one full dispatch, few enough not to
+// double the run's length at a slow shader's speed.
+constexpr std::size_t kWarmUpPoints = 65'536;
+
+// The aims of issue 3 that the summary checks.
+constexpr double kAimSpeedUpOverCpu = 3.0;            // gpu/lie against cpu/lie
+constexpr double kAimLieCostOverLinear = 2.0;         // time of gpu/lie over gpu/linear
+constexpr double kAimDispatchPointsPerSecond = 75e6;  // plain GLSL shader, lavapipe, 2 threads
+constexpr double kNativePointsPerSecond = 230e6;      // the same math, native AVX-512 C++
+
+const bench::Scene& scene() {
+  static const bench::Scene s = bench::make_scene(kPoints, kProbes, true);
+  return s;
+}
+
+// The default device, made on first use (a cpu/-only run needs none) and released by main
+// before the Vulkan driver unloads.
+std::optional<gpu::Result<gpu::GpuDeformer>>& device_holder() {
+  static std::optional<gpu::Result<gpu::GpuDeformer>> device;
+  return device;
+}
+
+gpu::Result<gpu::GpuDeformer>& device() {
+  auto& holder = device_holder();
+  if (!holder) holder.emplace(gpu::GpuDeformer::create());
+  return *holder;
+}
+
+// The best points per wall-clock second seen for each row, and the best dispatch-only rate
+// of each gpu/ row, for the summary.
+std::map<std::string, double>& best_rates() {
+  static std::map<std::string, double> rates;
+  return rates;
+}
+
+void record(const std::string& name, double rate) {
+  double& best = best_rates()[name];
+  best = std::max(best, rate);
+}
+
+// CPU time of every thread of this process, in seconds.
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The buffers of one row: output positions, and with every feature the scene's mask and
+// copies of its vector and normal (deformed in place, so refreshed before each deform).
+struct RowBuffers {
+  std::vector<double> out = std::vector<double>(3 * kPoints);
+  std::vector<double> vectors, normals;
+  PointBuffers points{scene().rest, out, {}, {}, {}};
+
+  explicit RowBuffers(bool every_feature) {
+    if (!every_feature) return;
+    points.mask = scene().mask;
+    refresh();
+  }
+  void refresh() {
+    vectors = scene().vectors;
+    normals = scene().normals;
+    points.vectors = {vectors};
+    points.normals = {normals};
+  }
+};
+
+// The first `n` points of `points`, attributes and mask included.
+PointBuffers first_points(const PointBuffers& points, std::size_t n) {
+  PointBuffers slice{points.rest.first(3 * n),
+                     points.deformed.first(3 * n),
+                     points.mask.empty() ? points.mask : points.mask.first(n),
+                     {},
+                     {}};
+  for (const auto& v : points.vectors) slice.vectors.push_back(v.first(3 * n));
+  for (const auto& v : points.normals) slice.normals.push_back(v.first(3 * n));
+  return slice;
+}
+
+// One benchmark loop around `deform` (which deforms all kPoints once): attributes refreshed
+// outside the timing, the wall and CPU time of the deforms themselves summed.
+template <class Deform>
+void run_loop(benchmark::State& state, bool every_feature, RowBuffers& buffers,
+              double& wall_seconds, double& cpu_seconds, Deform deform) {
+  for (auto _ : state) {
+    if (every_feature) {
+      state.PauseTiming();
+      buffers.refresh();
+      state.ResumeTiming();
+    }
+    const double cpu_start = process_cpu_seconds();
+    const auto wall_start = std::chrono::steady_clock::now();
+    deform();
+    wall_seconds += seconds_since(wall_start);
+    cpu_seconds += process_cpu_seconds() - cpu_start;
+    benchmark::DoNotOptimize(buffers.out.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void report_rates(benchmark::State& state, const std::string& name, double wall_seconds,
+                  double cpu_seconds) {
+  const double points = static_cast<double>(state.iterations()) * static_cast<double>(kPoints);
+  state.SetItemsProcessed(static_cast<std::int64_t>(points));
+  state.counters["points_per_cpu_second"] = points / cpu_seconds;
+  record(name, points / wall_seconds);
+}
+
+void gpu_deform(benchmark::State& state, std::string name, BlendMode mode, bool every_feature) {
+  gpu::Result<gpu::GpuDeformer>& created = device();
+  if (!created) {
+    state.SkipWithError(("no Vulkan device: " + created.reason()).c_str());
+    return;
+  }
+  gpu::GpuDeformer& deformer = created.value();
+  const DeformFrame frame = bench::make_frame(scene(), mode);
+  RowBuffers buffers(every_feature);
+  // Warm-up: the first dispatch of this mode's pipeline compiles it.
+  deformer.deform_points(frame, first_points(buffers.points, kWarmUpPoints));
+  deformer.reset_timings();
+  double wall_seconds = 0.0, cpu_seconds = 0.0;
+  run_loop(state, every_feature, buffers, wall_seconds, cpu_seconds,
+           [&] { deformer.deform_points(frame, buffers.points); });
+  report_rates(state, name, wall_seconds, cpu_seconds);
+
+  const gpu::GpuTimings& t = deformer.timings();
+  const double iterations = static_cast<double>(state.iterations());
+  state.counters["upload_seconds"] = t.upload / iterations;
+  state.counters["dispatch_seconds"] = t.dispatch / iterations;
+  state.counters["download_seconds"] = t.download / iterations;
+  state.counters["chunks"] = static_cast<double>(t.chunks) / iterations;
+  if (t.dispatch > 0.0) {
+    const double dispatch_rate = static_cast<double>(t.points) / t.dispatch;
+    state.counters["dispatch_points_per_second"] = dispatch_rate;
+    record(name + " dispatch", dispatch_rate);
+  }
+  state.SetLabel(deformer.device_name());
+}
+
+void cpu_deform(benchmark::State& state, std::string name, BlendMode mode, bool every_feature) {
+  const DeformFrame frame = bench::make_frame(scene(), mode);
+  RowBuffers buffers(every_feature);
+  double wall_seconds = 0.0, cpu_seconds = 0.0;
+  run_loop(state, every_feature, buffers, wall_seconds, cpu_seconds,
+           [&] { deform_points(frame, buffers.points); });
+  report_rates(state, name, wall_seconds, cpu_seconds);
+  state.counters["threads"] = tbb::this_task_arena::max_concurrency();
+}
+
+double largest(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+double smallest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+void register_benchmarks() {
+  using Function = void (*)(benchmark::State&, std::string, BlendMode, bool);
+  const auto add = [](const std::string& backend, Function function, const std::string& label,
+                      BlendMode mode, bool every_feature) {
+    const std::string name = backend + "/" + label;
+    benchmark::RegisterBenchmark(name.c_str(), function, name, mode, every_feature)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()                      // the device's and TBB's threads, not only this one's
+        ->ComputeStatistics("max", largest)  // items_per_second: the best run
+        ->ComputeStatistics("min", smallest);  // real_time: the best run
+  };
+  for (const auto& [backend, function] :
+       {std::pair<std::string, Function>{"gpu", gpu_deform}, {"cpu", cpu_deform}}) {
+    for (const BlendMode mode : all_blend_modes()) {
+      add(backend, function, std::string(blend_mode_name(mode)), mode, false);
+    }
+    add(backend, function, "lie+all", BlendMode::Lie, true);
+  }
+}
+
+// The aims against the best rates of this run, on stderr (stdout may be JSON).
+void print_summary() {
+  const auto& rates = best_rates();
+  const auto rate = [&](const std::string& name) -> std::optional<double> {
+    const auto found = rates.find(name);
+    if (found == rates.end() || found->second <= 0.0) return std::nullopt;
+    return found->second;
+  };
+  std::fprintf(stderr, "\nAims of issue 3 (best of this run, %zu points, %d probes):\n", kPoints,
+               kProbes);
+  if (const auto on_gpu = rate("gpu/lie"), on_cpu = rate("cpu/lie"); on_gpu && on_cpu) {
+    std::fprintf(stderr, "  gpu/lie over cpu/lie:         %5.2fx  (aim >= %.0fx)\n",
+                 *on_gpu / *on_cpu, kAimSpeedUpOverCpu);
+  }
+  if (const auto lie = rate("gpu/lie"), linear = rate("gpu/linear"); lie && linear) {
+    std::fprintf(stderr, "  gpu/lie time over gpu/linear: %5.2fx  (aim <= %.0fx)\n", *linear / *lie,
+                 kAimLieCostOverLinear);
+  }
+  if (const auto dispatch = rate("gpu/lie dispatch")) {
+    std::fprintf(stderr,
+                 "  gpu/lie dispatch only:        %5.1fM points/s  (aim >= %.0fM; native C++ "
+                 "%.0fM, %.0f%% of it)\n",
+                 *dispatch / 1e6, kAimDispatchPointsPerSecond / 1e6, kNativePointsPerSecond / 1e6,
+                 100.0 * *dispatch / kNativePointsPerSecond);
+  }
+}
+
+}  // namespace
+}  // namespace probedeform
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  probedeform::register_benchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  probedeform::print_summary();
+  probedeform::device_holder().reset();  // before the Vulkan driver unloads
+  return 0;
+}
