@@ -59,11 +59,14 @@ PROBEDEFORM_CONSTANT uint kSpecWorkgroupSize = 9u;    // local_size_x
 //     rig's probe count. 0 (default), or more than the maximum: a loop over probe_count.
 //   kSpecSquarePowers: bit k set says ramp k's power (0 rotation, 1 stretch, 2 translation)
 //     is exactly 2 (default 0: the shader tests power per dispatch, paying a pow).
-//   kSpecAttributes: bool, default true; false compiles out the vector and normal loops
-//     (vector_count and normal_count are then ignored).
+//   kSpecVectorCount, kSpecNormalCount: the number of vector and normal attributes, which
+//     then runs their loops as straight-line code (0 removes a loop); kRuntimeCount
+//     (default) takes vector_count and normal_count from the push constants instead.
 PROBEDEFORM_CONSTANT uint kSpecUnrolledProbes = 10u;
 PROBEDEFORM_CONSTANT uint kSpecSquarePowers = 11u;
-PROBEDEFORM_CONSTANT uint kSpecAttributes = 12u;
+PROBEDEFORM_CONSTANT uint kSpecVectorCount = 12u;
+PROBEDEFORM_CONSTANT uint kSpecNormalCount = 13u;
+PROBEDEFORM_CONSTANT uint kRuntimeCount = 0xffffffffu;
 PROBEDEFORM_CONSTANT uint kMaxUnrolledProbes = 32u;
 // The curve falloff reads at most this many (u, f) points per curve (curve_count); a longer
 // curve gives NaN positions.

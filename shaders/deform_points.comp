@@ -15,7 +15,7 @@
 // of constants and push constants: inside any loop every read goes lane by lane, and both
 // sides of a branch on a push constant run. Hence the optional specialisation constants
 // kSpecUnrolledProbes (straight-line passes over the probes), kSpecSquarePowers (no pow
-// for p = 2) and kSpecAttributes (no attribute loops); with all three set, 8 probes, the lie
+// for p = 2), kSpecVectorCount and kSpecNormalCount (straight-line attributes); with all set, 8 probes, the lie
 // blend measured 40-60M points/s on 2 threads (Zen 5, shared machine, workgroups of 256;
 // 64 is 25% slower), linear 60-97M; with none set, 4-6M.
 #version 450
@@ -37,7 +37,8 @@ layout(constant_id = kSpecComponentsEqual) const bool kComponentsEqual = true;
 layout(constant_id = kSpecHasMask) const bool kHasMask = false;
 layout(constant_id = kSpecUnrolledProbes) const uint kUnrolledProbes = 0u;
 layout(constant_id = kSpecSquarePowers) const uint kSquarePowers = 0u;
-layout(constant_id = kSpecAttributes) const bool kAttributes = true;
+layout(constant_id = kSpecVectorCount) const uint kVectorCount = kRuntimeCount;
+layout(constant_id = kSpecNormalCount) const uint kNormalCount = kRuntimeCount;
 
 layout(std430, set = 0, binding = kBindingRest) restrict readonly buffer RestBuffer { float rest[]; };
 layout(std430, set = 0, binding = kBindingDeformed) restrict writeonly buffer DeformedBuffer { float deformed[]; };
@@ -191,26 +192,27 @@ void main() {
     deformed[3u * i + 1u] = y.y;
     deformed[3u * i + 2u] = y.z;
   }
-  // A loop that runs zero times still costs llvmpipe one masked pass of its body, reads and
-  // writes lane by lane: kAttributes = false removes both loops.
-  if (kAttributes) {
-    for (uint k = 0u; k < push.vector_count; ++k) {
-      const uint at = 3u * (k * point_count + i);
-      const vec3 v = map.linear * vec3(vectors[at], vectors[at + 1u], vectors[at + 2u]);
-      if (in_range) {
-        vectors[at] = v.x;
-        vectors[at + 1u] = v.y;
-        vectors[at + 2u] = v.z;
-      }
+  // A loop that runs zero times still costs llvmpipe one masked pass of its body, and a
+  // loop of a push-constant count reads and writes lane by lane: counts given as
+  // specialisation constants make both loops straight-line code, or nothing.
+  const uint vector_count = kVectorCount == kRuntimeCount ? push.vector_count : kVectorCount;
+  const uint normal_count = kNormalCount == kRuntimeCount ? push.normal_count : kNormalCount;
+  for (uint k = 0u; k < vector_count; ++k) {
+    const uint at = 3u * (k * point_count + i);
+    const vec3 v = map.linear * vec3(vectors[at], vectors[at + 1u], vectors[at + 2u]);
+    if (in_range) {
+      vectors[at] = v.x;
+      vectors[at + 1u] = v.y;
+      vectors[at + 2u] = v.z;
     }
-    for (uint k = 0u; k < push.normal_count; ++k) {
-      const uint at = 3u * (k * point_count + i);
-      const vec3 n = transform_normal(map.linear, vec3(normals[at], normals[at + 1u], normals[at + 2u]));
-      if (in_range) {
-        normals[at] = n.x;
-        normals[at + 1u] = n.y;
-        normals[at + 2u] = n.z;
-      }
+  }
+  for (uint k = 0u; k < normal_count; ++k) {
+    const uint at = 3u * (k * point_count + i);
+    const vec3 n = transform_normal(map.linear, vec3(normals[at], normals[at + 1u], normals[at + 2u]));
+    if (in_range) {
+      normals[at] = n.x;
+      normals[at + 1u] = n.y;
+      normals[at + 2u] = n.z;
     }
   }
 }

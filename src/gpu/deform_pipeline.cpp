@@ -49,7 +49,7 @@ DeformPipelines::~DeformPipelines() {
 
 VkPipeline DeformPipelines::pipeline(const SpecialisationKey& key) {
   if (const auto found = pipelines_.find(key); found != pipelines_.end()) return found->second;
-  static_assert(std::tuple_size_v<SpecialisationKey> == kSpecAttributes + 1, "a value for every constant id");
+  static_assert(std::tuple_size_v<SpecialisationKey> == kSpecNormalCount + 1, "a value for every constant id");
   std::array<VkSpecializationMapEntry, std::tuple_size_v<SpecialisationKey>> entries{};
   for (uint i = 0; i < entries.size(); ++i) {
     entries[i].constantID = i;

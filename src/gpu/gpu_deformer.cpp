@@ -208,10 +208,12 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
   const std::size_t chunk = chunk_for(points);
   try {
     check_curves(frame);
-    const bool attributes = !points.vectors.empty() || !points.normals.empty();
     const VkPipeline pipeline =
         n == 0 ? VK_NULL_HANDLE
-               : pipelines_.pipeline(specialisation_key(frame, !points.mask.empty(), attributes, workgroup_size_));
+               : pipelines_.pipeline(specialisation_key(frame, !points.mask.empty(),
+                                                        static_cast<std::uint32_t>(points.vectors.size()),
+                                                        static_cast<std::uint32_t>(points.normals.size()),
+                                                        workgroup_size_));
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
       Slot& slot = slots_[index % kSlots];

@@ -137,8 +137,8 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
   return push;
 }
 
-SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, bool has_attributes,
-                                     std::uint32_t workgroup_size) {
+SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
+                                     std::uint32_t normals, std::uint32_t workgroup_size) {
   SpecialisationKey key{};
   key[kSpecBlendMode] = static_cast<uint>(frame.blend);
   key[kSpecFalloffRotation] = static_cast<uint>(frame.weights.rotation.falloff);
@@ -157,7 +157,8 @@ SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, bo
   for (int component = 0; component < 3; ++component) {
     if (ramp(frame.weights, component).power == 2.0) key[kSpecSquarePowers] |= 1u << component;
   }
-  key[kSpecAttributes] = has_attributes ? 1u : 0u;
+  key[kSpecVectorCount] = vectors;
+  key[kSpecNormalCount] = normals;
   return key;
 }
 

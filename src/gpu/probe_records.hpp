@@ -38,8 +38,8 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
                      std::uint32_t vectors, std::uint32_t normals);
 
 // The specialisation constants of `frame`'s blend and weights, for points with a mask or
-// not, and with vector or normal attributes or not.
-SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, bool has_attributes,
-                                     std::uint32_t workgroup_size);
+// not and with `vectors` vector and `normals` normal attributes.
+SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
+                                     std::uint32_t normals, std::uint32_t workgroup_size);
 
 }  // namespace probedeform::gpu
