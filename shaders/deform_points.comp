@@ -72,57 +72,64 @@ float probe_squared_distance(WeightProbe probe) {
   return dot(dx, dx);
 }
 
-// Pass 1, probe p: what normalisation needs; returns the squared distance.
-float pass_1_probe(uint p) {
-  const WeightProbe probe = load_weight_probe(p * kProbeFloats);
+// Probe p's raw falloff weight for each ramp at g_x (one when the components are equal),
+// and whether the point is on its centre for each.
+struct RawWeights {
+  float rotation, stretch, translation;
+  bool on_rotation, on_stretch, on_translation;
+};
+
+RawWeights raw_weights(WeightProbe probe) {
   const float d2 = probe_squared_distance(probe);
-  bool on_centre;
-  float d2_floored = floored_squared_distance(g_ramp_rotation, probe, d2, on_centre);
-  ramp_sums_add(g_sums_rotation, g_ramp_rotation,
-                falloff_weight(g_ramp_rotation, probe, d2_floored), on_centre, p);
+  RawWeights raw;
+  float floored = floored_squared_distance(g_ramp_rotation, probe, d2, raw.on_rotation);
+  raw.rotation = falloff_weight(g_ramp_rotation, probe, floored);
+  raw.stretch = raw.translation = raw.rotation;
+  raw.on_stretch = raw.on_translation = raw.on_rotation;
   if (!kComponentsEqual) {
-    d2_floored = floored_squared_distance(g_ramp_stretch, probe, d2, on_centre);
-    ramp_sums_add(g_sums_stretch, g_ramp_stretch,
-                  falloff_weight(g_ramp_stretch, probe, d2_floored), on_centre, p);
-    d2_floored = floored_squared_distance(g_ramp_translation, probe, d2, on_centre);
-    ramp_sums_add(g_sums_translation, g_ramp_translation,
-                  falloff_weight(g_ramp_translation, probe, d2_floored), on_centre, p);
+    floored = floored_squared_distance(g_ramp_stretch, probe, d2, raw.on_stretch);
+    raw.stretch = falloff_weight(g_ramp_stretch, probe, floored);
+    floored = floored_squared_distance(g_ramp_translation, probe, d2, raw.on_translation);
+    raw.translation = falloff_weight(g_ramp_translation, probe, floored);
   }
-  return d2;
+  return raw;
 }
 
-// Pass 2, probe p at squared distance d2: its final weights, straight into the blend's sums.
-void pass_2_probe(uint p, float d2) {
+// Pass 1, probe p: what normalisation needs; returns the raw weights for pass 2.
+RawWeights pass_1_probe(uint p) {
+  const RawWeights raw = raw_weights(load_weight_probe(p * kProbeFloats));
+  ramp_sums_add(g_sums_rotation, g_ramp_rotation, raw.rotation, raw.on_rotation, p);
+  if (!kComponentsEqual) {
+    ramp_sums_add(g_sums_stretch, g_ramp_stretch, raw.stretch, raw.on_stretch, p);
+    ramp_sums_add(g_sums_translation, g_ramp_translation, raw.translation, raw.on_translation, p);
+  }
+  return raw;
+}
+
+// Pass 2, probe p with its raw weights: its final weights, straight into the blend's sums.
+void pass_2_probe(uint p, RawWeights raw) {
   const uint base = p * kProbeFloats;
-  const WeightProbe probe = load_weight_probe(base);
-  bool on_centre;  // known from pass 1
-  float d2_floored = floored_squared_distance(g_ramp_rotation, probe, d2, on_centre);
-  const float w_rotation = ramp_weight(g_ramp_rotation, g_normaliser_rotation,
-                                       falloff_weight(g_ramp_rotation, probe, d2_floored), p);
+  const float w_rotation = ramp_weight(g_ramp_rotation, g_normaliser_rotation, raw.rotation, p);
   float w_stretch = w_rotation;
   float w_translation = w_rotation;
   if (!kComponentsEqual) {
-    d2_floored = floored_squared_distance(g_ramp_stretch, probe, d2, on_centre);
-    w_stretch = ramp_weight(g_ramp_stretch, g_normaliser_stretch,
-                            falloff_weight(g_ramp_stretch, probe, d2_floored), p);
-    d2_floored = floored_squared_distance(g_ramp_translation, probe, d2, on_centre);
-    w_translation = ramp_weight(g_ramp_translation, g_normaliser_translation,
-                                falloff_weight(g_ramp_translation, probe, d2_floored), p);
+    w_stretch = ramp_weight(g_ramp_stretch, g_normaliser_stretch, raw.stretch, p);
+    w_translation = ramp_weight(g_ramp_translation, g_normaliser_translation, raw.translation, p);
   }
-  blend_accumulate(g_blend, base, probe.centre, w_rotation, w_stretch, w_translation);
+  blend_accumulate(g_blend, base, load_vec3(base + kProbeCentre), w_rotation, w_stretch, w_translation);
 }
 
 // With kUnrolledProbes = k in 1 .. kMaxUnrolledProbes, the passes are loops of exactly k
 // trips that the driver unrolls into straight-line code, so that every record read is at a
 // constant index: one scalar read on llvmpipe. probe_count = k is then a precondition. NIR
 // unrolls a loop of constant trip count only while it is small, unless the loop indexes a
-// local array of exactly that length with its counter: g_squared_distance, pass 1's
-// distances kept for pass 2, is that array. With 0 (or more than the maximum) one loop
+// local array of exactly that length with its counter: g_raw, pass 1's raw weights kept
+// for pass 2 (in registers once unrolled), is that array. With 0 (or more than the maximum) one loop
 // runs over probe_count probes: right for any count, but on llvmpipe every read in a loop
 // goes lane by lane, and a loop that runs zero times still runs its body once, masked.
 // Hence all or nothing, not an unrolled head and a looping tail.
 const uint kUnrolled = kUnrolledProbes <= kMaxUnrolledProbes ? kUnrolledProbes : 0u;
-float g_squared_distance[kUnrolled > 0u ? kUnrolled : 1u];
+RawWeights g_raw[kUnrolled > 0u ? kUnrolled : 1u];
 
 // A curve longer than the curve falloff reads (kMaxCurvePoints).
 bool curve_too_long(Ramp ramp) {
@@ -163,7 +170,7 @@ void main() {
   if (kUnrolled == 0u) {
     for (uint p = 0u; p < push.probe_count; ++p) pass_1_probe(p);
   }
-  for (uint p = 0u; p < kUnrolled; ++p) g_squared_distance[p] = pass_1_probe(p);
+  for (uint p = 0u; p < kUnrolled; ++p) g_raw[p] = pass_1_probe(p);
 
   // Pass 2: each probe's final weights, accumulated by the blend.
   g_normaliser_rotation = ramp_normaliser(g_ramp_rotation, g_sums_rotation, scale);
@@ -172,10 +179,10 @@ void main() {
   g_blend = blend_sums_init();
   if (kUnrolled == 0u) {
     for (uint p = 0u; p < push.probe_count; ++p) {
-      pass_2_probe(p, probe_squared_distance(load_weight_probe(p * kProbeFloats)));
+      pass_2_probe(p, raw_weights(load_weight_probe(p * kProbeFloats)));
     }
   }
-  for (uint p = 0u; p < kUnrolled; ++p) pass_2_probe(p, g_squared_distance[p]);
+  for (uint p = 0u; p < kUnrolled; ++p) pass_2_probe(p, g_raw[p]);
   const Affine map = blend_finish(g_blend, vec3(push.origin[0], push.origin[1], push.origin[2]));
 
   // apply_map: the position, then each vector and normal attribute (attribute after
