@@ -119,6 +119,23 @@ void blend_accumulate(inout BlendSums s, uint base, vec3 centre, float w_rotatio
   }
 }
 
+// The sums of raw weights times each component's factor (the single pass of
+// deform_points.comp): every sum is linear in its weights. c̄ is a ratio of |w| sums, which a
+// factor >= 0 leaves alone, except that with no translation weight left it is the C++'s
+// world origin (blended_centre).
+void scale_blend_sums(inout BlendSums s, float f_rotation, float f_stretch, float f_translation) {
+  s.omega *= f_rotation;
+  s.u *= kBlendMode == kBlendLieOrigin ? f_translation : f_rotation;
+  s.stretch.diagonal *= f_stretch;
+  s.stretch.off_diagonal *= f_stretch;
+  s.displacement *= f_translation;
+  s.linear *= f_rotation;
+  s.real *= f_rotation;
+  s.dual *= f_rotation;
+  s.rotation_weight *= f_rotation;
+  s.centre_weight = f_translation != 0.0 ? s.centre_weight : 0.0;
+}
+
 // c̄ = Σ |w| c / Σ |w| (blended_centre). With all weights 0 the C++ takes the world origin,
 // -o here: it still matters when only the translation weights vanish.
 vec3 blended_centre(BlendSums s, vec3 origin) {

@@ -131,6 +131,48 @@ void pass_2_probe(uint p, RawWeights raw) {
 const uint kUnrolled = kUnrolledProbes <= kMaxUnrolledProbes ? kUnrolledProbes : 0u;
 RawWeights g_raw[kUnrolled > 0u ? kUnrolled : 1u];
 
+// The single pass, for every normalisation but softmax: linear, cap and none divide every
+// weight of a ramp by one number, and every blended sum is linear in its weights (c̄ a
+// ratio of them), so the sums of raw weights are scaled once at the end instead: one pass
+// over the probes instead of two (about a third fewer operations on llvmpipe). The
+// on-centre rule comes from the floor of the squared distance at (1e-12 r)²: the probe's
+// weight is then 1e24 s / r, and every other weight's share rounds away in float32. It
+// differs from the C++ only where two probes share a centre and the point sits on it.
+const bool kSinglePass =
+    kNormalisationRotation != kNormalisationSoftmax &&
+    (kComponentsEqual || (kNormalisationStretch != kNormalisationSoftmax &&
+                          kNormalisationTranslation != kNormalisationSoftmax));
+float g_total_rotation, g_total_stretch, g_total_translation;
+
+void single_pass_probe(uint p) {
+  const uint base = p * kProbeFloats;
+  const WeightProbe probe = load_weight_probe(base);
+  const RawWeights raw = raw_weights(probe);
+  g_total_rotation += raw.rotation;
+  if (!kComponentsEqual) {
+    g_total_stretch += raw.stretch;
+    g_total_translation += raw.translation;
+  }
+  blend_accumulate(g_blend, base, probe.centre, raw.rotation, raw.stretch, raw.translation);
+}
+
+// What a ramp's raw weights are multiplied by: 1/Σw (linear, where Σw > 0; cap, where
+// Σw > 1) times the point's scale (normalise_weights, then point_weights' scale).
+float single_pass_factor(Ramp ramp, float total, float scale) {
+  if (kComponentsEqual) total = g_total_rotation;
+  if (ramp.normalisation == kNormalisationLinear && total > 0.0) return scale / total;
+  if (ramp.normalisation == kNormalisationCap && total > 1.0) return scale / total;
+  return scale;
+}
+
+// Straight-line code for the first kUnrolled probes (kMaxUnrolledProbes = 32 = 4 x 8): each
+// guard is a specialisation constant, folded when the pipeline is made.
+#define SINGLE_PASS_PROBE(p) if ((p) < kUnrolled) single_pass_probe(p);
+#define SINGLE_PASS_8(p)                                                                   \
+  SINGLE_PASS_PROBE(p) SINGLE_PASS_PROBE((p) + 1u) SINGLE_PASS_PROBE((p) + 2u)            \
+  SINGLE_PASS_PROBE((p) + 3u) SINGLE_PASS_PROBE((p) + 4u) SINGLE_PASS_PROBE((p) + 5u)     \
+  SINGLE_PASS_PROBE((p) + 6u) SINGLE_PASS_PROBE((p) + 7u)
+
 // A curve longer than the curve falloff reads (kMaxCurvePoints).
 bool curve_too_long(Ramp ramp) {
   return ramp.falloff == kFalloffCurve && ramp.curve_count > kMaxCurvePoints;
@@ -163,26 +205,39 @@ void main() {
   g_ramp_stretch = component_ramp(kFalloffStretch, kNormalisationStretch, 1u);
   g_ramp_translation = component_ramp(kFalloffTranslation, kNormalisationTranslation, 2u);
 
-  // Pass 1: what normalisation needs.
-  g_sums_rotation = ramp_sums_init();
-  g_sums_stretch = ramp_sums_init();
-  g_sums_translation = ramp_sums_init();
-  if (kUnrolled == 0u) {
-    for (uint p = 0u; p < push.probe_count; ++p) pass_1_probe(p);
-  }
-  for (uint p = 0u; p < kUnrolled; ++p) g_raw[p] = pass_1_probe(p);
-
-  // Pass 2: each probe's final weights, accumulated by the blend.
-  g_normaliser_rotation = ramp_normaliser(g_ramp_rotation, g_sums_rotation, scale);
-  g_normaliser_stretch = ramp_normaliser(g_ramp_stretch, g_sums_stretch, scale);
-  g_normaliser_translation = ramp_normaliser(g_ramp_translation, g_sums_translation, scale);
-  g_blend = blend_sums_init();
-  if (kUnrolled == 0u) {
-    for (uint p = 0u; p < push.probe_count; ++p) {
-      pass_2_probe(p, raw_weights(load_weight_probe(p * kProbeFloats)));
+  if (kSinglePass) {
+    // One pass of raw weights; each component's normalisation and scale afterwards.
+    g_total_rotation = g_total_stretch = g_total_translation = 0.0;
+    g_blend = blend_sums_init();
+    if (kUnrolled == 0u) {
+      for (uint p = 0u; p < push.probe_count; ++p) single_pass_probe(p);
     }
+    SINGLE_PASS_8(0u) SINGLE_PASS_8(8u) SINGLE_PASS_8(16u) SINGLE_PASS_8(24u)
+    scale_blend_sums(g_blend, single_pass_factor(g_ramp_rotation, g_total_rotation, scale),
+                     single_pass_factor(g_ramp_stretch, g_total_stretch, scale),
+                     single_pass_factor(g_ramp_translation, g_total_translation, scale));
+  } else {
+    // Pass 1: what normalisation needs.
+    g_sums_rotation = ramp_sums_init();
+    g_sums_stretch = ramp_sums_init();
+    g_sums_translation = ramp_sums_init();
+    if (kUnrolled == 0u) {
+      for (uint p = 0u; p < push.probe_count; ++p) pass_1_probe(p);
+    }
+    for (uint p = 0u; p < kUnrolled; ++p) g_raw[p] = pass_1_probe(p);
+
+    // Pass 2: each probe's final weights, accumulated by the blend.
+    g_normaliser_rotation = ramp_normaliser(g_ramp_rotation, g_sums_rotation, scale);
+    g_normaliser_stretch = ramp_normaliser(g_ramp_stretch, g_sums_stretch, scale);
+    g_normaliser_translation = ramp_normaliser(g_ramp_translation, g_sums_translation, scale);
+    g_blend = blend_sums_init();
+    if (kUnrolled == 0u) {
+      for (uint p = 0u; p < push.probe_count; ++p) {
+        pass_2_probe(p, raw_weights(load_weight_probe(p * kProbeFloats)));
+      }
+    }
+    for (uint p = 0u; p < kUnrolled; ++p) pass_2_probe(p, g_raw[p]);
   }
-  for (uint p = 0u; p < kUnrolled; ++p) pass_2_probe(p, g_raw[p]);
   const Affine map = blend_finish(g_blend, vec3(push.origin[0], push.origin[1], push.origin[2]));
 
   // apply_map: the position, then each vector and normal attribute (attribute after

@@ -20,6 +20,10 @@
 // escape the rule; flooring it keeps d² = 0 on-centre, as in double.
 const float kFloatMinNormal = 1.17549435e-38;
 
+// The largest inverse-falloff weight: far above any weight of a point off a centre, far
+// enough below float's 3.4e38 that sums of a few dozen of them times probe data stay finite.
+const float kMaxInverseWeight = 1e30;
+
 // One ramp's settings: falloff and normalisation are specialisation constants (so every
 // branch on them folds away), power and the curve come from the push constants.
 struct Ramp {
@@ -91,9 +95,12 @@ float falloff_weight(Ramp ramp, WeightProbe p, float d2) {
   // pow is paid for even then.
   const bool square = ramp.square_power || ramp.power == 2.0;
   if (ramp.falloff == kFalloffInverse) {
-    // d^-p from d² without a square root in the default p = 2.
-    return square ? p.strength_radius / d2
-                  : p.strength_radius * pow_accurate(d2, -0.5 * ramp.power);
+    // d^-p from d² without a square root in the default p = 2. Capped, so that the floored
+    // distance of an on-centre point keeps a finite weight at any power (1e24 s/r at p = 2;
+    // d^-p would overflow float from p = 4): the sums of the single pass stay finite.
+    const float inverse = square ? p.strength_radius / d2
+                                 : p.strength_radius * pow_accurate(d2, -0.5 * ramp.power);
+    return clamp(inverse, -kMaxInverseWeight, kMaxInverseWeight);
   }
   if (ramp.falloff == kFalloffCutoff) {
     const float d = sqrt(d2);
