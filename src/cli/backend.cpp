@@ -21,12 +21,15 @@ gpu::Result<Backend> Backend::vulkan(const std::optional<std::string>& device) {
   return Backend(std::move(deformer.value()));
 }
 
-Backend Backend::choose(const BackendRequest& request, std::ostream& log) {
-  const std::string name = request.backend.value_or("vulkan");
-  if (name != "vulkan" && name != "cpu") {
-    throw InputError("--backend: expected vulkan or cpu, got '" + name + "'");
+void Backend::check_name(const std::optional<std::string>& backend) {
+  if (backend && *backend != "vulkan" && *backend != "cpu") {
+    throw InputError("--backend: expected vulkan or cpu, got '" + *backend + "'");
   }
-  if (name == "cpu") {
+}
+
+Backend Backend::choose(const BackendRequest& request, std::ostream& log) {
+  check_name(request.backend);
+  if (request.backend == "cpu") {
     if (request.device) throw InputError("--device: chooses a Vulkan device, and --backend is cpu");
     return cpu();
   }

@@ -24,6 +24,9 @@ class Backend {
   // Throws InputError for an unknown backend, and UnsupportedError where the Vulkan backend
   // was asked for explicitly and no device can be used; writes the fallback line to `log`.
   static Backend choose(const BackendRequest& request, std::ostream& log);
+  // Throws InputError unless `backend` is none, "vulkan" or "cpu": what choose checks first,
+  // for commands that check their options before reading anything.
+  static void check_name(const std::optional<std::string>& backend);
   // The Vulkan backend or the reason there is none.
   static gpu::Result<Backend> vulkan(const std::optional<std::string>& device);
   static Backend cpu() { return Backend(); }

@@ -28,9 +28,7 @@ std::string lower_extension(const std::string& path) {
 
 // The options that this build refuses outright, before anything is read.
 void check_supported(const DeformOptions& options) {
-  if (options.backend && *options.backend != "cpu" && *options.backend != "vulkan") {
-    throw InputError("--backend: expected vulkan or cpu, got '" + *options.backend + "'");
-  }
+  Backend::check_name(options.backend);
   if (options.arap) {
     throw UnsupportedError("--arap: the mesh-based (as-rigid-as-possible) deformer is not built yet");
   }
@@ -150,9 +148,24 @@ DeformFrame frame_of(const Rig& rig, double frame, const std::string& rig_path) 
   }
 }
 
-void deform_buffers(FileBuffers& b, const Rig& rig, const FrameJob& job, const DeformOptions& options,
-                    Backend& backend, Progress& progress) {
-  const DeformFrame frame = frame_of(rig, job.frame, options.rig);
+// The rig prepared for one frame: at the frame, and half a frame either side for
+// --velocity-from-motion.
+struct FrameMaps {
+  DeformFrame frame;
+  std::optional<DeformFrame> before, after;
+};
+
+FrameMaps maps_of(const Rig& rig, const FrameJob& job, const DeformOptions& options) {
+  FrameMaps maps{frame_of(rig, job.frame, options.rig), std::nullopt, std::nullopt};
+  if (options.velocity_from_motion) {
+    maps.before = frame_of(rig, job.frame - 0.5, options.rig);
+    maps.after = frame_of(rig, job.frame + 0.5, options.rig);
+  }
+  return maps;
+}
+
+void deform_buffers(FileBuffers& b, const FrameMaps& maps, double fps, Backend& backend, Progress& progress) {
+  const DeformFrame& frame = maps.frame;
   const std::size_t n = b.rest.size() / 3;
   // Each call is one tick of the progress bar.
   const std::size_t batch = backend.batch_points();
@@ -168,9 +181,8 @@ void deform_buffers(FileBuffers& b, const Rig& rig, const FrameJob& job, const D
     backend.deform_points(frame, points);
     progress.advance(count);
   }
-  if (options.velocity_from_motion) {
-    backend.add_motion_velocity(frame_of(rig, job.frame - 0.5, options.rig), frame_of(rig, job.frame + 0.5, options.rig),
-                        rig.fps, b.rest, b.mask, b.vectors[*b.velocity]);
+  if (maps.before) {
+    backend.add_motion_velocity(*maps.before, *maps.after, fps, b.rest, b.mask, b.vectors[*b.velocity]);
   }
 }
 
@@ -220,10 +232,11 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
     FileBuffers buffers = read_buffers(*file, rig, options, job.input);
     std::optional<FileBuffers> reference;
     if (second) reference = buffers;  // before the in-place vectors and normals change
-    deform_buffers(buffers, rig, job, options, backend, progress);
+    const FrameMaps maps = maps_of(rig, job, options);
+    deform_buffers(buffers, maps, rig.fps, backend, progress);
     if (second) {
       Progress silent(log, false, 1);
-      deform_buffers(*reference, rig, job, options, *second, silent);
+      deform_buffers(*reference, maps, rig.fps, *second, silent);
       largest_deviation = std::max(largest_deviation, deviation(buffers, *reference));
     }
     write_buffers(*file, buffers);
