@@ -3,6 +3,10 @@
 #include "weights/weight_settings.hpp"
 
 #include <array>
+#include <cstddef>
+#include <optional>
+#include <string_view>
+#include <utility>
 
 namespace probedeform {
 namespace {
@@ -22,34 +26,37 @@ constexpr std::array<std::pair<Normalisation, std::string_view>, 4> normalisatio
     {Normalisation::Softmax, "softmax"},
 }};
 
-}  // namespace
+template <class E, std::size_t N>
+using NameTable = std::array<std::pair<E, std::string_view>, N>;
 
-std::optional<Falloff> parse_falloff(std::string_view name) {
-  for (const auto& [falloff, spelling] : falloff_names) {
-    if (spelling == name) return falloff;
+template <class E, std::size_t N>
+std::optional<E> parse_name(const NameTable<E, N>& table, std::string_view name) {
+  for (const auto& [value, spelling] : table) {
+    if (spelling == name) return value;
   }
   return std::nullopt;
 }
 
-std::string_view falloff_name(Falloff falloff) {
-  for (const auto& [value, spelling] : falloff_names) {
-    if (value == falloff) return spelling;
+template <class E, std::size_t N>
+std::string_view name_of(const NameTable<E, N>& table, E value) {
+  for (const auto& [candidate, spelling] : table) {
+    if (candidate == value) return spelling;
   }
   return "unknown";  // only reachable with an out-of-range enum value
 }
 
+}  // namespace
+
+std::optional<Falloff> parse_falloff(std::string_view name) { return parse_name(falloff_names, name); }
+
+std::string_view falloff_name(Falloff falloff) { return name_of(falloff_names, falloff); }
+
 std::optional<Normalisation> parse_normalisation(std::string_view name) {
-  for (const auto& [normalisation, spelling] : normalisation_names) {
-    if (spelling == name) return normalisation;
-  }
-  return std::nullopt;
+  return parse_name(normalisation_names, name);
 }
 
 std::string_view normalisation_name(Normalisation normalisation) {
-  for (const auto& [value, spelling] : normalisation_names) {
-    if (value == normalisation) return spelling;
-  }
-  return "unknown";  // only reachable with an out-of-range enum value
+  return name_of(normalisation_names, normalisation);
 }
 
 // Member-wise and exact: two ramps are equal when a rig file would have to spell them the
