@@ -108,6 +108,10 @@ class Column {
   std::vector<double> to_doubles() const;
   // Overwrites every value; values.size() must equal size() (std::invalid_argument).
   void assign_doubles(std::span<const double> values);
+  // Values [begin, begin + out.size()) as doubles, and overwritten from doubles (the range
+  // must lie in the column: std::out_of_range otherwise).
+  void to_doubles(std::size_t begin, std::span<double> out) const;
+  void assign_doubles(std::size_t begin, std::span<const double> values);
 
   // Calls f(std::vector<T>&) for the column's type.
   template <class F>

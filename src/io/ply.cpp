@@ -968,6 +968,14 @@ std::vector<double> PlyFile::read_scalar(std::string_view name) const {
   return vertex_scalar(*this, name).values().to_doubles();
 }
 
+void PlyFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
+  vertex_scalar(*this, name).values().to_doubles(begin, out);
+}
+
+void PlyFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
+  vertex_scalar(*this, name).values().assign_doubles(begin, values);
+}
+
 void PlyFile::write_scalar(std::string_view name, std::span<const double> values) {
   auto& property = vertex_scalar(*this, name);
   if (values.size() != point_count()) {

@@ -31,10 +31,24 @@ std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path) {
   throw InputError(path.string() + ": unknown file type '" + extension + "'; expected .ply or .xyz");
 }
 
-std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names) {
-  const std::array<std::vector<double>, 3> columns{
-      file.read_scalar(names[0]), file.read_scalar(names[1]), file.read_scalar(names[2])};
-  const std::size_t count = file.point_count();
+namespace {
+
+// Throws read_scalar's message for the first of `names` that is not a scalar attribute,
+// so that a vec3 write changes nothing unless all three exist.
+void check_scalars(const PointFile& file, const std::array<std::string, 3>& names) {
+  const auto all = file.attributes();
+  for (const auto& name : names) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const auto& info) { return info.name == name; });
+    if (it == all.end() || it->is_list) (void)file.read_scalar(name);
+  }
+}
+
+}  // namespace
+
+std::vector<double> PointFile::read_vec3(const std::array<std::string, 3>& names) const {
+  const std::array<std::vector<double>, 3> columns{read_scalar(names[0]), read_scalar(names[1]),
+                                                   read_scalar(names[2])};
+  const std::size_t count = point_count();
   std::vector<double> out(3 * count);
   for (std::size_t i = 0; i < count; ++i) {
     for (std::size_t axis = 0; axis < 3; ++axis) out[3 * i + axis] = columns[axis][i];
@@ -42,25 +56,72 @@ std::vector<double> read_vec3(const PointFile& file, const std::array<std::strin
   return out;
 }
 
-void write_vec3(PointFile& file, const std::array<std::string, 3>& names,
-                std::span<const double> xyz) {
-  const std::size_t count = file.point_count();
+void PointFile::write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz) {
+  const std::size_t count = point_count();
   if (xyz.size() != 3 * count) {
     throw std::invalid_argument("write_vec3: " + std::to_string(xyz.size()) + " values for " +
                                 std::to_string(count) + " points");
   }
   // Check all three names before changing anything; read_scalar throws the message.
-  const auto attributes = file.attributes();
-  for (const auto& name : names) {
-    const auto it = std::find_if(attributes.begin(), attributes.end(),
-                                 [&](const auto& info) { return info.name == name; });
-    if (it == attributes.end() || it->is_list) (void)file.read_scalar(name);
-  }
+  check_scalars(*this, names);
   std::vector<double> column(count);
   for (std::size_t axis = 0; axis < 3; ++axis) {
     for (std::size_t i = 0; i < count; ++i) column[i] = xyz[3 * i + axis];
-    file.write_scalar(names[axis], column);
+    write_scalar(names[axis], column);
   }
+}
+
+namespace {
+
+void check_range(std::size_t begin, std::size_t count, std::size_t size) {
+  if (begin > size || count > size - begin) {
+    throw std::out_of_range("PointFile: points [" + std::to_string(begin) + ", " + std::to_string(begin + count) +
+                            ") of " + std::to_string(size));
+  }
+}
+
+}  // namespace
+
+void PointFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
+  check_range(begin, out.size(), point_count());
+  const std::vector<double> all = read_scalar(name);
+  std::copy_n(all.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
+}
+
+void PointFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
+  check_range(begin, values.size(), point_count());
+  std::vector<double> all = read_scalar(name);
+  std::copy(values.begin(), values.end(), all.begin() + static_cast<std::ptrdiff_t>(begin));
+  write_scalar(name, all);
+}
+
+void PointFile::read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                                std::span<double> xyz) const {
+  const std::size_t count = xyz.size() / 3;
+  std::vector<double> column(count);
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    read_scalar_range(names[axis], begin, column);
+    for (std::size_t i = 0; i < count; ++i) xyz[3 * i + axis] = column[i];
+  }
+}
+
+void PointFile::write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                                 std::span<const double> xyz) {
+  const std::size_t count = xyz.size() / 3;
+  check_scalars(*this, names);
+  std::vector<double> column(count);
+  for (std::size_t axis = 0; axis < 3; ++axis) {
+    for (std::size_t i = 0; i < count; ++i) column[i] = xyz[3 * i + axis];
+    write_scalar_range(names[axis], begin, column);
+  }
+}
+
+std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names) {
+  return file.read_vec3(names);
+}
+
+void write_vec3(PointFile& file, const std::array<std::string, 3>& names, std::span<const double> xyz) {
+  file.write_vec3(names, xyz);
 }
 
 }  // namespace probedeform::io

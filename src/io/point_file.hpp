@@ -1,6 +1,5 @@
 #pragma once
-// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz; .vdb
-// later): N points, each with named attributes kept in their own on-disk type. The
+// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz, .vdb): N points, each with named attributes kept in their own on-disk type. The
 // deformer reads positions, vectors and normals out as doubles and writes them back;
 // everything else is carried bit for bit.
 #include <array>
@@ -15,7 +14,7 @@
 
 namespace probedeform::io {
 
-enum class FileFormat { Ply, Xyz };
+enum class FileFormat { Ply, Xyz, Vdb };
 
 // One per-point attribute. Scalars are one property ("id", "red", "mask"); lists are
 // per-point variable-length (PLY list properties on the vertex element).
@@ -44,6 +43,25 @@ class PointFile {
   // point_count().
   virtual void write_scalar(std::string_view name, std::span<const double> values) = 0;
 
+  // Three scalar attributes (e.g. "x", "y", "z") interleaved: 3N doubles. write_vec3
+  // takes 3N doubles (std::invalid_argument otherwise) and changes nothing if a name is
+  // missing. By default three read_scalar / write_scalar calls; a format that stores
+  // 3-vectors (VDB) reads and writes them in one pass.
+  virtual std::vector<double> read_vec3(const std::array<std::string, 3>& names) const;
+  virtual void write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz);
+
+  // The same for points [begin, begin + count) only, where count is out.size() (scalars)
+  // or out.size() / 3 (3-vectors): what the deformer reads and writes batch by batch, so
+  // that a frame's doubles are never all held at once. The range must lie in the file
+  // (std::out_of_range). By default through the whole-file calls above (a whole read per
+  // batch); every format of ours stores columns or leaves and overrides them.
+  virtual void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const;
+  virtual void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values);
+  virtual void read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                               std::span<double> xyz) const;
+  virtual void write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                                std::span<const double> xyz);
+
   // Writes the file in its own format (the format it was read in, or `format()`), to
   // `path`, atomically. Binary PLY that was read and not changed is written back byte for
   // byte.
@@ -66,8 +84,7 @@ class PointFile {
 // <reason>".
 std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path);
 
-// Three scalar attributes (e.g. "x", "y", "z") interleaved: 3N doubles. write_vec3 takes
-// 3N doubles (std::invalid_argument otherwise) and changes nothing if a name is missing.
+// file.read_vec3(names) and file.write_vec3(names, xyz).
 std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names);
 void write_vec3(PointFile& file, const std::array<std::string, 3>& names,
                 std::span<const double> xyz);

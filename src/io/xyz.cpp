@@ -1,5 +1,6 @@
 #include "io/xyz.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <utility>
 
@@ -143,6 +144,22 @@ void XyzFile::write_scalar(std::string_view name, std::span<const double> values
                                 std::to_string(column.size()) + " points");
   }
   column.assign(values.begin(), values.end());
+}
+
+void XyzFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
+  const auto& column = columns_[column_index(name)];
+  if (begin > column.size() || out.size() > column.size() - begin) {
+    throw std::out_of_range(source_name_ + ": read_scalar_range '" + std::string(name) + "': past the last point");
+  }
+  std::copy_n(column.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
+}
+
+void XyzFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
+  auto& column = columns_[column_index(name)];
+  if (begin > column.size() || values.size() > column.size() - begin) {
+    throw std::out_of_range(source_name_ + ": write_scalar_range '" + std::string(name) + "': past the last point");
+  }
+  std::copy(values.begin(), values.end(), column.begin() + static_cast<std::ptrdiff_t>(begin));
 }
 
 void XyzFile::save(const std::filesystem::path& path) const {

@@ -46,6 +46,8 @@ class XyzFile final : public PointFile {
   std::vector<AttributeInfo> attributes() const override;
   std::vector<double> read_scalar(std::string_view name) const override;
   void write_scalar(std::string_view name, std::span<const double> values) override;
+  void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
+  void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void save(const std::filesystem::path& path) const override;
   std::string describe() const override;
   std::vector<std::string> extra_content() const override { return {}; }

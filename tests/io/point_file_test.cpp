@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -81,6 +84,31 @@ TEST(Vec3, MissingAttributeChangesNothing) {
   EXPECT_THROW(write_vec3(file, {"x", "y", "z"}, std::vector<double>(5)), std::invalid_argument);
   EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)read_vec3(file, {"a", "y", "z"}); }),
                            {"'a'"}));
+}
+
+// The batch-by-batch calls agree with the whole-file ones, in PLY (every scalar type
+// through io::Column) and XYZ, and refuse ranges past the last point.
+TEST(PointFileRanges, AgreeWithTheWholeFileCalls) {
+  std::vector<std::unique_ptr<PointFile>> files;
+  files.push_back(std::make_unique<PlyFile>(PlyFile::parse(to_bytes(small_ply), "small.ply")));
+  files.push_back(std::make_unique<XyzFile>(XyzFile::parse(to_bytes("1 2 3 0 0 1\n4 5 6 0 1 0\n7 8 9 1 0 0\n"), "s.xyz")));
+  for (auto& file : files) {
+    const std::size_t n = file->point_count();
+    const std::vector<double> whole = read_vec3(*file, {"x", "y", "z"});
+    std::vector<double> tail(3 * (n - 1));
+    file->read_vec3_range({"x", "y", "z"}, 1, tail);
+    EXPECT_EQ(tail, std::vector<double>(whole.begin() + 3, whole.end()));
+    std::vector<double> one(1);
+    file->read_scalar_range("nz", n - 1, one);
+    EXPECT_EQ(one[0], file->read_scalar("nz")[n - 1]);
+    // Writing the last point's position changes only that point.
+    file->write_vec3_range({"x", "y", "z"}, n - 1, std::vector<double>{-1, -2, -3});
+    std::vector<double> expected = whole;
+    std::copy_n(std::vector<double>{-1, -2, -3}.begin(), 3, expected.end() - 3);
+    EXPECT_EQ(read_vec3(*file, {"x", "y", "z"}), expected);
+    EXPECT_THROW(file->read_scalar_range("x", n, one), std::out_of_range);
+    EXPECT_THROW(file->write_scalar_range("x", n - 1, std::vector<double>(2)), std::out_of_range);
+  }
 }
 
 TEST(PointFileSave, LeavesNoTemporaryFiles) {
