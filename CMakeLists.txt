@@ -21,6 +21,10 @@ find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Vulkan 1.1 REQUIRED)
+# Debian installs OpenVDB's FindOpenVDB.cmake in a folder of its own.
+file(GLOB openvdb_module_dirs /usr/lib/*/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB)
+list(APPEND CMAKE_MODULE_PATH ${openvdb_module_dirs})
+find_package(OpenVDB REQUIRED COMPONENTS openvdb)
 
 add_library(probedeform_warnings INTERFACE)
 target_compile_options(probedeform_warnings INTERFACE

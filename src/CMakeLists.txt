@@ -1,5 +1,5 @@
 # The folder list is the architecture:
-#   util -> math -> weights -> rig -> deform -> io -> gpu -> cli
+#   util -> math -> weights -> rig -> deform -> io -> vdb -> gpu -> cli
 # No folder includes from one later in the list. Each folder is a static library that
 # links the ones before it; probedeform_core is all of them.
 function(probedeform_library name)
@@ -17,6 +17,8 @@ probedeform_library(weights DEPENDS probedeform_math)
 probedeform_library(rig DEPENDS probedeform_weights PRIVATE_DEPENDS nlohmann_json::nlohmann_json)
 probedeform_library(deform DEPENDS probedeform_rig TBB::tbb)
 probedeform_library(io DEPENDS probedeform_util)
+# OpenVDB point caches, behind io::PointFile; OpenVDB's headers stay in its .cpp files.
+probedeform_library(vdb DEPENDS probedeform_io PRIVATE_DEPENDS OpenVDB::openvdb TBB::tbb)
 # The Vulkan backend: its host code here, its shaders in shaders/ (embedded SPIR-V).
 probedeform_library(gpu DEPENDS probedeform_deform Vulkan::Vulkan
   PRIVATE_DEPENDS probedeform_shaders TBB::tbb)
@@ -29,7 +31,7 @@ file(GLOB cli_sources CONFIGURE_DEPENDS cli/*.cpp)
 list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 add_library(probedeform_cli STATIC ${cli_sources})
 target_include_directories(probedeform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(probedeform_cli PUBLIC probedeform_core probedeform_gpu
+target_link_libraries(probedeform_cli PUBLIC probedeform_core probedeform_vdb probedeform_gpu
   PRIVATE nlohmann_json::nlohmann_json probedeform_warnings)
 
 add_executable(probedeform cli/main.cpp)

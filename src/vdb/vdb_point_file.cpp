@@ -1,0 +1,503 @@
+#include "vdb/vdb_point_file.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointAttribute.h>
+#include <openvdb/points/PointCount.h>
+#include <openvdb/points/PointDataGrid.h>
+#include <openvdb/points/PointMove.h>
+#include <openvdb/tree/LeafManager.h>
+#include <tbb/parallel_for.h>
+
+#include "util/error.hpp"
+#include "vdb/content_uuid.hpp"
+#include "vdb/grid_order.hpp"
+#include "vdb/vdb_file_content.hpp"
+#include "vdb/vdb_grid_access.hpp"
+#include "vdb/vdb_names.hpp"
+#include "vdb/vdb_value_types.hpp"
+
+namespace probedeform::vdb {
+
+using openvdb::Index64;
+using openvdb::points::PointDataGrid;
+using openvdb::points::PointDataTree;
+
+namespace {
+
+// The largest code of P's fixed-point codecs: positions are re-encoded by rounding to it.
+std::optional<double> fixed_point_max(const std::string& codec) {
+  if (codec == "fxpt16") return 65535.0;
+  if (codec == "fxpt8") return 255.0;
+  return std::nullopt;
+}
+
+// Feeds movePoints the deformed world positions of one grid, read in place from the
+// flat array (what CachedDeformer does, without its copy). For fixed-point codecs the
+// position is moved to a quarter of a code past the nearest code, so that OpenVDB's
+// truncating encoder stores the nearest code: a point that does not move keeps its code,
+// and one that moves is off by at most half a quantum.
+class FlatArrayDeformer {
+ public:
+  FlatArrayDeformer(const double* xyz, const std::vector<Index64>* offsets, const openvdb::math::Transform* transform,
+                    std::optional<double> code_max)
+      : xyz_(xyz), offsets_(offsets), transform_(transform), code_max_(code_max) {}
+
+  template <typename LeafT>
+  void reset(const LeafT&, std::size_t leaf_index) {
+    leaf_start_ = leaf_index == 0 ? 0 : (*offsets_)[leaf_index - 1];
+  }
+
+  template <typename IterT>
+  void apply(openvdb::Vec3d& position, const IterT& iter) const {
+    const double* p = xyz_ + 3 * (leaf_start_ + *iter);
+    position = openvdb::Vec3d(p[0], p[1], p[2]);
+    if (!code_max_) return;
+    const double max = *code_max_;
+    const openvdb::Vec3d index = transform_->worldToIndex(position);
+    const openvdb::Coord voxel = openvdb::Coord::round(index);
+    openvdb::Vec3d target;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double offset = index[axis] - voxel[axis];
+      const double code = std::clamp(std::round((offset + 0.5) * max), 0.0, max);
+      target[axis] = voxel[axis] + std::min((code + 0.25) / max - 0.5, 0.5);
+    }
+    position = transform_->indexToWorld(target);
+  }
+
+ private:
+  const double* xyz_;
+  const std::vector<Index64>* offsets_;
+  const openvdb::math::Transform* transform_;
+  std::optional<double> code_max_;
+  Index64 leaf_start_ = 0;
+};
+
+std::string codec_of_positions(const PointDataGrid& grid) {
+  const auto leaf = grid.tree().cbeginLeaf();
+  if (!leaf) return "null";
+  const auto& descriptor = leaf->attributeSet().descriptor();
+  return descriptor.type(descriptor.find("P")).second;
+}
+
+openvdb::NamePair position_type(PositionCodec codec) {
+  using namespace openvdb::points;
+  switch (codec) {
+    case PositionCodec::Null: return TypedAttributeArray<openvdb::Vec3f, NullCodec>::attributeType();
+    case PositionCodec::Fixed16: return TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<false>>::attributeType();
+    case PositionCodec::Fixed8: return TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<true>>::attributeType();
+    case PositionCodec::Truncate: break;
+  }
+  return TypedAttributeArray<openvdb::Vec3f, TruncateCodec>::attributeType();
+}
+
+// The attributes stored as one value in every leaf whose codec gives back the same bits
+// when a decoded value is encoded again. movePoints expands uniform arrays; these can be
+// collapsed again exactly. A fixed-point or unit-vector array stays expanded: collapsing
+// re-encodes, and truncation would move its value by a code.
+std::vector<std::string> exactly_compactable(const PointDataTree& tree) {
+  const auto first = tree.cbeginLeaf();
+  if (!first) return {};
+  const auto& descriptor = first->attributeSet().descriptor();
+  std::vector<std::string> names;
+  for (const auto& [name, position] : descriptor.map()) {
+    const std::string& codec = descriptor.type(position).second;
+    if (codec != "null" && codec != "trnc" && codec != "grp" && codec != "str") continue;
+    bool uniform = true;
+    for (auto leaf = tree.cbeginLeaf(); leaf && uniform; ++leaf) uniform = leaf->attributeSet().getConst(position)->isUniform();
+    if (uniform) names.push_back(name);
+  }
+  return names;
+}
+
+// "grid 'NAME': " for the first grid of `path` that cannot be read, or "" if all can.
+std::string grid_that_fails(const std::string& path, const std::vector<std::string>& grids) {
+  try {
+    openvdb::io::File file(path);
+    file.open();
+    for (const std::string& grid : grids) {
+      try {
+        (void)file.readGrid(grid);
+      } catch (const openvdb::Exception&) {
+        return "grid '" + grid + "': ";
+      }
+    }
+  } catch (const openvdb::Exception&) {
+  }
+  return "";
+}
+
+}  // namespace
+
+std::optional<PositionCodec> parse_position_codec(std::string_view name) {
+  if (name == "null") return PositionCodec::Null;
+  if (name == "fxpt16") return PositionCodec::Fixed16;
+  if (name == "fxpt8") return PositionCodec::Fixed8;
+  if (name == "trnc") return PositionCodec::Truncate;
+  return std::nullopt;
+}
+
+std::string_view position_codec_name(PositionCodec codec) {
+  switch (codec) {
+    case PositionCodec::Null: return "null";
+    case PositionCodec::Fixed16: return "fxpt16";
+    case PositionCodec::Fixed8: return "fxpt8";
+    case PositionCodec::Truncate: break;
+  }
+  return "trnc";
+}
+
+VdbPointFile::VdbPointFile(std::unique_ptr<Content> content) : content_(std::move(content)) {}
+VdbPointFile::VdbPointFile(const VdbPointFile& other) : content_(other.content_->copy()) {}
+VdbPointFile::~VdbPointFile() = default;
+
+std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& path) {
+  openvdb::initialize();  // the registry of grid and attribute types; idempotent
+  const std::string name = path.string();
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    throw IoError(name + ": cannot open: " +
+                  (std::filesystem::exists(path, error) ? "not a regular file" : "No such file or directory"));
+  }
+  const GridLayout layout = read_grid_layout(path);
+  if (layout.end > 0 && static_cast<std::uintmax_t>(layout.end) > std::filesystem::file_size(path, error)) {
+    throw InputError(name + ": truncated: its grids end at byte " + std::to_string(layout.end) + " of " +
+                     std::to_string(std::filesystem::file_size(path, error)));
+  }
+  auto content = std::make_unique<Content>();
+  content->source = name;
+  try {
+    openvdb::io::File file(name);
+    file.open(/*delayLoad=*/true);  // attributes are read when first used: `info` reads only P
+    content->grids = in_order(std::move(*file.getGrids()), layout.names);
+    content->metadata = file.getMetadata();
+    file.close();
+  } catch (const openvdb::LookupError& e) {
+    if (std::string_view(e.what()).find("unregistered type") == std::string_view::npos) {
+      throw InputError(name + ": not a readable OpenVDB file: " + e.what());
+    }
+    // A studio's own codec, or a newer OpenVDB's type. OpenVDB names only the type; find
+    // the grid by reading them one by one.
+    throw InputError(name + ": " + grid_that_fails(name, layout.names) + "a type that this OpenVDB (" +
+                     openvdb::getLibraryVersionString() + ") does not know: " + e.what());
+  } catch (const openvdb::Exception& e) {
+    throw InputError(name + ": not a readable OpenVDB file: " + e.what());
+  } catch (const std::ios_base::failure& e) {
+    throw InputError(name + ": not a readable OpenVDB file: " + e.what());
+  }
+  if (!content->metadata) content->metadata = std::make_shared<openvdb::MetaMap>();
+  content->index();
+  for (const PointGridView& view : content->points) {
+    for (auto leaf = view.grid->constTree().cbeginLeaf(); leaf; ++leaf) {
+      // movePoints visits only points in active voxels; the others would be lost.
+      if (leaf->onPointCount() != leaf->pointCount()) {
+        std::ostringstream origin;
+        origin << leaf->origin();
+        throw InputError(name + ": grid '" + view.grid->getName() + "': points in inactive voxels (leaf at " +
+                         origin.str() + ")");
+      }
+    }
+  }
+  return std::unique_ptr<VdbPointFile>(new VdbPointFile(std::move(content)));
+}
+
+io::FileFormat VdbPointFile::format() const { return io::FileFormat::Vdb; }
+
+std::size_t VdbPointFile::point_count() const { return content_->point_count; }
+
+std::vector<io::AttributeInfo> VdbPointFile::attributes() const {
+  std::vector<io::AttributeInfo> all;
+  std::set<std::string> seen;
+  for (const PointGridView& view : content_->points) {
+    for (const ScalarSlot& slot : scalar_slots(*view.grid)) {
+      if (seen.insert(slot.name).second) all.push_back({slot.name, slot.type, false});
+    }
+  }
+  return all;
+}
+
+namespace {
+
+// The 3-vector attribute whose components `names` are, in order, if they are.
+std::optional<std::string> vector_of(const std::array<std::string, 3>& names) {
+  const auto first = as_vector_component(names[0]);
+  if (!first || first->component != 0 || vector_component_names(first->vector) != names) return std::nullopt;
+  return first->vector;
+}
+
+void check_range(std::uint64_t begin, std::uint64_t count, std::uint64_t size) {
+  if (begin > size || count > size - begin) {
+    throw std::out_of_range("VdbPointFile: points [" + std::to_string(begin) + ", " + std::to_string(begin + count) +
+                            ") of " + std::to_string(size));
+  }
+}
+
+// Calls f(view, first, count, offset) for each point grid holding points of [begin, begin +
+// count) of the file: its points first..first+count-1 are the range's offset..offset+count-1.
+template <class Views, class F>
+void for_each_grid_in(Views& views, std::uint64_t begin, std::uint64_t count, F&& f) {
+  const std::uint64_t end = begin + count;
+  for (auto& view : views) {
+    const std::uint64_t low = std::max(begin, view.start), high = std::min(end, view.start + view.count);
+    if (low < high) f(view, low - view.start, high - low, low - begin);
+  }
+}
+
+}  // namespace
+
+std::vector<double> VdbPointFile::read_scalar(std::string_view name) const {
+  std::vector<double> out(point_count());
+  read_scalar_range(name, 0, out);
+  return out;
+}
+
+void VdbPointFile::write_scalar(std::string_view name, std::span<const double> values) {
+  if (values.size() != point_count()) {
+    throw std::invalid_argument("write_scalar: " + std::to_string(values.size()) + " values for " +
+                                std::to_string(point_count()) + " points");
+  }
+  write_scalar_range(name, 0, values);
+}
+
+void VdbPointFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
+  check_range(begin, out.size(), point_count());
+  if (!has_attribute(name)) throw InputError(content_->source + ": no attribute '" + std::string(name) + "'");
+  for_each_grid_in(content_->points, begin, out.size(), [&](const PointGridView& view, std::uint64_t first,
+                                                            std::uint64_t count, std::uint64_t offset) {
+    const auto part = out.subspan(offset, count);
+    if (const auto slot = find_slot(*view.grid, name)) {
+      gather_scalar(view, *slot, first, part);
+    } else {
+      std::fill(part.begin(), part.end(), 0.0);  // this grid lacks the attribute
+    }
+  });
+}
+
+void VdbPointFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
+  check_range(begin, values.size(), point_count());
+  if (!has_attribute(name)) throw InputError(content_->source + ": no attribute '" + std::string(name) + "'");
+  const auto component = as_vector_component(name);
+  if (component && component->vector == "P") {
+    // Positions move the points, so they are written whole.
+    const auto names = vector_component_names("P");
+    std::vector<double> xyz = read_vec3(names);
+    for (std::size_t i = 0; i < values.size(); ++i) xyz[3 * (begin + i) + component->component] = values[i];
+    return write_vec3(names, xyz);
+  }
+  for_each_grid_in(content_->points, begin, values.size(), [&](PointGridView& view, std::uint64_t first,
+                                                               std::uint64_t count, std::uint64_t offset) {
+    if (const auto slot = find_slot(*view.grid, name)) scatter_scalar(view, *slot, first, values.subspan(offset, count));
+  });
+}
+
+std::vector<double> VdbPointFile::read_vec3(const std::array<std::string, 3>& names) const {
+  std::vector<double> out(3 * point_count());
+  read_vec3_range(names, 0, out);
+  return out;
+}
+
+void VdbPointFile::write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz) {
+  if (xyz.size() != 3 * point_count()) {
+    throw std::invalid_argument("write_vec3: " + std::to_string(xyz.size()) + " values for " +
+                                std::to_string(point_count()) + " points");
+  }
+  if (vector_of(names) == "P") return move_points(xyz);
+  write_vec3_range(names, 0, xyz);
+}
+
+void VdbPointFile::read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                                   std::span<double> xyz) const {
+  const auto vector = vector_of(names);
+  const bool stored_whole = vector && std::all_of(content_->points.begin(), content_->points.end(), [&](const auto& view) {
+                              return *vector == "P" || has_vec3_attribute(*view.grid, *vector) ||
+                                     !find_slot(*view.grid, names[0]);
+                            });
+  if (!stored_whole) return PointFile::read_vec3_range(names, begin, xyz);  // strided, or not one attribute
+  check_range(begin, xyz.size() / 3, point_count());
+  if (!has_attribute(names[0])) throw InputError(content_->source + ": no attribute '" + names[0] + "'");
+  for_each_grid_in(content_->points, begin, xyz.size() / 3, [&](const PointGridView& view, std::uint64_t first,
+                                                                std::uint64_t count, std::uint64_t offset) {
+    const auto part = xyz.subspan(3 * offset, 3 * count);
+    if (*vector == "P") {
+      gather_positions(view, first, part);
+    } else if (has_vec3_attribute(*view.grid, *vector)) {
+      gather_vec3(view, *vector, first, part);
+    } else {
+      std::fill(part.begin(), part.end(), 0.0);
+    }
+  });
+}
+
+void VdbPointFile::write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                                    std::span<const double> xyz) {
+  const auto vector = vector_of(names);
+  if (vector == "P") {
+    std::vector<double> all = read_vec3(names);
+    std::copy(xyz.begin(), xyz.end(), all.begin() + static_cast<std::ptrdiff_t>(3 * begin));
+    return move_points(all);
+  }
+  const bool stored_whole = vector && std::all_of(content_->points.begin(), content_->points.end(), [&](const auto& view) {
+                              return has_vec3_attribute(*view.grid, *vector) || !find_slot(*view.grid, names[0]);
+                            });
+  if (!stored_whole) return PointFile::write_vec3_range(names, begin, xyz);
+  check_range(begin, xyz.size() / 3, point_count());
+  if (!has_attribute(names[0])) throw InputError(content_->source + ": no attribute '" + names[0] + "'");
+  for_each_grid_in(content_->points, begin, xyz.size() / 3, [&](PointGridView& view, std::uint64_t first,
+                                                                std::uint64_t count, std::uint64_t offset) {
+    if (has_vec3_attribute(*view.grid, *vector)) scatter_vec3(view, *vector, first, xyz.subspan(3 * offset, 3 * count));
+  });
+}
+
+void VdbPointFile::move_points(std::span<const double> xyz) {
+  for (PointGridView& view : content_->points) {
+    PointDataGrid& grid = *view.grid;
+    if (view.count == 0) continue;
+    const std::vector<std::string> uniform = exactly_compactable(grid.constTree());
+    FlatArrayDeformer deformer(xyz.data() + 3 * view.start, &view.offsets, &grid.constTransform(),
+                               fixed_point_max(codec_of_positions(grid)));
+    openvdb::points::movePoints(grid, deformer);
+    if (!uniform.empty()) {
+      openvdb::tree::LeafManager<PointDataTree>(grid.tree()).foreach([&](auto& leaf, std::size_t) {
+        for (const std::string& name : uniform) leaf.attributeArray(name).compact();
+      });
+    }
+  }
+  content_->index();
+}
+
+namespace {
+
+// `descriptor` with P of type `type`: the same attributes in the same order (P first, where
+// OpenVDB's own files have it), groups and metadata (default values, strings).
+openvdb::points::AttributeSet::Descriptor::Ptr with_position_type(
+    const openvdb::points::AttributeSet::Descriptor& descriptor, const openvdb::NamePair& type) {
+  using Descriptor = openvdb::points::AttributeSet::Descriptor;
+  std::vector<std::string> names(descriptor.size());
+  for (const auto& [name, position] : descriptor.map()) names[position] = name;
+  Descriptor::Ptr out = Descriptor::create(type);
+  for (std::size_t position = 0; position < names.size(); ++position) {
+    if (names[position] != "P") out = out->duplicateAppend(names[position], descriptor.type(position));
+  }
+  for (const auto& [group, offset] : descriptor.groupMap()) out->setGroup(group, offset);
+  for (auto it = descriptor.getMetadata().beginMeta(); it != descriptor.getMetadata().endMeta(); ++it) {
+    out->getMetadata().insertMeta(it->first, *it->second);
+  }
+  return out;
+}
+
+}  // namespace
+
+void VdbPointFile::set_position_codec(PositionCodec codec) {
+  using openvdb::points::AttributeArray;
+  const openvdb::NamePair type = position_type(codec);
+  const auto code_max = fixed_point_max(type.second);
+  for (PointGridView& view : content_->points) {
+    if (view.leaves.empty()) continue;
+    const auto& old_descriptor = view.leaves.front()->attributeSet().descriptor();
+    const std::size_t position = old_descriptor.find("P");
+    if (old_descriptor.type(position) == type) continue;
+    if (position != 0) {
+      throw UnsupportedError(content_->source + ": grid '" + view.grid->getName() +
+                             "': the codec of P can only change where P is the first attribute");
+    }
+    // OpenVDB refuses to drop P, so each leaf's set takes a descriptor with the new type
+    // and a new P array.
+    const auto descriptor = with_position_type(old_descriptor, type);
+    tbb::parallel_for(std::size_t{0}, view.leaves.size(), [&](std::size_t l) {
+      auto& leaf = *view.leaves[l];
+      auto set = leaf.stealAttributeSet();
+      const openvdb::Index count = static_cast<openvdb::Index>(set->getConst(position)->size());
+      AttributeArray::Ptr positions = AttributeArray::create(type, count);
+      {
+        openvdb::points::AttributeHandle<openvdb::Vec3f> from(*set->getConst(position));
+        openvdb::points::AttributeWriteHandle<openvdb::Vec3f> to(*positions);
+        for (openvdb::Index i = 0; i < count; ++i) {
+          openvdb::Vec3f offset = from.get(i);
+          if (code_max) {
+            // The nearest code, not the truncated one (see FlatArrayDeformer).
+            for (int axis = 0; axis < 3; ++axis) {
+              const double code = std::clamp(std::round((offset[axis] + 0.5) * *code_max), 0.0, *code_max);
+              offset[axis] = static_cast<float>(std::min((code + 0.25) / *code_max - 0.5, 0.5));
+            }
+          }
+          to.set(i, offset);
+        }
+      }
+      set->resetDescriptor(descriptor, /*allowMismatchingDescriptors=*/true);
+      set->replace(position, positions);
+      leaf.replaceAttributeSet(set.release(), /*allowMismatchingDescriptors=*/true);
+    });
+  }
+}
+
+void VdbPointFile::save(const std::filesystem::path& path) const {
+  openvdb::initialize();  // the registry of grid and attribute types; idempotent
+  // The bytes go to a temporary file beside `path`, renamed over it once complete.
+  const std::filesystem::path temporary =
+      path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  try {
+    openvdb::io::File file(temporary.string());
+    openvdb::GridCPtrVec grids(content_->grids.begin(), content_->grids.end());
+    file.write(grids, *content_->metadata);
+    file.close();
+    stamp_content_uuid(temporary);
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw IoError(path.string() + ": cannot write: " + e.what());
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, error);
+    throw IoError(path.string() + ": cannot write: " + error.message());
+  }
+}
+
+std::string VdbPointFile::describe() const {
+  std::ostringstream out;
+  out << "vdb (OpenVDB " << openvdb::getLibraryVersionString() << "), " << content_->grids.size() << " grid"
+      << (content_->grids.size() == 1 ? "" : "s") << ", " << content_->points.size() << " of points";
+  return out.str();
+}
+
+std::vector<std::string> VdbPointFile::extra_content() const {
+  std::vector<std::string> lines;
+  for (const auto& grid : content_->grids) {
+    if (openvdb::gridPtrCast<PointDataGrid>(grid)) continue;
+    lines.push_back("grid '" + grid->getName() + "' (" + grid->type() + ", " +
+                    std::to_string(grid->activeVoxelCount()) + " active voxels), kept as it is");
+  }
+  for (auto it = content_->metadata->beginMeta(); it != content_->metadata->endMeta(); ++it) {
+    lines.push_back("file metadata '" + it->first + "' (" + it->second->typeName() + "): " + it->second->str());
+  }
+  return lines;
+}
+
+std::unique_ptr<io::PointFile> VdbPointFile::clone() const { return std::make_unique<VdbPointFile>(*this); }
+
+std::vector<GridSummary> VdbPointFile::grids() const {
+  std::vector<GridSummary> out;
+  for (const auto& grid : content_->grids) out.push_back(summarise_grid(*grid));
+  return out;
+}
+
+std::vector<std::string> VdbPointFile::unconvertible_attributes() const {
+  std::vector<std::string> out;
+  for (const PointGridView& view : content_->points) {
+    for (const std::string& name : attributes_without_scalars(*view.grid)) {
+      out.push_back(view.grid->getName() + "/" + name);
+    }
+  }
+  return out;
+}
+
+}  // namespace probedeform::vdb
