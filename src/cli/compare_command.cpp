@@ -9,6 +9,7 @@
 
 #include "cli/bounds.hpp"
 #include "cli/point_attributes.hpp"
+#include "cli/point_files.hpp"
 #include "io/point_file.hpp"
 #include "util/error.hpp"
 
@@ -58,8 +59,8 @@ int run_compare(const std::string& a_path, const std::string& b_path, double tol
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) {
     throw InputError("--tolerance: expected a finite number >= 0");
   }
-  const auto a = io::load_point_file(a_path);
-  const auto b = io::load_point_file(b_path);
+  const auto a = open_point_file(a_path);
+  const auto b = open_point_file(b_path);
   bool by_id = false;
   const std::vector<long> match = match_points(*a, *b, b_path, by_id);
   const std::size_t unmatched = static_cast<std::size_t>(std::count(match.begin(), match.end(), -1L));

@@ -1,19 +1,24 @@
 #include "cli/deform_command.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <span>
 
 #include "cli/backend.hpp"
 #include "cli/bounds.hpp"
 #include "cli/frame_pattern.hpp"
 #include "cli/point_attributes.hpp"
+#include "cli/point_files.hpp"
+#include "cli/run_stats.hpp"
 #include "cli/run_summary.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "rig/rig.hpp"
 #include "util/error.hpp"
+#include "vdb/vdb_point_file.hpp"
 
 namespace probedeform {
 
@@ -24,6 +29,19 @@ std::string lower_extension(const std::string& path) {
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return extension;
+}
+
+// --position-codec, which only a .vdb output has.
+std::optional<vdb::PositionCodec> position_codec_of(const DeformOptions& options) {
+  if (!options.position_codec) return std::nullopt;
+  if (format_of_path(options.output) != io::FileFormat::Vdb) {
+    throw InputError("--position-codec: only a .vdb output has a position codec");
+  }
+  const auto codec = vdb::parse_position_codec(*options.position_codec);
+  if (!codec) {
+    throw InputError("--position-codec: unknown codec '" + *options.position_codec + "' (null, fxpt16, fxpt8, trnc)");
+  }
+  return codec;
 }
 
 // The options that this build refuses outright, before anything is read.
@@ -39,6 +57,7 @@ void check_supported(const DeformOptions& options) {
     throw InputError("-o: " + options.output + ": the output must have the input's format (" +
                      lower_extension(options.input) + ")");
   }
+  (void)position_codec_of(options);
 }
 
 // The rig, with the command line's --blend and --weights applied.
@@ -98,27 +117,22 @@ std::vector<FrameJob> plan_frames(const DeformOptions& options) {
   return jobs;
 }
 
-// Buffers for one file: the attributes the deformer reads and writes, as doubles.
-struct FileBuffers {
-  std::vector<double> rest, deformed, mask;
-  std::vector<AttributeTriple> vector_names;
-  std::vector<std::vector<double>> vectors;
-  std::optional<AttributeTriple> normal_names;
-  std::vector<double> normals;
+// What the deformer transforms in one file, by name; the values are read batch by batch.
+struct FilePlan {
+  std::optional<std::string> mask;
+  std::vector<AttributeTriple> vectors;
   std::optional<std::size_t> velocity;  // index into vectors of `v`
+  std::optional<AttributeTriple> normals;
 };
 
-FileBuffers read_buffers(const io::PointFile& file, const Rig& rig, const DeformOptions& options,
-                         const std::string& path) {
-  FileBuffers b;
-  b.rest = io::read_vec3(file, kPositionNames);
-  b.deformed.resize(b.rest.size());
+FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOptions& options, const std::string& path) {
+  FilePlan plan;
   if (rig.weights.mask) {
     if (!file.has_attribute(*rig.weights.mask)) {
       throw InputError(path + ": the rig's weights.mask names attribute '" + *rig.weights.mask +
                        "', which this file does not have");
     }
-    b.mask = file.read_scalar(*rig.weights.mask);
+    plan.mask = *rig.weights.mask;
   }
   for (const std::string& prefix : options.vectors) {
     const auto names = find_vector(file, prefix);
@@ -127,16 +141,47 @@ FileBuffers read_buffers(const io::PointFile& file, const Rig& rig, const Deform
       if (asked) throw InputError(path + ": --vector " + prefix + ": no attributes " + prefix + "x " + prefix + "y " + prefix + "z");
       continue;
     }
-    if (prefix == "v") b.velocity = b.vectors.size();
-    b.vector_names.push_back(*names);
-    b.vectors.push_back(io::read_vec3(file, *names));
+    if (prefix == "v") plan.velocity = plan.vectors.size();
+    plan.vectors.push_back(*names);
   }
-  if (options.velocity_from_motion && !b.velocity) {
+  if (options.velocity_from_motion && !plan.velocity) {
     throw InputError(path + ": --velocity-from-motion needs a velocity attribute (vx vy vz)");
   }
-  b.normal_names = find_normals(file);
-  if (b.normal_names) b.normals = io::read_vec3(file, *b.normal_names);
-  return b;
+  plan.normals = find_normals(file);
+  return plan;
+}
+
+// One batch of points: its rest positions and the attributes the deformer changes.
+struct Batch {
+  std::size_t begin = 0, count = 0;
+  std::vector<double> rest, mask, normals;
+  std::vector<std::vector<double>> vectors;
+};
+
+Batch read_batch(const io::PointFile& file, const FilePlan& plan, std::span<const double> positions,
+                 std::size_t begin, std::size_t count) {
+  Batch batch;
+  batch.begin = begin;
+  batch.count = count;
+  const auto rest = positions.subspan(3 * begin, 3 * count);
+  batch.rest.assign(rest.begin(), rest.end());
+  if (plan.mask) {
+    batch.mask.resize(count);
+    file.read_scalar_range(*plan.mask, begin, batch.mask);
+  }
+  for (const auto& names : plan.vectors) {
+    file.read_vec3_range(names, begin, batch.vectors.emplace_back(3 * count));
+  }
+  if (plan.normals) {
+    batch.normals.resize(3 * count);
+    file.read_vec3_range(*plan.normals, begin, batch.normals);
+  }
+  return batch;
+}
+
+void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
+  for (std::size_t i = 0; i < plan.vectors.size(); ++i) file.write_vec3_range(plan.vectors[i], batch.begin, batch.vectors[i]);
+  if (plan.normals) file.write_vec3_range(*plan.normals, batch.begin, batch.normals);
 }
 
 // Errors about probes come from the maths ("probe 'tip': ..."); say which rig they are in.
@@ -164,32 +209,35 @@ FrameMaps maps_of(const Rig& rig, const FrameJob& job, const DeformOptions& opti
   return maps;
 }
 
-void deform_buffers(FileBuffers& b, const FrameMaps& maps, double fps, Backend& backend, Progress& progress) {
-  const DeformFrame& frame = maps.frame;
-  const std::size_t n = b.rest.size() / 3;
-  // Each call is one tick of the progress bar.
-  const std::size_t batch = backend.batch_points();
-  for (std::size_t begin = 0; begin < n; begin += batch) {
-    const std::size_t count = std::min(batch, n - begin);
-    auto slice = [&](auto& values, std::size_t stride) {
-      return std::span(values).subspan(stride * begin, stride * count);
-    };
-    PointBuffers points{slice(b.rest, 3), slice(b.deformed, 3), {}, {}, {}};
-    if (!b.mask.empty()) points.mask = slice(b.mask, 1);
-    for (auto& vectors : b.vectors) points.vectors.push_back(slice(vectors, 3));
-    if (b.normal_names) points.normals.push_back(slice(b.normals, 3));
-    backend.deform_points(frame, points);
-    progress.advance(count);
-  }
+// Deforms one batch: `deformed` (3 * count) gets the positions, and the batch's vectors and
+// normals change in place.
+void deform_batch(Batch& batch, std::span<double> deformed, const FilePlan& plan, const FrameMaps& maps, double fps,
+                  Backend& backend) {
+  PointBuffers points{batch.rest, deformed, batch.mask, {}, {}};
+  for (auto& vectors : batch.vectors) points.vectors.push_back(vectors);
+  if (plan.normals) points.normals.push_back(batch.normals);
+  backend.deform_points(maps.frame, points);
   if (maps.before) {
-    backend.add_motion_velocity(*maps.before, *maps.after, fps, b.rest, b.mask, b.vectors[*b.velocity]);
+    backend.add_motion_velocity(*maps.before, *maps.after, fps, batch.rest, batch.mask, batch.vectors[*plan.velocity]);
   }
 }
 
-void write_buffers(io::PointFile& file, const FileBuffers& b) {
-  io::write_vec3(file, kPositionNames, b.deformed);
-  for (std::size_t i = 0; i < b.vectors.size(); ++i) io::write_vec3(file, b.vector_names[i], b.vectors[i]);
-  if (b.normal_names) io::write_vec3(file, *b.normal_names, b.normals);
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+struct LoadedFile {
+  std::unique_ptr<io::PointFile> file;
+  double seconds = 0.0;
+};
+
+LoadedFile load_timed(const std::string& path) {
+  const auto start = Clock::now();
+  LoadedFile loaded{open_point_file(path), 0.0};
+  loaded.seconds = seconds_since(start);
+  return loaded;
 }
 
 // The Vulkan backend that --check compares with the CPU, or why there is none.
@@ -199,17 +247,51 @@ Backend vulkan_for_check(const DeformOptions& options) {
   return std::move(vulkan.value());
 }
 
-// The largest distance between the two backends' positions, relative to the input's
-// bounding-box diagonal (absolute where the diagonal is 0).
-double deviation(const FileBuffers& a, const FileBuffers& b) {
+// The largest distance between two deformations of the same points.
+double largest_distance(std::span<const double> a, std::span<const double> b) {
   double largest = 0.0;
-  for (std::size_t i = 0; i < a.deformed.size(); i += 3) {
-    const Vec3 d(a.deformed[i] - b.deformed[i], a.deformed[i + 1] - b.deformed[i + 1],
-                 a.deformed[i + 2] - b.deformed[i + 2]);
-    largest = std::max(largest, d.norm());
+  for (std::size_t i = 0; i < a.size(); i += 3) {
+    largest = std::max(largest, Vec3(a[i] - b[i], a[i + 1] - b[i + 1], a[i + 2] - b[i + 2]).norm());
   }
-  const double diagonal = bounds_of(a.rest).diagonal();
-  return diagonal > 0.0 ? largest / diagonal : largest;
+  return largest;
+}
+
+struct FileDeformation {
+  double largest_distance = 0.0;  // between the two backends (0 without a second)
+  double diagonal = 0.0;          // of the input's bounding box, with a second backend
+  double move_seconds = 0.0;      // writing the positions back: re-bucketing, in a VDB file
+};
+
+// Deforms every point of `file` batch by batch: each batch's vectors and normals are
+// written back as soon as they are deformed, the positions once all are (in a VDB file
+// that moves the points). With `second`, each batch is also deformed there.
+FileDeformation deform_file(io::PointFile& file, const FilePlan& plan, const FrameMaps& maps, double fps, Backend& backend,
+                   Backend* second, Progress& progress) {
+  std::vector<double> positions = io::read_vec3(file, kPositionNames);  // rest, then deformed in place
+  const std::size_t n = file.point_count();
+  const std::size_t batch_points = backend.batch_points();
+  FileDeformation result;
+  if (second) result.diagonal = bounds_of(positions).diagonal();
+  std::vector<double> reference;
+  for (std::size_t begin = 0; begin < n; begin += batch_points) {
+    const std::size_t count = std::min(batch_points, n - begin);
+    Batch batch = read_batch(file, plan, positions, begin, count);
+    std::optional<Batch> reference_batch;
+    if (second) reference_batch = batch;  // before the in-place vectors and normals change
+    const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
+    deform_batch(batch, deformed, plan, maps, fps, backend);
+    if (second) {
+      reference.resize(3 * count);
+      deform_batch(*reference_batch, reference, plan, maps, fps, *second);
+      result.largest_distance = std::max(result.largest_distance, largest_distance(deformed, reference));
+    }
+    write_batch(file, plan, batch);
+    progress.advance(count);
+  }
+  const auto move_start = Clock::now();
+  io::write_vec3(file, kPositionNames, positions);
+  result.move_seconds = seconds_since(move_start);
+  return result;
 }
 
 }  // namespace
@@ -225,26 +307,55 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   if (options.check) second = backend.is_vulkan() ? Backend::cpu() : vulkan_for_check(options);
   RunSummary summary("deformed");
   Progress progress(log, options.progress, jobs.size());
+  const auto codec = position_codec_of(options);
   double largest_deviation = 0.0;
-  for (const FrameJob& job : jobs) {
-    auto file = io::load_point_file(job.input);
+  std::uint64_t decoded_bytes = 0;
+  // Reading the next frame and writing the previous one overlap the deformation of this
+  // one; at most one frame is being written at a time.
+  std::future<LoadedFile> next = std::async(std::launch::async, load_timed, jobs.front().input);
+  std::future<double> writing;  // seconds the previous frame's save took
+  FrameTimes written_times;
+  double written_frame = 0.0;
+  auto finish_writing = [&] {
+    if (!writing.valid()) return;
+    written_times.write = writing.get();
+    if (options.stats) log << frame_stats_line(written_frame, written_times) << '\n';
+  };
+  for (std::size_t i = 0; i < jobs.size(); ++i) {
+    const FrameJob& job = jobs[i];
+    LoadedFile loaded = next.get();
+    if (i + 1 < jobs.size()) next = std::async(std::launch::async, load_timed, jobs[i + 1].input);
+    std::unique_ptr<io::PointFile> file = std::move(loaded.file);
+    FrameTimes times;
+    times.read = loaded.seconds;
+    if (codec) dynamic_cast<vdb::VdbPointFile&>(*file).set_position_codec(*codec);
     progress.start_frame(job.frame, file->point_count());
-    FileBuffers buffers = read_buffers(*file, rig, options, job.input);
-    std::optional<FileBuffers> reference;
-    if (second) reference = buffers;  // before the in-place vectors and normals change
+    const auto deform_start = Clock::now();
+    const FilePlan plan = plan_file(*file, rig, options, job.input);
     const FrameMaps maps = maps_of(rig, job, options);
-    deform_buffers(buffers, maps, rig.fps, backend, progress);
+    const FileDeformation deformation =
+        deform_file(*file, plan, maps, rig.fps, backend, second ? &*second : nullptr, progress);
     if (second) {
-      Progress silent(log, false, 1);
-      deform_buffers(*reference, maps, rig.fps, *second, silent);
-      largest_deviation = std::max(largest_deviation, deviation(buffers, *reference));
+      const double largest = deformation.largest_distance, diagonal = deformation.diagonal;
+      largest_deviation = std::max(largest_deviation, diagonal > 0.0 ? largest / diagonal : largest);
     }
-    write_buffers(*file, buffers);
-    file->save(job.output);
+    times.move = deformation.move_seconds;
+    times.deform = seconds_since(deform_start) - times.move;
+    decoded_bytes = std::max(decoded_bytes, decoded_attribute_bytes(*file));
     summary.add_frame(file->point_count());
+    finish_writing();
+    written_times = times;
+    written_frame = job.frame;
+    writing = std::async(std::launch::async, [saved = std::move(file), path = job.output] {
+      const auto start = Clock::now();
+      saved->save(path);
+      return seconds_since(start);
+    });
   }
+  finish_writing();
   progress.finish();
   log << summary.line() << '\n';
+  if (options.stats) log << memory_stats_line(peak_resident_bytes(), decoded_bytes) << '\n';
   if (second) {
     const Backend& vulkan = backend.is_vulkan() ? backend : *second;
     const bool passed = largest_deviation <= kCheckTolerance;

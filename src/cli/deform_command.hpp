@@ -23,6 +23,8 @@ struct DeformOptions {
   bool velocity_from_motion = false;
   std::vector<std::string> vectors = {"v"};  // prefixes of vector attributes
   bool progress = false;               // stderr is a terminal
+  std::optional<std::string> position_codec;  // .vdb output: null, fxpt16, fxpt8, trnc
+  bool stats = false;                  // per-frame read/deform/move/write times, peak memory
 };
 
 // The largest deviation --check allows, relative to the input's bounding-box diagonal.

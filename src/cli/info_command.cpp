@@ -4,14 +4,63 @@
 
 #include "cli/bounds.hpp"
 #include "cli/point_attributes.hpp"
+#include "cli/point_files.hpp"
 #include "io/point_file.hpp"
+#include "vdb/vdb_point_file.hpp"
 
 namespace probedeform {
 
+namespace {
+
+nlohmann::json grid_json(const vdb::GridSummary& grid) {
+  nlohmann::json out = {{"name", grid.name},       {"type", grid.type},
+                        {"points", grid.is_points}, {"voxel_size", grid.voxel_size},
+                        {"leaves", grid.leaf_count}, {"active_voxels", grid.active_voxels}};
+  if (!grid.empty) out["bounds"] = {{"min", grid.min}, {"max", grid.max}};
+  if (!grid.is_points) return out;
+  out["point_count"] = grid.point_count;
+  out["attributes"] = nlohmann::json::array();
+  for (const auto& a : grid.attributes) {
+    out["attributes"].push_back(
+        {{"name", a.name}, {"type", a.type}, {"codec", a.codec}, {"stride", a.stride}, {"uniform", a.uniform}});
+  }
+  out["groups"] = grid.groups;
+  return out;
+}
+
+void print_grid(const vdb::GridSummary& grid, std::ostream& out) {
+  out << "grid '" << grid.name << "': ";
+  if (grid.is_points) {
+    out << grid.point_count << " points";
+  } else {
+    out << grid.type << ", " << grid.active_voxels << " active voxels";
+  }
+  out << ", " << grid.leaf_count << " leaves, voxel size " << grid.voxel_size;
+  if (!grid.empty) {
+    out << ", bounds (" << grid.min[0] << ", " << grid.min[1] << ", " << grid.min[2] << ") to (" << grid.max[0]
+        << ", " << grid.max[1] << ", " << grid.max[2] << ")";
+  }
+  out << '\n';
+  for (const auto& a : grid.attributes) {
+    out << "  attribute " << a.name << ": " << a.type << ' ' << a.codec;
+    if (a.stride != 1) out << (a.stride == 0 ? ", variable length" : ", stride " + std::to_string(a.stride));
+    if (a.uniform) out << ", uniform";
+    out << '\n';
+  }
+  if (!grid.groups.empty()) {
+    out << "  groups:";
+    for (const auto& group : grid.groups) out << ' ' << group;
+    out << '\n';
+  }
+}
+
+}  // namespace
+
 int run_info(const std::string& path, bool json, std::ostream& out) {
-  const auto file = io::load_point_file(path);
+  const auto file = open_point_file(path);
   const Bounds bounds = bounds_of(io::read_vec3(*file, kPositionNames));
   const auto attributes = file->attributes();
+  const auto* vdb = dynamic_cast<const vdb::VdbPointFile*>(file.get());
   if (json) {
     nlohmann::json report;
     report["file"] = path;
@@ -25,6 +74,10 @@ int run_info(const std::string& path, bool json, std::ostream& out) {
       report["attributes"].push_back({{"name", a.name}, {"type", io::scalar_type_name(a.type)}, {"list", a.is_list}});
     }
     report["other"] = file->extra_content();
+    if (vdb) {
+      report["grids"] = nlohmann::json::array();
+      for (const auto& grid : vdb->grids()) report["grids"].push_back(grid_json(grid));
+    }
     out << report.dump(2) << '\n';
     return 0;
   }
@@ -38,6 +91,9 @@ int run_info(const std::string& path, bool json, std::ostream& out) {
     out << ' ' << a.name << ':' << (a.is_list ? "list of " : "") << io::scalar_type_name(a.type);
   }
   out << '\n';
+  if (vdb) {
+    for (const auto& grid : vdb->grids()) print_grid(grid, out);
+  }
   for (const std::string& line : file->extra_content()) out << "other: " << line << '\n';
   return 0;
 }

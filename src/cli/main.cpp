@@ -9,6 +9,7 @@
 
 #include "cli/bench_command.hpp"
 #include "cli/compare_command.hpp"
+#include "cli/convert_command.hpp"
 #include "cli/deform_command.hpp"
 #include "cli/devices_command.hpp"
 #include "cli/info_command.hpp"
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
   DeformOptions deform;
   auto* deform_command = app.add_subcommand("deform", "Deform INPUT with the probes of RIG, into OUTPUT");
   deform_command->add_option("rig", deform.rig, "Rig file (JSON, shared/spec/rig.md)")->required();
-  deform_command->add_option("input", deform.input, "Input points (.ply, .xyz); #### or $F4 for a sequence")->required();
+  deform_command->add_option("input", deform.input, "Input points (.ply, .xyz, .vdb); #### or $F4 for a sequence")->required();
   deform_command->add_option("-o,--output", deform.output, "Output file (same format as the input)")->required();
   deform_command->add_option("--backend", deform.backend,
                              "vulkan (default; the CPU where no device exists) or cpu (the double-precision reference)");
@@ -51,6 +52,10 @@ int main(int argc, char** argv) {
   deform_command->add_flag("--velocity-from-motion", deform.velocity_from_motion,
                            "Add the deformer's own motion to the velocity v");
   deform_command->add_option("--vector", deform.vectors, "Vector attribute prefix transformed by J (default v)");
+  deform_command->add_option("--position-codec", deform.position_codec,
+                             "Codec of P in a .vdb output: null, fxpt16, fxpt8, trnc (default: the input's)");
+  deform_command->add_flag("--stats", deform.stats,
+                           "Print read/deform/move/write seconds per frame and the peak memory");
 
   std::string info_file;
   bool info_json = false;
@@ -67,6 +72,18 @@ int main(int argc, char** argv) {
   compare_command->add_option("--tolerance", tolerance, "Largest allowed difference, relative to A's bounding-box diagonal")
       ->capture_default_str();
   compare_command->add_flag("--json", compare_json, "Machine-readable output");
+
+  ConvertOptions convert;
+  auto* convert_command = app.add_subcommand("convert", "Convert a point file between .ply, .xyz and .vdb");
+  convert_command->add_option("input", convert.input, "Input points (.ply, .xyz, .vdb)")->required();
+  convert_command->add_option("output", convert.output, "Output file; its extension picks the format")->required();
+  convert_command->add_option("--voxel-size", convert.voxel_size,
+                              ".vdb output: voxel size (default: about 8 points per voxel)")
+      ->check(CLI::Number);  // "--voxel-size: ...": the contract's form, which a failed conversion lacks
+  convert_command->add_option("--position-codec", convert.position_codec,
+                              ".vdb output: how P is stored: null, fxpt16 (default), fxpt8, trnc");
+  convert_command->add_flag("--drop-attributes", convert.drop_attributes,
+                            "Convert without the attributes the output cannot hold (else an error names them)");
 
   bool devices_json = false;
   auto* devices_command = app.add_subcommand("devices", "List the Vulkan devices and why any is passed over");
@@ -101,6 +118,7 @@ int main(int argc, char** argv) {
       return run_deform(deform, std::cerr);
     }
     if (*info_command) return run_info(info_file, info_json, std::cout);
+    if (*convert_command) return run_convert(convert, std::cerr);
     if (*compare_command) return run_compare(compare_a, compare_b, tolerance, compare_json, std::cout);
     if (*bench_command) return run_bench(bench, std::cout);
     if (*devices_command) return run_devices(devices_json, std::cout);

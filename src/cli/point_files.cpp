@@ -1,0 +1,36 @@
+#include "cli/point_files.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "util/error.hpp"
+#include "vdb/vdb_point_file.hpp"
+
+namespace probedeform {
+
+namespace {
+
+std::string lower_extension(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension;
+}
+
+}  // namespace
+
+io::FileFormat format_of_path(const std::filesystem::path& path) {
+  const std::string extension = lower_extension(path);
+  if (extension == ".ply") return io::FileFormat::Ply;
+  if (extension == ".xyz") return io::FileFormat::Xyz;
+  if (extension == ".vdb") return io::FileFormat::Vdb;
+  if (extension.empty()) throw InputError(path.string() + ": no file extension; expected .ply, .xyz or .vdb");
+  throw InputError(path.string() + ": unknown file type '" + extension + "'; expected .ply, .xyz or .vdb");
+}
+
+std::unique_ptr<io::PointFile> open_point_file(const std::filesystem::path& path) {
+  if (lower_extension(path) == ".vdb") return vdb::VdbPointFile::load(path);
+  return io::load_point_file(path);
+}
+
+}  // namespace probedeform

@@ -1,0 +1,20 @@
+#pragma once
+// Every point file format the command line reads and writes, chosen by extension: .ply and
+// .xyz (src/io), .vdb (src/vdb). Commands open files only through here.
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "io/point_file.hpp"
+
+namespace probedeform {
+
+// Reads `path` by its extension (case-insensitive). Throws what io::load_point_file and
+// vdb::VdbPointFile::load throw.
+std::unique_ptr<io::PointFile> open_point_file(const std::filesystem::path& path);
+
+// The format an extension names (.ply, .xyz, .vdb, case-insensitive), or InputError
+// "<path>: unknown file type ..." naming `path`.
+io::FileFormat format_of_path(const std::filesystem::path& path);
+
+}  // namespace probedeform

@@ -1,0 +1,44 @@
+#include "cli/run_stats.hpp"
+
+#include <sys/resource.h>
+
+#include <cstdio>
+
+#include "io/scalar_type.hpp"
+
+namespace probedeform {
+
+namespace {
+
+constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+
+}  // namespace
+
+std::string frame_stats_line(double frame, const FrameTimes& times) {
+  char line[200];
+  std::snprintf(line, sizeof line, "probedeform: stats: frame %g: read %.3f s, deform %.3f s, move %.3f s, write %.3f s",
+                frame, times.read, times.deform, times.move, times.write);
+  return line;
+}
+
+std::uint64_t decoded_attribute_bytes(const io::PointFile& file) {
+  std::uint64_t per_point = 0;
+  for (const auto& attribute : file.attributes()) per_point += io::scalar_size(attribute.type);
+  return per_point * file.point_count();
+}
+
+std::uint64_t peak_resident_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded) {
+  char line[200];
+  const double ratio = decoded ? static_cast<double>(peak) / static_cast<double>(decoded) : 0.0;
+  std::snprintf(line, sizeof line, "probedeform: stats: peak memory %.2f GiB, %.2fx the decoded attributes (%.2f GiB)",
+                static_cast<double>(peak) / kGiB, ratio, static_cast<double>(decoded) / kGiB);
+  return line;
+}
+
+}  // namespace probedeform

@@ -1,0 +1,29 @@
+#pragma once
+// What `deform --stats` reports: per frame, the seconds spent reading, deforming, moving
+// the points (re-bucketing a VDB; writing positions back for other formats) and writing;
+// at the end, the process's peak memory beside the decoded size of the points' attributes.
+#include <cstdint>
+#include <string>
+
+#include "io/point_file.hpp"
+
+namespace probedeform {
+
+struct FrameTimes {
+  double read = 0.0, deform = 0.0, move = 0.0, write = 0.0;  // seconds
+};
+
+// "probedeform: stats: frame 3: read 1.30 s, deform 0.21 s, move 1.40 s, write 0.25 s"
+std::string frame_stats_line(double frame, const FrameTimes& times);
+
+// The attributes' size once decoded into their value types: points times the bytes of
+// every scalar attribute (P as 3 floats whatever its codec; a group as one byte).
+std::uint64_t decoded_attribute_bytes(const io::PointFile& file);
+
+// The largest resident set this process has had, in bytes (getrusage).
+std::uint64_t peak_resident_bytes();
+
+// "probedeform: stats: peak memory 1.52 GiB, 1.90x the decoded attributes (0.80 GiB)"
+std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded);
+
+}  // namespace probedeform
