@@ -50,6 +50,10 @@ std::size_t Backend::batch_points() const {
   return gpu_ ? kGpuBatchChunks * gpu_->chunk_points() : kCpuBatchPoints;
 }
 
+void Backend::prepare(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals) {
+  if (gpu_) gpu_->prepare(frame, has_mask, vectors, normals);
+}
+
 void Backend::deform_points(const DeformFrame& frame, const PointBuffers& points) {
   if (gpu_) {
     gpu_->deform_points(frame, points);

@@ -39,6 +39,8 @@ class Backend {
   std::size_t batch_points() const;
 
   void deform_points(const DeformFrame& frame, const PointBuffers& points);
+  // Readies deform_points for such points (the Vulkan backend compiles its pipeline).
+  void prepare(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals);
   void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
                            std::span<const double> rest, std::span<const double> mask,
                            std::span<double> velocity);

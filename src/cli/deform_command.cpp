@@ -18,6 +18,7 @@
 #include "deform/vertex_deformer.hpp"
 #include "rig/rig.hpp"
 #include "util/error.hpp"
+#include "util/huge_page_allocator.hpp"
 #include "vdb/vdb_point_file.hpp"
 
 namespace probedeform {
@@ -152,15 +153,15 @@ FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOption
 }
 
 // One batch of points: its rest positions and the attributes the deformer changes.
+// Its buffers are reused from batch to batch.
 struct Batch {
   std::size_t begin = 0, count = 0;
-  std::vector<double> rest, mask, normals;
-  std::vector<std::vector<double>> vectors;
+  HugePageVector<double> rest, mask, normals;
+  std::vector<HugePageVector<double>> vectors;
 };
 
-Batch read_batch(const io::PointFile& file, const FilePlan& plan, std::span<const double> positions,
-                 std::size_t begin, std::size_t count) {
-  Batch batch;
+void read_batch(const io::PointFile& file, const FilePlan& plan, std::span<const double> positions,
+                std::size_t begin, std::size_t count, Batch& batch) {
   batch.begin = begin;
   batch.count = count;
   const auto rest = positions.subspan(3 * begin, 3 * count);
@@ -169,14 +170,15 @@ Batch read_batch(const io::PointFile& file, const FilePlan& plan, std::span<cons
     batch.mask.resize(count);
     file.read_scalar_range(*plan.mask, begin, batch.mask);
   }
-  for (const auto& names : plan.vectors) {
-    file.read_vec3_range(names, begin, batch.vectors.emplace_back(3 * count));
+  batch.vectors.resize(plan.vectors.size());
+  for (std::size_t i = 0; i < plan.vectors.size(); ++i) {
+    batch.vectors[i].resize(3 * count);
+    file.read_vec3_range(plan.vectors[i], begin, batch.vectors[i]);
   }
   if (plan.normals) {
     batch.normals.resize(3 * count);
     file.read_vec3_range(*plan.normals, begin, batch.normals);
   }
-  return batch;
 }
 
 void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
@@ -265,28 +267,33 @@ struct FileDeformation {
 // Deforms every point of `file` batch by batch: each batch's vectors and normals are
 // written back as soon as they are deformed, the positions once all are (in a VDB file
 // that moves the points). With `second`, each batch is also deformed there.
+// `prepared` is the backends' pipeline compile, waited for before the first batch.
 FileDeformation deform_file(io::PointFile& file, const FilePlan& plan, const FrameMaps& maps, double fps, Backend& backend,
-                   Backend* second, Progress& progress) {
-  std::vector<double> positions = io::read_vec3(file, kPositionNames);  // rest, then deformed in place
+                            Backend* second, std::future<void>& prepared, Progress& progress) {
   const std::size_t n = file.point_count();
+  HugePageVector<double> positions(3 * n);  // rest, then deformed in place
+  file.read_vec3_range(kPositionNames, 0, positions);
   const std::size_t batch_points = backend.batch_points();
   FileDeformation result;
   if (second) result.diagonal = bounds_of(positions).diagonal();
-  std::vector<double> reference;
-  for (std::size_t begin = 0; begin < n; begin += batch_points) {
-    const std::size_t count = std::min(batch_points, n - begin);
-    Batch batch = read_batch(file, plan, positions, begin, count);
-    std::optional<Batch> reference_batch;
-    if (second) reference_batch = batch;  // before the in-place vectors and normals change
-    const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
-    deform_batch(batch, deformed, plan, maps, fps, backend);
-    if (second) {
-      reference.resize(3 * count);
-      deform_batch(*reference_batch, reference, plan, maps, fps, *second);
-      result.largest_distance = std::max(result.largest_distance, largest_distance(deformed, reference));
+  {  // the batch buffers are freed before the move, which needs memory of its own
+    HugePageVector<double> reference;
+    Batch batch, reference_batch;
+    for (std::size_t begin = 0; begin < n; begin += batch_points) {
+      const std::size_t count = std::min(batch_points, n - begin);
+      read_batch(file, plan, positions, begin, count, batch);
+      if (second) reference_batch = batch;  // before the in-place vectors and normals change
+      if (prepared.valid()) prepared.get();
+      const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
+      deform_batch(batch, deformed, plan, maps, fps, backend);
+      if (second) {
+        reference.resize(3 * count);
+        deform_batch(reference_batch, reference, plan, maps, fps, *second);
+        result.largest_distance = std::max(result.largest_distance, largest_distance(deformed, reference));
+      }
+      write_batch(file, plan, batch);
+      progress.advance(count);
     }
-    write_batch(file, plan, batch);
-    progress.advance(count);
   }
   const auto move_start = Clock::now();
   io::write_vec3(file, kPositionNames, positions);
@@ -333,8 +340,14 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
     const auto deform_start = Clock::now();
     const FilePlan plan = plan_file(*file, rig, options, job.input);
     const FrameMaps maps = maps_of(rig, job, options);
+    // The device's pipeline compile (about a second on lavapipe) overlaps reading the points.
+    std::future<void> prepared = std::async(std::launch::async, [&] {
+      for (Backend* b : {&backend, second ? &*second : nullptr}) {
+        if (b) b->prepare(maps.frame, plan.mask.has_value(), plan.vectors.size(), plan.normals ? 1 : 0);
+      }
+    });
     const FileDeformation deformation =
-        deform_file(*file, plan, maps, rig.fps, backend, second ? &*second : nullptr, progress);
+        deform_file(*file, plan, maps, rig.fps, backend, second ? &*second : nullptr, prepared, progress);
     if (second) {
       const double largest = deformation.largest_distance, diagonal = deformation.diagonal;
       largest_deviation = std::max(largest_deviation, diagonal > 0.0 ? largest / diagonal : largest);

@@ -92,6 +92,7 @@ class GpuDeformer::Impl {
   ~Impl();
 
   void deform_points(const DeformFrame& frame, const PointBuffers& points);
+  void prepare_pipeline(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals);
 
   const std::string& name() const { return device_.name(); }
   std::size_t chunk_points() const { return chunk_points_; }
@@ -198,6 +199,13 @@ std::size_t GpuDeformer::Impl::chunk_for(const PointBuffers& points) const {
   const std::size_t arrays = std::max({std::size_t{1}, points.vectors.size(), points.normals.size()});
   const std::size_t by_range = device_.limits().maxStorageBufferRange / (3 * sizeof(float) * arrays);
   return std::max<std::size_t>(1, std::min(chunk_points_, by_range));
+}
+
+void GpuDeformer::Impl::prepare_pipeline(const DeformFrame& frame, bool has_mask, std::size_t vectors,
+                                         std::size_t normals) {
+  check_curves(frame);
+  (void)pipelines_.pipeline(specialisation_key(frame, has_mask, static_cast<std::uint32_t>(vectors),
+                                               static_cast<std::uint32_t>(normals), workgroup_size_));
 }
 
 void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffers& points) {
@@ -426,6 +434,10 @@ std::size_t GpuDeformer::chunk_points() const { return impl_->chunk_points(); }
 
 void GpuDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) {
   impl_->deform_points(frame, points);
+}
+
+void GpuDeformer::prepare(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals) {
+  impl_->prepare_pipeline(frame, has_mask, vectors, normals);
 }
 
 void GpuDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,

@@ -57,6 +57,11 @@ class GpuDeformer {
   // As probedeform::deform_points (vertex_deformer.hpp), on the device.
   void deform_points(const DeformFrame& frame, const PointBuffers& points);
 
+  // Compiles the pipeline that deform_points will take for `frame` and points with these
+  // attributes, so that the compile (about a second on lavapipe) can overlap other work.
+  // Not to be called while another call on this deformer runs.
+  void prepare(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals);
+
   // As probedeform::add_motion_velocity: the difference of two deformed positions per
   // point, both taken on the device.
   void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,

@@ -13,13 +13,14 @@
 #include <openvdb/points/PointAttribute.h>
 #include <openvdb/points/PointCount.h>
 #include <openvdb/points/PointDataGrid.h>
-#include <openvdb/points/PointMove.h>
 #include <openvdb/tree/LeafManager.h>
 #include <tbb/parallel_for.h>
 
 #include "util/error.hpp"
 #include "vdb/content_uuid.hpp"
 #include "vdb/grid_order.hpp"
+#include "vdb/position_codes.hpp"
+#include "vdb/rebucket.hpp"
 #include "vdb/vdb_file_content.hpp"
 #include "vdb/vdb_grid_access.hpp"
 #include "vdb/vdb_names.hpp"
@@ -33,61 +34,6 @@ using openvdb::points::PointDataTree;
 
 namespace {
 
-// The largest code of P's fixed-point codecs: positions are re-encoded by rounding to it.
-std::optional<double> fixed_point_max(const std::string& codec) {
-  if (codec == "fxpt16") return 65535.0;
-  if (codec == "fxpt8") return 255.0;
-  return std::nullopt;
-}
-
-// Feeds movePoints the deformed world positions of one grid, read in place from the
-// flat array (what CachedDeformer does, without its copy). For fixed-point codecs the
-// position is moved to a quarter of a code past the nearest code, so that OpenVDB's
-// truncating encoder stores the nearest code: a point that does not move keeps its code,
-// and one that moves is off by at most half a quantum.
-class FlatArrayDeformer {
- public:
-  FlatArrayDeformer(const double* xyz, const std::vector<Index64>* offsets, const openvdb::math::Transform* transform,
-                    std::optional<double> code_max)
-      : xyz_(xyz), offsets_(offsets), transform_(transform), code_max_(code_max) {}
-
-  template <typename LeafT>
-  void reset(const LeafT&, std::size_t leaf_index) {
-    leaf_start_ = leaf_index == 0 ? 0 : (*offsets_)[leaf_index - 1];
-  }
-
-  template <typename IterT>
-  void apply(openvdb::Vec3d& position, const IterT& iter) const {
-    const double* p = xyz_ + 3 * (leaf_start_ + *iter);
-    position = openvdb::Vec3d(p[0], p[1], p[2]);
-    if (!code_max_) return;
-    const double max = *code_max_;
-    const openvdb::Vec3d index = transform_->worldToIndex(position);
-    const openvdb::Coord voxel = openvdb::Coord::round(index);
-    openvdb::Vec3d target;
-    for (int axis = 0; axis < 3; ++axis) {
-      const double offset = index[axis] - voxel[axis];
-      const double code = std::clamp(std::round((offset + 0.5) * max), 0.0, max);
-      target[axis] = voxel[axis] + std::min((code + 0.25) / max - 0.5, 0.5);
-    }
-    position = transform_->indexToWorld(target);
-  }
-
- private:
-  const double* xyz_;
-  const std::vector<Index64>* offsets_;
-  const openvdb::math::Transform* transform_;
-  std::optional<double> code_max_;
-  Index64 leaf_start_ = 0;
-};
-
-std::string codec_of_positions(const PointDataGrid& grid) {
-  const auto leaf = grid.tree().cbeginLeaf();
-  if (!leaf) return "null";
-  const auto& descriptor = leaf->attributeSet().descriptor();
-  return descriptor.type(descriptor.find("P")).second;
-}
-
 openvdb::NamePair position_type(PositionCodec codec) {
   using namespace openvdb::points;
   switch (codec) {
@@ -97,25 +43,6 @@ openvdb::NamePair position_type(PositionCodec codec) {
     case PositionCodec::Truncate: break;
   }
   return TypedAttributeArray<openvdb::Vec3f, TruncateCodec>::attributeType();
-}
-
-// The attributes stored as one value in every leaf whose codec gives back the same bits
-// when a decoded value is encoded again. movePoints expands uniform arrays; these can be
-// collapsed again exactly. A fixed-point or unit-vector array stays expanded: collapsing
-// re-encodes, and truncation would move its value by a code.
-std::vector<std::string> exactly_compactable(const PointDataTree& tree) {
-  const auto first = tree.cbeginLeaf();
-  if (!first) return {};
-  const auto& descriptor = first->attributeSet().descriptor();
-  std::vector<std::string> names;
-  for (const auto& [name, position] : descriptor.map()) {
-    const std::string& codec = descriptor.type(position).second;
-    if (codec != "null" && codec != "trnc" && codec != "grp" && codec != "str") continue;
-    bool uniform = true;
-    for (auto leaf = tree.cbeginLeaf(); leaf && uniform; ++leaf) uniform = leaf->attributeSet().getConst(position)->isUniform();
-    if (uniform) names.push_back(name);
-  }
-  return names;
 }
 
 // "grid 'NAME': " for the first grid of `path` that cannot be read, or "" if all can.
@@ -195,17 +122,6 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& pa
   }
   if (!content->metadata) content->metadata = std::make_shared<openvdb::MetaMap>();
   content->index();
-  for (const PointGridView& view : content->points) {
-    for (auto leaf = view.grid->constTree().cbeginLeaf(); leaf; ++leaf) {
-      // movePoints visits only points in active voxels; the others would be lost.
-      if (leaf->onPointCount() != leaf->pointCount()) {
-        std::ostringstream origin;
-        origin << leaf->origin();
-        throw InputError(name + ": grid '" + view.grid->getName() + "': points in inactive voxels (leaf at " +
-                         origin.str() + ")");
-      }
-    }
-  }
   return std::unique_ptr<VdbPointFile>(new VdbPointFile(std::move(content)));
 }
 
@@ -357,19 +273,7 @@ void VdbPointFile::write_vec3_range(const std::array<std::string, 3>& names, std
 }
 
 void VdbPointFile::move_points(std::span<const double> xyz) {
-  for (PointGridView& view : content_->points) {
-    PointDataGrid& grid = *view.grid;
-    if (view.count == 0) continue;
-    const std::vector<std::string> uniform = exactly_compactable(grid.constTree());
-    FlatArrayDeformer deformer(xyz.data() + 3 * view.start, &view.offsets, &grid.constTransform(),
-                               fixed_point_max(codec_of_positions(grid)));
-    openvdb::points::movePoints(grid, deformer);
-    if (!uniform.empty()) {
-      openvdb::tree::LeafManager<PointDataTree>(grid.tree()).foreach([&](auto& leaf, std::size_t) {
-        for (const std::string& name : uniform) leaf.attributeArray(name).compact();
-      });
-    }
-  }
+  for (PointGridView& view : content_->points) rebucket_points(view, xyz.subspan(3 * view.start, 3 * view.count));
   content_->index();
 }
 
@@ -420,15 +324,10 @@ void VdbPointFile::set_position_codec(PositionCodec codec) {
         openvdb::points::AttributeHandle<openvdb::Vec3f> from(*set->getConst(position));
         openvdb::points::AttributeWriteHandle<openvdb::Vec3f> to(*positions);
         for (openvdb::Index i = 0; i < count; ++i) {
-          openvdb::Vec3f offset = from.get(i);
-          if (code_max) {
-            // The nearest code, not the truncated one (see FlatArrayDeformer).
-            for (int axis = 0; axis < 3; ++axis) {
-              const double code = std::clamp(std::round((offset[axis] + 0.5) * *code_max), 0.0, *code_max);
-              offset[axis] = static_cast<float>(std::min((code + 0.25) / *code_max - 0.5, 0.5));
-            }
-          }
-          to.set(i, offset);
+          const openvdb::Vec3f offset = from.get(i);
+          to.set(i, openvdb::Vec3f(offset_for_nearest_code(offset[0], code_max),
+                                   offset_for_nearest_code(offset[1], code_max),
+                                   offset_for_nearest_code(offset[2], code_max)));
         }
       }
       set->resetDescriptor(descriptor, /*allowMismatchingDescriptors=*/true);

@@ -7,9 +7,9 @@
 // is not written.
 //
 // Writing the positions (x y z, through write_vec3 or write_scalar) moves the points into
-// their new voxels with openvdb::points::movePoints, which carries every attribute, group
-// and string along: after it the point order is the new leaf order. Write vectors and
-// normals first, then the positions.
+// their new voxels (vdb/rebucket.hpp), carrying every attribute, group and string along:
+// after it the point order is the new leaf order. Write vectors and normals first, then
+// the positions.
 //
 // OpenVDB's headers stay in the .cpp files: they cost about a minute per translation unit.
 #include <array>
@@ -107,7 +107,7 @@ class VdbPointFile final : public io::PointFile {
   struct Content;
   explicit VdbPointFile(std::unique_ptr<Content> content);
   // Moves every point to its deformed world position (3 doubles per point, in this file's
-  // order), through openvdb::points::movePoints.
+  // order), re-bucketing each point grid.
   void move_points(std::span<const double> xyz);
   std::unique_ptr<Content> content_;
 };
