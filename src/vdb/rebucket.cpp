@@ -12,6 +12,7 @@
 #include <openvdb/points/PointDataGrid.h>
 #include <tbb/parallel_for.h>
 
+#include "util/error.hpp"
 #include "vdb/position_codes.hpp"
 
 namespace probedeform::vdb {
@@ -42,12 +43,6 @@ std::vector<std::size_t> exactly_compactable(const std::vector<Leaf*>& leaves) {
   }
   return positions;
 }
-
-// One point's place in the new tree.
-struct Destination {
-  std::uint32_t leaf;    // index into the new leaves
-  std::uint16_t voxel;   // offset of its voxel in that leaf
-};
 
 // The source side of a run of copies into one new leaf: all from one old leaf.
 struct Run {
@@ -80,6 +75,10 @@ class PairIterator {
 
 void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   if (view.count == 0) return;
+  if (view.count > std::numeric_limits<std::uint32_t>::max()) {
+    // OpenVDB indexes a leaf's points with 32 bits; a grid of more is a 64-bit sort away.
+    throw UnsupportedError("grid '" + view.grid->getName() + "': more than 2^32 points in one grid");
+  }
   const openvdb::math::Transform& transform = view.grid->constTransform();
   const std::vector<Leaf*>& sources = view.leaves;
   const std::vector<openvdb::Index64>& offsets = view.offsets;
@@ -103,8 +102,9 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   origins.erase(std::unique(origins.begin(), origins.end()), origins.end());
   origins_by_source = {};
 
-  // 2. Every point's new leaf and voxel.
-  std::vector<Destination> destinations(view.count);
+  // 2. Every point's new leaf and voxel (two arrays: 6 bytes a point, not 8).
+  std::vector<std::uint32_t> leaf_of(view.count);
+  std::vector<std::uint16_t> voxel_in_leaf(view.count);
   tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) {
     Coord last_origin(std::numeric_limits<int>::max());
     std::uint32_t last_leaf = 0;
@@ -115,19 +115,20 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
         last_origin = origin;
         last_leaf = static_cast<std::uint32_t>(std::lower_bound(origins.begin(), origins.end(), origin) - origins.begin());
       }
-      destinations[p] = {last_leaf, static_cast<std::uint16_t>(Leaf::coordToOffset(voxel))};
+      leaf_of[p] = last_leaf;
+      voxel_in_leaf[p] = static_cast<std::uint16_t>(Leaf::coordToOffset(voxel));
     }
   });
 
   // 3. Each new leaf's points in voxel order, in their old order within a voxel (a
   // counting sort: by leaf over all points, then by voxel within each leaf).
   std::vector<std::uint64_t> leaf_start(origins.size() + 1, 0);
-  for (const Destination& d : destinations) ++leaf_start[d.leaf + 1];
+  for (const std::uint32_t t : leaf_of) ++leaf_start[t + 1];
   for (std::size_t t = 0; t < origins.size(); ++t) leaf_start[t + 1] += leaf_start[t];
-  std::vector<std::uint64_t> by_leaf(view.count);
+  std::vector<std::uint32_t> by_leaf(view.count);  // a grid holds fewer than 2^32 points (checked)
   {
     std::vector<std::uint64_t> next(leaf_start.begin(), leaf_start.end() - 1);
-    for (std::uint64_t p = 0; p < view.count; ++p) by_leaf[next[destinations[p].leaf]++] = p;
+    for (std::uint64_t p = 0; p < view.count; ++p) by_leaf[next[leaf_of[p]]++] = static_cast<std::uint32_t>(p);
   }
   std::vector<CopyPair> pairs(view.count);
   std::vector<std::vector<Run>> runs(origins.size());
@@ -139,7 +140,7 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   tbb::parallel_for(std::size_t{0}, origins.size(), [&](std::size_t t) {
     const std::uint64_t begin = leaf_start[t], end = leaf_start[t + 1];
     std::array<Index, kVoxels + 1> voxel_end{};
-    for (std::uint64_t k = begin; k < end; ++k) ++voxel_end[destinations[by_leaf[k]].voxel + 1];
+    for (std::uint64_t k = begin; k < end; ++k) ++voxel_end[voxel_in_leaf[by_leaf[k]] + 1];
     for (Index v = 0; v < kVoxels; ++v) voxel_end[v + 1] += voxel_end[v];
     // Each point's index in the new leaf, and the old leaf it comes from.
     std::vector<std::pair<std::uint32_t, CopyPair>> from(end - begin);
@@ -148,7 +149,7 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
     for (std::uint64_t k = begin; k < end; ++k) {
       const std::uint64_t p = by_leaf[k];
       const std::uint32_t source = static_cast<std::uint32_t>(std::upper_bound(offsets.begin(), offsets.end(), p) - offsets.begin());
-      from[k - begin] = {source, {static_cast<Index>(p - first_of(source)), next[destinations[p].voxel]++}};
+      from[k - begin] = {source, {static_cast<Index>(p - first_of(source)), next[voxel_in_leaf[p]]++}};
     }
     std::stable_sort(from.begin(), from.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     for (std::size_t i = 0; i < from.size(); ++i) {
@@ -166,7 +167,8 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
     targets[t] = leaf;
   });
   lock.reset();
-  destinations = {};
+  leaf_of = {};
+  voxel_in_leaf = {};
   by_leaf = {};
 
   // 4. The attributes, one at a time; each old array is released once copied.
@@ -174,13 +176,15 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   const std::size_t position = descriptor->find("P");
   for (std::size_t a = 0; a < descriptor->size(); ++a) {
     if (a == position) continue;
+    // Delay-loaded arrays are read here, once each, before several new leaves copy from them.
     tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) { sources[l]->constAttributeArray(a).loadData(); });
     const bool compact = std::find(compactable.begin(), compactable.end(), a) != compactable.end();
     tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
       AttributeArray& array = targets[t]->attributeArray(a);
+      array.expand(/*fill=*/false);  // every value is copied below
       for (const Run& run : runs[t]) {
-        array.copyValues(sources[run.source_leaf]->constAttributeArray(a),
-                         PairIterator(&pairs[run.begin], &pairs[run.end]), /*compact=*/false);
+        array.copyValuesUnsafe(sources[run.source_leaf]->constAttributeArray(a),
+                               PairIterator(&pairs[run.begin], &pairs[run.end]));
       }
       if (compact) array.compact();
     });
