@@ -17,3 +17,12 @@ target_link_libraries(bench_cpu_deform PRIVATE probedeform_deform benchmark::ben
 add_executable(bench_gpu_deform gpu_deform.cpp)
 target_link_libraries(bench_gpu_deform PRIVATE probedeform_gpu probedeform_deform benchmark::benchmark
   probedeform_warnings)
+
+# The inputs of the end-to-end VDB benchmark (bench/vdb_cache_bench.sh): a seeded point
+# cache (P fxpt16, v, id, Cd), its 8-probe rig, and the same blend as an OpenVDB AX program.
+#
+#   build/bench/make_vdb_cache --points 10000000 --out build/bench/vdb_cache/10000000
+#   bash bench/vdb_cache_bench.sh build 10000000    (generates them if missing, then times)
+add_executable(make_vdb_cache make_vdb_cache.cpp)
+target_link_libraries(make_vdb_cache PRIVATE probedeform_deform OpenVDB::openvdb CLI11::CLI11
+  nlohmann_json::nlohmann_json probedeform_warnings)
