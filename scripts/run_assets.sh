@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, and deform the bundled assets into out/
-# with the paper's rigs (Figures 2, 3 and 6, and two more).
+# with the paper's rigs (Figures 2, 3 and 6, and two more), and the particles as a VDB cache.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -13,4 +13,8 @@ $probedeform deform assets/rigs/particles_six.json assets/particles.ply -o out/p
 $probedeform deform assets/rigs/pillar_twist.json assets/pillar.ply -o out/pillar_twist.ply
 $probedeform deform assets/rigs/sphere_squash.json assets/sphere.xyz -o out/sphere_squash.xyz
 $probedeform info out/particles_six.ply
+# The particles as an OpenVDB point cache (P fxpt16), deformed as a 12-frame sequence.
+$probedeform convert assets/particles.ply out/particles.vdb
+$probedeform deform assets/rigs/particles_six.json out/particles.vdb -o 'out/particles_six.####.vdb' --frames 1-12 --stats
+$probedeform info out/particles_six.0012.vdb
 echo "done: the deformed assets are in out/"
