@@ -87,6 +87,20 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
     return Coord::round(transform.worldToIndex(openvdb::Vec3d(xyz[3 * p], xyz[3 * p + 1], xyz[3 * p + 2])));
   };
 
+  // Replaces attribute `a` of every old leaf by a one-value array, so its memory goes.
+  const AttributeSet::Descriptor::Ptr descriptor = sources.front()->attributeSet().descriptorPtr();
+  auto release = [&](std::size_t a) {
+    const openvdb::NamePair type = descriptor->type(a);
+    tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) {
+      auto set = sources[l]->stealAttributeSet();
+      set->replace(a, AttributeArray::create(type, 1));
+      sources[l]->replaceAttributeSet(set.release(), /*allowMismatchingDescriptors=*/true);
+    });
+  };
+  const std::size_t position = descriptor->find("P");
+  const std::vector<std::size_t> compactable = exactly_compactable(sources);
+  release(position);  // the new positions come from `xyz`
+
   // 1. The new leaves: the distinct origins of the new voxels, sorted.
   std::vector<std::vector<Coord>> origins_by_source(sources.size());
   tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) {
@@ -134,7 +148,6 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   std::vector<std::vector<Run>> runs(origins.size());
   std::vector<Leaf*> targets(origins.size());
   const AttributeSet& prototype = sources.front()->attributeSet();
-  const AttributeSet::Descriptor::Ptr descriptor = prototype.descriptorPtr();
   // The registry lock is taken once for every new leaf's arrays, not once per array.
   auto lock = std::make_unique<AttributeArray::ScopedRegistryLock>();
   tbb::parallel_for(std::size_t{0}, origins.size(), [&](std::size_t t) {
@@ -172,8 +185,6 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   by_leaf = {};
 
   // 4. The attributes, one at a time; each old array is released once copied.
-  const std::vector<std::size_t> compactable = exactly_compactable(sources);
-  const std::size_t position = descriptor->find("P");
   for (std::size_t a = 0; a < descriptor->size(); ++a) {
     if (a == position) continue;
     // Delay-loaded arrays are read here, once each, before several new leaves copy from them.
@@ -188,12 +199,7 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
       }
       if (compact) array.compact();
     });
-    const openvdb::NamePair type = descriptor->type(a);
-    tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) {
-      auto set = sources[l]->stealAttributeSet();
-      set->replace(a, AttributeArray::create(type, 1));  // one value: the old array's memory goes
-      sources[l]->replaceAttributeSet(set.release(), /*allowMismatchingDescriptors=*/true);
-    });
+    release(a);
   }
 
   // 5. P, relative to each point's new voxel.

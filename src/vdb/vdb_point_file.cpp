@@ -103,7 +103,7 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& pa
   content->source = name;
   try {
     openvdb::io::File file(name);
-    file.open(/*delayLoad=*/true);  // attributes are read when first used: `info` reads only P
+    file.open(/*delayLoad=*/true);  // the arrays are decompressed below, in parallel
     content->grids = in_order(std::move(*file.getGrids()), layout.names);
     content->metadata = file.getMetadata();
     file.close();
@@ -122,6 +122,15 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& pa
   }
   if (!content->metadata) content->metadata = std::make_shared<openvdb::MetaMap>();
   content->index();
+  // Decompress every array now, leaves in parallel (OpenVDB would read them one by one as
+  // they are first used); once all are read OpenVDB lets go of the file's mapping, whose
+  // pages would otherwise count in our memory for the whole run.
+  for (const PointGridView& view : content->points) {
+    tbb::parallel_for(std::size_t{0}, view.leaves.size(), [&](std::size_t l) {
+      const auto& set = view.leaves[l]->attributeSet();
+      for (std::size_t a = 0; a < set.size(); ++a) set.getConst(a)->loadData();
+    });
+  }
   return std::unique_ptr<VdbPointFile>(new VdbPointFile(std::move(content)));
 }
 
