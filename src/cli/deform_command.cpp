@@ -296,7 +296,7 @@ FileDeformation deform_file(io::PointFile& file, const FilePlan& plan, const Fra
     }
   }
   const auto move_start = Clock::now();
-  io::write_vec3(file, kPositionNames, positions);
+  file.write_positions(std::move(positions));
   result.move_seconds = seconds_since(move_start);
   return result;
 }
@@ -323,10 +323,12 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   std::future<double> writing;  // seconds the previous frame's save took
   FrameTimes written_times;
   double written_frame = 0.0;
+  // A sequence says what each frame cost as it goes; a single file only with --stats.
+  const bool per_frame_lines = options.stats || jobs.size() > 1;
   auto finish_writing = [&] {
     if (!writing.valid()) return;
     written_times.write = writing.get();
-    if (options.stats) log << frame_stats_line(written_frame, written_times) << '\n';
+    if (per_frame_lines) log << frame_stats_line(written_frame, written_times) << '\n';
   };
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const FrameJob& job = jobs[i];

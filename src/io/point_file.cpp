@@ -116,6 +116,11 @@ void PointFile::write_vec3_range(const std::array<std::string, 3>& names, std::s
   }
 }
 
+void PointFile::write_positions(HugePageVector<double>&& xyz) {
+  write_vec3({"x", "y", "z"}, xyz);
+  HugePageVector<double>().swap(xyz);
+}
+
 std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names) {
   return file.read_vec3(names);
 }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/scalar_type.hpp"
+#include "util/huge_page_allocator.hpp"
 
 namespace probedeform::io {
 
@@ -49,6 +50,11 @@ class PointFile {
   // 3-vectors (VDB) reads and writes them in one pass.
   virtual std::vector<double> read_vec3(const std::array<std::string, 3>& names) const;
   virtual void write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz);
+
+  // Writes the positions x y z (3N doubles), giving up the buffer: a format that moves its
+  // points into new storage (VDB) frees it as soon as they are stored, which lowers the
+  // peak memory of a huge frame. By default write_vec3.
+  virtual void write_positions(HugePageVector<double>&& xyz);
 
   // The same for points [begin, begin + count) only, where count is out.size() (scalars)
   // or out.size() / 3 (3-vectors): what the deformer reads and writes batch by batch, so

@@ -73,7 +73,7 @@ class PairIterator {
 
 }  // namespace
 
-void rebucket_points(PointGridView& view, std::span<const double> xyz) {
+void rebucket_points(PointGridView& view, std::span<const double> xyz, const std::function<void()>& release_xyz) {
   if (view.count == 0) return;
   if (view.count > std::numeric_limits<std::uint32_t>::max()) {
     // OpenVDB indexes a leaf's points with 32 bits; a grid of more is a 64-bit sort away.
@@ -114,7 +114,7 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
   for (const auto& some : origins_by_source) origins.insert(origins.end(), some.begin(), some.end());
   std::sort(origins.begin(), origins.end());
   origins.erase(std::unique(origins.begin(), origins.end()), origins.end());
-  origins_by_source = {};
+  decltype(origins_by_source)().swap(origins_by_source);  // frees it (assigning {} would keep the capacity)
 
   // 2. Every point's new leaf and voxel (two arrays: 6 bytes a point, not 8).
   std::vector<std::uint32_t> leaf_of(view.count);
@@ -144,6 +144,7 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
     std::vector<std::uint64_t> next(leaf_start.begin(), leaf_start.end() - 1);
     for (std::uint64_t p = 0; p < view.count; ++p) by_leaf[next[leaf_of[p]]++] = static_cast<std::uint32_t>(p);
   }
+  decltype(leaf_of)().swap(leaf_of);
   std::vector<CopyPair> pairs(view.count);
   std::vector<std::vector<Run>> runs(origins.size());
   std::vector<Leaf*> targets(origins.size());
@@ -180,29 +181,10 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
     targets[t] = leaf;
   });
   lock.reset();
-  leaf_of = {};
-  voxel_in_leaf = {};
-  by_leaf = {};
+  decltype(voxel_in_leaf)().swap(voxel_in_leaf);
+  decltype(by_leaf)().swap(by_leaf);
 
-  // 4. The attributes, one at a time; each old array is released once copied.
-  for (std::size_t a = 0; a < descriptor->size(); ++a) {
-    if (a == position) continue;
-    // Delay-loaded arrays are read here, once each, before several new leaves copy from them.
-    tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) { sources[l]->constAttributeArray(a).loadData(); });
-    const bool compact = std::find(compactable.begin(), compactable.end(), a) != compactable.end();
-    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
-      AttributeArray& array = targets[t]->attributeArray(a);
-      array.expand(/*fill=*/false);  // every value is copied below
-      for (const Run& run : runs[t]) {
-        array.copyValuesUnsafe(sources[run.source_leaf]->constAttributeArray(a),
-                               PairIterator(&pairs[run.begin], &pairs[run.end]));
-      }
-      if (compact) array.compact();
-    });
-    release(a);
-  }
-
-  // 5. P, relative to each point's new voxel.
+  // 4. P, relative to each point's new voxel; then the positions can go.
   const auto code_max = fixed_point_max(descriptor->type(position).second);
   tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
     Leaf& leaf = *targets[t];
@@ -219,6 +201,25 @@ void rebucket_points(PointGridView& view, std::span<const double> xyz) {
       }
     }
   });
+  if (release_xyz) release_xyz();
+
+  // 5. The other attributes, one at a time; each old array is released once copied.
+  for (std::size_t a = 0; a < descriptor->size(); ++a) {
+    if (a == position) continue;
+    // Delay-loaded arrays are read here, once each, before several new leaves copy from them.
+    tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t l) { sources[l]->constAttributeArray(a).loadData(); });
+    const bool compact = std::find(compactable.begin(), compactable.end(), a) != compactable.end();
+    tbb::parallel_for(std::size_t{0}, targets.size(), [&](std::size_t t) {
+      AttributeArray& array = targets[t]->attributeArray(a);
+      array.expand(/*fill=*/false);  // every value is copied below
+      for (const Run& run : runs[t]) {
+        array.copyValuesUnsafe(sources[run.source_leaf]->constAttributeArray(a),
+                               PairIterator(&pairs[run.begin], &pairs[run.end]));
+      }
+      if (compact) array.compact();
+    });
+    release(a);
+  }
 
   auto tree = std::make_shared<PointDataTree>();
   for (Leaf* leaf : targets) tree->addLeaf(leaf);

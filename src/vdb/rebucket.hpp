@@ -8,6 +8,7 @@
 // it took 2.8-3.4 s and a full second copy of the attributes here.
 //
 // Internal to src/vdb.
+#include <functional>
 #include <span>
 
 #include "vdb/vdb_grid_access.hpp"
@@ -19,7 +20,9 @@ namespace probedeform::vdb {
 // the nearest code of a fixed-point codec, so a point that does not move keeps its code.
 // Points keep their order within a voxel; every other attribute (groups and strings
 // included) is copied bit for bit, and arrays that were uniform in every leaf with a codec
-// that round-trips exactly are uniform again. `view` is stale afterwards.
-void rebucket_points(PointGridView& view, std::span<const double> xyz);
+// that round-trips exactly are uniform again. `release`, if given, is called as soon as
+// `xyz` is no longer read (P is written before the other attributes are copied). `view` is
+// stale afterwards.
+void rebucket_points(PointGridView& view, std::span<const double> xyz, const std::function<void()>& release = {});
 
 }  // namespace probedeform::vdb

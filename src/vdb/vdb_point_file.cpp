@@ -281,9 +281,22 @@ void VdbPointFile::write_vec3_range(const std::array<std::string, 3>& names, std
   });
 }
 
-void VdbPointFile::move_points(std::span<const double> xyz) {
-  for (PointGridView& view : content_->points) rebucket_points(view, xyz.subspan(3 * view.start, 3 * view.count));
+void VdbPointFile::move_points(std::span<const double> xyz, const std::function<void()>& release) {
+  for (std::size_t g = 0; g < content_->points.size(); ++g) {
+    PointGridView& view = content_->points[g];
+    const bool last = g + 1 == content_->points.size();
+    rebucket_points(view, xyz.subspan(3 * view.start, 3 * view.count), last ? release : std::function<void()>{});
+  }
+  if (content_->points.empty() && release) release();
   content_->index();
+}
+
+void VdbPointFile::write_positions(HugePageVector<double>&& xyz) {
+  if (xyz.size() != 3 * point_count()) {
+    throw std::invalid_argument("write_positions: " + std::to_string(xyz.size()) + " values for " +
+                                std::to_string(point_count()) + " points");
+  }
+  move_points(xyz, [&] { HugePageVector<double>().swap(xyz); });
 }
 
 namespace {

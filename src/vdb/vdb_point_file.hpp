@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <span>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -83,6 +84,9 @@ class VdbPointFile final : public io::PointFile {
   void write_scalar(std::string_view name, std::span<const double> values) override;
   std::vector<double> read_vec3(const std::array<std::string, 3>& names) const override;
   void write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz) override;
+  // Frees `xyz` once the last point grid has its new positions, before its other
+  // attributes are copied into the new leaves.
+  void write_positions(HugePageVector<double>&& xyz) override;
   void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
   void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
@@ -107,8 +111,9 @@ class VdbPointFile final : public io::PointFile {
   struct Content;
   explicit VdbPointFile(std::unique_ptr<Content> content);
   // Moves every point to its deformed world position (3 doubles per point, in this file's
-  // order), re-bucketing each point grid.
-  void move_points(std::span<const double> xyz);
+  // order), re-bucketing each point grid; calls `release` once the positions are no longer
+  // needed.
+  void move_points(std::span<const double> xyz, const std::function<void()>& release = {});
   std::unique_ptr<Content> content_;
 };
 
