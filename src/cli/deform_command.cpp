@@ -235,9 +235,10 @@ struct LoadedFile {
   double seconds = 0.0;
 };
 
-LoadedFile load_timed(const std::string& path) {
+// `compressed`: a .vdb file's arrays are left for the caller to decompress.
+LoadedFile load_timed(const std::string& path, bool compressed) {
   const auto start = Clock::now();
-  LoadedFile loaded{open_point_file(path), 0.0};
+  LoadedFile loaded{compressed ? open_point_file_compressed(path) : open_point_file(path), 0.0};
   loaded.seconds = seconds_since(start);
   return loaded;
 }
@@ -319,7 +320,8 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   std::uint64_t decoded_bytes = 0;
   // Reading the next frame and writing the previous one overlap the deformation of this
   // one; at most one frame is being written at a time.
-  std::future<LoadedFile> next = std::async(std::launch::async, load_timed, jobs.front().input);
+  // The first file's arrays are decompressed while the device pipeline compiles.
+  std::future<LoadedFile> next = std::async(std::launch::async, load_timed, jobs.front().input, true);
   std::future<double> writing;  // seconds the previous frame's save took
   FrameTimes written_times;
   double written_frame = 0.0;
@@ -333,7 +335,7 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   for (std::size_t i = 0; i < jobs.size(); ++i) {
     const FrameJob& job = jobs[i];
     LoadedFile loaded = next.get();
-    if (i + 1 < jobs.size()) next = std::async(std::launch::async, load_timed, jobs[i + 1].input);
+    if (i + 1 < jobs.size()) next = std::async(std::launch::async, load_timed, jobs[i + 1].input, false);
     std::unique_ptr<io::PointFile> file = std::move(loaded.file);
     FrameTimes times;
     times.read = loaded.seconds;
@@ -348,6 +350,13 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
         if (b) b->prepare(maps.frame, plan.mask.has_value(), plan.vectors.size(), plan.normals ? 1 : 0);
       }
     });
+    double decompress_seconds = 0.0;  // counted as reading
+    if (auto* cache = dynamic_cast<vdb::VdbPointFile*>(file.get())) {
+      const auto decompress_start = Clock::now();
+      cache->decompress();  // a no-op when the loader already did it
+      decompress_seconds = seconds_since(decompress_start);
+      times.read += decompress_seconds;
+    }
     const FileDeformation deformation =
         deform_file(*file, plan, maps, rig.fps, backend, second ? &*second : nullptr, prepared, progress);
     if (second) {
@@ -355,7 +364,7 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
       largest_deviation = std::max(largest_deviation, diagonal > 0.0 ? largest / diagonal : largest);
     }
     times.move = deformation.move_seconds;
-    times.deform = seconds_since(deform_start) - times.move;
+    times.deform = seconds_since(deform_start) - times.move - decompress_seconds;
     decoded_bytes = std::max(decoded_bytes, decoded_attribute_bytes(*file));
     summary.add_frame(file->point_count());
     finish_writing();

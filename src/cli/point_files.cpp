@@ -33,4 +33,9 @@ std::unique_ptr<io::PointFile> open_point_file(const std::filesystem::path& path
   return io::load_point_file(path);
 }
 
+std::unique_ptr<io::PointFile> open_point_file_compressed(const std::filesystem::path& path) {
+  if (lower_extension(path) == ".vdb") return vdb::VdbPointFile::load_compressed(path);
+  return io::load_point_file(path);
+}
+
 }  // namespace probedeform

@@ -12,6 +12,9 @@ namespace probedeform {
 // Reads `path` by its extension (case-insensitive). Throws what io::load_point_file and
 // vdb::VdbPointFile::load throw.
 std::unique_ptr<io::PointFile> open_point_file(const std::filesystem::path& path);
+// The same, but a .vdb file's arrays stay compressed until the caller decompresses them
+// (vdb::VdbPointFile::decompress) or they are first read.
+std::unique_ptr<io::PointFile> open_point_file_compressed(const std::filesystem::path& path);
 
 // The format an extension names (.ply, .xyz, .vdb, case-insensitive), or InputError
 // "<path>: unknown file type ..." naming `path`.

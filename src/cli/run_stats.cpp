@@ -10,7 +10,8 @@ namespace probedeform {
 
 namespace {
 
-constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+constexpr double kMiB = 1024.0 * 1024.0;
+constexpr double kGiB = 1024.0 * kMiB;
 
 }  // namespace
 
@@ -34,10 +35,21 @@ std::uint64_t peak_resident_bytes() {
 }
 
 std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded) {
-  char line[200];
+  // GiB for caches, MiB below: a small file's attributes would read "0.00 GiB".
+  auto size = [](std::uint64_t bytes) {
+    char text[32];
+    const double b = static_cast<double>(bytes);
+    if (b >= kGiB) {
+      std::snprintf(text, sizeof text, "%.2f GiB", b / kGiB);
+    } else {
+      std::snprintf(text, sizeof text, "%.1f MiB", b / kMiB);
+    }
+    return std::string(text);
+  };
   const double ratio = decoded ? static_cast<double>(peak) / static_cast<double>(decoded) : 0.0;
-  std::snprintf(line, sizeof line, "probedeform: stats: peak memory %.2f GiB, %.2fx the decoded attributes (%.2f GiB)",
-                static_cast<double>(peak) / kGiB, ratio, static_cast<double>(decoded) / kGiB);
+  char line[200];
+  std::snprintf(line, sizeof line, "probedeform: stats: peak memory %s, %.2fx the decoded attributes (%s)",
+                size(peak).c_str(), ratio, size(decoded).c_str());
   return line;
 }
 

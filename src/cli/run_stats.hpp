@@ -23,7 +23,7 @@ std::uint64_t decoded_attribute_bytes(const io::PointFile& file);
 // The largest resident set this process has had, in bytes (getrusage).
 std::uint64_t peak_resident_bytes();
 
-// "probedeform: stats: peak memory 1.52 GiB, 1.90x the decoded attributes (0.80 GiB)"
+// "probedeform: stats: peak memory 1.52 GiB, 1.90x the decoded attributes (820.3 MiB)"
 std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded);
 
 }  // namespace probedeform

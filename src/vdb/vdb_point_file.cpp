@@ -3,17 +3,13 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cmath>
-#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <openvdb/openvdb.h>
-#include <openvdb/points/PointAttribute.h>
 #include <openvdb/points/PointCount.h>
 #include <openvdb/points/PointDataGrid.h>
-#include <openvdb/tree/LeafManager.h>
 #include <tbb/parallel_for.h>
 
 #include "util/error.hpp"
@@ -24,7 +20,6 @@
 #include "vdb/vdb_file_content.hpp"
 #include "vdb/vdb_grid_access.hpp"
 #include "vdb/vdb_names.hpp"
-#include "vdb/vdb_value_types.hpp"
 
 namespace probedeform::vdb {
 
@@ -86,7 +81,7 @@ VdbPointFile::VdbPointFile(std::unique_ptr<Content> content) : content_(std::mov
 VdbPointFile::VdbPointFile(const VdbPointFile& other) : content_(other.content_->copy()) {}
 VdbPointFile::~VdbPointFile() = default;
 
-std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& path) {
+std::unique_ptr<VdbPointFile> VdbPointFile::load_compressed(const std::filesystem::path& path) {
   openvdb::initialize();  // the registry of grid and attribute types; idempotent
   const std::string name = path.string();
   std::error_code error;
@@ -103,7 +98,7 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& pa
   content->source = name;
   try {
     openvdb::io::File file(name);
-    file.open(/*delayLoad=*/true);  // the arrays are decompressed below, in parallel
+    file.open(/*delayLoad=*/true);  // the arrays are decompressed by decompress(), in parallel
     content->grids = in_order(std::move(*file.getGrids()), layout.names);
     content->metadata = file.getMetadata();
     file.close();
@@ -122,16 +117,23 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& pa
   }
   if (!content->metadata) content->metadata = std::make_shared<openvdb::MetaMap>();
   content->index();
-  // Decompress every array now, leaves in parallel (OpenVDB would read them one by one as
-  // they are first used); once all are read OpenVDB lets go of the file's mapping, whose
-  // pages would otherwise count in our memory for the whole run.
-  for (const PointGridView& view : content->points) {
+  return std::unique_ptr<VdbPointFile>(new VdbPointFile(std::move(content)));
+}
+
+std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& path) {
+  auto file = load_compressed(path);
+  file->decompress();
+  return file;
+}
+
+void VdbPointFile::decompress() {
+  // OpenVDB would read the arrays one by one as they are first used.
+  for (const PointGridView& view : content_->points) {
     tbb::parallel_for(std::size_t{0}, view.leaves.size(), [&](std::size_t l) {
       const auto& set = view.leaves[l]->attributeSet();
       for (std::size_t a = 0; a < set.size(); ++a) set.getConst(a)->loadData();
     });
   }
-  return std::unique_ptr<VdbPointFile>(new VdbPointFile(std::move(content)));
 }
 
 io::FileFormat VdbPointFile::format() const { return io::FileFormat::Vdb; }
@@ -385,8 +387,9 @@ void VdbPointFile::save(const std::filesystem::path& path) const {
 
 std::string VdbPointFile::describe() const {
   std::ostringstream out;
-  out << "vdb (OpenVDB " << openvdb::getLibraryVersionString() << "), " << content_->grids.size() << " grid"
-      << (content_->grids.size() == 1 ? "" : "s") << ", " << content_->points.size() << " of points";
+  const std::size_t grids = content_->grids.size(), points = content_->points.size();
+  out << "vdb (OpenVDB " << openvdb::getLibraryVersionString() << "): " << grids << (grids == 1 ? " grid, " : " grids, ")
+      << points << (points == 1 ? " point grid" : " point grids");
   return out.str();
 }
 

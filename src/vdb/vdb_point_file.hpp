@@ -60,10 +60,17 @@ struct GridSummary {
 
 class VdbPointFile final : public io::PointFile {
  public:
-  // Reads every grid. Throws IoError "<path>: cannot open: ..." and InputError "<path>:
-  // ..." for a file that is not VDB, and for attribute types this OpenVDB does not know
-  // (naming the grid, the attribute and its type).
+  // Reads every grid and decompresses its arrays. Throws IoError "<path>: cannot open:
+  // ..." and InputError "<path>: ..." for a file that is not VDB or is truncated, and for
+  // attribute types this OpenVDB does not know (naming the grid and the type: OpenVDB
+  // fails before the attribute's name can be seen).
   static std::unique_ptr<VdbPointFile> load(const std::filesystem::path& path);
+  // The same, leaving the arrays compressed until decompress() or their first use: for a
+  // caller with other work to overlap (the deformer compiles its device pipeline).
+  static std::unique_ptr<VdbPointFile> load_compressed(const std::filesystem::path& path);
+  // Decompresses every array, leaves in parallel; once all are read OpenVDB lets go of the
+  // file's mapping, whose pages would otherwise count in our memory for the whole run.
+  void decompress();
 
   // Builds a one-grid file ("points") from any point file: x y z become P (in `codec`), the
   // spellings of vdb_names.hpp become 3-vectors and groups, every other scalar keeps its
