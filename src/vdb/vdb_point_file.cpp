@@ -141,8 +141,14 @@ io::FileFormat VdbPointFile::format() const { return io::FileFormat::Vdb; }
 std::size_t VdbPointFile::point_count() const { return content_->point_count; }
 
 std::vector<io::AttributeInfo> VdbPointFile::attributes() const {
+  // Positions first, and always: a grid without leaves (or a file of volumes only) has no
+  // descriptor to say so, but zero points still have positions.
   std::vector<io::AttributeInfo> all;
   std::set<std::string> seen;
+  for (const std::string& name : vector_component_names("P")) {
+    all.push_back({name, io::ScalarType::Float32, false});
+    seen.insert(name);
+  }
   for (const PointGridView& view : content_->points) {
     for (const ScalarSlot& slot : scalar_slots(*view.grid)) {
       if (seen.insert(slot.name).second) all.push_back({slot.name, slot.type, false});

@@ -914,6 +914,25 @@ TEST(VdbFromPoints, RefusesListsAndBadVoxelSizes) {
 // ---------------------------------------------------------------------------------------
 // Errors.
 
+// A point grid without leaves has no descriptor, yet zero points still have positions:
+// it reads, deforms (to nothing), saves and reads back.
+TEST(VdbPointFileEmpty, AGridWithoutPointsHasPositionsAndSurvivesAMove) {
+  io::PlyFile empty;
+  auto& vertex = empty.add_element("vertex", 0);
+  for (const char* axis : {"x", "y", "z"}) vertex.add_property(axis, io::Column(io::ScalarType::Float32, 0));
+  const auto file = VdbPointFile::from_points(empty, "empty.ply", 0.5, PositionCodec::Fixed16);
+  EXPECT_EQ(file->point_count(), 0u);
+  EXPECT_TRUE(file->has_attribute("x"));
+  EXPECT_TRUE(file->read_vec3({"x", "y", "z"}).empty());
+  file->write_positions({});
+  const fs::path path = test_folder() / "empty.vdb";
+  file->save(path);
+  const auto back = VdbPointFile::load(path);
+  EXPECT_EQ(back->point_count(), 0u);
+  ASSERT_EQ(back->grids().size(), 1u);
+  EXPECT_TRUE(back->grids()[0].is_points);
+}
+
 TEST(VdbPointFileErrors, NotAVdbFileIsAnInputErrorNamingThePath) {
   const fs::path folder = test_folder();
   const fs::path text = folder / "notes.vdb", empty = folder / "empty.vdb",
