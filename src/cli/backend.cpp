@@ -8,8 +8,10 @@ namespace {
 
 // One deform_points call per million points on the CPU, so that a progress bar moves.
 constexpr std::size_t kCpuBatchPoints = std::size_t{1} << 20;
-// On the GPU, enough chunks per call that uploads, dispatches and downloads overlap.
-constexpr std::size_t kGpuBatchChunks = 4;
+// On the GPU, two chunks per call: uploads, dispatches and downloads still overlap, and a
+// batch's host buffers stay small (10M-point VDB cache on lavapipe: 4 chunks 6.5-6.8 s and
+// 1.40 GiB, 2 chunks 5.5-5.8 s and 1.14 GiB).
+constexpr std::size_t kGpuBatchChunks = 2;
 
 }  // namespace
 
