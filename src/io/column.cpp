@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "io/index_range.hpp"
+
 namespace probedeform::io {
 
 template <class T>
@@ -89,20 +91,9 @@ void Column::assign_doubles(std::span<const double> values) {
   });
 }
 
-namespace {
-
-void check_range(std::size_t begin, std::size_t count, std::size_t size) {
-  if (begin > size || count > size - begin) {
-    throw std::out_of_range("Column: values [" + std::to_string(begin) + ", " + std::to_string(begin + count) +
-                            ") of a column of " + std::to_string(size));
-  }
-}
-
-}  // namespace
-
 void Column::to_doubles(std::size_t begin, std::span<double> out) const {
   visit([&](const auto& vector) {
-    check_range(begin, out.size(), vector.size());
+    check_index_range(begin, out.size(), vector.size(), "Column: values");
     for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<double>(vector[begin + i]);
   });
 }
@@ -110,7 +101,7 @@ void Column::to_doubles(std::size_t begin, std::span<double> out) const {
 void Column::assign_doubles(std::size_t begin, std::span<const double> values) {
   visit([&](auto& vector) {
     using T = typename std::remove_reference_t<decltype(vector)>::value_type;
-    check_range(begin, values.size(), vector.size());
+    check_index_range(begin, values.size(), vector.size(), "Column: values");
     for (std::size_t i = 0; i < values.size(); ++i) vector[begin + i] = convert_from_double<T>(values[i]);
   });
 }

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <stdexcept>
 
+#include "io/index_range.hpp"
 #include "io/ply.hpp"
 #include "io/xyz.hpp"
 #include "util/error.hpp"
@@ -71,25 +72,14 @@ void PointFile::write_vec3(const std::array<std::string, 3>& names, std::span<co
   }
 }
 
-namespace {
-
-void check_range(std::size_t begin, std::size_t count, std::size_t size) {
-  if (begin > size || count > size - begin) {
-    throw std::out_of_range("PointFile: points [" + std::to_string(begin) + ", " + std::to_string(begin + count) +
-                            ") of " + std::to_string(size));
-  }
-}
-
-}  // namespace
-
 void PointFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
-  check_range(begin, out.size(), point_count());
+  check_index_range(begin, out.size(), point_count(), "PointFile: points");
   const std::vector<double> all = read_scalar(name);
   std::copy_n(all.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
 }
 
 void PointFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
-  check_range(begin, values.size(), point_count());
+  check_index_range(begin, values.size(), point_count(), "PointFile: points");
   std::vector<double> all = read_scalar(name);
   std::copy(values.begin(), values.end(), all.begin() + static_cast<std::ptrdiff_t>(begin));
   write_scalar(name, all);

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "io/index_range.hpp"
 #include "io/mapped_file.hpp"
 #include "io/message.hpp"
 #include "io/text_number.hpp"
@@ -148,17 +149,13 @@ void XyzFile::write_scalar(std::string_view name, std::span<const double> values
 
 void XyzFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
   const auto& column = columns_[column_index(name)];
-  if (begin > column.size() || out.size() > column.size() - begin) {
-    throw std::out_of_range(source_name_ + ": read_scalar_range '" + std::string(name) + "': past the last point");
-  }
+  check_index_range(begin, out.size(), column.size(), source_name_ + ": points");
   std::copy_n(column.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
 }
 
 void XyzFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
   auto& column = columns_[column_index(name)];
-  if (begin > column.size() || values.size() > column.size() - begin) {
-    throw std::out_of_range(source_name_ + ": write_scalar_range '" + std::string(name) + "': past the last point");
-  }
+  check_index_range(begin, values.size(), column.size(), source_name_ + ": points");
   std::copy(values.begin(), values.end(), column.begin() + static_cast<std::ptrdiff_t>(begin));
 }
 

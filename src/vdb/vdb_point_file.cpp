@@ -12,6 +12,7 @@
 #include <openvdb/points/PointDataGrid.h>
 #include <tbb/parallel_for.h>
 
+#include "io/index_range.hpp"
 #include "util/error.hpp"
 #include "vdb/content_uuid.hpp"
 #include "vdb/grid_order.hpp"
@@ -166,13 +167,6 @@ std::optional<std::string> vector_of(const std::array<std::string, 3>& names) {
   return first->vector;
 }
 
-void check_range(std::uint64_t begin, std::uint64_t count, std::uint64_t size) {
-  if (begin > size || count > size - begin) {
-    throw std::out_of_range("VdbPointFile: points [" + std::to_string(begin) + ", " + std::to_string(begin + count) +
-                            ") of " + std::to_string(size));
-  }
-}
-
 // Calls f(view, first, count, offset) for each point grid holding points of [begin, begin +
 // count) of the file: its points first..first+count-1 are the range's offset..offset+count-1.
 template <class Views, class F>
@@ -201,7 +195,7 @@ void VdbPointFile::write_scalar(std::string_view name, std::span<const double> v
 }
 
 void VdbPointFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
-  check_range(begin, out.size(), point_count());
+  io::check_index_range(begin, out.size(), point_count(), content_->source + ": points");
   if (!has_attribute(name)) throw InputError(content_->source + ": no attribute '" + std::string(name) + "'");
   for_each_grid_in(content_->points, begin, out.size(), [&](const PointGridView& view, std::uint64_t first,
                                                             std::uint64_t count, std::uint64_t offset) {
@@ -215,7 +209,7 @@ void VdbPointFile::read_scalar_range(std::string_view name, std::size_t begin, s
 }
 
 void VdbPointFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
-  check_range(begin, values.size(), point_count());
+  io::check_index_range(begin, values.size(), point_count(), content_->source + ": points");
   if (!has_attribute(name)) throw InputError(content_->source + ": no attribute '" + std::string(name) + "'");
   const auto component = as_vector_component(name);
   if (component && component->vector == "P") {
@@ -254,7 +248,7 @@ void VdbPointFile::read_vec3_range(const std::array<std::string, 3>& names, std:
                                      !find_slot(*view.grid, names[0]);
                             });
   if (!stored_whole) return PointFile::read_vec3_range(names, begin, xyz);  // strided, or not one attribute
-  check_range(begin, xyz.size() / 3, point_count());
+  io::check_index_range(begin, xyz.size() / 3, point_count(), content_->source + ": points");
   if (!has_attribute(names[0])) throw InputError(content_->source + ": no attribute '" + names[0] + "'");
   for_each_grid_in(content_->points, begin, xyz.size() / 3, [&](const PointGridView& view, std::uint64_t first,
                                                                 std::uint64_t count, std::uint64_t offset) {
@@ -281,7 +275,7 @@ void VdbPointFile::write_vec3_range(const std::array<std::string, 3>& names, std
                               return has_vec3_attribute(*view.grid, *vector) || !find_slot(*view.grid, names[0]);
                             });
   if (!stored_whole) return PointFile::write_vec3_range(names, begin, xyz);
-  check_range(begin, xyz.size() / 3, point_count());
+  io::check_index_range(begin, xyz.size() / 3, point_count(), content_->source + ": points");
   if (!has_attribute(names[0])) throw InputError(content_->source + ": no attribute '" + names[0] + "'");
   for_each_grid_in(content_->points, begin, xyz.size() / 3, [&](PointGridView& view, std::uint64_t first,
                                                                 std::uint64_t count, std::uint64_t offset) {
