@@ -36,18 +36,6 @@ void check_voxel_size(const ConvertOptions& options, FileFormat target) {
   }
 }
 
-std::optional<vdb::PositionCodec> checked_codec(const ConvertOptions& options, FileFormat target) {
-  if (!options.position_codec) return std::nullopt;
-  if (target != FileFormat::Vdb)
-    throw InputError("--position-codec: only a .vdb output stores a position codec");
-  const auto codec = vdb::parse_position_codec(*options.position_codec);
-  if (!codec) {
-    throw InputError("--position-codec: unknown codec '" + *options.position_codec +
-                     "'; expected null, fxpt16, fxpt8 or trnc");
-  }
-  return codec;
-}
-
 const vdb::VdbPointFile* as_vdb(const io::PointFile& file) {
   return dynamic_cast<const vdb::VdbPointFile*>(&file);
 }
@@ -133,7 +121,7 @@ int run_convert(const ConvertOptions& options, std::ostream& log) {
   (void)format_of_path(options.input);
   const FileFormat target = format_of_path(options.output);
   check_voxel_size(options, target);
-  const std::optional<vdb::PositionCodec> codec = checked_codec(options, target);
+  const std::optional<vdb::PositionCodec> codec = position_codec_option(options.position_codec, options.output);
 
   const auto source = open_point_file(options.input);
   const std::vector<std::string> lost = lost_in_conversion(*source, target, options);

@@ -25,26 +25,6 @@ namespace probedeform {
 
 namespace {
 
-std::string lower_extension(const std::string& path) {
-  std::string extension = std::filesystem::path(path).extension().string();
-  std::transform(extension.begin(), extension.end(), extension.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return extension;
-}
-
-// --position-codec, which only a .vdb output has.
-std::optional<vdb::PositionCodec> position_codec_of(const DeformOptions& options) {
-  if (!options.position_codec) return std::nullopt;
-  if (format_of_path(options.output) != io::FileFormat::Vdb) {
-    throw InputError("--position-codec: only a .vdb output has a position codec");
-  }
-  const auto codec = vdb::parse_position_codec(*options.position_codec);
-  if (!codec) {
-    throw InputError("--position-codec: unknown codec '" + *options.position_codec + "' (null, fxpt16, fxpt8, trnc)");
-  }
-  return codec;
-}
-
 // The options that this build refuses outright, before anything is read.
 void check_supported(const DeformOptions& options) {
   Backend::check_name(options.backend);
@@ -58,7 +38,7 @@ void check_supported(const DeformOptions& options) {
     throw InputError("-o: " + options.output + ": the output must have the input's format (" +
                      lower_extension(options.input) + ")");
   }
-  (void)position_codec_of(options);
+  (void)position_codec_option(options.position_codec, options.output);
 }
 
 // The rig, with the command line's --blend and --weights applied.
@@ -315,7 +295,7 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   if (options.check) second = backend.is_vulkan() ? Backend::cpu() : vulkan_for_check(options);
   RunSummary summary("deformed");
   Progress progress(log, options.progress, jobs.size());
-  const auto codec = position_codec_of(options);
+  const auto codec = position_codec_option(options.position_codec, options.output);
   double largest_deviation = 0.0;
   std::uint64_t decoded_bytes = 0;
   // Reading the next frame and writing the previous one overlap the deformation of this

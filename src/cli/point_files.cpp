@@ -4,11 +4,8 @@
 #include <cctype>
 
 #include "util/error.hpp"
-#include "vdb/vdb_point_file.hpp"
 
 namespace probedeform {
-
-namespace {
 
 std::string lower_extension(const std::filesystem::path& path) {
   std::string extension = path.extension().string();
@@ -17,7 +14,16 @@ std::string lower_extension(const std::filesystem::path& path) {
   return extension;
 }
 
-}  // namespace
+std::optional<vdb::PositionCodec> position_codec_option(const std::optional<std::string>& name,
+                                                        const std::filesystem::path& output) {
+  if (!name) return std::nullopt;
+  if (format_of_path(output) != io::FileFormat::Vdb) {
+    throw InputError("--position-codec: only a .vdb output stores a position codec");
+  }
+  const auto codec = vdb::parse_position_codec(*name);
+  if (!codec) throw InputError("--position-codec: unknown codec '" + *name + "'; expected null, fxpt16, fxpt8 or trnc");
+  return codec;
+}
 
 io::FileFormat format_of_path(const std::filesystem::path& path) {
   const std::string extension = lower_extension(path);
