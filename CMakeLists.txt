@@ -25,6 +25,7 @@ find_package(Vulkan 1.1 REQUIRED)
 file(GLOB openvdb_module_dirs /usr/lib/*/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB)
 list(APPEND CMAKE_MODULE_PATH ${openvdb_module_dirs})
 find_package(OpenVDB REQUIRED COMPONENTS openvdb)
+find_package(tinyobjloader REQUIRED)
 
 add_library(probedeform_warnings INTERFACE)
 target_compile_options(probedeform_warnings INTERFACE

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libvulkan-dev mesa-vulkan-drivers glslang-tools spirv-tools vulkan-validationlayers
   libopenvdb-dev libboost-iostreams-dev libopenvdb-tools
+  libtinyobjloader-dev
 )
 
 missing=()

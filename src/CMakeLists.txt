@@ -16,7 +16,7 @@ probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen)
 probedeform_library(weights DEPENDS probedeform_math)
 probedeform_library(rig DEPENDS probedeform_weights PRIVATE_DEPENDS nlohmann_json::nlohmann_json)
 probedeform_library(deform DEPENDS probedeform_rig TBB::tbb)
-probedeform_library(io DEPENDS probedeform_util)
+probedeform_library(io DEPENDS probedeform_util PRIVATE_DEPENDS tinyobjloader::tinyobjloader_double)
 # OpenVDB point caches, behind io::PointFile; OpenVDB's headers stay in its .cpp files.
 probedeform_library(vdb DEPENDS probedeform_io PRIVATE_DEPENDS OpenVDB::openvdb TBB::tbb)
 # The Vulkan backend: its host code here, its shaders in shaders/ (embedded SPIR-V).

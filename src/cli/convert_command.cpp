@@ -1,5 +1,6 @@
 #include "cli/convert_command.hpp"
 
+#include <stdexcept>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -110,6 +111,9 @@ std::unique_ptr<io::PointFile> converted(const io::PointFile& source, FileFormat
       return std::make_unique<io::XyzFile>(io::xyz_from_points(source));
     case FileFormat::Vdb:
       break;
+    case FileFormat::Obj:
+    case FileFormat::Off:
+      throw std::logic_error("run_convert refuses mesh outputs");
   }
   return vdb_from_points(source, options, codec);
 }
@@ -120,6 +124,9 @@ int run_convert(const ConvertOptions& options, std::ostream& log) {
   // Names, types and options first, so that a mistake costs no read of a large input.
   (void)format_of_path(options.input);
   const FileFormat target = format_of_path(options.output);
+  if (target == FileFormat::Obj || target == FileFormat::Off) {
+    throw InputError(options.output + ": convert writes point files (.ply, .xyz, .vdb), not .obj or .off");
+  }
   check_voxel_size(options, target);
   const std::optional<vdb::PositionCodec> codec = position_codec_option(options.position_codec, options.output);
 

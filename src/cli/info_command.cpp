@@ -54,6 +54,38 @@ void print_grid(const vdb::GridSummary& grid, std::ostream& out) {
   }
 }
 
+// A mesh's faces by corner count, for the report.
+struct FaceCounts {
+  std::size_t faces = 0;
+  std::size_t triangles = 0;
+  std::size_t quads = 0;
+  std::size_t other = 0;
+};
+
+FaceCounts count_faces(const io::Polygons& polygons) {
+  FaceCounts counts;
+  counts.faces = polygons.size();
+  for (std::size_t face = 0; face < polygons.size(); ++face) {
+    const std::size_t corners = polygons.corners(face);
+    ++(corners == 3 ? counts.triangles : corners == 4 ? counts.quads : counts.other);
+  }
+  return counts;
+}
+
+// "12 (triangles 10, quads 2)", the zero counts left out.
+std::string face_line(const FaceCounts& counts) {
+  std::string kinds;
+  const auto add = [&](std::size_t count, const char* what) {
+    if (count == 0) return;
+    if (!kinds.empty()) kinds += ", ";
+    kinds += std::string(what) + " " + std::to_string(count);
+  };
+  add(counts.triangles, "triangles");
+  add(counts.quads, "quads");
+  add(counts.other, "other polygons");
+  return std::to_string(counts.faces) + " (" + kinds + ")";
+}
+
 }  // namespace
 
 int run_info(const std::string& path, bool json, std::ostream& out) {
@@ -61,6 +93,8 @@ int run_info(const std::string& path, bool json, std::ostream& out) {
   const Bounds bounds = bounds_of(io::read_vec3(*file, kPositionNames));
   const auto attributes = file->attributes();
   const auto* vdb = dynamic_cast<const vdb::VdbPointFile*>(file.get());
+  const FaceCounts faces = count_faces(file->polygons());
+  const std::size_t indexed_normals = file->indexed_normals().host.size();
   if (json) {
     nlohmann::json report;
     report["file"] = path;
@@ -73,6 +107,13 @@ int run_info(const std::string& path, bool json, std::ostream& out) {
     for (const auto& a : attributes) {
       report["attributes"].push_back({{"name", a.name}, {"type", io::scalar_type_name(a.type)}, {"list", a.is_list}});
     }
+    if (faces.faces != 0) {
+      report["faces"] = {{"count", faces.faces},
+                         {"triangles", faces.triangles},
+                         {"quads", faces.quads},
+                         {"other", faces.other}};
+    }
+    if (indexed_normals != 0) report["indexed_normals"] = indexed_normals;
     report["other"] = file->extra_content();
     if (vdb) {
       report["grids"] = nlohmann::json::array();
@@ -91,6 +132,8 @@ int run_info(const std::string& path, bool json, std::ostream& out) {
     out << ' ' << a.name << ':' << (a.is_list ? "list of " : "") << io::scalar_type_name(a.type);
   }
   out << '\n';
+  if (faces.faces != 0) out << "faces: " << face_line(faces) << '\n';
+  if (indexed_normals != 0) out << "indexed normals: " << indexed_normals << '\n';
   if (vdb) {
     for (const auto& grid : vdb->grids()) print_grid(grid, out);
   }

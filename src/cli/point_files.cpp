@@ -30,8 +30,13 @@ io::FileFormat format_of_path(const std::filesystem::path& path) {
   if (extension == ".ply") return io::FileFormat::Ply;
   if (extension == ".xyz") return io::FileFormat::Xyz;
   if (extension == ".vdb") return io::FileFormat::Vdb;
-  if (extension.empty()) throw InputError(path.string() + ": no file extension; expected .ply, .xyz or .vdb");
-  throw InputError(path.string() + ": unknown file type '" + extension + "'; expected .ply, .xyz or .vdb");
+  if (extension == ".obj") return io::FileFormat::Obj;
+  if (extension == ".off") return io::FileFormat::Off;
+  if (extension.empty()) {
+    throw InputError(path.string() + ": no file extension; expected .ply, .xyz, .vdb, .obj or .off");
+  }
+  throw InputError(path.string() + ": unknown file type '" + extension +
+                   "'; expected .ply, .xyz, .vdb, .obj or .off");
 }
 
 std::unique_ptr<io::PointFile> open_point_file(const std::filesystem::path& path) {

@@ -1,6 +1,6 @@
 #pragma once
-// Every point file format the command line reads and writes, chosen by extension: .ply and
-// .xyz (src/io), .vdb (src/vdb). Commands open files only through here.
+// Every point file format the command line reads and writes, chosen by extension: .ply,
+// .xyz, .obj and .off (src/io), .vdb (src/vdb). Commands open files only through here.
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -26,7 +26,7 @@ std::string lower_extension(const std::filesystem::path& path);
 std::optional<vdb::PositionCodec> position_codec_option(const std::optional<std::string>& name,
                                                         const std::filesystem::path& output);
 
-// The format an extension names (.ply, .xyz, .vdb, case-insensitive), or InputError
+// The format an extension names (.ply, .xyz, .vdb, .obj, .off, case-insensitive), or InputError
 // "<path>: unknown file type ..." naming `path`.
 io::FileFormat format_of_path(const std::filesystem::path& path);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -705,6 +706,39 @@ auto& vertex_scalar(File& file, std::string_view name) {
   return *property;
 }
 
+// The face element's index list ("vertex_indices", or "vertex_index"), or null.
+const PlyProperty* face_index_list(const PlyFile& file) {
+  const auto* face = file.find_element("face");
+  if (face == nullptr) return nullptr;
+  for (const std::string_view name : {"vertex_indices", "vertex_index"}) {
+    const auto* property = face->find(name);
+    if (property != nullptr && property->is_list()) return property;
+  }
+  return nullptr;
+}
+
+// Every face index names a vertex: a whole number in [0, vertex count).
+void check_face_indices(const PlyFile& file) {
+  const auto* list = face_index_list(file);
+  if (list == nullptr) return;
+  const std::size_t vertices = file.point_count();
+  const auto offsets = list->offsets();
+  list->values().visit([&](const auto& values) {
+    for (std::size_t face = 0; face + 1 < offsets.size(); ++face) {
+      for (std::uint64_t k = offsets[face]; k < offsets[face + 1]; ++k) {
+        const double index = static_cast<double>(values[k]);
+        // Negated, so that a NaN fails too.
+        if (!(index >= 0 && index < static_cast<double>(vertices) && index == std::floor(index))) {
+          std::string text;
+          append_number(values[k], text);
+          fail(file.source_name(), "face " + std::to_string(face) + " refers to vertex " + text +
+                                       "; the file has " + std::to_string(vertices) + " vertices");
+        }
+      }
+    }
+  });
+}
+
 }  // namespace
 
 std::string_view ply_encoding_name(PlyEncoding encoding) {
@@ -849,6 +883,7 @@ PlyFile PlyFile::parse(std::span<const std::byte> bytes, std::string_view source
                             "match the data");
     }
   }
+  check_face_indices(file);
   file.original_header_ = std::string(text.substr(0, header.size));
   file.original_canonical_header_ = file.canonical_header();
   return file;
@@ -991,6 +1026,37 @@ void PlyFile::save(const std::filesystem::path& path) const {
   write_file_atomically(path, [&](std::ostream& out) {
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   });
+}
+
+Polygons PlyFile::polygons() const {
+  Polygons out;
+  const auto* list = face_index_list(*this);
+  if (list == nullptr) return out;
+  const auto offsets = list->offsets();
+  out.offsets.assign(offsets.begin(), offsets.end());
+  out.indices.reserve(list->values().size());
+  list->values().visit([&](const auto& values) {
+    for (const auto index : values) out.indices.push_back(static_cast<std::uint32_t>(index));
+  });
+  return out;
+}
+
+std::vector<std::string> PlyFile::face_attributes() const {
+  std::vector<std::string> out;
+  if (const auto* face = find_element("face")) {
+    for (const auto& property : face->properties()) {
+      if (!property.is_list()) out.push_back(property.name());
+    }
+  }
+  return out;
+}
+
+std::vector<double> PlyFile::read_face_scalar(std::string_view name) const {
+  const auto* face = find_element("face");
+  const auto* property = face == nullptr ? nullptr : face->find(name);
+  if (property == nullptr) fail(source_name_, "no face attribute " + quote(name));
+  if (property->is_list()) fail(source_name_, "face attribute " + quote(name) + " is a list, not a scalar");
+  return property->values().to_doubles();
 }
 
 std::string PlyFile::describe() const { return "ply " + std::string(ply_encoding_name(encoding_)); }

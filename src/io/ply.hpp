@@ -33,6 +33,12 @@
 // The "vertex" element's properties are the PointFile attributes; x, y and z must be
 // scalar properties of it.
 //
+// Meshes. The faces (PointFile::polygons) are the "face" element's list property
+// "vertex_indices" (or "vertex_index", the other spelling in use), the face attributes
+// its scalar properties. Every index must name a vertex: one that does not (negative, past
+// the last vertex, or not a whole number) is an InputError at load, "mesh.ply: face 12
+// refers to vertex 900; the file has 800 vertices".
+//
 // Errors. parse() and load() throw InputError "<source>: <what>", with "line N: " for
 // header and ASCII problems, "truncated: element 'vertex' needs 1200 bytes more" where
 // data ends early, and an error for data left after the last element (the header's
@@ -185,6 +191,10 @@ class PlyFile final : public PointFile {
   void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void write_scalar(std::string_view name, std::span<const double> values) override;
   void save(const std::filesystem::path& path) const override;
+  // The rows of the face element's index list, as they are now (empty without one).
+  Polygons polygons() const override;
+  std::vector<std::string> face_attributes() const override;
+  std::vector<double> read_face_scalar(std::string_view name) const override;
   std::string describe() const override;
   std::vector<std::string> extra_content() const override;
   std::unique_ptr<PointFile> clone() const override;

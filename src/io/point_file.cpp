@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "io/index_range.hpp"
+#include "io/obj.hpp"
+#include "io/off.hpp"
 #include "io/ply.hpp"
 #include "io/xyz.hpp"
 #include "util/error.hpp"
@@ -22,14 +24,30 @@ std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path) {
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (extension == ".ply") return std::make_unique<PlyFile>(PlyFile::load(path));
   if (extension == ".xyz") return std::make_unique<XyzFile>(XyzFile::load(path));
-  // Named in the spec (shared/spec/cli.md) but not read by this build yet.
-  if (extension == ".vdb" || extension == ".obj" || extension == ".off") {
-    throw UnsupportedError(path.string() + ": " + extension + " files are not supported yet");
+  if (extension == ".obj") return std::make_unique<ObjFile>(ObjFile::load(path));
+  if (extension == ".off") return std::make_unique<OffFile>(OffFile::load(path));
+  // Read by src/vdb (cli/point_files.hpp opens it), which this folder does not include.
+  if (extension == ".vdb") {
+    throw UnsupportedError(path.string() + ": .vdb files are read by the vdb library, not here");
   }
   if (extension.empty()) {
-    throw InputError(path.string() + ": no file extension; expected .ply or .xyz");
+    throw InputError(path.string() + ": no file extension; expected .ply, .xyz, .obj or .off");
   }
-  throw InputError(path.string() + ": unknown file type '" + extension + "'; expected .ply or .xyz");
+  throw InputError(path.string() + ": unknown file type '" + extension +
+                   "'; expected .ply, .xyz, .obj or .off");
+}
+
+std::vector<double> PointFile::read_face_scalar(std::string_view name) const {
+  throw InputError("face attribute '" + std::string(name) + "': this file has no face attributes");
+}
+
+void PointFile::write_indexed_normals(std::span<const double> xyz) {
+  const std::size_t expected = indexed_normals().xyz.size();
+  if (xyz.size() != expected) {
+    throw std::invalid_argument("write_indexed_normals: " + std::to_string(xyz.size()) + " values for " +
+                                std::to_string(expected / 3) + " normals");
+  }
+  // A format without indexed normals has none to write: only the empty write fits.
 }
 
 namespace {

@@ -1,8 +1,9 @@
 #pragma once
-// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz, .vdb): N points, each with named attributes kept in their own on-disk type. The
+// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz, .obj, .off, .vdb): N points, each with named attributes kept in their own on-disk type. The
 // deformer reads positions, vectors and normals out as doubles and writes them back;
 // everything else is carried bit for bit.
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <span>
@@ -10,12 +11,13 @@
 #include <string_view>
 #include <vector>
 
+#include "io/polygons.hpp"
 #include "io/scalar_type.hpp"
 #include "util/huge_page_allocator.hpp"
 
 namespace probedeform::io {
 
-enum class FileFormat { Ply, Xyz, Vdb };
+enum class FileFormat { Ply, Xyz, Vdb, Obj, Off };
 
 // One per-point attribute. Scalars are one property ("id", "red", "mask"); lists are
 // per-point variable-length (PLY list properties on the vertex element).
@@ -73,6 +75,27 @@ class PointFile {
   // byte.
   virtual void save(const std::filesystem::path& path) const = 0;
 
+  // Meshes. The file's faces (PLY "face" element, OBJ f, OFF), empty for a point cloud.
+  // Faces are carried unchanged into the output whatever happens to the points.
+  virtual Polygons polygons() const { return {}; }
+  // Per-face scalar attributes (PLY face properties other than the index list), in file
+  // order, and one of them as doubles (one per face). read_face_scalar throws InputError
+  // naming the attribute if the file has no such face attribute.
+  virtual std::vector<std::string> face_attributes() const { return {}; }
+  virtual std::vector<double> read_face_scalar(std::string_view name) const;
+
+  // Normals kept apart from the points and shared by index (OBJ's vn lines): 3K doubles,
+  // and for each the point it is first used with by a face (kNoHost if none uses it), at
+  // which the deformer evaluates J. Empty for every other format. write_indexed_normals
+  // takes 3K doubles (std::invalid_argument otherwise).
+  static constexpr std::uint32_t kNoHost = UINT32_MAX;
+  struct IndexedNormals {
+    std::vector<double> xyz;
+    std::vector<std::uint32_t> host;
+  };
+  virtual IndexedNormals indexed_normals() const { return {}; }
+  virtual void write_indexed_normals(std::span<const double> xyz);
+
   // A short human description for `info`: format and encoding, e.g. "ply binary_little_endian".
   virtual std::string describe() const = 0;
   // Non-point content kept for the output, for `info`: PLY comments, other elements with
@@ -84,9 +107,10 @@ class PointFile {
   virtual std::unique_ptr<PointFile> clone() const = 0;
 };
 
-// Reads .ply or .xyz by extension (case-insensitive). Throws InputError "<path>: <what is
-// wrong>" (bad header, truncated data, count mismatch, unknown type, unknown extension),
-// UnsupportedError for .vdb, .obj and .off (not read yet), IoError "<path>: cannot open:
+// Reads .ply, .xyz, .obj or .off by extension (case-insensitive). Throws InputError
+// "<path>: <what is wrong>" (bad header, truncated data, count mismatch, unknown type,
+// unknown extension), UnsupportedError for .vdb (read by src/vdb, which this folder
+// precedes; cli/point_files.hpp opens every format), IoError "<path>: cannot open:
 // <reason>".
 std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path);
 

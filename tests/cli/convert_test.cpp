@@ -380,7 +380,7 @@ TEST(Convert, BadOptionsAndFilesAreOneLineAndNoOutput) {
   expect_one_error_line(run(convert(in, dir / "out.ply", "--position-codec null"), dir),
                         "--position-codec");
   expect_one_error_line(run(convert(in, dir / "out.xyz", "--voxel-size 1"), dir), "--voxel-size");
-  expect_one_error_line(run(convert(in, dir / "out.obj"), dir), "out.obj: unknown file type");
+  expect_one_error_line(run(convert(in, dir / "out.obj"), dir), "out.obj: convert writes point files (.ply, .xyz, .vdb), not .obj or .off");
   expect_one_error_line(run(convert(in, dir / "out"), dir), "no file extension");
   expect_one_error_line(run(convert(dir / "in.pts", vdb_out), dir), "in.pts: unknown file type");
   expect_one_error_line(run(convert(dir / "nowhere.ply", vdb_out), dir), "nowhere.ply");

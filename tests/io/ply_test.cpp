@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/polygons.hpp"
 #include "io/test_support.hpp"
 #include "util/error.hpp"
 
@@ -774,6 +775,89 @@ TEST(PlyScale, HundredThousandPointsParseQuickly) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - text_start).count();
   EXPECT_EQ(again.read_scalar("red"), file.read_scalar("red"));
   EXPECT_LT(text_seconds, 5.0);
+}
+
+// ----------------------------------------------------------------------------------------
+// Meshes: the face element.
+
+// Four vertices of a unit square and its apex; a triangle and a quad with two face
+// properties around the index list.
+const std::string mesh_ply =
+    "ply\nformat ascii 1.0\n"
+    "element vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+    "element face 2\nproperty uchar red\nproperty list uchar int vertex_indices\nproperty float quality\n"
+    "end_header\n"
+    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1\n"
+    "200 3 0 1 4 0.5\n"
+    "10 4 0 1 2 3 0.25\n";
+
+TEST(PlyMesh, PolygonsAreTheFaceIndexList) {
+  const auto file = PlyFile::parse(to_bytes(mesh_ply), "mesh.ply");
+  const Polygons polygons = file.polygons();
+  ASSERT_EQ(polygons.size(), 2u);
+  EXPECT_EQ(polygons.offsets, (std::vector<std::size_t>{0, 3, 7}));
+  EXPECT_EQ(polygons.indices, (std::vector<std::uint32_t>{0, 1, 4, 0, 1, 2, 3}));
+  EXPECT_EQ(polygons.corners(1), 4u);
+  // The scalar face properties, in file order; the index list is not one of them.
+  EXPECT_EQ(file.face_attributes(), (std::vector<std::string>{"red", "quality"}));
+  EXPECT_EQ(file.read_face_scalar("red"), (std::vector<double>{200, 10}));
+  EXPECT_EQ(file.read_face_scalar("quality"), (std::vector<double>{0.5, 0.25}));
+  EXPECT_EQ(message_of<InputError>([&] { (void)file.read_face_scalar("vertex_indices"); }),
+            "mesh.ply: face attribute 'vertex_indices' is a list, not a scalar");
+  EXPECT_EQ(message_of<InputError>([&] { (void)file.read_face_scalar("blue"); }),
+            "mesh.ply: no face attribute 'blue'");
+  // The faces go back out with the file.
+  EXPECT_EQ(PlyFile::parse(file.serialize(), "again.ply").polygons().indices, polygons.indices);
+}
+
+// The other spelling, an unsigned index type, binary big-endian.
+TEST(PlyMesh, VertexIndexSpellingInBinary) {
+  ByteBuilder b(/*big_endian=*/true);
+  b.text("ply\nformat binary_big_endian 1.0\nelement vertex 3\n"
+         "property double x\nproperty double y\nproperty double z\n"
+         "element face 1\nproperty list uchar uint vertex_index\nend_header\n");
+  for (int k = 0; k < 9; ++k) b.put(static_cast<double>(k));
+  b.put(std::uint8_t{3}).put(std::uint32_t{2}).put(std::uint32_t{0}).put(std::uint32_t{1});
+  const auto file = PlyFile::parse(b.bytes(), "tri.ply");
+  EXPECT_EQ(file.polygons().indices, (std::vector<std::uint32_t>{2, 0, 1}));
+  EXPECT_TRUE(file.face_attributes().empty());
+}
+
+TEST(PlyMesh, PointCloudHasNoFaces) {
+  const auto file = PlyFile::parse(
+      to_bytes("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+               "property float z\nelement face 1\nproperty list uchar int corners\nend_header\n0 0 0\n3 7 8 9\n"),
+      "cloud.ply");
+  // A face list under another name is kept as data, but is no index list (nor checked).
+  EXPECT_EQ(file.polygons().size(), 0u);
+  EXPECT_TRUE(file.face_attributes().empty());
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_face_scalar("red"); }),
+                           {"cloud.ply: ", "'red'"}));
+  EXPECT_TRUE(file.indexed_normals().xyz.empty());
+}
+
+TEST(PlyMesh, FaceIndexOutOfRangeNamesTheFaceAndTheIndex) {
+  const auto error_with = [](const std::string& list_type, const std::string& faces) {
+    const std::string text =
+        "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 2\nproperty list uchar " + list_type + " vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n" + faces;
+    return message_of<InputError>([&] { (void)PlyFile::parse(to_bytes(text), "mesh.ply"); });
+  };
+  // 4 is one past the last of the 4 vertices.
+  EXPECT_EQ(error_with("int", "3 0 1 2\n3 0 2 4\n"), "mesh.ply: face 1 refers to vertex 4; the file has 4 vertices");
+  EXPECT_EQ(error_with("int", "3 0 -1 2\n3 0 2 3\n"), "mesh.ply: face 0 refers to vertex -1; the file has 4 vertices");
+  EXPECT_EQ(error_with("uint", "3 0 1 2\n4 0 1 2 4000000000\n"),
+            "mesh.ply: face 1 refers to vertex 4000000000; the file has 4 vertices");
+  EXPECT_EQ(error_with("float", "3 0 1 2\n3 0 1.5 2\n"), "mesh.ply: face 1 refers to vertex 1.5; the file has 4 vertices");
+  // The last index that fits is fine.
+  EXPECT_EQ(PlyFile::parse(to_bytes("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                    "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                    "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 1 2 3\n"),
+                           "mesh.ply")
+                .polygons()
+                .indices,
+            (std::vector<std::uint32_t>{1, 2, 3}));
 }
 
 }  // namespace

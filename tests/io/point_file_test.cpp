@@ -36,18 +36,38 @@ TEST(LoadPointFile, PicksTheReaderByExtensionAnyCase) {
   EXPECT_EQ(load_point_file(folder / "b.PLY")->point_count(), 2u);
   EXPECT_EQ(load_point_file(folder / "c.xyz")->format(), FileFormat::Xyz);
   EXPECT_TRUE(load_point_file(folder / "d.XyZ")->has_attribute("nz"));
+  test_support::write_file(folder / "e.obj", to_bytes("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"));
+  test_support::write_file(folder / "f.OFF", to_bytes("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
+  const auto obj = load_point_file(folder / "e.obj");
+  EXPECT_EQ(obj->format(), FileFormat::Obj);
+  EXPECT_EQ(obj->polygons().size(), 1u);
+  const auto off = load_point_file(folder / "f.OFF");
+  EXPECT_EQ(off->format(), FileFormat::Off);
+  EXPECT_EQ(off->polygons().indices, (std::vector<std::uint32_t>{0, 1, 2}));
+  // A missing mesh is an IoError like any other file.
+  EXPECT_THROW((void)load_point_file(folder / "missing.obj"), IoError);
+}
+
+// The defaults of the mesh calls, for formats without faces or indexed normals.
+TEST(PointFileMesh, DefaultsForPointClouds) {
+  XyzFile xyz(std::vector<double>{1, 2, 3});
+  EXPECT_EQ(xyz.polygons().size(), 0u);
+  EXPECT_TRUE(xyz.face_attributes().empty());
+  EXPECT_EQ(message_of<InputError>([&] { (void)xyz.read_face_scalar("quality"); }),
+            "face attribute 'quality': this file has no face attributes");
+  const auto normals = xyz.indexed_normals();
+  EXPECT_TRUE(normals.xyz.empty() && normals.host.empty());
+  xyz.write_indexed_normals({});  // no normals, and none written: fine
+  EXPECT_THROW(xyz.write_indexed_normals(std::vector<double>{0, 0, 1}), std::invalid_argument);
 }
 
 TEST(LoadPointFile, RefusesWhatItCannotRead) {
   const auto folder = test_support::scratch_folder("load_refuses");
-  // Known formats that this build does not read: UnsupportedError, whether or not the
-  // file exists.
-  for (const std::string name : {"cache.vdb", "mesh.obj", "mesh.OFF"}) {
-    EXPECT_TRUE(contains_all(message_of<UnsupportedError>([&] { (void)load_point_file(folder / name); }),
-                             {(folder / name).string() + ": ", "not supported yet"}));
-  }
+  // .vdb is read by src/vdb, not here: UnsupportedError, whether or not the file exists.
+  EXPECT_TRUE(contains_all(message_of<UnsupportedError>([&] { (void)load_point_file(folder / "cache.vdb"); }),
+                           {(folder / "cache.vdb").string() + ": ", "vdb library"}));
   EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)load_point_file(folder / "notes.txt"); }),
-                           {"notes.txt: ", "unknown file type '.txt'"}));
+                           {"notes.txt: ", "unknown file type '.txt'", "expected .ply, .xyz, .obj or .off"}));
   EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)load_point_file(folder / "noext"); }),
                            {"noext: ", "no file extension"}));
   EXPECT_EQ(message_of<IoError>([&] { (void)load_point_file(folder / "missing.ply"); }),

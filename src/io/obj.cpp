@@ -1,0 +1,455 @@
+#include "io/obj.hpp"
+
+#include <tiny_obj_loader.h>
+
+#include <algorithm>
+#include <istream>
+#include <stdexcept>
+#include <streambuf>
+#include <utility>
+
+#include "io/index_range.hpp"
+#include "io/mapped_file.hpp"
+#include "io/message.hpp"
+#include "io/text_number.hpp"
+#include "util/atomic_file.hpp"
+#include "util/error.hpp"
+
+namespace probedeform::io {
+
+namespace {
+
+using detail::LineSpan;
+using detail::quote;
+
+[[noreturn]] void fail(std::string_view source, const std::string& what) {
+  throw InputError(std::string(source) + ": " + what);
+}
+
+[[noreturn]] void fail_at_line(std::string_view source, std::size_t line, const std::string& what) {
+  fail(source, "line " + std::to_string(line) + ": " + what);
+}
+
+// tinyobjloader reads a std::istream; this one reads the text where it lies, without the
+// copy a std::istringstream makes (std::spanstream is C++23). Nothing is ever written
+// through it: the reader only calls sbumpc and sgetc.
+class TextBuffer : public std::streambuf {
+ public:
+  explicit TextBuffer(std::string_view text) {
+    char* begin = const_cast<char*>(text.data());
+    setg(begin, begin, begin + text.size());
+  }
+};
+
+// tinyobjloader's message, which ends in line breaks, as one line.
+std::string one_line(std::string text) {
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  std::replace(text.begin(), text.end(), '\r', ' ');
+  const auto end = text.find_last_not_of(' ');
+  text.erase(end == std::string::npos ? 0 : end + 1);
+  return text;
+}
+
+double parse_double(std::string_view token, std::string_view source, std::size_t line) {
+  double value = 0;
+  switch (detail::parse_number(token, value)) {
+    case detail::ParseStatus::Ok:
+      return value;
+    case detail::ParseStatus::NotANumber:
+      fail_at_line(source, line, quote(token) + " is not a number");
+    case detail::ParseStatus::OutOfRange:
+      break;
+  }
+  fail_at_line(source, line, quote(token) + " is out of range for a double");
+}
+
+// One f line, as the scan saw it: what the faces from tinyobjloader are checked against
+// and what their error messages need.
+struct FaceLine {
+  std::size_t number = 0;   // line number
+  LineSpan span;
+  std::size_t corners = 0;
+  std::size_t vertices_above = 0;  // v lines before this line: what -1 counts back from
+  std::size_t normals_above = 0;
+  bool names_normals = false;  // some corner has a vn part (v//vn, v/vt/vn)
+};
+
+void add_distinct(std::vector<std::string>& names, std::string name) {
+  if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(std::move(name));
+}
+
+// The text of corner `corner` of the face on `line`.
+std::string corner_text(std::string_view text, const FaceLine& line, std::size_t corner) {
+  std::vector<std::string_view> tokens;
+  detail::split_tokens(text.substr(line.span.begin, line.span.end - line.span.begin), tokens);
+  return corner + 1 < tokens.size() ? std::string(tokens[corner + 1]) : std::string();
+}
+
+// Whether a corner token (v, v/vt, v//vn, v/vt/vn) names a normal.
+bool names_normal(std::string_view token) {
+  const auto first = token.find('/');
+  if (first == std::string_view::npos) return false;
+  const auto second = token.find('/', first + 1);
+  return second != std::string_view::npos && second + 1 < token.size();
+}
+
+struct Faces {
+  Polygons polygons;
+  std::vector<std::uint32_t> normal_hosts;
+};
+
+// The faces, read with tinyobjloader and checked against the f lines of the scan.
+Faces read_faces(std::string_view text, std::string_view source, std::size_t vertices,
+                 std::size_t normals, const std::vector<FaceLine>& face_lines);
+
+}  // namespace
+
+ObjFile ObjFile::load(const std::filesystem::path& path) {
+  const detail::MappedFile file(path);
+  const auto bytes = file.bytes();
+  return parse(std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path.string());
+}
+
+ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
+  ObjFile file;
+  file.source_name_ = std::string(source_name);
+  file.text_ = std::move(text);
+  const std::string_view source = file.source_name_;
+  const std::string_view all = file.text_;
+
+  // The scan: every v and vn line's numbers (read strictly: tinyobjloader reads a bad
+  // number as 0) and where they lie, and the f lines. first_w and first_colour are the
+  // numbers of the first v line with a w and the first with colours, 0 for none.
+  std::vector<FaceLine> face_lines;
+  std::size_t first_w = 0;
+  std::size_t first_colour = 0;
+  std::vector<std::string_view> tokens;
+  detail::for_each_line(all, [&](std::size_t number, std::string_view line, std::size_t begin) {
+    if (line.find('\0') != std::string_view::npos) {
+      fail_at_line(source, number, "a NUL byte: an OBJ file is text");
+    }
+    detail::split_tokens(line, tokens);
+    if (tokens.empty()) return;
+    const std::string_view keyword = tokens[0];
+    const LineSpan span{begin, begin + line.size()};
+    if (keyword == "v") {
+      const std::size_t count = tokens.size() - 1;
+      if (count != 3 && count != 4 && count != 6) {
+        fail_at_line(source, number,
+                     "a v line of " + std::to_string(count) +
+                         " numbers (expected x y z, x y z w or x y z r g b)");
+      }
+      for (std::size_t k = 0; k < 3; ++k) {
+        file.columns_[k].push_back(parse_double(tokens[1 + k], source, number));
+      }
+      for (std::size_t k = 3; k < 6; ++k) {
+        file.columns_[k].push_back(count == 6 ? parse_double(tokens[1 + k], source, number) : 1.0);
+      }
+      if (count == 4) {
+        (void)parse_double(tokens[4], source, number);
+        ++file.summary_.with_w;
+        if (first_w == 0) first_w = number;
+      }
+      if (count == 6 && first_colour == 0) first_colour = number;
+      file.vertex_lines_.push_back(span);
+    } else if (keyword == "vn") {
+      if (tokens.size() != 4) {
+        fail_at_line(source, number,
+                     "a vn line of " + std::to_string(tokens.size() - 1) + " numbers (expected x y z)");
+      }
+      for (std::size_t k = 1; k < 4; ++k) file.normals_.push_back(parse_double(tokens[k], source, number));
+      file.normal_lines_.push_back(span);
+    } else if (keyword == "f") {
+      const std::size_t corners = tokens.size() - 1;
+      if (corners < 3) {
+        fail_at_line(source, number,
+                     "a face of " + std::to_string(corners) + " corners; a face needs at least 3");
+      }
+      const bool with_normals = std::any_of(tokens.begin() + 1, tokens.end(), names_normal);
+      face_lines.push_back(
+          {number, span, corners, file.vertex_lines_.size(), file.normal_lines_.size(), with_normals});
+    } else if (keyword == "vt") {
+      ++file.summary_.texture_coordinates;
+    } else if (keyword == "o") {
+      ++file.summary_.objects;
+    } else if (keyword == "g" && tokens.size() > 1) {
+      // tinyobjloader's name for a line of several groups: the names joined by spaces.
+      std::string name(tokens[1]);
+      for (std::size_t k = 2; k < tokens.size(); ++k) name += " " + std::string(tokens[k]);
+      add_distinct(file.summary_.groups, std::move(name));
+    } else if (keyword == "mtllib" && tokens.size() > 1) {
+      const auto start = static_cast<std::size_t>(tokens[1].data() - line.data());
+      const auto end = static_cast<std::size_t>(tokens.back().data() - line.data()) + tokens.back().size();
+      file.summary_.mtllibs.emplace_back(line.substr(start, end - start));
+    } else if (keyword == "usemtl" && tokens.size() > 1) {
+      add_distinct(file.summary_.materials, std::string(tokens[1]));
+    } else if (keyword == "l") {
+      ++file.summary_.lines;
+    } else if (keyword == "p") {
+      ++file.summary_.points;
+    }
+  });
+
+  if (first_w != 0 && first_colour != 0) {
+    fail_at_line(source, std::max(first_w, first_colour),
+                 "line " + std::to_string(first_w) + " has x y z w and line " +
+                     std::to_string(first_colour) +
+                     " has x y z r g b; a file cannot mix the two (they read alike)");
+  }
+  file.has_colours_ = first_colour != 0;
+  if (!file.has_colours_) {
+    for (std::size_t k = 3; k < 6; ++k) std::vector<double>().swap(file.columns_[k]);
+  }
+  file.read_columns_ = file.columns_;
+  file.read_normals_ = file.normals_;
+  Faces faces = read_faces(file.text_, source, file.point_count(), file.normals_.size() / 3, face_lines);
+  file.polygons_ = std::move(faces.polygons);
+  file.normal_hosts_ = std::move(faces.normal_hosts);
+  return file;
+}
+
+namespace {
+
+Faces read_faces(std::string_view text, std::string_view source, std::size_t vertices,
+                 std::size_t normals, const std::vector<FaceLine>& face_lines) {
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::string warning;
+  std::string error;
+  TextBuffer buffer(text);
+  std::istream stream(&buffer);
+  // No material reader: mtllib lines are kept, not followed. No triangulation, no colour
+  // fallback (the colours are ours).
+  if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warning, &error, &stream, nullptr,
+                        /*triangulate=*/false, /*default_vcols_fallback=*/false)) {
+    fail(source, one_line(error.empty() ? "tinyobjloader could not read the file" : error));
+  }
+
+  // tinyobjloader keeps the faces of each o/g/usemtl run in a shape, in file order: face k
+  // of all shapes together is the k-th f line. It counts at most 255 corners per face, so
+  // the corner counts come from the scan, checked where tinyobjloader can say them.
+  std::size_t face_count = 0;
+  std::size_t corner_count = 0;
+  for (const auto& shape : shapes) {
+    face_count += shape.mesh.num_face_vertices.size();
+    corner_count += shape.mesh.indices.size();
+  }
+  std::size_t scanned_corners = 0;
+  for (const auto& line : face_lines) scanned_corners += line.corners;
+  if (attrib.vertices.size() != 3 * vertices || attrib.normals.size() != 3 * normals ||
+      face_count != face_lines.size() || corner_count != scanned_corners) {
+    fail(source, "tinyobjloader read " + std::to_string(attrib.vertices.size() / 3) + " vertices, " +
+                     std::to_string(face_count) + " faces where the file has " +
+                     std::to_string(vertices) + " v lines and " +
+                     std::to_string(face_lines.size()) + " f lines");
+  }
+
+  Faces faces;
+  Polygons& polygons = faces.polygons;
+  polygons.offsets.reserve(face_lines.size() + 1);
+  polygons.indices.reserve(corner_count);
+  faces.normal_hosts.assign(normals, PointFile::kNoHost);
+  std::size_t face = 0;
+  for (const auto& shape : shapes) {
+    std::size_t corner_index = 0;
+    for (const unsigned char tiny_corners : shape.mesh.num_face_vertices) {
+      const FaceLine& line = face_lines[face++];
+      if (tiny_corners != static_cast<unsigned char>(line.corners)) {
+        fail_at_line(source, line.number,
+                     "tinyobjloader read " + std::to_string(tiny_corners) + " corners where the line has " +
+                         std::to_string(line.corners));
+      }
+      for (std::size_t corner = 0; corner < line.corners; ++corner) {
+        const tinyobj::index_t& index = shape.mesh.indices[corner_index++];
+        const int v = index.vertex_index;
+        if (v < 0 || static_cast<std::size_t>(v) >= vertices) {
+          fail_at_line(source, line.number,
+                       "face corner " + quote(corner_text(text, line, corner)) +
+                           (v < 0 ? " names a vertex before the first (" + std::to_string(line.vertices_above) +
+                                        " v lines above this line)"
+                                  : " names vertex " + std::to_string(v + 1) + ", but the file has " +
+                                        std::to_string(vertices) + " vertices"));
+        }
+        polygons.indices.push_back(static_cast<std::uint32_t>(v));
+        const int n = index.normal_index;
+        // -1 is both "no normal" and a relative index one before the first; the token says.
+        const bool bad_normal =
+            n >= 0 ? static_cast<std::size_t>(n) >= normals
+                   : line.names_normals && names_normal(corner_text(text, line, corner));
+        if (bad_normal) {
+          fail_at_line(source, line.number,
+                       "face corner " + quote(corner_text(text, line, corner)) +
+                           (n < 0 ? " names a normal before the first (" + std::to_string(line.normals_above) +
+                                        " vn lines above this line)"
+                                  : " names normal " + std::to_string(n + 1) + ", but the file has " +
+                                        std::to_string(normals) + " normals"));
+        }
+        if (n >= 0) {
+          auto& host = faces.normal_hosts[static_cast<std::size_t>(n)];
+          if (host == PointFile::kNoHost) host = static_cast<std::uint32_t>(v);
+        }
+      }
+      polygons.offsets.push_back(polygons.indices.size());
+    }
+  }
+  return faces;
+}
+
+}  // namespace
+
+std::vector<AttributeInfo> ObjFile::attributes() const {
+  std::vector<AttributeInfo> out;
+  for (std::size_t k = 0; k < (has_colours_ ? 6 : 3); ++k) {
+    out.push_back({std::string(names_[k]), ScalarType::Float64, false});
+  }
+  return out;
+}
+
+std::size_t ObjFile::column_index(std::string_view name) const {
+  for (std::size_t k = 0; k < (has_colours_ ? 6 : 3); ++k) {
+    if (names_[k] == name) return k;
+  }
+  throw InputError(source_name_ + ": no attribute " + quote(name) +
+                   (has_colours_ ? " (this OBJ file has x y z r g b)" : " (this OBJ file has x y z)"));
+}
+
+std::vector<double> ObjFile::read_scalar(std::string_view name) const { return columns_[column_index(name)]; }
+
+void ObjFile::write_scalar(std::string_view name, std::span<const double> values) {
+  auto& column = columns_[column_index(name)];
+  if (values.size() != column.size()) {
+    throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) + "': " +
+                                std::to_string(values.size()) + " values for " +
+                                std::to_string(column.size()) + " points");
+  }
+  column.assign(values.begin(), values.end());
+}
+
+void ObjFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
+  const auto& column = columns_[column_index(name)];
+  check_index_range(begin, out.size(), column.size(), source_name_ + ": points");
+  std::copy_n(column.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
+}
+
+void ObjFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
+  auto& column = columns_[column_index(name)];
+  check_index_range(begin, values.size(), column.size(), source_name_ + ": points");
+  std::copy(values.begin(), values.end(), column.begin() + static_cast<std::ptrdiff_t>(begin));
+}
+
+PointFile::IndexedNormals ObjFile::indexed_normals() const { return {normals_, normal_hosts_}; }
+
+void ObjFile::write_indexed_normals(std::span<const double> xyz) {
+  if (xyz.size() != normals_.size()) {
+    throw std::invalid_argument(source_name_ + ": write_indexed_normals: " + std::to_string(xyz.size()) +
+                                " values for " + std::to_string(normals_.size() / 3) + " normals");
+  }
+  normals_.assign(xyz.begin(), xyz.end());
+}
+
+std::string ObjFile::serialize() const {
+  std::string out;
+  out.reserve(text_.size());
+  const std::string_view text = text_;
+  std::size_t copied = 0;  // text[0, copied) is in `out`
+  std::vector<std::string_view> tokens;
+  std::array<double, 6> before{};
+  std::array<double, 6> after{};
+  // `tokens` are the line's, split by the caller.
+  const auto rewrite = [&](LineSpan span, std::size_t numbers_before, std::size_t numbers_after) {
+    const std::string_view line = text.substr(span.begin, span.end - span.begin);
+    out.append(text.substr(copied, span.begin - copied));
+    detail::append_updated_line(line, tokens, 1, std::span(before).first(numbers_before),
+                                std::span(after).first(numbers_after), out);
+    copied = span.end;
+  };
+  const auto changed = [&](std::size_t count) {
+    for (std::size_t k = 0; k < count; ++k) {
+      if (!detail::same_bits(before[k], after[k])) return true;
+    }
+    return false;
+  };
+
+  // The v and vn lines in file order, each rewritten only if one of its numbers changed.
+  const std::size_t width = has_colours_ ? 6 : 3;
+  std::size_t v = 0;
+  std::size_t n = 0;
+  while (v < vertex_lines_.size() || n < normal_lines_.size()) {
+    const bool vertex_next =
+        n == normal_lines_.size() || (v < vertex_lines_.size() && vertex_lines_[v].begin < normal_lines_[n].begin);
+    if (vertex_next) {
+      for (std::size_t k = 0; k < width; ++k) {
+        before[k] = read_columns_[k][v];
+        after[k] = columns_[k][v];
+      }
+      if (changed(width)) {
+        // The colour tokens are there if the line has 6 numbers; a line of 3 reads 1 1 1
+        // and gets colour tokens once its colour is no longer that.
+        const LineSpan span = vertex_lines_[v];
+        detail::split_tokens(text.substr(span.begin, span.end - span.begin), tokens);
+        const bool colour_tokens = tokens.size() == 7;
+        const bool colour_changed = width == 6 && !colour_tokens &&
+                                    !std::equal(before.begin() + 3, before.end(), after.begin() + 3,
+                                                [](double a, double b) { return detail::same_bits(a, b); });
+        rewrite(span, colour_tokens ? 6 : 3, colour_tokens || colour_changed ? 6 : 3);
+      }
+      ++v;
+    } else {
+      for (std::size_t k = 0; k < 3; ++k) {
+        before[k] = read_normals_[3 * n + k];
+        after[k] = normals_[3 * n + k];
+      }
+      if (changed(3)) {
+        const LineSpan span = normal_lines_[n];
+        detail::split_tokens(text.substr(span.begin, span.end - span.begin), tokens);
+        rewrite(span, 3, 3);
+      }
+      ++n;
+    }
+  }
+  out.append(text.substr(copied));
+  return out;
+}
+
+void ObjFile::save(const std::filesystem::path& path) const {
+  const std::string text = serialize();
+  write_file_atomically(path, [&](std::ostream& out) {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
+}
+
+std::vector<std::string> ObjFile::extra_content() const {
+  std::vector<std::string> out;
+  const auto count = [&](std::size_t value, const std::string& what) {
+    if (value != 0) out.push_back(what + ": " + std::to_string(value));
+  };
+  const auto names = [](const std::vector<std::string>& list) {
+    constexpr std::size_t shown = 8;
+    std::string text;
+    for (std::size_t k = 0; k < std::min(list.size(), shown); ++k) {
+      if (k != 0) text += ", ";
+      text += list[k];
+    }
+    if (list.size() > shown) text += ", ...";
+    return text;
+  };
+  count(summary_.texture_coordinates, "texture coordinates (vt)");
+  count(summary_.objects, "objects (o)");
+  if (!summary_.groups.empty()) {
+    out.push_back("groups (g): " + std::to_string(summary_.groups.size()) + ": " + names(summary_.groups));
+  }
+  for (const auto& library : summary_.mtllibs) out.push_back("mtllib " + library + " (kept, not read)");
+  if (!summary_.materials.empty()) {
+    out.push_back("materials (usemtl): " + std::to_string(summary_.materials.size()) + ": " +
+                  names(summary_.materials));
+  }
+  count(summary_.lines, "lines (l)");
+  count(summary_.points, "points (p)");
+  count(summary_.with_w, "vertices with a w (kept as text)");
+  return out;
+}
+
+std::unique_ptr<PointFile> ObjFile::clone() const { return std::make_unique<ObjFile>(*this); }
+
+}  // namespace probedeform::io

@@ -1,0 +1,55 @@
+#include "io/text_lines.hpp"
+
+#include <cassert>
+
+#include "io/text_number.hpp"
+
+namespace probedeform::io::detail {
+
+namespace {
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+}  // namespace
+
+void split_tokens(std::string_view line, std::vector<std::string_view>& tokens) {
+  tokens.clear();
+  std::size_t cursor = 0;
+  while (true) {
+    while (cursor < line.size() && is_blank(line[cursor])) ++cursor;
+    if (cursor == line.size() || line[cursor] == '#') return;
+    const std::size_t start = cursor;
+    while (cursor < line.size() && !is_blank(line[cursor])) ++cursor;
+    tokens.push_back(line.substr(start, cursor - start));
+  }
+}
+
+void append_updated_line(std::string_view line, std::span<const std::string_view> tokens,
+                         std::size_t first, std::span<const double> before,
+                         std::span<const double> after, std::string& out) {
+  assert(first + before.size() <= tokens.size() && before.size() <= after.size());
+  char buffer[max_number_chars];
+  std::size_t copied = 0;  // line[0, copied) is in `out`
+  for (std::size_t k = 0; k < before.size(); ++k) {
+    if (same_bits(before[k], after[k])) continue;
+    const std::string_view token = tokens[first + k];
+    const auto start = static_cast<std::size_t>(token.data() - line.data());
+    out.append(line.substr(copied, start - copied));
+    out.append(buffer, format_number(after[k], buffer));
+    copied = start + token.size();
+  }
+  if (after.size() > before.size()) {
+    // New values go right after the last token, before any trailing space or comment.
+    const std::string_view last = tokens.back();
+    const auto end = static_cast<std::size_t>(last.data() - line.data()) + last.size();
+    out.append(line.substr(copied, end - copied));
+    copied = end;
+    for (std::size_t k = before.size(); k < after.size(); ++k) {
+      out.push_back(' ');
+      out.append(buffer, format_number(after[k], buffer));
+    }
+  }
+  out.append(line.substr(copied));
+}
+
+}  // namespace probedeform::io::detail
