@@ -26,6 +26,20 @@ file(GLOB openvdb_module_dirs /usr/lib/*/cmake/OpenVDB /usr/local/lib/cmake/Open
 list(APPEND CMAKE_MODULE_PATH ${openvdb_module_dirs})
 find_package(OpenVDB REQUIRED COMPONENTS openvdb)
 find_package(tinyobjloader REQUIRED)
+# CHOLMOD (SuiteSparse) for the mesh deformer's factor; Debian 12's SuiteSparse ships no
+# CMake package. Without it the mesh deformer uses Eigen's SimplicialLDLT.
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(CHOLMOD_LIBRARY cholmod)
+find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig)
+if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSE_CONFIG_LIBRARY)
+  add_library(probedeform_cholmod INTERFACE)
+  target_include_directories(probedeform_cholmod INTERFACE ${CHOLMOD_INCLUDE_DIR})
+  target_link_libraries(probedeform_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY})
+  target_compile_definitions(probedeform_cholmod INTERFACE PROBEDEFORM_HAVE_CHOLMOD)
+  message(STATUS "mesh deformer: CHOLMOD ${CHOLMOD_LIBRARY}")
+else()
+  message(STATUS "mesh deformer: CHOLMOD not found, using Eigen's SimplicialLDLT")
+endif()
 
 add_library(probedeform_warnings INTERFACE)
 target_compile_options(probedeform_warnings INTERFACE

@@ -9,7 +9,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libvulkan-dev mesa-vulkan-drivers glslang-tools spirv-tools vulkan-validationlayers
   libopenvdb-dev libboost-iostreams-dev libopenvdb-tools
-  libtinyobjloader-dev
+  libsuitesparse-dev libtinyobjloader-dev
+  # CHOLMOD's supernodal factor runs on BLAS: OpenBLAS instead of the reference one
+  # (Debian's alternatives switch libblas.so.3), about 2x faster on the mesh solve.
+  libopenblas0-pthread
 )
 
 missing=()

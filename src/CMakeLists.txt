@@ -1,5 +1,5 @@
 # The folder list is the architecture:
-#   util -> math -> weights -> rig -> deform -> io -> vdb -> gpu -> cli
+#   util -> math -> weights -> rig -> deform -> mesh -> io -> vdb -> gpu -> cli
 # No folder includes from one later in the list. Each folder is a static library that
 # links the ones before it; probedeform_core is all of them.
 function(probedeform_library name)
@@ -16,6 +16,9 @@ probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen)
 probedeform_library(weights DEPENDS probedeform_math)
 probedeform_library(rig DEPENDS probedeform_weights PRIVATE_DEPENDS nlohmann_json::nlohmann_json)
 probedeform_library(deform DEPENDS probedeform_rig TBB::tbb)
+# The mesh deformer: the as-rigid-as-possible solve, harmonic weights, stiffness.
+probedeform_library(mesh DEPENDS probedeform_deform
+  PRIVATE_DEPENDS $<TARGET_NAME_IF_EXISTS:probedeform_cholmod> TBB::tbb)
 probedeform_library(io DEPENDS probedeform_util PRIVATE_DEPENDS tinyobjloader::tinyobjloader_double)
 # OpenVDB point caches, behind io::PointFile; OpenVDB's headers stay in its .cpp files.
 probedeform_library(vdb DEPENDS probedeform_io PRIVATE_DEPENDS OpenVDB::openvdb TBB::tbb)
@@ -24,7 +27,7 @@ probedeform_library(gpu DEPENDS probedeform_deform Vulkan::Vulkan
   PRIVATE_DEPENDS probedeform_shaders TBB::tbb)
 
 add_library(probedeform_core INTERFACE)
-target_link_libraries(probedeform_core INTERFACE probedeform_deform probedeform_io)
+target_link_libraries(probedeform_core INTERFACE probedeform_deform probedeform_mesh probedeform_io)
 
 # The commands are a library so that tests can call them; main.cpp only parses arguments.
 file(GLOB cli_sources CONFIGURE_DEPENDS cli/*.cpp)

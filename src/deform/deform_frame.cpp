@@ -11,6 +11,10 @@ DeformFrame make_deform_frame(const Rig& rig, double frame) {
       throw InputError("weights.mode: harmonic weights need a mesh and the mesh deformer (--arap)");
     }
   }
+  return make_mesh_deform_frame(rig, frame);
+}
+
+DeformFrame make_mesh_deform_frame(const Rig& rig, double frame) {
   DeformFrame result;
   result.blend = rig.blend;
   result.weights = rig.weights;

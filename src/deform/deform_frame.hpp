@@ -21,5 +21,8 @@ struct DeformFrame {
 // Throws InputError when the mode cannot represent a probe, or when the weights ask for
 // harmonic weights (meshes only).
 DeformFrame make_deform_frame(const Rig& rig, double frame);
+// The same for the mesh deformer, which also takes harmonic weights (it computes them
+// itself, mesh/mesh_weights.hpp).
+DeformFrame make_mesh_deform_frame(const Rig& rig, double frame);
 
 }  // namespace probedeform

@@ -57,18 +57,6 @@ double point_scale(const DeformFrame& frame, std::span<const double> mask, std::
   return m * frame.weights.envelope;
 }
 
-// J^-T n renormalised: the cofactor matrix is det(J) J^-T, so only det's sign matters.
-Vec3 transform_normal(const Mat3& j, const Vec3& n) {
-  Mat3 cofactor;
-  cofactor.col(0) = j.col(1).cross(j.col(2));
-  cofactor.col(1) = j.col(2).cross(j.col(0));
-  cofactor.col(2) = j.col(0).cross(j.col(1));
-  Vec3 result = cofactor * n;
-  if (j.determinant() < 0.0) result = -result;
-  const double length = result.norm();
-  return length > 0.0 ? Vec3(result / length) : result;
-}
-
 // x', J v and J^-T n of point i.
 void apply_map(const Affine& map, const PointBuffers& points, std::size_t i) {
   const Vec3 x = load(points.rest, i);
@@ -129,6 +117,18 @@ void add_motion_velocity_lie(const DeformFrame& before, const DeformFrame& after
 }
 
 }  // namespace
+
+// The cofactor matrix is det(J) J^-T, so only det's sign matters.
+Vec3 transform_normal(const Mat3& j, const Vec3& n) {
+  Mat3 cofactor;
+  cofactor.col(0) = j.col(1).cross(j.col(2));
+  cofactor.col(1) = j.col(2).cross(j.col(0));
+  cofactor.col(2) = j.col(0).cross(j.col(1));
+  Vec3 result = cofactor * n;
+  if (j.determinant() < 0.0) result = -result;
+  const double length = result.norm();
+  return length > 0.0 ? Vec3(result / length) : result;
+}
 
 // The fast path and the plain path are chosen here, once: the lie kernel for the lie blend
 // (deform/lie_kernel.hpp), the generic weights-then-blend() loop for every other mode.

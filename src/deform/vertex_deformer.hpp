@@ -32,6 +32,10 @@ void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, do
                          std::span<const double> rest, std::span<const double> mask,
                          std::span<double> velocity);
 
+// J^-T n renormalised (how a normal follows the linear map J), computed through the
+// cofactor matrix so that a singular J still gives a direction.
+Vec3 transform_normal(const Mat3& j, const Vec3& n);
+
 namespace detail {
 
 // deform_points and add_motion_velocity by the generic path for every blend mode, lie

@@ -1,0 +1,35 @@
+#pragma once
+// A sparse symmetric positive definite factorisation: CHOLMOD (SuiteSparse) through
+// Eigen's CholmodSupport where the build found it, else Eigen's SimplicialLDLT. Factored
+// once, then solved for as many right-hand sides as needed; the factor is never copied.
+#include <memory>
+#include <string_view>
+
+#include <Eigen/SparseCore>
+
+namespace probedeform::mesh {
+
+using SparseMatrix = Eigen::SparseMatrix<double>;  // column-major
+
+class SparseCholesky {
+ public:
+  // Factors `matrix` (symmetric positive definite; both triangles stored). Throws
+  // std::runtime_error if it is not positive definite (numerically).
+  explicit SparseCholesky(const SparseMatrix& matrix);
+  ~SparseCholesky();
+  SparseCholesky(SparseCholesky&&) noexcept;
+  SparseCholesky& operator=(SparseCholesky&&) noexcept;
+
+  Eigen::Index size() const;
+  // x = A^-1 b for every column of b, in place (b: size() rows, any columns).
+  void solve_in_place(Eigen::MatrixXd& b) const;
+
+  // "cholmod supernodal" or "eigen simplicial ldlt": for --stats and benchmarks.
+  static std::string_view backend_name();
+
+ private:
+  struct Factor;
+  std::unique_ptr<Factor> factor_;
+};
+
+}  // namespace probedeform::mesh
