@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, and deform the bundled assets into out/
-# with the paper's rigs (Figures 2, 3 and 6, and two more), and the particles as a VDB cache.
+# with the paper's rigs (Figures 2, 3 and 6, and two more), the particles as a VDB cache,
+# and the meshes through the as-rigid-as-possible deformer (Figures 5 and 8).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -17,4 +18,11 @@ $probedeform info out/particles_six.ply
 $probedeform convert assets/particles.ply out/particles.vdb
 $probedeform deform assets/rigs/particles_six.json out/particles.vdb -o 'out/particles_six.####.vdb' --frames 1-12 --stats
 $probedeform info out/particles_six.0012.vdb
+# The mesh deformer (Figures 5 and 8): the pillar solved as-rigid-as-possible with its
+# painted stiffness, and the tentacle's swirl solved with harmonic weights, frame by frame
+# on one factor.
+$probedeform deform assets/rigs/pillar_twist.json assets/pillar.ply -o out/pillar_twist_arap.ply \
+  --arap --iterations 5 --stiffness stiffness --stats
+$probedeform deform assets/rigs/tentacle_swirl.json assets/tentacle.ply -o 'out/tentacle_swirl_arap.####.ply' \
+  --frames 1-48 --arap --weights harmonic
 echo "done: the deformed assets are in out/"

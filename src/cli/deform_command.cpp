@@ -10,7 +10,8 @@
 
 #include "cli/backend.hpp"
 #include "cli/bounds.hpp"
-#include "cli/frame_pattern.hpp"
+#include "cli/deform_plan.hpp"
+#include "cli/mesh_deform.hpp"
 #include "cli/point_attributes.hpp"
 #include "cli/point_files.hpp"
 #include "cli/run_stats.hpp"
@@ -28,74 +29,17 @@ namespace {
 // The options that this build refuses outright, before anything is read.
 void check_supported(const DeformOptions& options) {
   Backend::check_name(options.backend);
-  if (options.arap) {
-    throw UnsupportedError("--arap: the mesh-based (as-rigid-as-possible) deformer is not built yet");
-  }
-  if (options.iterations) {
-    throw InputError("--iterations: only means something with --arap");
+  if (!options.arap) {
+    if (options.iterations) throw InputError("--iterations: only means something with --arap");
+    if (options.stiffness) throw InputError("--stiffness: only means something with --arap");
+    if (!options.stiffness_from.empty()) throw InputError("--stiffness-from: only means something with --arap");
+    if (options.constraint_weight) throw InputError("--constraint-weight: only means something with --arap");
   }
   if (lower_extension(options.input) != lower_extension(options.output)) {
     throw InputError("-o: " + options.output + ": the output must have the input's format (" +
                      lower_extension(options.input) + ")");
   }
   (void)position_codec_option(options.position_codec, options.output);
-}
-
-// The rig, with the command line's --blend and --weights applied.
-Rig load_rig_with_overrides(const DeformOptions& options) {
-  Rig rig = load_rig(options.rig);
-  if (options.blend) {
-    const auto mode = parse_blend_mode(*options.blend);
-    if (!mode) {
-      throw InputError("--blend: unknown mode '" + *options.blend +
-                       "' (lie, lie-origin, se3, log3, log4, quat, dq, linear)");
-    }
-    rig.blend = *mode;
-  }
-  if (options.weights) {
-    const auto falloff = parse_falloff(*options.weights);
-    if (!falloff) {
-      throw InputError("--weights: unknown mode '" + *options.weights + "' (inverse, cutoff, curve, harmonic)");
-    }
-    rig.weights.rotation.falloff = rig.weights.stretch.falloff = rig.weights.translation.falloff = *falloff;
-  }
-  return rig;
-}
-
-// The frames to deform, each with its input and output path.
-struct FrameJob {
-  double frame;
-  std::string input;
-  std::string output;
-};
-
-std::vector<FrameJob> plan_frames(const DeformOptions& options) {
-  const FramePattern input(options.input), output(options.output);
-  std::vector<double> frames;
-  if (options.frames) {
-    if (options.frame) throw InputError("--frame: cannot be combined with --frames");
-    const auto range = parse_frame_range(*options.frames);
-    if (!range) throw InputError("--frames: expected A-B with A <= B, got '" + *options.frames + "'");
-    for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
-  } else {
-    frames.push_back(options.frame.value_or(1.0));
-  }
-  const bool whole = std::all_of(frames.begin(), frames.end(), [](double f) { return f == std::floor(f); });
-  if ((input.is_sequence() || output.is_sequence()) && !whole) {
-    throw InputError("--frame: a frame sequence needs a whole frame number");
-  }
-  if (frames.size() > 1 && !output.is_sequence()) {
-    throw InputError("-o: " + options.output + ": a frame range needs a frame token (#### or $F4) in the output path");
-  }
-  std::vector<FrameJob> jobs;
-  for (double f : frames) {
-    const int whole_frame = static_cast<int>(f);
-    jobs.push_back({f, input.path_for(whole_frame), output.path_for(whole_frame)});
-    if (!std::filesystem::exists(jobs.back().input)) {
-      throw IoError(jobs.back().input + ": cannot open: No such file or directory");
-    }
-  }
-  return jobs;
 }
 
 // What the deformer transforms in one file, by name; the values are read batch by batch.
@@ -239,6 +183,29 @@ double largest_distance(std::span<const double> a, std::span<const double> b) {
   return largest;
 }
 
+// Normals shared by index (OBJ's vn) follow J^-T at the point each is first used with:
+// deformed as normals of points at those points' rest positions.
+void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span<const double> rest,
+                            const DeformFrame& frame, Backend& backend) {
+  io::PointFile::IndexedNormals shared = file.indexed_normals();
+  if (shared.xyz.empty()) return;
+  std::vector<double> hosts(shared.xyz.size()), deformed(shared.xyz.size()), mask;
+  const std::vector<double> point_mask = plan.mask ? file.read_scalar(*plan.mask) : std::vector<double>{};
+  if (plan.mask) mask.assign(shared.host.size(), 0.0);
+  for (std::size_t k = 0; k < shared.host.size(); ++k) {
+    // A normal no face uses is deformed at the origin and then put back unchanged.
+    if (shared.host[k] == io::PointFile::kNoHost) continue;
+    std::copy_n(rest.begin() + 3 * static_cast<std::ptrdiff_t>(shared.host[k]), 3, hosts.begin() + 3 * static_cast<std::ptrdiff_t>(k));
+    if (plan.mask) mask[k] = point_mask[shared.host[k]];
+  }
+  std::vector<double> normals = shared.xyz;
+  backend.deform_points(frame, PointBuffers{hosts, deformed, mask, {}, {normals}});
+  for (std::size_t k = 0; k < shared.host.size(); ++k) {
+    if (shared.host[k] == io::PointFile::kNoHost) std::copy_n(shared.xyz.begin() + 3 * k, 3, normals.begin() + 3 * k);
+  }
+  file.write_indexed_normals(normals);
+}
+
 struct FileDeformation {
   double largest_distance = 0.0;  // between the two backends (0 without a second)
   double diagonal = 0.0;          // of the input's bounding box, with a second backend
@@ -254,6 +221,7 @@ FileDeformation deform_file(io::PointFile& file, const FilePlan& plan, const Fra
   const std::size_t n = file.point_count();
   HugePageVector<double> positions(3 * n);  // rest, then deformed in place
   file.read_vec3_range(kPositionNames, 0, positions);
+  deform_indexed_normals(file, plan, positions, maps.frame, backend);
   const std::size_t batch_points = backend.batch_points();
   FileDeformation result;
   if (second) result.diagonal = bounds_of(positions).diagonal();
@@ -288,6 +256,7 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   check_supported(options);
   const Rig rig = load_rig_with_overrides(options);
   const std::vector<FrameJob> jobs = plan_frames(options);
+  if (needs_mesh_deformer(options, rig)) return run_mesh_deform(options, rig, jobs, log);
   // With --check the default backend does not fall back: the check needs both.
   Backend backend = options.check && !options.backend ? vulkan_for_check(options)
                                                       : Backend::choose({options.backend, options.device}, log);

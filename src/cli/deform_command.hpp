@@ -19,6 +19,9 @@ struct DeformOptions {
   std::optional<std::string> weights;  // overrides the rig's falloff (every component)
   bool arap = false;
   std::optional<int> iterations;
+  std::optional<std::string> stiffness;           // --arap: face or vertex attribute giving α
+  std::vector<std::string> stiffness_from;        // --arap: example meshes α is learnt from
+  std::optional<double> constraint_weight;        // --arap: κ (default 1)
   bool check = false;
   bool velocity_from_motion = false;
   std::vector<std::string> vectors = {"v"};  // prefixes of vector attributes

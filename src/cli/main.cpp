@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   DeformOptions deform;
   auto* deform_command = app.add_subcommand("deform", "Deform INPUT with the probes of RIG, into OUTPUT");
   deform_command->add_option("rig", deform.rig, "Rig file (JSON, shared/spec/rig.md)")->required();
-  deform_command->add_option("input", deform.input, "Input points (.ply, .xyz, .vdb); #### or $F4 for a sequence")->required();
+  deform_command->add_option("input", deform.input, "Input points or mesh (.ply, .xyz, .vdb, .obj, .off); #### or $F4 for a sequence")->required();
   deform_command->add_option("-o,--output", deform.output, "Output file (same format as the input)")->required();
   deform_command->add_option("--backend", deform.backend,
                              "vulkan (default; the CPU where no device exists) or cpu (the double-precision reference)");
@@ -45,8 +45,19 @@ int main(int argc, char** argv) {
   deform_command->add_option("--blend", deform.blend, "Blend mode: lie, lie-origin, se3, log3, log4, quat, dq, linear");
   deform_command->add_option("--weights", deform.weights,
                              "Weight falloff: inverse, cutoff, curve (inverse touches every probe: use cutoff for large rigs)");
-  deform_command->add_flag("--arap", deform.arap, "Mesh-based as-rigid-as-possible deformer");
-  deform_command->add_option("--iterations", deform.iterations, "ARAP refinement iterations");
+  deform_command->add_flag("--arap", deform.arap,
+                           "Mesh-based as-rigid-as-possible deformer (meshes; on the CPU): keeps detail and volume");
+  deform_command->add_option("--iterations", deform.iterations,
+                             "--arap: solves per frame (default 1); from the second on, faces away from the probes keep "
+                             "their rotation and the blend's stretch");
+  deform_command->add_option("--stiffness", deform.stiffness,
+                             "--arap: face stiffness from this face attribute, or vertex attribute averaged per face "
+                             "(an OBJ vertex colour channel: r, g or b)");
+  deform_command->add_option("--stiffness-from", deform.stiffness_from,
+                             "--arap: learn the face stiffness from example poses of the mesh (faces that stretch "
+                             "in them become soft)");
+  deform_command->add_option("--constraint-weight", deform.constraint_weight,
+                             "--arap: weight of the probes' cut-off constraints against the faces (default 1)");
   deform_command->add_flag("--check", deform.check,
                            "Deform with both backends and report the deviation (exit 1 above 1e-5 of the diagonal)");
   deform_command->add_flag("--velocity-from-motion", deform.velocity_from_motion,
