@@ -3,32 +3,24 @@
 #include <tiny_obj_loader.h>
 
 #include <algorithm>
+#include <array>
 #include <istream>
 #include <stdexcept>
 #include <streambuf>
 #include <utility>
 
-#include "io/index_range.hpp"
-#include "io/mapped_file.hpp"
 #include "io/message.hpp"
-#include "io/text_number.hpp"
-#include "util/atomic_file.hpp"
 #include "util/error.hpp"
 
 namespace probedeform::io {
 
 namespace {
 
+using detail::fail;
+using detail::fail_at_line;
 using detail::LineSpan;
+using detail::parse_double;
 using detail::quote;
-
-[[noreturn]] void fail(std::string_view source, const std::string& what) {
-  throw InputError(std::string(source) + ": " + what);
-}
-
-[[noreturn]] void fail_at_line(std::string_view source, std::size_t line, const std::string& what) {
-  fail(source, "line " + std::to_string(line) + ": " + what);
-}
 
 // tinyobjloader reads a std::istream; this one reads the text where it lies, without the
 // copy a std::istringstream makes (std::spanstream is C++23). Nothing is ever written
@@ -48,19 +40,6 @@ std::string one_line(std::string text) {
   const auto end = text.find_last_not_of(' ');
   text.erase(end == std::string::npos ? 0 : end + 1);
   return text;
-}
-
-double parse_double(std::string_view token, std::string_view source, std::size_t line) {
-  double value = 0;
-  switch (detail::parse_number(token, value)) {
-    case detail::ParseStatus::Ok:
-      return value;
-    case detail::ParseStatus::NotANumber:
-      fail_at_line(source, line, quote(token) + " is not a number");
-    case detail::ParseStatus::OutOfRange:
-      break;
-  }
-  fail_at_line(source, line, quote(token) + " is out of range for a double");
 }
 
 // One f line, as the scan saw it: what the faces from tinyobjloader are checked against
@@ -105,16 +84,13 @@ Faces read_faces(std::string_view text, std::string_view source, std::size_t ver
 }  // namespace
 
 ObjFile ObjFile::load(const std::filesystem::path& path) {
-  const detail::MappedFile file(path);
-  const auto bytes = file.bytes();
-  return parse(std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path.string());
+  return parse(detail::read_text_file(path), path.string());
 }
 
 ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
   ObjFile file;
-  file.source_name_ = std::string(source_name);
   file.text_ = std::move(text);
-  const std::string_view source = file.source_name_;
+  const std::string source(source_name);
   const std::string_view all = file.text_;
 
   // The scan: every v and vn line's numbers (read strictly: tinyobjloader reads a bad
@@ -124,6 +100,7 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
   std::size_t first_w = 0;
   std::size_t first_colour = 0;
   std::vector<std::string_view> tokens;
+  std::array<std::vector<double>, 6> columns;  // x y z r g b; r g b 1 where a line has none
   detail::for_each_line(all, [&](std::size_t number, std::string_view line, std::size_t begin) {
     if (line.find('\0') != std::string_view::npos) {
       fail_at_line(source, number, "a NUL byte: an OBJ file is text");
@@ -140,10 +117,10 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
                          " numbers (expected x y z, x y z w or x y z r g b)");
       }
       for (std::size_t k = 0; k < 3; ++k) {
-        file.columns_[k].push_back(parse_double(tokens[1 + k], source, number));
+        columns[k].push_back(parse_double(tokens[1 + k], source, number));
       }
       for (std::size_t k = 3; k < 6; ++k) {
-        file.columns_[k].push_back(count == 6 ? parse_double(tokens[1 + k], source, number) : 1.0);
+        columns[k].push_back(count == 6 ? parse_double(tokens[1 + k], source, number) : 1.0);
       }
       if (count == 4) {
         (void)parse_double(tokens[4], source, number);
@@ -197,10 +174,11 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
                      " has x y z r g b; a file cannot mix the two (they read alike)");
   }
   file.has_colours_ = first_colour != 0;
-  if (!file.has_colours_) {
-    for (std::size_t k = 3; k < 6; ++k) std::vector<double>().swap(file.columns_[k]);
-  }
-  file.read_columns_ = file.columns_;
+  std::vector<std::string> names{"x", "y", "z"};
+  if (file.has_colours_) names.insert(names.end(), {"r", "g", "b"});
+  file.set_columns(std::move(names), source, "this OBJ file");
+  for (std::size_t k = 0; k < file.columns().size(); ++k) file.column(k) = std::move(columns[k]);
+  file.read_columns_ = file.columns();
   file.read_normals_ = file.normals_;
   Faces faces = read_faces(file.text_, source, file.point_count(), file.normals_.size() / 3, face_lines);
   file.polygons_ = std::move(faces.polygons);
@@ -298,51 +276,11 @@ Faces read_faces(std::string_view text, std::string_view source, std::size_t ver
 
 }  // namespace
 
-std::vector<AttributeInfo> ObjFile::attributes() const {
-  std::vector<AttributeInfo> out;
-  for (std::size_t k = 0; k < (has_colours_ ? 6 : 3); ++k) {
-    out.push_back({std::string(names_[k]), ScalarType::Float64, false});
-  }
-  return out;
-}
-
-std::size_t ObjFile::column_index(std::string_view name) const {
-  for (std::size_t k = 0; k < (has_colours_ ? 6 : 3); ++k) {
-    if (names_[k] == name) return k;
-  }
-  throw InputError(source_name_ + ": no attribute " + quote(name) +
-                   (has_colours_ ? " (this OBJ file has x y z r g b)" : " (this OBJ file has x y z)"));
-}
-
-std::vector<double> ObjFile::read_scalar(std::string_view name) const { return columns_[column_index(name)]; }
-
-void ObjFile::write_scalar(std::string_view name, std::span<const double> values) {
-  auto& column = columns_[column_index(name)];
-  if (values.size() != column.size()) {
-    throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) + "': " +
-                                std::to_string(values.size()) + " values for " +
-                                std::to_string(column.size()) + " points");
-  }
-  column.assign(values.begin(), values.end());
-}
-
-void ObjFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
-  const auto& column = columns_[column_index(name)];
-  check_index_range(begin, out.size(), column.size(), source_name_ + ": points");
-  std::copy_n(column.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
-}
-
-void ObjFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
-  auto& column = columns_[column_index(name)];
-  check_index_range(begin, values.size(), column.size(), source_name_ + ": points");
-  std::copy(values.begin(), values.end(), column.begin() + static_cast<std::ptrdiff_t>(begin));
-}
-
 PointFile::IndexedNormals ObjFile::indexed_normals() const { return {normals_, normal_hosts_}; }
 
 void ObjFile::write_indexed_normals(std::span<const double> xyz) {
   if (xyz.size() != normals_.size()) {
-    throw std::invalid_argument(source_name_ + ": write_indexed_normals: " + std::to_string(xyz.size()) +
+    throw std::invalid_argument(source_name() + ": write_indexed_normals: " + std::to_string(xyz.size()) +
                                 " values for " + std::to_string(normals_.size() / 3) + " normals");
   }
   normals_.assign(xyz.begin(), xyz.end());
@@ -381,7 +319,7 @@ std::string ObjFile::serialize() const {
     if (vertex_next) {
       for (std::size_t k = 0; k < width; ++k) {
         before[k] = read_columns_[k][v];
-        after[k] = columns_[k][v];
+        after[k] = columns()[k][v];
       }
       if (changed(width)) {
         // The colour tokens are there if the line has 6 numbers; a line of 3 reads 1 1 1
@@ -413,10 +351,7 @@ std::string ObjFile::serialize() const {
 }
 
 void ObjFile::save(const std::filesystem::path& path) const {
-  const std::string text = serialize();
-  write_file_atomically(path, [&](std::ostream& out) {
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  });
+  detail::write_text_file(path, serialize());
 }
 
 std::vector<std::string> ObjFile::extra_content() const {

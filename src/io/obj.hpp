@@ -30,7 +30,6 @@
 // or vn line that does not hold numbers (or holds too few or too many), a face of fewer
 // than 3 corners, a face corner naming a vertex or normal that does not exist, a NUL
 // byte; tinyobjloader's own errors (e.g. an index of 0) as "<path>: <its message>".
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -40,13 +39,14 @@
 #include <string_view>
 #include <vector>
 
+#include "io/double_columns_file.hpp"
 #include "io/point_file.hpp"
 #include "io/polygons.hpp"
 #include "io/text_lines.hpp"
 
 namespace probedeform::io {
 
-class ObjFile final : public PointFile {
+class ObjFile final : public detail::DoubleColumnsFile {
  public:
   // Reads a file. Throws IoError or InputError "<path>: ...".
   static ObjFile load(const std::filesystem::path& path);
@@ -59,12 +59,6 @@ class ObjFile final : public PointFile {
   bool has_colours() const { return has_colours_; }
 
   FileFormat format() const override { return FileFormat::Obj; }
-  std::size_t point_count() const override { return vertex_lines_.size(); }
-  std::vector<AttributeInfo> attributes() const override;
-  std::vector<double> read_scalar(std::string_view name) const override;
-  void write_scalar(std::string_view name, std::span<const double> values) override;
-  void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
-  void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void save(const std::filesystem::path& path) const override;
   Polygons polygons() const override { return polygons_; }
   IndexedNormals indexed_normals() const override;
@@ -77,8 +71,6 @@ class ObjFile final : public PointFile {
 
  private:
   ObjFile() = default;
-  // Index into columns_ of attribute `name`, or InputError naming it.
-  std::size_t column_index(std::string_view name) const;
 
   // What extra_content() reports, counted while reading.
   struct Summary {
@@ -92,13 +84,10 @@ class ObjFile final : public PointFile {
     std::vector<std::string> materials;  // distinct usemtl names, in order
   };
 
-  static constexpr std::array<std::string_view, 6> names_{"x", "y", "z", "r", "g", "b"};
-  std::string source_name_;
   std::string text_;
   bool has_colours_ = false;
-  // x y z r g b, the last three empty without colours; as now and as read.
-  std::array<std::vector<double>, 6> columns_;
-  std::array<std::vector<double>, 6> read_columns_;
+  // The columns (x y z, then r g b with colours) as read; columns() are as now.
+  std::vector<std::vector<double>> read_columns_;
   std::vector<detail::LineSpan> vertex_lines_;
   // vn: 3K interleaved, as now and as read.
   std::vector<double> normals_;

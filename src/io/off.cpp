@@ -1,45 +1,25 @@
 #include "io/off.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <utility>
 
-#include "io/index_range.hpp"
-#include "io/mapped_file.hpp"
 #include "io/message.hpp"
 #include "io/text_number.hpp"
-#include "util/atomic_file.hpp"
 #include "util/error.hpp"
 
 namespace probedeform::io {
 
 namespace {
 
+using detail::fail;
+using detail::fail_at_line;
 using detail::LineSpan;
+using detail::parse_double;
 using detail::quote;
-
-[[noreturn]] void fail(std::string_view source, const std::string& what) {
-  throw InputError(std::string(source) + ": " + what);
-}
-
-[[noreturn]] void fail_at_line(std::string_view source, std::size_t line, const std::string& what) {
-  fail(source, "line " + std::to_string(line) + ": " + what);
-}
-
-double parse_double(std::string_view token, std::string_view source, std::size_t line) {
-  double value = 0;
-  switch (detail::parse_number(token, value)) {
-    case detail::ParseStatus::Ok:
-      return value;
-    case detail::ParseStatus::NotANumber:
-      fail_at_line(source, line, quote(token) + " is not a number");
-    case detail::ParseStatus::OutOfRange:
-      break;
-  }
-  fail_at_line(source, line, quote(token) + " is out of range for a double");
-}
 
 // A whole number in [0, limit), or -1: indices and corner counts may be written "3.0".
 double whole_number(std::string_view token, std::string_view source, std::size_t line) {
@@ -55,16 +35,13 @@ enum class Stage { Keyword, Counts, Vertices, Faces, Done };
 }  // namespace
 
 OffFile OffFile::load(const std::filesystem::path& path) {
-  const detail::MappedFile file(path);
-  const auto bytes = file.bytes();
-  return parse(std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()), path.string());
+  return parse(detail::read_text_file(path), path.string());
 }
 
 OffFile OffFile::parse(std::string text, std::string_view source_name) {
   OffFile file;
-  file.source_name_ = std::string(source_name);
   file.text_ = std::move(text);
-  const std::string_view source = file.source_name_;
+  const std::string source(source_name);
 
   Stage stage = Stage::Keyword;
   std::uint64_t vertex_count = 0;
@@ -74,6 +51,10 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
   std::size_t first_vertex_line = 0;
   std::size_t last_line = 0;
   std::vector<std::string_view> tokens;
+  // The columns of names(), once has_normals_ and colour_components_ are known.
+  const auto make_columns = [&] {
+    file.set_columns(file.names(), source, "this OFF file");
+  };
 
   const auto read_counts = [&](std::span<const std::string_view> counts, std::size_t number) {
     std::array<std::uint64_t, 3> values{};
@@ -132,13 +113,13 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
       file.colour_components_ = colours;
       width = tokens.size();
       first_vertex_line = number;
-      file.columns_.resize(width);
+      make_columns();
     } else if (tokens.size() != width) {
       fail_at_line(source, number,
                    std::to_string(tokens.size()) + " numbers, but line " + std::to_string(first_vertex_line) +
                        " has " + std::to_string(width));
     }
-    for (std::size_t k = 0; k < width; ++k) file.columns_[k].push_back(parse_double(tokens[k], source, number));
+    for (std::size_t k = 0; k < width; ++k) file.column(k).push_back(parse_double(tokens[k], source, number));
     file.vertex_lines_.push_back(span);
     if (file.vertex_lines_.size() == vertex_count) stage = face_count > 0 ? Stage::Faces : Stage::Done;
   };
@@ -220,60 +201,18 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
   if (width == 0) {
     // No vertex lines: the columns still exist, empty.
     file.colour_components_ = has_colours ? 3 : 0;
-    file.columns_.resize((file.has_normals_ ? 6 : 3) + file.colour_components_);
+    make_columns();
   }
-  file.read_columns_ = file.columns_;
+  file.read_columns_ = file.columns();
   return file;
 }
 
-std::vector<std::string_view> OffFile::names() const {
-  std::vector<std::string_view> out{"x", "y", "z"};
+std::vector<std::string> OffFile::names() const {
+  std::vector<std::string> out{"x", "y", "z"};
   if (has_normals_) out.insert(out.end(), {"nx", "ny", "nz"});
   if (colour_components_ > 0) out.insert(out.end(), {"r", "g", "b"});
   if (colour_components_ == 4) out.push_back("a");
   return out;
-}
-
-std::vector<AttributeInfo> OffFile::attributes() const {
-  std::vector<AttributeInfo> out;
-  for (const auto name : names()) out.push_back({std::string(name), ScalarType::Float64, false});
-  return out;
-}
-
-std::size_t OffFile::column_index(std::string_view name) const {
-  const auto all = names();
-  const auto it = std::find(all.begin(), all.end(), name);
-  if (it != all.end()) return static_cast<std::size_t>(it - all.begin());
-  std::string list;
-  for (const auto known : all) {
-    if (!list.empty()) list += ' ';
-    list += known;
-  }
-  throw InputError(source_name_ + ": no attribute " + quote(name) + " (this OFF file has " + list + ")");
-}
-
-std::vector<double> OffFile::read_scalar(std::string_view name) const { return columns_[column_index(name)]; }
-
-void OffFile::write_scalar(std::string_view name, std::span<const double> values) {
-  auto& column = columns_[column_index(name)];
-  if (values.size() != column.size()) {
-    throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) + "': " +
-                                std::to_string(values.size()) + " values for " +
-                                std::to_string(column.size()) + " points");
-  }
-  column.assign(values.begin(), values.end());
-}
-
-void OffFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
-  const auto& column = columns_[column_index(name)];
-  check_index_range(begin, out.size(), column.size(), source_name_ + ": points");
-  std::copy_n(column.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
-}
-
-void OffFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
-  auto& column = columns_[column_index(name)];
-  check_index_range(begin, values.size(), column.size(), source_name_ + ": points");
-  std::copy(values.begin(), values.end(), column.begin() + static_cast<std::ptrdiff_t>(begin));
 }
 
 std::string OffFile::serialize() const {
@@ -282,14 +221,14 @@ std::string OffFile::serialize() const {
   const std::string_view text = text_;
   std::size_t copied = 0;  // text[0, copied) is in `out`
   std::vector<std::string_view> tokens;
-  const std::size_t width = columns_.size();
+  const std::size_t width = columns().size();
   std::vector<double> before(width);
   std::vector<double> after(width);
   for (std::size_t v = 0; v < vertex_lines_.size(); ++v) {
     bool changed = false;
     for (std::size_t k = 0; k < width; ++k) {
       before[k] = read_columns_[k][v];
-      after[k] = columns_[k][v];
+      after[k] = columns()[k][v];
       changed = changed || !detail::same_bits(before[k], after[k]);
     }
     if (!changed) continue;
@@ -305,10 +244,7 @@ std::string OffFile::serialize() const {
 }
 
 void OffFile::save(const std::filesystem::path& path) const {
-  const std::string text = serialize();
-  write_file_atomically(path, [&](std::ostream& out) {
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  });
+  detail::write_text_file(path, serialize());
 }
 
 std::string OffFile::describe() const {

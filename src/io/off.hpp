@@ -24,7 +24,6 @@
 // of numbers, a face of fewer than 3 corners or with fewer indices than it says, a face
 // index out of range, fewer vertex or face lines than the counts announce, or lines after
 // the last face.
-#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -33,13 +32,14 @@
 #include <string_view>
 #include <vector>
 
+#include "io/double_columns_file.hpp"
 #include "io/point_file.hpp"
 #include "io/polygons.hpp"
 #include "io/text_lines.hpp"
 
 namespace probedeform::io {
 
-class OffFile final : public PointFile {
+class OffFile final : public detail::DoubleColumnsFile {
  public:
   // Reads a file. Throws IoError or InputError "<path>: ...".
   static OffFile load(const std::filesystem::path& path);
@@ -54,12 +54,6 @@ class OffFile final : public PointFile {
   std::size_t colour_components() const { return colour_components_; }
 
   FileFormat format() const override { return FileFormat::Off; }
-  std::size_t point_count() const override { return vertex_lines_.size(); }
-  std::vector<AttributeInfo> attributes() const override;
-  std::vector<double> read_scalar(std::string_view name) const override;
-  void write_scalar(std::string_view name, std::span<const double> values) override;
-  void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
-  void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void save(const std::filesystem::path& path) const override;
   Polygons polygons() const override { return polygons_; }
   // "off", or "off COFF" / "off NOFF" / "off CNOFF".
@@ -71,18 +65,14 @@ class OffFile final : public PointFile {
  private:
   OffFile() = default;
   // The attributes' names in column order: x y z, then nx ny nz, then r g b [a].
-  std::vector<std::string_view> names() const;
-  // Index into columns_ of attribute `name`, or InputError naming it.
-  std::size_t column_index(std::string_view name) const;
+  std::vector<std::string> names() const;
 
-  std::string source_name_;
   std::string text_;
   bool has_normals_ = false;
   std::size_t colour_components_ = 0;
   std::size_t edge_count_ = 0;
   std::size_t coloured_faces_ = 0;
-  // One column per attribute, in names() order; as now and as read.
-  std::vector<std::vector<double>> columns_;
+  // The columns (one per attribute, in names() order) as read; columns() are as now.
   std::vector<std::vector<double>> read_columns_;
   std::vector<detail::LineSpan> vertex_lines_;
   Polygons polygons_;

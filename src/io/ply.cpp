@@ -22,6 +22,8 @@ namespace probedeform::io {
 namespace {
 
 using detail::quote;
+using detail::fail;
+using detail::fail_at_line;
 using detail::load_scalar;
 using detail::store_scalar;
 
@@ -30,14 +32,6 @@ constexpr std::string_view whitespace = " \t\r\n\v\f";
 // One of `whitespace`; a plain comparison, since the ASCII reader asks for every byte.
 constexpr bool is_space(char c) {
   return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
-
-[[noreturn]] void fail(std::string_view source, const std::string& what) {
-  throw InputError(std::string(source) + ": " + what);
-}
-
-[[noreturn]] void fail_at_line(std::string_view source, std::size_t line, const std::string& what) {
-  fail(source, "line " + std::to_string(line) + ": " + what);
 }
 
 bool is_valid_name(std::string_view name) {

@@ -1,8 +1,11 @@
 #include "io/text_lines.hpp"
 
 #include <cassert>
+#include <ostream>
 
+#include "io/mapped_file.hpp"
 #include "io/text_number.hpp"
+#include "util/atomic_file.hpp"
 
 namespace probedeform::io::detail {
 
@@ -11,6 +14,18 @@ namespace {
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
 }  // namespace
+
+std::string read_text_file(const std::filesystem::path& path) {
+  const MappedFile file(path);
+  const auto bytes = file.bytes();
+  return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+void write_text_file(const std::filesystem::path& path, std::string_view text) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
+}
 
 void split_tokens(std::string_view line, std::vector<std::string_view>& tokens) {
   tokens.clear();

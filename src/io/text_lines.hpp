@@ -1,17 +1,24 @@
 #pragma once
-// Line-based text formats that are written back as they were read (OBJ, OFF): the lines of
-// a text, the tokens of a line, and a line rewritten with some of its numbers changed and
-// every other byte kept.
+// Line-based text formats that are written back as they were read (OBJ, OFF): the file as
+// text, the lines of a text, the tokens of a line, and a line rewritten with some of its
+// numbers changed and every other byte kept.
 #include <algorithm>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace probedeform::io::detail {
+
+// The whole file at `path` as text. Throws IoError "<path>: cannot open: <reason>".
+std::string read_text_file(const std::filesystem::path& path);
+
+// Writes `text` to `path`, atomically (util/atomic_file.hpp).
+void write_text_file(const std::filesystem::path& path, std::string_view text);
 
 // Where one line lies in its text, without its line break: [begin, end).
 struct LineSpan {

@@ -12,7 +12,6 @@
 //
 // Errors: InputError "<source>: line N: <what>" for a token that is not a number (or out
 // of double's range) and for a line of the wrong arity.
-#include <array>
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -21,11 +20,12 @@
 #include <string_view>
 #include <vector>
 
+#include "io/double_columns_file.hpp"
 #include "io/point_file.hpp"
 
 namespace probedeform::io {
 
-class XyzFile final : public PointFile {
+class XyzFile final : public detail::DoubleColumnsFile {
  public:
   // Points from interleaved positions (3N) and optionally interleaved normals (3N, or
   // empty for none). Throws std::invalid_argument on sizes that do not fit.
@@ -42,12 +42,6 @@ class XyzFile final : public PointFile {
   bool has_normals() const { return has_normals_; }
 
   FileFormat format() const override { return FileFormat::Xyz; }
-  std::size_t point_count() const override { return columns_[0].size(); }
-  std::vector<AttributeInfo> attributes() const override;
-  std::vector<double> read_scalar(std::string_view name) const override;
-  void write_scalar(std::string_view name, std::span<const double> values) override;
-  void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
-  void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void save(const std::filesystem::path& path) const override;
   std::string describe() const override;
   std::vector<std::string> extra_content() const override { return {}; }
@@ -55,13 +49,10 @@ class XyzFile final : public PointFile {
 
  private:
   XyzFile() = default;
-  // Index into columns_ of attribute `name`, or InputError naming it.
-  std::size_t column_index(std::string_view name) const;
+  // Empty columns x y z, then nx ny nz if has_normals_; `source` starts their messages.
+  void set_xyz_columns(std::string_view source);
 
-  static constexpr std::array<std::string_view, 6> names_{"x", "y", "z", "nx", "ny", "nz"};
-  std::string source_name_ = "(new xyz)";
   bool has_normals_ = false;
-  std::array<std::vector<double>, 6> columns_;  // x y z nx ny nz; the last three empty without normals
 };
 
 }  // namespace probedeform::io

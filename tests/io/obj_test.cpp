@@ -17,9 +17,9 @@ namespace probedeform::io {
 namespace {
 
 using test_support::contains_all;
+using test_support::load_and_expect_saved_unchanged;
 using test_support::message_of;
-using test_support::to_bytes;
-using test_support::to_text;
+using test_support::missing_file_message;
 
 // Everything an OBJ file from a modeller holds: comments, mtllib, objects, groups,
 // smoothing, materials, vt, vn, a quad, negative (relative) indices, a line and a point
@@ -92,12 +92,7 @@ TEST(Obj, IndexedNormalsAreHostedByTheirFirstCorner) {
 }
 
 TEST(Obj, UntouchedFileSavesByteForByte) {
-  const auto folder = test_support::scratch_folder("obj_round_trip");
-  test_support::write_file(folder / "cube.obj", to_bytes(cube_obj));
-  const auto file = ObjFile::load(folder / "cube.obj");
-  EXPECT_EQ(file.serialize(), cube_obj);
-  file.save(folder / "out.obj");
-  EXPECT_EQ(to_text(test_support::read_file(folder / "out.obj")), cube_obj);
+  const auto file = load_and_expect_saved_unchanged<ObjFile>("obj_round_trip", "cube.obj", cube_obj);
   // Values written back unchanged (same bits) keep their spelling: "1.0", "+0.5", "1e0".
   auto same = file;
   same.write_scalar("x", same.read_scalar("x"));
@@ -298,8 +293,7 @@ TEST(ObjErrors, NulByte) {
 }
 
 TEST(ObjErrors, UnreadableFile) {
-  const auto folder = test_support::scratch_folder("obj_unreadable");
-  EXPECT_TRUE(contains_all(message_of<IoError>([&] { (void)ObjFile::load(folder / "missing.obj"); }),
+  EXPECT_TRUE(contains_all(missing_file_message<ObjFile>("obj_unreadable", "missing.obj"),
                            {"missing.obj: cannot open"}));
 }
 

@@ -15,9 +15,9 @@ namespace probedeform::io {
 namespace {
 
 using test_support::contains_all;
+using test_support::load_and_expect_saved_unchanged;
 using test_support::message_of;
-using test_support::to_bytes;
-using test_support::to_text;
+using test_support::missing_file_message;
 
 // A square pyramid as OFF writers make it: comments before and between the sections and
 // after numbers, blank lines, the counts on the keyword's line, spacing of every kind,
@@ -69,12 +69,7 @@ TEST(Off, ReadsVerticesAndFaces) {
 }
 
 TEST(Off, UntouchedFileSavesByteForByte) {
-  const auto folder = test_support::scratch_folder("off_round_trip");
-  test_support::write_file(folder / "pyramid.off", to_bytes(pyramid_off));
-  const auto file = OffFile::load(folder / "pyramid.off");
-  EXPECT_EQ(file.serialize(), pyramid_off);
-  file.save(folder / "out.off");
-  EXPECT_EQ(to_text(test_support::read_file(folder / "out.off")), pyramid_off);
+  const auto file = load_and_expect_saved_unchanged<OffFile>("off_round_trip", "pyramid.off", pyramid_off);
   // Values written back with the same bits keep their spelling ("1.0", "5e-1").
   auto same = file;
   same.write_scalar("x", same.read_scalar("x"));
@@ -229,8 +224,7 @@ TEST(OffErrors, LinesAfterTheLastFace) {
 }
 
 TEST(OffErrors, UnreadableFile) {
-  const auto folder = test_support::scratch_folder("off_unreadable");
-  EXPECT_TRUE(contains_all(message_of<IoError>([&] { (void)OffFile::load(folder / "missing.off"); }),
+  EXPECT_TRUE(contains_all(missing_file_message<OffFile>("off_unreadable", "missing.off"),
                            {"missing.off: cannot open"}));
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Helpers for the io tests: bytes built by hand in a chosen byte order, a scratch folder,
-// and a check that a call throws one exception type with given message pieces.
+// a check that a call throws one exception type with given message pieces, and the
+// byte-for-byte round trip of the text formats.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -14,6 +15,8 @@
 #include <string_view>
 #include <type_traits>
 #include <vector>
+
+#include "util/error.hpp"
 
 namespace probedeform::io::test_support {
 
@@ -113,6 +116,29 @@ inline ::testing::AssertionResult contains_all(const std::string& message,
     }
   }
   return ::testing::AssertionSuccess();
+}
+
+// Writes `text` as `name` into a fresh scratch folder `folder`, loads it with File::load
+// and checks the text formats' promise (io/obj.hpp, io/off.hpp): an untouched file
+// serializes, and saves, byte for byte. Returns the loaded file for further checks.
+template <class File>
+File load_and_expect_saved_unchanged(const std::string& folder, const std::string& name,
+                                     const std::string& text) {
+  const auto path = scratch_folder(folder) / name;
+  write_file(path, to_bytes(text));
+  File file = File::load(path);
+  EXPECT_EQ(file.serialize(), text);
+  const auto saved = path.parent_path() / ("saved_" + name);
+  file.save(saved);
+  EXPECT_EQ(to_text(read_file(saved)), text);
+  return file;
+}
+
+// The IoError message of File::load on `name`, missing from a fresh scratch folder `folder`.
+template <class File>
+std::string missing_file_message(const std::string& folder, const std::string& name) {
+  const auto path = scratch_folder(folder) / name;
+  return message_of<IoError>([&] { (void)File::load(path); });
 }
 
 }  // namespace probedeform::io::test_support
