@@ -11,8 +11,10 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev libopenvdb-tools
   libsuitesparse-dev libtinyobjloader-dev
   # CHOLMOD's supernodal factor runs on BLAS: OpenBLAS instead of the reference one
-  # (Debian's alternatives switch libblas.so.3), about 2x faster on the mesh solve.
-  libopenblas0-pthread
+  # (Debian's alternatives switch libblas.so.3), about 2x faster on the mesh solve. The
+  # serial build: the supernodes of a mesh are too small for BLAS threads to pay, and
+  # idle OpenBLAS threads spin on sched_yield beside TBB's.
+  libopenblas0-serial
 )
 
 missing=()

@@ -229,7 +229,7 @@ int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vec
         const mesh::ArapSolver* solver = deformer->solver();
         std::snprintf(line, sizeof line, "probedeform: stats: mesh: %zu vertices, %zu triangles; precompute %.3f s%s%s",
                       deformer->rest().vertices.size(), deformer->rest().triangles.size(), seconds,
-                      solver ? ", factor of " : "", solver ? std::string(mesh::SparseCholesky::backend_name()).c_str() : "");
+                      solver ? ", factor of " : "", solver ? std::string(mesh::SparseCholesky::backend_name(static_cast<Eigen::Index>(solver->unknowns()))).c_str() : "");
         log << line;
         if (solver) log << " (" << solver->unknowns() << " unknowns, " << solver->nonzeros() << " nonzeros)";
         log << '\n';

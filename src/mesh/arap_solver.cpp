@@ -16,6 +16,7 @@
 #include "math/polar.hpp"
 #include "mesh/sparse_cholesky.hpp"
 #include "util/error.hpp"
+#include "util/huge_page_allocator.hpp"
 
 namespace probedeform::mesh {
 
@@ -38,6 +39,48 @@ void for_each_face(std::size_t count, Body body) {
                     [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t f = range.begin(); f != range.end(); ++f) body(f);
   });
+}
+
+// The sparsity of a #V by #V matrix with an entry for every pair of vertices sharing a
+// triangle (the diagonal included), zero-filled and compressed: built from the triangles
+// directly, which costs a fraction of setFromTriplets on 9 entries per face.
+SparseMatrix mesh_pattern(const TriangleMesh& mesh) {
+  const auto n = static_cast<Eigen::Index>(mesh.vertices.size());
+  std::vector<std::int64_t> start(mesh.vertices.size() + 1, 0);
+  for (const Triangle& t : mesh.triangles) {
+    for (std::uint32_t v : t) start[v + 1] += 3;
+  }
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) start[v + 1] += start[v];
+  HugePageVector<int> rows(static_cast<std::size_t>(start.back()));
+  std::vector<std::int64_t> next(start.begin(), start.end() - 1);
+  for (const Triangle& t : mesh.triangles) {
+    for (std::uint32_t column : t) {
+      for (std::uint32_t row : t) rows[static_cast<std::size_t>(next[column]++)] = static_cast<int>(row);
+    }
+  }
+  // Each column sorted and without repeats, packed to the front of its run.
+  SparseMatrix pattern(n, n);
+  std::vector<int> outer(mesh.vertices.size() + 1, 0);
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    const auto first = rows.begin() + start[v], last = rows.begin() + start[v + 1];
+    std::sort(first, last);
+    outer[v + 1] = outer[v] + static_cast<int>(std::unique(first, last) - first);
+  }
+  pattern.resizeNonZeros(outer.back());
+  std::copy(outer.begin(), outer.end(), pattern.outerIndexPtr());
+  for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+    std::copy_n(rows.begin() + start[v], outer[v + 1] - outer[v], pattern.innerIndexPtr() + outer[v]);
+  }
+  std::fill_n(pattern.valuePtr(), outer.back(), 0.0);
+  return pattern;
+}
+
+// A stored entry of `matrix` (compressed, column-major): found by binary search in its column.
+double& coefficient(SparseMatrix& matrix, std::uint32_t row, std::uint32_t column) {
+  const int* first = matrix.innerIndexPtr() + matrix.outerIndexPtr()[column];
+  const int* last = matrix.innerIndexPtr() + matrix.outerIndexPtr()[column + 1];
+  const int* at = std::lower_bound(first, last, static_cast<int>(row));
+  return matrix.valuePtr()[at - matrix.innerIndexPtr()];
 }
 
 // A stiffness of 0 would leave a face's ghost vertex undetermined (and a component of
@@ -80,7 +123,7 @@ struct ArapSolver::State {
   TriangleMesh rest;
   ArapSetup setup;
   MeshRepair repair;
-  std::vector<FaceTerm> faces;            // per welded triangle
+  HugePageVector<FaceTerm> faces;         // per welded triangle
   std::vector<ConstraintTerm> constraints;
   std::vector<bool> constrained_vertex;   // per welded vertex
   std::vector<bool> constrained_face;     // per input triangle
@@ -93,8 +136,8 @@ struct ArapSolver::State {
   std::size_t factor_count = 0;
   // Per frame, sized once.
   Eigen::MatrixXd rhs;                    // unknowns x 3: G, then the solution
-  std::vector<Mat3> targets;              // per welded face, this iteration's Â
-  std::vector<Mat3> stretches;            // per welded face, S(Â) of the blend (refinement)
+  HugePageVector<Mat3> targets;           // per welded face, this iteration's Â
+  HugePageVector<Mat3> stretches;         // per welded face, S(Â) of the blend (refinement)
   std::vector<Mat3> maps;                 // per input triangle, B̂ of the last solve
 
   std::size_t unknowns() const { return repair.welded.vertices.size(); }
@@ -114,7 +157,7 @@ void ArapSolver::State::build_faces() {
   Eigen::Matrix<double, 3, 4> d;  // rows: v2 - v1, v3 - v1, g - v1
   d << -1, 1, 0, 0, -1, 0, 1, 0, -1, 0, 0, 1;
   faces.resize(mesh.triangles.size());
-  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+  for_each_face(faces.size(), [&](std::size_t f) {
     const Triangle& t = mesh.triangles[f];
     const Vec3 normal2a = area_vector(mesh, t);  // |.| = 2 area
     const double twice_area = normal2a.norm();
@@ -127,22 +170,19 @@ void ArapSolver::State::build_faces() {
     const Vec3 mu = m.col(3).normalized();
     const double stiffness =
         setup.face_stiffness.empty() ? 1.0 : setup.face_stiffness[repair.source_triangle[f]];
-    faces[f].vertices = t;
-    faces[f].mu = mu;
-    faces[f].p = (Mat3::Identity() - mu * mu.transpose()) * m.leftCols<3>();
-    faces[f].weight = std::max(stiffness, kSmallestStiffness) * 0.5 * twice_area / mean_area;
-  }
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(9 * faces.size());
+    FaceTerm& face = faces[f];
+    face.vertices = t;
+    face.mu = mu;
+    face.p = (Mat3::Identity() - mu * mu.transpose()) * m.leftCols<3>();
+    face.weight = std::max(stiffness, kSmallestStiffness) * 0.5 * twice_area / mean_area;
+  });
+  face_part = mesh_pattern(mesh);
   for (const FaceTerm& face : faces) {
     const Mat3 block = face.weight * face.p.transpose() * face.p;
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) triplets.emplace_back(face.vertices[a], face.vertices[b], block(a, b));
+    for (int b = 0; b < 3; ++b) {
+      for (int a = 0; a < 3; ++a) coefficient(face_part, face.vertices[a], face.vertices[b]) += block(a, b);
     }
   }
-  const auto n = static_cast<Eigen::Index>(unknowns());
-  face_part.resize(n, n);
-  face_part.setFromTriplets(triplets.begin(), triplets.end());
 }
 
 void ArapSolver::State::build_constraints() {
@@ -224,7 +264,7 @@ void ArapSolver::State::build_constraints() {
 void ArapSolver::State::factor_h() {
   if (unknowns() == 0) return;  // no usable face: nothing to solve
   h = face_part;  // every unknown is in a face, so the diagonal is stored already
-  for (const ConstraintTerm& term : constraints) h.coeffRef(term.vertex, term.vertex) += term.weight;
+  for (const ConstraintTerm& term : constraints) coefficient(h, term.vertex, term.vertex) += term.weight;
   factor.reset();
   try {
     factor.emplace(h);

@@ -1,8 +1,10 @@
 #pragma once
-// A sparse symmetric positive definite factorisation: CHOLMOD (SuiteSparse) through
-// Eigen's CholmodSupport where the build found it, else Eigen's SimplicialLDLT. Factored
+// A sparse symmetric positive definite factorisation: CHOLMOD's supernodal LL^T
+// (SuiteSparse, through Eigen's CholmodSupport) for large systems where the build found
+// it, Eigen's SimplicialLDLT for small ones (faster there) and without CHOLMOD. Factored
 // once, then solved for as many right-hand sides as needed; the factor is never copied.
 #include <memory>
+#include <string>
 #include <string_view>
 
 #include <Eigen/SparseCore>
@@ -24,8 +26,11 @@ class SparseCholesky {
   // x = A^-1 b for every column of b, in place (b: size() rows, any columns).
   void solve_in_place(Eigen::MatrixXd& b) const;
 
-  // "cholmod supernodal" or "eigen simplicial ldlt": for --stats and benchmarks.
-  static std::string_view backend_name();
+  // "cholmod supernodal" or "eigen simplicial ldlt": which one factors a system of
+  // `unknowns`, for --stats and benchmarks.
+  static std::string_view backend_name(Eigen::Index unknowns);
+  // Which back-end factors which sizes, in words.
+  static std::string backends();
 
  private:
   struct Factor;
