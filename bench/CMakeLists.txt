@@ -26,3 +26,29 @@ target_link_libraries(bench_gpu_deform PRIVATE probedeform_gpu probedeform_defor
 add_executable(make_vdb_cache make_vdb_cache.cpp)
 target_link_libraries(make_vdb_cache PRIVATE probedeform_deform OpenVDB::openvdb CLI11::CLI11
   nlohmann_json::nlohmann_json probedeform_warnings)
+
+# The mesh deformer against mesh size (bench/arap_bench.sh runs both and joins them): ours
+# (mesh::ArapSolver: factor, face targets, solve with 1 and 5 iterations) and CGAL's
+# Surface_mesh_deformation (preprocess, one iteration), on assets/tentacle.ply subdivided
+# to 10k .. 200k vertices (bench/mesh_subdivision.hpp) and posed by tentacle_swirl.json.
+#
+#   cmake --build build --target bench_arap bench_cgal_arap
+#   bash bench/arap_bench.sh build
+add_executable(bench_arap arap_bench.cpp)
+target_link_libraries(bench_arap PRIVATE probedeform_mesh probedeform_io CLI11::CLI11
+  probedeform_warnings)
+target_compile_definitions(bench_arap PRIVATE PROBEDEFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Built only where Debian's libcgal-dev (header-only CGAL 5) and its Eigen support are found.
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  include(CGAL_Eigen3_support)
+endif()
+if(TARGET CGAL::Eigen3_support)
+  add_executable(bench_cgal_arap cgal_arap_bench.cpp)
+  target_link_libraries(bench_cgal_arap PRIVATE probedeform_rig probedeform_io CGAL::CGAL
+    CGAL::Eigen3_support CLI11::CLI11 probedeform_warnings)
+  target_compile_definitions(bench_cgal_arap PRIVATE PROBEDEFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+else()
+  message(STATUS "bench: CGAL (with Eigen support) not found: bench_cgal_arap not built")
+endif()

@@ -19,7 +19,6 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
-#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -34,6 +33,7 @@
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointCount.h>
 
+#include "bench_program.hpp"
 #include "bench_scene.hpp"
 #include "math/probe.hpp"
 
@@ -241,10 +241,5 @@ int run(int argc, char** argv) {
 }  // namespace probedeform::bench
 
 int main(int argc, char** argv) {
-  try {
-    return probedeform::bench::run(argc, argv);
-  } catch (const std::exception& error) {
-    std::fprintf(stderr, "make_vdb_cache: error: %s\n", error.what());
-    return 1;
-  }
+  return probedeform::bench::run_main("make_vdb_cache", probedeform::bench::run, argc, argv);
 }
