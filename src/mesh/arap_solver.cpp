@@ -1,8 +1,8 @@
 #include "mesh/arap_solver.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <optional>

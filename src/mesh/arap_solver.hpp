@@ -65,7 +65,8 @@ class ArapSolver {
   // constrained vertex aims at R(B̂_τ) S(Â_τ) (rotation of the last solution, stretch of
   // its target). `deformed` gets every vertex; a vertex in no usable face keeps what the
   // caller put there (see unsolved_vertices()). The energy after each iteration is
-  // appended to `energies` if given. Allocates nothing that grows with H.
+  // appended to `energies` if given. Allocates nothing that grows with the factor (the
+  // back-end's #V by 3 solution buffer only).
   void solve(std::span<const Mat3> face_targets, std::span<const Affine> probe_maps, int iterations,
              std::span<Vec3> deformed, std::vector<double>* energies = nullptr);
 
