@@ -88,8 +88,10 @@ TEST(MeshDeform, ArapOnThePillarIsTheLibrarySolveWithTheFacesKept) {
 
   const Rig rig = load_rig(asset("rigs/pillar_twist.json"));
   const mesh::TriangleMesh rest = triangles_of(input);
-  mesh::MeshDeformer deformer(rest, rig, {},
-                              {.iterations = 3, .face_stiffness = mesh::stiffness_from_vertices(rest, input.read_scalar("stiffness"))});
+  mesh::MeshDeformSettings settings;
+  settings.iterations = 3;
+  settings.face_stiffness = mesh::stiffness_from_vertices(rest, input.read_scalar("stiffness"));
+  mesh::MeshDeformer deformer(rest, rig, {}, settings);
   mesh::MeshFrame frame;
   deformer.deform(make_mesh_deform_frame(rig, 1.0), frame);
   const auto x = output.read_scalar("x"), y = output.read_scalar("y"), z = output.read_scalar("z");

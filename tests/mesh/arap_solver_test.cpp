@@ -36,17 +36,19 @@ Rig rig_of(std::vector<ProbeSpec> probes) {
   return rig;
 }
 
+// Settings for `iterations` solves, with the energies reported.
+MeshDeformSettings solve_settings(int iterations) {
+  MeshDeformSettings settings;
+  settings.iterations = iterations;
+  settings.report_energies = true;
+  return settings;
+}
+
 MeshFrame deform_mesh(const TriangleMesh& mesh, const Rig& rig, MeshDeformSettings settings = {}) {
   MeshDeformer deformer(mesh, rig, {}, std::move(settings));
   MeshFrame out;
   deformer.deform(make_mesh_deform_frame(rig, 1.0), out);
   return out;
-}
-
-double largest_coordinate(const TriangleMesh& mesh) {
-  double largest = 0.0;
-  for (const Vec3& v : mesh.vertices) largest = std::max(largest, v.cwiseAbs().maxCoeff());
-  return largest;
 }
 
 // One probe: every face's target is the probe's linear part and A v satisfies every
@@ -62,7 +64,7 @@ TEST(ArapSolver, OneProbeReproducesAnyAffineMapOnTheWholeMesh) {
     const Mat4 rest = make_affine(Mat3::Identity(), Vec3(0.3, -0.2, 0.9));
     const Rig rig = rig_of({probe_at(rest, a * rest, 0.8)});
     for (int iterations : {1, 4}) {
-      const MeshFrame out = deform_mesh(sphere, rig, {.iterations = iterations, .report_energies = true});
+      const MeshFrame out = deform_mesh(sphere, rig, solve_settings(iterations));
       for (std::size_t v = 0; v < sphere.vertices.size(); ++v) {
         const Vec3 expected = linear_part(a) * sphere.vertices[v] + translation_part(a);
         EXPECT_LT((out.positions[v] - expected).norm(), 1e-9) << "trial " << trial << " vertex " << v;
@@ -85,7 +87,7 @@ TEST(ArapSolver, AllProbesMovedByOneRigidMotionMoveTheMeshRigidly) {
       probes.push_back(probe_at(rest, g * rest, 0.9));
     }
     const Rig rig = rig_of(probes);
-    const MeshFrame out = deform_mesh(mesh, rig, {.iterations = 3});
+    const MeshFrame out = deform_mesh(mesh, rig, solve_settings(3));
     for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
       const Vec3 expected = linear_part(g) * mesh.vertices[v] + translation_part(g);
       EXPECT_LT((out.positions[v] - expected).norm(), 1e-9) << "trial " << trial << " vertex " << v;
@@ -108,7 +110,7 @@ TEST(ArapSolver, TheEnergyNeverRisesFromOneIterationToTheNext) {
     turning.radius = 1.6;
     turning.constraint_radius = 0.8;
     const Rig rig = rig_of({fixed, turning});
-    const MeshFrame out = deform_mesh(plate, rig, {.iterations = 8, .report_energies = true});
+    const MeshFrame out = deform_mesh(plate, rig, solve_settings(8));
     ASSERT_EQ(out.energies.size(), 8u);
     for (std::size_t k = 1; k < out.energies.size(); ++k) {
       EXPECT_LE(out.energies[k], out.energies[k - 1] * (1 + 1e-12)) << degrees << "°, iteration " << k + 1;
@@ -128,7 +130,7 @@ TEST(ArapSolver, TheEnergyNeverRisesOnRandomRigs) {
       const Mat4 rest = make_affine(random.rotation(), random.unit_vector());
       probes.push_back(probe_at(rest, random.pose_of(rest, 2.5), 0.5));
     }
-    const MeshFrame out = deform_mesh(sphere, rig_of(probes), {.iterations = 10, .report_energies = true});
+    const MeshFrame out = deform_mesh(sphere, rig_of(probes), solve_settings(10));
     for (std::size_t k = 1; k < out.energies.size(); ++k) {
       EXPECT_LE(out.energies[k], out.energies[k - 1] * (1 + 1e-12)) << "trial " << trial << ", iteration " << k + 1;
     }
@@ -206,7 +208,7 @@ TEST(ArapSolver, BrokenMeshesGiveFiniteOutputAndCountTheirDefects) {
   const Mat4 turn = make_affine(Eigen::AngleAxisd(1.0, Vec3::UnitX()).toRotationMatrix(), Vec3(0, 0.2, 0));
   const Mat4 rest2 = make_affine(Mat3::Identity(), Vec3(1, 1, 0));
   const Rig rig = rig_of({probe_at(rest, turn * rest, 0.4), probe_at(rest2, rest2, 0.4)});
-  MeshDeformer deformer(mesh, rig, {}, {.iterations = 3});
+  MeshDeformer deformer(mesh, rig, {}, solve_settings(3));
   const MeshRepair& repair = deformer.repair();
   EXPECT_EQ(repair.degenerate_triangles, 2u);
   EXPECT_EQ(repair.duplicate_vertices, 5u);
