@@ -15,6 +15,7 @@ packages=(
   # serial build: the supernodes of a mesh are too small for BLAS threads to pay, and
   # idle OpenBLAS threads spin on sched_yield beside TBB's.
   libopenblas0-serial
+  libpng-dev libstb-dev
 )
 
 missing=()
