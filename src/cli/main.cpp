@@ -13,6 +13,7 @@
 #include "cli/deform_command.hpp"
 #include "cli/devices_command.hpp"
 #include "cli/info_command.hpp"
+#include "cli/render_command.hpp"
 #include "util/error.hpp"
 
 namespace {
@@ -111,6 +112,35 @@ int main(int argc, char** argv) {
   bench_command->add_option("--repeats", bench.repeats, "Timed runs (the best is reported)")->capture_default_str();
   bench_command->add_flag("--json", bench.json, "Machine-readable output");
 
+  RenderOptions render_options;
+  auto* render_command = app.add_subcommand("render", "Draw INPUT (deformed by RIG, with its probes) into a PNG picture");
+  render_command->add_option("input", render_options.input, "Input points or mesh (.ply, .xyz, .vdb, .obj, .off)")->required();
+  render_command->add_option("-o,--output", render_options.output, "Output picture (.png)")->required();
+  render_command->add_option("--rig", render_options.rig,
+                             "Rig file: deform INPUT before drawing, and draw each probe's axes (red, green, blue) "
+                             "thin at its rest frame and thick at its posed frame");
+  render_command->add_option("--frame", render_options.frame, "--rig: frame to evaluate the rig at (default 1; fractional allowed)");
+  render_command->add_option("--camera", render_options.camera,
+                             "FX,FY,FZ,AX,AY,AZ,UX,UY,UZ,FOV: eye, target, up, vertical field of view in degrees "
+                             "(default: framed on the drawn geometry and the probes)");
+  render_command->add_option("--size", render_options.size, "WxH of the picture, or of each panel, 16 to 8192 (default 640x480)");
+  render_command->add_option("--background", render_options.background, "white (default) or dark");
+  render_command->add_option("--color", render_options.color,
+                             "Colour by: weight:NAME (the weight of probe NAME), displacement (|x' - x|), energy "
+                             "(ARAP energy per face, --arap), stiffness, attribute:NAME (any scalar attribute); "
+                             "with a colour bar, and the range on stderr");
+  render_command->add_option("--compare-blends", render_options.compare_blends,
+                             "LIST of blend modes, e.g. lie,quat,linear: one titled panel per mode, side by side, "
+                             "with one camera");
+  render_command->add_option("--blend", render_options.blend, "--rig: blend mode override: lie, lie-origin, se3, log3, log4, quat, dq, linear");
+  render_command->add_option("--weights", render_options.weights, "--rig: weight falloff override: inverse, cutoff, curve, harmonic (meshes)");
+  render_command->add_flag("--arap", render_options.arap, "--rig on a mesh: deform with the as-rigid-as-possible solve");
+  render_command->add_option("--iterations", render_options.iterations, "--arap: solves per frame (default 1)");
+  render_command->add_option("--stiffness", render_options.stiffness,
+                             "--arap: face stiffness from this face or vertex attribute (also what --color stiffness shows)");
+  render_command->add_option("--point-size", render_options.point_size,
+                             "Splat radius in pixels (default: a few pixels, smaller for many points)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -128,6 +158,7 @@ int main(int argc, char** argv) {
       deform.progress = isatty(STDERR_FILENO) != 0;
       return run_deform(deform, std::cerr);
     }
+    if (*render_command) return run_render(render_options, std::cerr);
     if (*info_command) return run_info(info_file, info_json, std::cout);
     if (*convert_command) return run_convert(convert, std::cerr);
     if (*compare_command) return run_compare(compare_a, compare_b, tolerance, compare_json, std::cout);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cli/file_mesh.hpp"
 #include "cli/point_attributes.hpp"
 #include "cli/point_files.hpp"
 #include "cli/run_summary.hpp"
@@ -20,33 +21,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// A file's polygons fanned into triangles (v0 v1 v2, v0 v2 v3, ...), with each
-// triangle's polygon, so that per-face attributes reach the triangles.
-struct FileMesh {
-  mesh::TriangleMesh mesh;
-  std::vector<std::size_t> polygon_of;
-};
-
+// The mesh of a file that must be one.
 FileMesh mesh_of(const io::PointFile& file, const std::string& path) {
-  const io::Polygons polygons = file.polygons();
-  if (polygons.size() == 0) {
+  if (file.polygons().size() == 0) {
     throw InputError(path + ": no faces: the mesh deformer needs a mesh (.ply with faces, .obj, .off)");
   }
-  FileMesh result;
-  const std::vector<double> xyz = file.read_vec3(kPositionNames);
-  result.mesh.vertices.resize(xyz.size() / 3);
-  for (std::size_t v = 0; v < result.mesh.vertices.size(); ++v) {
-    result.mesh.vertices[v] = Vec3(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2]);
-  }
-  for (std::size_t p = 0; p < polygons.size(); ++p) {
-    const std::uint32_t* corner = polygons.indices.data() + polygons.offsets[p];
-    // A polygon of fewer than three corners has no triangle (a PLY "face" may say so).
-    for (std::size_t k = 2; k < polygons.corners(p); ++k) {
-      result.mesh.triangles.push_back({corner[0], corner[k - 1], corner[k]});
-      result.polygon_of.push_back(p);
-    }
-  }
-  return result;
+  return file_mesh(file, file.read_vec3(kPositionNames));
 }
 
 std::vector<Vec3> positions_of(const std::string& path) {
