@@ -25,4 +25,9 @@ $probedeform deform assets/rigs/pillar_twist.json assets/pillar.ply -o out/pilla
   --arap --iterations 5 --stiffness stiffness --stats
 $probedeform deform assets/rigs/tentacle_swirl.json assets/tentacle.ply -o 'out/tentacle_swirl_arap.####.ply' \
   --frames 1-48 --arap --weights harmonic
-echo "done: the deformed assets are in out/"
+# Pictures: the swirl with three blends side by side (Figure 2), the ARAP pillar.
+$probedeform render assets/tentacle.ply --rig assets/rigs/tentacle_swirl.json --frame 48 \
+  --compare-blends lie,quat,linear -o out/tentacle_swirl.png
+$probedeform render assets/pillar.ply --rig assets/rigs/pillar_twist.json --arap --iterations 5 \
+  --stiffness stiffness --color displacement -o out/pillar_twist_arap.png
+echo "done: the deformed assets and their pictures are in out/"
