@@ -10,6 +10,15 @@ add_executable(bench_cpu_deform cpu_deform.cpp)
 target_link_libraries(bench_cpu_deform PRIVATE probedeform_deform benchmark::benchmark
   probedeform_warnings)
 
+# ns per call of every public function of src/math, the weights per falloff and blend()
+# per mode at 1, 8, 64 and 512 probes, and deform_points per mode on 100k points at the
+# same probe counts (issue 6, item 1). About 25 s on 2 cores.
+#
+#   build/bench/bench_math --benchmark_filter='blend/|point_weights/'
+add_executable(bench_math math_functions.cpp)
+target_link_libraries(bench_math PRIVATE probedeform_deform benchmark::benchmark
+  probedeform_warnings)
+
 # The Vulkan backend beside the CPU: 10M points, 8 probes, every blend mode; upload,
 # dispatch and download reported apart.
 #

@@ -25,9 +25,12 @@
 // the first dispatch of a pipeline compiles it (40-210 ms on lavapipe).
 //
 // Names: gpu/<mode>, cpu/<mode>; gpu/lie+all and cpu/lie+all add a mask, one vector and one
-// normal attribute. Memory: the scene is about 0.8 GB (positions, mask, vector, normal), each
+// normal attribute. gpu/<mode>/probes:<M> (issue 6): the first kProbeRowPoints points with
+// M = 1, 8, 64, 512 probes (the first M of the same seeded draw), for the dispatch's cost
+// against the probe count: read dispatch_points_per_second. Memory: the scene is about 0.8 GB (positions, mask, vector, normal), each
 // row adds 240 MB of output (and 480 MB of attribute copies for lie+all).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -55,6 +58,12 @@ constexpr int kProbes = 8;
 // The warm-up deforms this many points: enough for one full dispatch, few enough not to
 // double the run's length at a slow shader's speed.
 constexpr std::size_t kWarmUpPoints = 65'536;
+// The gpu/<mode>/probes:<M> rows: their probe counts, and how many of the scene's points they
+// deform: as many as bench_math's deform_points rows (the CPU at the same counts), and few
+// enough for lavapipe past the shader's 32 unrolled probes (a loop there: about 0.1M points/s
+// at 512 probes, so about a second per deform).
+constexpr std::array<int, 4> kProbeCounts = {1, 8, 64, 512};
+constexpr std::size_t kProbeRowPoints = 100'000;
 
 // The aims of issue 3 that the summary checks.
 constexpr double kAimSpeedUpOverCpu = 3.0;            // gpu/lie against cpu/lie
@@ -195,6 +204,35 @@ void gpu_deform(benchmark::State& state, std::string name, BlendMode mode, bool 
   state.SetLabel(deformer.device_name());
 }
 
+// The gpu/<mode>/probes:<M> rows: `probe_count` probes on the first kProbeRowPoints points.
+void gpu_probes(benchmark::State& state, BlendMode mode, int probe_count) {
+  gpu::Result<gpu::GpuDeformer>& created = device();
+  if (!created) {
+    state.SkipWithError(("no Vulkan device: " + created.reason()).c_str());
+    return;
+  }
+  gpu::GpuDeformer& deformer = created.value();
+  const DeformFrame frame = bench::make_frame(bench::make_scene(0, probe_count, false), mode);
+  RowBuffers buffers(false);
+  const PointBuffers points = first_points(buffers.points, kProbeRowPoints);
+  deformer.deform_points(frame, first_points(points, kWarmUpPoints));  // compiles the pipeline
+  deformer.reset_timings();
+  for (auto _ : state) {
+    deformer.deform_points(frame, points);
+    benchmark::DoNotOptimize(buffers.out.data());
+    benchmark::ClobberMemory();
+  }
+  const double iterations = static_cast<double>(state.iterations());
+  state.SetItemsProcessed(static_cast<std::int64_t>(iterations) *
+                          static_cast<std::int64_t>(kProbeRowPoints));
+  const gpu::GpuTimings& t = deformer.timings();
+  state.counters["dispatch_seconds"] = t.dispatch / iterations;
+  if (t.dispatch > 0.0) {
+    state.counters["dispatch_points_per_second"] = static_cast<double>(t.points) / t.dispatch;
+  }
+  state.SetLabel(deformer.device_name());
+}
+
 void cpu_deform(benchmark::State& state, std::string name, BlendMode mode, bool every_feature) {
   const DeformFrame frame = bench::make_frame(scene(), mode);
   RowBuffers buffers(every_feature);
@@ -225,6 +263,15 @@ void register_benchmarks() {
       add(backend, function, std::string(blend_mode_name(mode)), mode, false);
     }
     add(backend, function, "lie+all", BlendMode::Lie, true);
+  }
+  for (const BlendMode mode : all_blend_modes()) {
+    for (const int m : kProbeCounts) {
+      const std::string name =
+          "gpu/" + std::string(blend_mode_name(mode)) + "/probes:" + std::to_string(m);
+      benchmark::RegisterBenchmark(name.c_str(), gpu_probes, mode, m)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
   }
 }
 
