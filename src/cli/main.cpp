@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   deform_command->add_option("--frames", deform.frames, "Frame range A-B of a sequence")->excludes(frame_option);
   deform_command->add_option("--blend", deform.blend, "Blend mode: lie, lie-origin, se3, log3, log4, quat, dq, linear");
   deform_command->add_option("--weights", deform.weights,
-                             "Weight falloff: inverse, cutoff, curve (inverse touches every probe: use cutoff for large rigs)");
+                             "Weight falloff: inverse, cutoff, curve, harmonic (meshes) (inverse touches every probe: use cutoff for large rigs)");
   deform_command->add_flag("--arap", deform.arap,
                            "Mesh-based as-rigid-as-possible deformer (meshes; on the CPU): keeps detail and volume");
   deform_command->add_option("--iterations", deform.iterations,
