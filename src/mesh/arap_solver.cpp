@@ -159,13 +159,8 @@ void ArapSolver::State::build_faces() {
   faces.resize(mesh.triangles.size());
   for_each_face(faces.size(), [&](std::size_t f) {
     const Triangle& t = mesh.triangles[f];
-    const Vec3 normal2a = area_vector(mesh, t);  // |.| = 2 area
-    const double twice_area = normal2a.norm();
-    const Vec3 ghost = centroid(mesh, t) + normal2a / twice_area * std::sqrt(twice_area);
-    Mat3 e;
-    e.col(0) = mesh.vertices[t[1]] - mesh.vertices[t[0]];
-    e.col(1) = mesh.vertices[t[2]] - mesh.vertices[t[0]];
-    e.col(2) = ghost - mesh.vertices[t[0]];
+    const double twice_area = area_vector(mesh, t).norm();
+    const Mat3 e = tetrahedron_edges(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
     const Eigen::Matrix<double, 3, 4> m = e.inverse().transpose() * d;
     const Vec3 mu = m.col(3).normalized();
     const double stiffness =

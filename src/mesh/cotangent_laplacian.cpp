@@ -7,21 +7,6 @@
 
 namespace probedeform::mesh {
 
-namespace {
-
-// The same test as mesh_repair's: area below 1e-12 of the longest edge squared (or a
-// repeated index, or a non-finite position) is "zero area". Past it the cotangents grow
-// like longest² / area and would swamp the matrix with rounding.
-bool zero_area(const Vec3& a, const Vec3& b, const Vec3& c, double double_area) {
-  const double longest =
-      std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-  // Written so that NaN or infinite positions count as zero area too.
-  return !(std::isfinite(longest) && std::isfinite(double_area) &&
-           0.5 * double_area > 1e-12 * longest);
-}
-
-}  // namespace
-
 SparseMatrix cotangent_laplacian(const TriangleMesh& mesh, const LaplacianOptions& options) {
   const auto n = static_cast<Eigen::Index>(mesh.vertices.size());
   // The matrix's own index type: 16-byte triplets, half the memory traffic of 24-byte
@@ -40,7 +25,9 @@ SparseMatrix cotangent_laplacian(const TriangleMesh& mesh, const LaplacianOption
     const Vec3& p1 = mesh.vertices[t[1]];
     const Vec3& p2 = mesh.vertices[t[2]];
     const double double_area = (p1 - p0).cross(p2 - p0).norm();
-    if (zero_area(p0, p1, p2, double_area)) continue;
+    // mesh_repair's test: past it the cotangents grow like longest² / area and would
+    // swamp the matrix with rounding.
+    if (degenerate_triangle(p0, p1, p2)) continue;
     // Corner k's cotangent, cos/sin = (u·w) / |u x w| with u, w its two edges; every
     // corner's |u x w| is twice the area. It weighs the edge opposite corner k.
     for (int k = 0; k < 3; ++k) {

@@ -13,18 +13,10 @@ namespace probedeform::mesh {
 
 namespace {
 
-// [v1 - v0, v2 - v0, g - v0] with the ghost g = centroid + n̂ sqrt(2 area), or nothing for
-// a degenerate triangle.
+// The tetrahedron's edge matrix, or nothing for a degenerate triangle.
 std::optional<Mat3> edge_matrix(const Vec3& v0, const Vec3& v1, const Vec3& v2) {
-  const Vec3 normal2a = (v1 - v0).cross(v2 - v0);
-  const double twice_area = normal2a.norm();
-  const double longest = std::max({(v1 - v0).squaredNorm(), (v2 - v1).squaredNorm(), (v0 - v2).squaredNorm()});
-  if (!(twice_area > 2e-12 * longest)) return std::nullopt;
-  Mat3 e;
-  e.col(0) = v1 - v0;
-  e.col(1) = v2 - v0;
-  e.col(2) = (v0 + v1 + v2) / 3.0 + normal2a / twice_area * std::sqrt(twice_area) - v0;
-  return e;
+  if (degenerate_triangle(v0, v1, v2)) return std::nullopt;
+  return tetrahedron_edges(v0, v1, v2);
 }
 
 }  // namespace

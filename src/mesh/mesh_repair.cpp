@@ -46,13 +46,7 @@ std::vector<std::uint32_t> weld_targets(const TriangleMesh& mesh, std::size_t& d
 
 bool degenerate(const TriangleMesh& mesh, const Triangle& t) {
   if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return true;
-  const Vec3& a = mesh.vertices[t[0]];
-  const Vec3& b = mesh.vertices[t[1]];
-  const Vec3& c = mesh.vertices[t[2]];
-  const double longest = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-  const double area = 0.5 * (b - a).cross(c - a).norm();
-  // Written so that NaN or infinite positions count as degenerate too.
-  return !(std::isfinite(longest) && area > 1e-12 * longest);
+  return degenerate_triangle(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
 }
 
 std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t v) {
