@@ -42,40 +42,6 @@ void check_supported(const DeformOptions& options) {
   (void)position_codec_option(options.position_codec, options.output);
 }
 
-// What the deformer transforms in one file, by name; the values are read batch by batch.
-struct FilePlan {
-  std::optional<std::string> mask;
-  std::vector<AttributeTriple> vectors;
-  std::optional<std::size_t> velocity;  // index into vectors of `v`
-  std::optional<AttributeTriple> normals;
-};
-
-FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOptions& options, const std::string& path) {
-  FilePlan plan;
-  if (rig.weights.mask) {
-    if (!file.has_attribute(*rig.weights.mask)) {
-      throw InputError(path + ": the rig's weights.mask names attribute '" + *rig.weights.mask +
-                       "', which this file does not have");
-    }
-    plan.mask = *rig.weights.mask;
-  }
-  for (const std::string& prefix : options.vectors) {
-    const auto names = find_vector(file, prefix);
-    if (!names) {
-      const bool asked = prefix != "v";  // `v` is only looked for; other prefixes were asked for
-      if (asked) throw InputError(path + ": --vector " + prefix + ": no attributes " + prefix + "x " + prefix + "y " + prefix + "z");
-      continue;
-    }
-    if (prefix == "v") plan.velocity = plan.vectors.size();
-    plan.vectors.push_back(*names);
-  }
-  if (options.velocity_from_motion && !plan.velocity) {
-    throw InputError(path + ": --velocity-from-motion needs a velocity attribute (vx vy vz)");
-  }
-  plan.normals = find_normals(file);
-  return plan;
-}
-
 // One batch of points: its rest positions and the attributes the deformer changes.
 // Its buffers are reused from batch to batch.
 struct Batch {

@@ -59,4 +59,30 @@ std::vector<FrameJob> plan_frames(const DeformOptions& options) {
   return jobs;
 }
 
+FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOptions& options, const std::string& path) {
+  FilePlan plan;
+  if (rig.weights.mask) {
+    if (!file.has_attribute(*rig.weights.mask)) {
+      throw InputError(path + ": the rig's weights.mask names attribute '" + *rig.weights.mask +
+                       "', which this file does not have");
+    }
+    plan.mask = *rig.weights.mask;
+  }
+  for (const std::string& prefix : options.vectors) {
+    const auto names = find_vector(file, prefix);
+    if (!names) {
+      const bool asked = prefix != "v";  // `v` is only looked for; other prefixes were asked for
+      if (asked) throw InputError(path + ": --vector " + prefix + ": no attributes " + prefix + "x " + prefix + "y " + prefix + "z");
+      continue;
+    }
+    if (prefix == "v") plan.velocity = plan.vectors.size();
+    plan.vectors.push_back(*names);
+  }
+  if (options.velocity_from_motion && !plan.velocity) {
+    throw InputError(path + ": --velocity-from-motion needs a velocity attribute (vx vy vz)");
+  }
+  plan.normals = find_normals(file);
+  return plan;
+}
+
 }  // namespace probedeform

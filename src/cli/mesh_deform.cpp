@@ -104,7 +104,7 @@ std::string energies_line(double frame, const std::vector<double>& energies) {
 }
 
 // Positions, vectors (J v), normals (J^-T n) and index-shared normals of one frame.
-void write_frame(io::PointFile& file, const mesh::MeshFrame& frame, const std::vector<AttributeTriple>& vectors,
+void write_frame(io::PointFile& file, const mesh::MeshFrame& frame, const FilePlan& plan,
                  const std::optional<std::vector<Vec3>>& motion) {
   const std::size_t n = frame.positions.size();
   std::vector<double> xyz(3 * n);
@@ -112,16 +112,17 @@ void write_frame(io::PointFile& file, const mesh::MeshFrame& frame, const std::v
     for (int c = 0; c < 3; ++c) xyz[3 * v + c] = frame.positions[v][c];
   }
   file.write_vec3(kPositionNames, xyz);
-  for (std::size_t k = 0; k < vectors.size(); ++k) {
-    std::vector<double> values = file.read_vec3(vectors[k]);
+  for (std::size_t k = 0; k < plan.vectors.size(); ++k) {
+    std::vector<double> values = file.read_vec3(plan.vectors[k]);
+    const bool velocity = motion && plan.velocity == k;
     for (std::size_t v = 0; v < n; ++v) {
       Eigen::Map<Vec3> value(&values[3 * v]);
       value = frame.vertex_linear[v] * value;
-      if (k == 0 && motion) value += (*motion)[v];
+      if (velocity) value += (*motion)[v];
     }
-    file.write_vec3(vectors[k], values);
+    file.write_vec3(plan.vectors[k], values);
   }
-  if (const auto normals = find_normals(file)) {
+  if (const auto& normals = plan.normals) {
     std::vector<double> values = file.read_vec3(*normals);
     for (std::size_t v = 0; v < n; ++v) {
       Eigen::Map<Vec3> value(&values[3 * v]);
@@ -176,29 +177,11 @@ int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vec
     std::unique_ptr<io::PointFile> file = open_point_file(job.input);
     progress.start_frame(job.frame, file->point_count());
     FileMesh file_mesh = mesh_of(*file, job.input);
-    std::vector<AttributeTriple> vectors;
-    for (const std::string& prefix : options.vectors) {
-      if (const auto names = find_vector(*file, prefix)) {
-        vectors.push_back(*names);
-      } else if (prefix != "v") {
-        throw InputError(job.input + ": --vector " + prefix + ": no attributes " + prefix + "x " + prefix + "y " + prefix + "z");
-      }
-    }
-    const bool has_velocity = !vectors.empty() && vectors.front()[0] == "vx";
-    if (options.velocity_from_motion && !has_velocity) {
-      throw InputError(job.input + ": --velocity-from-motion needs a velocity attribute (vx vy vz)");
-    }
+    const FilePlan plan = plan_file(*file, rig, options, job.input);
     // A new rest mesh (the first, or a frame of a sequence whose input moved) precomputes
     // again; otherwise the weights and the factor carry over.
     if (!deformer || !same_mesh(deformer->rest(), file_mesh.mesh)) {
-      std::vector<double> mask;
-      if (rig.weights.mask) {
-        if (!file->has_attribute(*rig.weights.mask)) {
-          throw InputError(job.input + ": the rig's weights.mask names attribute '" + *rig.weights.mask +
-                           "', which this file does not have");
-        }
-        mask = file->read_scalar(*rig.weights.mask);
-      }
+      const std::vector<double> mask = plan.mask ? file->read_scalar(*plan.mask) : std::vector<double>{};
       settings.face_stiffness = options.arap ? face_stiffness(options, *file, file_mesh, job.input) : std::vector<double>{};
       const auto start = Clock::now();
       deformer.emplace(std::move(file_mesh.mesh), rig, mask, settings);
@@ -224,7 +207,7 @@ int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vec
       for (std::size_t v = 0; v < motion->size(); ++v) (*motion)[v] = (after.positions[v] - before.positions[v]) * rig.fps;
     }
     if (options.stats && options.arap) log << energies_line(job.frame, frame.energies) << '\n';
-    write_frame(*file, frame, vectors, motion);
+    write_frame(*file, frame, plan, motion);
     file->save(job.output);
     progress.advance(file->point_count());
     summary.add_frame(file->point_count());
