@@ -1,8 +1,10 @@
 #include "math/blend.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "math/lie_compose.hpp"
@@ -27,8 +29,26 @@ double sum(std::span<const double> w) {
   return s;
 }
 
+// The probes a blend runs over, as seen by the formulas below: probes.size() of them,
+// probes[j] the one that weights[j] belong to. Dense: every probe of the span, in order.
+// Listed: probes[indices[j]], for the sparse blend(). One template of each formula serves
+// both, so the two run the same operations in the same order on the probes they visit.
+struct Dense {
+  std::span<const BlendProbe> all;
+  std::size_t size() const { return all.size(); }
+  const BlendProbe& operator[](std::size_t j) const { return all[j]; }
+};
+
+struct Listed {
+  std::span<const BlendProbe> all;
+  std::span<const std::uint32_t> indices;
+  std::size_t size() const { return indices.size(); }
+  const BlendProbe& operator[](std::size_t j) const { return all[indices[j]]; }
+};
+
 // c̄ = Σ |w_i| c_i / Σ |w_i|; any value (here 0) when all weights are 0.
-Vec3 blended_centre(std::span<const BlendProbe> probes, std::span<const double> w) {
+template <class Probes>
+Vec3 blended_centre(const Probes& probes, std::span<const double> w) {
   Vec3 centre = Vec3::Zero();
   double total = 0.0;
   for (std::size_t i = 0; i < probes.size(); ++i) {
@@ -38,20 +58,23 @@ Vec3 blended_centre(std::span<const BlendProbe> probes, std::span<const double> 
   return total > 0.0 ? Vec3(centre / total) : Vec3::Zero();
 }
 
-Vec3 blended_displacement(std::span<const BlendProbe> probes, std::span<const double> w) {
+template <class Probes>
+Vec3 blended_displacement(const Probes& probes, std::span<const double> w) {
   Vec3 t = Vec3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) t += w[i] * probes[i].parameters.displacement;
   return t;
 }
 
-Mat3 blended_log_stretch(std::span<const BlendProbe> probes, std::span<const double> w) {
+template <class Probes>
+Mat3 blended_log_stretch(const Probes& probes, std::span<const double> w) {
   Mat3 y = Mat3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) y += w[i] * probes[i].parameters.log_stretch;
   return y;
 }
 
 // S̄ = I + Σ w_i (S_i - I): the quat and dq modes' linear blend of stretches.
-Mat3 blended_stretch(std::span<const BlendProbe> probes, std::span<const double> w) {
+template <class Probes>
+Mat3 blended_stretch(const Probes& probes, std::span<const double> w) {
   Mat3 s = Mat3::Identity();
   for (std::size_t i = 0; i < probes.size(); ++i) {
     s += w[i] * (probes[i].stretch - Mat3::Identity());
@@ -69,17 +92,22 @@ Affine rigid_after_stretch(const Affine& rigid, const Mat3& stretch, const Vec3&
   return {rigid.linear * stretch, rigid.linear * (centre - stretch * centre) + rigid.offset};
 }
 
-// The sign that puts q_i in the hemisphere of the first probe with nonzero weight.
-std::size_t first_weighted(std::span<const double> w) {
+// The quaternion whose hemisphere the others' signs follow (quat: q_i, dq: the real part of
+// each motion): the first probe with nonzero weight, in the order of the probes. With none,
+// every term the sign multiplies is ±0 and adds nothing, so any reference gives the same
+// result; the identity then stands in (there may be no probe at all).
+template <class Probes, class Part>
+Quaternion reference_of(const Probes& probes, std::span<const double> w, Part part) {
   for (std::size_t i = 0; i < w.size(); ++i) {
-    if (w[i] != 0.0) return i;
+    if (w[i] != 0.0) return part(probes[i]);
   }
-  return 0;
+  return Quaternion::Identity();
 }
 
 // The scalar reference of the deformer's lie kernel (deform/lie_kernel.cpp): the same sums
 // in the same order, then the same compose_lie.
-Affine blend_lie(std::span<const BlendProbe> probes, const BlendWeights& w) {
+template <class Probes>
+Affine blend_lie(const Probes& probes, const BlendWeights& w) {
   Vec3 omega = Vec3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) omega += w.rotation[i] * probes[i].parameters.omega;
   return detail::compose_lie(omega, to_sym3(blended_log_stretch(probes, w.stretch)),
@@ -87,7 +115,8 @@ Affine blend_lie(std::span<const BlendProbe> probes, const BlendWeights& w) {
                              blended_displacement(probes, w.translation));
 }
 
-Affine blend_lie_origin(std::span<const BlendProbe> probes, const BlendWeights& w) {
+template <class Probes>
+Affine blend_lie_origin(const Probes& probes, const BlendWeights& w) {
   Vec3 omega = Vec3::Zero();
   Vec3 offset = Vec3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) {
@@ -97,7 +126,8 @@ Affine blend_lie_origin(std::span<const BlendProbe> probes, const BlendWeights& 
   return {exp_so3(omega) * exp_sym(blended_log_stretch(probes, w.stretch)), offset};
 }
 
-Affine blend_se3(std::span<const BlendProbe> probes, const BlendWeights& w) {
+template <class Probes>
+Affine blend_se3(const Probes& probes, const BlendWeights& w) {
   Twist xi;
   for (std::size_t i = 0; i < probes.size(); ++i) {
     xi.omega += w.rotation[i] * probes[i].twist.omega;
@@ -109,22 +139,26 @@ Affine blend_se3(std::span<const BlendProbe> probes, const BlendWeights& w) {
                              blended_centre(probes, w.translation));
 }
 
-Affine blend_log3(std::span<const BlendProbe> probes, const BlendWeights& w) {
+template <class Probes>
+Affine blend_log3(const Probes& probes, const BlendWeights& w) {
   Mat3 log = Mat3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) log += w.rotation[i] * probes[i].log_linear;
   return about_centre(exp_matrix(log), blended_centre(probes, w.translation),
                       blended_displacement(probes, w.translation));
 }
 
-Affine blend_log4(std::span<const BlendProbe> probes, const BlendWeights& w) {
+template <class Probes>
+Affine blend_log4(const Probes& probes, const BlendWeights& w) {
   Mat4 log = Mat4::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) log += w.rotation[i] * probes[i].log_transform;
   const Mat4 a = exp_matrix(log);
   return {linear_part(a), translation_part(a)};
 }
 
-Affine blend_quat(std::span<const BlendProbe> probes, const BlendWeights& w) {
-  const Quaternion& reference = probes[first_weighted(w.rotation)].rotation;
+template <class Probes>
+Affine blend_quat(const Probes& probes, const BlendWeights& w) {
+  const Quaternion reference =
+      reference_of(probes, w.rotation, [](const BlendProbe& p) { return p.rotation; });
   Eigen::Vector4d q = (1.0 - sum(w.rotation)) * Quaternion::Identity().coeffs();
   for (std::size_t i = 0; i < probes.size(); ++i) {
     const double sign = dot(probes[i].rotation, reference) < 0.0 ? -1.0 : 1.0;
@@ -137,8 +171,10 @@ Affine blend_quat(std::span<const BlendProbe> probes, const BlendWeights& w) {
                       blended_displacement(probes, w.translation));
 }
 
-Affine blend_dq(std::span<const BlendProbe> probes, const BlendWeights& w) {
-  const Quaternion& reference = probes[first_weighted(w.rotation)].motion.real;
+template <class Probes>
+Affine blend_dq(const Probes& probes, const BlendWeights& w) {
+  const Quaternion reference =
+      reference_of(probes, w.rotation, [](const BlendProbe& p) { return p.motion.real; });
   // The identity takes the weight the probes leave.
   DualQuaternion sum_dq{Quaternion(0, 0, 0, 0), Quaternion(0, 0, 0, 0)};
   add_scaled(sum_dq, 1.0 - sum(w.rotation), DualQuaternion{});
@@ -150,13 +186,32 @@ Affine blend_dq(std::span<const BlendProbe> probes, const BlendWeights& w) {
                              blended_centre(probes, w.translation));
 }
 
-Affine blend_linear(std::span<const BlendProbe> probes, const BlendWeights& w) {
+template <class Probes>
+Affine blend_linear(const Probes& probes, const BlendWeights& w) {
   Affine result;
   for (std::size_t i = 0; i < probes.size(); ++i) {
     result.linear += w.rotation[i] * (probes[i].linear - Mat3::Identity());
     result.offset += w.rotation[i] * probes[i].offset;
   }
   return result;
+}
+
+template <class Probes>
+Affine blend_probes(BlendMode mode, const Probes& probes, const BlendWeights& weights) {
+  assert(weights.rotation.size() == probes.size());
+  assert(weights.stretch.size() == probes.size());
+  assert(weights.translation.size() == probes.size());
+  switch (mode) {
+    case BlendMode::Lie: return blend_lie(probes, weights);
+    case BlendMode::LieOrigin: return blend_lie_origin(probes, weights);
+    case BlendMode::Se3: return blend_se3(probes, weights);
+    case BlendMode::Log3: return blend_log3(probes, weights);
+    case BlendMode::Log4: return blend_log4(probes, weights);
+    case BlendMode::Quat: return blend_quat(probes, weights);
+    case BlendMode::Dq: return blend_dq(probes, weights);
+    case BlendMode::Linear: return blend_linear(probes, weights);
+  }
+  return {};
 }
 
 // The value a mode needs of a probe, or an error naming the probe when it has none.
@@ -220,20 +275,15 @@ BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters
 }
 
 Affine blend(BlendMode mode, std::span<const BlendProbe> probes, const BlendWeights& weights) {
-  assert(weights.rotation.size() == probes.size());
-  assert(weights.stretch.size() == probes.size());
-  assert(weights.translation.size() == probes.size());
-  switch (mode) {
-    case BlendMode::Lie: return blend_lie(probes, weights);
-    case BlendMode::LieOrigin: return blend_lie_origin(probes, weights);
-    case BlendMode::Se3: return blend_se3(probes, weights);
-    case BlendMode::Log3: return blend_log3(probes, weights);
-    case BlendMode::Log4: return blend_log4(probes, weights);
-    case BlendMode::Quat: return blend_quat(probes, weights);
-    case BlendMode::Dq: return blend_dq(probes, weights);
-    case BlendMode::Linear: return blend_linear(probes, weights);
-  }
-  return {};
+  return blend_probes(mode, Dense{probes}, weights);
+}
+
+Affine blend(BlendMode mode, std::span<const BlendProbe> probes,
+             std::span<const std::uint32_t> indices, const BlendWeights& weights) {
+  assert(std::is_sorted(indices.begin(), indices.end()));
+  assert(std::adjacent_find(indices.begin(), indices.end()) == indices.end());
+  assert(indices.empty() || indices.back() < probes.size());
+  return blend_probes(mode, Listed{probes, indices}, weights);
 }
 
 }  // namespace probedeform

@@ -1,12 +1,14 @@
 #pragma once
 // Blending probes' transforms with per-point weights: every blend mode of math.md
-// ("Blend modes"). One function per mode, chosen once at the entry point `blend`.
+// ("Blend modes"). One function per mode, chosen once at the entry point `blend`: dense
+// (every probe of a span) or sparse (the probes of an index list), the same formulas.
 //
 // Weights come per component (rotation, stretch, translation); where a mode blends a
 // quantity that mixes components (se3's twist, dq's rigid motion, log3's log Â, log4's log
 // A, linear's A) that quantity takes the rotation weights; Ȳ or S̄ take the stretch
 // weights; t̄ and c̄ take the translation weights. With one common weight setting (the
 // usual case) all three spans are the same.
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -57,5 +59,15 @@ struct BlendWeights {
 // The blended affine map at one point. All weights 0 gives the identity; w = e_k gives
 // probe k's transform exactly (to rounding).
 Affine blend(BlendMode mode, std::span<const BlendProbe> probes, const BlendWeights& weights);
+
+// The same blend over the probes `indices` alone (strictly increasing, each < probes.size()),
+// weights[j] belonging to probe indices[j] (each span indices.size() long): to the last bit
+// what the dense blend() gives with these weights at those probes and 0 at every other,
+// for finite probe data. The same formulas visit the listed probes in the same order, and
+// quat's and dq's sign reference is the same first probe of nonzero weight. For callers
+// that know which probes can weigh at a point (the deformer's probe grid): the cost is that
+// of the listed probes, and they stay where they are (no copy into a contiguous array).
+Affine blend(BlendMode mode, std::span<const BlendProbe> probes,
+             std::span<const std::uint32_t> indices, const BlendWeights& weights);
 
 }  // namespace probedeform

@@ -1,6 +1,8 @@
 #include "math/blend.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <vector>
 
@@ -115,6 +117,61 @@ TEST_P(EveryMode, IsContinuousInTheWeights) {
   }
 }
 
+// The sparse blend() over an index list equals the dense one with the listed weights at
+// those probes and 0 at every other, to the last bit: random subsets of random rigs, with
+// separate component weights in odd trials and the first listed weights set to exactly 0
+// in some (so that the first weighted probe is not the first listed, nor probe 0).
+TEST_P(EveryMode, SparseEqualsDenseWithZerosElsewhere) {
+  RandomGeometry random(500 + static_cast<unsigned>(GetParam()));
+  for (int trial = 0; trial < 50; ++trial) {
+    const RandomRig rig = random_rig(random, GetParam(), 12);
+    std::vector<std::uint32_t> indices;
+    for (std::uint32_t i = 0; i < rig.probes.size(); ++i) {
+      if (random.uniform(0.0, 1.0) < 0.5) indices.push_back(i);
+    }
+    const std::size_t m = indices.size();
+    std::vector<double> rotation = random_weights(random, m, random.uniform(0.2, 1.0));
+    std::vector<double> stretch = rotation, translation = rotation;
+    if (trial % 2 == 1) {
+      stretch = random_weights(random, m, random.uniform(0.2, 1.0));
+      translation = random_weights(random, m, random.uniform(0.2, 1.0));
+    }
+    const std::size_t zeroed = std::min<std::size_t>(m, static_cast<std::size_t>(trial % 3));
+    for (std::size_t j = 0; j < zeroed; ++j) rotation[j] = stretch[j] = translation[j] = 0.0;
+    std::vector<double> dense_rotation(rig.probes.size(), 0.0);
+    std::vector<double> dense_stretch = dense_rotation, dense_translation = dense_rotation;
+    for (std::size_t j = 0; j < m; ++j) {
+      dense_rotation[indices[j]] = rotation[j];
+      dense_stretch[indices[j]] = stretch[j];
+      dense_translation[indices[j]] = translation[j];
+    }
+    const Affine sparse =
+        blend(GetParam(), rig.probes, indices, {rotation, stretch, translation});
+    const Affine dense =
+        blend(GetParam(), rig.probes, {dense_rotation, dense_stretch, dense_translation});
+    EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset)
+        << blend_mode_name(GetParam()) << " trial " << trial << "\n"
+        << sparse.matrix() << "\n" << dense.matrix();
+  }
+}
+
+// The edge cases of the list: empty (the identity, as all weights 0) and every probe.
+TEST_P(EveryMode, SparseOverNoneOrEveryProbe) {
+  RandomGeometry random(600 + static_cast<unsigned>(GetParam()));
+  const RandomRig rig = random_rig(random, GetParam(), 6);
+  const std::vector<double> zeros(rig.probes.size(), 0.0);
+  const Affine none = blend(GetParam(), rig.probes, std::span<const std::uint32_t>{},
+                            {std::span<const double>{}, {}, {}});
+  const Affine dense_zero = blend_with(GetParam(), rig.probes, zeros);
+  EXPECT_TRUE(none.linear == dense_zero.linear && none.offset == dense_zero.offset);
+  EXPECT_TRUE(none.linear == Mat3::Identity() && none.offset == Vec3::Zero());
+  const std::vector<std::uint32_t> every = {0, 1, 2, 3, 4, 5};
+  const std::vector<double> w = random_weights(random, rig.probes.size());
+  const Affine sparse = blend(GetParam(), rig.probes, every, {w, w, w});
+  const Affine dense = blend_with(GetParam(), rig.probes, w);
+  EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllModes, EveryMode, ::testing::ValuesIn(all_blend_modes()),
                          [](const auto& param_info) {
                            std::string name(blend_mode_name(param_info.param));
@@ -203,6 +260,40 @@ TEST(Blend, LieOriginEqualsLieForProbesAtTheOrigin) {
   const std::vector<double> w = random_weights(random, 3);
   EXPECT_LT(relative_error(blend_with(BlendMode::Lie, lie, w).matrix(),
                            blend_with(BlendMode::LieOrigin, origin, w).matrix()), 1e-12);
+}
+
+// quat and dq put every q_i in the hemisphere of the first probe of nonzero weight. Here that
+// is probe 3, the second listed. Probe 4's q lies in the hemisphere of probe 0's (not
+// listed) and of probe 1's (listed, weight 0) but not of probe 3's, so taking probe 0 or the
+// first listed as the reference would flip signs and change the result. The sparse blend
+// must take probe 3, as the dense one does with zeros at probes 0, 1, 2, 5.
+TEST(Blend, SparseTakesTheFirstWeightedProbeAsTheSignReference) {
+  const std::vector<double> degrees = {170, 150, 20, -170, 100, 40};  // about x
+  for (const BlendMode mode : {BlendMode::Quat, BlendMode::Dq}) {
+    std::vector<BlendProbe> probes;
+    for (std::size_t i = 0; i < degrees.size(); ++i) {
+      const Vec3 omega = Vec3::UnitX() * degrees[i] * kPi / 180.0;
+      const Vec3 t(0.1 * static_cast<double>(i), 0.2, -0.3);
+      const ProbeParameters p =
+          parametrise(Mat4::Identity(), make_affine(exp_so3(omega), t), omega);
+      probes.push_back(prepare_blend_probe(mode, p, "p"));
+    }
+    ASSERT_LT(dot(probes[4].rotation, probes[3].rotation), 0.0);
+    ASSERT_GT(dot(probes[4].rotation, probes[0].rotation), 0.0);
+    ASSERT_GT(dot(probes[4].rotation, probes[1].rotation), 0.0);
+    const std::vector<std::uint32_t> indices = {1, 3, 4};
+    const std::vector<double> w = {0.0, 0.4, 0.5};
+    const std::vector<double> dense_w = {0.0, 0.0, 0.0, 0.4, 0.5, 0.0};
+    const Affine sparse = blend(mode, probes, indices, {w, w, w});
+    const Affine dense = blend_with(mode, probes, dense_w);
+    EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset)
+        << blend_mode_name(mode);
+    // And the reference matters: with probe 1 weighted (the first, a tiny weight) the
+    // result moves by far more than that weight could.
+    const std::vector<double> w1 = {1e-9, 0.4, 0.5};
+    const Affine other = blend(mode, probes, indices, {w1, w1, w1});
+    EXPECT_GT((other.linear - sparse.linear).norm(), 1e-3) << blend_mode_name(mode);
+  }
 }
 
 // Separate component weights: rotation weight 0 with full stretch and translation gives a
