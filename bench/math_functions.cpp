@@ -18,13 +18,18 @@
 //   point_weights/<falloff>/probes:<M>: one point's weights (linear normalisation, power 2,
 //     the default curve);
 //   deform_points/<mode>/probes:<M>: kDeformPoints points end to end (weights, blend,
-//     writing), every core TBB is given, in points per wall-clock second (items_per_second).
+//     writing), every core TBB is given, in points per wall-clock second (items_per_second);
+//   many_probes/<mode>/<brute|grid>/probes:<M>, many_probes/grid_build/probes:<M>: the
+//     probe grid (issue 6, item 3), cutoff weights, about 8 probes reaching each point
+//     (see register_many_probes).
 //
 // Inputs are seeded (bench/bench_scene.hpp): probes posed by turns of up to 1.5 rad and mild
 // stretches (every mode can represent them), points in [-3, 3]³, weights those of the rig's
 // defaults (inverse falloff, power 2, linear normalisation) at random points. Each one-call
 // row cycles through kInputs different inputs so that branches see varied data.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
@@ -53,6 +58,7 @@
 #include "math/sym3_closed_form.hpp"
 #include "math/types.hpp"
 #include "weights/point_weights.hpp"
+#include "weights/probe_grid.hpp"
 #include "weights/weight_settings.hpp"
 
 namespace probedeform {
@@ -322,6 +328,134 @@ void register_probe_counts() {
   }
 }
 
+// ---- Many probes (issue 6, item 3): brute force against the probe grid.
+
+// A rig of `probe_count` probes whose spheres each reach about kProbesInReach of the
+// points: a jittered lattice of unit spacing, radius so that a sphere holds
+// kProbesInReach lattice cells, the points in the lattice's interior (one radius in from
+// its faces, where every point sees a whole neighbourhood). For 8 probes or fewer, the
+// probes sit on a unit cube and reach every point (radius 10, points in the cube).
+constexpr double kProbesInReach = 8.0;
+constexpr std::size_t kManyProbePoints = 200'000;
+
+struct ManyProbeScene {
+  DeformFrame frame;
+  std::vector<double> rest;
+};
+
+ManyProbeScene make_many_probe_scene(BlendMode mode, int probe_count, std::size_t points) {
+  bench::SceneRandom random(bench::kSceneSeed);
+  ManyProbeScene scene;
+  scene.frame.blend = mode;
+  WeightSettings cutoff;
+  cutoff.falloff = Falloff::Cutoff;
+  scene.frame.weights.rotation = scene.frame.weights.stretch = scene.frame.weights.translation =
+      cutoff;
+  const int side = std::max(2, static_cast<int>(std::ceil(std::cbrt(probe_count))));
+  const bool all_reach = probe_count <= 8;
+  const double radius =
+      all_reach ? 10.0 : std::cbrt(kProbesInReach * 3.0 / (4.0 * std::numbers::pi));
+  for (int i = 0; i < probe_count; ++i) {
+    const Vec3 cell(i % side, (i / side) % side, i / (side * side));
+    const Vec3 centre = all_reach ? cell : Vec3(cell + random.vector(0.5));
+    const Mat4 rest = make_affine(random.rotation(std::numbers::pi), centre);
+    const Mat4 pose = make_affine(random.rotation(1.5) * random.stretch(0.8, 1.25) *
+                                      linear_part(rest),
+                                  centre + random.vector(0.5));
+    const ProbeParameters p = parametrise(rest, pose);
+    scene.frame.probes.push_back(prepare_blend_probe(mode, p, "p"));
+    scene.frame.weight_probes.push_back({centre, radius, 1.0});
+  }
+  const double lo = all_reach ? 0.0 : radius;
+  const double hi = all_reach ? 1.0 : (side - 1) - radius;
+  scene.rest.resize(3 * points);
+  for (double& v : scene.rest) v = random.uniform(lo, hi);
+  return scene;
+}
+
+void time_many_probes(benchmark::State& state, BlendMode mode, int probe_count,
+                      detail::ProbeSearch search, std::size_t points) {
+  const ManyProbeScene scene = make_many_probe_scene(mode, probe_count, points);
+  std::vector<double> out(3 * points);
+  const PointBuffers buffers{scene.rest, out, {}, {}, {}};
+  for (auto _ : state) {
+    detail::deform_points(scene.frame, buffers, search);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(points));
+  // How many probes reach a point (the scene's promise), and how many the grid lists.
+  const ProbeGrid grid(scene.frame.weight_probes, 1.0);
+  double reach = 0.0, listed = 0.0;
+  const std::size_t sample = std::min<std::size_t>(points, 2000);
+  for (std::size_t i = 0; i < sample; ++i) {
+    const Vec3 x(scene.rest[3 * i], scene.rest[3 * i + 1], scene.rest[3 * i + 2]);
+    const auto candidates = grid.candidates(x);
+    listed += static_cast<double>(candidates.size());
+    for (const std::uint32_t k : candidates) {
+      const WeightProbe& p = scene.frame.weight_probes[k];
+      reach += (x - p.centre).norm() < p.radius ? 1.0 : 0.0;
+    }
+  }
+  state.counters["in_reach"] = reach / static_cast<double>(sample);
+  state.counters["listed"] = listed / static_cast<double>(sample);
+}
+
+void time_grid_build(benchmark::State& state, int probe_count) {
+  const ManyProbeScene scene = make_many_probe_scene(BlendMode::Lie, probe_count, 1);
+  for (auto _ : state) {
+    const ProbeGrid grid(scene.frame.weight_probes, 1.0);
+    benchmark::DoNotOptimize(grid.indices().data());
+  }
+  const ProbeGrid grid(scene.frame.weight_probes, 1.0);
+  state.counters["cells"] = static_cast<double>(grid.cell_start().size() - 1);
+  state.counters["entries"] = static_cast<double>(grid.indices().size());
+  state.counters["longest"] = static_cast<double>(grid.max_cell_probes());
+}
+
+// many_probes/<mode>/<brute|grid>/probes:<M>: deform_points with the cutoff falloff, points
+// per wall-clock second; <mode> lie (its own kernel), linear and quat (the generic path, a
+// cheap and a costlier blend); brute force visits every probe at every point, the grid only the
+// listed ones. Brute force at 10,000 probes runs on a tenth of the points (a second a pass).
+// .../points:1000000: the 8-probe and 10,000-probe rows again on 1M points.
+// many_probes/grid_build/probes:<M>: one ProbeGrid, as deform_points builds per call.
+void register_many_probes() {
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear, BlendMode::Quat}) {
+    for (const int m : {8, 1'000, 10'000, 100'000}) {
+      for (const auto search : {detail::ProbeSearch::BruteForce, detail::ProbeSearch::Grid}) {
+        const bool brute = search == detail::ProbeSearch::BruteForce;
+        if (brute && m > 10'000) continue;
+        const std::size_t points = brute && m >= 10'000 ? kManyProbePoints / 10 : kManyProbePoints;
+        const std::string name = "many_probes/" + std::string(blend_mode_name(mode)) +
+                                 (brute ? "/brute" : "/grid") + probes_suffix(m);
+        benchmark::RegisterBenchmark(name.c_str(), time_many_probes, mode, m, search, points)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+      }
+    }
+  }
+  // The headline comparison again on 1M points: denser points make a block's points closer
+  // together, so a block sees fewer probes beyond the ones in reach.
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear}) {
+    for (const auto& [m, search] : {std::pair{8, detail::ProbeSearch::BruteForce},
+                                    std::pair{10'000, detail::ProbeSearch::Grid}}) {
+      const std::string name = "many_probes/" + std::string(blend_mode_name(mode)) +
+                               (m == 8 ? "/brute" : "/grid") + probes_suffix(m) +
+                               "/points:1000000";
+      benchmark::RegisterBenchmark(name.c_str(), time_many_probes, mode, m, search,
+                                   std::size_t{1'000'000})
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime();
+    }
+  }
+  for (const int m : {1'000, 10'000, 100'000}) {
+    benchmark::RegisterBenchmark(("many_probes/grid_build" + probes_suffix(m)).c_str(),
+                                 time_grid_build, m)
+        ->Unit(benchmark::kMicrosecond);
+  }
+}
+
 // ---- The closed forms on one double and on one block of Lanes (math/lanes.hpp).
 
 using detail::kLanes;
@@ -450,6 +584,7 @@ int main(int argc, char** argv) {
   probedeform::register_math_functions();
   probedeform::register_closed_forms();
   probedeform::register_probe_counts();
+  probedeform::register_many_probes();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

@@ -7,6 +7,7 @@
 //
 // Bulk data travels as caller-owned interleaved spans (x0 y0 z0 x1 y1 z1 ...), so PLY
 // columns, VDB leaf buffers and mapped GPU memory can feed the same function.
+#include <cstddef>
 #include <span>
 #include <vector>
 
@@ -38,9 +39,26 @@ Vec3 transform_normal(const Mat3& j, const Vec3& n);
 
 namespace detail {
 
+// How the deformer finds the probes that reach a point (issue 6, many probes). Where the
+// weights reach a bounded distance (weights/probe_grid.hpp's reach_factor: cutoff, curve
+// ending at 0, no softmax), a ProbeGrid built per call over the probes' spheres lists the
+// probes near each point, and weights and sums run over those alone: the same result as
+// over every probe (the weights left out are exactly 0, the order is kept), at a cost that
+// grows with the probes in reach. Automatic: the grid where the reach is bounded and there
+// are at least kGridMinProbes probes (below that, brute force is as fast); BruteForce:
+// every probe at every point; Grid: the grid wherever the reach is bounded (tests).
+enum class ProbeSearch { Automatic, BruteForce, Grid };
+inline constexpr std::size_t kGridMinProbes = 32;
+
+void deform_points(const DeformFrame& frame, const PointBuffers& points, ProbeSearch search);
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                         std::span<const double> rest, std::span<const double> mask,
+                         std::span<double> velocity, ProbeSearch search);
+
 // deform_points and add_motion_velocity by the generic path for every blend mode, lie
-// included: weights, then blend(), one point at a time. The scalar reference that the lie
-// kernel is tested against (tests/deform/lie_kernel_test.cpp).
+// included: weights, then blend(), one point at a time, over every probe. The scalar
+// reference that the lie kernel and the grid are tested against
+// (tests/deform/lie_kernel_test.cpp, tests/deform/vertex_deformer_test.cpp).
 void deform_points_generic(const DeformFrame& frame, const PointBuffers& points);
 void add_motion_velocity_generic(const DeformFrame& before, const DeformFrame& after, double fps,
                                  std::span<const double> rest, std::span<const double> mask,
