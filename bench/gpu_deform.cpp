@@ -27,16 +27,35 @@
 // Names: gpu/<mode>, cpu/<mode>; gpu/lie+all and cpu/lie+all add a mask, one vector and one
 // normal attribute. gpu/<mode>/probes:<M> (issue 6): the first kProbeRowPoints points with
 // M = 1, 8, 64, 512 probes (the first M of the same seeded draw), for the dispatch's cost
-// against the probe count: read dispatch_points_per_second. Memory: the scene is about 0.8 GB (positions, mask, vector, normal), each
-// row adds 240 MB of output (and 480 MB of attribute copies for lie+all).
+// against the probe count: read dispatch_points_per_second.
+//
+// gpu/grid/... (issue 6, item 3: many probes), cutoff weights (power 2, linear), lie and
+// linear, the scene's first P points (P = 1M, 10M; in [-3, 3]³):
+//   gpu/grid/<mode>/probes:8/points:P      the scene's 8 probes, radius 12: every probe
+//                                          reaches every point (straight-line passes);
+//   gpu/grid/<mode>/probes:10648/points:P  22³ probes on a jittered lattice over the box,
+//                                          radius for about 8 in reach: the probe grid;
+//   gpu/grid/<mode>/probes:10648/brute     the same rig with every probe visited
+//                                          (GpuOptions::probe_grid = false), on 20k points;
+//   gpu/grid/<mode>/probes:10648/points:1000000/storage  the grid read from the storage
+//                                          buffer instead of the texel views
+//                                          (GpuOptions::texel_records = false).
+// Counters: dispatch_points_per_second, points_per_cpu_second (the process's CPU time, the
+// steadier figure on a shared machine), weights_seconds (host: records and grid per
+// iteration), texel_chunks (chunks whose grid was read as texels), in_reach and candidates
+// (mean probes reaching a point and mean cell list, over 10k points). The summary prints each 10648-probe row's rate over the 8-probe row's (the
+// aim: at least 0.5). Memory: the scene is about 0.8 GB (positions, mask, vector, normal),
+// each row adds 240 MB of output (and 480 MB of attribute copies for lie+all).
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <ctime>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <utility>
@@ -49,6 +68,7 @@
 #include "deform/vertex_deformer.hpp"
 #include "gpu/gpu_deformer.hpp"
 #include "math/blend.hpp"
+#include "weights/probe_grid.hpp"
 
 namespace probedeform {
 namespace {
@@ -246,6 +266,222 @@ void cpu_deform(benchmark::State& state, std::string name, BlendMode mode, bool 
 double largest(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 double smallest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
+// ---------------------------------------------------------------------------------------
+// gpu/grid/: many probes, a few in reach.
+
+constexpr int kLatticePerAxis = 22;         // 22³ = 10,648 probes
+constexpr double kInReach = 8.0;            // probes reaching a point, inside the box
+constexpr double kAllInReachRadius = 12.0;  // > 5√3: 8 probes in [-2, 2]³ reach all of [-3, 3]³
+constexpr std::size_t kBrutePoints = 20'000;
+constexpr std::size_t kReachSample = 10'000;
+
+WeightConfig cutoff_weights() {
+  WeightConfig w;
+  w.rotation.falloff = Falloff::Cutoff;
+  w.stretch = w.translation = w.rotation;
+  return w;
+}
+
+// The scene's 8 probes, each reaching every point.
+DeformFrame all_in_reach_frame(BlendMode mode) {
+  DeformFrame frame = bench::make_frame(scene(), mode);
+  frame.weights = cutoff_weights();
+  for (WeightProbe& p : frame.weight_probes) p.radius = kAllInReachRadius;
+  return frame;
+}
+
+// 22³ probes on a lattice over [-3, 3]³, jittered by up to 0.3 spacings, posed as the
+// scene's probes are, radii about the one whose sphere holds kInReach lattice cells.
+DeformFrame lattice_frame(BlendMode mode) {
+  bench::SceneRandom random(bench::kSceneSeed + 6);
+  const double spacing = 6.0 / kLatticePerAxis;
+  const double radius = spacing * std::cbrt(3.0 * kInReach / (4.0 * std::numbers::pi));
+  DeformFrame frame;
+  frame.blend = mode;
+  frame.weights = cutoff_weights();
+  for (int iz = 0; iz < kLatticePerAxis; ++iz) {
+    for (int iy = 0; iy < kLatticePerAxis; ++iy) {
+      for (int ix = 0; ix < kLatticePerAxis; ++ix) {
+        const Vec3 centre = (Vec3(ix, iy, iz).array() + 0.5).matrix() * spacing - Vec3::Constant(3.0) +
+                            random.vector(0.3 * spacing);
+        const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6), centre);
+        const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
+        const Mat4 pose = make_affine(change * linear_part(rest), centre + random.vector(0.5));
+        frame.probes.push_back(prepare_blend_probe(mode, parametrise(rest, pose), "p"));
+        frame.weight_probes.push_back({centre, radius * random.uniform(0.9, 1.1), random.uniform(0.5, 1.5)});
+      }
+    }
+  }
+  return frame;
+}
+
+// Mean probes reaching a point, and mean candidates of its cell, over the first points.
+std::pair<double, double> reach_statistics(const DeformFrame& frame) {
+  const double factor = reach_factor(frame.weights).value();
+  const ProbeGrid grid(frame.weight_probes, factor);
+  double reached = 0.0, candidates = 0.0;
+  for (std::size_t i = 0; i < kReachSample; ++i) {
+    const Vec3 x(scene().rest[3 * i], scene().rest[3 * i + 1], scene().rest[3 * i + 2]);
+    for (const std::uint32_t p : grid.candidates(x)) {
+      const WeightProbe& probe = frame.weight_probes[p];
+      reached += (x - probe.centre).norm() < factor * probe.radius ? 1.0 : 0.0;
+    }
+    candidates += static_cast<double>(grid.candidates(x).size());
+  }
+  return {reached / kReachSample, candidates / kReachSample};
+}
+
+// The deformer that visits every probe, for the brute rows.
+std::optional<gpu::Result<gpu::GpuDeformer>>& brute_device_holder() {
+  static std::optional<gpu::Result<gpu::GpuDeformer>> device;
+  return device;
+}
+
+gpu::Result<gpu::GpuDeformer>& brute_device() {
+  auto& holder = brute_device_holder();
+  if (!holder) {
+    gpu::GpuOptions options;
+    options.probe_grid = false;
+    holder.emplace(gpu::GpuDeformer::create(options));
+  }
+  return *holder;
+}
+
+// The deformer whose grid loop reads the storage buffer, for the storage rows.
+std::optional<gpu::Result<gpu::GpuDeformer>>& storage_device_holder() {
+  static std::optional<gpu::Result<gpu::GpuDeformer>> device;
+  return device;
+}
+
+gpu::Result<gpu::GpuDeformer>& storage_device() {
+  auto& holder = storage_device_holder();
+  if (!holder) {
+    gpu::GpuOptions options;
+    options.texel_records = false;
+    holder.emplace(gpu::GpuDeformer::create(options));
+  }
+  return *holder;
+}
+
+void gpu_grid(benchmark::State& state, std::string name, BlendMode mode, bool lattice, bool brute,
+              std::size_t point_count, bool storage) {
+  gpu::Result<gpu::GpuDeformer>& created = brute ? brute_device() : storage ? storage_device() : device();
+  if (!created) {
+    state.SkipWithError(("no Vulkan device: " + created.reason()).c_str());
+    return;
+  }
+  gpu::GpuDeformer& deformer = created.value();
+  const DeformFrame frame = lattice ? lattice_frame(mode) : all_in_reach_frame(mode);
+  RowBuffers buffers(false);
+  const PointBuffers points = first_points(buffers.points, point_count);
+  deformer.deform_points(frame, first_points(points, std::min(point_count, kWarmUpPoints)));
+  deformer.reset_timings();
+  double wall_seconds = 0.0, cpu_seconds = 0.0;
+  for (auto _ : state) {
+    const double cpu_start = process_cpu_seconds();
+    const auto start = std::chrono::steady_clock::now();
+    deformer.deform_points(frame, points);
+    wall_seconds += seconds_since(start);
+    cpu_seconds += process_cpu_seconds() - cpu_start;
+    benchmark::DoNotOptimize(buffers.out.data());
+    benchmark::ClobberMemory();
+  }
+  const double iterations = static_cast<double>(state.iterations());
+  const double total = iterations * static_cast<double>(point_count);
+  state.SetItemsProcessed(static_cast<std::int64_t>(total));
+  record(name, total / wall_seconds);
+  // CPU time of the whole process (llvmpipe's threads included): on a shared machine the
+  // steadier measure of the work, since waiting for a core costs wall time only.
+  state.counters["points_per_cpu_second"] = total / cpu_seconds;
+  record(name + " cpu", total / cpu_seconds);
+  const gpu::GpuTimings& t = deformer.timings();
+  state.counters["dispatch_seconds"] = t.dispatch / iterations;
+  state.counters["weights_seconds"] = t.weights / iterations;
+  state.counters["grid_chunks"] = static_cast<double>(t.grid_chunks) / iterations;
+  state.counters["texel_chunks"] = static_cast<double>(t.texel_chunks) / iterations;
+  if (t.dispatch > 0.0) {
+    const double dispatch_rate = static_cast<double>(t.points) / t.dispatch;
+    state.counters["dispatch_points_per_second"] = dispatch_rate;
+    record(name + " dispatch", dispatch_rate);
+  }
+  const auto [in_reach, candidates] = reach_statistics(frame);
+  state.counters["in_reach"] = in_reach;
+  state.counters["candidates"] = candidates;
+  state.SetLabel(deformer.device_name());
+}
+
+constexpr std::array<std::size_t, 2> kGridRowPoints = {1'000'000, 10'000'000};
+
+std::string grid_row_name(BlendMode mode, const std::string& rest) {
+  return "gpu/grid/" + std::string(blend_mode_name(mode)) + "/" + rest;
+}
+
+std::string lattice_probes_label() {
+  return "probes:" + std::to_string(kLatticePerAxis * kLatticePerAxis * kLatticePerAxis);
+}
+
+void register_grid_benchmarks() {
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear}) {
+    const auto add = [&](const std::string& rest, bool lattice, bool brute, std::size_t points,
+                         bool storage = false) {
+      const std::string name = grid_row_name(mode, rest);
+      benchmark::RegisterBenchmark(name.c_str(), gpu_grid, name, mode, lattice, brute, points, storage)
+          ->Unit(benchmark::kMillisecond)
+          ->UseRealTime()
+          ->ComputeStatistics("max", largest)
+          ->ComputeStatistics("min", smallest);
+    };
+    for (const std::size_t points : kGridRowPoints) {
+      const std::string count = "points:" + std::to_string(points);
+      add("probes:8/" + count, false, false, points);
+      add(lattice_probes_label() + "/" + count, true, false, points);
+    }
+    add(lattice_probes_label() + "/points:" + std::to_string(kGridRowPoints[0]) + "/storage", true, false,
+        kGridRowPoints[0], true);
+    add(lattice_probes_label() + "/brute", true, true, kBrutePoints);
+  }
+}
+
+void print_grid_summary() {
+  const auto& rates = best_rates();
+  const auto rate = [&](const std::string& name) -> std::optional<double> {
+    const auto found = rates.find(name);
+    if (found == rates.end() || found->second <= 0.0) return std::nullopt;
+    return found->second;
+  };
+  bool header = false;
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear}) {
+    for (const std::size_t points : kGridRowPoints) {
+      for (const std::string suffix : {"", " dispatch", " cpu"}) {
+        const std::string count = "points:" + std::to_string(points);
+        const auto few = rate(grid_row_name(mode, "probes:8/" + count) + suffix);
+        const auto many = rate(grid_row_name(mode, lattice_probes_label() + "/" + count) + suffix);
+        if (!few || !many) continue;
+        if (!header) {
+          std::fprintf(stderr, "\nAim of issue 6, item 3 (best of this run; cutoff weights):\n");
+          header = true;
+        }
+        std::fprintf(stderr, "  %-8s %9zu points%-9s: 8 probes %7.2fM/s, %s %7.2fM/s: %5.2fx (aim >= 0.5)\n",
+                     std::string(blend_mode_name(mode)).c_str(), points, suffix.c_str(), *few / 1e6,
+                     lattice_probes_label().c_str(), *many / 1e6, *many / *few);
+      }
+    }
+    const auto brute = rate(grid_row_name(mode, lattice_probes_label() + "/brute") + " dispatch");
+    const auto grid = rate(grid_row_name(mode, lattice_probes_label() + "/points:1000000") + " dispatch");
+    if (brute && grid) {
+      std::fprintf(stderr, "  %-8s every probe visited: %7.4fM/s dispatch; the grid %6.0fx that\n",
+                   std::string(blend_mode_name(mode)).c_str(), *brute / 1e6, *grid / *brute);
+    }
+    const std::string grid_row = grid_row_name(mode, lattice_probes_label() + "/points:1000000");
+    const auto texels = rate(grid_row + " cpu"), storage = rate(grid_row + "/storage cpu");
+    if (texels && storage) {
+      std::fprintf(stderr, "  %-8s grid read as texels %7.2fM/s cpu, from the storage buffer %7.2fM/s: %5.2fx\n",
+                   std::string(blend_mode_name(mode)).c_str(), *texels / 1e6, *storage / 1e6, *texels / *storage);
+    }
+  }
+}
+
+
 void register_benchmarks() {
   using Function = void (*)(benchmark::State&, std::string, BlendMode, bool);
   const auto add = [](const std::string& backend, Function function, const std::string& label,
@@ -264,6 +500,7 @@ void register_benchmarks() {
     }
     add(backend, function, "lie+all", BlendMode::Lie, true);
   }
+  register_grid_benchmarks();
   for (const BlendMode mode : all_blend_modes()) {
     for (const int m : kProbeCounts) {
       const std::string name =
@@ -312,6 +549,9 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   probedeform::print_summary();
-  probedeform::device_holder().reset();  // before the Vulkan driver unloads
+  probedeform::print_grid_summary();
+  probedeform::brute_device_holder().reset();  // before the Vulkan driver unloads
+  probedeform::storage_device_holder().reset();
+  probedeform::device_holder().reset();
   return 0;
 }

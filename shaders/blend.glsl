@@ -16,8 +16,9 @@
 //   y = J x + Σ w_i T(A_i)   =>   y - o = J (x - o) + (J - I) o + Σ w_i T(A_i),
 // with T(A_i) in world coordinates in the record and o from the push constants.
 //
-// Expects the including shader to declare the float array `frame` and the specialisation
-// constant kBlendMode.
+// Expects the including shader to declare `float record_float(uint probe, uint k)` (float k
+// of a probe's record, k a constant: deform_points.comp reads it from a storage or a texel
+// buffer) and the specialisation constant kBlendMode.
 #ifndef PROBEDEFORM_BLEND_GLSL
 #define PROBEDEFORM_BLEND_GLSL
 
@@ -54,15 +55,20 @@ BlendSums blend_sums_init() {
                    vec4(0.0), vec4(0.0), 0.0, vec4(0.0), false);
 }
 
-vec3 load_vec3(uint at) { return vec3(frame[at], frame[at + 1u], frame[at + 2u]); }
+// Floats k .. of probe p's record (record_float of the including shader; k a constant).
+vec3 load_vec3(uint p, uint k) {
+  return vec3(record_float(p, k), record_float(p, k + 1u), record_float(p, k + 2u));
+}
 
-vec4 load_vec4(uint at) { return vec4(frame[at], frame[at + 1u], frame[at + 2u], frame[at + 3u]); }
+vec4 load_vec4(uint p, uint k) {
+  return vec4(record_float(p, k), record_float(p, k + 1u), record_float(p, k + 2u), record_float(p, k + 3u));
+}
 
-Sym3 load_sym3(uint at) { return Sym3(load_vec3(at), load_vec3(at + 3u)); }
+Sym3 load_sym3(uint p, uint k) { return Sym3(load_vec3(p, k), load_vec3(p, k + 3u)); }
 
 // A 3x3 matrix stored row-major with `stride` floats a row (3, or 4 for a 3x4 block).
-mat3 load_mat3_rows(uint at, uint stride) {
-  const vec3 row0 = load_vec3(at), row1 = load_vec3(at + stride), row2 = load_vec3(at + 2u * stride);
+mat3 load_mat3_rows(uint p, uint k, uint stride) {
+  const vec3 row0 = load_vec3(p, k), row1 = load_vec3(p, k + stride), row2 = load_vec3(p, k + 2u * stride);
   return mat3(row0.x, row1.x, row2.x, row0.y, row1.y, row2.y, row0.z, row1.z, row2.z);
 }
 
@@ -81,32 +87,32 @@ float hemisphere_sign(inout BlendSums s, vec4 q, float w_rotation) {
   return dot(q, s.reference) < 0.0 ? -1.0 : 1.0;
 }
 
-// Probe i's share, its record at `base`, with its rotation, stretch and translation weights.
-void blend_accumulate(inout BlendSums s, uint base, vec3 centre, float w_rotation,
+// Probe p's share, with its rotation, stretch and translation weights.
+void blend_accumulate(inout BlendSums s, uint p, vec3 centre, float w_rotation,
                       float w_stretch, float w_translation) {
-  const uint mode = base + kProbeModeData;
+  const uint mode = kProbeModeData;
   if (kBlendMode == kBlendLie || kBlendMode == kBlendLieOrigin || kBlendMode == kBlendSe3) {
-    s.omega += w_rotation * load_vec3(mode);
-    add_scaled(s.stretch, w_stretch, load_sym3(base + kProbeStretch));
+    s.omega += w_rotation * load_vec3(p, mode);
+    add_scaled(s.stretch, w_stretch, load_sym3(p, kProbeStretch));
   }
-  if (kBlendMode == kBlendLieOrigin) s.u += w_translation * load_vec3(mode + 3u);
-  if (kBlendMode == kBlendSe3) s.u += w_rotation * load_vec3(mode + 3u);
-  if (kBlendMode == kBlendLog3) s.linear += w_rotation * load_mat3_rows(mode, 3u);
+  if (kBlendMode == kBlendLieOrigin) s.u += w_translation * load_vec3(p, mode + 3u);
+  if (kBlendMode == kBlendSe3) s.u += w_rotation * load_vec3(p, mode + 3u);
+  if (kBlendMode == kBlendLog3) s.linear += w_rotation * load_mat3_rows(p, mode, 3u);
   if (kBlendMode == kBlendLog4) {
-    s.linear += w_rotation * load_mat3_rows(mode, 4u);
-    s.u += w_rotation * vec3(frame[mode + 3u], frame[mode + 7u], frame[mode + 11u]);
+    s.linear += w_rotation * load_mat3_rows(p, mode, 4u);
+    s.u += w_rotation * vec3(record_float(p, mode + 3u), record_float(p, mode + 7u), record_float(p, mode + 11u));
   }
   if (kBlendMode == kBlendLinear) {
-    s.linear += w_rotation * load_mat3_rows(mode, 3u);
-    s.u += w_rotation * load_vec3(mode + 9u);
+    s.linear += w_rotation * load_mat3_rows(p, mode, 3u);
+    s.u += w_rotation * load_vec3(p, mode + 9u);
   }
   if (kBlendMode == kBlendQuat || kBlendMode == kBlendDq) {
-    const vec4 real = load_vec4(mode);
+    const vec4 real = load_vec4(p, mode);
     const float w = hemisphere_sign(s, real, w_rotation) * w_rotation;
     s.real += w * real;
-    if (kBlendMode == kBlendDq) s.dual += w * load_vec4(mode + 4u);
+    if (kBlendMode == kBlendDq) s.dual += w * load_vec4(p, mode + 4u);
     s.rotation_weight += w_rotation;
-    add_scaled(s.stretch, w_stretch, load_sym3(base + kProbeStretch));
+    add_scaled(s.stretch, w_stretch, load_sym3(p, kProbeStretch));
   }
   if (kBlendMode == kBlendLie || kBlendMode == kBlendSe3 || kBlendMode == kBlendLog3 ||
       kBlendMode == kBlendQuat || kBlendMode == kBlendDq) {
@@ -115,7 +121,7 @@ void blend_accumulate(inout BlendSums s, uint base, vec3 centre, float w_rotatio
     s.centre_weight += a;
   }
   if (kBlendMode == kBlendLie || kBlendMode == kBlendLog3 || kBlendMode == kBlendQuat) {
-    s.displacement += w_translation * load_vec3(base + kProbeDisplacement);
+    s.displacement += w_translation * load_vec3(p, kProbeDisplacement);
   }
 }
 

@@ -3,13 +3,20 @@
 // which checks sizes and offsets with static_assert) read. Plain scalars and scalar arrays
 // only: every buffer is an array of float, so std430, scalar and C++ layouts agree.
 //
-// Bindings (descriptor set 0, all storage buffers, all float32):
+// Bindings (descriptor set 0; 0-5 storage buffers, 6-7 uniform texel buffers; all float32):
 //   0 rest       3N  input positions x - o, relative to the chunk's origin o
 //   1 deformed   3N  output positions y - o
 //   2 mask       N   mask values (spec constant kHasMask), else a dummy buffer
 //   3 vectors    3N per vector attribute, attribute after attribute: v -> J v, in place
 //   4 normals    3N per normal attribute, the same: n -> J^-T n renormalised, in place
-//   5 frame      probe_count records of kProbeFloats floats, then the curves' (u, f) pairs
+//   5 frame      probe_count records of kProbeFloats floats, then the curves' (u, f) pairs,
+//                then (kSpecProbeGrid) the probe grid at push.grid_offset (kGrid* below)
+//   6 frame as RGBA32F texels (kSpecTexelRecords): texel p · kProbeTexels + k / 4 holds
+//                record float k of probe p, component k % 4
+//   7 frame as R32UI texels (kSpecTexelRecords): texel k is float k's bit pattern (the
+//                grid's cell starts and candidate lists)
+// Bindings 6 and 7 are views of binding 5's buffer, from offset 0, as many texels as the
+// buffer holds up to maxTexelBufferElements; bound whether or not the shader reads them.
 //
 // Every position-like quantity in a probe record (its centre, and the offsets of linear,
 // log4 and the twist of se3) is already relative to o, prepared on the CPU in double, so
@@ -33,7 +40,10 @@ PROBEDEFORM_CONSTANT uint kBindingMask = 2u;
 PROBEDEFORM_CONSTANT uint kBindingVectors = 3u;
 PROBEDEFORM_CONSTANT uint kBindingNormals = 4u;
 PROBEDEFORM_CONSTANT uint kBindingFrame = 5u;
-PROBEDEFORM_CONSTANT uint kBindingCount = 6u;
+PROBEDEFORM_CONSTANT uint kBindingStorageCount = 6u;  // bindings below it: storage buffers
+PROBEDEFORM_CONSTANT uint kBindingRecordTexels = 6u;  // the frame, RGBA32F texels
+PROBEDEFORM_CONSTANT uint kBindingGridTexels = 7u;    // the frame, R32UI texels
+PROBEDEFORM_CONSTANT uint kBindingCount = 8u;
 
 // Specialisation constant ids. Blend mode, falloff and normalisation take the numbers of
 // the C++ enums BlendMode, Falloff and Normalisation (src/math/blend.hpp,
@@ -66,6 +76,23 @@ PROBEDEFORM_CONSTANT uint kSpecUnrolledProbes = 10u;
 PROBEDEFORM_CONSTANT uint kSpecSquarePowers = 11u;
 PROBEDEFORM_CONSTANT uint kSpecVectorCount = 12u;
 PROBEDEFORM_CONSTANT uint kSpecNormalCount = 13u;
+// kSpecProbeGrid (bool, default false): the passes visit only the candidates of the point's
+//   cell of the probe grid in the frame buffer (kGrid* below), in one loop whatever the probe
+//   count, instead of every probe; kSpecUnrolledProbes is then ignored. Right only where
+//   every probe outside a cell's list has weight 0 at every point of that cell (bounded
+//   falloffs, no softmax: reach_factor of weights/probe_grid.hpp), which the host checks.
+PROBEDEFORM_CONSTANT uint kSpecProbeGrid = 14u;
+// kSpecTexelRecords (bool, default false): the looping passes read the probe records
+//   through binding 6 and the grid's cell starts and lists through binding 7 instead of the
+//   storage buffer. Same values, so the same result to the bit; on llvmpipe a texel fetch
+//   at a per-lane index gathers for the whole vector (a storage-buffer read there is a
+//   branchy scalar loop over the lanes, per float), and a record of kProbeTexels texels
+//   takes 5 fetches instead of about 20 reads for lie. Measured on the grid path (bench
+//   gpu/grid/*/probes:10648 against its /storage row, 7.6 of 35 candidates in reach, 2
+//   threads): 2-3.5x the points/s (deform_points.comp, record_float). The host sets it with
+//   kSpecProbeGrid where the frame buffer fits maxTexelBufferElements as R32UI texels (Vulkan
+//   guarantees only 65536; lavapipe has 128M).
+PROBEDEFORM_CONSTANT uint kSpecTexelRecords = 15u;
 PROBEDEFORM_CONSTANT uint kRuntimeCount = 0xffffffffu;
 PROBEDEFORM_CONSTANT uint kMaxUnrolledProbes = 32u;
 // The curve falloff reads at most this many (u, f) points per curve (curve_count); a longer
@@ -111,6 +138,20 @@ PROBEDEFORM_CONSTANT uint kProbeModeData = 16u;       // 12, by blend mode:
 //   dq          real part (4), then dual part (4) of G_i, conjugated to the chunk's origin
 //   linear      Â_i - I (9), then T(A_i) (3), conjugated to the chunk's origin
 PROBEDEFORM_CONSTANT uint kProbeFloats = 32u;         // record stride (28 used)
+PROBEDEFORM_CONSTANT uint kProbeTexels = kProbeFloats / 4u;  // RGBA32F texels a record (binding 6)
+
+// The probe grid (kSpecProbeGrid), at push.grid_offset floats into the frame buffer: a uniform
+// grid over the probes' spheres of reach (weights/probe_grid.hpp's ProbeGrid), built on the
+// CPU per frame. Offsets in floats from the grid's start; a uint is stored as its bit
+// pattern (GLSL: floatBitsToUint). A point x (relative to o) lies in cell
+// floor((x - origin) · inverse_cell_size) per axis, numbered ix + dims[0] (iy + dims[1] iz),
+// and outside the grid (no probe reaches it) where any coordinate is < 0 or >= dims. Cell c's
+// candidates, ascending probe indices, are indices[cell_start[c] .. cell_start[c + 1]).
+PROBEDEFORM_CONSTANT uint kGridOrigin = 0u;           // 3: the grid's lowest corner - o
+PROBEDEFORM_CONSTANT uint kGridInverseCellSize = 3u;  // 1 / the cells' edge length
+PROBEDEFORM_CONSTANT uint kGridDims = 4u;             // 3 uints: cells per axis
+PROBEDEFORM_CONSTANT uint kGridIndices = 7u;          // uint: where `indices` starts
+PROBEDEFORM_CONSTANT uint kGridCellStart = 8u;        // cells + 1 uints, then `indices`
 
 // Push constants: what changes per dispatch besides the frame buffer.
 struct DeformPush {
@@ -123,6 +164,7 @@ struct DeformPush {
   uint curve_offset[3];  // where each ramp's curve starts in the frame buffer (floats)
   uint curve_count[3];   // (u, f) points in each ramp's curve
   float origin[3];       // o itself: lie-origin blends about the world origin
+  uint grid_offset;      // where the probe grid starts in the frame buffer (kSpecProbeGrid)
 };
 
 #ifdef __cplusplus

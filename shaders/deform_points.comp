@@ -15,7 +15,10 @@
 // of constants and push constants: inside any loop every read goes lane by lane, and both
 // sides of a branch on a push constant run. Hence the optional specialisation constants
 // kSpecUnrolledProbes (straight-line passes over the probes), kSpecSquarePowers (no pow
-// for p = 2), kSpecVectorCount and kSpecNormalCount (straight-line attributes); with all set, 8 probes, the lie
+// for p = 2), kSpecVectorCount and kSpecNormalCount (straight-line attributes), and
+// kSpecProbeGrid (many probes of bounded reach: only the candidates of the point's grid cell
+// are visited, in a loop; see probes_to_visit), whose loop reads the records and lists
+// through texel buffers (kSpecTexelRecords, see record_float); with all set, 8 probes, the lie
 // blend measured 40-60M points/s on 2 threads (Zen 5, shared machine, workgroups of 256;
 // 64 is 25% slower), linear 60-97M; with none set, 4-6M.
 #version 450
@@ -39,6 +42,8 @@ layout(constant_id = kSpecUnrolledProbes) const uint kUnrolledProbes = 0u;
 layout(constant_id = kSpecSquarePowers) const uint kSquarePowers = 0u;
 layout(constant_id = kSpecVectorCount) const uint kVectorCount = kRuntimeCount;
 layout(constant_id = kSpecNormalCount) const uint kNormalCount = kRuntimeCount;
+layout(constant_id = kSpecProbeGrid) const bool kProbeGrid = false;
+layout(constant_id = kSpecTexelRecords) const bool kTexelRecords = false;
 
 layout(std430, set = 0, binding = kBindingRest) restrict readonly buffer RestBuffer { float rest[]; };
 layout(std430, set = 0, binding = kBindingDeformed) restrict writeonly buffer DeformedBuffer { float deformed[]; };
@@ -47,7 +52,27 @@ layout(std430, set = 0, binding = kBindingVectors) restrict buffer VectorBuffer 
 layout(std430, set = 0, binding = kBindingNormals) restrict buffer NormalBuffer { float normals[]; };
 layout(std430, set = 0, binding = kBindingFrame) restrict readonly buffer FrameBuffer { float frame[]; };
 
+// The frame buffer again, as texel buffers (deform_layout.h, kSpecTexelRecords): the records
+// four floats a texel, and every float's bits as a uint for the grid's cell starts and lists.
+layout(set = 0, binding = kBindingRecordTexels) uniform samplerBuffer record_texels;
+layout(set = 0, binding = kBindingGridTexels) uniform usamplerBuffer grid_texels;
+
 layout(push_constant) uniform PushConstants { DeformPush push; };
+
+// Float k of probe p's record (weights.glsl and blend.glsl read records only through it). k
+// is a constant wherever it is called, so with texels the component pick folds and the
+// reads of one texel merge into one fetch (lie: 5 fetches a probe for about 20 floats).
+// kSpecTexelRecords is for the loops, where p differs per lane: llvmpipe (Mesa 22.3) reads
+// a storage buffer at a per-lane index one lane at a time with a branch per lane and float,
+// and fetches a texel for all lanes at once. Measured (bench gpu/grid/*/probes:10648 against
+// its /storage row, 7.6 probes in reach of 35 candidates a point, 2 threads of a shared
+// Zen 5, best CPU-time rates of 3): lie 0.44-0.69M -> 1.34-1.67M points/s, linear
+// 0.48-0.75M -> 1.42-1.73M, 2-3.5x. The straight-line passes (kSpecUnrolledProbes) read at
+// constant indices, one scalar read each: the storage buffer serves them best.
+float record_float(uint p, uint k) {
+  if (kTexelRecords) return texelFetch(record_texels, int(p * kProbeTexels + k / 4u))[k % 4u];
+  return frame[p * kProbeFloats + k];
+}
 
 #include "blend.glsl"
 #include "weights.glsl"
@@ -97,7 +122,7 @@ RawWeights raw_weights(WeightProbe probe) {
 
 // Pass 1, probe p: what normalisation needs; returns the raw weights for pass 2.
 RawWeights pass_1_probe(uint p) {
-  const RawWeights raw = raw_weights(load_weight_probe(p * kProbeFloats));
+  const RawWeights raw = raw_weights(load_weight_probe(p));
   ramp_sums_add(g_sums_rotation, g_ramp_rotation, raw.rotation, raw.on_rotation, p);
   if (!kComponentsEqual) {
     ramp_sums_add(g_sums_stretch, g_ramp_stretch, raw.stretch, raw.on_stretch, p);
@@ -108,7 +133,6 @@ RawWeights pass_1_probe(uint p) {
 
 // Pass 2, probe p with its raw weights: its final weights, straight into the blend's sums.
 void pass_2_probe(uint p, RawWeights raw) {
-  const uint base = p * kProbeFloats;
   const float w_rotation = ramp_weight(g_ramp_rotation, g_normaliser_rotation, raw.rotation, p);
   float w_stretch = w_rotation;
   float w_translation = w_rotation;
@@ -116,7 +140,7 @@ void pass_2_probe(uint p, RawWeights raw) {
     w_stretch = ramp_weight(g_ramp_stretch, g_normaliser_stretch, raw.stretch, p);
     w_translation = ramp_weight(g_ramp_translation, g_normaliser_translation, raw.translation, p);
   }
-  blend_accumulate(g_blend, base, load_vec3(base + kProbeCentre), w_rotation, w_stretch, w_translation);
+  blend_accumulate(g_blend, p, load_vec3(p, kProbeCentre), w_rotation, w_stretch, w_translation);
 }
 
 // With kUnrolledProbes = k in 1 .. kMaxUnrolledProbes, the passes are loops of exactly k
@@ -128,8 +152,46 @@ void pass_2_probe(uint p, RawWeights raw) {
 // runs over probe_count probes: right for any count, but on llvmpipe every read in a loop
 // goes lane by lane, and a loop that runs zero times still runs its body once, masked.
 // Hence all or nothing, not an unrolled head and a looping tail.
-const uint kUnrolled = kUnrolledProbes <= kMaxUnrolledProbes ? kUnrolledProbes : 0u;
+const uint kUnrolled = !kProbeGrid && kUnrolledProbes <= kMaxUnrolledProbes ? kUnrolledProbes : 0u;
 RawWeights g_raw[kUnrolled > 0u ? kUnrolled : 1u];
+
+// The probes that the looping passes visit: j in [first, last) stands for probe
+// probe_at(j). Without the grid, every probe (j is the probe). With the grid (kProbeGrid),
+// the candidates of the point's cell, ascending as the C++ visits them, so the on-centre
+// rule's first hit and every sum's order are the brute-force loop's less the probes of
+// weight 0; a point outside the grid visits none and keeps the identity (every weight 0, so
+// whatever the mask and envelope leave belongs to the identity, as without the grid).
+struct ProbeRange {
+  uint first, last;
+};
+uint g_grid_indices;  // where the grid's indices start in `frame`
+
+// Float `at` of the frame buffer as a uint, at a per-lane index (the grid's cell starts and
+// lists; with kSpecTexelRecords one fetch for all lanes, as record_float).
+uint frame_uint(uint at) {
+  if (kTexelRecords) return texelFetch(grid_texels, int(at)).x;
+  return floatBitsToUint(frame[at]);
+}
+
+uint probe_at(uint j) { return kProbeGrid ? frame_uint(g_grid_indices + j) : j; }
+
+uint grid_uint(uint at) { return floatBitsToUint(frame[push.grid_offset + at]); }
+
+ProbeRange probes_to_visit(vec3 x) {
+  if (!kProbeGrid) return ProbeRange(0u, push.probe_count);
+  const uint grid = push.grid_offset;
+  const vec3 origin = vec3(frame[grid + kGridOrigin], frame[grid + kGridOrigin + 1u],
+                           frame[grid + kGridOrigin + 2u]);
+  const uvec3 dims = uvec3(grid_uint(kGridDims), grid_uint(kGridDims + 1u), grid_uint(kGridDims + 2u));
+  g_grid_indices = grid + grid_uint(kGridIndices);
+  // Floor in float; a NaN coordinate fails both comparisons, so it is outside too.
+  const vec3 cell = floor((x - origin) * frame[grid + kGridInverseCellSize]);
+  const bool inside = all(greaterThanEqual(cell, vec3(0.0))) && all(lessThan(cell, vec3(dims)));
+  const uvec3 c = inside ? uvec3(cell) : uvec3(0u);
+  const uint at = grid + kGridCellStart + c.x + dims.x * (c.y + dims.y * c.z);
+  const uint first = frame_uint(at);
+  return ProbeRange(first, inside ? frame_uint(at + 1u) : first);
+}
 
 // The single pass, for every normalisation but softmax: linear, cap and none divide every
 // weight of a ramp by one number, and every blended sum is linear in its weights (c̄ a
@@ -145,15 +207,22 @@ const bool kSinglePass =
 float g_total_rotation, g_total_stretch, g_total_translation;
 
 void single_pass_probe(uint p) {
-  const uint base = p * kProbeFloats;
-  const WeightProbe probe = load_weight_probe(base);
+  const WeightProbe probe = load_weight_probe(p);
   const RawWeights raw = raw_weights(probe);
   g_total_rotation += raw.rotation;
   if (!kComponentsEqual) {
     g_total_stretch += raw.stretch;
     g_total_translation += raw.translation;
   }
-  blend_accumulate(g_blend, base, probe.centre, raw.rotation, raw.stretch, raw.translation);
+  // A grid's candidate mostly has weight 0 (its sphere meets the cell, not the point): its
+  // blend data is then not read. Skipping a 0 changes no sum. On llvmpipe with points in
+  // random order this measured neutral (the block runs when any of 8 lanes weighs, 86% of
+  // trips at 8 in reach of 35 candidates; inactive lanes skip only their loads); it pays where
+  // neighbouring points are neighbours in space (sorted caches) and on GPUs' wide warps.
+  const bool weighs = raw.rotation != 0.0 || raw.stretch != 0.0 || raw.translation != 0.0;
+  if (!kProbeGrid || weighs) {
+    blend_accumulate(g_blend, p, probe.centre, raw.rotation, raw.stretch, raw.translation);
+  }
 }
 
 // What a ramp's raw weights are multiplied by: 1/Σw (linear, where Σw > 0; cap, where
@@ -204,13 +273,14 @@ void main() {
   g_ramp_rotation = component_ramp(kFalloffRotation, kNormalisationRotation, 0u);
   g_ramp_stretch = component_ramp(kFalloffStretch, kNormalisationStretch, 1u);
   g_ramp_translation = component_ramp(kFalloffTranslation, kNormalisationTranslation, 2u);
+  const ProbeRange visit = probes_to_visit(x);
 
   if (kSinglePass) {
     // One pass of raw weights; each component's normalisation and scale afterwards.
     g_total_rotation = g_total_stretch = g_total_translation = 0.0;
     g_blend = blend_sums_init();
     if (kUnrolled == 0u) {
-      for (uint p = 0u; p < push.probe_count; ++p) single_pass_probe(p);
+      for (uint j = visit.first; j < visit.last; ++j) single_pass_probe(probe_at(j));
     }
     SINGLE_PASS_8(0u) SINGLE_PASS_8(8u) SINGLE_PASS_8(16u) SINGLE_PASS_8(24u)
     scale_blend_sums(g_blend, single_pass_factor(g_ramp_rotation, g_total_rotation, scale),
@@ -222,7 +292,7 @@ void main() {
     g_sums_stretch = ramp_sums_init();
     g_sums_translation = ramp_sums_init();
     if (kUnrolled == 0u) {
-      for (uint p = 0u; p < push.probe_count; ++p) pass_1_probe(p);
+      for (uint j = visit.first; j < visit.last; ++j) pass_1_probe(probe_at(j));
     }
     for (uint p = 0u; p < kUnrolled; ++p) g_raw[p] = pass_1_probe(p);
 
@@ -232,8 +302,9 @@ void main() {
     g_normaliser_translation = ramp_normaliser(g_ramp_translation, g_sums_translation, scale);
     g_blend = blend_sums_init();
     if (kUnrolled == 0u) {
-      for (uint p = 0u; p < push.probe_count; ++p) {
-        pass_2_probe(p, raw_weights(load_weight_probe(p * kProbeFloats)));
+      for (uint j = visit.first; j < visit.last; ++j) {
+        const uint p = probe_at(j);
+        pass_2_probe(p, raw_weights(load_weight_probe(p)));
       }
     }
     for (uint p = 0u; p < kUnrolled; ++p) pass_2_probe(p, g_raw[p]);

@@ -8,8 +8,9 @@
 // weight from the squared distance and normalises it on the fly, for the blend to
 // accumulate. What both passes read of a probe is in WeightProbe.
 //
-// Expects the including shader to declare the float array `frame` (the frame buffer) and
-// deform_layout.h's constants.
+// Expects the including shader to declare the float array `frame` (the frame buffer: the
+// curves), `float record_float(uint probe, uint k)` (float k of a probe's record, k a
+// constant) and deform_layout.h's constants.
 #ifndef PROBEDEFORM_WEIGHTS_GLSL
 #define PROBEDEFORM_WEIGHTS_GLSL
 
@@ -44,15 +45,15 @@ struct WeightProbe {
   float on_centre;        // max((1e-12 r_i)², kFloatMinNormal)
 };
 
-WeightProbe load_weight_probe(uint base) {
-  WeightProbe p;
-  p.centre = vec3(frame[base + kProbeCentre], frame[base + kProbeCentre + 1u],
-                  frame[base + kProbeCentre + 2u]);
-  p.radius = frame[base + kProbeRadius];
-  p.strength = frame[base + kProbeStrength];
-  p.strength_radius = frame[base + kProbeStrengthRadius];
-  p.on_centre = max(frame[base + kProbeOnCentre], kFloatMinNormal);
-  return p;
+WeightProbe load_weight_probe(uint p) {
+  WeightProbe w;
+  w.centre = vec3(record_float(p, kProbeCentre), record_float(p, kProbeCentre + 1u),
+                  record_float(p, kProbeCentre + 2u));
+  w.radius = record_float(p, kProbeRadius);
+  w.strength = record_float(p, kProbeStrength);
+  w.strength_radius = record_float(p, kProbeStrengthRadius);
+  w.on_centre = max(record_float(p, kProbeOnCentre), kFloatMinNormal);
+  return w;
 }
 
 // f(u) of a curve: piecewise linear through its (u, f) points, clamped to the end values

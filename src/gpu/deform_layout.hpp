@@ -10,12 +10,13 @@
 namespace probedeform::gpu {
 
 // std430 / push-constant offsets of DeformPush: every member is 4-byte scalars.
-static_assert(sizeof(DeformPush) == 68);
+static_assert(sizeof(DeformPush) == 72);
 static_assert(offsetof(DeformPush, envelope) == 16);
 static_assert(offsetof(DeformPush, power) == 20);
 static_assert(offsetof(DeformPush, curve_offset) == 32);
 static_assert(offsetof(DeformPush, curve_count) == 44);
 static_assert(offsetof(DeformPush, origin) == 56);
+static_assert(offsetof(DeformPush, grid_offset) == 68);
 
 // The shader's numbering of modes is the C++ enums'.
 static_assert(kBlendLie == static_cast<uint>(BlendMode::Lie));
@@ -34,9 +35,25 @@ static_assert(kNormalisationCap == static_cast<uint>(Normalisation::Cap));
 static_assert(kNormalisationNone == static_cast<uint>(Normalisation::None));
 static_assert(kNormalisationSoftmax == static_cast<uint>(Normalisation::Softmax));
 
+// The storage buffers first, then the two texel views of the frame buffer.
+static_assert(kBindingFrame < kBindingStorageCount);
+static_assert(kBindingRecordTexels == kBindingStorageCount);
+static_assert(kBindingGridTexels == kBindingRecordTexels + 1);
+static_assert(kBindingCount == kBindingGridTexels + 1);
+
+// A record is whole RGBA32F texels, so record p starts at texel p · kProbeTexels (binding 6).
+static_assert(kProbeFloats % 4 == 0);
+static_assert(kProbeTexels * 4 == kProbeFloats);
+
 // The record's fields fit its stride, in order.
 static_assert(kProbeDisplacement + 3 <= kProbeStretch);
 static_assert(kProbeStretch + 6 <= kProbeModeData);
 static_assert(kProbeModeData + 12 <= kProbeFloats);
+
+// The grid's header fields fit before its cell starts, in order.
+static_assert(kGridOrigin + 3 <= kGridInverseCellSize);
+static_assert(kGridInverseCellSize + 1 <= kGridDims);
+static_assert(kGridDims + 3 <= kGridIndices);
+static_assert(kGridIndices + 1 <= kGridCellStart);
 
 }  // namespace probedeform::gpu

@@ -18,7 +18,8 @@ DeformPipelines::DeformPipelines(const ComputeDevice& device) : device_(device.h
   std::array<VkDescriptorSetLayoutBinding, kBindingCount> bindings{};
   for (uint i = 0; i < kBindingCount; ++i) {
     bindings[i].binding = i;
-    bindings[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[i].descriptorType =
+        i < kBindingStorageCount ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
     bindings[i].descriptorCount = 1;
     bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }
@@ -49,7 +50,7 @@ DeformPipelines::~DeformPipelines() {
 
 VkPipeline DeformPipelines::pipeline(const SpecialisationKey& key) {
   if (const auto found = pipelines_.find(key); found != pipelines_.end()) return found->second;
-  static_assert(std::tuple_size_v<SpecialisationKey> == kSpecNormalCount + 1, "a value for every constant id");
+  static_assert(std::tuple_size_v<SpecialisationKey> == kSpecTexelRecords + 1, "a value for every constant id");
   std::array<VkSpecializationMapEntry, std::tuple_size_v<SpecialisationKey>> entries{};
   for (uint i = 0; i < entries.size(); ++i) {
     entries[i].constantID = i;

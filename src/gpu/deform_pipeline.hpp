@@ -14,7 +14,7 @@
 namespace probedeform::gpu {
 
 // Values of the specialisation constants, indexed by their ids (kSpec* of deform_layout.h).
-using SpecialisationKey = std::array<std::uint32_t, 14>;
+using SpecialisationKey = std::array<std::uint32_t, 16>;
 
 class DeformPipelines {
  public:

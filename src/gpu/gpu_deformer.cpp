@@ -4,6 +4,7 @@
 #include <array>
 #include <cassert>
 #include <chrono>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "gpu/deform_pipeline.hpp"
 #include "gpu/device_selection.hpp"
 #include "gpu/mapped_buffer.hpp"
+#include "gpu/probe_grid_buffer.hpp"
 #include "gpu/probe_records.hpp"
 #include "gpu/vulkan_error.hpp"
 #include "gpu/vulkan_instance.hpp"
@@ -77,6 +79,9 @@ void check_curves(const DeformFrame& frame) {
 // One chunk's buffers and the commands that blend it.
 struct Slot {
   MappedBuffer rest, deformed, mask, vectors, normals, frame;
+  // `frame` as texels (kBindingRecordTexels, kBindingGridTexels), remade with it
+  // (Impl::set_frame_buffer).
+  VkBufferView record_view = VK_NULL_HANDLE, grid_view = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;
   VkCommandBuffer commands = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
@@ -86,7 +91,7 @@ struct Slot {
 
 class GpuDeformer::Impl {
  public:
-  Impl(VulkanInstance instance, const DeviceCandidate& candidate, std::size_t chunk_points);
+  Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options);
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
   ~Impl();
@@ -101,9 +106,16 @@ class GpuDeformer::Impl {
 
  private:
   std::size_t chunk_for(const PointBuffers& points) const;
-  void prepare(Slot& slot, const DeformFrame& frame, const PointBuffers& points, std::size_t chunk);
+  void prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points,
+               std::size_t chunk);
+  void set_frame_buffer(Slot& slot, std::size_t floats);
+  void destroy_frame_views(Slot& slot);
+  bool texel_records_fit(std::size_t frame_floats) const;
+  SpecialisationKey pipeline_key(const DeformFrame& frame, const ProbeGrid* grid, bool has_mask,
+                                 std::size_t vectors, std::size_t normals) const;
+  std::size_t frame_floats(const DeformFrame& frame, const ProbeGrid* grid) const;
   void upload_points(Slot& slot, const PointBuffers& points);
-  void set_probes(Slot& slot, const DeformFrame& frame);
+  void set_probes(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid);
   void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points);
   void finish(std::size_t index, const PointBuffers& points);
   void download_points(Slot& slot, const PointBuffers& points);
@@ -118,10 +130,14 @@ class GpuDeformer::Impl {
   std::array<Slot, kSlots> slots_;
   std::size_t chunk_points_;
   std::uint32_t workgroup_size_;
+  bool probe_grid_;     // GpuOptions::probe_grid
+  bool texel_records_;  // GpuOptions::texel_records
 };
 
-GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, std::size_t chunk_points)
-    : instance_(std::move(instance)), device_(candidate), pipelines_(device_) {
+GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
+    : instance_(std::move(instance)), device_(candidate), pipelines_(device_), probe_grid_(options.probe_grid),
+      texel_records_(options.texel_records) {
+  const std::size_t chunk_points = options.chunk_points;
   const VkPhysicalDeviceLimits& limits = device_.limits();
   // A chunk's positions fit one binding, and its workgroups one dispatch.
   const std::size_t by_range = limits.maxStorageBufferRange / (3 * sizeof(float));
@@ -131,12 +147,14 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
   chunk_points_ = std::min({chunk_points == 0 ? kDefaultChunkPoints : chunk_points, by_range, by_groups});
   const VkDevice device = device_.handle();
 
-  VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSlots * kBindingCount};
+  const std::array<VkDescriptorPoolSize, 2> sizes = {{
+      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSlots * kBindingStorageCount},
+      {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kSlots * (kBindingCount - kBindingStorageCount)}}};
   VkDescriptorPoolCreateInfo pool{};
   pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
   pool.maxSets = kSlots;
-  pool.poolSizeCount = 1;
-  pool.pPoolSizes = &size;
+  pool.poolSizeCount = static_cast<uint>(sizes.size());
+  pool.pPoolSizes = sizes.data();
   check(vkCreateDescriptorPool(device, &pool, nullptr, &descriptor_pool_), "vkCreateDescriptorPool");
 
   VkCommandPoolCreateInfo commands{};
@@ -159,7 +177,7 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
     slot.mask = MappedBuffer(device_, 1, HostAccess::Write);
     slot.vectors = MappedBuffer(device_, 1, HostAccess::ReadWrite);
     slot.normals = MappedBuffer(device_, 1, HostAccess::ReadWrite);
-    slot.frame = MappedBuffer(device_, kProbeFloats, HostAccess::Write);
+    set_frame_buffer(slot, kProbeFloats);
 
     const VkDescriptorSetLayout layout = pipelines_.set_layout();
     VkDescriptorSetAllocateInfo set{};
@@ -187,6 +205,7 @@ GpuDeformer::Impl::~Impl() {
   vkDeviceWaitIdle(device);
   for (Slot& slot : slots_) {
     if (slot.fence != VK_NULL_HANDLE) vkDestroyFence(device, slot.fence, nullptr);
+    destroy_frame_views(slot);
   }
   if (timestamps_ != VK_NULL_HANDLE) vkDestroyQueryPool(device, timestamps_, nullptr);
   if (command_pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device, command_pool_, nullptr);
@@ -204,8 +223,10 @@ std::size_t GpuDeformer::Impl::chunk_for(const PointBuffers& points) const {
 void GpuDeformer::Impl::prepare_pipeline(const DeformFrame& frame, bool has_mask, std::size_t vectors,
                                          std::size_t normals) {
   check_curves(frame);
-  (void)pipelines_.pipeline(specialisation_key(frame, has_mask, static_cast<std::uint32_t>(vectors),
-                                               static_cast<std::uint32_t>(normals), workgroup_size_));
+  // The grid itself too, as deform_points builds it: whether its frame buffer fits the texel
+  // views picks the pipeline (a few ms against the compile's 40-210).
+  const std::optional<ProbeGrid> grid = probe_grid_ ? make_probe_grid(frame) : std::nullopt;
+  (void)pipelines_.pipeline(pipeline_key(frame, grid ? &*grid : nullptr, has_mask, vectors, normals));
 }
 
 void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffers& points) {
@@ -216,23 +237,27 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
   const std::size_t chunk = chunk_for(points);
   try {
     check_curves(frame);
-    const VkPipeline pipeline =
-        n == 0 ? VK_NULL_HANDLE
-               : pipelines_.pipeline(specialisation_key(frame, !points.mask.empty(),
-                                                        static_cast<std::uint32_t>(points.vectors.size()),
-                                                        static_cast<std::uint32_t>(points.normals.size()),
-                                                        workgroup_size_));
+    // The probe grid, once for every chunk of this call (each gets it relative to its origin).
+    const Clock::time_point grid_start = Clock::now();
+    const std::optional<ProbeGrid> grid = n == 0 || !probe_grid_ ? std::nullopt : make_probe_grid(frame);
+    timings.weights += seconds_since(grid_start);
+    const SpecialisationKey key = pipeline_key(frame, grid ? &*grid : nullptr, !points.mask.empty(),
+                                               points.vectors.size(), points.normals.size());
+    const VkPipeline pipeline = n == 0 ? VK_NULL_HANDLE : pipelines_.pipeline(key);
+    const ProbeGrid* grid_or_null = grid ? &*grid : nullptr;
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
       Slot& slot = slots_[index % kSlots];
       if (slot.in_flight) finish(index % kSlots, points);
       slot.chunk = {first, std::min(chunk, n - first),
                     Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2])};
-      prepare(slot, frame, points, chunk);
+      prepare(slot, frame, grid_or_null, points, chunk);
       upload_points(slot, points);
-      set_probes(slot, frame);
+      set_probes(slot, frame, grid_or_null);
       dispatch(index % kSlots, pipeline, frame, points);
       ++timings.chunks;
+      if (grid) ++timings.grid_chunks;
+      if (key[kSpecTexelRecords] != 0) ++timings.texel_chunks;
     }
     // The chunks still in flight, oldest first.
     for (std::size_t k = 0; k < kSlots; ++k) {
@@ -249,30 +274,93 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
 
 // Buffers large enough for a chunk of `chunk` points of these attributes, bound to the
 // slot's descriptor set.
-void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const PointBuffers& points,
-                                std::size_t chunk) {
+void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid,
+                                const PointBuffers& points, std::size_t chunk) {
   const auto grow = [&](MappedBuffer& buffer, std::size_t floats, HostAccess access) {
     if (buffer.size() < floats) buffer = MappedBuffer(device_, floats, access);
   };
   grow(slot.mask, points.mask.empty() ? 1 : chunk, HostAccess::Write);
   grow(slot.vectors, 3 * chunk * points.vectors.size(), HostAccess::ReadWrite);
   grow(slot.normals, 3 * chunk * points.normals.size(), HostAccess::ReadWrite);
-  grow(slot.frame, frame_buffer_floats(frame), HostAccess::Write);
+  const std::size_t floats = frame_floats(frame, grid);
+  if (slot.frame.size() < floats || slot.record_view == VK_NULL_HANDLE || slot.grid_view == VK_NULL_HANDLE) {
+    set_frame_buffer(slot, std::max(floats, slot.frame.size()));
+  }
 
-  const std::array<const MappedBuffer*, kBindingCount> buffers = {
+  const std::array<const MappedBuffer*, kBindingStorageCount> buffers = {
       &slot.rest, &slot.deformed, &slot.mask, &slot.vectors, &slot.normals, &slot.frame};
-  std::array<VkDescriptorBufferInfo, kBindingCount> infos{};
+  std::array<VkDescriptorBufferInfo, kBindingStorageCount> infos{};
   std::array<VkWriteDescriptorSet, kBindingCount> writes{};
   for (uint b = 0; b < kBindingCount; ++b) {
-    infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
     writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     writes[b].dstSet = slot.set;
     writes[b].dstBinding = b;
     writes[b].descriptorCount = 1;
-    writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[b].pBufferInfo = &infos[b];
+    if (b < kBindingStorageCount) {
+      infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      writes[b].pBufferInfo = &infos[b];
+    } else {
+      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      writes[b].pTexelBufferView = b == kBindingRecordTexels ? &slot.record_view : &slot.grid_view;
+    }
   }
   vkUpdateDescriptorSets(device_.handle(), kBindingCount, writes.data(), 0, nullptr);
+}
+
+// A frame buffer of `floats` floats for the slot, and its two texel views (the shader's
+// bindings 6 and 7, deform_layout.h): from offset 0, as many whole texels as the buffer
+// holds up to maxTexelBufferElements (the pipeline reads them only where the frame fits,
+// texel_records_fit). Called when no command of the slot is in flight; should it throw, the
+// slot is left without views, which prepare() remakes.
+void GpuDeformer::Impl::set_frame_buffer(Slot& slot, std::size_t floats) {
+  MappedBuffer buffer(device_, floats, HostAccess::Write, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  destroy_frame_views(slot);  // before their buffer
+  slot.frame = std::move(buffer);
+  const std::size_t max_texels = device_.limits().maxTexelBufferElements;
+  const auto make_view = [&](VkFormat format, std::size_t floats_per_texel) {
+    VkBufferViewCreateInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO;
+    info.buffer = slot.frame.handle();
+    info.format = format;
+    info.offset = 0;
+    // At least kProbeFloats floats (the constructor's), so never an empty view.
+    const std::size_t texels = std::min(slot.frame.size() / floats_per_texel, max_texels);
+    info.range = texels * floats_per_texel * sizeof(float);
+    VkBufferView view = VK_NULL_HANDLE;
+    check(vkCreateBufferView(device_.handle(), &info, nullptr, &view), "vkCreateBufferView");
+    return view;
+  };
+  slot.record_view = make_view(VK_FORMAT_R32G32B32A32_SFLOAT, 4);
+  slot.grid_view = make_view(VK_FORMAT_R32_UINT, 1);
+}
+
+void GpuDeformer::Impl::destroy_frame_views(Slot& slot) {
+  const VkDevice device = device_.handle();
+  if (slot.record_view != VK_NULL_HANDLE) vkDestroyBufferView(device, slot.record_view, nullptr);
+  if (slot.grid_view != VK_NULL_HANDLE) vkDestroyBufferView(device, slot.grid_view, nullptr);
+  slot.record_view = slot.grid_view = VK_NULL_HANDLE;
+}
+
+// Floats of the frame buffer of `frame` with `grid` (or none).
+std::size_t GpuDeformer::Impl::frame_floats(const DeformFrame& frame, const ProbeGrid* grid) const {
+  return frame_buffer_floats(frame) + (grid != nullptr ? probe_grid_floats(*grid) : 0);
+}
+
+// The pipeline of `frame` with `grid` (or none): the grid's loop reads through the texel
+// views where the frame buffer fits them.
+SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, const ProbeGrid* grid,
+                                                  bool has_mask, std::size_t vectors,
+                                                  std::size_t normals) const {
+  return specialisation_key(frame, has_mask, static_cast<std::uint32_t>(vectors),
+                            static_cast<std::uint32_t>(normals), workgroup_size_, grid != nullptr,
+                            grid != nullptr && texel_records_ && texel_records_fit(frame_floats(frame, grid)));
+}
+
+// Whether the views reach every float of a frame buffer of `frame_floats` floats: its R32UI
+// view has a texel per float (maxTexelBufferElements is at least 65536, 128M on lavapipe).
+bool GpuDeformer::Impl::texel_records_fit(std::size_t frame_floats) const {
+  return frame_floats <= device_.limits().maxTexelBufferElements;
 }
 
 // Positions relative to the chunk's origin, then rounded to float: the rounding error is
@@ -300,8 +388,13 @@ void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points) {
   timings.upload += seconds_since(start);
 }
 
-void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame) {
-  write_frame_buffer(frame, slot.chunk.origin, slot.frame.floats());
+// The records, then the grid (if any) after the curves, both relative to the chunk's origin.
+void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid) {
+  const Clock::time_point start = Clock::now();
+  const std::span<float> out = slot.frame.floats();
+  write_frame_buffer(frame, slot.chunk.origin, out);
+  if (grid != nullptr) write_probe_grid(*grid, slot.chunk.origin, out.subspan(frame_buffer_floats(frame)));
+  timings.weights += seconds_since(start);
 }
 
 void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame,
@@ -418,7 +511,7 @@ Result<GpuDeformer> GpuDeformer::create(const GpuOptions& options) {
   Result<DeviceCandidate> chosen = choose_device(ranked, options.device);
   if (!chosen) return Result<GpuDeformer>::failure(chosen.reason());
   try {
-    return GpuDeformer(std::make_unique<Impl>(std::move(instance.value()), chosen.value(), options.chunk_points));
+    return GpuDeformer(std::make_unique<Impl>(std::move(instance.value()), chosen.value(), options));
   } catch (const VulkanError& error) {
     return Result<GpuDeformer>::failure(chosen.value().report.name + ": " + error.what());
   }

@@ -10,6 +10,15 @@
 // in flight at once, so the host converts one chunk while the device blends another, and
 // device memory is bounded whatever the point count.
 //
+// Many probes (issue 6): where the weights reach a bounded distance (cutoff, curve ending at
+// 0, no softmax) and the rig has more probes than the shader runs as straight-line code, a
+// uniform grid over the probes' spheres (weights/probe_grid.hpp) is built once per call and
+// travels with each chunk's records, and the shader visits only the candidates of each
+// point's cell (gpu/probe_grid_buffer.hpp): the cost grows with the probes in reach. That
+// loop reads the records and the grid through texel views of the frame buffer where the
+// device's maxTexelBufferElements allows (shaders/deform_layout.h, kSpecTexelRecords): on
+// lavapipe about twice the points/s of storage-buffer reads.
+//
 // Accuracy: float32 relative to a local origin, so the error is about 1e-7 of the chunk's
 // extent wherever the cloud lies; lie-origin, which blends about the world origin, is the
 // exception (its error grows with the distance from the world origin).
@@ -29,17 +38,24 @@ struct GpuOptions {
   std::optional<std::string> device;  // NAME (case-insensitive substring) or INDEX; else the preferred
   std::size_t chunk_points = 0;       // points per chunk; 0 picks from the device's limits
   bool validation = false;            // VK_LAYER_KHRONOS_validation, messages counted and printed
+  bool probe_grid = true;             // false: every probe visited, even where a grid would serve
+                                      // (for measuring the grid against the brute-force loop)
+  bool texel_records = true;          // false: the grid's loop reads the storage buffer, not the
+                                      // texel views (for measuring them; same result to the bit)
 };
 
 // Seconds spent in each phase, summed over all calls since the last reset. With chunks
 // overlapped, wall time is less than the sum.
 struct GpuTimings {
   double upload = 0.0;    // host: convert and copy into mapped device memory
+  double weights = 0.0;   // host: probe records and the probe grid (built once a call, written per chunk)
   double dispatch = 0.0;  // device: the compute shader (timestamp queries)
   double download = 0.0;  // host: copy back and convert
   double wall = 0.0;      // the calls themselves, end to end
   std::size_t points = 0;
   std::size_t chunks = 0;
+  std::size_t grid_chunks = 0;  // of `chunks`, those whose shader visited a probe grid's candidates
+  std::size_t texel_chunks = 0;  // of `grid_chunks`, those that read records and grid as texels
 };
 
 class GpuDeformer {

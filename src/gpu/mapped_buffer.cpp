@@ -7,12 +7,13 @@
 
 namespace probedeform::gpu {
 
-MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access)
+MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access,
+                           VkBufferUsageFlags usage)
     : device_(device.handle()), floats_(std::max<std::size_t>(floats, 1)) {
   VkBufferCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
   info.size = floats_ * sizeof(float);
-  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   check(vkCreateBuffer(device_, &info, nullptr, &buffer_), "vkCreateBuffer");
   VkMemoryRequirements requirements;

@@ -134,11 +134,13 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
     at += static_cast<uint>(2 * settings.curve.size());
   }
   for (int k = 0; k < 3; ++k) push.origin[k] = static_cast<float>(origin(k));
+  push.grid_offset = static_cast<uint>(frame_buffer_floats(frame));  // the grid follows the curves
   return push;
 }
 
 SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
-                                     std::uint32_t normals, std::uint32_t workgroup_size) {
+                                     std::uint32_t normals, std::uint32_t workgroup_size,
+                                     bool probe_grid, bool texel_records) {
   SpecialisationKey key{};
   key[kSpecBlendMode] = static_cast<uint>(frame.blend);
   key[kSpecFalloffRotation] = static_cast<uint>(frame.weights.rotation.falloff);
@@ -153,7 +155,9 @@ SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, st
   // Straight-line probes for small rigs (deform_layout.h: llvmpipe reads buffers inside loops
   // lane by lane); a loop beyond.
   const std::size_t probes = frame.probes.size();
-  key[kSpecUnrolledProbes] = probes <= kMaxUnrolledProbes ? static_cast<uint>(probes) : 0u;
+  key[kSpecUnrolledProbes] = !probe_grid && probes <= kMaxUnrolledProbes ? static_cast<uint>(probes) : 0u;
+  key[kSpecProbeGrid] = probe_grid ? 1u : 0u;
+  key[kSpecTexelRecords] = probe_grid && texel_records ? 1u : 0u;
   for (int component = 0; component < 3; ++component) {
     if (ramp(frame.weights, component).power == 2.0) key[kSpecSquarePowers] |= 1u << component;
   }

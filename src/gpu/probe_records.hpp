@@ -1,6 +1,7 @@
 #pragma once
 // What the shader receives for one chunk of points (shaders/deform_layout.h): the frame
-// buffer (one record per probe, then the weight curves), the push constants and the
+// buffer (one record per probe, then the weight curves, then the probe grid where the frame
+// takes one: probe_grid_buffer.hpp), the push constants and the
 // specialisation constants, from a DeformFrame prepared on the CPU in double.
 //
 // Records are relative to the chunk's origin o. Each probe's map A is conjugated by the
@@ -38,8 +39,13 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
                      std::uint32_t vectors, std::uint32_t normals);
 
 // The specialisation constants of `frame`'s blend and weights, for points with a mask or
-// not and with `vectors` vector and `normals` normal attributes.
+// not and with `vectors` vector and `normals` normal attributes; with `probe_grid`, the
+// passes visit the candidates of the frame buffer's probe grid (probe_grid_buffer.hpp), and
+// with `texel_records` as well they read the records and the grid through the frame
+// buffer's texel views (kSpecTexelRecords: the caller checks that the frame buffer fits
+// maxTexelBufferElements).
 SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
-                                     std::uint32_t normals, std::uint32_t workgroup_size);
+                                     std::uint32_t normals, std::uint32_t workgroup_size,
+                                     bool probe_grid = false, bool texel_records = false);
 
 }  // namespace probedeform::gpu

@@ -1,7 +1,8 @@
 // The vertex deformer on a Vulkan device (src/gpu/gpu_deformer.hpp) against its reference,
 // the CPU path in double (deform/vertex_deformer.hpp): seeded random rigs for every blend
 // mode and weight mode, per-component weights, masks, far from the origin, chunking,
-// vectors and normals, the motion velocity and the bundled assets (issue 3, "Parity").
+// vectors and normals, the motion velocity and the bundled assets (issue 3, "Parity"); the
+// probe grid of many-probe rigs (issue 6).
 //
 // One deformer serves the whole executable (pipelines cost 40-200 ms each to create on
 // lavapipe). PROBEDEFORM_TEST_VALIDATION=1 creates it with the Khronos validation layer,
@@ -27,11 +28,13 @@
 
 #include "deform/deform_frame.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "gpu/probe_grid_buffer.hpp"
 #include "io/point_file.hpp"
 #include "math/blend.hpp"
 #include "math/probe.hpp"
 #include "rig/rig.hpp"
 #include "support/random_rig.hpp"
+#include "weights/probe_grid.hpp"
 #include "weights/weight_settings.hpp"
 
 namespace probedeform {
@@ -60,6 +63,7 @@ bool validation_requested() {
 struct SharedDeformers {
   std::optional<gpu::Result<gpu::GpuDeformer>> plain;    // GpuOptions' defaults
   std::optional<gpu::Result<gpu::GpuDeformer>> chunked;  // chunk_points = kSmallChunk
+  std::optional<gpu::Result<gpu::GpuDeformer>> brute;    // probe_grid = false
 };
 
 SharedDeformers& shared_deformers() {
@@ -87,9 +91,19 @@ gpu::Result<gpu::GpuDeformer>& chunked_deformer() {
   return *shared.chunked;
 }
 
+gpu::Result<gpu::GpuDeformer>& brute_force_deformer() {
+  auto& shared = shared_deformers();
+  if (!shared.brute) {
+    gpu::GpuOptions options = options_with(0);
+    options.probe_grid = false;
+    shared.brute.emplace(gpu::GpuDeformer::create(options));
+  }
+  return *shared.brute;
+}
+
 std::size_t validation_messages_so_far() {
   std::size_t messages = 0;
-  for (auto* deformer : {&shared_deformers().plain, &shared_deformers().chunked}) {
+  for (auto* deformer : {&shared_deformers().plain, &shared_deformers().chunked, &shared_deformers().brute}) {
     if (*deformer && **deformer) messages += (*deformer)->value().validation_messages();
   }
   return messages;
@@ -107,6 +121,7 @@ double& largest_parity_deviation() {
 class ReleaseDeformers : public ::testing::Environment {
  public:
   void TearDown() override {
+    shared_deformers().brute.reset();
     shared_deformers().chunked.reset();
     shared_deformers().plain.reset();
   }
@@ -249,6 +264,13 @@ void set(std::span<double> xyz, std::size_t i, const Vec3& v) {
 std::vector<double> random_points(RandomGeometry& random, std::size_t n) {
   std::vector<double> xyz(3 * n);
   for (std::size_t i = 0; i < n; ++i) set(xyz, i, random.vector(3.0));
+  return xyz;
+}
+
+// n points uniform in [-scale, scale]³.
+std::vector<double> random_points_in(RandomGeometry& random, std::size_t n, double scale) {
+  std::vector<double> xyz(3 * n);
+  for (std::size_t i = 0; i < n; ++i) set(xyz, i, random.vector(scale));
   return xyz;
 }
 
@@ -852,6 +874,259 @@ TEST_F(GpuDeformerTest, BundledAssetsMatchCpu) {
       expect_parity(deformer(), frame, cloud,
                     c.rig + " on " + c.points + " at frame " + number(frame_number));
     }
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Many probes: the probe grid (issue 6). Where the weights reach a bounded distance (cutoff;
+// a curve ending at 0; no softmax) and the rig has more than the shader's straight-line
+// probes, each point visits only the candidates of its grid cell; every other probe has
+// weight 0 there, so the result is the brute-force one and must match the CPU's.
+
+// Probes on a jittered lattice of per_axis³ points, `spacing` apart, centred on the origin:
+// about `in_reach` of them reach each point inside (radii drawn around the radius whose
+// sphere holds that many lattice cells), turns of at most max_angle.
+std::vector<RandomProbe> lattice_probes(RandomGeometry& random, int per_axis, double spacing,
+                                        double in_reach, double max_angle) {
+  const double radius = spacing * std::cbrt(3.0 * in_reach / (4.0 * std::numbers::pi));
+  const double half = 0.5 * (per_axis - 1) * spacing;
+  std::vector<RandomProbe> probes;
+  for (int iz = 0; iz < per_axis; ++iz) {
+    for (int iy = 0; iy < per_axis; ++iy) {
+      for (int ix = 0; ix < per_axis; ++ix) {
+        RandomProbe p;
+        const Vec3 at = Vec3(ix, iy, iz) * spacing - Vec3::Constant(half) + random.vector(0.3 * spacing);
+        p.rest = make_affine(random.rotation() * random.stretch(0.6, 1.6), at);
+        p.pose = random.pose_of(p.rest, max_angle);
+        p.radius = radius * random.uniform(0.8, 1.2);
+        p.strength = random.uniform(0.5, 1.5);
+        probes.push_back(p);
+      }
+    }
+  }
+  return probes;
+}
+
+// A drawn curve that ends at 0 (so its reach is bounded: 1.2 r) with a flat tail.
+WeightSettings bounded_curve(Normalisation normalisation) {
+  WeightSettings s = curve(normalisation);
+  s.curve = {{0.0, 1.0}, {0.4, 0.7}, {1.0, 0.05}, {1.2, 0.0}, {2.0, 0.0}};
+  return s;
+}
+
+// The points of `cloud` that no probe of `frame` reaches (every raw weight 0 on the CPU).
+std::vector<std::size_t> points_out_of_reach(const DeformFrame& frame, const Cloud& cloud) {
+  std::vector<std::size_t> out;
+  const double factor = reach_factor(frame.weights).value();
+  for (std::size_t i = 0; 3 * i < cloud.rest.size(); ++i) {
+    const bool reached = std::any_of(frame.weight_probes.begin(), frame.weight_probes.end(),
+                                     [&](const WeightProbe& p) {
+                                       return (at(cloud.rest, i) - p.centre).norm() < factor * p.radius;
+                                     });
+    if (!reached) out.push_back(i);
+  }
+  return out;
+}
+
+// GPU against CPU, expecting the grid taken on every chunk; returns the deviation.
+double expect_grid_parity(gpu::GpuDeformer& deformer, const DeformFrame& frame, const Cloud& cloud,
+                          const std::string& what) {
+  deformer.reset_timings();
+  const double deviation = expect_parity(deformer, frame, cloud, what);
+  EXPECT_GT(deformer.timings().chunks, 0u) << what;
+  EXPECT_EQ(deformer.timings().grid_chunks, deformer.timings().chunks) << what << ": grid not taken";
+  return deviation;
+}
+
+// 2197 probes (13³), about 8 reaching each point of the lattice's box, points spread beyond
+// it (a fifth of them out of every probe's reach): every blend mode, cutoff and the curve,
+// each with linear, cap and no normalisation, agrees with the CPU.
+TEST_F(GpuDeformerTest, ProbeGridMatchesCpuForEveryBlendMode) {
+  RandomGeometry random(320);
+  using enum Normalisation;
+  const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
+  const std::vector<WeightSettings> ramps = {cutoff(2.0, Linear), bounded_curve(Cap),
+                                             cutoff(1.5, None), bounded_curve(Linear),
+                                             cutoff(2.0, Cap), bounded_curve(None)};
+  const auto modes = all_blend_modes();
+  for (std::size_t m = 0; m < modes.size(); ++m) {
+    const DeformFrame frame = make_frame(probes, modes[m], one_ramp(ramps[m % ramps.size()]));
+    ASSERT_GE(frame.probes.size(), 2000u);
+    ASSERT_TRUE(gpu::takes_probe_grid(frame)) << describe(frame);
+    const Cloud cloud{random_points_in(random, 6'000, 9.0), {}, {}, {}};
+    if (m == 0) {
+      const std::size_t outside = points_out_of_reach(frame, cloud).size();
+      EXPECT_GT(outside, 600u) << "points out of every probe's reach";
+      EXPECT_LT(outside, 5'400u) << "points in some probe's reach";
+    }
+    expect_grid_parity(deformer(), frame, cloud, describe(frame) + ", 2197 probes");
+  }
+}
+
+// Per-component ramps of different reach (the grid takes the largest), a mask, an envelope,
+// vectors and normals, over several chunks (each with its own origin, so its own grid
+// origin) and in one.
+TEST_F(GpuDeformerTest, ProbeGridMatchesCpuWithComponentsMaskVectorsAndNormals) {
+  gpu::GpuDeformer* small = small_chunk_deformer();
+  ASSERT_NE(small, nullptr);
+  RandomGeometry random(321);
+  using enum Normalisation;
+  const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.5);
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear, BlendMode::Dq}) {
+    WeightConfig weights;
+    weights.rotation = cutoff(2.0, Linear);
+    weights.stretch = bounded_curve(Cap);
+    weights.translation = cutoff(1.5, None);
+    weights.envelope = 0.8;
+    ASSERT_FALSE(weights.components_equal());
+    const DeformFrame frame = make_frame(probes, mode, weights);
+    const std::size_t n = 4'500;
+    const Cloud cloud{random_points_in(random, n, 9.0),
+                      random_mask(random, n),
+                      {random_vectors(random, n, 1.0), random_vectors(random, n, 20.0)},
+                      {random_normals(random, n)}};
+    const std::string what = describe(frame) + ", masked, v and N";
+    expect_grid_parity(deformer(), frame, cloud, what);
+    if (mode == BlendMode::Lie) {  // each deformer compiles its own pipelines: one mode is enough
+      expect_grid_parity(*small, frame, cloud, what + ", chunks of " + std::to_string(kSmallChunk));
+    }
+  }
+}
+
+// Far from the world origin the grid's origin goes to each chunk relative to the chunk's
+// origin, as the points do: a cloud and rig at (1e5, 1e5, 1e5) find the same cells.
+TEST_F(GpuDeformerTest, ProbeGridMatchesCpuFarFromTheOrigin) {
+  gpu::GpuDeformer* small = small_chunk_deformer();
+  ASSERT_NE(small, nullptr);
+  RandomGeometry random(322);
+  const Vec3 far(1e5, -1e5, 1e5);
+  const auto probes = translated(lattice_probes(random, 13, 1.0, 8.0, 0.6), far);
+  const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Normalisation::Linear)));
+  Cloud cloud{random_points_in(random, 4'000, 9.0), {}, {}, {}};
+  for (std::size_t i = 0; 3 * i < cloud.rest.size(); ++i) set(cloud.rest, i, at(cloud.rest, i) + far);
+  expect_grid_parity(deformer(), frame, cloud, describe(frame) + ", at 1e5");
+  expect_grid_parity(*small, frame, cloud, describe(frame) + ", at 1e5, chunked");
+}
+
+// The grid only skips probes of weight 0, and adding 0 changes no float: the grid's result
+// is the brute-force loop's over every probe (GpuOptions::probe_grid = false) to the bit.
+TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
+  auto& created = brute_force_deformer();
+  ASSERT_TRUE(created) << created.reason();
+  gpu::GpuDeformer& brute = created.value();
+  RandomGeometry random(325);
+  const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
+  for (const BlendMode mode : {BlendMode::Lie}) {
+    for (const WeightSettings& ramp : {cutoff(2.0, Normalisation::Linear), bounded_curve(Normalisation::None)}) {
+      const DeformFrame frame = make_frame(probes, mode, one_ramp(ramp));
+      const std::size_t n = 2'000;
+      const Cloud cloud{random_points_in(random, n, 9.0), random_mask(random, n),
+                        {random_vectors(random, n, 1.0)}, {random_normals(random, n)}};
+      brute.reset_timings();
+      const Deformed everything = deform_on_gpu(brute, frame, cloud);
+      EXPECT_EQ(brute.timings().grid_chunks, 0u);
+      deformer().reset_timings();
+      const Deformed grid = deform_on_gpu(deformer(), frame, cloud);
+      EXPECT_EQ(deformer().timings().grid_chunks, deformer().timings().chunks);
+      const std::string what = describe(frame) + ", grid against every probe";
+      EXPECT_EQ(grid.positions, everything.positions) << what;
+      EXPECT_EQ(grid.vectors, everything.vectors) << what;
+      EXPECT_EQ(grid.normals, everything.normals) << what;
+    }
+  }
+}
+
+// The grid's loop reads the records and lists through texel views of the frame buffer
+// (kSpecTexelRecords) where they fit the device's maxTexelBufferElements (lavapipe: 128M):
+// the same floats as the storage buffer's (GpuOptions::texel_records = false), so the same
+// result to the bit, in modes that read records as vec3, vec4 and strided rows.
+TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorageBuffer) {
+  gpu::GpuOptions options = options_with(0);
+  options.texel_records = false;
+  gpu::Result<gpu::GpuDeformer> created = gpu::GpuDeformer::create(options);
+  ASSERT_TRUE(created) << created.reason();
+  gpu::GpuDeformer& storage = created.value();
+  RandomGeometry random(326);
+  const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Dq, BlendMode::Log4}) {
+    const DeformFrame frame = make_frame(probes, mode, one_ramp(cutoff(2.0, Normalisation::Linear)));
+    const std::size_t n = 2'000;
+    const Cloud cloud{random_points_in(random, n, 9.0), random_mask(random, n),
+                      {random_vectors(random, n, 1.0)}, {random_normals(random, n)}};
+    storage.reset_timings();
+    const Deformed read_as_floats = deform_on_gpu(storage, frame, cloud);
+    EXPECT_EQ(storage.timings().grid_chunks, storage.timings().chunks);
+    EXPECT_EQ(storage.timings().texel_chunks, 0u);
+    deformer().reset_timings();
+    const Deformed read_as_texels = deform_on_gpu(deformer(), frame, cloud);
+    EXPECT_EQ(deformer().timings().texel_chunks, deformer().timings().chunks);
+    const std::string what = describe(frame) + ", texel views against the storage buffer";
+    EXPECT_EQ(read_as_texels.positions, read_as_floats.positions) << what;
+    EXPECT_EQ(read_as_texels.vectors, read_as_floats.vectors) << what;
+    EXPECT_EQ(read_as_texels.normals, read_as_floats.normals) << what;
+  }
+  EXPECT_EQ(storage.validation_messages(), 0u);
+}
+
+// A point out of every probe's reach keeps its position bit for bit (every weight 0: the
+// identity), as on the CPU; those in reach move.
+TEST_F(GpuDeformerTest, ProbeGridLeavesPointsOutOfReachWhereTheyAre) {
+  RandomGeometry random(323);
+  const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
+  const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Normalisation::Linear)));
+  const Cloud cloud{random_points_in(random, 3'000, 10.0), {}, {}, {}};
+  const std::vector<std::size_t> outside = points_out_of_reach(frame, cloud);
+  ASSERT_GT(outside.size(), 100u);
+  deformer().reset_timings();
+  const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
+  EXPECT_EQ(deformer().timings().grid_chunks, deformer().timings().chunks);
+  for (const std::size_t i : outside) {
+    ASSERT_EQ(at(actual.positions, i), at(cloud.rest, i)) << "point " << i << " out of reach";
+  }
+  std::size_t moved = 0;
+  for (std::size_t i = 0; 3 * i < cloud.rest.size(); ++i) moved += at(actual.positions, i) != at(cloud.rest, i);
+  EXPECT_GT(moved, 1'000u);
+}
+
+// The grid is taken exactly where it may and pays: bounded reach and more probes than the
+// straight-line passes (gpu::kGridMinProbes); not for inverse weights or
+// softmax (every probe weighs at every point), a curve that does not end at 0, or a small
+// rig. The observable is GpuTimings::grid_chunks.
+TEST_F(GpuDeformerTest, ProbeGridIsTakenWhereTheReachIsBoundedAndProbesAreMany) {
+  RandomGeometry random(324);
+  using enum Normalisation;
+  const auto many = lattice_probes(random, 4, 1.0, 8.0, 0.6);  // 64 probes
+  const auto few = lattice_probes(random, 3, 1.0, 8.0, 0.6);   // 27 probes
+  ASSERT_GE(many.size(), gpu::kGridMinProbes);
+  ASSERT_LT(few.size(), gpu::kGridMinProbes);
+  WeightSettings open_curve = curve(Linear);
+  open_curve.curve = {{0.0, 1.0}, {1.0, 0.1}};  // never 0
+  struct Case {
+    std::vector<RandomProbe> probes;
+    WeightConfig weights;
+    bool grid;
+    std::string what;
+    bool deform = false;  // also deform and compare (each new pipeline costs a compile)
+  };
+  WeightConfig mixed = one_ramp(cutoff(2.0, Linear));
+  mixed.translation = inverse(2.0, Linear);
+  const std::vector<Case> cases = {
+      {many, one_ramp(cutoff(2.0, Linear)), true, "64 probes, cutoff", true},
+      {many, one_ramp(bounded_curve(None)), true, "64 probes, curve ending at 0"},
+      {many, one_ramp(inverse(2.0, Linear)), false, "64 probes, inverse", true},
+      {many, one_ramp(cutoff(2.0, Softmax)), false, "64 probes, cutoff with softmax"},
+      {many, one_ramp(open_curve), false, "64 probes, curve not ending at 0"},
+      {many, mixed, false, "64 probes, inverse translation ramp"},
+      {few, one_ramp(cutoff(2.0, Linear)), false, "27 probes, cutoff", true},
+  };
+  for (const Case& c : cases) {
+    const DeformFrame frame = make_frame(c.probes, BlendMode::Lie, c.weights);
+    EXPECT_EQ(gpu::takes_probe_grid(frame), c.grid) << c.what;
+    if (!c.deform) continue;
+    const Cloud cloud{random_points_in(random, 2'000, 4.0), {}, {}, {}};
+    deformer().reset_timings();
+    expect_parity(deformer(), frame, cloud, c.what);
+    EXPECT_EQ(deformer().timings().grid_chunks, c.grid ? deformer().timings().chunks : 0u) << c.what;
   }
 }
 
