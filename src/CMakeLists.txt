@@ -1,5 +1,5 @@
 # The folder list is the architecture:
-#   util -> math -> weights -> rig -> deform -> mesh -> render -> io -> vdb -> gpu -> cli
+#   util -> math -> weights -> rig -> deform -> mesh -> simd -> render -> io -> vdb -> gpu -> cli
 # No folder includes from one later in the list. Each folder is a static library that
 # links the ones before it; probedeform_core is all of them.
 function(probedeform_library name)
@@ -19,6 +19,19 @@ probedeform_library(deform DEPENDS probedeform_rig TBB::tbb)
 # The mesh deformer: the as-rigid-as-possible solve, harmonic weights, stiffness.
 probedeform_library(mesh DEPENDS probedeform_deform
   PRIVATE_DEPENDS $<TARGET_NAME_IF_EXISTS:probedeform_cholmod> TBB::tbb)
+# The native float backend (--backend simd): the lie blend's float kernel, simd_kernel.inc,
+# compiled once per instruction set (each file its own flags and namespace) and chosen at
+# run time, so the same binary runs on any x86-64. -fno-math-errno lets sqrt vectorise;
+# -ffp-contract=fast fuses a*b + c where the target has FMA; -Wno-psabi silences GCC's note
+# on 64-byte vectors, which never cross a function boundary there (all inlined).
+probedeform_library(simd DEPENDS probedeform_deform TBB::tbb)
+set(simd_kernel_flags -O3 -fno-math-errno -ffp-contract=fast -Wno-psabi)
+set_source_files_properties(simd/simd_kernel_baseline.cpp PROPERTIES
+  COMPILE_OPTIONS "${simd_kernel_flags}")
+set_source_files_properties(simd/simd_kernel_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "${simd_kernel_flags};-mavx2;-mfma")
+set_source_files_properties(simd/simd_kernel_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "${simd_kernel_flags};-mavx2;-mfma;-mavx512f;-mavx512vl;-mavx512dq;-mavx512bw")
 # Pictures: a software rasteriser, PNG files (libpng), text (stb_easy_font).
 find_package(PNG REQUIRED)
 find_path(STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb REQUIRED)
@@ -39,8 +52,10 @@ file(GLOB cli_sources CONFIGURE_DEPENDS cli/*.cpp)
 list(REMOVE_ITEM cli_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 add_library(probedeform_cli STATIC ${cli_sources})
 target_include_directories(probedeform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(probedeform_cli PUBLIC probedeform_core probedeform_render probedeform_vdb probedeform_gpu
+target_link_libraries(probedeform_cli PUBLIC probedeform_core probedeform_simd probedeform_render probedeform_vdb probedeform_gpu
   PRIVATE nlohmann_json::nlohmann_json probedeform_warnings)
+# `bench` names the build type beside its timings.
+set_property(SOURCE cli/bench_machine.cpp APPEND PROPERTY COMPILE_DEFINITIONS PROBEDEFORM_BUILD_TYPE="$<CONFIG>")
 
 add_executable(probedeform cli/main.cpp)
 target_link_libraries(probedeform PRIVATE probedeform_cli CLI11::CLI11 probedeform_warnings)

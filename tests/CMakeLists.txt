@@ -28,6 +28,7 @@ probedeform_tests(weights probedeform_weights)
 probedeform_tests(rig probedeform_rig)
 probedeform_tests(deform probedeform_deform)
 probedeform_tests(mesh probedeform_mesh)
+probedeform_tests(simd probedeform_simd)
 probedeform_tests(render probedeform_render)
 probedeform_tests(io probedeform_io)
 # .vdb files written and read with OpenVDB itself, for the vdb and cli tests. One

@@ -1,12 +1,15 @@
 #include "cli/backend.hpp"
 
+#include <iostream>
+
 #include "util/error.hpp"
 
 namespace probedeform {
 
 namespace {
 
-// One deform_points call per million points on the CPU, so that a progress bar moves.
+// One deform_points call per million points on the CPU (cpu or simd), so that a progress
+// bar moves.
 constexpr std::size_t kCpuBatchPoints = std::size_t{1} << 20;
 // On the GPU, two chunks per call: uploads, dispatches and downloads still overlap, and a
 // batch's host buffers stay small (10M-point VDB cache on lavapipe: 4 chunks 6.5-6.8 s and
@@ -24,8 +27,8 @@ gpu::Result<Backend> Backend::vulkan(const std::optional<std::string>& device) {
 }
 
 void Backend::check_name(const std::optional<std::string>& backend) {
-  if (backend && *backend != "vulkan" && *backend != "cpu") {
-    throw InputError("--backend: expected vulkan or cpu, got '" + *backend + "'");
+  if (backend && *backend != "vulkan" && *backend != "simd" && *backend != "cpu") {
+    throw InputError("--backend: expected vulkan, simd or cpu, got '" + *backend + "'");
   }
 }
 
@@ -34,6 +37,10 @@ Backend Backend::choose(const BackendRequest& request, std::ostream& log) {
   if (request.backend == "cpu") {
     if (request.device) throw InputError("--device: chooses a Vulkan device, and --backend is cpu");
     return cpu();
+  }
+  if (request.backend == "simd") {
+    if (request.device) throw InputError("--device: chooses a Vulkan device, and --backend is simd");
+    return simd();
   }
   gpu::Result<Backend> backend = vulkan(request.device);
   if (backend) return std::move(backend.value());
@@ -45,7 +52,8 @@ Backend Backend::choose(const BackendRequest& request, std::ostream& log) {
 }
 
 std::string Backend::description() const {
-  return gpu_ ? "vulkan (" + gpu_->device_name() + ")" : "cpu";
+  if (gpu_) return "vulkan (" + gpu_->device_name() + ")";
+  return simd_ ? simd_->description() : "cpu";
 }
 
 std::size_t Backend::batch_points() const {
@@ -56,9 +64,19 @@ void Backend::prepare(const DeformFrame& frame, bool has_mask, std::size_t vecto
   if (gpu_) gpu_->prepare(frame, has_mask, vectors, normals);
 }
 
+void Backend::note_reference(BlendMode mode) {
+  if (simd::SimdDeformer::blends(mode) || noted_reference_) return;
+  noted_reference_ = true;
+  std::cerr << "probedeform: note: --backend simd blends lie only; " << blend_mode_name(mode)
+            << " runs on the CPU reference\n";
+}
+
 void Backend::deform_points(const DeformFrame& frame, const PointBuffers& points) {
   if (gpu_) {
     gpu_->deform_points(frame, points);
+  } else if (simd_) {
+    note_reference(frame.blend);
+    simd_->deform_points(frame, points);
   } else {
     probedeform::deform_points(frame, points);
   }
@@ -69,6 +87,9 @@ void Backend::add_motion_velocity(const DeformFrame& before, const DeformFrame& 
                                   std::span<double> velocity) {
   if (gpu_) {
     gpu_->add_motion_velocity(before, after, fps, rest, mask, velocity);
+  } else if (simd_) {
+    note_reference(before.blend);
+    simd_->add_motion_velocity(before, after, fps, rest, mask, velocity);
   } else {
     probedeform::add_motion_velocity(before, after, fps, rest, mask, velocity);
   }

@@ -1,8 +1,10 @@
 #pragma once
 // The deformer a command runs on, chosen once at the entry point (shared/spec/cli.md):
 // the Vulkan device by default, the CPU's double-precision reference with --backend cpu,
-// and the CPU, said once on the log, where no Vulkan device can be created and none was
-// asked for by name.
+// the native float kernel on the CPU's vector units with --backend simd
+// (simd/simd_deformer.hpp; blend modes other than lie take the CPU reference, said once
+// on stderr), and the CPU, said once on the log, where no Vulkan device can be created and
+// none was asked for by name.
 #include <optional>
 #include <ostream>
 #include <span>
@@ -11,11 +13,12 @@
 #include "deform/deform_frame.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "gpu/gpu_deformer.hpp"
+#include "simd/simd_deformer.hpp"
 
 namespace probedeform {
 
 struct BackendRequest {
-  std::optional<std::string> backend;  // "vulkan" or "cpu"; none: vulkan, falling back to the CPU
+  std::optional<std::string> backend;  // "vulkan", "simd" or "cpu"; none: vulkan, falling back to the CPU
   std::optional<std::string> device;   // --device NAME|INDEX (implies an explicit vulkan)
 };
 
@@ -24,15 +27,19 @@ class Backend {
   // Throws InputError for an unknown backend, and UnsupportedError where the Vulkan backend
   // was asked for explicitly and no device can be used; writes the fallback line to `log`.
   static Backend choose(const BackendRequest& request, std::ostream& log);
-  // Throws InputError unless `backend` is none, "vulkan" or "cpu": what choose checks first,
+  // Throws InputError unless `backend` is none, "vulkan", "simd" or "cpu": what choose checks first,
   // for commands that check their options before reading anything.
   static void check_name(const std::optional<std::string>& backend);
   // The Vulkan backend or the reason there is none.
   static gpu::Result<Backend> vulkan(const std::optional<std::string>& device);
   static Backend cpu() { return Backend(); }
+  static Backend simd() { return Backend(simd::SimdDeformer()); }
 
   bool is_vulkan() const { return gpu_.has_value(); }
-  // "vulkan (llvmpipe (LLVM 15.0.6, 256 bits))" or "cpu".
+  bool is_simd() const { return simd_.has_value(); }
+  // Neither: the double-precision reference that --check compares the others with.
+  bool is_cpu() const { return !gpu_ && !simd_; }
+  // "vulkan (llvmpipe (LLVM 15.0.6, 256 bits))", "simd (avx512, 2 threads)" or "cpu".
   std::string description() const;
   // Points per deform_points call that keep the backend busy: the GPU overlaps the chunks
   // within one call only.
@@ -49,7 +56,12 @@ class Backend {
  private:
   Backend() = default;
   explicit Backend(gpu::GpuDeformer deformer) : gpu_(std::move(deformer)) {}
+  explicit Backend(simd::SimdDeformer deformer) : simd_(deformer) {}
+  // The simd backend's note that a blend mode runs on the CPU reference, once.
+  void note_reference(BlendMode mode);
   std::optional<gpu::GpuDeformer> gpu_;
+  std::optional<simd::SimdDeformer> simd_;
+  bool noted_reference_ = false;
 };
 
 }  // namespace probedeform

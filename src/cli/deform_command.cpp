@@ -227,7 +227,9 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   Backend backend = options.check && !options.backend ? vulkan_for_check(options)
                                                       : Backend::choose({options.backend, options.device}, log);
   std::optional<Backend> second;
-  if (options.check) second = backend.is_vulkan() ? Backend::cpu() : vulkan_for_check(options);
+  // --check compares the chosen backend (vulkan or simd) with the CPU reference; with
+  // --backend cpu, the Vulkan device with the CPU.
+  if (options.check) second = backend.is_cpu() ? vulkan_for_check(options) : Backend::cpu();
   RunSummary summary("deformed");
   Progress progress(log, options.progress, jobs.size());
   const auto codec = position_codec_option(options.position_codec, options.output);
@@ -296,13 +298,13 @@ int run_deform(const DeformOptions& options, std::ostream& log) {
   log << summary.line() << '\n';
   if (options.stats) log << memory_stats_line(peak_resident_bytes(), decoded_bytes) << '\n';
   if (second) {
-    const Backend& vulkan = backend.is_vulkan() ? backend : *second;
+    const Backend& checked = backend.is_cpu() ? *second : backend;
     const bool passed = largest_deviation <= kCheckTolerance;
     char line[240];
     std::snprintf(line, sizeof line,
                   "probedeform: check %s: largest deviation %.3g of the bounding-box diagonal between %s "
                   "and cpu (tolerance %.0e)",
-                  passed ? "passed" : "FAILED", largest_deviation, vulkan.description().c_str(), kCheckTolerance);
+                  passed ? "passed" : "FAILED", largest_deviation, checked.description().c_str(), kCheckTolerance);
     log << line << '\n';
     if (!passed) return 1;
   }

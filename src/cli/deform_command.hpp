@@ -11,7 +11,7 @@ struct DeformOptions {
   std::string rig;
   std::string input;
   std::string output;
-  std::optional<std::string> backend;  // vulkan or cpu; none: vulkan, else the CPU with a note
+  std::optional<std::string> backend;  // vulkan, simd or cpu; none: vulkan, else the CPU with a note
   std::optional<std::string> device;   // --device NAME|INDEX of the Vulkan backend
   std::optional<double> frame;         // default 1
   std::optional<std::string> frames;   // "A-B"

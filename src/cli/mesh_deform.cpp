@@ -156,7 +156,9 @@ int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vec
   if (options.check) {
     throw InputError("--check: compares the Vulkan and CPU vertex deformers; the mesh deformer runs on the CPU only");
   }
-  if (options.backend == "vulkan") log << "probedeform: note: the mesh deformer runs on the CPU\n";
+  if (options.backend == "vulkan" || options.backend == "simd") {
+    log << "probedeform: note: the mesh deformer runs on the CPU\n";
+  }
   if (options.stiffness && !options.stiffness_from.empty()) {
     throw InputError("--stiffness-from: cannot be combined with --stiffness");
   }

@@ -1,0 +1,533 @@
+#include "simd/simd_deformer.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <optional>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "math/sym3_closed_form.hpp"
+#include "simd/simd_kernel.hpp"
+#include "weights/probe_grid.hpp"
+
+namespace probedeform::simd {
+
+namespace {
+
+using detail::KernelFrame;
+using detail::KernelRamp;
+using detail::ProbeRecord;
+
+// Points per TBB task, and so per local origin: the probes' records (a few dozen doubles
+// each) are prepared once per chunk, which costs nothing next to 4096 blends; small enough
+// to balance two to a few dozen cores. A multiple of the kernel's block. With the grid, a
+// chunk is 4096 consecutive points of grid order, a compact region (a few cells).
+constexpr std::size_t kChunkPoints = 4096;
+static_assert(kChunkPoints % detail::kBlock == 0);
+
+bool cpu_has(Isa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case Isa::Baseline:
+      return true;
+    case Isa::Avx2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+    case Isa::Avx512:
+      return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+             __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }
+  return false;
+}
+
+detail::KernelTable kernel_of(Isa isa) {
+  switch (isa) {
+    case Isa::Avx512:
+      return detail::avx512::kernel_table();
+    case Isa::Avx2:
+      return detail::avx2::kernel_table();
+    case Isa::Baseline:
+      break;
+  }
+  return detail::baseline::kernel_table();
+}
+
+// The rig's weight settings as the kernel reads them; owns the curves' floats.
+struct KernelSettings {
+  explicit KernelSettings(const DeformFrame& frame) {
+    const WeightConfig& config = frame.weights;
+    const std::array<const WeightSettings*, 3> ramps = {&config.rotation, &config.stretch, &config.translation};
+    kernel.probes = frame.probes.size();
+    kernel.components_equal = config.components_equal();
+    kernel.envelope = static_cast<float>(config.envelope);
+    for (std::size_t r = 0; r < 3; ++r) {
+      const WeightSettings& s = *ramps[r];
+      KernelRamp& k = kernel.ramps[r];
+      assert(s.falloff != Falloff::Harmonic);
+      k.falloff = s.falloff == Falloff::Inverse ? detail::kInverse
+                  : s.falloff == Falloff::Cutoff ? detail::kCutoff
+                                                 : detail::kCurve;
+      switch (s.normalisation) {
+        case Normalisation::Linear: k.normalisation = detail::kLinear; break;
+        case Normalisation::Cap: k.normalisation = detail::kCap; break;
+        case Normalisation::None: k.normalisation = detail::kNone; break;
+        case Normalisation::Softmax: k.normalisation = detail::kSoftmax; break;
+      }
+      k.power = static_cast<float>(s.power);
+      k.square = s.power == 2.0;
+      for (const auto& [u, f] : s.curve) {
+        curve_u[r].push_back(static_cast<float>(u));
+        curve_f[r].push_back(static_cast<float>(f));
+      }
+      k.curve_u = curve_u[r].data();
+      k.curve_f = curve_f[r].data();
+      k.curve_count = s.curve.size();
+    }
+  }
+  KernelSettings(const KernelSettings&) = delete;
+  KernelSettings& operator=(const KernelSettings&) = delete;
+
+  KernelFrame kernel;
+  std::array<std::vector<float>, 3> curve_u, curve_f;
+};
+
+// The probes' records relative to `origin`: differences in double, then rounded.
+void prepare_records(const DeformFrame& frame, const double* origin, std::vector<ProbeRecord>& records) {
+  records.resize(frame.probes.size());
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const WeightProbe& w = frame.weight_probes[i];
+    const ProbeParameters& p = frame.probes[i].parameters;
+    ProbeRecord& r = records[i];
+    for (int k = 0; k < 3; ++k) {
+      r.centre[k] = static_cast<float>(w.centre(k) - origin[k]);
+      r.omega[k] = static_cast<float>(p.omega(k));
+      r.displacement[k] = static_cast<float>(p.displacement(k));
+      r.blend_centre[k] = static_cast<float>(p.centre(k) - origin[k]);
+    }
+    r.reach2 = std::numeric_limits<float>::infinity();  // brute force: no filter
+    r.radius = static_cast<float>(w.radius);
+    r.strength = static_cast<float>(w.strength);
+    r.strength_radius = static_cast<float>(w.strength * w.radius);
+    const double on_centre = kOnCentreDistance * kOnCentreDistance * w.radius * w.radius;
+    r.on_centre = std::max(static_cast<float>(on_centre), std::numeric_limits<float>::min());
+    const Sym3 y = to_sym3(p.log_stretch);
+    const std::array<double, 6> y6 = {y.xx, y.yy, y.zz, y.xy, y.xz, y.yz};
+    for (int k = 0; k < 6; ++k) r.log_stretch[k] = static_cast<float>(y6[k]);
+  }
+}
+
+std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
+  static_assert(sizeof(ProbeRecord) % sizeof(float) == 0 && alignof(ProbeRecord) <= alignof(float));
+  return 3 * probes * detail::kBlock + detail::kBlock + (reach_filter ? probes * sizeof(ProbeRecord) / sizeof(float) : 0);
+}
+
+// --- the probe grid (weights/probe_grid.hpp) ---------------------------------------------
+//
+// Where every ramp's reach is bounded (cutoff, curve; not softmax) and there are at least
+// kGridMinProbes probes: one grid per call, the points visited in grid order (by cell, then
+// by octant inside the cell), blocks of kBlock consecutive points of that order, and per
+// block the kernel runs over its candidates only: one cell's list (gathered once per run of
+// blocks in that cell), or the union of its cells' lists less the probes whose grown reach
+// misses the block's bounding box, their records gathered into a per-task array; the kernel
+// then drops the probes out of reach of each vector of lanes (KernelFrame::reach_filter).
+// The same idea as deform/vertex_deformer.cpp's (make_grid, points_in_grid_order, Prefetch,
+// GenericBlend::gather), written again here for float records (to be factored later).
+
+// Below this many probes brute force (the kernel over every probe) is used. Measured
+// (bench/simd_deform reach/probes:{32,64}: jittered lattices, ~7 probes in reach, cutoff,
+// 1M points, avx512, one thread, CPU time, best of 5): 32 probes brute 27.4M points/s, grid
+// 23.6M; 64 probes brute 15.4M, grid 22.4M. Hence 48 (the CPU path's is 32).
+constexpr std::size_t kGridMinProbes = 48;
+
+// A probe is dropped from a block only when its float weight is exactly 0 at every point of
+// it: its reach factor · r grown by kReachSlack relatively and by kFloatSlack times the size
+// of the float coordinates (relative to the chunk's origin) that the kernel's distance
+// rounds, far above float's few ulps. So a block's sums are over the same nonzero terms, in
+// the same (ascending) order, as the brute force's over every probe.
+constexpr double kReachSlack = 1e-5;
+constexpr double kFloatSlack = 1e-6;
+
+// Positions of grid order ahead of the current block whose points are prefetched (grid order
+// visits memory out of order; vertex_deformer.cpp's kPrefetchAhead).
+constexpr std::size_t kPrefetchAhead = 32;
+
+// A point's 3 doubles: its cache line, and the next when it straddles two (a quarter of
+// them): a prefetch costs a fill buffer even when the line is the same.
+inline void prefetch_point(const double* p) {
+  __builtin_prefetch(p);
+  if ((reinterpret_cast<std::uintptr_t>(p) & 63) > 40) __builtin_prefetch(p + 3);
+}
+
+// One frame's grid, and what a block gathers from: the records' origin-free parts and the
+// two centres in double (made relative to each chunk's origin when gathered).
+struct GridProbes {
+  GridProbes(const DeformFrame& frame, double factor) : grid(frame.weight_probes, factor) {
+    const double zero[3] = {0.0, 0.0, 0.0};
+    prepare_records(frame, zero, base);
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      const double reach = (1.0 + kReachSlack) * factor * frame.weight_probes[i].radius;
+      base[i].reach2 = static_cast<float>(reach * reach);
+    }
+    centres.resize(frame.probes.size());
+    for (std::size_t i = 0; i < centres.size(); ++i) {
+      const Vec3& c = frame.weight_probes[i].centre;
+      const Vec3& b = frame.probes[i].parameters.centre;
+      const double reach = (1.0 + kReachSlack) * factor * frame.weight_probes[i].radius;
+      centres[i] = {c.x(), c.y(), c.z(), reach, b.x(), b.y(), b.z(), 0.0};
+      largest_reach = std::max(largest_reach, reach);
+    }
+  }
+
+  ProbeGrid grid;
+  std::vector<ProbeRecord> base;
+  // Per probe: the weight centre, its grown reach (1 + kReachSlack) · factor · r, the blend
+  // centre, padding (one cache line per two probes).
+  std::vector<std::array<double, 8>> centres;
+  double largest_reach = 0.0;
+};
+
+std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points, probedeform::detail::ProbeSearch search) {
+  if (search == probedeform::detail::ProbeSearch::BruteForce || points == 0 || frame.probes.empty()) return {};
+  if (search == probedeform::detail::ProbeSearch::Automatic && frame.probes.size() < kGridMinProbes) return {};
+  if (points > std::numeric_limits<std::uint32_t>::max()) return {};  // 32-bit point order
+  const std::optional<double> factor = reach_factor(frame.weights);
+  if (!factor) return {};
+  return std::optional<GridProbes>(std::in_place, frame, *factor);
+}
+
+// The points in grid order, and the cell (cell_of, -1 outside) of each position of it.
+struct GridOrder {
+  std::vector<std::uint32_t> order;
+  std::vector<std::int64_t> cell;
+};
+
+// By cell (the points outside the grid last), within a cell by octant (Z-order over 2³
+// sub-cells): one stable counting sort on cell · 8 + octant, O(N + cells). Only the speed
+// depends on this order, never the result.
+GridOrder grid_order(const ProbeGrid& grid, const double* rest, std::size_t n) {
+  constexpr std::uint32_t kSubCells = 8;
+  const std::size_t outside = grid.cell_count();  // < 2^24, so the keys fit 32 bits
+  const std::array<std::uint32_t, 3> dims = grid.dims();
+  const Vec3 origin = grid.origin();
+  const double cell_size = grid.cell_size();
+  std::vector<std::uint32_t> key(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      // ProbeGrid::cell_of's arithmetic (the same t, so the same cell), and the octant.
+      std::uint32_t k[3], octant = 0;
+      bool inside = true;
+      for (int a = 0; a < 3; ++a) {
+        const double t = (rest[3 * i + a] - origin(a)) / cell_size;
+        inside = inside && t >= 0.0 && t < static_cast<double>(dims[a]);  // NaN is outside too
+        const std::uint32_t whole = inside ? static_cast<std::uint32_t>(t) : 0;
+        k[a] = std::min(whole, dims[a] - 1);
+        octant |= (t - static_cast<double>(whole) >= 0.5 ? 1u : 0u) << a;
+      }
+      const std::uint32_t c = inside ? k[0] + dims[0] * (k[1] + dims[1] * k[2]) : static_cast<std::uint32_t>(outside);
+      key[i] = c * kSubCells + (inside ? octant : 0);
+    }
+  });
+  const std::size_t keys = (outside + 1) * kSubCells;
+  std::vector<std::uint32_t> next(keys + 1, 0);
+  for (const std::uint32_t k : key) ++next[k + 1];
+  for (std::size_t k = 0; k < keys; ++k) next[k + 1] += next[k];
+  GridOrder result;
+  result.order.resize(n);
+  result.cell.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t c = key[i] / kSubCells;
+    const std::uint32_t position = next[key[i]]++;
+    result.order[position] = static_cast<std::uint32_t>(i);
+    result.cell[position] = c == outside ? -1 : static_cast<std::int64_t>(c);
+  }
+  return result;
+}
+
+// A task's gather of one block's candidates, for one frame.
+struct BlockProbes {
+ public:
+  std::vector<std::uint32_t> merged, buffer, kept;
+  std::vector<ProbeRecord> records;
+  KernelFrame frame;
+
+  // The block's candidates among `cells` whose grown reach meets the box lo .. hi (double),
+  // as records relative to `origin`; frame.probes says how many.
+  void gather(const GridProbes& probes, const KernelFrame& settings, std::span<const std::int64_t> cells,
+              const double* lo, const double* hi, const double* origin) {
+    const std::span<const std::uint32_t> candidates = probes.grid.union_of_cells(cells, merged, buffer);
+    if (kept.size() < candidates.size()) {
+      kept.resize(candidates.size());
+      records.resize(candidates.size());
+    }
+    // The float coordinates the kernel rounds: the block's, relative to the origin, and a
+    // kept probe's centre, within its reach of the box.
+    double extent = 0.0;
+    for (int k = 0; k < 3; ++k) extent = std::max({extent, std::abs(lo[k] - origin[k]), std::abs(hi[k] - origin[k])});
+    const double pad = kFloatSlack * (2.0 * extent + probes.largest_reach);
+    std::size_t n = 0;
+    for (const std::uint32_t i : candidates) {  // branch-free: which probes meet is a coin toss
+      const std::array<double, 8>& c = probes.centres[i];
+      const double dx = std::max(std::max(lo[0] - c[0], c[0] - hi[0]), 0.0);
+      const double dy = std::max(std::max(lo[1] - c[1], c[1] - hi[1]), 0.0);
+      const double dz = std::max(std::max(lo[2] - c[2], c[2] - hi[2]), 0.0);
+      const double reach = c[3] + pad;
+      kept[n] = i;
+      n += dx * dx + dy * dy + dz * dz < reach * reach ? 1 : 0;
+    }
+    for (std::size_t j = 0; j < n; ++j) record(probes, kept[j], origin, records[j]);
+    frame = settings;
+    frame.probes = n;
+    frame.reach_filter = true;
+    cached_cell = kNoCell;
+  }
+
+  // A block inside one cell: that cell's whole list, unfiltered, gathered once for the run
+  // of blocks in it (about 14 blocks a cell at 8 probes in reach): the extra probes (about
+  // twice the filtered count) cost the kernel less than a filter per block would.
+  void gather_cell(const GridProbes& probes, const KernelFrame& settings, std::int64_t cell, const double* origin) {
+    if (cell == cached_cell) return;
+    const std::span<const std::uint32_t> list =
+        cell < 0 ? std::span<const std::uint32_t>() : probes.grid.cell_probes(static_cast<std::size_t>(cell));
+    if (records.size() < list.size()) records.resize(list.size());
+    for (std::size_t j = 0; j < list.size(); ++j) record(probes, list[j], origin, records[j]);
+    frame = settings;
+    frame.probes = list.size();
+    frame.reach_filter = true;
+    cached_cell = cell;
+  }
+
+ private:
+  static constexpr std::int64_t kNoCell = -2;
+  std::int64_t cached_cell = kNoCell;  // the cell whose list `records` holds, if any
+
+  static void record(const GridProbes& probes, std::uint32_t i, const double* origin, ProbeRecord& r) {
+    const std::array<double, 8>& c = probes.centres[i];
+    r = probes.base[i];
+    for (int k = 0; k < 3; ++k) {
+      r.centre[k] = static_cast<float>(c[k] - origin[k]);
+      r.blend_centre[k] = static_cast<float>(c[4 + k] - origin[k]);
+    }
+  }
+};
+
+// The box of points `indices` (count of them).
+void bounding_box(const double* rest, const std::uint32_t* indices, std::size_t count, double* lo, double* hi) {
+  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = rest[3 * static_cast<std::size_t>(indices[0]) + k];
+  for (std::size_t l = 1; l < count; ++l) {
+    for (int k = 0; k < 3; ++k) {
+      const double v = rest[3 * static_cast<std::size_t>(indices[l]) + k];
+      lo[k] = std::min(lo[k], v);
+      hi[k] = std::max(hi[k], v);
+    }
+  }
+}
+
+Isa environment_isa(Isa best) {
+  const char* asked = std::getenv("PROBEDEFORM_SIMD");
+  if (asked == nullptr) return best;
+  for (Isa isa : {Isa::Baseline, Isa::Avx2, Isa::Avx512}) {
+    if (isa_name(isa) == asked && static_cast<int>(isa) <= static_cast<int>(best)) return isa;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string_view isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::Baseline: return "baseline";
+    case Isa::Avx2: return "avx2";
+    case Isa::Avx512: return "avx512";
+  }
+  return "baseline";
+}
+
+bool isa_supported(Isa isa) {
+  static const std::array<bool, 3> supported = {cpu_has(Isa::Baseline), cpu_has(Isa::Avx2), cpu_has(Isa::Avx512)};
+  return supported[static_cast<std::size_t>(isa)];
+}
+
+Isa best_isa() {
+  static const Isa best = [] {
+    Isa found = Isa::Baseline;
+    for (Isa isa : {Isa::Avx2, Isa::Avx512}) {
+      if (isa_supported(isa)) found = isa;
+    }
+    return environment_isa(found);
+  }();
+  return best;
+}
+
+SimdDeformer::SimdDeformer() : isa_(best_isa()) {}
+
+SimdDeformer::SimdDeformer(Isa isa) : isa_(isa) { assert(isa_supported(isa)); }
+
+SimdDeformer::SimdDeformer(Isa isa, probedeform::detail::ProbeSearch search) : isa_(isa), search_(search) {
+  assert(isa_supported(isa));
+}
+
+std::string SimdDeformer::description() const {
+  return "simd (" + std::string(isa_name(isa_)) + ", " + std::to_string(tbb::this_task_arena::max_concurrency()) +
+         " threads)";
+}
+
+bool SimdDeformer::blends(BlendMode mode) { return mode == BlendMode::Lie; }
+
+void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) const {
+  if (!blends(frame.blend)) {
+    probedeform::deform_points(frame, points);
+    return;
+  }
+  const std::size_t n = points.rest.size() / 3;
+  assert(points.deformed.size() == 3 * n);
+  assert(points.mask.empty() || points.mask.size() == n);
+  if (n == 0) return;
+  const KernelSettings settings(frame);
+  std::vector<double*> vectors, normals;
+  for (const auto& v : points.vectors) vectors.push_back(v.data());
+  for (const auto& v : points.normals) normals.push_back(v.data());
+  const detail::KernelPoints kernel_points{points.rest.data(), points.deformed.data(),
+                                           points.mask.empty() ? nullptr : points.mask.data(),
+                                           vectors.data(), vectors.size(), normals.data(), normals.size()};
+  if (const std::optional<GridProbes> grid = make_grid(frame, n, search_)) {
+    const GridOrder order = grid_order(grid->grid, points.rest.data(), n);
+    const detail::DeformBlock deform = kernel_of(isa_).deform_block;
+    std::vector<const double*> prefetched = {points.rest.data(), points.deformed.data()};
+    for (double* v : vectors) prefetched.push_back(v);
+    for (double* v : normals) prefetched.push_back(v);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+      const std::uint32_t* indices = order.order.data();
+      const double* first_point = points.rest.data() + 3 * static_cast<std::size_t>(indices[range.begin()]);
+      const double origin[3] = {first_point[0], first_point[1], first_point[2]};
+      BlockProbes block;
+      std::vector<float> scratch;
+      for (std::size_t first = range.begin(); first < range.end(); first += detail::kBlock) {
+        const std::size_t count = std::min(detail::kBlock, range.end() - first);
+        for (std::size_t p = first + kPrefetchAhead; p < std::min(first + kPrefetchAhead + count, range.end()); ++p) {
+          for (const double* array : prefetched) prefetch_point(array + 3 * static_cast<std::size_t>(indices[p]));
+          if (!points.mask.empty()) __builtin_prefetch(points.mask.data() + indices[p]);
+        }
+        const std::span<const std::int64_t> cells = std::span(order.cell).subspan(first, count);
+        if (cells.front() == cells.back()) {  // sorted by cell: one cell
+          block.gather_cell(*grid, settings.kernel, cells.front(), origin);
+        } else {
+          double lo[3], hi[3];
+          bounding_box(points.rest.data(), indices + first, count, lo, hi);
+          block.gather(*grid, settings.kernel, cells, lo, hi, origin);
+        }
+        if (scratch.size() < scratch_floats(block.frame.probes, true)) scratch.resize(scratch_floats(block.frame.probes, true));
+        deform(block.frame, block.records.data(), kernel_points, indices + first, count, origin, scratch.data());
+      }
+    });
+    return;
+  }
+  const detail::DeformRange deform = kernel_of(isa_).deform;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    const double* origin = points.rest.data() + 3 * range.begin();
+    std::vector<ProbeRecord> records;
+    prepare_records(frame, origin, records);
+    std::vector<float> scratch(scratch_floats(frame.probes.size()));
+    deform(settings.kernel, records.data(), kernel_points, range.begin(), range.end(), origin, scratch.data());
+  });
+}
+
+void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                       std::span<const double> rest, std::span<const double> mask,
+                                       std::span<double> velocity) const {
+  if (!blends(before.blend) || !blends(after.blend)) {
+    probedeform::add_motion_velocity(before, after, fps, rest, mask, velocity);
+    return;
+  }
+  const std::size_t n = rest.size() / 3;
+  assert(velocity.size() == 3 * n);
+  assert(mask.empty() || mask.size() == n);
+  if (n == 0) return;
+  const KernelSettings settings_before(before), settings_after(after);
+  const double* mask_data = mask.empty() ? nullptr : mask.data();
+  std::optional<GridProbes> grid_before = make_grid(before, n, search_), grid_after = make_grid(after, n, search_);
+  if (grid_before && grid_after) {
+    // Grid order by the first frame's grid; each frame's candidates from its own grid.
+    const GridOrder order = grid_order(grid_before->grid, rest.data(), n);
+    const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+      const std::uint32_t* indices = order.order.data();
+      const double* first_point = rest.data() + 3 * static_cast<std::size_t>(indices[range.begin()]);
+      const double origin[3] = {first_point[0], first_point[1], first_point[2]};
+      BlockProbes block_before, block_after;
+      std::vector<float> scratch;
+      std::array<std::int64_t, detail::kBlock> cells_after{};
+      for (std::size_t first = range.begin(); first < range.end(); first += detail::kBlock) {
+        const std::size_t count = std::min(detail::kBlock, range.end() - first);
+        for (std::size_t p = first + kPrefetchAhead; p < std::min(first + kPrefetchAhead + count, range.end()); ++p) {
+          prefetch_point(rest.data() + 3 * static_cast<std::size_t>(indices[p]));
+          prefetch_point(velocity.data() + 3 * static_cast<std::size_t>(indices[p]));
+        }
+        double lo[3], hi[3];
+        bounding_box(rest.data(), indices + first, count, lo, hi);
+        for (std::size_t l = 0; l < count; ++l) {
+          const double* x = rest.data() + 3 * static_cast<std::size_t>(indices[first + l]);
+          cells_after[l] = grid_after->grid.cell_of(Vec3(x[0], x[1], x[2]));
+        }
+        std::sort(cells_after.begin(), cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
+        block_before.gather(*grid_before, settings_before.kernel, std::span(order.cell).subspan(first, count), lo, hi,
+                            origin);
+        block_after.gather(*grid_after, settings_after.kernel, std::span(cells_after).first(count), lo, hi, origin);
+        const std::size_t probes = std::max(block_before.frame.probes, block_after.frame.probes);
+        if (scratch.size() < scratch_floats(probes, true)) scratch.resize(scratch_floats(probes, true));
+        kernel(block_before.frame, block_before.records.data(), block_after.frame, block_after.records.data(), fps,
+               rest.data(), mask_data, velocity.data(), indices + first, count, origin, scratch.data());
+      }
+    });
+    return;
+  }
+  const detail::VelocityRange kernel = kernel_of(isa_).velocity;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    const double* origin = rest.data() + 3 * range.begin();
+    std::vector<ProbeRecord> records_before, records_after;
+    prepare_records(before, origin, records_before);
+    prepare_records(after, origin, records_after);
+    std::vector<float> scratch(scratch_floats(std::max(before.probes.size(), after.probes.size())));
+    kernel(settings_before.kernel, records_before.data(), settings_after.kernel, records_after.data(), fps,
+           rest.data(), mask_data, velocity.data(), range.begin(), range.end(), origin, scratch.data());
+  });
+}
+
+void deform_points(const DeformFrame& frame, const PointBuffers& points) {
+  SimdDeformer().deform_points(frame, points);
+}
+
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                         std::span<const double> rest, std::span<const double> mask,
+                         std::span<double> velocity) {
+  SimdDeformer().add_motion_velocity(before, after, fps, rest, mask, velocity);
+}
+
+namespace detail {
+
+std::span<const Isa> supported_isas() {
+  static const std::vector<Isa> isas = [] {
+    std::vector<Isa> found;
+    for (Isa isa : {Isa::Baseline, Isa::Avx2, Isa::Avx512}) {
+      if (isa_supported(isa)) found.push_back(isa);
+    }
+    return found;
+  }();
+  return isas;
+}
+
+}  // namespace detail
+
+}  // namespace probedeform::simd

@@ -1,0 +1,125 @@
+#pragma once
+// The vertex deformer in native float32 on the CPU's vector units (`--backend simd`): the
+// same work, and the same signature, as deform_points / add_motion_velocity of
+// deform/vertex_deformer.hpp (the double-precision reference), for the lie blend
+// (math.md "Blend modes", lie; Kaji & Liu 2014, section 3.4).
+//
+// What it computes: the whole lie contract of the GPU path (shaders/deform_points.comp),
+// with the same float algorithms (shaders/scalar.glsl, so3.glsl, sym3.glsl, weights.glsl):
+// every falloff (inverse at any power, cutoff, curve) and normalisation (linear, cap, none,
+// softmax), separate rotation / stretch / translation ramps, the mask and the envelope,
+// the inverse falloff's on-centre rule, vectors (v -> J v), normals (J^-T n renormalised)
+// and --velocity-from-motion.
+//
+// Other blend modes run the double-precision reference (probedeform::deform_points)
+// instead: blends(mode) says which, and the CLI says so once on stderr.
+//
+// How (simd_kernel.inc): points in blocks of kBlock = 16, converted to float structure of
+// arrays; per block the weights of each probe (one float vector per probe and component,
+// in per-task scratch), the 16 sums over the probes, then the closed forms (Rodrigues,
+// Smith's eigenvalues and the divided-difference exp of a symmetric matrix) on whole
+// vectors; J and the offset are applied in float and written back as doubles. Both
+// cores through tbb::parallel_for over chunks of points; nothing is allocated per point
+// (per chunk: the probes' records and the weights' scratch).
+//
+// With a probe grid (weights/probe_grid.hpp): where every ramp's reach is bounded (cutoff,
+// curve; not softmax, not inverse) and there are at least 48 probes, one grid per call. The
+// points are visited in grid order (by cell, then by octant of the cell: one counting sort,
+// O(N + cells)); chunks and blocks of 16 are consecutive runs of that order, and the kernel
+// (DeformBlock: the block's points gathered by index, the results written back to the same
+// indices, so the output's order never changes) loops over the block's candidates only,
+// their records gathered per task: a block inside one cell takes that cell's whole list
+// (gathered once for the run of blocks in the cell; the grid's pad covers float's rounding,
+// as for the GPU); a block across cells the union of their lists, less the probes whose
+// reach (grown by 1e-5 relatively, and by 1e-6 of the float coordinates) misses the block's
+// bounding box. The kernel then drops, per vector of lanes, the probes none of whose lanes
+// is within the grown reach (float |x - c|² against ProbeRecord::reach2, with
+// KernelFrame::reach_filter) and runs the weights and the sums over the rest. A probe left
+// out thus weighs exactly 0 in float at every lane, and the lists are ascending, so the
+// sums add the same nonzero terms in the same order as over every probe; but the chunks'
+// origins are points of grid order, not of memory order, so the result is not bit for bit
+// the brute force's (both within the accuracy below). --velocity-from-motion: grid order by
+// the first frame's grid, each frame's candidates from its own (both frames must qualify).
+//
+// Accuracy: float32 relative to a local origin o, the first point of each chunk (of grid
+// order with the grid), with the probes' positions prepared in double relative to o and
+// then rounded (as the GPU path, gpu/gpu_deformer.hpp), so the error is about 1e-7 of the
+// cloud's extent wherever it lies (tests/simd/simd_deformer_test.cpp holds it to 2e-6 of
+// the extent on random rigs, and on a 2197-probe lattice with the grid).
+//
+// Speed (bench/simd_deform: 10M points, 8 probes, lie, inverse weights; a 2-core Zen 5 VM
+// shared with other jobs, load ~6, best of 3): one thread avx512 55M points/s (about 80M
+// per CPU-second), avx2 28M, baseline 9.1M; the double reference 5.2M in the same run. The
+// fixed part per point (closed forms, conversions) is ~85% of it at 8 probes; each probe adds
+// ~0.35 ns a point. Blocks of 32 (two AVX-512 vectors in flight) measured no faster.
+// Many probes (bench/simd_deform reach/...: lie, cutoff p = 2 linear, 1M points, avx512, one
+// thread, CPU-time rates, best of 5, same run): 8 probes all in reach (brute force) 89M
+// points/s; 10,000 probes in a jittered lattice, ~8 in reach, with the grid 15.8M (5.6x
+// slower) with the points in random memory order, 18.2M (4.9x) with them stored in Z-order.
+// A probe costs the kernel ~1 ns a point in cutoff (a sqrt and a division a probe and lane:
+// 32 probes brute force run at 27M), and a block of 16 points is reached by about twice the
+// probes that reach one point, so the kernel alone stays above 2x; the rest is the grid
+// order (one counting sort, its arrays' first touch included), the gathers of points by
+// index (cache misses in random order) and of records. The grid pays from about 48 probes
+// (kGridMinProbes in the .cpp).
+//
+// Runtime dispatch: the kernel is compiled three times, for x86-64 baseline (SSE2), AVX2 +
+// FMA and AVX-512, into separate namespaces; the best one the CPU (and its operating
+// system) supports is chosen once, with __builtin_cpu_supports, so the same binary runs on
+// any x86-64. PROBEDEFORM_SIMD=baseline|avx2|avx512 in the environment asks for a lower one
+// (an unsupported or unknown value is ignored).
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "deform/deform_frame.hpp"
+#include "deform/vertex_deformer.hpp"
+
+namespace probedeform::simd {
+
+// The instruction sets the kernel is compiled for, slowest first.
+enum class Isa { Baseline, Avx2, Avx512 };
+
+std::string_view isa_name(Isa isa);  // "baseline", "avx2", "avx512"
+bool isa_supported(Isa isa);         // by this CPU and its operating system
+Isa best_isa();                      // the fastest supported (the environment's, if lower)
+
+class SimdDeformer {
+ public:
+  SimdDeformer();                  // best_isa()
+  explicit SimdDeformer(Isa isa);  // precondition: isa_supported(isa)
+  // How the probes near a point are found (vertex_deformer.hpp probedeform::detail::ProbeSearch; tests and
+  // benchmarks): Automatic (the default) takes the grid where the reach is bounded and there
+  // are at least 48 probes, Grid wherever the reach is bounded, BruteForce never.
+  SimdDeformer(Isa isa, probedeform::detail::ProbeSearch search);  // precondition: isa_supported(isa)
+
+  Isa isa() const { return isa_; }
+  // "simd (avx512, 2 threads)".
+  std::string description() const;
+  // True for the modes this backend blends itself (lie); the others take the CPU reference.
+  static bool blends(BlendMode mode);
+
+  // As probedeform::deform_points (vertex_deformer.hpp), in float32.
+  void deform_points(const DeformFrame& frame, const PointBuffers& points) const;
+  // As probedeform::add_motion_velocity, in float32.
+  void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                           std::span<const double> rest, std::span<const double> mask,
+                           std::span<double> velocity) const;
+
+ private:
+  Isa isa_;
+  probedeform::detail::ProbeSearch search_ = probedeform::detail::ProbeSearch::Automatic;
+};
+
+// One-off calls with best_isa().
+void deform_points(const DeformFrame& frame, const PointBuffers& points);
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                         std::span<const double> rest, std::span<const double> mask,
+                         std::span<double> velocity);
+
+namespace detail {
+// Every ISA this machine supports, slowest first (for tests and benchmarks that force each).
+std::span<const Isa> supported_isas();
+}  // namespace detail
+
+}  // namespace probedeform::simd

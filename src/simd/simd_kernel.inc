@@ -1,0 +1,726 @@
+// The lie blend of a block of kBlock points in float32: the native twin of
+// shaders/deform_points.comp (weights.glsl, blend.glsl's lie mode, so3.glsl, sym3.glsl,
+// scalar.glsl, with the same algorithms and branches) and of deform/lie_kernel.cpp.
+//
+// Included by simd_kernel_{baseline,avx2,avx512}.cpp, each compiled with its own target
+// flags, with PROBEDEFORM_SIMD_ISA naming the namespace. Everything here is in an anonymous
+// namespace and always inlined, so that no symbol compiled for one ISA can stand in for
+// another's (see simd_kernel.hpp); the only external symbol is kernel_table().
+//
+// How it vectorises: V is GCC's generic vector (vector_size) of kW floats, the target's
+// native width (16 with AVX-512, 8 with AVX2, 4 with SSE2), so that the arithmetic, the
+// compares and selects (c ? a : b, lane by lane) and the bit tricks of scalar.glsl, all
+// plain C++ on V, compile to one instruction each; sqrt is a loop over the lanes that GCC
+// turns into sqrtps (-fno-math-errno). A block of kBlock points is blended kW lanes at a
+// time. Loads and stores of the interleaved double points are plain loops over fixed-size
+// float arrays, auto-vectorised (cvtpd2ps and permutes for the stride of 3).
+#ifndef PROBEDEFORM_SIMD_ISA
+#error "define PROBEDEFORM_SIMD_ISA (baseline, avx2 or avx512) before including simd_kernel.inc"
+#endif
+
+#include <cstddef>
+#include <cstdint>
+
+#include "simd/simd_kernel.hpp"
+
+namespace probedeform::simd::detail::PROBEDEFORM_SIMD_ISA {
+
+namespace {
+
+#define PD_INLINE inline __attribute__((always_inline))
+
+constexpr int kB = static_cast<int>(kBlock);
+// Lanes of one native vector: a block is kBlock / kW of them, blended one after the other
+// (a vector wider than the target's registers would be lowered lane by lane for compares
+// and selects).
+#if defined(__AVX512F__)
+constexpr std::size_t kW = 16;
+#elif defined(__AVX2__)
+constexpr std::size_t kW = 8;
+#else
+constexpr std::size_t kW = 4;
+#endif
+static_assert(kBlock % kW == 0);
+using V = float __attribute__((vector_size(4 * kW), may_alias));
+using VI = std::int32_t __attribute__((vector_size(4 * kW), may_alias));
+
+constexpr float kPi = 3.14159265358979f;
+constexpr float kHalfPi = 1.57079632679490f;
+constexpr float kSqrt3 = 1.73205080756888f;
+constexpr float kFloatMinNormal = 1.17549435e-38f;
+constexpr float kMaxInverseWeight = 1e30f;  // weights.glsl: finite sums whatever the power
+constexpr float kSmallAngle2 = 1e-8f;       // so3.glsl: series below θ = 1e-4
+constexpr float kConfluentSpread = 1e-3f;   // sym3.glsl: float's threshold, see there
+
+PD_INLINE V splat(float a) { return V{} + a; }
+PD_INLINE VI splat_int(std::int32_t a) { return VI{} + a; }
+PD_INLINE V as_float(VI a) { return __builtin_bit_cast(V, a); }
+PD_INLINE VI as_int(V a) { return __builtin_bit_cast(VI, a); }
+PD_INLINE V select(VI c, V a, V b) { return c ? a : b; }
+PD_INLINE V vmin(V a, V b) { return a < b ? a : b; }
+PD_INLINE V vmax(V a, V b) { return a > b ? a : b; }
+PD_INLINE V clamp(V x, float lo, float hi) { return vmin(vmax(x, splat(lo)), splat(hi)); }
+PD_INLINE V vabs(V a) { return as_float(as_int(a) & 0x7fffffff); }
+PD_INLINE V load(const float* p) { return *reinterpret_cast<const V*>(p); }
+PD_INLINE void store(float* p, V v) { *reinterpret_cast<V*>(p) = v; }
+
+PD_INLINE V vsqrt(V x) {
+  V r;
+  for (std::size_t l = 0; l < kW; ++l) r[l] = __builtin_sqrtf(x[l]);
+  return r;
+}
+
+// Round to nearest (even) for |x| < 2^22 by the 1.5·2^23 trick; larger floats are whole.
+PD_INLINE V round_nearest(V x) {
+  const V magic = splat(12582912.0f);
+  return select(vabs(x) < splat(4194304.0f), (x + magic) - magic, x);
+}
+
+PD_INLINE VI to_int(V x) { return __builtin_convertvector(x, VI); }
+PD_INLINE V to_float(VI x) { return __builtin_convertvector(x, V); }
+
+// --- scalar.glsl ---------------------------------------------------------------------
+
+constexpr float kHalfPi1 = 1.57080078125f;
+constexpr float kHalfPi2 = -4.453584551811218e-06f;
+constexpr float kHalfPi3 = -8.705515752716053e-10f;
+
+// sin x and cos x from one Cody-Waite reduction, ~1 ULP for |x| below a few thousand.
+PD_INLINE void sin_cos(V x, V& s, V& c) {
+  const V q = round_nearest(x * 0.636619772367581f);
+  V r = x - q * kHalfPi1;
+  r = r - q * kHalfPi2;
+  r = r - q * kHalfPi3;
+  const V z = r * r;
+  const V sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+  const V cos_r = 1.0f - 0.5f * z +
+                  z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const VI quadrant = to_int(q);
+  const VI swap = (quadrant & 1) != 0;
+  const V sin_abs = select(swap, cos_r, sin_r);
+  const V cos_abs = select(swap, sin_r, cos_r);
+  s = select((quadrant & 2) != 0, -sin_abs, sin_abs);
+  c = select(((quadrant + 1) & 2) != 0, -cos_abs, cos_abs);
+}
+
+// sin x and cos x for |x| <= π/3 (Smith's angle) by Taylor series through x^11 and x^12.
+PD_INLINE void sin_cos_small(V x, V& s, V& c) {
+  const V z = x * x;
+  s = x + x * z * (-1.0f / 6.0f + z * (1.0f / 120.0f + z * (-1.0f / 5040.0f + z * (1.0f / 362880.0f +
+      z * (-1.0f / 39916800.0f)))));
+  c = 1.0f - 0.5f * z + z * z * (1.0f / 24.0f + z * (-1.0f / 720.0f + z * (1.0f / 40320.0f +
+      z * (-1.0f / 3628800.0f + z * (1.0f / 479001600.0f)))));
+}
+
+// acos x for x in [-1, 1], ~1 ULP up to ±1.
+PD_INLINE V acos_accurate(V x) {
+  const V a = vabs(x);
+  const VI outer = a > 0.5f;
+  const V z = select(outer, 0.5f * (1.0f - a), a * a);
+  const V t = select(outer, vsqrt(z), a);
+  const V asin_t = t + t * z * (1.6666752422e-1f + z * (7.4953002686e-2f + z * (4.5470025998e-2f +
+                   z * (2.4181311049e-2f + z * 4.2163199048e-2f))));
+  const V acos_a = select(outer, 2.0f * asin_t, kHalfPi - asin_t);
+  return select(x < 0.0f, kPi - acos_a, acos_a);
+}
+
+constexpr float kLn2Hi = 0.693359375f;
+constexpr float kLn2Lo = -2.12194440e-4f;
+
+// x = k ln 2 + r, |r| <= ln2/2: returns expm1(r) and 2^k (exactly; +inf from y > 88.38).
+PD_INLINE V expm1_reduced(V x, V& two_k) {
+  const V y = clamp(x, -87.3f, 88.8f);
+  const V k = round_nearest(y * 1.44269504088896f);
+  V r = y - k * kLn2Hi;
+  r = r - k * kLn2Lo;
+  two_k = as_float((to_int(k) + 127) << 23);
+  return r + r * r * (5.0000001201e-1f + r * (1.6666665459e-1f + r * (4.1665795894e-2f +
+                      r * (8.3334519073e-3f + r * (1.3981999507e-3f + r * 1.9875691500e-4f)))));
+}
+
+PD_INLINE V exp_accurate(V x) {
+  V two_k;
+  const V em = expm1_reduced(x, two_k);
+  return two_k + two_k * em;
+}
+
+PD_INLINE V expm1(V x) {
+  V two_k;
+  const V em = expm1_reduced(x, two_k);
+  return two_k * em + (two_k - 1.0f);
+}
+
+PD_INLINE V log1p_reduced(V t) {
+  const V z = t * t;
+  const V p = 3.3333331174e-1f + t * (-2.4999993993e-1f + t * (2.0000714765e-1f + t * (-1.6668057665e-1f +
+              t * (1.4249322787e-1f + t * (-1.2420140846e-1f + t * (1.1676998740e-1f +
+              t * (-1.1514610310e-1f + t * 7.0376836292e-2f)))))));
+  return t - 0.5f * z + t * z * p;
+}
+
+// x^p for normal x > 0 (scalar.glsl pow_accurate): a few ULP whatever p log x.
+PD_INLINE V pow_accurate(V x, float p) {
+  const VI bits = as_int(x);
+  VI e = ((bits >> 23) & 0xff) - 127;
+  V m = as_float((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
+  const VI high = m > 1.41421356237310f;
+  m = select(high, 0.5f * m, m);
+  e = high ? e + 1 : e;
+  const V fe = to_float(e);
+  const float p_hi = __builtin_bit_cast(float, __builtin_bit_cast(std::int32_t, p) & static_cast<std::int32_t>(0xffffff00u));
+  const float p_lo = p - p_hi;
+  const V a = p_hi * fe;
+  const V n = round_nearest(a);
+  const V f = a - n;
+  const V z = f + (p_lo * fe + (p * 1.44269504088896f) * log1p_reduced(m - 1.0f));
+  const VI n_int = to_int(clamp(n, -252.0f, 254.0f));
+  const VI n1 = n_int / 2, n2 = n_int - n_int / 2;
+  return exp_accurate(z * 0.693147180559945f) * as_float((n1 + 127) << 23) * as_float((n2 + 127) << 23);
+}
+
+// --- weights.glsl --------------------------------------------------------------------
+
+// f(u) of a curve, segment by segment: the lerp of the segment whose upper end is the first
+// u_j > u, f_j exactly at an interior u_j, the end values outside.
+PD_INLINE V evaluate_curve(const KernelRamp& ramp, V u) {
+  if (ramp.curve_count == 0) return splat(0.0f);  // a precondition failure (the parser refuses it)
+  float u_lo = ramp.curve_u[0], f_lo = ramp.curve_f[0];
+  V f = splat(f_lo);
+  for (std::size_t j = 1; j < ramp.curve_count; ++j) {
+    const float u_hi = ramp.curve_u[j], f_hi = ramp.curve_f[j];
+    const V s = (u - u_lo) / (u_hi - u_lo);
+    f = select(u > u_lo, select(u >= u_hi, splat(f_hi), f_lo + s * (f_hi - f_lo)), f);
+    u_lo = u_hi;
+    f_lo = f_hi;
+  }
+  return f;
+}
+
+struct Block {
+  V x, y, z;  // relative to the chunk's origin
+  V scale;    // clamp(mask, 0, 1) · envelope
+};
+
+PD_INLINE V squared_distance(const Block& b, const ProbeRecord& p) {
+  const V dx = b.x - p.centre[0], dy = b.y - p.centre[1], dz = b.z - p.centre[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// One ramp's final weights, probe i's in w[i · kW ...] (falloff_weights, then
+// normalise_weights, then the scale; the inverse falloff's on-centre rule).
+template <int Falloff>
+PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, const ProbeRecord* probes,
+                               std::size_t n, float* w) {
+  V total = splat(0.0f);
+  V largest = splat(-__builtin_inff());
+  VI hit = splat_int(-1);  // the first on-centre probe, or -1
+  for (std::size_t i = 0; i < n; ++i) {
+    const ProbeRecord& p = probes[i];
+    const V d2 = squared_distance(b, p);
+    V raw;
+    if constexpr (Falloff == kInverse) {
+      const VI on = d2 < p.on_centre;
+      hit = ((hit < 0) & on) ? splat_int(static_cast<std::int32_t>(i)) : hit;
+      const V floored = vmax(d2, splat(p.on_centre));
+      raw = ramp.square ? p.strength_radius / floored
+                        : p.strength_radius * pow_accurate(floored, -0.5f * ramp.power);
+      raw = clamp(raw, -kMaxInverseWeight, kMaxInverseWeight);
+    } else if constexpr (Falloff == kCutoff) {
+      const V d = vsqrt(d2);
+      const V x = vmax((p.radius - d) / p.radius, splat(kFloatMinNormal));
+      raw = select(d < p.radius, p.strength * (ramp.square ? x * x : pow_accurate(x, ramp.power)),
+                   splat(0.0f));
+    } else {
+      raw = p.strength * evaluate_curve(ramp, vsqrt(d2) / p.radius);
+    }
+    store(w + i * kW, raw);
+    total += raw;
+    largest = vmax(largest, raw);
+  }
+  if (ramp.normalisation == kSoftmax) {
+    total = splat(0.0f);
+    for (std::size_t i = 0; i < n; ++i) {
+      const V e = exp_accurate(load(w + i * kW) - largest);
+      store(w + i * kW, e);
+      total += e;
+    }
+  }
+  V divisor = splat(1.0f);  // none
+  if (ramp.normalisation == kLinear) divisor = select(total > 0.0f, total, divisor);
+  if (ramp.normalisation == kCap) divisor = select(total > 1.0f, total, divisor);
+  if (ramp.normalisation == kSoftmax) divisor = total;
+  const V factor = b.scale / divisor;
+  if constexpr (Falloff == kInverse) {
+    // At a hit the probe takes the weight alone, unnormalised (total may be inf or NaN).
+    const VI any_hit = hit >= 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const V normalised = load(w + i * kW) * factor;
+      const V alone = select(hit == static_cast<std::int32_t>(i), b.scale, splat(0.0f));
+      store(w + i * kW, select(any_hit, alone, normalised));
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) store(w + i * kW, load(w + i * kW) * factor);
+  }
+}
+
+PD_INLINE void ramp_weights(const KernelRamp& ramp, const Block& b, const ProbeRecord* probes,
+                            std::size_t n, float* w) {
+  switch (ramp.falloff) {
+    case kInverse: ramp_weights_of<kInverse>(ramp, b, probes, n, w); return;
+    case kCutoff: ramp_weights_of<kCutoff>(ramp, b, probes, n, w); return;
+    default: ramp_weights_of<kCurve>(ramp, b, probes, n, w); return;
+  }
+}
+
+// --- so3.glsl, sym3.glsl, blend.glsl (lie) -------------------------------------------
+
+struct Sym3 {
+  V xx, yy, zz, xy, xz, yz;
+};
+
+// exp([ω]x) by Rodrigues, a and b from one sincos of θ/2; rows r[i][j].
+PD_INLINE void exp_so3(V x, V y, V z, V (&r)[3][3]) {
+  const V xx = x * x, yy = y * y, zz = z * z;
+  const V theta2 = xx + yy + zz;
+  const VI small = theta2 < kSmallAngle2;
+  const V theta = vsqrt(theta2);
+  V sin_half, cos_half;
+  sin_cos(0.5f * theta, sin_half, cos_half);
+  const V sin_half_over_theta = sin_half / theta;  // discarded (series) at θ = 0
+  const V a = select(small, 1.0f - theta2 * (1.0f / 6.0f), 2.0f * cos_half * sin_half_over_theta);
+  const V b = select(small, 0.5f - theta2 * (1.0f / 24.0f), 2.0f * sin_half_over_theta * sin_half_over_theta);
+  const V bxy = b * (x * y), bxz = b * (x * z), byz = b * (y * z);
+  const V ax = a * x, ay = a * y, az = a * z;
+  r[0][0] = 1.0f - b * (yy + zz);
+  r[0][1] = bxy - az;
+  r[0][2] = bxz + ay;
+  r[1][0] = bxy + az;
+  r[1][1] = 1.0f - b * (xx + zz);
+  r[1][2] = byz - ax;
+  r[2][0] = bxz - ay;
+  r[2][1] = byz + ax;
+  r[2][2] = 1.0f - b * (xx + yy);
+}
+
+// Eigenvalues λ1 >= λ2 >= λ3 by Smith's trigonometric form.
+PD_INLINE void eigenvalues_sym(const Sym3& y, V& l1, V& l2, V& l3) {
+  const V q = (y.xx + y.yy + y.zz) * (1.0f / 3.0f);
+  const V bxx = y.xx - q, byy = y.yy - q, bzz = y.zz - q;
+  const V p2 = bxx * bxx + byy * byy + bzz * bzz + 2.0f * (y.xy * y.xy + y.xz * y.xz + y.yz * y.yz);
+  const V p_raw = vsqrt(p2 * (1.0f / 6.0f));
+  const V inverse_p = 1.0f / p_raw;
+  const V xx = bxx * inverse_p, yy = byy * inverse_p, zz = bzz * inverse_p;
+  const V xy = y.xy * inverse_p, xz = y.xz * inverse_p, yz = y.yz * inverse_p;
+  const V det = xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
+  const VI scalar = p2 == 0.0f;
+  const V p = select(scalar, splat(0.0f), p_raw);
+  const V r = select(scalar, splat(0.0f), clamp(0.5f * det, -1.0f, 1.0f));
+  V sin_phi, cos_phi;
+  sin_cos_small(acos_accurate(r) * (1.0f / 3.0f), sin_phi, cos_phi);
+  const V largest = q + 2.0f * p * cos_phi;
+  const V smallest = q - p * (cos_phi + kSqrt3 * sin_phi);
+  const V middle = vmin(vmax(3.0f * q - largest - smallest, smallest), largest);
+  const VI zero_p = p == 0.0f;
+  l1 = select(zero_p, q, largest);
+  l2 = select(zero_p, q, middle);
+  l3 = select(zero_p, q, smallest);
+}
+
+// exp(Y) in Newton's divided-difference form (sym3.glsl exp_sym).
+PD_INLINE Sym3 exp_sym(const Sym3& y) {
+  V l1, l2, l3;
+  eigenvalues_sym(y, l1, l2, l3);
+  const V h1 = l1 - l2, h2 = l2 - l3, spread = l1 - l3;
+  const V mean = (l1 + l2 + l3) * (1.0f / 3.0f);
+  const V exp_l2 = exp_accurate(l2);
+  const V expm1_h1 = expm1(h1);
+  const V expm1_h2 = expm1(-h2);
+  const V f1 = exp_l2 + exp_l2 * expm1_h1;
+  const V d1 = select(h1 == 0.0f, exp_l2, exp_l2 * (expm1_h1 / h1));
+  const V d23 = select(h2 == 0.0f, exp_l2, exp_l2 * (-expm1_h2 / h2));
+  const V d2 = select(spread < kConfluentSpread, 0.5f * (exp_l2 + exp_l2 * (mean - l2)), (d1 - d23) / spread);
+  // f1 I + d1 A + d2 A B, A = Y - λ1 I, B = Y - λ2 I, A B symmetrised.
+  const V ax = y.xx - l1, ay = y.yy - l1, az = y.zz - l1;
+  const V bx = y.xx - l2, by = y.yy - l2, bz = y.zz - l2;
+  const V xy2 = y.xy * y.xy, xz2 = y.xz * y.xz, yz2 = y.yz * y.yz;
+  const V ab_xx = ax * bx + xy2 + xz2, ab_yy = xy2 + ay * by + yz2, ab_zz = xz2 + yz2 + az * bz;
+  const V ab_xy = (ax + bx + ay + by) * y.xy + 2.0f * (y.xz * y.yz);
+  const V ab_xz = (ax + bx + az + bz) * y.xz + 2.0f * (y.xy * y.yz);
+  const V ab_yz = (ay + by + az + bz) * y.yz + 2.0f * (y.xy * y.xz);
+  return {f1 + (d1 * ax + d2 * ab_xx), f1 + (d1 * ay + d2 * ab_yy), f1 + (d1 * az + d2 * ab_zz),
+          d1 * y.xy + d2 * (0.5f * ab_xy), d1 * y.xz + d2 * (0.5f * ab_xz), d1 * y.yz + d2 * (0.5f * ab_yz)};
+}
+
+// One block's blended maps x -> J x + offset (relative to the origin), as float arrays.
+struct Maps {
+  alignas(64) float j[9][kBlock];  // row-major J
+  alignas(64) float offset[3][kBlock];
+};
+
+// The weights of every component, the sums of blend(), the closed forms: math.md "lie",
+//   x' = exp([ω̄]x) exp(Ȳ) (x - c̄) + c̄ + t̄.
+PD_INLINE void blend_slice(const KernelFrame& frame, const ProbeRecord* probes, const Block& b,
+                           const float* origin_f, float* scratch, Maps& maps, std::size_t at) {
+  const std::size_t n = frame.probes;
+  float* w_rotation = scratch;
+  float* w_stretch = scratch;
+  float* w_translation = scratch;
+  ramp_weights(frame.ramps[0], b, probes, n, w_rotation);
+  if (!frame.components_equal) {
+    w_stretch = scratch + n * kW;
+    w_translation = scratch + 2 * n * kW;
+    ramp_weights(frame.ramps[1], b, probes, n, w_stretch);
+    ramp_weights(frame.ramps[2], b, probes, n, w_translation);
+  }
+  V omega[3] = {splat(0.0f), splat(0.0f), splat(0.0f)};
+  V y[6] = {splat(0.0f), splat(0.0f), splat(0.0f), splat(0.0f), splat(0.0f), splat(0.0f)};
+  V t[3] = {splat(0.0f), splat(0.0f), splat(0.0f)};
+  V c[3] = {splat(0.0f), splat(0.0f), splat(0.0f)};
+  V c_weight = splat(0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    const ProbeRecord& p = probes[i];
+    const V wr = load(w_rotation + i * kW);
+    const V ws = load(w_stretch + i * kW);
+    const V wt = load(w_translation + i * kW);
+    const V wa = vabs(wt);
+    for (int k = 0; k < 3; ++k) omega[k] += wr * p.omega[k];
+    for (int k = 0; k < 6; ++k) y[k] += ws * p.log_stretch[k];
+    for (int k = 0; k < 3; ++k) t[k] += wt * p.displacement[k];
+    for (int k = 0; k < 3; ++k) c[k] += wa * p.blend_centre[k];
+    c_weight += wa;
+  }
+  // c̄ = Σ |w| c / Σ |w|; with no translation weight the world origin, -o here.
+  const VI has_centre = c_weight > 0.0f;
+  const V inverse_weight = 1.0f / c_weight;
+  for (int k = 0; k < 3; ++k) c[k] = select(has_centre, c[k] * inverse_weight, splat(-origin_f[k]));
+
+  V r[3][3];
+  exp_so3(omega[0], omega[1], omega[2], r);
+  const Sym3 s = exp_sym({y[0], y[1], y[2], y[3], y[4], y[5]});
+  for (int i = 0; i < 3; ++i) {
+    const V j0 = r[i][0] * s.xx + r[i][1] * s.xy + r[i][2] * s.xz;
+    const V j1 = r[i][0] * s.xy + r[i][1] * s.yy + r[i][2] * s.yz;
+    const V j2 = r[i][0] * s.xz + r[i][1] * s.yz + r[i][2] * s.zz;
+    store(maps.j[3 * i] + at, j0);
+    store(maps.j[3 * i + 1] + at, j1);
+    store(maps.j[3 * i + 2] + at, j2);
+    store(maps.offset[i] + at, (c[i] + t[i]) - (j0 * c[0] + j1 * c[1] + j2 * c[2]));
+  }
+}
+
+// --- loads and stores ----------------------------------------------------------------
+
+struct BlockInput {
+  alignas(64) float x[kBlock], y[kBlock], z[kBlock], scale[kBlock];
+};
+
+// Points first .. first + count - 1 relative to the origin; a short block repeats its last
+// point, so every lane computes something finite.
+PD_INLINE void load_block(const double* rest, const double* mask, float envelope, std::size_t first,
+                          std::size_t count, const double* o, BlockInput& in) {
+  if (count == kBlock) {
+    const double* p = rest + 3 * first;
+    for (int l = 0; l < kB; ++l) {
+      in.x[l] = static_cast<float>(p[3 * l] - o[0]);
+      in.y[l] = static_cast<float>(p[3 * l + 1] - o[1]);
+      in.z[l] = static_cast<float>(p[3 * l + 2] - o[2]);
+    }
+  } else {
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      const std::size_t i = first + (l < count ? l : count - 1);
+      in.x[l] = static_cast<float>(rest[3 * i] - o[0]);
+      in.y[l] = static_cast<float>(rest[3 * i + 1] - o[1]);
+      in.z[l] = static_cast<float>(rest[3 * i + 2] - o[2]);
+    }
+  }
+  if (mask == nullptr) {
+    for (int l = 0; l < kB; ++l) in.scale[l] = envelope;
+  } else {
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      const double m = mask[first + (l < count ? l : count - 1)];
+      const double clamped = m < 0.0 ? 0.0 : (m > 1.0 ? 1.0 : m);  // NaN stays NaN, as std::clamp
+      in.scale[l] = static_cast<float>(clamped) * envelope;
+    }
+  }
+}
+
+// Whether any lane of a compare's result is set: OR-folded by halves (a lane-by-lane loop
+// compiles to a chain of extracts).
+PD_INLINE bool any_lane(VI m) {
+#if defined(__AVX512F__)
+  m |= __builtin_shufflevector(m, m, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
+  m |= __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
+  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
+  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
+#elif defined(__AVX2__)
+  m |= __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
+  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5);
+  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6);
+#else
+  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1);
+  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2);
+#endif
+  return m[0] != 0;
+}
+
+// reach_filter: the probes with a lane inside their reach2, copied to `kept` in order; a
+// probe left out weighs exactly 0 at every lane, so the sums are the same (bit for bit).
+PD_INLINE std::size_t keep_in_reach(const ProbeRecord* probes, std::size_t n, const Block& b, ProbeRecord* kept) {
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const VI inside = squared_distance(b, probes[i]) < probes[i].reach2;
+    kept[count] = probes[i];  // branch-free: which probes are in reach is a coin toss
+    count += any_lane(inside) ? 1 : 0;
+  }
+  return count;
+}
+
+// The blended maps of a whole block, one native vector of lanes at a time.
+PD_INLINE void blend_block(const KernelFrame& frame, const ProbeRecord* probes, const BlockInput& in,
+                           const float* origin_f, float* scratch, Maps& maps) {
+  for (std::size_t at = 0; at < kBlock; at += kW) {
+    const Block b{load(in.x + at), load(in.y + at), load(in.z + at), load(in.scale + at)};
+    if (frame.reach_filter) {
+      ProbeRecord* kept = reinterpret_cast<ProbeRecord*>(scratch + 3 * frame.probes * kBlock);
+      KernelFrame kept_frame = frame;
+      kept_frame.probes = keep_in_reach(probes, frame.probes, b, kept);
+      blend_slice(kept_frame, kept, b, origin_f, scratch, maps, at);
+    } else {
+      blend_slice(frame, probes, b, origin_f, scratch, maps, at);
+    }
+  }
+}
+
+// x' = x + ((J - I)(x - o) + offset) for lanes 0 .. count - 1 into out (3 · count
+// doubles): the float part is the displacement, so a point whose map is the identity (all
+// weights 0) keeps its input bits, and the rounding is relative to how far a point moves.
+PD_INLINE void store_positions(const Maps& m, const BlockInput& in, const double* rest, std::size_t count,
+                               double* out) {
+  for (std::size_t l = 0; l < count; ++l) {
+    const float x = in.x[l], y = in.y[l], z = in.z[l];
+    const float dx = (m.j[0][l] - 1.0f) * x + m.j[1][l] * y + m.j[2][l] * z + m.offset[0][l];
+    const float dy = m.j[3][l] * x + (m.j[4][l] - 1.0f) * y + m.j[5][l] * z + m.offset[1][l];
+    const float dz = m.j[6][l] * x + m.j[7][l] * y + (m.j[8][l] - 1.0f) * z + m.offset[2][l];
+    out[3 * l] = rest[3 * l] + static_cast<double>(dx);
+    out[3 * l + 1] = rest[3 * l + 1] + static_cast<double>(dy);
+    out[3 * l + 2] = rest[3 * l + 2] + static_cast<double>(dz);
+  }
+}
+
+// v -> J v in place.
+PD_INLINE void transform_vectors(const Maps& m, std::size_t count, double* v) {
+  for (std::size_t l = 0; l < count; ++l) {
+    const float x = static_cast<float>(v[3 * l]), y = static_cast<float>(v[3 * l + 1]),
+                z = static_cast<float>(v[3 * l + 2]);
+    v[3 * l] = static_cast<double>(m.j[0][l] * x + m.j[1][l] * y + m.j[2][l] * z);
+    v[3 * l + 1] = static_cast<double>(m.j[3][l] * x + m.j[4][l] * y + m.j[5][l] * z);
+    v[3 * l + 2] = static_cast<double>(m.j[6][l] * x + m.j[7][l] * y + m.j[8][l] * z);
+  }
+}
+
+// n -> J^-T n renormalised, through the cofactor matrix (vertex_deformer.cpp
+// transform_normal): cof = det(J) J^-T, negated where det < 0.
+PD_INLINE void transform_normals(const Maps& m, std::size_t count, double* v) {
+  for (std::size_t l = 0; l < count; ++l) {
+    const float a = m.j[0][l], b = m.j[1][l], c = m.j[2][l];
+    const float d = m.j[3][l], e = m.j[4][l], f = m.j[5][l];
+    const float g = m.j[6][l], h = m.j[7][l], k = m.j[8][l];
+    // Columns of J: (a d g), (b e h), (c f k); cofactor column 0 = col1 × col2, etc.
+    const float c00 = e * k - h * f, c10 = h * c - b * k, c20 = b * f - e * c;
+    const float c01 = f * g - k * d, c11 = k * a - c * g, c21 = c * d - f * a;
+    const float c02 = d * h - g * e, c12 = g * b - a * h, c22 = a * e - d * b;
+    const float det = a * c00 + d * c10 + g * c20;
+    const float x = static_cast<float>(v[3 * l]), y = static_cast<float>(v[3 * l + 1]),
+                z = static_cast<float>(v[3 * l + 2]);
+    // cofactor matrix C has columns (c00 c10 c20), (c01 c11 c21), (c02 c12 c22).
+    float rx = c00 * x + c01 * y + c02 * z;
+    float ry = c10 * x + c11 * y + c12 * z;
+    float rz = c20 * x + c21 * y + c22 * z;
+    const float sign = det < 0.0f ? -1.0f : 1.0f;
+    const float length2 = rx * rx + ry * ry + rz * rz;
+    const float scale = length2 > 0.0f ? sign / __builtin_sqrtf(length2) : 1.0f;
+    rx *= scale;
+    ry *= scale;
+    rz *= scale;
+    v[3 * l] = static_cast<double>(rx);
+    v[3 * l + 1] = static_cast<double>(ry);
+    v[3 * l + 2] = static_cast<double>(rz);
+  }
+}
+
+PD_INLINE float* aligned(float* p) {
+  const auto address = reinterpret_cast<std::uintptr_t>(p);
+  return reinterpret_cast<float*>((address + 63) & ~std::uintptr_t{63});
+}
+
+PD_INLINE void origin_floats(const double* origin, float (&o)[3]) {
+  for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(origin[k]);
+}
+
+void deform_range(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points,
+                  std::size_t begin, std::size_t end, const double* origin, float* scratch_unaligned) {
+  float* scratch = aligned(scratch_unaligned);
+  float origin_f[3];
+  origin_floats(origin, origin_f);
+  BlockInput in;
+  Maps maps;
+  for (std::size_t first = begin; first < end; first += kBlock) {
+    const std::size_t count = end - first < kBlock ? end - first : kBlock;
+    load_block(points.rest, points.mask, frame.envelope, first, count, origin, in);
+    blend_block(frame, probes, in, origin_f, scratch, maps);
+    // A whole block takes the fixed-count loops, which vectorise.
+    if (count == kBlock) {
+      store_positions(maps, in, points.rest + 3 * first, kBlock, points.deformed + 3 * first);
+      for (std::size_t a = 0; a < points.vector_count; ++a) transform_vectors(maps, kBlock, points.vectors[a] + 3 * first);
+      for (std::size_t a = 0; a < points.normal_count; ++a) transform_normals(maps, kBlock, points.normals[a] + 3 * first);
+    } else {
+      store_positions(maps, in, points.rest + 3 * first, count, points.deformed + 3 * first);
+      for (std::size_t a = 0; a < points.vector_count; ++a) transform_vectors(maps, count, points.vectors[a] + 3 * first);
+      for (std::size_t a = 0; a < points.normal_count; ++a) transform_normals(maps, count, points.normals[a] + 3 * first);
+    }
+  }
+}
+
+PD_INLINE void add_velocity(const Maps& before, const Maps& after, const BlockInput& in, double fps,
+                            std::size_t count, double* v) {
+  for (std::size_t l = 0; l < count; ++l) {
+    const float x = in.x[l], y = in.y[l], z = in.z[l];
+    for (int k = 0; k < 3; ++k) {
+      const float x0 = before.j[3 * k][l] * x + before.j[3 * k + 1][l] * y + before.j[3 * k + 2][l] * z +
+                       before.offset[k][l];
+      const float x1 = after.j[3 * k][l] * x + after.j[3 * k + 1][l] * y + after.j[3 * k + 2][l] * z +
+                       after.offset[k][l];
+      v[3 * l + static_cast<std::size_t>(k)] += static_cast<double>(x1 - x0) * fps;
+    }
+  }
+}
+
+void velocity_range(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
+                    const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
+                    double* velocity, std::size_t begin, std::size_t end, const double* origin,
+                    float* scratch_unaligned) {
+  float* scratch = aligned(scratch_unaligned);
+  float origin_f[3];
+  origin_floats(origin, origin_f);
+  BlockInput in_before, in_after;
+  Maps maps_before, maps_after;
+  for (std::size_t first = begin; first < end; first += kBlock) {
+    const std::size_t count = end - first < kBlock ? end - first : kBlock;
+    load_block(rest, mask, before.envelope, first, count, origin, in_before);
+    load_block(rest, mask, after.envelope, first, count, origin, in_after);
+    blend_block(before, probes_before, in_before, origin_f, scratch, maps_before);
+    blend_block(after, probes_after, in_after, origin_f, scratch, maps_after);
+    if (count == kBlock) {
+      add_velocity(maps_before, maps_after, in_before, fps, kBlock, velocity + 3 * first);
+    } else {
+      add_velocity(maps_before, maps_after, in_before, fps, count, velocity + 3 * first);
+    }
+  }
+}
+
+// The grid path's gather: points indices[0 .. count - 1] into contiguous local arrays (the
+// mask too, when there is one), so that the range path's loads and stores serve them.
+struct GatheredBlock {
+  alignas(64) double rest[3 * kBlock];
+  alignas(64) double mask[kBlock];
+  alignas(64) double out[3 * kBlock];
+};
+
+PD_INLINE void gather_xyz(const double* from, const std::uint32_t* indices, std::size_t count, double* to) {
+  for (std::size_t l = 0; l < count; ++l) {
+    const double* p = from + 3 * static_cast<std::size_t>(indices[l]);
+    to[3 * l] = p[0];
+    to[3 * l + 1] = p[1];
+    to[3 * l + 2] = p[2];
+  }
+}
+
+PD_INLINE void scatter_xyz(const double* from, const std::uint32_t* indices, std::size_t count, double* to) {
+  for (std::size_t l = 0; l < count; ++l) {
+    double* p = to + 3 * static_cast<std::size_t>(indices[l]);
+    p[0] = from[3 * l];
+    p[1] = from[3 * l + 1];
+    p[2] = from[3 * l + 2];
+  }
+}
+
+PD_INLINE const double* gather_block(const double* rest, const double* mask, const std::uint32_t* indices,
+                                     std::size_t count, GatheredBlock& g) {
+  gather_xyz(rest, indices, count, g.rest);
+  if (mask == nullptr) return nullptr;
+  for (std::size_t l = 0; l < count; ++l) g.mask[l] = mask[indices[l]];
+  return g.mask;
+}
+
+void deform_block(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points,
+                  const std::uint32_t* indices, std::size_t count, const double* origin,
+                  float* scratch_unaligned) {
+  if (count == 0) return;
+  float* scratch = aligned(scratch_unaligned);
+  float origin_f[3];
+  origin_floats(origin, origin_f);
+  GatheredBlock g;
+  const double* mask = gather_block(points.rest, points.mask, indices, count, g);
+  BlockInput in;
+  Maps maps;
+  load_block(g.rest, mask, frame.envelope, 0, count, origin, in);
+  blend_block(frame, probes, in, origin_f, scratch, maps);
+  const bool whole = count == kBlock;  // the fixed-count loops, which vectorise
+  if (whole) {
+    store_positions(maps, in, g.rest, kBlock, g.out);
+  } else {
+    store_positions(maps, in, g.rest, count, g.out);
+  }
+  scatter_xyz(g.out, indices, count, points.deformed);
+  for (std::size_t a = 0; a < points.vector_count; ++a) {
+    gather_xyz(points.vectors[a], indices, count, g.out);
+    if (whole) {
+      transform_vectors(maps, kBlock, g.out);
+    } else {
+      transform_vectors(maps, count, g.out);
+    }
+    scatter_xyz(g.out, indices, count, points.vectors[a]);
+  }
+  for (std::size_t a = 0; a < points.normal_count; ++a) {
+    gather_xyz(points.normals[a], indices, count, g.out);
+    if (whole) {
+      transform_normals(maps, kBlock, g.out);
+    } else {
+      transform_normals(maps, count, g.out);
+    }
+    scatter_xyz(g.out, indices, count, points.normals[a]);
+  }
+}
+
+void velocity_block(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
+                    const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
+                    double* velocity, const std::uint32_t* indices, std::size_t count, const double* origin,
+                    float* scratch_unaligned) {
+  if (count == 0) return;
+  float* scratch = aligned(scratch_unaligned);
+  float origin_f[3];
+  origin_floats(origin, origin_f);
+  GatheredBlock g;
+  const double* local_mask = gather_block(rest, mask, indices, count, g);
+  BlockInput in_before, in_after;
+  Maps maps_before, maps_after;
+  load_block(g.rest, local_mask, before.envelope, 0, count, origin, in_before);
+  load_block(g.rest, local_mask, after.envelope, 0, count, origin, in_after);
+  blend_block(before, probes_before, in_before, origin_f, scratch, maps_before);
+  blend_block(after, probes_after, in_after, origin_f, scratch, maps_after);
+  gather_xyz(velocity, indices, count, g.out);
+  if (count == kBlock) {
+    add_velocity(maps_before, maps_after, in_before, fps, kBlock, g.out);
+  } else {
+    add_velocity(maps_before, maps_after, in_before, fps, count, g.out);
+  }
+  scatter_xyz(g.out, indices, count, velocity);
+}
+
+#undef PD_INLINE
+
+}  // namespace
+
+KernelTable kernel_table() { return {&deform_range, &velocity_range, &deform_block, &velocity_block}; }
+
+}  // namespace probedeform::simd::detail::PROBEDEFORM_SIMD_ISA

@@ -1,0 +1,4 @@
+// The float kernel (simd_kernel.inc) for x86-64 baseline (SSE2): the path that runs anywhere. Its target flags are set in
+// src/CMakeLists.txt; simd_deformer.cpp calls it only where the CPU has them.
+#define PROBEDEFORM_SIMD_ISA baseline
+#include "simd/simd_kernel.inc"
