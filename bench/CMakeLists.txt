@@ -27,6 +27,15 @@ add_executable(bench_gpu_deform gpu_deform.cpp)
 target_link_libraries(bench_gpu_deform PRIVATE probedeform_gpu probedeform_deform benchmark::benchmark
   probedeform_warnings)
 
+# The native float backend (--backend simd) per instruction set beside the double CPU
+# reference, and the machine's limits: one fixed affine map (the floor of our API) and a
+# float3 copy (memory bandwidth). 10M points, 8 probes, lie, inverse weights, 1 and 2 threads.
+#
+#   build/bench/bench_simd_deform --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+add_executable(bench_simd_deform simd_deform.cpp)
+target_link_libraries(bench_simd_deform PRIVATE probedeform_simd benchmark::benchmark
+  probedeform_warnings)
+
 # The inputs of the end-to-end VDB benchmark (bench/vdb_cache_bench.sh): a seeded point
 # cache (P fxpt16, v, id, Cd), its 8-probe rig, and the same blend as an OpenVDB AX program.
 #
@@ -61,3 +70,11 @@ if(TARGET CGAL::Eigen3_support)
 else()
   message(STATUS "bench: CGAL (with Eigen support) not found: bench_cgal_arap not built")
 endif()
+
+# The scaling study's picture (issue 6, item 4): bench/results/scaling.csv drawn as two
+# log-log panels (points/s against points and against probes) with our own PNG writer and
+# text, so that no plotting package is needed. bench/scaling_study.sh runs it.
+#
+#   build/bench/bench_plot_scaling bench/results/scaling.csv bench/results/scaling.png
+add_executable(bench_plot_scaling plot_scaling.cpp)
+target_link_libraries(bench_plot_scaling PRIVATE probedeform_render probedeform_warnings)

@@ -10,7 +10,7 @@
 # the AX program are generated once per point count into BUILD/bench/vdb_cache/POINTS/
 # (bench/make_vdb_cache.cpp). Every configuration runs kRepeats times and the fastest run
 # (wall clock) is kept: other tenants of a shared machine only ever slow a run down.
-# Prints a table and writes it as CSV to bench/results/vdb_cache.csv; finally compares the
+# Prints a table and writes it as CSV to bench/results/vdb_cache.csv (or $VDB_CACHE_CSV); finally compares the
 # AX output with ours in linear mode (`probedeform compare`, points matched by id).
 set -euo pipefail
 
@@ -23,7 +23,7 @@ points=${2:-10000000}
 probedeform=$build/src/probedeform
 make_cache=$build/bench/make_vdb_cache
 scratch=$build/bench/vdb_cache/$points
-csv=$repo/bench/results/vdb_cache.csv
+csv=${VDB_CACHE_CSV:-$repo/bench/results/vdb_cache.csv}  # the scaling study writes its own
 
 die() { echo "vdb_cache_bench: error: $*" >&2; exit 2; }
 [[ $points =~ ^[1-9][0-9]*$ ]] || die "points: expected a positive integer, got '$points'"

@@ -12,7 +12,7 @@ file(GLOB shader_includes CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
 
 set(shader_headers)
-foreach(name deform_points)
+foreach(name deform_points transform_points)
   set(source ${CMAKE_CURRENT_SOURCE_DIR}/${name}.comp)
   set(spirv ${CMAKE_CURRENT_BINARY_DIR}/${name}.spv)
   set(header ${shader_include_dir}/shaders/${name}_spv.h)

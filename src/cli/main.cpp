@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
   deform_command->add_option("input", deform.input, "Input points or mesh (.ply, .xyz, .vdb, .obj, .off); #### or $F4 for a sequence")->required();
   deform_command->add_option("-o,--output", deform.output, "Output file (same format as the input)")->required();
   deform_command->add_option("--backend", deform.backend,
-                             "vulkan (default; the CPU where no device exists) or cpu (the double-precision reference)");
+                             "vulkan (default; the CPU where no device exists), simd (native float on the CPU's vector "
+                             "units) or cpu (the double-precision reference)");
   deform_command->add_option("--device", deform.device, "Vulkan device: index or part of the name (see `devices`)");
   auto* frame_option = deform_command->add_option("--frame", deform.frame, "Frame to evaluate the rig at (default 1; fractional allowed)");
   deform_command->add_option("--frames", deform.frames, "Frame range A-B of a sequence")->excludes(frame_option);
@@ -102,13 +103,19 @@ int main(int argc, char** argv) {
   devices_command->add_flag("--json", devices_json, "Machine-readable output");
 
   BenchOptions bench;
-  auto* bench_command = app.add_subcommand("bench", "Time the deformer on a synthetic cloud");
+  auto* bench_command = app.add_subcommand(
+      "bench", "Time the deformer end to end on a synthetic cloud, phase by phase, beside the machine's limits");
   bench_command->add_option("--points", bench.points, "Points")->capture_default_str();
-  bench_command->add_option("--probes", bench.probes, "Probes")->capture_default_str();
+  bench_command->add_option("--probes", bench.probes, "Probes, placed over the cloud; about 8 reach each point")
+      ->capture_default_str();
+  bench_command->add_option("--cloud", bench.cloud, "uniform (a box), sphere (a shell) or clustered (Gaussian blobs)")
+      ->capture_default_str();
   bench_command->add_option("--blend", bench.blend, "Blend mode")->capture_default_str();
-  bench_command->add_option("--weights", bench.weights, "Weight falloff")->capture_default_str();
-  bench_command->add_option("--backend", bench.backend, "vulkan or cpu")->capture_default_str();
+  bench_command->add_option("--weights", bench.weights, "Weight falloff: inverse, cutoff or curve")->capture_default_str();
+  bench_command->add_option("--backend", bench.backend, "vulkan, simd or cpu")->capture_default_str();
   bench_command->add_option("--device", bench.device, "Vulkan device: index or part of the name");
+  bench_command->add_option("--io", bench.io, "Write and read back the deformed cloud: ply, vdb or none")
+      ->capture_default_str();
   bench_command->add_option("--repeats", bench.repeats, "Timed runs (the best is reported)")->capture_default_str();
   bench_command->add_flag("--json", bench.json, "Machine-readable output");
 

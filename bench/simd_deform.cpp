@@ -1,0 +1,355 @@
+// The native float backend (simd/simd_deformer.hpp) beside the CPU double reference and
+// beside the two limits of the machine (issue 6, item 5): 10M points, 8 probes, lie blend,
+// inverse weights (power 2, linear normalisation), on 1 and 2 threads (tbb::global_control),
+// in points per second (items_per_second).
+//
+//   build/bench/bench_simd_deform --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//
+// On a shared machine read the `_max` rows (best of the repetitions).
+//
+// Names:
+//  - simd/<isa>/threads:<n>: SimdDeformer forced to each ISA this CPU supports;
+//  - cpu/threads:<n>: deform_points, the double reference (deform/lie_kernel.cpp);
+//  - floor/affine_double/threads:<n>: every point x -> A x + t with one fixed affine map in
+//    native float, interleaved doubles in and out like deform_points: the floor of what our
+//    API can do (conversion and memory traffic, no blend);
+//  - floor/affine_float3/...: the same map, float3 in and float3 out;
+//  - roofline/copy_float3/...: a float3 copy, the memory bandwidth (bytes_per_second counts
+//    both the read and the write).
+// The floors are compiled for AVX-512, AVX2 and baseline (target_clones), the best one
+// chosen at load time, as the backend is.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <utility>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "bench_scene.hpp"
+#include "deform/vertex_deformer.hpp"
+#include "simd/simd_deformer.hpp"
+
+namespace probedeform {
+namespace {
+
+constexpr std::size_t kPoints = 10'000'000;
+constexpr int kProbes = 8;
+// Points per TBB task of the floors: as the backend's chunks.
+constexpr std::size_t kGrain = 4096;
+
+// Seeded random probes and points (bench/bench_scene.hpp), the same for every benchmark.
+const bench::Scene& scene() {
+  static const bench::Scene s = bench::make_scene(kPoints, kProbes, /*attributes=*/false);
+  return s;
+}
+
+const DeformFrame& lie_frame() {
+  static const DeformFrame frame = bench::make_frame(scene(), BlendMode::Lie);
+  return frame;
+}
+
+// A fixed affine map, float: a rotation-ish linear part and a translation.
+struct FixedMap {
+  float a[9] = {0.36f, 0.48f, -0.8f, -0.8f, 0.6f, 0.0f, 0.48f, 0.64f, 0.6f};
+  float t[3] = {0.1f, -0.2f, 0.3f};
+};
+
+#define PD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+
+// x -> A x + t, double in, float arithmetic, double out (the deform_points convention).
+PD_CLONES void affine_double(const FixedMap& m, const double* __restrict in, double* __restrict out,
+                             std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const float x = static_cast<float>(in[3 * i]), y = static_cast<float>(in[3 * i + 1]),
+                z = static_cast<float>(in[3 * i + 2]);
+    out[3 * i] = static_cast<double>(m.a[0] * x + m.a[1] * y + m.a[2] * z + m.t[0]);
+    out[3 * i + 1] = static_cast<double>(m.a[3] * x + m.a[4] * y + m.a[5] * z + m.t[1]);
+    out[3 * i + 2] = static_cast<double>(m.a[6] * x + m.a[7] * y + m.a[8] * z + m.t[2]);
+  }
+}
+
+PD_CLONES void affine_float3(const FixedMap& m, const float* __restrict in, float* __restrict out,
+                             std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const float x = in[3 * i], y = in[3 * i + 1], z = in[3 * i + 2];
+    out[3 * i] = m.a[0] * x + m.a[1] * y + m.a[2] * z + m.t[0];
+    out[3 * i + 1] = m.a[3] * x + m.a[4] * y + m.a[5] * z + m.t[1];
+    out[3 * i + 2] = m.a[6] * x + m.a[7] * y + m.a[8] * z + m.t[2];
+  }
+}
+
+PD_CLONES void copy_float3(const float* __restrict in, float* __restrict out, std::size_t count) {
+  for (std::size_t i = 0; i < 3 * count; ++i) out[i] = in[i];
+}
+
+#undef PD_CLONES
+
+template <class Body>
+void run_parallel(benchmark::State& state, int threads, double bytes_per_point, Body body) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+  body(0, kPoints);  // warm-up: pages in the output
+  for (auto _ : state) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kPoints, kGrain),
+                      [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.size()); });
+    benchmark::ClobberMemory();
+  }
+  const double points = static_cast<double>(state.iterations()) * static_cast<double>(kPoints);
+  state.SetItemsProcessed(static_cast<std::int64_t>(points));
+  state.SetBytesProcessed(static_cast<std::int64_t>(points * bytes_per_point));
+}
+
+void floor_double(benchmark::State& state, int threads) {
+  const std::vector<double>& in = scene().rest;
+  std::vector<double> out(in.size());
+  const FixedMap m;
+  run_parallel(state, threads, 48.0, [&](std::size_t first, std::size_t count) {
+    affine_double(m, in.data() + 3 * first, out.data() + 3 * first, count);
+  });
+  benchmark::DoNotOptimize(out.data());
+}
+
+void floor_float3(benchmark::State& state, int threads) {
+  std::vector<float> in(scene().rest.begin(), scene().rest.end()), out(in.size());
+  const FixedMap m;
+  run_parallel(state, threads, 24.0, [&](std::size_t first, std::size_t count) {
+    affine_float3(m, in.data() + 3 * first, out.data() + 3 * first, count);
+  });
+  benchmark::DoNotOptimize(out.data());
+}
+
+void roofline_copy(benchmark::State& state, int threads) {
+  std::vector<float> in(scene().rest.begin(), scene().rest.end()), out(in.size());
+  run_parallel(state, threads, 24.0, [&](std::size_t first, std::size_t count) {
+    copy_float3(in.data() + 3 * first, out.data() + 3 * first, count);
+  });
+  benchmark::DoNotOptimize(out.data());
+}
+
+// The deformers: the lie blend of the whole cloud per iteration.
+void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer* deformer) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(threads));
+  const DeformFrame& frame = lie_frame();
+  std::vector<double> out(3 * kPoints);
+  const PointBuffers buffers{scene().rest, out, {}, {}, {}};
+  for (auto _ : state) {
+    if (deformer != nullptr) {
+      deformer->deform_points(frame, buffers);
+    } else {
+      deform_points(frame, buffers);
+    }
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kPoints));
+}
+
+// --- many probes, bounded reach (issue item 3): lie, cutoff (power 2, linear), 1M points ---
+//  - reach/probes:8: 8 probes whose spheres hold every point (brute force: under the grid's
+//    32 probes);
+//  - reach/probes:10000/grid: a jittered 25 x 20 x 20 lattice, spacing 1, radii in
+//    [1.1, 1.4], about 8 probes reaching each point of the lattice's box (the grid), the
+//    points in random memory order;
+//  - reach/probes:10000/grid/coherent: the same points stored along a Z-order curve;
+//  - reach/probes:{32,64}/{grid,brute}/cpu: 4x4x2 and 4x4x4 lattices, the grid's threshold.
+// Each as /real (wall time, UseRealTime) and /cpu (this thread's CPU time; one thread, so
+// all of it): on a shared machine the CPU-time rate is the steadier. Read the ratio of the
+// two items_per_second.
+constexpr std::size_t kReachPoints = 1'000'000;
+
+struct ReachScene {
+  DeformFrame frame;
+  std::vector<double> rest;
+  double in_reach = 0.0;  // probes reaching a point, on average (sampled)
+};
+
+WeightConfig cutoff_weights() {
+  WeightConfig config;
+  config.rotation = config.stretch = config.translation = {Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
+  return config;
+}
+
+double average_in_reach(const ReachScene& scene) {
+  double total = 0.0;
+  const std::size_t samples = 2000;
+  for (std::size_t s = 0; s < samples; ++s) {
+    const std::size_t i = s * (scene.rest.size() / 3 / samples);
+    const Vec3 x(scene.rest[3 * i], scene.rest[3 * i + 1], scene.rest[3 * i + 2]);
+    for (const WeightProbe& p : scene.frame.weight_probes) total += (x - p.centre).norm() < p.radius ? 1.0 : 0.0;
+  }
+  return total / static_cast<double>(samples);
+}
+
+const ReachScene& few_probes_scene() {
+  static const ReachScene s = [] {
+    ReachScene scene;
+    const bench::Scene base = bench::make_scene(kReachPoints, 8, /*attributes=*/false);
+    scene.frame = bench::make_frame(base, BlendMode::Lie);
+    for (WeightProbe& p : scene.frame.weight_probes) p.radius = 12.0;  // [-2, 2]³ to [-3, 3]³: every point
+    scene.frame.weights = cutoff_weights();
+    scene.rest = base.rest;
+    scene.in_reach = average_in_reach(scene);
+    return scene;
+  }();
+  return s;
+}
+
+ReachScene make_lattice_scene(int nx, int ny, int nz, std::size_t points) {
+    ReachScene scene;
+    bench::SceneRandom random(bench::kSceneSeed);
+    bench::Scene base;
+    for (int i = 0; i < nx; ++i) {
+      for (int j = 0; j < ny; ++j) {
+        for (int k = 0; k < nz; ++k) {
+          const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
+                                        Vec3(i, j, k) + random.vector(0.3));
+          const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
+          const Mat4 pose = make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
+          base.probes.push_back(parametrise(rest, pose));
+          base.weight_probes.push_back({translation_part(rest), random.uniform(1.1, 1.4), random.uniform(0.5, 1.5)});
+        }
+      }
+    }
+    scene.frame = bench::make_frame(base, BlendMode::Lie);
+    scene.frame.weights = cutoff_weights();
+    scene.rest.resize(3 * points);
+    for (std::size_t i = 0; i < points; ++i) {
+      scene.rest[3 * i] = random.uniform(0.0, nx - 1.0);
+      scene.rest[3 * i + 1] = random.uniform(0.0, ny - 1.0);
+      scene.rest[3 * i + 2] = random.uniform(0.0, nz - 1.0);
+    }
+    scene.in_reach = average_in_reach(scene);
+    return scene;
+}
+
+const ReachScene& lattice_scene() {
+  static const ReachScene s = make_lattice_scene(25, 20, 20, kReachPoints);
+  return s;
+}
+
+// The grid's threshold: small lattices (32 and 64 probes, ~8 in reach), grid or brute force.
+const ReachScene* lattice_32() {
+  static const ReachScene s = make_lattice_scene(4, 4, 2, kReachPoints);
+  return &s;
+}
+const ReachScene* lattice_64() {
+  static const ReachScene s = make_lattice_scene(4, 4, 4, kReachPoints);
+  return &s;
+}
+
+// The same probes and points, the points stored along a Z-order curve (2^7 steps an axis
+// over the box), as a mesh's vertices roughly are: grid order then walks memory nearly in
+// order, where the random order above makes every block's loads and stores cache misses.
+const ReachScene& coherent_lattice_scene() {
+  static const ReachScene s = [] {
+    ReachScene scene = lattice_scene();
+    const std::size_t n = scene.rest.size() / 3;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> keyed(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t key = 0;
+      for (int a = 0; a < 3; ++a) {
+        const auto k = static_cast<std::uint32_t>(std::clamp(scene.rest[3 * i + a] / 25.0 * 128.0, 0.0, 127.0));
+        for (int bit = 0; bit < 7; ++bit) key |= ((k >> bit) & 1u) << (3 * bit + a);
+      }
+      keyed[i] = {key, static_cast<std::uint32_t>(i)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<double> sorted(scene.rest.size());
+    for (std::size_t j = 0; j < n; ++j) {
+      for (int a = 0; a < 3; ++a) sorted[3 * j + a] = scene.rest[3 * keyed[j].second + a];
+    }
+    scene.rest = std::move(sorted);
+    return scene;
+  }();
+  return s;
+}
+
+void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), const simd::SimdDeformer* deformer) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+  const ReachScene& scene = *scene_of();
+  std::vector<double> out(scene.rest.size());
+  const PointBuffers buffers{scene.rest, out, {}, {}, {}};
+  deformer->deform_points(scene.frame, buffers);  // warm-up: pages in the output
+  for (auto _ : state) {
+    deformer->deform_points(scene.frame, buffers);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kReachPoints));
+  state.counters["in_reach"] = scene.in_reach;
+  state.counters["probes"] = static_cast<double>(scene.frame.probes.size());
+}
+
+const ReachScene* few_probes() { return &few_probes_scene(); }
+const ReachScene* lattice() { return &lattice_scene(); }
+const ReachScene* coherent_lattice() { return &coherent_lattice_scene(); }
+
+double largest(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+double smallest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+template <class... Args>
+void add(const std::string& name, Args&&... args) {
+  benchmark::RegisterBenchmark(name.c_str(), std::forward<Args>(args)...)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()  // the TBB workers' time, not only this thread's
+      ->ComputeStatistics("max", largest)    // items_per_second: the best run
+      ->ComputeStatistics("min", smallest);  // real_time: the best run
+}
+
+void register_benchmarks() {
+  static std::vector<simd::SimdDeformer> deformers;
+  deformers.reserve(3);
+  for (simd::Isa isa : simd::detail::supported_isas()) deformers.emplace_back(isa);
+  const simd::SimdDeformer& best = deformers.back();
+  const std::string prefix = "reach/simd/" + std::string(simd::isa_name(best.isa())) + "/threads:1";
+  static std::vector<simd::SimdDeformer> searches = {{best.isa(), detail::ProbeSearch::Grid},
+                                                      {best.isa(), detail::ProbeSearch::BruteForce}};
+  for (const auto& [name, scene] : {std::pair{"/probes:32", &lattice_32}, std::pair{"/probes:64", &lattice_64}}) {
+    for (std::size_t k = 0; k < searches.size(); ++k) {
+      benchmark::RegisterBenchmark((prefix + name + (k == 0 ? "/grid" : "/brute") + "/cpu").c_str(), deform_reach,
+                                   scene, &searches[k])
+          ->Unit(benchmark::kMillisecond)
+          ->ComputeStatistics("max", largest)
+          ->ComputeStatistics("min", smallest);
+    }
+  }
+  for (const bool real : {true, false}) {
+    for (const auto& [name, scene] : {std::pair{"/probes:8", &few_probes}, std::pair{"/probes:10000/grid", &lattice},
+                                    std::pair{"/probes:10000/grid/coherent", &coherent_lattice}}) {
+      auto* b = benchmark::RegisterBenchmark((prefix + name + (real ? "/real" : "/cpu")).c_str(), deform_reach, scene, &best)
+                    ->Unit(benchmark::kMillisecond)
+                    ->ComputeStatistics("max", largest)
+                    ->ComputeStatistics("min", smallest);
+      if (real) b->UseRealTime();
+    }
+  }
+  for (const int threads : {1, 2}) {
+    const std::string suffix = "/threads:" + std::to_string(threads);
+    for (const simd::SimdDeformer& d : deformers) {
+      add("simd/" + std::string(simd::isa_name(d.isa())) + suffix, deform_with, threads, &d);
+    }
+    add("cpu" + suffix, deform_with, threads, static_cast<const simd::SimdDeformer*>(nullptr));
+    add("floor/affine_double" + suffix, floor_double, threads);
+    add("floor/affine_float3" + suffix, floor_float3, threads);
+    add("roofline/copy_float3" + suffix, roofline_copy, threads);
+  }
+}
+
+}  // namespace
+}  // namespace probedeform
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  probedeform::register_benchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
