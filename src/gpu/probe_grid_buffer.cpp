@@ -23,7 +23,7 @@ bool takes_probe_grid(const DeformFrame& frame) {
 
 std::optional<ProbeGrid> make_probe_grid(const DeformFrame& frame) {
   if (!takes_probe_grid(frame)) return std::nullopt;
-  return ProbeGrid(frame.weight_probes, *reach_factor(frame.weights));
+  return ProbeGrid(frame.weight_probes, *reach_factor(frame.weights), kShaderCellPerReach);
 }
 
 std::size_t probe_grid_floats(const ProbeGrid& grid) {

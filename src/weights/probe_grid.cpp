@@ -22,15 +22,6 @@ namespace {
 constexpr double kGridPad = 1e-5;
 constexpr double kCoordinatePad = 2.5e-7;
 
-// Cell size over the median reach radius. Smaller cells list fewer candidates per point
-// but put each probe in more cells (about (2 r / cell + 1)³ boxes' worth): at 10,000
-// probes (bench_math's many_probes scene), 1.0 gives 39 candidates a point (8 in reach) and
-// 207k entries, 1.5 gives 67 and 104k, 2.0 gives 105 and 74k, built in about 1.6, 1.3 and
-// 0.8 ms (one core of a shared 2.1 GHz EPYC). The CPU deformer filters the candidates on
-// whole SSE2 blocks and barely feels the difference; the shader visits every candidate of
-// every point, so the shorter lists win.
-constexpr double kCellPerReach = 1.0;
-
 // The cell count cap: at least kMinCellCap, kCellsPerProbe per probe, never above
 // kMaxCells (4 bytes of cell_start each: 64 MiB at most).
 constexpr double kMinCellCap = 4096.0;
@@ -86,8 +77,10 @@ std::optional<double> reach_factor(const WeightConfig& config) {
   return largest;
 }
 
-ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor) {
+ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
+                     double cell_per_reach) {
   assert(std::isfinite(reach_factor) && reach_factor >= 0.0);
+  assert(cell_per_reach > 0.0);
   assert(probes.size() < std::numeric_limits<std::uint32_t>::max());
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (!probes[i].centre.allFinite()) {
@@ -109,9 +102,9 @@ ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor) {
     hi = hi.cwiseMax(probes[i].centre + Vec3::Constant(reach[i]));
   }
 
-  // Cell size: kCellPerReach times the median reach radius (the largest if that is 0; with
+  // Cell size: cell_per_reach times the median reach radius (the largest if that is 0; with
   // every radius 0, the box's extent, or 1 for a single point).
-  double cell = kCellPerReach * median(reach);
+  double cell = cell_per_reach * median(reach);
   if (!(cell > 0.0)) cell = *std::max_element(reach.begin(), reach.end());
   if (!(cell > 0.0)) cell = (hi - lo).maxCoeff();
   if (!(cell > 0.0)) cell = 1.0;

@@ -36,18 +36,33 @@ std::optional<double> reach_factor(const WeightSettings& ramp);
 // unbounded.
 std::optional<double> reach_factor(const WeightConfig& config);
 
+// Cell size over the median reach radius. Smaller cells list fewer candidates per point but
+// put each probe in more cells (about (2 r / cell + 1)³ boxes' worth): at 10,000 probes
+// (bench_math's many_probes scene), 1.0 gives 39 candidates a point (8 in reach) and 207k
+// entries, 1.5 gives 67 and 104k, 2.0 gives 105 and 74k, built in about 1.6, 1.3 and 0.8 ms
+// (one core of a shared 2.1 GHz EPYC). The CPU deformers filter the candidates on whole
+// blocks and barely feel the difference. The shader visits every candidate of every point:
+// on lavapipe (bench_gpu_deform gpu/grid/, 10,648 probes) 1.0 gives 35 candidates and 1.45-
+// 1.76M points/s (lie), 0.5 gives 18.5 and 2.15-2.44M, for 6.5-9.3 ms of host time a frame
+// instead of 2.5; below about 0.35 the cell cap coarsens the grid at 10k probes.
+inline constexpr double kCellPerReach = 1.0;
+inline constexpr double kShaderCellPerReach = 0.5;
+
 // A uniform grid over the probes' spheres of reach (centre c_i, radius factor · r_i), built
 // per frame on the CPU; read by the CPU deformer and, flattened, by the shader.
 //
-// Cell size: the median reach radius factor · r_i (so a sphere touches about 3 cells an
-// axis, and a point's candidates are about 5 times the probes that reach it), grown where
-// needed so that the grid has at most max(4096, 16 · probes) cells and never more than
-// 2^24. Far-flung probes thus coarsen the grid (more candidates per point), never break it.
+// Cell size: cell_per_reach times the median reach radius factor · r_i (at 1, a sphere
+// touches about 3 cells an axis, and a point's candidates are about 5 times the probes that
+// reach it), grown where needed so that the grid has at most max(4096, 16 · probes) cells
+// and never more than 2^24. Far-flung probes thus coarsen the grid (more candidates per point), never break it.
 class ProbeGrid {
  public:
   // Throws InputError when a probe's centre is not finite or its radius is negative or not
-  // finite. Precondition: reach_factor is finite and >= 0.
-  ProbeGrid(std::span<const WeightProbe> probes, double reach_factor);
+  // finite. Precondition: reach_factor is finite and >= 0, cell_per_reach > 0.
+  // cell_per_reach is the cell size over the median reach radius (kCellPerReach, the CPU
+  // backends'; the shader takes finer cells, kShaderCellPerReach).
+  ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
+            double cell_per_reach = kCellPerReach);
 
   // Probe indices whose sphere may contain x, ascending (so sums over them keep the
   // brute-force order), empty outside the grid's box.

@@ -113,14 +113,16 @@ void expect_conservative(const ProbeGrid& grid, std::span<const WeightProbe> pro
 
 TEST(ProbeGrid, CandidatesHoldEveryProbeInReach) {
   std::mt19937 engine(7);
-  for (const double factor : {1.0, 0.5, 2.5}) {
-    for (const std::size_t n : {1u, 5u, 60u, 700u}) {
-      const auto probes = random_probes(engine, n, 4.0, 0.2, 1.5);
-      const ProbeGrid grid(probes, factor);
-      std::uniform_real_distribution<double> position(-6.0, 6.0);
-      for (int k = 0; k < 400; ++k) {
-        expect_conservative(grid, probes, factor,
-                            Vec3(position(engine), position(engine), position(engine)));
+  for (const double cell_per_reach : {kCellPerReach, kShaderCellPerReach}) {
+    for (const double factor : {1.0, 0.5, 2.5}) {
+      for (const std::size_t n : {1u, 5u, 60u, 700u}) {
+        const auto probes = random_probes(engine, n, 4.0, 0.2, 1.5);
+        const ProbeGrid grid(probes, factor, cell_per_reach);
+        std::uniform_real_distribution<double> position(-6.0, 6.0);
+        for (int k = 0; k < 400; ++k) {
+          expect_conservative(grid, probes, factor,
+                              Vec3(position(engine), position(engine), position(engine)));
+        }
       }
     }
   }
@@ -132,21 +134,23 @@ TEST(ProbeGrid, CandidatesHoldPointsAtTheEdgeOfReach) {
   std::mt19937 engine(11);
   const auto probes = random_probes(engine, 300, 3.0, 0.1, 1.0);
   const double factor = 1.0;
-  const ProbeGrid grid(probes, factor);
-  std::normal_distribution<double> normal;
-  for (std::size_t i = 0; i < probes.size(); ++i) {
-    for (int k = 0; k < 20; ++k) {
-      const Vec3 direction = Vec3(normal(engine), normal(engine), normal(engine)).normalized();
-      const Vec3 x = probes[i].centre + direction * (factor * probes[i].radius * (1.0 - 1e-12));
-      const auto candidates = grid.candidates(x);
-      ASSERT_TRUE(std::binary_search(candidates.begin(), candidates.end(), i)) << i;
-    }
-    // Along an axis, where the sphere's box touches the fewest cells.
-    for (int a = 0; a < 3; ++a) {
-      for (const double sign : {-1.0, 1.0}) {
-        Vec3 x = probes[i].centre;
-        x(a) += sign * std::nextafter(probes[i].radius, 0.0);
-        expect_conservative(grid, probes, factor, x);
+  for (const double cell_per_reach : {kCellPerReach, kShaderCellPerReach}) {
+    const ProbeGrid grid(probes, factor, cell_per_reach);
+    std::normal_distribution<double> normal;
+    for (std::size_t i = 0; i < probes.size(); ++i) {
+      for (int k = 0; k < 20; ++k) {
+        const Vec3 direction = Vec3(normal(engine), normal(engine), normal(engine)).normalized();
+        const Vec3 x = probes[i].centre + direction * (factor * probes[i].radius * (1.0 - 1e-12));
+        const auto candidates = grid.candidates(x);
+        ASSERT_TRUE(std::binary_search(candidates.begin(), candidates.end(), i)) << i;
+      }
+      // Along an axis, where the sphere's box touches the fewest cells.
+      for (int a = 0; a < 3; ++a) {
+        for (const double sign : {-1.0, 1.0}) {
+          Vec3 x = probes[i].centre;
+          x(a) += sign * std::nextafter(probes[i].radius, 0.0);
+          expect_conservative(grid, probes, factor, x);
+        }
       }
     }
   }
@@ -280,6 +284,17 @@ TEST(ProbeGrid, ManyProbesGiveShortLists) {
     if (k < 50) expect_conservative(grid, probes, 1.0, x);
   }
   EXPECT_LT(total / points, 80u);
+
+  // The shader's finer cells (half the reach radius) list fewer candidates a point: about
+  // 18 against 39 in bench_gpu_deform's scene; here well under the default's.
+  const ProbeGrid fine(probes, 1.0, kShaderCellPerReach);
+  std::size_t fine_total = 0;
+  for (int k = 0; k < points; ++k) {
+    const Vec3 x(position(engine), position(engine), position(engine));
+    fine_total += fine.candidates(x).size();
+    if (k < 50) expect_conservative(fine, probes, 1.0, x);
+  }
+  EXPECT_LT(fine_total * 3, total * 2);
 }
 
 }  // namespace
