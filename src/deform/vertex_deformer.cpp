@@ -200,12 +200,7 @@ void apply_map(const Affine& map, const Vec3& x, const PointBuffers& points, std
 // The grid for one call, or none (brute force): see detail::ProbeSearch.
 std::optional<ProbeGrid> make_grid(const DeformFrame& frame, detail::ProbeSearch search,
                                    std::size_t points) {
-  if (search == detail::ProbeSearch::BruteForce || points == 0 || frame.probes.empty()) return {};
-  if (search == detail::ProbeSearch::Automatic && frame.probes.size() < detail::kGridMinProbes) {
-    return {};
-  }
-  if (points > std::numeric_limits<std::uint32_t>::max()) return {};  // 32-bit point order
-  const std::optional<double> factor = reach_factor(frame.weights);
+  const std::optional<double> factor = grid_reach_factor(frame, search, points, detail::kGridMinProbes);
   if (!factor) return {};
   return ProbeGrid(frame.weight_probes, *factor);
 }
@@ -214,109 +209,49 @@ const ProbeGrid* pointer(const std::optional<ProbeGrid>& grid) {
   return grid ? &*grid : nullptr;
 }
 
-// The points in grid order: by cell of `grid` (a stable counting sort; the points outside
-// it last), and within a cell along a Z-order curve over 32³ sub-cells, so that a run of
-// consecutive points is a compact cluster: the lie kernel's blocks and the generic path's
-// groups then see few probes. Only the speed depends on this order, never the result.
-std::vector<std::uint32_t> points_in_grid_order(const ProbeGrid& grid,
-                                                std::span<const double> rest) {
-  constexpr int kSubBits = 5;  // 32 sub-cells an axis: a 15-bit Z-order key
-  const std::size_t n = rest.size() / 3;
-  const std::size_t outside = grid.cell_count();
-  std::vector<std::uint32_t> cell(n);
-  std::vector<std::uint16_t> sub(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const Vec3 x = load(rest, i);
-      const std::int64_t c = grid.cell_of(x);
-      cell[i] = static_cast<std::uint32_t>(c < 0 ? outside : static_cast<std::size_t>(c));
-      std::uint32_t key = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double t = (x(a) - grid.origin()(a)) / grid.cell_size();
-        const double within = (t - std::floor(t)) * (1 << kSubBits);  // NaN for a NaN x
-        const std::uint32_t k =
-            within >= 0.0 && within < (1 << kSubBits) ? static_cast<std::uint32_t>(within) : 0;
-        for (int bit = 0; bit < kSubBits; ++bit) key |= ((k >> bit) & 1u) << (3 * bit + a);
-      }
-      sub[i] = static_cast<std::uint16_t>(key);
-    }
-  });
-  std::vector<std::uint32_t> start(outside + 2, 0);
-  for (const std::uint32_t c : cell) ++start[c + 1];
-  for (std::size_t c = 0; c <= outside; ++c) start[c + 1] += start[c];
-  std::vector<std::uint32_t> order(n);
-  {
-    std::vector<std::uint32_t> next(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) order[next[cell[i]]++] = static_cast<std::uint32_t>(i);
-  }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, outside, 256),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    std::vector<std::uint64_t> keyed;
-    for (std::size_t c = range.begin(); c != range.end(); ++c) {
-      const auto first = order.begin() + start[c], last = order.begin() + start[c + 1];
-      if (last - first < 2) continue;
-      keyed.clear();
-      for (auto it = first; it != last; ++it) {
-        keyed.push_back(std::uint64_t{sub[*it]} << 32 | *it);
-      }
-      std::sort(keyed.begin(), keyed.end());
-      for (std::size_t k = 0; k < keyed.size(); ++k) {
-        first[static_cast<std::ptrdiff_t>(k)] = static_cast<std::uint32_t>(keyed[k]);
-      }
-    }
-  });
-  return order;
-}
+// The order a call visits the points in (grid order, or memory order without a grid: an
+// empty `order`), and the prefetch of the arrays it reads and writes in that order.
+struct VisitOrder {
+  VisitOrder(const ProbeGrid* grid, std::span<const double> rest, std::vector<const double*> xyz,
+             std::span<const double> mask)
+      : order(grid == nullptr ? std::vector<std::uint32_t>{} : point_grid_order(*grid, rest).order),
+        prefetch(order, std::move(xyz), mask.empty() ? nullptr : mask.data()) {}
+  VisitOrder(const VisitOrder&) = delete;
+  VisitOrder& operator=(const VisitOrder&) = delete;
 
-// Grid order visits the points out of memory order: without help each block would wait on
-// a cache miss per point and array (the load of `rest` was a quarter of the generic path's
-// gather in a profile at 200k points). So the per-point arrays of the points
-// kPrefetchAhead positions on are requested while this block computes (on a shared 2-core
-// machine, lie grid 1.20M -> 1.48M points/s, best of 4; noisy).
-constexpr std::size_t kPrefetchAhead = 32;
-
-struct Prefetch {
-  std::span<const std::uint32_t> order;  // empty: memory order, the hardware's own business
-  std::vector<const double*> xyz;        // arrays of 3 doubles a point
-  const double* mask = nullptr;          // or none
-
-  void operator()(std::size_t position, std::size_t end) const {
-    if (order.empty() || position >= end) return;
-    const std::size_t i = order[position];
-    for (const double* p : xyz) {
-      __builtin_prefetch(p + 3 * i);
-      __builtin_prefetch(p + 3 * i + 2);  // a point may straddle two cache lines
-    }
-    if (mask != nullptr) __builtin_prefetch(mask + i);
-  }
+  std::vector<std::uint32_t> order;
+  PointPrefetch prefetch;  // reads `order`
 };
 
-Prefetch prefetch_for(std::span<const std::uint32_t> order, const PointBuffers& points) {
-  Prefetch prefetch{order, {points.rest.data(), points.deformed.data()},
-                    points.mask.empty() ? nullptr : points.mask.data()};
-  for (const auto& v : points.vectors) prefetch.xyz.push_back(v.data());
-  for (const auto& n : points.normals) prefetch.xyz.push_back(n.data());
-  return prefetch;
+// The deform path's: the points' every array.
+VisitOrder deform_order(const ProbeGrid* grid, const PointBuffers& points) {
+  std::vector<const double*> xyz = {points.rest.data(), points.deformed.data()};
+  for (const auto& v : points.vectors) xyz.push_back(v.data());
+  for (const auto& n : points.normals) xyz.push_back(n.data());
+  return VisitOrder(grid, points.rest, std::move(xyz), points.mask);
+}
+
+// The velocity paths': sorted by the first frame's grid, or else the second's.
+VisitOrder velocity_order(const ProbeGrid* grid_before, const ProbeGrid* grid_after, std::span<const double> rest,
+                          std::span<const double> mask, std::span<double> velocity) {
+  return VisitOrder(grid_before != nullptr ? grid_before : grid_after, rest, {rest.data(), velocity.data()}, mask);
 }
 
 // Calls body(indices, maps) for blocks of up to kLieBlock points at positions `range` of
-// prefetch.order (or of 0, 1, 2, ... where it is empty), with the lie kernel's blended
+// visit.order (or of 0, 1, 2, ... where it is empty), with the lie kernel's blended
 // maps of those points.
 template <class Body>
 void for_each_lie_block(const detail::LieKernel& kernel, detail::LieKernel::Scratch& scratch,
                         const tbb::blocked_range<std::size_t>& range,
                         std::span<const double> rest, std::span<const double> mask,
-                        const Prefetch& prefetch, Body body) {
-  const std::span<const std::uint32_t> order = prefetch.order;
+                        const VisitOrder& visit, Body body) {
+  const std::span<const std::uint32_t> order = visit.order;
   std::array<Affine, detail::kLieBlock> maps;
   std::array<std::size_t, detail::kLieBlock> indices{};
   for (std::size_t first = range.begin(); first < range.end(); first += detail::kLieBlock) {
     const std::size_t count = std::min(detail::kLieBlock, range.end() - first);
-    for (std::size_t b = 0; b < count; ++b) {
-      indices[b] = order.empty() ? first + b : order[first + b];
-      prefetch(first + kPrefetchAhead + b, range.end());
-    }
+    for (std::size_t b = 0; b < count; ++b) indices[b] = order.empty() ? first + b : order[first + b];
+    visit.prefetch.ahead(first, count, range.end());
     const std::span<const std::size_t> block(indices.data(), count);
     kernel.blend_block(rest, mask, block, scratch, maps);
     body(block, maps);
@@ -326,13 +261,11 @@ void for_each_lie_block(const detail::LieKernel& kernel, detail::LieKernel::Scra
 void deform_points_lie(const DeformFrame& frame, const ProbeGrid* grid,
                        const PointBuffers& points, std::size_t n) {
   const detail::LieKernel kernel(frame, grid);
-  const std::vector<std::uint32_t> order =
-      grid == nullptr ? std::vector<std::uint32_t>{} : points_in_grid_order(*grid, points.rest);
-  const Prefetch prefetch = prefetch_for(order, points);
+  const VisitOrder visit = deform_order(grid, points);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
     detail::LieKernel::Scratch scratch(kernel);
-    for_each_lie_block(kernel, scratch, range, points.rest, points.mask, prefetch,
+    for_each_lie_block(kernel, scratch, range, points.rest, points.mask, visit,
                        [&](std::span<const std::size_t> indices, const auto& maps) {
       for (std::size_t b = 0; b < indices.size(); ++b) {
         apply_map(maps[b], load(points.rest, indices[b]), points, indices[b]);
@@ -347,16 +280,12 @@ void add_motion_velocity_lie(const DeformFrame& before, const ProbeGrid* grid_be
                              std::span<double> velocity) {
   const std::size_t n = rest.size() / 3;
   const detail::LieKernel kernel_before(before, grid_before), kernel_after(after, grid_after);
-  const ProbeGrid* sort_by = grid_before != nullptr ? grid_before : grid_after;
-  const std::vector<std::uint32_t> order =
-      sort_by == nullptr ? std::vector<std::uint32_t>{} : points_in_grid_order(*sort_by, rest);
-  const Prefetch prefetch{order, {rest.data(), velocity.data()},
-                          mask.empty() ? nullptr : mask.data()};
+  const VisitOrder visit = velocity_order(grid_before, grid_after, rest, mask, velocity);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
     detail::LieKernel::Scratch scratch_before(kernel_before), scratch_after(kernel_after);
     std::array<Affine, detail::kLieBlock> maps_after;
-    for_each_lie_block(kernel_before, scratch_before, range, rest, mask, prefetch,
+    for_each_lie_block(kernel_before, scratch_before, range, rest, mask, visit,
                        [&](std::span<const std::size_t> indices, const auto& maps_before) {
       kernel_after.blend_block(rest, mask, indices, scratch_after, maps_after);
       for (std::size_t b = 0; b < indices.size(); ++b) {
@@ -371,18 +300,16 @@ void add_motion_velocity_lie(const DeformFrame& before, const ProbeGrid* grid_be
 }
 
 // Calls body(first, indices) for groups of up to kGenericGroup points at positions
-// first, first + 1, ... of `range` in prefetch.order (or of 0, 1, 2, ... where it is empty).
+// first, first + 1, ... of `range` in visit.order (or of 0, 1, 2, ... where it is empty).
 template <class Body>
-void for_each_group(const tbb::blocked_range<std::size_t>& range, const Prefetch& prefetch,
+void for_each_group(const tbb::blocked_range<std::size_t>& range, const VisitOrder& visit,
                     Body body) {
-  const std::span<const std::uint32_t> order = prefetch.order;
+  const std::span<const std::uint32_t> order = visit.order;
   std::array<std::size_t, kGenericGroup> indices{};
   for (std::size_t first = range.begin(); first < range.end(); first += kGenericGroup) {
     const std::size_t count = std::min(kGenericGroup, range.end() - first);
-    for (std::size_t k = 0; k < count; ++k) {
-      indices[k] = order.empty() ? first + k : order[first + k];
-      prefetch(first + kPrefetchAhead + k, range.end());
-    }
+    for (std::size_t k = 0; k < count; ++k) indices[k] = order.empty() ? first + k : order[first + k];
+    visit.prefetch.ahead(first, count, range.end());
     body(first, std::span<const std::size_t>(indices.data(), count));
   }
 }
@@ -391,9 +318,8 @@ void deform_points_generic(const DeformFrame& frame, const ProbeGrid* grid,
                            const PointBuffers& points) {
   const std::size_t n = points.rest.size() / 3;
   const GenericBlend blended_map(frame, grid);
-  const std::vector<std::uint32_t> order =
-      grid == nullptr ? std::vector<std::uint32_t>{} : points_in_grid_order(*grid, points.rest);
-  const Prefetch prefetch = prefetch_for(order, points);
+  const VisitOrder visit = deform_order(grid, points);
+  const std::span<const std::uint32_t> order = visit.order;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
     GenericBlend::Scratch scratch(blended_map);
@@ -410,7 +336,7 @@ void deform_points_generic(const DeformFrame& frame, const ProbeGrid* grid,
         store(sorted_rest, p - range.begin(), load(points.rest, order[p]));
       }
     }
-    for_each_group(range, prefetch, [&](std::size_t first, std::span<const std::size_t> group) {
+    for_each_group(range, visit, [&](std::size_t first, std::span<const std::size_t> group) {
       // The group's points in `rest` (memory order) or in `sorted_rest` (grid order).
       std::span<const double> rest = points.rest;
       std::span<const std::size_t> at = group;
@@ -435,15 +361,11 @@ void add_motion_velocity_generic(const DeformFrame& before, const ProbeGrid* gri
                                  std::span<double> velocity) {
   const std::size_t n = rest.size() / 3;
   const GenericBlend map_before(before, grid_before), map_after(after, grid_after);
-  const ProbeGrid* sort_by = grid_before != nullptr ? grid_before : grid_after;
-  const std::vector<std::uint32_t> order =
-      sort_by == nullptr ? std::vector<std::uint32_t>{} : points_in_grid_order(*sort_by, rest);
-  const Prefetch prefetch{order, {rest.data(), velocity.data()},
-                          mask.empty() ? nullptr : mask.data()};
+  const VisitOrder visit = velocity_order(grid_before, grid_after, rest, mask, velocity);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
     GenericBlend::Scratch scratch_before(map_before), scratch_after(map_after);
-    for_each_group(range, prefetch, [&](std::size_t, std::span<const std::size_t> group) {
+    for_each_group(range, visit, [&](std::size_t, std::span<const std::size_t> group) {
       map_before.gather(rest, group, scratch_before);
       map_after.gather(rest, group, scratch_after);
       for (std::size_t k = 0; k < group.size(); ++k) {

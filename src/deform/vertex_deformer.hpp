@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "deform/deform_frame.hpp"
+#include "deform/grid_order.hpp"
 
 namespace probedeform {
 
@@ -39,15 +40,7 @@ Vec3 transform_normal(const Mat3& j, const Vec3& n);
 
 namespace detail {
 
-// How the deformer finds the probes that reach a point (issue 6, many probes). Where the
-// weights reach a bounded distance (weights/probe_grid.hpp's reach_factor: cutoff, curve
-// ending at 0, no softmax), a ProbeGrid built per call over the probes' spheres lists the
-// probes near each point, and weights and sums run over those alone: the same result as
-// over every probe (the weights left out are exactly 0, the order is kept), at a cost that
-// grows with the probes in reach. Automatic: the grid where the reach is bounded and there
-// are at least kGridMinProbes probes (below that, brute force is as fast); BruteForce:
-// every probe at every point; Grid: the grid wherever the reach is bounded (tests).
-enum class ProbeSearch { Automatic, BruteForce, Grid };
+// The CPU path's threshold for ProbeSearch::Automatic (deform/grid_order.hpp).
 inline constexpr std::size_t kGridMinProbes = 32;
 
 void deform_points(const DeformFrame& frame, const PointBuffers& points, ProbeSearch search);

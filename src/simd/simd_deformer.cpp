@@ -16,6 +16,7 @@
 
 #include "math/sym3_closed_form.hpp"
 #include "simd/simd_kernel.hpp"
+#include "deform/grid_order.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform::simd {
@@ -138,8 +139,8 @@ std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
 // blocks in that cell), or the union of its cells' lists less the probes whose grown reach
 // misses the block's bounding box, their records gathered into a per-task array; the kernel
 // then drops the probes out of reach of each vector of lanes (KernelFrame::reach_filter).
-// The same idea as deform/vertex_deformer.cpp's (make_grid, points_in_grid_order, Prefetch,
-// GenericBlend::gather), written again here for float records (to be factored later).
+// Whether a grid applies, the order and the prefetch are deform/grid_order.hpp's, as on the
+// CPU path.
 
 // Below this many probes brute force (the kernel over every probe) is used. Measured
 // (bench/simd_deform reach/probes:{32,64}: jittered lattices, ~7 probes in reach, cutoff,
@@ -154,17 +155,6 @@ constexpr std::size_t kGridMinProbes = 48;
 // the same (ascending) order, as the brute force's over every probe.
 constexpr double kReachSlack = 1e-5;
 constexpr double kFloatSlack = 1e-6;
-
-// Positions of grid order ahead of the current block whose points are prefetched (grid order
-// visits memory out of order; vertex_deformer.cpp's kPrefetchAhead).
-constexpr std::size_t kPrefetchAhead = 32;
-
-// A point's 3 doubles: its cache line, and the next when it straddles two (a quarter of
-// them): a prefetch costs a fill buffer even when the line is the same.
-inline void prefetch_point(const double* p) {
-  __builtin_prefetch(p);
-  if ((reinterpret_cast<std::uintptr_t>(p) & 63) > 40) __builtin_prefetch(p + 3);
-}
 
 // One frame's grid, and what a block gathers from: the records' origin-free parts and the
 // two centres in double (made relative to each chunk's origin when gathered).
@@ -195,61 +185,9 @@ struct GridProbes {
 };
 
 std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points, probedeform::detail::ProbeSearch search) {
-  if (search == probedeform::detail::ProbeSearch::BruteForce || points == 0 || frame.probes.empty()) return {};
-  if (search == probedeform::detail::ProbeSearch::Automatic && frame.probes.size() < kGridMinProbes) return {};
-  if (points > std::numeric_limits<std::uint32_t>::max()) return {};  // 32-bit point order
-  const std::optional<double> factor = reach_factor(frame.weights);
+  const std::optional<double> factor = grid_reach_factor(frame, search, points, kGridMinProbes);
   if (!factor) return {};
   return std::optional<GridProbes>(std::in_place, frame, *factor);
-}
-
-// The points in grid order, and the cell (cell_of, -1 outside) of each position of it.
-struct GridOrder {
-  std::vector<std::uint32_t> order;
-  std::vector<std::int64_t> cell;
-};
-
-// By cell (the points outside the grid last), within a cell by octant (Z-order over 2³
-// sub-cells): one stable counting sort on cell · 8 + octant, O(N + cells). Only the speed
-// depends on this order, never the result.
-GridOrder grid_order(const ProbeGrid& grid, const double* rest, std::size_t n) {
-  constexpr std::uint32_t kSubCells = 8;
-  const std::size_t outside = grid.cell_count();  // < 2^24, so the keys fit 32 bits
-  const std::array<std::uint32_t, 3> dims = grid.dims();
-  const Vec3 origin = grid.origin();
-  const double cell_size = grid.cell_size();
-  std::vector<std::uint32_t> key(n);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      // ProbeGrid::cell_of's arithmetic (the same t, so the same cell), and the octant.
-      std::uint32_t k[3], octant = 0;
-      bool inside = true;
-      for (int a = 0; a < 3; ++a) {
-        const double t = (rest[3 * i + a] - origin(a)) / cell_size;
-        inside = inside && t >= 0.0 && t < static_cast<double>(dims[a]);  // NaN is outside too
-        const std::uint32_t whole = inside ? static_cast<std::uint32_t>(t) : 0;
-        k[a] = std::min(whole, dims[a] - 1);
-        octant |= (t - static_cast<double>(whole) >= 0.5 ? 1u : 0u) << a;
-      }
-      const std::uint32_t c = inside ? k[0] + dims[0] * (k[1] + dims[1] * k[2]) : static_cast<std::uint32_t>(outside);
-      key[i] = c * kSubCells + (inside ? octant : 0);
-    }
-  });
-  const std::size_t keys = (outside + 1) * kSubCells;
-  std::vector<std::uint32_t> next(keys + 1, 0);
-  for (const std::uint32_t k : key) ++next[k + 1];
-  for (std::size_t k = 0; k < keys; ++k) next[k + 1] += next[k];
-  GridOrder result;
-  result.order.resize(n);
-  result.cell.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t c = key[i] / kSubCells;
-    const std::uint32_t position = next[key[i]]++;
-    result.order[position] = static_cast<std::uint32_t>(i);
-    result.cell[position] = c == outside ? -1 : static_cast<std::int64_t>(c);
-  }
-  return result;
 }
 
 // A task's gather of one block's candidates, for one frame.
@@ -399,11 +337,12 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
                                            points.mask.empty() ? nullptr : points.mask.data(),
                                            vectors.data(), vectors.size(), normals.data(), normals.size()};
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_)) {
-    const GridOrder order = grid_order(grid->grid, points.rest.data(), n);
+    const PointGridOrder order = point_grid_order(grid->grid, points.rest);
     const detail::DeformBlock deform = kernel_of(isa_).deform_block;
     std::vector<const double*> prefetched = {points.rest.data(), points.deformed.data()};
     for (double* v : vectors) prefetched.push_back(v);
     for (double* v : normals) prefetched.push_back(v);
+    const PointPrefetch prefetch(order.order, std::move(prefetched), kernel_points.mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
       const std::uint32_t* indices = order.order.data();
@@ -413,10 +352,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
       std::vector<float> scratch;
       for (std::size_t first = range.begin(); first < range.end(); first += detail::kBlock) {
         const std::size_t count = std::min(detail::kBlock, range.end() - first);
-        for (std::size_t p = first + kPrefetchAhead; p < std::min(first + kPrefetchAhead + count, range.end()); ++p) {
-          for (const double* array : prefetched) prefetch_point(array + 3 * static_cast<std::size_t>(indices[p]));
-          if (!points.mask.empty()) __builtin_prefetch(points.mask.data() + indices[p]);
-        }
+        prefetch.ahead(first, count, range.end());
         const std::span<const std::int64_t> cells = std::span(order.cell).subspan(first, count);
         if (cells.front() == cells.back()) {  // sorted by cell: one cell
           block.gather_cell(*grid, settings.kernel, cells.front(), origin);
@@ -458,8 +394,9 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   std::optional<GridProbes> grid_before = make_grid(before, n, search_), grid_after = make_grid(after, n, search_);
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
-    const GridOrder order = grid_order(grid_before->grid, rest.data(), n);
+    const PointGridOrder order = point_grid_order(grid_before->grid, rest);
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
+    const PointPrefetch prefetch(order.order, {rest.data(), velocity.data()}, mask_data);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
       const std::uint32_t* indices = order.order.data();
@@ -470,10 +407,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
       std::array<std::int64_t, detail::kBlock> cells_after{};
       for (std::size_t first = range.begin(); first < range.end(); first += detail::kBlock) {
         const std::size_t count = std::min(detail::kBlock, range.end() - first);
-        for (std::size_t p = first + kPrefetchAhead; p < std::min(first + kPrefetchAhead + count, range.end()); ++p) {
-          prefetch_point(rest.data() + 3 * static_cast<std::size_t>(indices[p]));
-          prefetch_point(velocity.data() + 3 * static_cast<std::size_t>(indices[p]));
-        }
+        prefetch.ahead(first, count, range.end());
         double lo[3], hi[3];
         bounding_box(rest.data(), indices + first, count, lo, hi);
         for (std::size_t l = 0; l < count; ++l) {

@@ -1,0 +1,101 @@
+#pragma once
+// Visiting points through the probe grid (weights/probe_grid.hpp), as every backend does
+// from some number of probes of bounded reach: whether a grid applies, the points in grid
+// order (consecutive points are neighbours in space, so a block of them has few candidate
+// probes), and the prefetch that grid order's jumps through memory need.
+//
+// Only the speed depends on the order, never a result: each point's sums run over its own
+// candidates in ascending order whichever block it falls in.
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "deform/deform_frame.hpp"
+#include "weights/probe_grid.hpp"
+
+namespace probedeform {
+
+namespace detail {
+
+// How a deformer finds the probes that reach a point (issue 6, many probes). Where the
+// weights reach a bounded distance (weights/probe_grid.hpp's reach_factor: cutoff, curve
+// ending at 0, no softmax), a ProbeGrid built per call over the probes' spheres lists the
+// probes near each point, and weights and sums run over those alone: the same result as
+// over every probe (the weights left out are exactly 0, the order is kept), at a cost that
+// grows with the probes in reach. Automatic: the grid where the reach is bounded and there
+// are at least the backend's threshold of probes (below that, brute force is as fast);
+// BruteForce: every probe at every point; Grid: the grid wherever the reach is bounded
+// (tests).
+enum class ProbeSearch { Automatic, BruteForce, Grid };
+
+}  // namespace detail
+
+// The reach factor to build `frame`'s grid with (ProbeGrid's), or nullopt where the backend
+// visits every probe: brute force asked for, no points or probes, fewer than `min_probes`
+// probes under Automatic, more points than a 32-bit order holds, or an unbounded reach
+// (reach_factor).
+std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeSearch search,
+                                        std::size_t points, std::size_t min_probes);
+
+// The points in grid order, and the cell (ProbeGrid::cell_of, -1 outside) at each position.
+struct PointGridOrder {
+  std::vector<std::uint32_t> order;  // point indices
+  std::vector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last)
+};
+
+// By cell (the points outside the grid last), within a cell by octant (a Z-order over its
+// 2³ halves), so that a run of consecutive points is a compact cluster: one stable counting
+// sort on cell · 8 + octant, O(N + cells), its keys computed on every core. Precondition:
+// the point count fits 32 bits (grid_reach_factor).
+PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest);
+
+// Grid order visits memory out of order: without help a block waits on a cache miss per
+// point and array. Called while the block at positions first .. first + count - 1 computes,
+// ahead(first, count, end) asks for the arrays of the points kAhead positions on (none at
+// or past `end`).
+class PointPrefetch {
+ public:
+  // bench_math many_probes/*/grid/probes:10000, one core, median of 3, against no prefetch
+  // (the CPU path's earlier one, which GCC compiled away, see prefetch()): lie 116 -> 108
+  // ms, linear 80 -> 65 ms. The simd path kept its own and is unchanged.
+  static constexpr std::size_t kAhead = 32;
+
+  // `xyz`: arrays of 3 doubles a point; `mask`: one a point, or null.
+  PointPrefetch(std::span<const std::uint32_t> order, std::vector<const double*> xyz, const double* mask)
+      : order_(order), xyz_(std::move(xyz)), mask_(mask) {}
+
+  void ahead(std::size_t first, std::size_t count, std::size_t end) const {
+    const std::size_t stop = std::min({first + kAhead + count, end, order_.size()});
+    for (std::size_t p = first + kAhead; p < stop; ++p) {
+      const std::size_t i = order_[p];
+      for (const double* array : xyz_) {
+        const double* x = array + 3 * i;
+        prefetch(x);
+        // The next line too when the point straddles it (a quarter of them): a prefetch
+        // costs a fill buffer even when the line is the same.
+        if ((reinterpret_cast<std::uintptr_t>(x) & 63) > 40) prefetch(x + 3);
+      }
+      if (mask_ != nullptr) prefetch(mask_ + i);
+    }
+  }
+
+ private:
+  // GCC 12 at -O2 deletes a loop whose only effects are __builtin_prefetch of addresses read
+  // through an object (checked on small cases: this loop as written, or as a free function
+  // taking the object, compiles to nothing), as if a prefetch were no effect at all. An
+  // empty asm that takes the address is one it must keep.
+  static void prefetch(const double* x) {
+    asm volatile("" : : "r"(x));
+    __builtin_prefetch(x);
+  }
+
+  std::span<const std::uint32_t> order_;
+  std::vector<const double*> xyz_;
+  const double* mask_;
+};
+
+}  // namespace probedeform
