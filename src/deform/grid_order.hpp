@@ -41,17 +41,18 @@ enum class ProbeSearch { Automatic, BruteForce, Grid };
 std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeSearch search,
                                         std::size_t points, std::size_t min_probes);
 
-// The points in grid order, and the cell (ProbeGrid::cell_of, -1 outside) at each position.
+// The points in grid order, and (if asked for) the cell (ProbeGrid::cell_of, -1 outside) at
+// each position.
 struct PointGridOrder {
   std::vector<std::uint32_t> order;  // point indices
-  std::vector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last)
+  std::vector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
 };
 
 // By cell (the points outside the grid last), within a cell by octant (a Z-order over its
 // 2³ halves), so that a run of consecutive points is a compact cluster: one stable counting
 // sort on cell · 8 + octant, O(N + cells), its keys computed on every core. Precondition:
 // the point count fits 32 bits (grid_reach_factor).
-PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest);
+PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells = false);
 
 // Grid order visits memory out of order: without help a block waits on a cache miss per
 // point and array. Called while the block at positions first .. first + count - 1 computes,

@@ -4,6 +4,8 @@
 #include <array>
 #include <cassert>
 #include <chrono>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -12,6 +14,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "deform/grid_order.hpp"
 #include "gpu/compute_device.hpp"
 #include "gpu/deform_layout.hpp"
 #include "gpu/deform_pipeline.hpp"
@@ -49,10 +52,17 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// Positions first .. first + count - 1 of the call's order of visit: memory order, or with a
+// grid the points' grid order; point(i) is the index of the chunk's i-th point.
 struct Chunk {
   std::size_t first = 0;
   std::size_t count = 0;
-  Vec3 origin = Vec3::Zero();  // the chunk's first point: every point is within the cloud's extent of it
+  // The point at index `first` (memory order, in grid order too, so that the order changes no
+  // float): every point is within the cloud's extent of it.
+  Vec3 origin = Vec3::Zero();
+  const std::uint32_t* order = nullptr;  // or none: memory order
+
+  std::size_t point(std::size_t i) const { return order == nullptr ? first + i : order[first + i]; }
 };
 
 template <class Body>
@@ -132,11 +142,12 @@ class GpuDeformer::Impl {
   std::uint32_t workgroup_size_;
   bool probe_grid_;     // GpuOptions::probe_grid
   bool texel_records_;  // GpuOptions::texel_records
+  bool grid_order_;     // GpuOptions::grid_order
 };
 
 GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
     : instance_(std::move(instance)), device_(candidate), pipelines_(device_), probe_grid_(options.probe_grid),
-      texel_records_(options.texel_records) {
+      texel_records_(options.texel_records), grid_order_(options.grid_order) {
   const std::size_t chunk_points = options.chunk_points;
   const VkPhysicalDeviceLimits& limits = device_.limits();
   // A chunk's positions fit one binding, and its workgroups one dispatch.
@@ -240,6 +251,14 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     // The probe grid, once for every chunk of this call (each gets it relative to its origin).
     const Clock::time_point grid_start = Clock::now();
     const std::optional<ProbeGrid> grid = n == 0 || !probe_grid_ ? std::nullopt : make_probe_grid(frame);
+    // The points in the grid's order, so that a subgroup's lanes share a cell and its list:
+    // on lavapipe (`bench --backend vulkan --points 1000000 --probes 10000 --weights cutoff`,
+    // back to back on a shared machine) dispatch 1.7-4.1M -> 4.0-8.7M points/s, 2.2-2.4x,
+    // the whole call 2.1x, for 7-9 ms of sorting on the host.
+    const std::vector<std::uint32_t> order =
+        grid && grid_order_ && n <= std::numeric_limits<std::uint32_t>::max()
+            ? point_grid_order(*grid, points.rest).order
+            : std::vector<std::uint32_t>{};
     timings.weights += seconds_since(grid_start);
     const SpecialisationKey key = pipeline_key(frame, grid ? &*grid : nullptr, !points.mask.empty(),
                                                points.vectors.size(), points.normals.size());
@@ -250,7 +269,8 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
       Slot& slot = slots_[index % kSlots];
       if (slot.in_flight) finish(index % kSlots, points);
       slot.chunk = {first, std::min(chunk, n - first),
-                    Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2])};
+                    Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2]),
+                    order.empty() ? nullptr : order.data()};
       prepare(slot, frame, grid_or_null, points, chunk);
       upload_points(slot, points);
       set_probes(slot, frame, grid_or_null);
@@ -373,7 +393,7 @@ void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points) {
   const std::span<float> vectors = slot.vectors.floats();
   const std::span<float> normals = slot.normals.floats();
   parallel_points(chunk.count, [&](std::size_t i) {
-    const std::size_t p = chunk.first + i;
+    const std::size_t p = chunk.point(i);
     for (int k = 0; k < 3; ++k) {
       rest[3 * i + k] = static_cast<float>(points.rest[3 * p + k] - chunk.origin(k));
     }
@@ -472,7 +492,7 @@ void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points) 
     if (result != uploaded) value = static_cast<double>(result);
   };
   parallel_points(chunk.count, [&](std::size_t i) {
-    const std::size_t p = chunk.first + i;
+    const std::size_t p = chunk.point(i);
     for (int k = 0; k < 3; ++k) {
       const float moved = deformed[3 * i + k];
       points.deformed[3 * p + k] =

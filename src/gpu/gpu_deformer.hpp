@@ -17,7 +17,10 @@
 // point's cell (gpu/probe_grid_buffer.hpp): the cost grows with the probes in reach. That
 // loop reads the records and the grid through texel views of the frame buffer where the
 // device's maxTexelBufferElements allows (shaders/deform_layout.h, kSpecTexelRecords): on
-// lavapipe about twice the points/s of storage-buffer reads.
+// lavapipe about twice the points/s of storage-buffer reads. With a grid the points also go
+// up in grid order (deform/grid_order.hpp) and come back to their own places, so that the
+// lanes of a subgroup are neighbours in space: they share a cell's list, loop as often as
+// one point does, and read the same records.
 //
 // Accuracy: float32 relative to a local origin, so the error is about 1e-7 of the chunk's
 // extent wherever the cloud lies; lie-origin, which blends about the world origin, is the
@@ -42,13 +45,16 @@ struct GpuOptions {
                                       // (for measuring the grid against the brute-force loop)
   bool texel_records = true;          // false: the grid's loop reads the storage buffer, not the
                                       // texel views (for measuring them; same result to the bit)
+  bool grid_order = true;             // false: with a grid, the points go up in memory order, not
+                                      // in grid order (for measuring it; same result to the bit)
 };
 
 // Seconds spent in each phase, summed over all calls since the last reset. With chunks
 // overlapped, wall time is less than the sum.
 struct GpuTimings {
   double upload = 0.0;    // host: convert and copy into mapped device memory
-  double weights = 0.0;   // host: probe records and the probe grid (built once a call, written per chunk)
+  double weights = 0.0;   // host: probe records, the probe grid and the points' grid order (built once
+                          // a call, written per chunk)
   double dispatch = 0.0;  // device: the compute shader (timestamp queries)
   double download = 0.0;  // host: copy back and convert
   double wall = 0.0;      // the calls themselves, end to end

@@ -337,7 +337,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
                                            points.mask.empty() ? nullptr : points.mask.data(),
                                            vectors.data(), vectors.size(), normals.data(), normals.size()};
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_)) {
-    const PointGridOrder order = point_grid_order(grid->grid, points.rest);
+    const PointGridOrder order = point_grid_order(grid->grid, points.rest, true);
     const detail::DeformBlock deform = kernel_of(isa_).deform_block;
     std::vector<const double*> prefetched = {points.rest.data(), points.deformed.data()};
     for (double* v : vectors) prefetched.push_back(v);
@@ -394,7 +394,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   std::optional<GridProbes> grid_before = make_grid(before, n, search_), grid_after = make_grid(after, n, search_);
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
-    const PointGridOrder order = point_grid_order(grid_before->grid, rest);
+    const PointGridOrder order = point_grid_order(grid_before->grid, rest, true);
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
     const PointPrefetch prefetch(order.order, {rest.data(), velocity.data()}, mask_data);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),

@@ -1068,6 +1068,39 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
   EXPECT_EQ(storage.validation_messages(), 0u);
 }
 
+// With a grid the points go up in grid order and come back to their own places; the chunk
+// keeps the origin of memory order, so in one chunk every point gets the same floats as in
+// memory order (GpuOptions::grid_order = false): the same result to the bit, with a mask,
+// vectors and normals. In several chunks a point may fall in another chunk (another
+// origin): there the result is the CPU's within float32, as everywhere.
+TEST_F(GpuDeformerTest, ProbeGridGivesTheSameResultInGridOrderAsInMemoryOrder) {
+  RandomGeometry random(327);
+  const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
+  const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Normalisation::Linear)));
+  const std::size_t n = 3'000;
+  const Cloud cloud{random_points_in(random, n, 11.0), random_mask(random, n),
+                    {random_vectors(random, n, 1.0)}, {random_normals(random, n)}};
+  gpu::GpuOptions in_memory_order = options_with(0);
+  in_memory_order.grid_order = false;
+  gpu::Result<gpu::GpuDeformer> memory = gpu::GpuDeformer::create(in_memory_order);
+  ASSERT_TRUE(memory) << memory.reason();
+  const Deformed expected = deform_on_gpu(memory.value(), frame, cloud);
+  deformer().reset_timings();
+  const Deformed sorted = deform_on_gpu(deformer(), frame, cloud);
+  EXPECT_EQ(deformer().timings().grid_chunks, 1u);
+  const std::string what = describe(frame) + ", grid order against memory order";
+  EXPECT_EQ(sorted.positions, expected.positions) << what;
+  EXPECT_EQ(sorted.vectors, expected.vectors) << what;
+  EXPECT_EQ(sorted.normals, expected.normals) << what;
+  EXPECT_NE(sorted.positions, cloud.rest) << what << ": nothing moved";
+  EXPECT_EQ(memory.value().validation_messages(), 0u);
+
+  gpu::GpuDeformer* small = small_chunk_deformer();
+  ASSERT_NE(small, nullptr);
+  expect_grid_parity(*small, frame, cloud, what + ", chunks of " + std::to_string(kSmallChunk));
+  EXPECT_EQ(small->timings().chunks, 3u);
+}
+
 // A point out of every probe's reach keeps its position bit for bit (every weight 0: the
 // identity), as on the CPU; those in reach move.
 TEST_F(GpuDeformerTest, ProbeGridLeavesPointsOutOfReachWhereTheyAre) {
