@@ -2,6 +2,7 @@
 // What the benchmark programs share (bench/arap_bench.cpp, bench/cgal_arap_bench.cpp,
 // bench/make_vdb_cache.cpp): wall-clock timing and the median of repeated runs, CSV on
 // stdout or into a file, and main()'s mapping of errors to exit codes (style.md, point 5).
+// The Google Benchmark programs' main() is google_benchmark_main.hpp's.
 #include <algorithm>
 #include <chrono>
 #include <cstddef>

@@ -23,6 +23,7 @@
 
 #include "bench_scene.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "google_benchmark_main.hpp"
 #include "math/blend.hpp"
 #include "math/probe.hpp"
 
@@ -104,10 +105,5 @@ void register_benchmarks() {
 }  // namespace probedeform
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  probedeform::register_benchmarks();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return probedeform::bench::run_google_benchmarks(argc, argv, probedeform::register_benchmarks);
 }

@@ -66,6 +66,7 @@
 
 #include "bench_scene.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "google_benchmark_main.hpp"
 #include "gpu/gpu_deformer.hpp"
 #include "math/blend.hpp"
 #include "weights/probe_grid.hpp"
@@ -543,11 +544,9 @@ void print_summary() {
 }  // namespace probedeform
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  probedeform::register_benchmarks();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
+  const int status =
+      probedeform::bench::run_google_benchmarks(argc, argv, probedeform::register_benchmarks);
+  if (status != 0) return status;
   probedeform::print_summary();
   probedeform::print_grid_summary();
   probedeform::brute_device_holder().reset();  // before the Vulkan driver unloads

@@ -44,6 +44,7 @@
 
 #include "bench_scene.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "google_benchmark_main.hpp"
 #include "math/blend.hpp"
 #include "math/dual_quaternion.hpp"
 #include "math/lanes.hpp"
@@ -579,13 +580,10 @@ int main(int argc, char** argv) {
   args.insert(args.begin() + 1, default_min_time.data());
   int count = static_cast<int>(args.size());
   args.push_back(nullptr);
-  benchmark::Initialize(&count, args.data());
-  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
-  probedeform::register_math_functions();
-  probedeform::register_closed_forms();
-  probedeform::register_probe_counts();
-  probedeform::register_many_probes();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return probedeform::bench::run_google_benchmarks(count, args.data(), [] {
+    probedeform::register_math_functions();
+    probedeform::register_closed_forms();
+    probedeform::register_probe_counts();
+    probedeform::register_many_probes();
+  });
 }

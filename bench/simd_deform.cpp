@@ -17,7 +17,7 @@
 //  - roofline/copy_float3/...: a float3 copy, the memory bandwidth (bytes_per_second counts
 //    both the read and the write).
 // The floors are compiled for AVX-512, AVX2 and baseline (target_clones), the best one
-// chosen at load time, as the backend is.
+// chosen at load time, as the backend is; off x86-64, once, with the default flags.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -33,6 +33,7 @@
 
 #include "bench_scene.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "google_benchmark_main.hpp"
 #include "simd/simd_deformer.hpp"
 
 namespace probedeform {
@@ -60,7 +61,12 @@ struct FixedMap {
   float t[3] = {0.1f, -0.2f, 0.3f};
 };
 
+// The clones are x86 instruction sets, which GCC rejects for other targets.
+#if defined(__x86_64__)
 #define PD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define PD_CLONES
+#endif
 
 // x -> A x + t, double in, float arithmetic, double out (the deform_points convention).
 PD_CLONES void affine_double(const FixedMap& m, const double* __restrict in, double* __restrict out,
@@ -346,10 +352,5 @@ void register_benchmarks() {
 }  // namespace probedeform
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  probedeform::register_benchmarks();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return probedeform::bench::run_google_benchmarks(argc, argv, probedeform::register_benchmarks);
 }
