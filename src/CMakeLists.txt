@@ -2,9 +2,13 @@
 #   util -> math -> weights -> rig -> deform -> mesh -> simd -> render -> io -> vdb -> gpu -> cli
 # No folder includes from one later in the list. Each folder is a static library that
 # links the ones before it; probedeform_core is all of them.
+# EXCLUDE names files of the folder (relative to src/) that this build leaves out.
 function(probedeform_library name)
-  cmake_parse_arguments(ARG "" "" "DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPENDS;PRIVATE_DEPENDS;EXCLUDE" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  foreach(excluded IN LISTS ARG_EXCLUDE)
+    list(REMOVE_ITEM sources ${CMAKE_CURRENT_SOURCE_DIR}/${excluded})
+  endforeach()
   add_library(probedeform_${name} STATIC ${sources})
   target_include_directories(probedeform_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(probedeform_${name} PUBLIC ${ARG_DEPENDS}
@@ -24,14 +28,24 @@ probedeform_library(mesh DEPENDS probedeform_deform
 # run time, so the same binary runs on any x86-64. -fno-math-errno lets sqrt vectorise;
 # -ffp-contract=fast fuses a*b + c where the target has FMA; -Wno-psabi silences GCC's note
 # on 64-byte vectors, which never cross a function boundary there (all inlined).
-probedeform_library(simd DEPENDS probedeform_deform TBB::tbb)
+# Elsewhere (aarch64, ...) neither the -m flags nor __builtin_cpu_supports' x86 features
+# exist: only the baseline kernel is built (4-lane generic vectors), and simd_deformer.cpp,
+# without PROBEDEFORM_SIMD_X86, dispatches nothing.
 set(simd_kernel_flags -O3 -fno-math-errno -ffp-contract=fast -Wno-psabi)
 set_source_files_properties(simd/simd_kernel_baseline.cpp PROPERTIES
   COMPILE_OPTIONS "${simd_kernel_flags}")
-set_source_files_properties(simd/simd_kernel_avx2.cpp PROPERTIES
-  COMPILE_OPTIONS "${simd_kernel_flags};-mavx2;-mfma")
-set_source_files_properties(simd/simd_kernel_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "${simd_kernel_flags};-mavx2;-mfma;-mavx512f;-mavx512vl;-mavx512dq;-mavx512bw")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  probedeform_library(simd DEPENDS probedeform_deform TBB::tbb)
+  set_property(SOURCE simd/simd_deformer.cpp APPEND PROPERTY
+    COMPILE_DEFINITIONS PROBEDEFORM_SIMD_X86=1)
+  set_source_files_properties(simd/simd_kernel_avx2.cpp PROPERTIES
+    COMPILE_OPTIONS "${simd_kernel_flags};-mavx2;-mfma")
+  set_source_files_properties(simd/simd_kernel_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "${simd_kernel_flags};-mavx2;-mfma;-mavx512f;-mavx512vl;-mavx512dq;-mavx512bw")
+else()
+  probedeform_library(simd DEPENDS probedeform_deform TBB::tbb
+    EXCLUDE simd/simd_kernel_avx2.cpp simd/simd_kernel_avx512.cpp)
+endif()
 # Pictures: a software rasteriser, PNG files (libpng), text (stb_easy_font).
 find_package(PNG REQUIRED)
 find_path(STB_INCLUDE_DIR stb_easy_font.h PATH_SUFFIXES stb REQUIRED)

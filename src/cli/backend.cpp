@@ -1,7 +1,5 @@
 #include "cli/backend.hpp"
 
-#include <iostream>
-
 #include "util/error.hpp"
 
 namespace probedeform {
@@ -40,7 +38,7 @@ Backend Backend::choose(const BackendRequest& request, std::ostream& log) {
   }
   if (request.backend == "simd") {
     if (request.device) throw InputError("--device: chooses a Vulkan device, and --backend is simd");
-    return simd();
+    return simd(log);
   }
   gpu::Result<Backend> backend = vulkan(request.device);
   if (backend) return std::move(backend.value());
@@ -67,8 +65,8 @@ void Backend::prepare(const DeformFrame& frame, bool has_mask, std::size_t vecto
 void Backend::note_reference(BlendMode mode) {
   if (simd::SimdDeformer::blends(mode) || noted_reference_) return;
   noted_reference_ = true;
-  std::cerr << "probedeform: note: --backend simd blends lie only; " << blend_mode_name(mode)
-            << " runs on the CPU reference\n";
+  *log_ << "probedeform: note: --backend simd blends lie only; " << blend_mode_name(mode)
+         << " runs on the CPU reference\n";
 }
 
 void Backend::deform_points(const DeformFrame& frame, const PointBuffers& points) {

@@ -2,9 +2,9 @@
 // The deformer a command runs on, chosen once at the entry point (shared/spec/cli.md):
 // the Vulkan device by default, the CPU's double-precision reference with --backend cpu,
 // the native float kernel on the CPU's vector units with --backend simd
-// (simd/simd_deformer.hpp; blend modes other than lie take the CPU reference, said once
-// on stderr), and the CPU, said once on the log, where no Vulkan device can be created and
-// none was asked for by name.
+// (simd/simd_deformer.hpp; blend modes other than lie take the CPU reference), and the CPU
+// where no Vulkan device can be created and none was asked for by name: each said once on
+// the log.
 #include <optional>
 #include <ostream>
 #include <span>
@@ -25,7 +25,8 @@ struct BackendRequest {
 class Backend {
  public:
   // Throws InputError for an unknown backend, and UnsupportedError where the Vulkan backend
-  // was asked for explicitly and no device can be used; writes the fallback line to `log`.
+  // was asked for explicitly and no device can be used; writes the fallback line to `log`,
+  // and the simd backend writes its note there later (`log` must outlive the Backend).
   static Backend choose(const BackendRequest& request, std::ostream& log);
   // Throws InputError unless `backend` is none, "vulkan", "simd" or "cpu": what choose checks first,
   // for commands that check their options before reading anything.
@@ -33,7 +34,8 @@ class Backend {
   // The Vulkan backend or the reason there is none.
   static gpu::Result<Backend> vulkan(const std::optional<std::string>& device);
   static Backend cpu() { return Backend(); }
-  static Backend simd() { return Backend(simd::SimdDeformer()); }
+  // Its note that a blend mode runs on the CPU reference goes to `log`, which must outlive it.
+  static Backend simd(std::ostream& log) { return Backend(simd::SimdDeformer(), log); }
 
   bool is_vulkan() const { return gpu_.has_value(); }
   bool is_simd() const { return simd_.has_value(); }
@@ -56,11 +58,12 @@ class Backend {
  private:
   Backend() = default;
   explicit Backend(gpu::GpuDeformer deformer) : gpu_(std::move(deformer)) {}
-  explicit Backend(simd::SimdDeformer deformer) : simd_(deformer) {}
-  // The simd backend's note that a blend mode runs on the CPU reference, once.
+  Backend(simd::SimdDeformer deformer, std::ostream& log) : simd_(deformer), log_(&log) {}
+  // The simd backend's note that a blend mode runs on the CPU reference, once, on log_.
   void note_reference(BlendMode mode);
   std::optional<gpu::GpuDeformer> gpu_;
   std::optional<simd::SimdDeformer> simd_;
+  std::ostream* log_ = nullptr;  // the simd backend's; a pointer, so that Backend stays movable
   bool noted_reference_ = false;
 };
 

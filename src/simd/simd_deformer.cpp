@@ -34,7 +34,10 @@ using detail::ProbeRecord;
 constexpr std::size_t kChunkPoints = 4096;
 static_assert(kChunkPoints % detail::kBlock == 0);
 
+// Off x86-64 (no PROBEDEFORM_SIMD_X86, src/CMakeLists.txt) the baseline kernel is the only
+// one built, and __builtin_cpu_supports knows none of the x86 features.
 bool cpu_has(Isa isa) {
+#if defined(PROBEDEFORM_SIMD_X86)
   __builtin_cpu_init();
   switch (isa) {
     case Isa::Baseline:
@@ -47,9 +50,13 @@ bool cpu_has(Isa isa) {
              __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   }
   return false;
+#else
+  return isa == Isa::Baseline;
+#endif
 }
 
-detail::KernelTable kernel_of(Isa isa) {
+detail::KernelTable kernel_of([[maybe_unused]] Isa isa) {
+#if defined(PROBEDEFORM_SIMD_X86)
   switch (isa) {
     case Isa::Avx512:
       return detail::avx512::kernel_table();
@@ -58,6 +65,7 @@ detail::KernelTable kernel_of(Isa isa) {
     case Isa::Baseline:
       break;
   }
+#endif
   return detail::baseline::kernel_table();
 }
 

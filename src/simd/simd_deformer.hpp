@@ -67,7 +67,8 @@
 // FMA and AVX-512, into separate namespaces; the best one the CPU (and its operating
 // system) supports is chosen once, with __builtin_cpu_supports, so the same binary runs on
 // any x86-64. PROBEDEFORM_SIMD=baseline|avx2|avx512 in the environment asks for a lower one
-// (an unsupported or unknown value is ignored).
+// (an unsupported or unknown value is ignored). On other architectures only the baseline
+// kernel is built (4-lane generic vectors), and it is the one supported.
 #include <span>
 #include <string>
 #include <string_view>

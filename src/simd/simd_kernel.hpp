@@ -2,7 +2,7 @@
 // The interface between simd_deformer.cpp (TBB, probe preparation, ISA choice) and the
 // float kernel of simd_kernel.inc, which is compiled three times with different target
 // flags (simd_kernel_{baseline,avx2,avx512}.cpp) into the namespaces baseline, avx2 and
-// avx512.
+// avx512; off x86-64, baseline only (src/CMakeLists.txt).
 //
 // Plain data only, and this header includes nothing that defines inline functions: a
 // kernel translation unit compiled with -mavx512f must emit no out-of-line copy of an

@@ -1,11 +1,16 @@
 // `--backend simd` from the command line (src/cli/backend.cpp, deform_command.cpp): the
 // native float backend, close to the CPU reference on the assets, checked against it by
-// --check, named in the unknown-backend error, the CPU reference for other blend modes.
+// --check, named in the unknown-backend error, the CPU reference for other blend modes
+// (said once, on the log the backend was chosen with).
+#include <optional>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli/backend.hpp"
 #include "cli/cli_support.hpp"
 
 namespace probedeform {
@@ -80,6 +85,26 @@ TEST(SimdBackend, OtherBlendModesTakeTheCpuReference) {
   EXPECT_EQ(simd.err.find(note, first + 1), std::string::npos) << simd.err;
   ASSERT_EQ(run(deform_args("particles_six.json", "particles.ply", dir / "cpu.ply") + " --backend cpu --blend linear", dir).status, 0);
   EXPECT_TRUE(read_file(dir / "simd.ply") == read_file(dir / "cpu.ply"));
+}
+
+// The note goes to the stream that Backend::choose was given (bench and deform pass their
+// logs), not straight to stderr, and once however many calls need the reference.
+TEST(SimdBackend, NotesTheCpuReferenceOnceOnItsLog) {
+  std::ostringstream log;
+  Backend backend = Backend::choose({"simd", std::nullopt}, log);
+  ASSERT_TRUE(backend.is_simd());
+  const std::vector<double> rest = {1.0, 2.0, 3.0};
+  std::vector<double> deformed(rest.size()), velocity(rest.size());
+  ::testing::internal::CaptureStderr();
+  backend.deform_points(DeformFrame{}, {rest, deformed, {}, {}, {}});  // lie: nothing to say
+  EXPECT_EQ(log.str(), "");
+  DeformFrame linear;
+  linear.blend = BlendMode::Linear;
+  backend.deform_points(linear, {rest, deformed, {}, {}, {}});
+  backend.deform_points(linear, {rest, deformed, {}, {}, {}});
+  backend.add_motion_velocity(linear, linear, 24.0, rest, {}, velocity);
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(log.str(), "probedeform: note: --backend simd blends lie only; linear runs on the CPU reference\n");
 }
 
 // The mesh deformer stays on the CPU, and says so, as for --backend vulkan.
