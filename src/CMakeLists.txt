@@ -15,7 +15,7 @@ function(probedeform_library name)
     PRIVATE ${ARG_PRIVATE_DEPENDS} probedeform_warnings)
 endfunction()
 
-probedeform_library(util DEPENDS Threads::Threads)
+probedeform_library(util DEPENDS Threads::Threads TBB::tbb)
 probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen)
 probedeform_library(weights DEPENDS probedeform_math)
 probedeform_library(rig DEPENDS probedeform_weights PRIVATE_DEPENDS nlohmann_json::nlohmann_json)

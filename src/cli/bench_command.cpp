@@ -26,6 +26,7 @@
 #include "gpu/transform_floor.hpp"
 #include "io/ply.hpp"
 #include "util/error.hpp"
+#include "util/parallel_indices.hpp"
 #include "vdb/vdb_point_file.hpp"
 
 namespace probedeform {
@@ -74,12 +75,12 @@ DeformFrame prepare_frame(const std::vector<SyntheticProbe>& rig, BlendMode mode
   DeformFrame frame;
   frame.blend = mode;
   frame.weights.rotation.falloff = frame.weights.stretch.falloff = frame.weights.translation.falloff = falloff;
-  frame.probes.reserve(rig.size());
-  frame.weight_probes.reserve(rig.size());
-  for (std::size_t i = 0; i < rig.size(); ++i) {
-    frame.probes.push_back(prepare_blend_probe(mode, parametrise(rig[i].rest, rig[i].pose), "probe" + std::to_string(i)));
-    frame.weight_probes.push_back({rig[i].centre, radius, 1.0});
-  }
+  frame.probes.resize(rig.size());
+  frame.weight_probes.resize(rig.size());
+  parallel_indices(rig.size(), [&](std::size_t i) {
+    frame.probes[i] = prepare_blend_probe(mode, parametrise(rig[i].rest, rig[i].pose), "probe" + std::to_string(i));
+    frame.weight_probes[i] = {rig[i].centre, radius, 1.0};
+  });
   return frame;
 }
 

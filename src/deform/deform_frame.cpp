@@ -1,6 +1,7 @@
 #include "deform/deform_frame.hpp"
 
 #include "util/error.hpp"
+#include "util/parallel_indices.hpp"
 
 namespace probedeform {
 
@@ -18,10 +19,14 @@ DeformFrame make_mesh_deform_frame(const Rig& rig, double frame) {
   DeformFrame result;
   result.blend = rig.blend;
   result.weights = rig.weights;
-  for (const ProbeAtFrame& probe : evaluate_rig(rig, frame)) {
-    result.probes.push_back(prepare_blend_probe(rig.blend, probe.parameters, probe.name));
-    result.weight_probes.push_back({probe.parameters.centre, probe.radius, probe.strength});
-  }
+  const std::vector<ProbeAtFrame> probes = evaluate_rig(rig, frame);
+  result.probes.resize(probes.size());
+  result.weight_probes.resize(probes.size());
+  parallel_indices(probes.size(), [&](std::size_t i) {
+    const ProbeAtFrame& probe = probes[i];
+    result.probes[i] = prepare_blend_probe(rig.blend, probe.parameters, probe.name);
+    result.weight_probes[i] = {probe.parameters.centre, probe.radius, probe.strength};
+  });
   return result;
 }
 

@@ -10,6 +10,7 @@
 #include "math/probe.hpp"
 #include "rig/rig.hpp"
 #include "util/error.hpp"
+#include "util/parallel_indices.hpp"
 
 namespace probedeform {
 namespace {
@@ -101,10 +102,12 @@ std::vector<ProbeAtFrame> evaluate_rig(const Rig& rig, double frame) {
   if (!std::isfinite(frame)) {
     throw InputError("frame " + std::to_string(frame) + ": expected a finite number");
   }
-  std::vector<ProbeAtFrame> probes;
-  probes.reserve(rig.probes.size());
-  for (const ProbeSpec& spec : rig.probes) {
-    ProbeAtFrame probe;
+  // Probe by probe on every core: a few microseconds each (a polar decomposition and a log,
+  // more for keys), 30 ms a frame at 10,000 probes on one core.
+  std::vector<ProbeAtFrame> probes(rig.probes.size());
+  parallel_indices(rig.probes.size(), [&](std::size_t i) {
+    const ProbeSpec& spec = rig.probes[i];
+    ProbeAtFrame& probe = probes[i];
     probe.name = spec.name;
     probe.radius = spec.radius;
     probe.strength = spec.strength;
@@ -113,8 +116,7 @@ std::vector<ProbeAtFrame> evaluate_rig(const Rig& rig, double frame) {
                            ? parametrise(spec.rest, pose_frame(spec.rest, spec.pose),
                                          stated_rotation(spec.pose))
                            : keyed_parameters(rig, spec, frame);
-    probes.push_back(std::move(probe));
-  }
+  });
   return probes;
 }
 
