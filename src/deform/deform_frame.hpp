@@ -6,6 +6,7 @@
 
 #include "math/blend.hpp"
 #include "rig/rig.hpp"
+#include "util/huge_page_allocator.hpp"
 #include "weights/point_weights.hpp"
 
 namespace probedeform {
@@ -13,7 +14,10 @@ namespace probedeform {
 struct DeformFrame {
   BlendMode blend = BlendMode::Lie;
   WeightConfig weights;
-  std::vector<BlendProbe> probes;
+  // Huge pages: a BlendProbe is about 640 bytes, so 10,000 probes are 6.4 MB of fresh memory
+  // a frame, and faulting it in 4 KiB pages took 28 of the 33 ms of preparing such a frame
+  // here (`bench --backend simd --points 100000 --probes 10000 --weights cutoff`).
+  HugePageVector<BlendProbe> probes;
   std::vector<WeightProbe> weight_probes;  // same order as probes
 };
 
