@@ -39,7 +39,10 @@
 //                                          (GpuOptions::probe_grid = false), on 20k points;
 //   gpu/grid/<mode>/probes:10648/points:1000000/storage  the grid read from the storage
 //                                          buffer instead of the texel views
-//                                          (GpuOptions::texel_records = false).
+//                                          (GpuOptions::texel_records = false);
+//   gpu/grid/<mode>/probes:10648/points:1000000/memory_order  the points sent in memory
+//                                          order, not grid order (GpuOptions::grid_order
+//                                          = false).
 // Counters: dispatch_points_per_second, points_per_cpu_second (the process's CPU time, the
 // steadier figure on a shared machine), weights_seconds (host: records and grid per
 // iteration), texel_chunks (chunks whose grid was read as texels), in_reach and candidates
@@ -332,41 +335,33 @@ std::pair<double, double> reach_statistics(const DeformFrame& frame) {
   return {reached / kReachSample, candidates / kReachSample};
 }
 
-// The deformer that visits every probe, for the brute rows.
-std::optional<gpu::Result<gpu::GpuDeformer>>& brute_device_holder() {
-  static std::optional<gpu::Result<gpu::GpuDeformer>> device;
-  return device;
+// Which deformer a grid row runs on: the default one (device()), or one with an option
+// turned off: every probe visited (GpuOptions::probe_grid), the grid read from the storage
+// buffer (texel_records), the points in memory order (grid_order).
+enum class GridDevice { Default, Brute, Storage, MemoryOrder };
+
+// The three variants' deformers, made on first use; reset in main().
+std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 3>& variant_device_holders() {
+  static std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 3> devices;
+  return devices;
 }
 
-gpu::Result<gpu::GpuDeformer>& brute_device() {
-  auto& holder = brute_device_holder();
+gpu::Result<gpu::GpuDeformer>& grid_device(GridDevice which) {
+  if (which == GridDevice::Default) return device();
+  auto& holder = variant_device_holders()[static_cast<std::size_t>(which) - 1];
   if (!holder) {
     gpu::GpuOptions options;
-    options.probe_grid = false;
+    options.probe_grid = which != GridDevice::Brute;
+    options.texel_records = which != GridDevice::Storage;
+    options.grid_order = which != GridDevice::MemoryOrder;
     holder.emplace(gpu::GpuDeformer::create(options));
   }
   return *holder;
 }
 
-// The deformer whose grid loop reads the storage buffer, for the storage rows.
-std::optional<gpu::Result<gpu::GpuDeformer>>& storage_device_holder() {
-  static std::optional<gpu::Result<gpu::GpuDeformer>> device;
-  return device;
-}
-
-gpu::Result<gpu::GpuDeformer>& storage_device() {
-  auto& holder = storage_device_holder();
-  if (!holder) {
-    gpu::GpuOptions options;
-    options.texel_records = false;
-    holder.emplace(gpu::GpuDeformer::create(options));
-  }
-  return *holder;
-}
-
-void gpu_grid(benchmark::State& state, std::string name, BlendMode mode, bool lattice, bool brute,
-              std::size_t point_count, bool storage) {
-  gpu::Result<gpu::GpuDeformer>& created = brute ? brute_device() : storage ? storage_device() : device();
+void gpu_grid(benchmark::State& state, std::string name, BlendMode mode, bool lattice, GridDevice which,
+              std::size_t point_count) {
+  gpu::Result<gpu::GpuDeformer>& created = grid_device(which);
   if (!created) {
     state.SkipWithError(("no Vulkan device: " + created.reason()).c_str());
     return;
@@ -423,10 +418,9 @@ std::string lattice_probes_label() {
 
 void register_grid_benchmarks() {
   for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear}) {
-    const auto add = [&](const std::string& rest, bool lattice, bool brute, std::size_t points,
-                         bool storage = false) {
+    const auto add = [&](const std::string& rest, bool lattice, GridDevice which, std::size_t points) {
       const std::string name = grid_row_name(mode, rest);
-      benchmark::RegisterBenchmark(name.c_str(), gpu_grid, name, mode, lattice, brute, points, storage)
+      benchmark::RegisterBenchmark(name.c_str(), gpu_grid, name, mode, lattice, which, points)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime()
           ->ComputeStatistics("max", largest)
@@ -434,12 +428,13 @@ void register_grid_benchmarks() {
     };
     for (const std::size_t points : kGridRowPoints) {
       const std::string count = "points:" + std::to_string(points);
-      add("probes:8/" + count, false, false, points);
-      add(lattice_probes_label() + "/" + count, true, false, points);
+      add("probes:8/" + count, false, GridDevice::Default, points);
+      add(lattice_probes_label() + "/" + count, true, GridDevice::Default, points);
     }
-    add(lattice_probes_label() + "/points:" + std::to_string(kGridRowPoints[0]) + "/storage", true, false,
-        kGridRowPoints[0], true);
-    add(lattice_probes_label() + "/brute", true, true, kBrutePoints);
+    const std::string million = lattice_probes_label() + "/points:" + std::to_string(kGridRowPoints[0]);
+    add(million + "/storage", true, GridDevice::Storage, kGridRowPoints[0]);
+    add(million + "/memory_order", true, GridDevice::MemoryOrder, kGridRowPoints[0]);
+    add(lattice_probes_label() + "/brute", true, GridDevice::Brute, kBrutePoints);
   }
 }
 
@@ -549,8 +544,7 @@ int main(int argc, char** argv) {
   if (status != 0) return status;
   probedeform::print_summary();
   probedeform::print_grid_summary();
-  probedeform::brute_device_holder().reset();  // before the Vulkan driver unloads
-  probedeform::storage_device_holder().reset();
+  for (auto& holder : probedeform::variant_device_holders()) holder.reset();  // before the Vulkan driver unloads
   probedeform::device_holder().reset();
   return 0;
 }
