@@ -25,7 +25,7 @@ PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> r
   const std::array<std::uint32_t, 3> dims = grid.dims();
   const Vec3 origin = grid.origin();
   const double cell_size = grid.cell_size();
-  std::vector<std::uint32_t> key(n);
+  HugePageVector<std::uint32_t> key(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i != range.end(); ++i) {
       // ProbeGrid::cell_of's arithmetic (the same t, so the same cell), and the octant.

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "deform/deform_frame.hpp"
+#include "util/huge_page_allocator.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform {
@@ -43,9 +44,11 @@ std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeS
 
 // The points in grid order, and (if asked for) the cell (ProbeGrid::cell_of, -1 outside) at
 // each position.
+// In huge pages, as the point arrays they index: 10M points are 120 MB of fresh memory a
+// call, whose 4 KiB page faults were a fifth of a simd call at 10,000 probes.
 struct PointGridOrder {
-  std::vector<std::uint32_t> order;  // point indices
-  std::vector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
+  HugePageVector<std::uint32_t> order;  // point indices
+  HugePageVector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
 };
 
 // By cell (the points outside the grid last), within a cell by octant (a Z-order over its

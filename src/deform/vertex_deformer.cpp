@@ -214,12 +214,12 @@ const ProbeGrid* pointer(const std::optional<ProbeGrid>& grid) {
 struct VisitOrder {
   VisitOrder(const ProbeGrid* grid, std::span<const double> rest, std::vector<const double*> xyz,
              std::span<const double> mask)
-      : order(grid == nullptr ? std::vector<std::uint32_t>{} : point_grid_order(*grid, rest).order),
+      : order(grid == nullptr ? HugePageVector<std::uint32_t>{} : point_grid_order(*grid, rest).order),
         prefetch(order, std::move(xyz), mask.empty() ? nullptr : mask.data()) {}
   VisitOrder(const VisitOrder&) = delete;
   VisitOrder& operator=(const VisitOrder&) = delete;
 
-  std::vector<std::uint32_t> order;
+  HugePageVector<std::uint32_t> order;
   PointPrefetch prefetch;  // reads `order`
 };
 

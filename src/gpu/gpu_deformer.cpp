@@ -255,10 +255,10 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     // on lavapipe (`bench --backend vulkan --points 1000000 --probes 10000 --weights cutoff`,
     // back to back on a shared machine) dispatch 1.7-4.1M -> 4.0-8.7M points/s, 2.2-2.4x,
     // the whole call 2.1x, for 7-9 ms of sorting on the host.
-    const std::vector<std::uint32_t> order =
+    const HugePageVector<std::uint32_t> order =
         grid && grid_order_ && n <= std::numeric_limits<std::uint32_t>::max()
             ? point_grid_order(*grid, points.rest).order
-            : std::vector<std::uint32_t>{};
+            : HugePageVector<std::uint32_t>{};
     timings.weights += seconds_since(grid_start);
     const SpecialisationKey key = pipeline_key(frame, grid ? &*grid : nullptr, !points.mask.empty(),
                                                points.vectors.size(), points.normals.size());
