@@ -26,6 +26,7 @@
 #include "gpu/transform_floor.hpp"
 #include "io/ply.hpp"
 #include "util/error.hpp"
+#include "util/huge_page_allocator.hpp"
 #include "util/parallel_indices.hpp"
 #include "vdb/vdb_point_file.hpp"
 
@@ -182,7 +183,10 @@ int run_bench(const BenchOptions& options, std::ostream& out) {
   const std::size_t n = options.points;
   const double radius = reach_radius(setup.shape, kSeed, options.probes, kProbesInReach);
 
-  std::vector<double> rest(3 * n), deformed(3 * n);
+  // In huge pages, as deform's own point buffers (deform_command.cpp): grid order gathers
+  // points all over the cloud, and with 4 KiB pages each was a TLB miss (simd, 1e7 points,
+  // 10,000 probes: 16.6M -> 18.7M points/s).
+  HugePageVector<double> rest(3 * n), deformed(3 * n);
   synthetic_cloud(setup.shape, kSeed, 0, rest);
   const std::vector<SyntheticProbe> rig = synthetic_rig(setup.shape, options.probes, radius);
 
