@@ -13,12 +13,15 @@
 #include <gtest/gtest.h>
 
 #include "deform/vertex_deformer.hpp"
+#include "support/point_difference.hpp"
 #include "support/random_rig.hpp"
 
 namespace probedeform {
 namespace {
 
+using testing::at;
 using testing::RandomGeometry;
+using testing::relative_difference;
 
 // Relative to max(1, |expected|), as testing::relative_error.
 constexpr double kTolerance = 1e-12;
@@ -49,23 +52,6 @@ std::vector<double> random_points(RandomGeometry& random, const DeformFrame& fra
     xyz[3] += 1e-13;
   }
   return xyz;
-}
-
-Vec3 at(const std::vector<double>& xyz, std::size_t i) {
-  return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
-}
-
-// |a - b| / max(1, |b|); 0 where both are the same non-finite value (weights of 1/d^p
-// unnormalised can overflow exp(Ȳ), and then both paths must give the same inf or NaN).
-double relative_difference(const Vec3& actual, const Vec3& expected) {
-  double worst = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    if (actual[k] == expected[k] || (std::isnan(actual[k]) && std::isnan(expected[k]))) continue;
-    const double difference = std::abs(actual[k] - expected[k]) / std::max(1.0, expected.norm());
-    if (std::isnan(difference)) return difference;  // NaN on one side only
-    worst = std::max(worst, difference);
-  }
-  return worst;
 }
 
 // Deforms n points, with one vector and one normal attribute, by deform_points (the kernel)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "deform/vertex_deformer.hpp"
+#include "support/point_difference.hpp"
 #include "support/random_rig.hpp"
 #include "weights/probe_grid.hpp"
 
@@ -19,7 +20,9 @@ namespace probedeform {
 namespace {
 
 using detail::ProbeSearch;
+using testing::at;
 using testing::RandomGeometry;
+using testing::relative_difference;
 
 // Relative to max(1, |expected|), as in lie_kernel_test.cpp.
 constexpr double kTolerance = 1e-12;
@@ -57,21 +60,6 @@ WeightSettings curve(std::vector<std::pair<double, double>> points,
 
 void set_ramp(DeformFrame& frame, const WeightSettings& ramp) {
   frame.weights.rotation = frame.weights.stretch = frame.weights.translation = ramp;
-}
-
-Vec3 at(const std::vector<double>& xyz, std::size_t i) {
-  return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
-}
-
-double relative_difference(const Vec3& actual, const Vec3& expected) {
-  double worst = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    if (actual[k] == expected[k] || (std::isnan(actual[k]) && std::isnan(expected[k]))) continue;
-    const double difference = std::abs(actual[k] - expected[k]) / std::max(1.0, expected.norm());
-    if (std::isnan(difference)) return difference;
-    worst = std::max(worst, difference);
-  }
-  return worst;
 }
 
 struct Deformed {

@@ -283,11 +283,6 @@ std::vector<double> random_vectors(RandomGeometry& random, std::size_t n, double
   return xyz;
 }
 
-std::vector<double> random_normals(RandomGeometry& random, std::size_t n) {
-  std::vector<double> xyz(3 * n);
-  for (std::size_t i = 0; i < n; ++i) set(xyz, i, random.unit_vector());
-  return xyz;
-}
 
 // Mask values in [-0.2, 1.2] (the deformer clamps them to [0, 1]), with exact 0s and 1s.
 std::vector<double> random_mask(RandomGeometry& random, std::size_t n) {
@@ -426,6 +421,13 @@ Deformed deform_on_gpu(gpu::GpuDeformer& deformer, const DeformFrame& frame, con
   Deformed out = outputs_for(cloud);
   deformer.deform_points(frame, buffers_for(cloud, out));
   return out;
+}
+
+// Two runs that must agree to the bit: positions, vectors and normals.
+void expect_same_bits(const Deformed& actual, const Deformed& expected, const std::string& what) {
+  EXPECT_EQ(actual.positions, expected.positions) << what;
+  EXPECT_EQ(actual.vectors, expected.vectors) << what;
+  EXPECT_EQ(actual.normals, expected.normals) << what;
 }
 
 struct Deviation {
@@ -621,7 +623,7 @@ TEST_F(GpuDeformerTest, ChunksGiveTheResultOfOneChunk) {
     const Cloud cloud{random_points(random, n),
                       random_mask(random, n),
                       {random_vectors(random, n, 2.0)},
-                      {random_normals(random, n)}};
+                      {random.unit_vectors(n)}};
     const std::string what = describe(frame);
     small->reset_timings();
     deformer().reset_timings();
@@ -650,7 +652,7 @@ TEST_F(GpuDeformerTest, OnePointAndNoPoints) {
     const Cloud one{random_points(random, 1),
                     {0.5},
                     {random_vectors(random, 1, 1.0)},
-                    {random_normals(random, 1)}};
+                    {random.unit_vectors(1)}};
     // A single point has no extent: measure against the extent of the probes and point.
     std::vector<double> extent = one.rest;
     for (const WeightProbe& p : frame.weight_probes) {
@@ -681,7 +683,7 @@ TEST_F(GpuDeformerTest, VectorsAndNormalsMatchCpu) {
     const Cloud cloud{random_points(random, n),
                       {},
                       {random_vectors(random, n, 1.0), random_vectors(random, n, 50.0)},
-                      {random_normals(random, n)}};
+                      {random.unit_vectors(n)}};
     const Deformed expected = deform_on_cpu(frame, cloud);
     const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
     expect_close(actual, expected, cloud, bounding_box_diagonal(cloud.rest), kTolerance,
@@ -707,7 +709,7 @@ TEST_F(GpuDeformerTest, RestPoseIsTheIdentity) {
     const Cloud cloud{random_points(random, n),
                       {},
                       {random_vectors(random, n, 1.0)},
-                      {random_normals(random, n)}};
+                      {random.unit_vectors(n)}};
     const Deformed unchanged{cloud.rest, cloud.vectors, cloud.normals};
     const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
     expect_close(actual, unchanged, cloud, bounding_box_diagonal(cloud.rest), kRounding,
@@ -726,7 +728,7 @@ TEST_F(GpuDeformerTest, ZeroWeightIsTheIdentity) {
     Cloud cloud{random_points(random, n),
                 {},
                 {random_vectors(random, n, 1.0)},
-                {random_normals(random, n)}};
+                {random.unit_vectors(n)}};
     const Deformed unchanged{cloud.rest, cloud.vectors, cloud.normals};
     const double diagonal = bounding_box_diagonal(cloud.rest);
 
@@ -752,7 +754,7 @@ TEST_F(GpuDeformerTest, PointOnAProbeCentreTakesThatProbe) {
     Cloud cloud{random_points(random, n),
                 {},
                 {random_vectors(random, n, 1.0)},
-                {random_normals(random, n)}};
+                {random.unit_vectors(n)}};
     Deformed expected = outputs_for(cloud);
     std::vector<std::size_t> on_centre;
     for (std::size_t k = 0; k < probes.size(); ++k) {
@@ -984,7 +986,7 @@ TEST_F(GpuDeformerTest, ProbeGridMatchesCpuWithComponentsMaskVectorsAndNormals) 
     const Cloud cloud{random_points_in(random, n, 9.0),
                       random_mask(random, n),
                       {random_vectors(random, n, 1.0), random_vectors(random, n, 20.0)},
-                      {random_normals(random, n)}};
+                      {random.unit_vectors(n)}};
     const std::string what = describe(frame) + ", masked, v and N";
     expect_grid_parity(deformer(), frame, cloud, what);
     if (mode == BlendMode::Lie) {  // each deformer compiles its own pipelines: one mode is enough
@@ -1021,7 +1023,7 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
       const DeformFrame frame = make_frame(probes, mode, one_ramp(ramp));
       const std::size_t n = 2'000;
       const Cloud cloud{random_points_in(random, n, 9.0), random_mask(random, n),
-                        {random_vectors(random, n, 1.0)}, {random_normals(random, n)}};
+                        {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
       brute.reset_timings();
       const Deformed everything = deform_on_gpu(brute, frame, cloud);
       EXPECT_EQ(brute.timings().grid_chunks, 0u);
@@ -1029,9 +1031,7 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
       const Deformed grid = deform_on_gpu(deformer(), frame, cloud);
       EXPECT_EQ(deformer().timings().grid_chunks, deformer().timings().chunks);
       const std::string what = describe(frame) + ", grid against every probe";
-      EXPECT_EQ(grid.positions, everything.positions) << what;
-      EXPECT_EQ(grid.vectors, everything.vectors) << what;
-      EXPECT_EQ(grid.normals, everything.normals) << what;
+      expect_same_bits(grid, everything, what);
     }
   }
 }
@@ -1052,7 +1052,7 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
     const DeformFrame frame = make_frame(probes, mode, one_ramp(cutoff(2.0, Normalisation::Linear)));
     const std::size_t n = 2'000;
     const Cloud cloud{random_points_in(random, n, 9.0), random_mask(random, n),
-                      {random_vectors(random, n, 1.0)}, {random_normals(random, n)}};
+                      {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
     storage.reset_timings();
     const Deformed read_as_floats = deform_on_gpu(storage, frame, cloud);
     EXPECT_EQ(storage.timings().grid_chunks, storage.timings().chunks);
@@ -1061,9 +1061,7 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
     const Deformed read_as_texels = deform_on_gpu(deformer(), frame, cloud);
     EXPECT_EQ(deformer().timings().texel_chunks, deformer().timings().chunks);
     const std::string what = describe(frame) + ", texel views against the storage buffer";
-    EXPECT_EQ(read_as_texels.positions, read_as_floats.positions) << what;
-    EXPECT_EQ(read_as_texels.vectors, read_as_floats.vectors) << what;
-    EXPECT_EQ(read_as_texels.normals, read_as_floats.normals) << what;
+    expect_same_bits(read_as_texels, read_as_floats, what);
   }
   EXPECT_EQ(storage.validation_messages(), 0u);
 }
@@ -1079,7 +1077,7 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheSameResultInGridOrderAsInMemoryOrder) {
   const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Normalisation::Linear)));
   const std::size_t n = 3'000;
   const Cloud cloud{random_points_in(random, n, 11.0), random_mask(random, n),
-                    {random_vectors(random, n, 1.0)}, {random_normals(random, n)}};
+                    {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
   gpu::GpuOptions in_memory_order = options_with(0);
   in_memory_order.grid_order = false;
   gpu::Result<gpu::GpuDeformer> memory = gpu::GpuDeformer::create(in_memory_order);
@@ -1089,9 +1087,7 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheSameResultInGridOrderAsInMemoryOrder) {
   const Deformed sorted = deform_on_gpu(deformer(), frame, cloud);
   EXPECT_EQ(deformer().timings().grid_chunks, 1u);
   const std::string what = describe(frame) + ", grid order against memory order";
-  EXPECT_EQ(sorted.positions, expected.positions) << what;
-  EXPECT_EQ(sorted.vectors, expected.vectors) << what;
-  EXPECT_EQ(sorted.normals, expected.normals) << what;
+  expect_same_bits(sorted, expected, what);
   EXPECT_NE(sorted.positions, cloud.rest) << what << ": nothing moved";
   EXPECT_EQ(memory.value().validation_messages(), 0u);
 
@@ -1201,7 +1197,7 @@ TEST_F(GpuDeformerTest, NoValidationMessages) {
     const Cloud cloud{random_points(random, 500),
                       random_mask(random, 500),
                       {random_vectors(random, 500, 1.0)},
-                      {random_normals(random, 500)}};
+                      {random.unit_vectors(500)}};
     deform_on_gpu(deformer(), make_frame(probes, mode), cloud);
   }
   std::cout << "[ validation ] " << (validation_requested() ? "requested" : "not requested")

@@ -213,12 +213,9 @@ TEST_P(SimdDeformerTest, VectorsAndNormals) {
   const DeformFrame frame = random_lie_frame(random, 8);
   const std::size_t n = 501;
   const std::vector<double> rest = random_points(random, n);
-  std::vector<double> velocity(3 * n), normal(3 * n);
+  std::vector<double> velocity(3 * n);
   for (double& v : velocity) v = random.uniform(-3.0, 3.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 u = random.unit_vector();
-    for (int k = 0; k < 3; ++k) normal[3 * i + k] = u[k];
-  }
+  const std::vector<double> normal = random.unit_vectors(n);
   std::vector<double> v_expected = velocity, n_expected = normal, v_actual = velocity, n_actual = normal;
   std::vector<double> expected(3 * n), actual(3 * n);
   deform_points(frame, {rest, expected, {}, {v_expected}, {n_expected}});
@@ -331,13 +328,10 @@ TEST_P(SimdDeformerTest, GridSeparateRampsMaskVectorsNormals) {
   ASSERT_FALSE(frame.weights.components_equal());
   const std::size_t n = 3001;
   const std::vector<double> rest = points_in(random, n, -1.0, kLatticeSide, Vec3(1e5, -3e4, 2e5));
-  std::vector<double> mask(n), vectors(3 * n), normals(3 * n);
+  std::vector<double> mask(n), vectors(3 * n);
   for (double& m : mask) m = random.uniform(-0.3, 1.3);
   for (double& v : vectors) v = random.uniform(-3.0, 3.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 u = random.unit_vector();
-    for (int k = 0; k < 3; ++k) normals[3 * i + k] = u[k];
-  }
+  const std::vector<double> normals = random.unit_vectors(n);
   std::vector<double> v_expected = vectors, n_expected = normals, v_actual = vectors, n_actual = normals;
   std::vector<double> expected(3 * n), actual(3 * n);
   deform_points(frame, {rest, expected, mask, {v_expected}, {n_expected}});

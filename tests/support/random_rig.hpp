@@ -1,8 +1,10 @@
 #pragma once
 // Seeded random geometry for property tests: rotations, frames with det > 0, probes.
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include <Eigen/Geometry>
 
@@ -24,6 +26,16 @@ class RandomGeometry {
     Vec3 v;
     do v = vector(); while (v.norm() < 0.1 || v.norm() > 1.0);
     return v.normalized();
+  }
+
+  // n unit vectors, interleaved (x0 y0 z0 x1 ...): a normal attribute.
+  std::vector<double> unit_vectors(std::size_t n) {
+    std::vector<double> xyz(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 u = unit_vector();
+      for (int k = 0; k < 3; ++k) xyz[3 * i + static_cast<std::size_t>(k)] = u[k];
+    }
+    return xyz;
   }
 
   // A rotation about a random axis by an angle in [0, max_angle].
