@@ -125,6 +125,14 @@ void record(const std::string& name, double rate) {
   best = std::max(best, rate);
 }
 
+// The best rate recorded for `name` this run, or none.
+std::optional<double> best_rate(const std::string& name) {
+  const auto& rates = best_rates();
+  const auto found = rates.find(name);
+  if (found == rates.end() || found->second <= 0.0) return std::nullopt;
+  return found->second;
+}
+
 // CPU time of every thread of this process, in seconds.
 double process_cpu_seconds() {
   timespec t{};
@@ -439,19 +447,13 @@ void register_grid_benchmarks() {
 }
 
 void print_grid_summary() {
-  const auto& rates = best_rates();
-  const auto rate = [&](const std::string& name) -> std::optional<double> {
-    const auto found = rates.find(name);
-    if (found == rates.end() || found->second <= 0.0) return std::nullopt;
-    return found->second;
-  };
   bool header = false;
   for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear}) {
     for (const std::size_t points : kGridRowPoints) {
       for (const std::string suffix : {"", " dispatch", " cpu"}) {
         const std::string count = "points:" + std::to_string(points);
-        const auto few = rate(grid_row_name(mode, "probes:8/" + count) + suffix);
-        const auto many = rate(grid_row_name(mode, lattice_probes_label() + "/" + count) + suffix);
+        const auto few = best_rate(grid_row_name(mode, "probes:8/" + count) + suffix);
+        const auto many = best_rate(grid_row_name(mode, lattice_probes_label() + "/" + count) + suffix);
         if (!few || !many) continue;
         if (!header) {
           std::fprintf(stderr, "\nAim of issue 6, item 3 (best of this run; cutoff weights):\n");
@@ -462,14 +464,14 @@ void print_grid_summary() {
                      lattice_probes_label().c_str(), *many / 1e6, *many / *few);
       }
     }
-    const auto brute = rate(grid_row_name(mode, lattice_probes_label() + "/brute") + " dispatch");
-    const auto grid = rate(grid_row_name(mode, lattice_probes_label() + "/points:1000000") + " dispatch");
+    const auto brute = best_rate(grid_row_name(mode, lattice_probes_label() + "/brute") + " dispatch");
+    const auto grid = best_rate(grid_row_name(mode, lattice_probes_label() + "/points:1000000") + " dispatch");
     if (brute && grid) {
       std::fprintf(stderr, "  %-8s every probe visited: %7.4fM/s dispatch; the grid %6.0fx that\n",
                    std::string(blend_mode_name(mode)).c_str(), *brute / 1e6, *grid / *brute);
     }
     const std::string grid_row = grid_row_name(mode, lattice_probes_label() + "/points:1000000");
-    const auto texels = rate(grid_row + " cpu"), storage = rate(grid_row + "/storage cpu");
+    const auto texels = best_rate(grid_row + " cpu"), storage = best_rate(grid_row + "/storage cpu");
     if (texels && storage) {
       std::fprintf(stderr, "  %-8s grid read as texels %7.2fM/s cpu, from the storage buffer %7.2fM/s: %5.2fx\n",
                    std::string(blend_mode_name(mode)).c_str(), *texels / 1e6, *storage / 1e6, *texels / *storage);
@@ -510,23 +512,17 @@ void register_benchmarks() {
 
 // The aims against the best rates of this run, on stderr (stdout may be JSON).
 void print_summary() {
-  const auto& rates = best_rates();
-  const auto rate = [&](const std::string& name) -> std::optional<double> {
-    const auto found = rates.find(name);
-    if (found == rates.end() || found->second <= 0.0) return std::nullopt;
-    return found->second;
-  };
   std::fprintf(stderr, "\nAims of issue 3 (best of this run, %zu points, %d probes):\n", kPoints,
                kProbes);
-  if (const auto on_gpu = rate("gpu/lie"), on_cpu = rate("cpu/lie"); on_gpu && on_cpu) {
+  if (const auto on_gpu = best_rate("gpu/lie"), on_cpu = best_rate("cpu/lie"); on_gpu && on_cpu) {
     std::fprintf(stderr, "  gpu/lie over cpu/lie:         %5.2fx  (aim >= %.0fx)\n",
                  *on_gpu / *on_cpu, kAimSpeedUpOverCpu);
   }
-  if (const auto lie = rate("gpu/lie"), linear = rate("gpu/linear"); lie && linear) {
+  if (const auto lie = best_rate("gpu/lie"), linear = best_rate("gpu/linear"); lie && linear) {
     std::fprintf(stderr, "  gpu/lie time over gpu/linear: %5.2fx  (aim <= %.0fx)\n", *linear / *lie,
                  kAimLieCostOverLinear);
   }
-  if (const auto dispatch = rate("gpu/lie dispatch")) {
+  if (const auto dispatch = best_rate("gpu/lie dispatch")) {
     std::fprintf(stderr,
                  "  gpu/lie dispatch only:        %5.1fM points/s  (aim >= %.0fM; native C++ "
                  "%.0fM, %.0f%% of it)\n",

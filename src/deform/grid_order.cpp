@@ -48,12 +48,13 @@ PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> r
   for (std::size_t k = 0; k < keys; ++k) next[k + 1] += next[k];
   PointGridOrder result;
   result.order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) result.order[next[key[i]]++] = static_cast<std::uint32_t>(i);
-  if (with_cells) {
-    result.cell.resize(n);
-    for (std::size_t p = 0; p < n; ++p) {
-      const std::uint32_t c = key[result.order[p]] / kOctants;
-      result.cell[p] = c == outside ? -1 : static_cast<std::int64_t>(c);
+  if (with_cells) result.cell.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t position = next[key[i]]++;
+    result.order[position] = static_cast<std::uint32_t>(i);
+    if (with_cells) {
+      const std::uint32_t c = key[i] / kOctants;
+      result.cell[position] = c == outside ? -1 : static_cast<std::int64_t>(c);
     }
   }
   return result;
