@@ -32,9 +32,11 @@
 #include <tbb/parallel_for.h>
 
 #include "bench_scene.hpp"
+#include "deform/grid_order.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "google_benchmark_main.hpp"
 #include "simd/simd_deformer.hpp"
+#include "weights/probe_grid.hpp"
 
 namespace probedeform {
 namespace {
@@ -164,7 +166,9 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
 //    [1.1, 1.4], about 8 probes reaching each point of the lattice's box (the grid), the
 //    points in random memory order;
 //  - reach/probes:10000/grid/coherent: the same points stored along a Z-order curve;
-//  - reach/probes:{32,64}/{grid,brute}/cpu: 4x4x2 and 4x4x4 lattices, the grid's threshold.
+//  - reach/probes:{32,64}/{grid,brute}/cpu: 4x4x2 and 4x4x4 lattices, the grid's threshold;
+//  - reach/grid_order/threads:1/{fresh,reused}: the 10,000-probe rows' sort of the points
+//    alone, into fresh buffers or into the last call's.
 // Each as /real (wall time, UseRealTime) and /cpu (this thread's CPU time; one thread, so
 // all of it): on a shared machine the CPU-time rate is the steadier. Read the ratio of the
 // two items_per_second.
@@ -293,6 +297,27 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
   state.counters["probes"] = static_cast<double>(scene.frame.probes.size());
 }
 
+// The grid order alone (deform/grid_order.hpp) of the lattice scene's points, with cells,
+// as the simd path sorts them: into fresh buffers every call, or into the last call's
+// (PointGridOrderCache, what the deformers do frame after frame).
+void grid_order(benchmark::State& state, bool reused) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+  const ReachScene& scene = lattice_scene();
+  const ProbeGrid grid(scene.frame.weight_probes, reach_factor(scene.frame.weights).value());
+  PointGridOrder kept;
+  for (auto _ : state) {
+    if (reused) {
+      point_grid_order(grid, scene.rest, true, kept);
+      benchmark::DoNotOptimize(kept.order.data());
+    } else {
+      const PointGridOrder fresh = point_grid_order(grid, scene.rest, true);
+      benchmark::DoNotOptimize(fresh.order.data());
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kReachPoints));
+}
+
 const ReachScene* few_probes() { return &few_probes_scene(); }
 const ReachScene* lattice() { return &lattice_scene(); }
 const ReachScene* coherent_lattice() { return &coherent_lattice_scene(); }
@@ -335,6 +360,13 @@ void register_benchmarks() {
                     ->ComputeStatistics("min", smallest);
       if (real) b->UseRealTime();
     }
+  }
+  for (const bool reused : {false, true}) {
+    benchmark::RegisterBenchmark(reused ? "reach/grid_order/threads:1/reused" : "reach/grid_order/threads:1/fresh",
+                                 grid_order, reused)
+        ->Unit(benchmark::kMillisecond)
+        ->ComputeStatistics("max", largest)
+        ->ComputeStatistics("min", smallest);
   }
   for (const int threads : {1, 2}) {
     const std::string suffix = "/threads:" + std::to_string(threads);

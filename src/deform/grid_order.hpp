@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <utility>
@@ -49,6 +50,10 @@ std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeS
 struct PointGridOrder {
   HugePageVector<std::uint32_t> order;  // point indices
   HugePageVector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
+  // The sort's scratch (each point's key, and the counts per key), kept with the result so
+  // that an order filled again (PointGridOrderCache) allocates nothing.
+  HugePageVector<std::uint32_t> keys;
+  HugePageVector<std::uint32_t> counts;
 };
 
 // By cell (the points outside the grid last), within a cell by octant (a Z-order over its
@@ -56,6 +61,31 @@ struct PointGridOrder {
 // sort on cell · 8 + octant, O(N + cells), its keys computed on every core. Precondition:
 // the point count fits 32 bits (grid_reach_factor).
 PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells = false);
+// The same into `order`, whose vectors are reused: no allocation where they are already as
+// large (the cell vector is emptied unless with_cells).
+void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order);
+
+// One grid order's buffers, kept from one call of a deformer to the next: a frame sequence
+// sorts as many points every frame, and the kernel zeroes each fresh page on its first
+// touch. At 1M points (16 bytes each, bench_simd_deform reach/grid_order) the sort takes
+// 9.6-9.8 ms into fresh buffers, 8.4 ms into reused ones; perf of a whole simd call at
+// 10,000 probes had 12% in clear_page_erms under point_grid_order, none after. Thread-safe:
+// a call that finds the buffers taken by another works with fresh ones. A copy starts empty.
+class PointGridOrderCache {
+ public:
+  PointGridOrderCache() = default;
+  PointGridOrderCache(const PointGridOrderCache&) {}
+  PointGridOrderCache& operator=(const PointGridOrderCache&) { return *this; }
+
+  // The buffers given back last (empty vectors if none); fill them with point_grid_order.
+  PointGridOrder take();
+  // Keeps `order`'s buffers for the next take().
+  void give_back(PointGridOrder&& order);
+
+ private:
+  std::mutex mutex_;
+  PointGridOrder cached_;
+};
 
 // Grid order visits memory out of order: without help a block waits on a cache miss per
 // point and array. Called while the block at positions first .. first + count - 1 computes,

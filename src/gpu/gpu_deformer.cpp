@@ -143,6 +143,7 @@ class GpuDeformer::Impl {
   bool probe_grid_;     // GpuOptions::probe_grid
   bool texel_records_;  // GpuOptions::texel_records
   bool grid_order_;     // GpuOptions::grid_order
+  PointGridOrder grid_order_buffers_;  // filled again every call: no fresh memory a frame
 };
 
 GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
@@ -255,10 +256,9 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     // on lavapipe (`bench --backend vulkan --points 1000000 --probes 10000 --weights cutoff`,
     // back to back on a shared machine) dispatch 1.7-4.1M -> 4.0-8.7M points/s, 2.2-2.4x,
     // the whole call 2.1x, for 7-9 ms of sorting on the host.
-    const HugePageVector<std::uint32_t> order =
-        grid && grid_order_ && n <= std::numeric_limits<std::uint32_t>::max()
-            ? point_grid_order(*grid, points.rest).order
-            : HugePageVector<std::uint32_t>{};
+    const bool sorted = grid && grid_order_ && n <= std::numeric_limits<std::uint32_t>::max();
+    if (sorted) point_grid_order(*grid, points.rest, false, grid_order_buffers_);
+    const std::uint32_t* order = sorted ? grid_order_buffers_.order.data() : nullptr;
     timings.weights += seconds_since(grid_start);
     const SpecialisationKey key = pipeline_key(frame, grid ? &*grid : nullptr, !points.mask.empty(),
                                                points.vectors.size(), points.normals.size());
@@ -270,7 +270,7 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
       if (slot.in_flight) finish(index % kSlots, points);
       slot.chunk = {first, std::min(chunk, n - first),
                     Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2]),
-                    order.empty() ? nullptr : order.data()};
+                    order};
       prepare(slot, frame, grid_or_null, points, chunk);
       upload_points(slot, points);
       set_probes(slot, frame, grid_or_null);

@@ -345,7 +345,8 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
                                            points.mask.empty() ? nullptr : points.mask.data(),
                                            vectors.data(), vectors.size(), normals.data(), normals.size()};
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_)) {
-    const PointGridOrder order = point_grid_order(grid->grid, points.rest, true);
+    PointGridOrder order = grid_order_cache_.take();
+    point_grid_order(grid->grid, points.rest, true, order);
     const detail::DeformBlock deform = kernel_of(isa_).deform_block;
     std::vector<const double*> prefetched = {points.rest.data(), points.deformed.data()};
     for (double* v : vectors) prefetched.push_back(v);
@@ -373,6 +374,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
         deform(block.frame, block.records.data(), kernel_points, indices + first, count, origin, scratch.data());
       }
     });
+    grid_order_cache_.give_back(std::move(order));
     return;
   }
   const detail::DeformRange deform = kernel_of(isa_).deform;
@@ -402,7 +404,8 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   std::optional<GridProbes> grid_before = make_grid(before, n, search_), grid_after = make_grid(after, n, search_);
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
-    const PointGridOrder order = point_grid_order(grid_before->grid, rest, true);
+    PointGridOrder order = grid_order_cache_.take();
+    point_grid_order(grid_before->grid, rest, true, order);
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
     const PointPrefetch prefetch(order.order, {rest.data(), velocity.data()}, mask_data);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
@@ -432,6 +435,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
                rest.data(), mask_data, velocity.data(), indices + first, count, origin, scratch.data());
       }
     });
+    grid_order_cache_.give_back(std::move(order));
     return;
   }
   const detail::VelocityRange kernel = kernel_of(isa_).velocity;

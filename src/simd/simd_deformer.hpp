@@ -74,6 +74,7 @@
 #include <string_view>
 
 #include "deform/deform_frame.hpp"
+#include "deform/grid_order.hpp"
 #include "deform/vertex_deformer.hpp"
 
 namespace probedeform::simd {
@@ -110,6 +111,7 @@ class SimdDeformer {
  private:
   Isa isa_;
   probedeform::detail::ProbeSearch search_ = probedeform::detail::ProbeSearch::Automatic;
+  mutable PointGridOrderCache grid_order_cache_;  // the grid path's buffers, frame to frame
 };
 
 // One-off calls with best_isa().

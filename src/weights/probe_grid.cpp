@@ -127,6 +127,7 @@ ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
   }
   origin_ = lo;
   cell_size_ = cell;
+  inverse_cell_size_ = 1.0 / cell;
   for (int a = 0; a < 3; ++a) {
     dims_[static_cast<std::size_t>(a)] = static_cast<std::uint32_t>(cells_along(extent(a), cell));
   }
@@ -198,7 +199,7 @@ std::int64_t ProbeGrid::cell_of(const Vec3& x) const {
   std::array<std::uint32_t, 3> k{};
   for (std::size_t a = 0; a < 3; ++a) {
     const auto axis = static_cast<Eigen::Index>(a);
-    const double t = (x(axis) - origin_(axis)) / cell_size_;
+    const double t = (x(axis) - origin_(axis)) * inverse_cell_size_;
     if (!(t >= 0.0) || t >= static_cast<double>(dims_[a])) return -1;  // NaN is outside too
     k[a] = std::min(static_cast<std::uint32_t>(t), dims_[a] - 1);
   }

@@ -70,9 +70,12 @@ class ProbeGrid {
 
   // Flat form: cell (ix, iy, iz) is ix + dims[0]·(iy + dims[1]·iz); its probes are
   // indices()[cell_start()[cell] .. cell_start()[cell + 1]). A point x lies in cell
-  // floor((x - origin()) / cell_size()) per axis, outside when any is < 0 or >= dims.
+  // floor((x - origin()) · inverse_cell_size()) per axis, outside when any is < 0 or >= dims
+  // (a product, not a quotient: cheaper where millions of points are sorted by cell,
+  // deform/grid_order.cpp; the pad covers the rounding either way).
   const Vec3& origin() const { return origin_; }
   double cell_size() const { return cell_size_; }
+  double inverse_cell_size() const { return inverse_cell_size_; }
   const std::array<std::uint32_t, 3>& dims() const { return dims_; }
   std::span<const std::uint32_t> cell_start() const { return cell_start_; }  // cells + 1
   std::span<const std::uint32_t> indices() const { return indices_; }
@@ -97,6 +100,7 @@ class ProbeGrid {
  private:
   Vec3 origin_ = Vec3::Zero();
   double cell_size_ = 1.0;
+  double inverse_cell_size_ = 1.0;
   std::array<std::uint32_t, 3> dims_ = {0, 0, 0};
   std::vector<std::uint32_t> cell_start_ = {0};
   std::vector<std::uint32_t> indices_;

@@ -172,7 +172,7 @@ TEST(ProbeGrid, FlatFormMatchesCandidates) {
   std::uniform_real_distribution<double> position(-5.0, 5.0);
   for (int k = 0; k < 200; ++k) {
     const Vec3 x(position(engine), position(engine), position(engine));
-    const Vec3 t = (x - grid.origin()) / grid.cell_size();
+    const Vec3 t = (x - grid.origin()) * grid.inverse_cell_size();
     const auto cell = static_cast<std::size_t>(std::floor(t.x())) +
                       dims[0] * (static_cast<std::size_t>(std::floor(t.y())) +
                                  dims[1] * static_cast<std::size_t>(std::floor(t.z())));

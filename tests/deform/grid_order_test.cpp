@@ -1,0 +1,120 @@
+// The points' grid order (deform/grid_order.hpp) against its definition computed point by
+// point through ProbeGrid::cell_of, and its buffers reused: an order filled again into used
+// vectors, or taken back from a PointGridOrderCache, is the order a fresh call gives.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <tuple>
+#include <vector>
+
+#include "deform/grid_order.hpp"
+#include "support/random_rig.hpp"
+#include "weights/probe_grid.hpp"
+
+namespace probedeform {
+namespace {
+
+using testing::RandomGeometry;
+
+// 200 probes in [-3, 3]³ of radius 0.5 to 1.
+ProbeGrid random_grid(RandomGeometry& random) {
+  std::vector<WeightProbe> probes;
+  for (int i = 0; i < 200; ++i) probes.push_back({random.vector(3.0), random.uniform(0.5, 1.0), 1.0});
+  return ProbeGrid(probes, 1.0);
+}
+
+// n points in [-extent, extent]³ (some outside the grid's box for extent > 4), and a NaN.
+std::vector<double> random_points(RandomGeometry& random, std::size_t n, double extent) {
+  std::vector<double> rest(3 * n);
+  for (double& x : rest) x = random.uniform(-extent, extent);
+  rest[4] = std::numeric_limits<double>::quiet_NaN();
+  return rest;
+}
+
+// The definition: by cell (outside last), then by octant of the cell (bit a set where the
+// point lies in the upper half along axis a), then by index.
+std::vector<std::uint32_t> expected_order(const ProbeGrid& grid, const std::vector<double>& rest) {
+  const std::size_t n = rest.size() / 3;
+  std::vector<std::tuple<std::int64_t, int, std::uint32_t>> keyed;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x(rest[3 * i], rest[3 * i + 1], rest[3 * i + 2]);
+    const std::int64_t cell = grid.cell_of(x);
+    int octant = 0;
+    if (cell >= 0) {
+      for (int a = 0; a < 3; ++a) {
+        const double t = (x(a) - grid.origin()(a)) * grid.inverse_cell_size();
+        octant |= (t - std::floor(t) >= 0.5 ? 1 : 0) << a;
+      }
+    }
+    const std::int64_t sort_cell = cell < 0 ? std::numeric_limits<std::int64_t>::max() : cell;
+    keyed.emplace_back(sort_cell, octant, static_cast<std::uint32_t>(i));
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order;
+  for (const auto& k : keyed) order.push_back(std::get<2>(k));
+  return order;
+}
+
+std::vector<std::uint32_t> as_vector(const HugePageVector<std::uint32_t>& v) { return {v.begin(), v.end()}; }
+
+TEST(PointGridOrder, SortsByCellThenOctantThenIndex) {
+  RandomGeometry random(71);
+  const ProbeGrid grid = random_grid(random);
+  const std::vector<double> rest = random_points(random, 5000, 5.0);
+  const PointGridOrder order = point_grid_order(grid, rest, true);
+  EXPECT_EQ(as_vector(order.order), expected_order(grid, rest));
+  ASSERT_EQ(order.cell.size(), order.order.size());
+  for (std::size_t p = 0; p < order.order.size(); ++p) {
+    const std::uint32_t i = order.order[p];
+    EXPECT_EQ(order.cell[p], grid.cell_of(Vec3(rest[3 * i], rest[3 * i + 1], rest[3 * i + 2]))) << "position " << p;
+  }
+  EXPECT_TRUE(point_grid_order(grid, rest).cell.empty());  // no cells unless asked for
+}
+
+// Filled again into vectors used for more points (with cells), then for as many: the same
+// order as a fresh call, in the same memory once the vectors are large enough.
+TEST(PointGridOrder, RefilledBuffersGiveTheFreshOrderWithoutReallocating) {
+  RandomGeometry random(72);
+  const ProbeGrid grid = random_grid(random);
+  const std::vector<double> large = random_points(random, 8000, 4.5);
+  const std::vector<double> small = random_points(random, 3000, 4.5);
+  PointGridOrder reused;
+  point_grid_order(grid, large, true, reused);
+  point_grid_order(grid, small, false, reused);
+  EXPECT_EQ(as_vector(reused.order), as_vector(point_grid_order(grid, small).order));
+  EXPECT_TRUE(reused.cell.empty());
+  const std::uint32_t* memory = reused.order.data();
+  point_grid_order(grid, small, true, reused);
+  EXPECT_EQ(reused.order.data(), memory);
+  const PointGridOrder fresh = point_grid_order(grid, small, true);
+  EXPECT_EQ(as_vector(reused.order), as_vector(fresh.order));
+  EXPECT_TRUE(std::equal(reused.cell.begin(), reused.cell.end(), fresh.cell.begin(), fresh.cell.end()));
+}
+
+TEST(PointGridOrderCache, GivesBackTheBuffersItWasGiven) {
+  RandomGeometry random(73);
+  const ProbeGrid grid = random_grid(random);
+  const std::vector<double> rest = random_points(random, 2000, 4.0);
+  PointGridOrderCache cache;
+  PointGridOrder order = cache.take();
+  EXPECT_TRUE(order.order.empty());
+  point_grid_order(grid, rest, true, order);
+  const std::uint32_t* memory = order.order.data();
+  cache.give_back(std::move(order));
+
+  PointGridOrderCache copy = cache;  // a copy starts empty
+  EXPECT_TRUE(copy.take().order.empty());
+
+  PointGridOrder again = cache.take();
+  EXPECT_EQ(again.order.data(), memory);
+  EXPECT_TRUE(cache.take().order.empty());  // taken: the next caller gets fresh buffers
+  point_grid_order(grid, rest, true, again);
+  EXPECT_EQ(again.order.data(), memory);
+  EXPECT_EQ(as_vector(again.order), expected_order(grid, rest));
+}
+
+}  // namespace
+}  // namespace probedeform
