@@ -18,6 +18,10 @@
 #error "define PROBEDEFORM_SIMD_ISA (baseline, avx2 or avx512) before including simd_kernel.inc"
 #endif
 
+#if defined(__SSE2__)
+#include <immintrin.h>  // movemask and test-mask: no out-of-line copies (always inline)
+#endif
+
 #include <cstddef>
 #include <cstdint>
 
@@ -444,23 +448,20 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
   }
 }
 
-// Whether any lane of a compare's result is set: OR-folded by halves (a lane-by-lane loop
-// compiles to a chain of extracts).
+// Whether any lane of a compare's result is set: one sign-bit mask (an OR-fold by halves
+// took eight shuffles and ORs, in the reach filter's loop over every candidate).
 PD_INLINE bool any_lane(VI m) {
 #if defined(__AVX512F__)
-  m |= __builtin_shufflevector(m, m, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
-  m |= __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
-  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
-  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
+  return _mm512_test_epi32_mask(reinterpret_cast<__m512i>(m), reinterpret_cast<__m512i>(m)) != 0;
 #elif defined(__AVX2__)
-  m |= __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
-  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1, 6, 7, 4, 5);
-  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2, 5, 4, 7, 6);
+  return _mm256_movemask_ps(reinterpret_cast<__m256>(m)) != 0;
+#elif defined(__SSE2__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(m)) != 0;
 #else
   m |= __builtin_shufflevector(m, m, 2, 3, 0, 1);
   m |= __builtin_shufflevector(m, m, 1, 0, 3, 2);
-#endif
   return m[0] != 0;
+#endif
 }
 
 // reach_filter: the probes with a lane inside their reach2, copied to `kept` in order; a
