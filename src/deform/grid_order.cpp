@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <limits>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -17,6 +19,87 @@ std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeS
   return reach_factor(frame.weights);
 }
 
+namespace {
+
+constexpr std::uint32_t kOctants = 8;  // the sub-cells of a cell in its points' order
+
+// The stable counting sort of the points by key, in two passes that both stream: a
+// partition of (key, index) pairs by the key's high bits into buckets, each chunk of points
+// writing its share of every bucket in index order, then a counting sort of each bucket by
+// the low bits, whose pairs fit the cache and whose output positions are one contiguous
+// range. One pass straight into place wrote every point's index and cell at a random
+// position, and ran on one core: bench_simd_deform reach/grid_order with kReachPoints at
+// 10M, one thread, reused buffers, 141-166 ms, now 103-110 ms (at 1M, where the random
+// writes stay in the cache, 9.5 ms either way); and both passes run on every core.
+void sort_by_key(std::size_t outside, bool with_cells, PointGridOrder& order) {
+  // About 1024 buckets, and at most 4096 keys a bucket (so that its counts stay small
+  // whatever the grid: 2^15 buckets at ProbeGrid's 2^24 cells).
+  constexpr unsigned kBucketBits = 10;
+  constexpr unsigned kMaxLowBits = 12;
+  constexpr std::size_t kChunkPoints = std::size_t{1} << 16;
+  const HugePageVector<std::uint32_t>& key = order.keys;
+  const std::size_t n = key.size();
+  const std::size_t key_count = (outside + 1) * kOctants;
+  const unsigned key_bits = static_cast<unsigned>(std::bit_width(key_count - 1));
+  const unsigned shift = std::min(key_bits > kBucketBits ? key_bits - kBucketBits : 0, kMaxLowBits);
+  const std::size_t buckets = ((key_count - 1) >> shift) + 1;
+  const std::size_t chunks = (n + kChunkPoints - 1) / kChunkPoints;
+
+  // Pass 1: each chunk's count per bucket, then each chunk's first position in each bucket
+  // (bucket by bucket, chunk by chunk: the stable order).
+  HugePageVector<std::uint32_t>& at = order.counts;
+  at.assign(chunks * buckets, 0);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    std::uint32_t* count = at.data() + c * buckets;
+    for (std::size_t i = c * kChunkPoints, end = std::min(n, i + kChunkPoints); i < end; ++i) ++count[key[i] >> shift];
+  });
+  std::vector<std::uint32_t> bucket_start(buckets + 1, 0);
+  std::uint32_t running = 0;
+  for (std::size_t b = 0; b < buckets; ++b) {
+    bucket_start[b] = running;
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::uint32_t count = at[c * buckets + b];
+      at[c * buckets + b] = running;
+      running += count;
+    }
+  }
+  bucket_start[buckets] = running;
+  HugePageVector<std::uint64_t>& pairs = order.pairs;
+  pairs.resize(n);
+  tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
+    std::uint32_t* next = at.data() + c * buckets;
+    for (std::size_t i = c * kChunkPoints, end = std::min(n, i + kChunkPoints); i < end; ++i) {
+      pairs[next[key[i] >> shift]++] = std::uint64_t{key[i]} << 32 | i;
+    }
+  });
+
+  // Pass 2: each bucket by the key's low bits, into its range of the order.
+  order.order.resize(n);
+  order.cell.resize(with_cells ? n : 0);
+  const std::uint32_t low_mask = (std::uint32_t{1} << shift) - 1;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, buckets, 8), [&](const tbb::blocked_range<std::size_t>& range) {
+    std::vector<std::uint32_t> next(std::size_t{low_mask} + 2);
+    for (std::size_t b = range.begin(); b != range.end(); ++b) {
+      const std::uint32_t first = bucket_start[b], last = bucket_start[b + 1];
+      if (first == last) continue;
+      std::fill(next.begin(), next.end(), 0);
+      for (std::uint32_t p = first; p < last; ++p) ++next[((pairs[p] >> 32) & low_mask) + 1];
+      for (std::size_t k = 1; k < next.size(); ++k) next[k] += next[k - 1];
+      for (std::uint32_t p = first; p < last; ++p) {
+        const auto k = static_cast<std::uint32_t>(pairs[p] >> 32);
+        const std::uint32_t position = first + next[k & low_mask]++;
+        order.order[position] = static_cast<std::uint32_t>(pairs[p]);
+        if (with_cells) {
+          const std::uint32_t c = k / kOctants;
+          order.cell[position] = c == outside ? -1 : static_cast<std::int64_t>(c);
+        }
+      }
+    }
+  });
+}
+
+}  // namespace
+
 PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells) {
   PointGridOrder order;
   point_grid_order(grid, rest, with_cells, order);
@@ -24,7 +107,6 @@ PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> r
 }
 
 void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order) {
-  constexpr std::uint32_t kOctants = 8;
   constexpr std::size_t kGrain = 4096;
   const std::size_t n = rest.size() / 3;
   const std::size_t outside = grid.cell_count();  // < 2^24 (ProbeGrid's cap): keys fit 32 bits
@@ -56,21 +138,7 @@ void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
       key[i] = inside ? cell * kOctants + octant : static_cast<std::uint32_t>(outside) * kOctants;
     }
   });
-  const std::size_t keys = (outside + 1) * kOctants;
-  HugePageVector<std::uint32_t>& next = order.counts;
-  next.assign(keys + 1, 0);
-  for (const std::uint32_t k : key) ++next[k + 1];
-  for (std::size_t k = 0; k < keys; ++k) next[k + 1] += next[k];
-  order.order.resize(n);
-  order.cell.resize(with_cells ? n : 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t position = next[key[i]]++;
-    order.order[position] = static_cast<std::uint32_t>(i);
-    if (with_cells) {
-      const std::uint32_t c = key[i] / kOctants;
-      order.cell[position] = c == outside ? -1 : static_cast<std::int64_t>(c);
-    }
-  }
+  sort_by_key(outside, with_cells, order);
 }
 
 PointGridOrder PointGridOrderCache::take() {

@@ -50,16 +50,19 @@ std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeS
 struct PointGridOrder {
   HugePageVector<std::uint32_t> order;  // point indices
   HugePageVector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
-  // The sort's scratch (each point's key, and the counts per key), kept with the result so
-  // that an order filled again (PointGridOrderCache) allocates nothing.
+  // The sort's scratch (each point's key, the counts per chunk and bucket, the partitioned
+  // (key, index) pairs), kept with the result so that an order filled again
+  // (PointGridOrderCache) allocates nothing.
   HugePageVector<std::uint32_t> keys;
   HugePageVector<std::uint32_t> counts;
+  HugePageVector<std::uint64_t> pairs;
 };
 
 // By cell (the points outside the grid last), within a cell by octant (a Z-order over its
-// 2³ halves), so that a run of consecutive points is a compact cluster: one stable counting
-// sort on cell · 8 + octant, O(N + cells), its keys computed on every core. Precondition:
-// the point count fits 32 bits (grid_reach_factor).
+// 2³ halves), so that a run of consecutive points is a compact cluster: a stable counting
+// sort on cell · 8 + octant in two passes (by the key's high bits, then its low bits),
+// O(N + cells), all of it on every core. Precondition: the point count fits 32 bits
+// (grid_reach_factor).
 PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells = false);
 // The same into `order`, whose vectors are reused: no allocation where they are already as
 // large (the cell vector is emptied unless with_cells).
@@ -67,9 +70,10 @@ void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
 
 // One grid order's buffers, kept from one call of a deformer to the next: a frame sequence
 // sorts as many points every frame, and the kernel zeroes each fresh page on its first
-// touch. At 1M points (16 bytes each, bench_simd_deform reach/grid_order) the sort takes
-// 9.6-9.8 ms into fresh buffers, 8.4 ms into reused ones; perf of a whole simd call at
-// 10,000 probes had 12% in clear_page_erms under point_grid_order, none after. Thread-safe:
+// touch. At 1M points (bench_simd_deform reach/grid_order, one thread, before the sort had
+// two passes) the sort took 9.6-9.8 ms into fresh buffers, 8.4 ms into reused ones; perf
+// of a whole simd call at 10,000 probes had 12% in clear_page_erms under point_grid_order,
+// none after. Thread-safe:
 // a call that finds the buffers taken by another works with fresh ones. A copy starts empty.
 class PointGridOrderCache {
  public:

@@ -74,6 +74,28 @@ TEST(PointGridOrder, SortsByCellThenOctantThenIndex) {
   EXPECT_TRUE(point_grid_order(grid, rest).cell.empty());  // no cells unless asked for
 }
 
+// The sort's two passes: many chunks of points (65,536 each) and a grid of many cells
+// (keys split into high-bit buckets and low bits), a grid of a few cells (one key a
+// bucket), and one of the most cells.
+TEST(PointGridOrder, SortsManyChunksAndFewCellsAlike) {
+  RandomGeometry random(74);
+  const ProbeGrid many_cells = random_grid(random);
+  const std::vector<double> many_points = random_points(random, 200'000, 4.5);
+  EXPECT_EQ(as_vector(point_grid_order(many_cells, many_points).order), expected_order(many_cells, many_points));
+  const std::vector<WeightProbe> two = {{Vec3(0, 0, 0), 1.0, 1.0}, {Vec3(1, 0.5, 0), 1.5, 1.0}};
+  const ProbeGrid few_cells(two, 1.0);
+  ASSERT_LT(few_cells.cell_count(), 100u);
+  const std::vector<double> points = random_points(random, 70'000, 3.0);
+  EXPECT_EQ(as_vector(point_grid_order(few_cells, points).order), expected_order(few_cells, points));
+  // Keys of more than 22 bits: more buckets, each of at most 4096 keys.
+  std::vector<WeightProbe> small;
+  for (int i = 0; i < 40'000; ++i) small.push_back({random.vector(50.0), random.uniform(0.3, 0.6), 1.0});
+  const ProbeGrid most_cells(small, 1.0);
+  ASSERT_GT(most_cells.cell_count() * 8, std::size_t{1} << 22);
+  const std::vector<double> spread = random_points(random, 100'000, 52.0);
+  EXPECT_EQ(as_vector(point_grid_order(most_cells, spread).order), expected_order(most_cells, spread));
+}
+
 // Filled again into vectors used for more points (with cells), then for as many: the same
 // order as a fresh call, in the same memory once the vectors are large enough.
 TEST(PointGridOrder, RefilledBuffersGiveTheFreshOrderWithoutReallocating) {
