@@ -299,7 +299,7 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
 
 // The grid order alone (deform/grid_order.hpp) of the lattice scene's points, with cells,
 // as the simd path sorts them: into fresh buffers every call, or into the last call's
-// (PointGridOrderCache, what the deformers do frame after frame).
+// (what the simd and Vulkan deformers do frame after frame; the CPU one sorts afresh).
 void grid_order(benchmark::State& state, bool reused) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
   const ReachScene& scene = lattice_scene();

@@ -44,9 +44,9 @@ std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeS
                                         std::size_t points, std::size_t min_probes);
 
 // The points in grid order, and (if asked for) the cell (ProbeGrid::cell_of, -1 outside) at
-// each position.
-// In huge pages, as the point arrays they index: 10M points are 120 MB of fresh memory a
-// call, whose 4 KiB page faults were a fifth of a simd call at 10,000 probes.
+// each position. In huge pages, as the point arrays they index: with the scratch, 24 bytes a
+// point (240 MB at 10M), whose 4 KiB page faults were a fifth of a simd call at 10,000
+// probes while the buffers were fresh every call.
 struct PointGridOrder {
   HugePageVector<std::uint32_t> order;  // point indices
   HugePageVector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
@@ -73,7 +73,7 @@ void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
 // touch. At 1M points (bench_simd_deform reach/grid_order, one thread, before the sort had
 // two passes) the sort took 9.6-9.8 ms into fresh buffers, 8.4 ms into reused ones; perf
 // of a whole simd call at 10,000 probes had 12% in clear_page_erms under point_grid_order,
-// none after. Thread-safe:
+// none after. The price: the last call's buffers stay allocated between calls. Thread-safe:
 // a call that finds the buffers taken by another works with fresh ones. A copy starts empty.
 class PointGridOrderCache {
  public:
