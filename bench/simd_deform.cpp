@@ -168,7 +168,8 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
 //  - reach/probes:10000/grid/coherent: the same points stored along a Z-order curve;
 //  - reach/probes:{32,64}/{grid,brute}/cpu: 4x4x2 and 4x4x4 lattices, the grid's threshold;
 //  - reach/grid_order/threads:1/{fresh,reused}: the 10,000-probe rows' sort of the points
-//    alone, into fresh buffers or into the last call's.
+//    alone, into fresh buffers or into the last call's; .../points:10000000/... the same
+//    lattice with 10M points.
 // Each as /real (wall time, UseRealTime) and /cpu (this thread's CPU time; one thread, so
 // all of it): on a shared machine the CPU-time rate is the steadier. Read the ratio of the
 // two items_per_second.
@@ -244,6 +245,13 @@ const ReachScene& lattice_scene() {
   return s;
 }
 
+// The same lattice, ten times denser: where the sort's writes no longer stay in the cache.
+constexpr std::size_t kDenseReachPoints = 10'000'000;
+const ReachScene& dense_lattice_scene() {
+  static const ReachScene s = make_lattice_scene(25, 20, 20, kDenseReachPoints);
+  return s;
+}
+
 // The grid's threshold: small lattices (32 and 64 probes, ~8 in reach), grid or brute force.
 const ReachScene* lattice_32() {
   static const ReachScene s = make_lattice_scene(4, 4, 2, kReachPoints);
@@ -300,9 +308,9 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
 // The grid order alone (deform/grid_order.hpp) of the lattice scene's points, with cells,
 // as the simd path sorts them: into fresh buffers every call, or into the last call's
 // (what the simd and Vulkan deformers do frame after frame; the CPU one sorts afresh).
-void grid_order(benchmark::State& state, bool reused) {
+void grid_order(benchmark::State& state, const ReachScene& (*scene_of)(), bool reused) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
-  const ReachScene& scene = lattice_scene();
+  const ReachScene& scene = scene_of();
   const ProbeGrid grid(scene.frame.weight_probes, reach_factor(scene.frame.weights).value());
   PointGridOrder kept;
   for (auto _ : state) {
@@ -315,7 +323,8 @@ void grid_order(benchmark::State& state, bool reused) {
     }
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kReachPoints));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(scene.rest.size() / 3));
 }
 
 const ReachScene* few_probes() { return &few_probes_scene(); }
@@ -361,12 +370,15 @@ void register_benchmarks() {
       if (real) b->UseRealTime();
     }
   }
-  for (const bool reused : {false, true}) {
-    benchmark::RegisterBenchmark(reused ? "reach/grid_order/threads:1/reused" : "reach/grid_order/threads:1/fresh",
-                                 grid_order, reused)
-        ->Unit(benchmark::kMillisecond)
-        ->ComputeStatistics("max", largest)
-        ->ComputeStatistics("min", smallest);
+  for (const auto& [points, scene] : {std::pair{"", &lattice_scene}, std::pair{"/points:10000000", &dense_lattice_scene}}) {
+    for (const bool reused : {false, true}) {
+      benchmark::RegisterBenchmark(
+          (std::string("reach/grid_order/threads:1") + points + (reused ? "/reused" : "/fresh")).c_str(), grid_order,
+          scene, reused)
+          ->Unit(benchmark::kMillisecond)
+          ->ComputeStatistics("max", largest)
+          ->ComputeStatistics("min", smallest);
+    }
   }
   for (const int threads : {1, 2}) {
     const std::string suffix = "/threads:" + std::to_string(threads);

@@ -28,9 +28,9 @@ constexpr std::uint32_t kOctants = 8;  // the sub-cells of a cell in its points'
 // writing its share of every bucket in index order, then a counting sort of each bucket by
 // the low bits, whose pairs fit the cache and whose output positions are one contiguous
 // range. One pass straight into place wrote every point's index and cell at a random
-// position, and ran on one core: bench_simd_deform reach/grid_order with kReachPoints at
-// 10M, one thread, reused buffers, 141-166 ms, now 103-110 ms (at 1M, where the random
-// writes stay in the cache, 9.5 ms either way); and both passes run on every core.
+// position, and ran on one core: bench_simd_deform reach/grid_order/threads:1/
+// points:10000000/reused 141-166 ms, now 103-110 ms (at 1M, where the random writes stay in
+// the cache, 9.5 ms either way); and both passes run on every core.
 void sort_by_key(std::size_t outside, bool with_cells, PointGridOrder& order) {
   // About 1024 buckets, and at most 4096 keys a bucket (so that its counts stay small
   // whatever the grid: 2^15 buckets at ProbeGrid's 2^24 cells).
