@@ -19,9 +19,11 @@
 // The floors are compiled for AVX-512, AVX2 and baseline (target_clones), the best one
 // chosen at load time, as the backend is; off x86-64, once, with the default flags.
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <utility>
 #include <string>
 #include <vector>
@@ -36,6 +38,7 @@
 #include "deform/vertex_deformer.hpp"
 #include "google_benchmark_main.hpp"
 #include "simd/simd_deformer.hpp"
+#include "simd/simd_kernel.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform {
@@ -162,10 +165,14 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
 // --- many probes, bounded reach (issue item 3): lie, cutoff (power 2, linear), 1M points ---
 //  - reach/probes:8: 8 probes whose spheres hold every point (brute force: under the grid's
 //    32 probes);
+//  - reach/probes:16: 16 such probes, as many as reach a 16-point block at 10,000 probes: the
+//    kernel's own work there, without the grid's;
 //  - reach/probes:10000/grid: a jittered 25 x 20 x 20 lattice, spacing 1, radii in
 //    [1.1, 1.4], about 8 probes reaching each point of the lattice's box (the grid), the
 //    points in random memory order;
 //  - reach/probes:10000/grid/coherent: the same points stored along a Z-order curve;
+//    both count block_reach, the probes reaching some point of a block (about 16-17), and
+//    block_candidates, the probes its cells list (about 39);
 //  - reach/probes:{32,64}/{grid,brute}/cpu: 4x4x2 and 4x4x4 lattices, the grid's threshold;
 //  - reach/grid_order/threads:1/{fresh,reused}: the 10,000-probe rows' sort of the points
 //    alone, into fresh buffers or into the last call's; .../points:10000000/... the same
@@ -198,17 +205,20 @@ double average_in_reach(const ReachScene& scene) {
   return total / static_cast<double>(samples);
 }
 
+// `probes` probes whose spheres hold every point (brute force below the grid's threshold).
+ReachScene all_in_reach_scene(int probes) {
+  ReachScene scene;
+  const bench::Scene base = bench::make_scene(kReachPoints, probes, /*attributes=*/false);
+  scene.frame = bench::make_frame(base, BlendMode::Lie);
+  for (WeightProbe& p : scene.frame.weight_probes) p.radius = 12.0;  // [-2, 2]³ to [-3, 3]³: every point
+  scene.frame.weights = cutoff_weights();
+  scene.rest = base.rest;
+  scene.in_reach = average_in_reach(scene);
+  return scene;
+}
+
 const ReachScene& few_probes_scene() {
-  static const ReachScene s = [] {
-    ReachScene scene;
-    const bench::Scene base = bench::make_scene(kReachPoints, 8, /*attributes=*/false);
-    scene.frame = bench::make_frame(base, BlendMode::Lie);
-    for (WeightProbe& p : scene.frame.weight_probes) p.radius = 12.0;  // [-2, 2]³ to [-3, 3]³: every point
-    scene.frame.weights = cutoff_weights();
-    scene.rest = base.rest;
-    scene.in_reach = average_in_reach(scene);
-    return scene;
-  }();
+  static const ReachScene s = all_in_reach_scene(8);
   return s;
 }
 
@@ -289,6 +299,41 @@ const ReachScene& coherent_lattice_scene() {
   return s;
 }
 
+// Per block of kBlock consecutive points of grid order (what the simd kernel blends at once
+// with AVX-512), exact in double: the probes reaching some point of it (the kernel's work
+// after its per-vector filter, against 8 a point), and the candidates it filters (the union
+// of its cells' lists).
+struct BlockReach {
+  double reaching = 0.0;
+  double candidates = 0.0;
+};
+
+BlockReach block_reach(const ReachScene& scene) {
+  const double factor = reach_factor(scene.frame.weights).value();
+  const ProbeGrid grid(scene.frame.weight_probes, factor);
+  const PointGridOrder order = point_grid_order(grid, scene.rest, true);
+  const std::size_t n = order.order.size();
+  std::vector<std::uint32_t> merged, buffer;
+  BlockReach sums;
+  for (std::size_t first = 0; first < n; first += simd::detail::kBlock) {
+    const std::size_t count = std::min(simd::detail::kBlock, n - first);
+    const auto candidates = grid.union_of_cells(std::span(order.cell).subspan(first, count), merged, buffer);
+    sums.candidates += static_cast<double>(candidates.size());
+    for (const std::uint32_t i : candidates) {
+      const WeightProbe& p = scene.frame.weight_probes[i];
+      const double reach = factor * p.radius;
+      bool reaches = false;
+      for (std::size_t l = first; l < first + count && !reaches; ++l) {
+        const double* x = scene.rest.data() + 3 * static_cast<std::size_t>(order.order[l]);
+        reaches = (Vec3(x[0], x[1], x[2]) - p.centre).squaredNorm() < reach * reach;
+      }
+      sums.reaching += reaches ? 1.0 : 0.0;
+    }
+  }
+  const double blocks = std::ceil(static_cast<double>(n) / static_cast<double>(simd::detail::kBlock));
+  return {sums.reaching / blocks, sums.candidates / blocks};
+}
+
 void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), const simd::SimdDeformer* deformer) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
   const ReachScene& scene = *scene_of();
@@ -303,6 +348,11 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kReachPoints));
   state.counters["in_reach"] = scene.in_reach;
   state.counters["probes"] = static_cast<double>(scene.frame.probes.size());
+  if (scene.frame.probes.size() >= 10000) {
+    const BlockReach reach = block_reach(scene);
+    state.counters["block_reach"] = reach.reaching;
+    state.counters["block_candidates"] = reach.candidates;
+  }
 }
 
 // The grid order alone (deform/grid_order.hpp) of the lattice scene's points, with cells,
@@ -328,6 +378,12 @@ void grid_order(benchmark::State& state, const ReachScene& (*scene_of)(), bool r
 }
 
 const ReachScene* few_probes() { return &few_probes_scene(); }
+// As many probes as reach a 16-point block of the lattice (block_reach), every one at every
+// point: the kernel's work per vector at 10,000 probes, without the grid.
+const ReachScene* block_reach_probes() {
+  static const ReachScene s = all_in_reach_scene(16);
+  return &s;
+}
 const ReachScene* lattice() { return &lattice_scene(); }
 const ReachScene* coherent_lattice() { return &coherent_lattice_scene(); }
 
@@ -361,7 +417,8 @@ void register_benchmarks() {
     }
   }
   for (const bool real : {true, false}) {
-    for (const auto& [name, scene] : {std::pair{"/probes:8", &few_probes}, std::pair{"/probes:10000/grid", &lattice},
+    for (const auto& [name, scene] : {std::pair{"/probes:8", &few_probes}, std::pair{"/probes:16", &block_reach_probes},
+                                    std::pair{"/probes:10000/grid", &lattice},
                                     std::pair{"/probes:10000/grid/coherent", &coherent_lattice}}) {
       auto* b = benchmark::RegisterBenchmark((prefix + name + (real ? "/real" : "/cpu")).c_str(), deform_reach, scene, &best)
                     ->Unit(benchmark::kMillisecond)

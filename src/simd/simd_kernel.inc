@@ -231,9 +231,12 @@ PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, const Pro
       raw = clamp(raw, -kMaxInverseWeight, kMaxInverseWeight);
     } else if constexpr (Falloff == kCutoff) {
       const V d = vsqrt(d2);
-      const V x = vmax((p.radius - d) / p.radius, splat(kFloatMinNormal));
-      raw = select(d < p.radius, p.strength * (ramp.square ? x * x : pow_accurate(x, ramp.power)),
-                   splat(0.0f));
+      const VI inside = d < p.radius;
+      // Lanes out of reach (half of them with the grid's kept probes) square 1, not the floor:
+      // the floor's square underflows, and an underflowing multiply took a quarter of the
+      // kernel's time on Zen 5 (perf). The same weights, bit for bit.
+      const V x = select(inside, vmax((p.radius - d) / p.radius, splat(kFloatMinNormal)), splat(1.0f));
+      raw = select(inside, p.strength * (ramp.square ? x * x : pow_accurate(x, ramp.power)), splat(0.0f));
     } else {
       raw = p.strength * evaluate_curve(ramp, vsqrt(d2) / p.radius);
     }
