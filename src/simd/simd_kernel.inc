@@ -234,7 +234,8 @@ PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, const Pro
       const VI inside = d < p.radius;
       // Lanes out of reach (half of them with the grid's kept probes) square 1, not the floor:
       // the floor's square underflows, and an underflowing multiply took a quarter of the
-      // kernel's time on Zen 5 (perf). The same weights, bit for bit.
+      // kernel's time on Zen 5 (perf). The same weights, bit for bit. (weights.glsl keeps the
+      // floor: the same change measured no faster on lavapipe, 1M and 10M points.)
       const V x = select(inside, vmax((p.radius - d) / p.radius, splat(kFloatMinNormal)), splat(1.0f));
       raw = select(inside, p.strength * (ramp.square ? x * x : pow_accurate(x, ramp.power)), splat(0.0f));
     } else {
