@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <numbers>
 #include <span>
 #include <utility>
@@ -349,7 +350,9 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
   state.counters["in_reach"] = scene.in_reach;
   state.counters["probes"] = static_cast<double>(scene.frame.probes.size());
   if (scene.frame.probes.size() >= 10000) {
-    const BlockReach reach = block_reach(scene);
+    static std::map<const ReachScene*, BlockReach> counted;  // once a scene: a second or so
+    if (!counted.contains(&scene)) counted[&scene] = block_reach(scene);
+    const BlockReach reach = counted[&scene];
     state.counters["block_reach"] = reach.reaching;
     state.counters["block_candidates"] = reach.candidates;
   }

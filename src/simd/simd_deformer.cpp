@@ -142,13 +142,20 @@ std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
 //
 // Where every ramp's reach is bounded (cutoff, curve; not softmax) and there are at least
 // kGridMinProbes probes: one grid per call, the points visited in grid order (by cell, then
-// by octant inside the cell), blocks of kBlock consecutive points of that order, and per
-// block the kernel runs over its candidates only: one cell's list (gathered once per run of
-// blocks in that cell), or the union of its cells' lists less the probes whose grown reach
-// misses the block's bounding box, their records gathered into a per-task array; the kernel
-// then drops the probes out of reach of each vector of lanes (KernelFrame::reach_filter).
-// Whether a grid applies, the order and the prefetch are deform/grid_order.hpp's, as on the
-// CPU path.
+// by octant inside the cell), blocks of up to kBlock consecutive points of that order, and
+// per block the kernel runs over its candidates only.
+//  - Deforming: a block never spans cells (it ends where its cell does), and its candidates
+//    are its cell's list, gathered once per run of blocks in that cell. Blocks that spanned
+//    cells took the union of their lists less the probes missing their box: at 10,000
+//    probes, bench --backend simd --weights cutoff, 2 threads, cutting them is 1.5x faster
+//    at 100k points (0.0091-0.0102 -> 0.0060-0.0068 s), 1.1-1.2x at 1M (0.029-0.035 ->
+//    0.026-0.029 s), though the cut blocks leave lanes idle.
+//  - Velocity: the second frame's cells are not sorted, so a block takes, for each frame,
+//    the union of its points' cells' lists less the probes whose grown reach misses the
+//    block's bounding box.
+// The records are gathered into a per-task array; the kernel then drops the probes out of
+// reach of each vector of lanes (KernelFrame::reach_filter). Whether a grid applies, the
+// order and the prefetch are deform/grid_order.hpp's, as on the CPU path.
 
 // Below this many probes brute force (the kernel over every probe) is used. Measured
 // (bench/simd_deform reach/probes:{32,64}: jittered lattices, ~7 probes in reach, cutoff,
@@ -237,8 +244,9 @@ struct BlockProbes {
   }
 
   // A block inside one cell: that cell's whole list, unfiltered, gathered once for the run
-  // of blocks in it (about 14 blocks a cell at 8 probes in reach): the extra probes (about
-  // twice the filtered count) cost the kernel less than a filter per block would.
+  // of blocks in it (about 14 blocks a cell at 1M points and 8 probes in reach): the extra
+  // probes (about twice the filtered count) cost the kernel less than a filter per block
+  // would.
   void gather_cell(const GridProbes& probes, const KernelFrame& settings, std::int64_t cell, const double* origin) {
     if (cell == cached_cell) return;
     const std::span<const std::uint32_t> list =
@@ -359,17 +367,17 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
       const double origin[3] = {first_point[0], first_point[1], first_point[2]};
       BlockProbes block;
       std::vector<float> scratch;
-      for (std::size_t first = range.begin(); first < range.end(); first += detail::kBlock) {
-        const std::size_t count = std::min(detail::kBlock, range.end() - first);
-        prefetch.ahead(first, count, range.end());
-        const std::span<const std::int64_t> cells = std::span(order.cell).subspan(first, count);
-        if (cells.front() == cells.back()) {  // sorted by cell: one cell
-          block.gather_cell(*grid, settings.kernel, cells.front(), origin);
-        } else {
-          double lo[3], hi[3];
-          bounding_box(points.rest.data(), indices + first, count, lo, hi);
-          block.gather(*grid, settings.kernel, cells, lo, hi, origin);
+      for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
+        count = std::min(detail::kBlock, range.end() - first);
+        std::span<const std::int64_t> cells = std::span(order.cell).subspan(first, count);
+        if (cells.front() != cells.back()) {  // in runs of one cell (-1 last): cut where the first ends
+          const std::int64_t cell = cells.front();
+          count = static_cast<std::size_t>(
+              std::find_if(cells.begin(), cells.end(), [cell](std::int64_t c) { return c != cell; }) - cells.begin());
+          cells = cells.first(count);
         }
+        prefetch.ahead(first, count, range.end());
+        block.gather_cell(*grid, settings.kernel, cells.front(), origin);
         if (scratch.size() < scratch_floats(block.frame.probes, true)) scratch.resize(scratch_floats(block.frame.probes, true));
         deform(block.frame, block.records.data(), kernel_points, indices + first, count, origin, scratch.data());
       }
