@@ -134,8 +134,8 @@ void prepare_records(const DeformFrame& frame, const double* origin, std::vector
 }
 
 std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
-  static_assert(sizeof(ProbeRecord) % sizeof(float) == 0 && alignof(ProbeRecord) <= alignof(float));
-  return 3 * probes * detail::kBlock + detail::kBlock + (reach_filter ? probes * sizeof(ProbeRecord) / sizeof(float) : 0);
+  static_assert(sizeof(std::uint32_t) == sizeof(float));  // the reach filter's kept indices
+  return 3 * probes * detail::kBlock + detail::kBlock + (reach_filter ? probes : 0);
 }
 
 // --- the probe grid (weights/probe_grid.hpp) ---------------------------------------------

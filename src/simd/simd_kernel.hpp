@@ -69,7 +69,7 @@ struct KernelPoints {
 
 // A range's or block's scratch: 3 · probes · kBlock + kBlock floats (the kernel aligns it
 // itself), probes = frame.probes (the larger frame's for velocity); with reach_filter, room
-// for `probes` ProbeRecords (24 floats each) after that.
+// for `probes` 32-bit indices after that.
 
 // Points begin .. end - 1, with `probes` prepared relative to `origin` (3 doubles).
 using DeformRange = void (*)(const KernelFrame& frame, const ProbeRecord* probes,

@@ -212,9 +212,8 @@ PD_INLINE V squared_distance(const Block& b, const ProbeRecord& p) {
 
 // One ramp's final weights, probe i's in w[i · kW ...] (falloff_weights, then
 // normalise_weights, then the scale; the inverse falloff's on-centre rule).
-template <int Falloff>
-PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, const ProbeRecord* probes,
-                               std::size_t n, float* w) {
+template <int Falloff, class Probes>
+PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, Probes probes, std::size_t n, float* w) {
   V total = splat(0.0f);
   V largest = splat(-__builtin_inff());
   VI hit = splat_int(-1);  // the first on-centre probe, or -1
@@ -271,8 +270,8 @@ PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, const Pro
   }
 }
 
-PD_INLINE void ramp_weights(const KernelRamp& ramp, const Block& b, const ProbeRecord* probes,
-                            std::size_t n, float* w) {
+template <class Probes>
+PD_INLINE void ramp_weights(const KernelRamp& ramp, const Block& b, Probes probes, std::size_t n, float* w) {
   switch (ramp.falloff) {
     case kInverse: ramp_weights_of<kInverse>(ramp, b, probes, n, w); return;
     case kCutoff: ramp_weights_of<kCutoff>(ramp, b, probes, n, w); return;
@@ -367,7 +366,8 @@ struct Maps {
 
 // The weights of every component, the sums of blend(), the closed forms: math.md "lie",
 //   x' = exp([ω̄]x) exp(Ȳ) (x - c̄) + c̄ + t̄.
-PD_INLINE void blend_slice(const KernelFrame& frame, const ProbeRecord* probes, const Block& b,
+template <class Probes>
+PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b,
                            const float* origin_f, float* scratch, Maps& maps, std::size_t at) {
   const std::size_t n = frame.probes;
   float* w_rotation = scratch;
@@ -468,13 +468,22 @@ PD_INLINE bool any_lane(VI m) {
 #endif
 }
 
-// reach_filter: the probes with a lane inside their reach2, copied to `kept` in order; a
-// probe left out weighs exactly 0 at every lane, so the sums are the same (bit for bit).
-PD_INLINE std::size_t keep_in_reach(const ProbeRecord* probes, std::size_t n, const Block& b, ProbeRecord* kept) {
+// The probes kept by the reach filter, read through their indices.
+struct KeptProbes {
+  const ProbeRecord* probes;
+  const std::uint32_t* kept;
+  PD_INLINE const ProbeRecord& operator[](std::size_t i) const { return probes[kept[i]]; }
+};
+
+// reach_filter: the indices of the probes with a lane inside their reach2, in order, into
+// `kept`; a probe left out weighs exactly 0 at every lane, so the sums are the same (bit for
+// bit). Indices, not copies of the 92-byte records: 1-5% faster at 10,000 probes
+// (bench_simd_deform reach/, best of five runs of five).
+PD_INLINE std::size_t keep_in_reach(const ProbeRecord* probes, std::size_t n, const Block& b, std::uint32_t* kept) {
   std::size_t count = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const VI inside = squared_distance(b, probes[i]) < probes[i].reach2;
-    kept[count] = probes[i];  // branch-free: which probes are in reach is a coin toss
+    kept[count] = static_cast<std::uint32_t>(i);  // branch-free: which probes are in reach is a coin toss
     count += any_lane(inside) ? 1 : 0;
   }
   return count;
@@ -486,10 +495,10 @@ PD_INLINE void blend_block(const KernelFrame& frame, const ProbeRecord* probes, 
   for (std::size_t at = 0; at < kBlock; at += kW) {
     const Block b{load(in.x + at), load(in.y + at), load(in.z + at), load(in.scale + at)};
     if (frame.reach_filter) {
-      ProbeRecord* kept = reinterpret_cast<ProbeRecord*>(scratch + 3 * frame.probes * kBlock);
+      auto* kept = reinterpret_cast<std::uint32_t*>(scratch + 3 * frame.probes * kBlock);
       KernelFrame kept_frame = frame;
       kept_frame.probes = keep_in_reach(probes, frame.probes, b, kept);
-      blend_slice(kept_frame, kept, b, origin_f, scratch, maps, at);
+      blend_slice(kept_frame, KeptProbes{probes, kept}, b, origin_f, scratch, maps, at);
     } else {
       blend_slice(frame, probes, b, origin_f, scratch, maps, at);
     }
