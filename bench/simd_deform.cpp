@@ -40,6 +40,7 @@
 #include "google_benchmark_main.hpp"
 #include "simd/simd_deformer.hpp"
 #include "simd/simd_kernel.hpp"
+#include "util/cpu_clones.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform {
@@ -67,15 +68,9 @@ struct FixedMap {
   float t[3] = {0.1f, -0.2f, 0.3f};
 };
 
-// The clones are x86 instruction sets, which GCC rejects for other targets.
-#if defined(__x86_64__)
-#define PD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define PD_CLONES
-#endif
 
 // x -> A x + t, double in, float arithmetic, double out (the deform_points convention).
-PD_CLONES void affine_double(const FixedMap& m, const double* __restrict in, double* __restrict out,
+PROBEDEFORM_CPU_CLONES void affine_double(const FixedMap& m, const double* __restrict in, double* __restrict out,
                              std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     const float x = static_cast<float>(in[3 * i]), y = static_cast<float>(in[3 * i + 1]),
@@ -86,7 +81,7 @@ PD_CLONES void affine_double(const FixedMap& m, const double* __restrict in, dou
   }
 }
 
-PD_CLONES void affine_float3(const FixedMap& m, const float* __restrict in, float* __restrict out,
+PROBEDEFORM_CPU_CLONES void affine_float3(const FixedMap& m, const float* __restrict in, float* __restrict out,
                              std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     const float x = in[3 * i], y = in[3 * i + 1], z = in[3 * i + 2];
@@ -96,11 +91,11 @@ PD_CLONES void affine_float3(const FixedMap& m, const float* __restrict in, floa
   }
 }
 
-PD_CLONES void copy_float3(const float* __restrict in, float* __restrict out, std::size_t count) {
+PROBEDEFORM_CPU_CLONES void copy_float3(const float* __restrict in, float* __restrict out, std::size_t count) {
   for (std::size_t i = 0; i < 3 * count; ++i) out[i] = in[i];
 }
 
-#undef PD_CLONES
+#undef PROBEDEFORM_CPU_CLONES
 
 template <class Body>
 void run_parallel(benchmark::State& state, int threads, double bytes_per_point, Body body) {
