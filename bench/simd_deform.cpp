@@ -169,7 +169,7 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
 //  - reach/probes:10000/grid/coherent: the same points stored along a Z-order curve;
 //    both count block_reach, the probes reaching some point of a block (about 16-17), and
 //    block_candidates, the probes its cells list (about 39);
-//  - reach/probes:{32,64}/{grid,brute}/cpu: 4x4x2 and 4x4x4 lattices, the grid's threshold;
+//  - reach/probes:{32,64,96,128}/{grid,brute}/cpu: 4x4x{2,4,6,8} lattices, the grid's threshold;
 //  - reach/grid_order/threads:1/{fresh,reused}: the 10,000-probe rows' sort of the points
 //    alone, into fresh buffers or into the last call's; .../points:10000000/... the same
 //    lattice with 10M points.
@@ -258,13 +258,11 @@ const ReachScene& dense_lattice_scene() {
   return s;
 }
 
-// The grid's threshold: small lattices (32 and 64 probes, ~8 in reach), grid or brute force.
-const ReachScene* lattice_32() {
-  static const ReachScene s = make_lattice_scene(4, 4, 2, kReachPoints);
-  return &s;
-}
-const ReachScene* lattice_64() {
-  static const ReachScene s = make_lattice_scene(4, 4, 4, kReachPoints);
+// The grid's threshold: small lattices (32 to 128 probes, ~7 in reach), grid or brute force;
+// 4 x 4 x `Layers` probes.
+template <int Layers>
+const ReachScene* small_lattice() {
+  static const ReachScene s = make_lattice_scene(4, 4, Layers, kReachPoints);
   return &s;
 }
 
@@ -405,7 +403,8 @@ void register_benchmarks() {
   const std::string prefix = "reach/simd/" + std::string(simd::isa_name(best.isa())) + "/threads:1";
   static std::vector<simd::SimdDeformer> searches = {{best.isa(), detail::ProbeSearch::Grid},
                                                       {best.isa(), detail::ProbeSearch::BruteForce}};
-  for (const auto& [name, scene] : {std::pair{"/probes:32", &lattice_32}, std::pair{"/probes:64", &lattice_64}}) {
+  for (const auto& [name, scene] : {std::pair{"/probes:32", &small_lattice<2>}, std::pair{"/probes:64", &small_lattice<4>},
+                                    std::pair{"/probes:96", &small_lattice<6>}, std::pair{"/probes:128", &small_lattice<8>}}) {
     for (std::size_t k = 0; k < searches.size(); ++k) {
       benchmark::RegisterBenchmark((prefix + name + (k == 0 ? "/grid" : "/brute") + "/cpu").c_str(), deform_reach,
                                    scene, &searches[k])

@@ -158,10 +158,12 @@ std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
 // order and the prefetch are deform/grid_order.hpp's, as on the CPU path.
 
 // Below this many probes brute force (the kernel over every probe) is used. Measured
-// (bench/simd_deform reach/probes:{32,64}: jittered lattices, ~7 probes in reach, cutoff,
-// 1M points, avx512, one thread, CPU time, best of 5): 32 probes brute 27.4M points/s, grid
-// 23.6M; 64 probes brute 15.4M, grid 22.4M. Hence 48 (the CPU path's is 32).
-constexpr std::size_t kGridMinProbes = 48;
+// (bench/simd_deform reach/probes:{32,64,96,128}: jittered lattices, ~7 probes in reach,
+// cutoff, 1M points, avx512, one thread, CPU time, best of 5, three runs), in ms a call:
+// brute 21.5-25.3, 35.0-37.9, 47.5-62.4, 60.9-64.3; grid 36.4-37.8, 40.8-42.2, 41.1-53.0,
+// 41.3-46.0. Hence 80 (the CPU path's is 32). It was 48 until brute force's lanes out of
+// reach stopped taking an underflowing multiply (simd_kernel.inc), which sped it up more.
+constexpr std::size_t kGridMinProbes = 80;
 
 // A probe is dropped from a block only when its float weight is exactly 0 at every point of
 // it: its reach factor · r grown by kReachSlack relatively and by kFloatSlack times the size
