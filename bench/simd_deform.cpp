@@ -170,6 +170,8 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
 //    both count block_reach, the probes reaching some point of a block (about 16-17), and
 //    block_candidates, the probes its cells list (about 39);
 //  - reach/probes:{32,64,96,128}/{grid,brute}/cpu: 4x4x{2,4,6,8} lattices, the grid's threshold;
+//  - reach/velocity/probes:10000/{spheres_still,spheres_moved}/cpu: add_motion_velocity to a
+//    next frame whose probes moved a little, their spheres with them or not;
 //  - reach/grid_order/threads:1/{fresh,reused}: the 10,000-probe rows' sort of the points
 //    alone, into fresh buffers or into the last call's; .../points:10000000/... the same
 //    lattice with 10M points.
@@ -351,6 +353,25 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
   }
 }
 
+// --velocity-from-motion on the lattice scene: the next frame's probes moved a little,
+// their spheres with them (two grids) or not (one grid).
+void velocity_reach(benchmark::State& state, bool spheres_move, const simd::SimdDeformer* deformer) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+  const ReachScene& scene = lattice_scene();
+  DeformFrame after = scene.frame;
+  for (BlendProbe& p : after.probes) p.parameters.displacement += Vec3(0.01, -0.02, 0.005);
+  if (spheres_move) {
+    for (WeightProbe& p : after.weight_probes) p.centre += Vec3(0.05, 0.0, -0.03);
+  }
+  std::vector<double> velocity(scene.rest.size(), 0.0);
+  for (auto _ : state) {
+    deformer->add_motion_velocity(scene.frame, after, 24.0, scene.rest, {}, velocity);
+    benchmark::DoNotOptimize(velocity.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kReachPoints));
+}
+
 // The grid order alone (deform/grid_order.hpp) of the lattice scene's points, with cells,
 // as the simd path sorts them: into fresh buffers every call, or into the last call's
 // (what the simd and Vulkan deformers do frame after frame; the CPU one sorts afresh).
@@ -423,6 +444,14 @@ void register_benchmarks() {
                     ->ComputeStatistics("min", smallest);
       if (real) b->UseRealTime();
     }
+  }
+  for (const bool spheres_move : {false, true}) {
+    benchmark::RegisterBenchmark(
+        (prefix + "/velocity/probes:10000/" + (spheres_move ? "spheres_moved" : "spheres_still") + "/cpu").c_str(),
+        velocity_reach, spheres_move, &best)
+        ->Unit(benchmark::kMillisecond)
+        ->ComputeStatistics("max", largest)
+        ->ComputeStatistics("min", smallest);
   }
   for (const auto& [points, scene] : {std::pair{"", &lattice_scene}, std::pair{"/points:10000000", &dense_lattice_scene}}) {
     for (const bool reused : {false, true}) {

@@ -150,9 +150,11 @@ std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
 //    probes, bench --backend simd --weights cutoff, 2 threads, cutting them is 1.5x faster
 //    at 100k points (0.0091-0.0102 -> 0.0060-0.0068 s), 1.1-1.2x at 1M (0.029-0.035 ->
 //    0.026-0.029 s), though the cut blocks leave lanes idle.
-//  - Velocity: the second frame's cells are not sorted, so a block takes, for each frame,
-//    the union of its points' cells' lists less the probes whose grown reach misses the
-//    block's bounding box.
+//  - Velocity, where the two frames' grids are the same (the spheres did not move): the
+//    same, with each frame's list of the cell (bench_simd_deform reach/velocity/probes:10000/
+//    spheres_still, one thread: 132-137 -> 73-79 ms). Where they moved, the second frame's
+//    cells are not sorted, so a block takes, for each frame, the union of its points' cells'
+//    lists less the probes whose grown reach misses the block's bounding box.
 // The records are gathered into a per-task array; the kernel then drops the probes out of
 // reach of each vector of lanes (KernelFrame::reach_filter). Whether a grid applies, the
 // order and the prefetch are deform/grid_order.hpp's, as on the CPU path.
@@ -275,6 +277,16 @@ struct BlockProbes {
   }
 };
 
+// How many points the block at position `first` of grid order takes: up to kBlock before
+// `end`, cut where the cell of `first` ends (`cell` is in runs of one cell, -1 last).
+std::size_t block_in_cell(std::span<const std::int64_t> cell, std::size_t first, std::size_t end) {
+  const auto block = cell.subspan(first, std::min(detail::kBlock, end - first));
+  const std::int64_t own = block.front();
+  if (block.back() == own) return block.size();
+  return static_cast<std::size_t>(std::find_if(block.begin(), block.end(), [own](std::int64_t c) { return c != own; }) -
+                                  block.begin());
+}
+
 // The box of points `indices` (count of them).
 void bounding_box(const double* rest, const std::uint32_t* indices, std::size_t count, double* lo, double* hi) {
   for (int k = 0; k < 3; ++k) lo[k] = hi[k] = rest[3 * static_cast<std::size_t>(indices[0]) + k];
@@ -370,16 +382,9 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
       BlockProbes block;
       std::vector<float> scratch;
       for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
-        count = std::min(detail::kBlock, range.end() - first);
-        std::span<const std::int64_t> cells = std::span(order.cell).subspan(first, count);
-        if (cells.front() != cells.back()) {  // in runs of one cell (-1 last): cut where the first ends
-          const std::int64_t cell = cells.front();
-          count = static_cast<std::size_t>(
-              std::find_if(cells.begin(), cells.end(), [cell](std::int64_t c) { return c != cell; }) - cells.begin());
-          cells = cells.first(count);
-        }
+        count = block_in_cell(order.cell, first, range.end());
         prefetch.ahead(first, count, range.end());
-        block.gather_cell(*grid, settings.kernel, cells.front(), origin);
+        block.gather_cell(*grid, settings.kernel, order.cell[first], origin);
         if (scratch.size() < scratch_floats(block.frame.probes, true)) scratch.resize(scratch_floats(block.frame.probes, true));
         deform(block.frame, block.records.data(), kernel_points, indices + first, count, origin, scratch.data());
       }
@@ -414,6 +419,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   std::optional<GridProbes> grid_before = make_grid(before, n, search_), grid_after = make_grid(after, n, search_);
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
+    const bool same_grid = grid_before->grid == grid_after->grid;
     PointGridOrder order = grid_order_cache_.take();
     point_grid_order(grid_before->grid, rest, true, order);
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
@@ -426,19 +432,26 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
       BlockProbes block_before, block_after;
       std::vector<float> scratch;
       std::array<std::int64_t, detail::kBlock> cells_after{};
-      for (std::size_t first = range.begin(); first < range.end(); first += detail::kBlock) {
-        const std::size_t count = std::min(detail::kBlock, range.end() - first);
-        prefetch.ahead(first, count, range.end());
-        double lo[3], hi[3];
-        bounding_box(rest.data(), indices + first, count, lo, hi);
-        for (std::size_t l = 0; l < count; ++l) {
-          const double* x = rest.data() + 3 * static_cast<std::size_t>(indices[first + l]);
-          cells_after[l] = grid_after->grid.cell_of(Vec3(x[0], x[1], x[2]));
+      for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
+        if (same_grid) {
+          count = block_in_cell(order.cell, first, range.end());
+          prefetch.ahead(first, count, range.end());
+          block_before.gather_cell(*grid_before, settings_before.kernel, order.cell[first], origin);
+          block_after.gather_cell(*grid_after, settings_after.kernel, order.cell[first], origin);
+        } else {
+          count = std::min(detail::kBlock, range.end() - first);
+          prefetch.ahead(first, count, range.end());
+          double lo[3], hi[3];
+          bounding_box(rest.data(), indices + first, count, lo, hi);
+          for (std::size_t l = 0; l < count; ++l) {
+            const double* x = rest.data() + 3 * static_cast<std::size_t>(indices[first + l]);
+            cells_after[l] = grid_after->grid.cell_of(Vec3(x[0], x[1], x[2]));
+          }
+          std::sort(cells_after.begin(), cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
+          block_before.gather(*grid_before, settings_before.kernel, std::span(order.cell).subspan(first, count), lo, hi,
+                              origin);
+          block_after.gather(*grid_after, settings_after.kernel, std::span(cells_after).first(count), lo, hi, origin);
         }
-        std::sort(cells_after.begin(), cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
-        block_before.gather(*grid_before, settings_before.kernel, std::span(order.cell).subspan(first, count), lo, hi,
-                            origin);
-        block_after.gather(*grid_after, settings_after.kernel, std::span(cells_after).first(count), lo, hi, origin);
         const std::size_t probes = std::max(block_before.frame.probes, block_after.frame.probes);
         if (scratch.size() < scratch_floats(probes, true)) scratch.resize(scratch_floats(probes, true));
         kernel(block_before.frame, block_before.records.data(), block_after.frame, block_after.records.data(), fps,

@@ -195,6 +195,11 @@ ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
   }
 }
 
+bool ProbeGrid::operator==(const ProbeGrid& other) const {
+  return origin_ == other.origin_ && cell_size_ == other.cell_size_ && dims_ == other.dims_ &&
+         cell_start_ == other.cell_start_ && indices_ == other.indices_;
+}
+
 std::int64_t ProbeGrid::cell_of(const Vec3& x) const {
   std::array<std::uint32_t, 3> k{};
   for (std::size_t a = 0; a < 3; ++a) {

@@ -89,6 +89,9 @@ class ProbeGrid {
         cell_start_[cell], cell_start_[cell + 1] - cell_start_[cell]);
   }
   std::size_t cell_count() const { return cell_start_.size() - 1; }
+  // The same cells with the same lists (two frames whose spheres did not move): a point's
+  // cell and candidates in one are those in the other.
+  bool operator==(const ProbeGrid& other) const;
   // The ascending union of the lists of `cells` (cell_of values; -1 lists nothing): one
   // cell's own list when there is only one, else merged into `merged` (`buffer` is scratch).
   // What a block of points that may span cells needs; O(the lists' total length times the

@@ -396,27 +396,33 @@ TEST_P(SimdDeformerTest, ForcedGridAndForcedBruteForce) {
   }
 }
 
-// --velocity-from-motion with a grid for each frame (the probes move between them).
+// --velocity-from-motion with a grid for each frame: the probes move between them, their
+// spheres with them (two grids) or not (one grid, blocks inside one cell).
 TEST_P(SimdDeformerTest, GridMotionVelocity) {
-  RandomGeometry random(24);
-  DeformFrame before = lattice_lie_frame(random, kLatticeSide);
-  RandomGeometry same(24);
-  DeformFrame after = lattice_lie_frame(same, kLatticeSide);
-  for (DeformFrame* frame : {&before, &after}) {
-    frame->weights.rotation = frame->weights.stretch = frame->weights.translation = {Falloff::Curve, 2.0,
-                                                                                     Normalisation::Linear, kGridCurve};
+  for (const bool spheres_move : {true, false}) {
+    RandomGeometry random(24);
+    DeformFrame before = lattice_lie_frame(random, kLatticeSide);
+    RandomGeometry same(24);
+    DeformFrame after = lattice_lie_frame(same, kLatticeSide);
+    for (DeformFrame* frame : {&before, &after}) {
+      frame->weights.rotation = frame->weights.stretch = frame->weights.translation = {Falloff::Curve, 2.0,
+                                                                                       Normalisation::Linear, kGridCurve};
+    }
+    for (BlendProbe& p : after.probes) p.parameters.displacement += Vec3(0.01, -0.02, 0.005);
+    if (spheres_move) {
+      for (WeightProbe& p : after.weight_probes) p.centre += Vec3(0.05, 0.0, -0.03);
+    }
+    const std::size_t n = 4500;
+    const std::vector<double> rest = points_in(random, n, -1.0, kLatticeSide);
+    std::vector<double> mask(n);
+    for (double& m : mask) m = random.uniform(0.0, 1.0);
+    std::vector<double> expected(3 * n, 1.0), actual(3 * n, 1.0);
+    const double fps = 24.0;
+    add_motion_velocity(before, after, fps, rest, mask, expected);
+    simd::SimdDeformer(GetParam()).add_motion_velocity(before, after, fps, rest, mask, actual);
+    EXPECT_LT(largest_deviation(actual, expected, fps * diagonal(rest)), kTolerance)
+        << name_of(GetParam()) << (spheres_move ? ", spheres moved" : ", spheres still");
   }
-  for (BlendProbe& p : after.probes) p.parameters.displacement += Vec3(0.01, -0.02, 0.005);
-  for (WeightProbe& p : after.weight_probes) p.centre += Vec3(0.05, 0.0, -0.03);
-  const std::size_t n = 4500;
-  const std::vector<double> rest = points_in(random, n, -1.0, kLatticeSide);
-  std::vector<double> mask(n);
-  for (double& m : mask) m = random.uniform(0.0, 1.0);
-  std::vector<double> expected(3 * n, 1.0), actual(3 * n, 1.0);
-  const double fps = 24.0;
-  add_motion_velocity(before, after, fps, rest, mask, expected);
-  simd::SimdDeformer(GetParam()).add_motion_velocity(before, after, fps, rest, mask, actual);
-  EXPECT_LT(largest_deviation(actual, expected, fps * diagonal(rest)), kTolerance) << name_of(GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(SupportedIsas, SimdDeformerTest, ::testing::ValuesIn(simd::detail::supported_isas().begin(),

@@ -297,5 +297,25 @@ TEST(ProbeGrid, ManyProbesGiveShortLists) {
   EXPECT_LT(fine_total * 3, total * 2);
 }
 
+// Grids are equal where their cells and lists are: built from the same spheres, whatever the
+// strengths; not where a sphere moved, grew, or the reach factor changed.
+TEST(ProbeGrid, EqualWhereTheSpheresAreTheSame) {
+  std::mt19937 engine(31);
+  std::uniform_real_distribution<double> coordinate(-4.0, 4.0), radius(0.5, 1.5);
+  std::vector<WeightProbe> probes(200);
+  for (WeightProbe& p : probes) p = {Vec3(coordinate(engine), coordinate(engine), coordinate(engine)), radius(engine), 1.0};
+  const ProbeGrid grid(probes, 1.0);
+  std::vector<WeightProbe> stronger = probes;
+  for (WeightProbe& p : stronger) p.strength = 2.5;
+  EXPECT_TRUE(grid == ProbeGrid(stronger, 1.0));
+  std::vector<WeightProbe> moved = probes;
+  moved[17].centre.x() += 2.0;  // two cells on: other lists
+  EXPECT_FALSE(grid == ProbeGrid(moved, 1.0));
+  std::vector<WeightProbe> grown = probes;
+  grown[5].radius *= 1.5;
+  EXPECT_FALSE(grid == ProbeGrid(grown, 1.0));
+  EXPECT_FALSE(grid == ProbeGrid(probes, 1.2));
+}
+
 }  // namespace
 }  // namespace probedeform
