@@ -19,7 +19,6 @@
 // The floors are compiled for AVX-512, AVX2 and baseline (target_clones), the best one
 // chosen at load time, as the backend is; off x86-64, once, with the default flags.
 #include <algorithm>
-#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -167,8 +166,8 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
 //    [1.1, 1.4], about 8 probes reaching each point of the lattice's box (the grid), the
 //    points in random memory order;
 //  - reach/probes:10000/grid/coherent: the same points stored along a Z-order curve;
-//    both count block_reach, the probes reaching some point of a block (about 16-17), and
-//    block_candidates, the probes its cells list (about 39);
+//    both count block_reach, the probes reaching some point of a block (about 15-16), and
+//    block_candidates, the probes its cell lists (about 38);
 //  - reach/probes:{32,64,96,128}/{grid,brute}/cpu: 4x4x{2,4,6,8} lattices, the grid's threshold;
 //  - reach/velocity/probes:10000/{spheres_still,spheres_moved}/cpu: add_motion_velocity to a
 //    next frame whose probes moved a little, their spheres with them or not;
@@ -295,10 +294,10 @@ const ReachScene& coherent_lattice_scene() {
   return s;
 }
 
-// Per block of kBlock consecutive points of grid order (what the simd kernel blends at once
-// with AVX-512), exact in double: the probes reaching some point of it (the kernel's work
-// after its per-vector filter, against 8 a point), and the candidates it filters (the union
-// of its cells' lists).
+// Per block of the simd deformer's (up to kBlock consecutive points of grid order, cut where
+// a cell ends; one vector with AVX-512), exact in double: the probes reaching some point of
+// it (the kernel's work after its per-vector filter, against 8 a point), and the candidates
+// it filters (its cell's list).
 struct BlockReach {
   double reaching = 0.0;
   double candidates = 0.0;
@@ -311,8 +310,10 @@ BlockReach block_reach(const ReachScene& scene) {
   const std::size_t n = order.order.size();
   std::vector<std::uint32_t> merged, buffer;
   BlockReach sums;
-  for (std::size_t first = 0; first < n; first += simd::detail::kBlock) {
-    const std::size_t count = std::min(simd::detail::kBlock, n - first);
+  std::size_t blocks = 0;
+  for (std::size_t first = 0, count = 0; first < n; first += count, ++blocks) {
+    count = std::min(simd::detail::kBlock, n - first);
+    while (order.cell[first + count - 1] != order.cell[first]) --count;
     const auto candidates = grid.union_of_cells(std::span(order.cell).subspan(first, count), merged, buffer);
     sums.candidates += static_cast<double>(candidates.size());
     for (const std::uint32_t i : candidates) {
@@ -326,8 +327,7 @@ BlockReach block_reach(const ReachScene& scene) {
       sums.reaching += reaches ? 1.0 : 0.0;
     }
   }
-  const double blocks = std::ceil(static_cast<double>(n) / static_cast<double>(simd::detail::kBlock));
-  return {sums.reaching / blocks, sums.candidates / blocks};
+  return {sums.reaching / static_cast<double>(blocks), sums.candidates / static_cast<double>(blocks)};
 }
 
 void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), const simd::SimdDeformer* deformer) {
