@@ -25,6 +25,37 @@ namespace {
 
 constexpr std::uint32_t kOctants = 8;  // the sub-cells of a cell in its points' order
 
+// The keys of points begin .. end - 1. In half cells, h = floor(2 t) along each axis, t =
+// (x - origin) · inverse_cell_size as ProbeGrid::cell_of computes it (doubling is exact):
+// the cell's index is h / 2, cell_of's floor(t), and the octant's bit h % 2. One truncation
+// an axis, and no branch: selects that GCC vectorises (8 points at a time with AVX-512),
+// where the scalar loop took 36% of the sort. bench_simd_deform reach/grid_order/threads:1/
+// reused, best of four runs of five, the whole sort: 1M points 8.53 -> 7.03 ms, 10M 101 ->
+// 81.3 ms. (The grid's numbers are locals: read through `grid` in the loop, they would keep
+// it from vectorising.)
+PROBEDEFORM_CPU_CLONES void keys(const ProbeGrid& grid, const double* __restrict rest, std::uint32_t* __restrict key,
+                                 std::size_t begin, std::size_t end) {
+  const Vec3& origin = grid.origin();
+  const double o0 = origin.x(), o1 = origin.y(), o2 = origin.z(), scale = 2.0 * grid.inverse_cell_size();
+  const std::array<std::uint32_t, 3> dims = grid.dims();
+  const double d0 = 2.0 * dims[0], d1 = 2.0 * dims[1], d2 = 2.0 * dims[2];
+  const auto s1 = static_cast<std::int32_t>(dims[0]), s2 = static_cast<std::int32_t>(dims[0] * dims[1]);
+  // < 2^27: ProbeGrid's cells are fewer than 2^24.
+  const auto outside_key = static_cast<std::int32_t>(grid.cell_count() * kOctants);
+  for (std::size_t i = begin; i < end; ++i) {
+    const double t0 = (rest[3 * i] - o0) * scale, t1 = (rest[3 * i + 1] - o1) * scale,
+                 t2 = (rest[3 * i + 2] - o2) * scale;
+    // NaN is outside too. Truncation is floor at t >= 0; below 2^25, so an int32 holds it.
+    const bool in0 = (t0 >= 0.0) & (t0 < d0), in1 = (t1 >= 0.0) & (t1 < d1), in2 = (t2 >= 0.0) & (t2 < d2);
+    const auto h0 = static_cast<std::int32_t>(in0 ? t0 : 0.0), h1 = static_cast<std::int32_t>(in1 ? t1 : 0.0),
+               h2 = static_cast<std::int32_t>(in2 ? t2 : 0.0);
+    const std::int32_t cell = (h0 >> 1) + s1 * (h1 >> 1) + s2 * (h2 >> 1);
+    const std::int32_t octant = (h0 & 1) | (h1 & 1) << 1 | (h2 & 1) << 2;
+    key[i] = static_cast<std::uint32_t>(in0 & in1 & in2 ? cell * static_cast<std::int32_t>(kOctants) + octant
+                                                          : outside_key);
+  }
+}
+
 // The stable counting sort of the points by key, in two passes that both stream: a
 // partition of (key, index) pairs by the key's high bits into buckets, each chunk of points
 // writing its share of every bucket in index order, then a counting sort of each bucket by
@@ -108,63 +139,14 @@ PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> r
   return order;
 }
 
-namespace {
-
-// Where a point's key is: the grid in half cells (see keys()).
-struct KeyGrid {
-  double origin[3];
-  double half_cells;    // 2 · ProbeGrid::inverse_cell_size()
-  double half_dims[3];  // 2 · dims, per axis
-  std::int32_t stride_y, stride_z;  // dims[0], dims[0] · dims[1]
-  std::int32_t outside_key;
-};
-
-// The keys of points begin .. end - 1. In half cells, h = floor(2 t) along each axis, t =
-// (x - origin) · inverse_cell_size as ProbeGrid::cell_of computes it (doubling is exact):
-// the cell's index is h / 2, cell_of's floor(t), and the octant's bit h % 2. One truncation
-// an axis, and no branch: selects that GCC vectorises (8 points at a time with AVX-512),
-// where the scalar loop took 36% of the sort. bench_simd_deform reach/grid_order/threads:1/
-// reused, best of four runs of five, the whole sort: 1M points 8.53 -> 7.03 ms, 10M 101 ->
-// 81.3 ms.
-PROBEDEFORM_CPU_CLONES void keys(const KeyGrid& g, const double* __restrict rest, std::uint32_t* __restrict key,
-                        std::size_t begin, std::size_t end) {
-  const double o0 = g.origin[0], o1 = g.origin[1], o2 = g.origin[2], scale = g.half_cells;
-  const double d0 = g.half_dims[0], d1 = g.half_dims[1], d2 = g.half_dims[2];
-  const std::int32_t s1 = g.stride_y, s2 = g.stride_z, outside_key = g.outside_key;
-  for (std::size_t i = begin; i < end; ++i) {
-    const double t0 = (rest[3 * i] - o0) * scale, t1 = (rest[3 * i + 1] - o1) * scale,
-                 t2 = (rest[3 * i + 2] - o2) * scale;
-    // NaN is outside too. Truncation is floor at t >= 0; below 2^25, so an int32 holds it.
-    const bool in0 = (t0 >= 0.0) & (t0 < d0), in1 = (t1 >= 0.0) & (t1 < d1), in2 = (t2 >= 0.0) & (t2 < d2);
-    const auto h0 = static_cast<std::int32_t>(in0 ? t0 : 0.0), h1 = static_cast<std::int32_t>(in1 ? t1 : 0.0),
-               h2 = static_cast<std::int32_t>(in2 ? t2 : 0.0);
-    const std::int32_t cell = (h0 >> 1) + s1 * (h1 >> 1) + s2 * (h2 >> 1);
-    const std::int32_t octant = (h0 & 1) | (h1 & 1) << 1 | (h2 & 1) << 2;
-    key[i] = static_cast<std::uint32_t>(in0 & in1 & in2 ? cell * static_cast<std::int32_t>(kOctants) + octant
-                                                          : outside_key);
-  }
-}
-
-}  // namespace
-
 void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order) {
   constexpr std::size_t kGrain = 4096;
   const std::size_t n = rest.size() / 3;
   const std::size_t outside = grid.cell_count();  // < 2^24 (ProbeGrid's cap): keys fit 32 bits
-  const std::array<std::uint32_t, 3> dims = grid.dims();
-  KeyGrid g{};
-  g.half_cells = 2.0 * grid.inverse_cell_size();
-  for (int a = 0; a < 3; ++a) {
-    g.origin[a] = grid.origin()(a);
-    g.half_dims[a] = 2.0 * dims[static_cast<std::size_t>(a)];
-  }
-  g.stride_y = static_cast<std::int32_t>(dims[0]);
-  g.stride_z = static_cast<std::int32_t>(dims[0] * dims[1]);
-  g.outside_key = static_cast<std::int32_t>(outside * kOctants);
   HugePageVector<std::uint32_t>& key = order.keys;
   key.resize(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& range) {
-    keys(g, rest.data(), key.data(), range.begin(), range.end());
+    keys(grid, rest.data(), key.data(), range.begin(), range.end());
   });
   sort_by_key(outside, with_cells, order);
 }
