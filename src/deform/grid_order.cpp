@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <bit>
 #include <limits>
 #include <vector>
@@ -33,7 +34,9 @@ constexpr std::uint32_t kOctants = 8;  // the sub-cells of a cell in its points'
 // reused, best of four runs of five, the whole sort: 1M points 8.53 -> 7.03 ms, 10M 101 ->
 // 81.3 ms. (The grid's numbers are locals: read through `grid` in the loop, they would keep
 // it from vectorising.)
-PROBEDEFORM_CPU_CLONES void keys(const ProbeGrid& grid, const double* __restrict rest, std::uint32_t* __restrict key,
+// Returns whether any key changed from what `key` held (an OR of the differences, which
+// vectorises as the loop does).
+PROBEDEFORM_CPU_CLONES bool keys(const ProbeGrid& grid, const double* __restrict rest, std::uint32_t* __restrict key,
                                  std::size_t begin, std::size_t end) {
   const Vec3& origin = grid.origin();
   const double o0 = origin.x(), o1 = origin.y(), o2 = origin.z(), scale = 2.0 * grid.inverse_cell_size();
@@ -42,6 +45,7 @@ PROBEDEFORM_CPU_CLONES void keys(const ProbeGrid& grid, const double* __restrict
   const auto s1 = static_cast<std::int32_t>(dims[0]), s2 = static_cast<std::int32_t>(dims[0] * dims[1]);
   // < 2^27: ProbeGrid's cells are fewer than 2^24.
   const auto outside_key = static_cast<std::int32_t>(grid.cell_count() * kOctants);
+  std::uint32_t differ = 0;
   for (std::size_t i = begin; i < end; ++i) {
     const double t0 = (rest[3 * i] - o0) * scale, t1 = (rest[3 * i + 1] - o1) * scale,
                  t2 = (rest[3 * i + 2] - o2) * scale;
@@ -51,9 +55,12 @@ PROBEDEFORM_CPU_CLONES void keys(const ProbeGrid& grid, const double* __restrict
                h2 = static_cast<std::int32_t>(in2 ? t2 : 0.0);
     const std::int32_t cell = (h0 >> 1) + s1 * (h1 >> 1) + s2 * (h2 >> 1);
     const std::int32_t octant = (h0 & 1) | (h1 & 1) << 1 | (h2 & 1) << 2;
-    key[i] = static_cast<std::uint32_t>(in0 & in1 & in2 ? cell * static_cast<std::int32_t>(kOctants) + octant
-                                                          : outside_key);
+    const auto k = static_cast<std::uint32_t>(in0 & in1 & in2 ? cell * static_cast<std::int32_t>(kOctants) + octant
+                                                                : outside_key);
+    differ |= key[i] ^ k;
+    key[i] = k;
   }
+  return differ != 0;
 }
 
 // The stable counting sort of the points by key, in two passes that both stream: a
@@ -63,7 +70,9 @@ PROBEDEFORM_CPU_CLONES void keys(const ProbeGrid& grid, const double* __restrict
 // range. One pass straight into place wrote every point's index and cell at a random
 // position, and ran on one core: bench_simd_deform reach/grid_order/threads:1/
 // points:10000000/reused 141-166 ms, now 103-110 ms (at 1M, where the random writes stay in
-// the cache, 9.5 ms either way); and both passes run on every core.
+// the cache, 9.5 ms either way); and both passes run on every core. Where the partition put
+// each point, and where each position of the order came from in it, stay in `order`, for
+// grid_staging.hpp.
 void sort_by_key(std::size_t outside, bool with_cells, PointGridOrder& order) {
   // About 1024 buckets, and at most 4096 keys a bucket (so that its counts stay small
   // whatever the grid: 2^15 buckets at ProbeGrid's 2^24 cells).
@@ -99,15 +108,19 @@ void sort_by_key(std::size_t outside, bool with_cells, PointGridOrder& order) {
   bucket_start[buckets] = running;
   HugePageVector<std::uint64_t>& pairs = order.pairs;
   pairs.resize(n);
+  order.partition_of.resize(n);
   tbb::parallel_for(std::size_t{0}, chunks, [&](std::size_t c) {
     std::uint32_t* next = at.data() + c * buckets;
     for (std::size_t i = c * kChunkPoints, end = std::min(n, i + kChunkPoints); i < end; ++i) {
-      pairs[next[key[i] >> shift]++] = std::uint64_t{key[i]} << 32 | i;
+      const std::uint32_t q = next[key[i] >> shift]++;
+      pairs[q] = std::uint64_t{key[i]} << 32 | i;
+      order.partition_of[i] = q;
     }
   });
 
   // Pass 2: each bucket by the key's low bits, into its range of the order.
   order.order.resize(n);
+  order.partition_position.resize(n);
   order.cell.resize(with_cells ? n : 0);
   const std::uint32_t low_mask = (std::uint32_t{1} << shift) - 1;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, buckets, 8), [&](const tbb::blocked_range<std::size_t>& range) {
@@ -122,6 +135,7 @@ void sort_by_key(std::size_t outside, bool with_cells, PointGridOrder& order) {
         const auto k = static_cast<std::uint32_t>(pairs[p] >> 32);
         const std::uint32_t position = first + next[k & low_mask]++;
         order.order[position] = static_cast<std::uint32_t>(pairs[p]);
+        order.partition_position[position] = p;
         if (with_cells) {
           const std::uint32_t c = k / kOctants;
           order.cell[position] = c == outside ? -1 : static_cast<std::int64_t>(c);
@@ -134,32 +148,32 @@ void sort_by_key(std::size_t outside, bool with_cells, PointGridOrder& order) {
 }  // namespace
 
 PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells) {
-  PointGridOrder order;
+  PointGridOrder order;  // fresh: always sorted
   point_grid_order(grid, rest, with_cells, order);
   return order;
 }
 
-void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order) {
+bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order) {
   constexpr std::size_t kGrain = 4096;
   const std::size_t n = rest.size() / 3;
   const std::size_t outside = grid.cell_count();  // < 2^24 (ProbeGrid's cap): keys fit 32 bits
+  // The order is a function of the keys alone (and of the outside key, and of whether it
+  // has cells): where all three are as last time, it stands.
+  const bool same_result = order.order.size() == n && order.key_cells == outside &&
+                           order.keys.size() == n && (!with_cells || order.cell.size() == n);
   HugePageVector<std::uint32_t>& key = order.keys;
   key.resize(n);
+  std::atomic<bool> changed = false;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& range) {
-    keys(grid, rest.data(), key.data(), range.begin(), range.end());
+    if (keys(grid, rest.data(), key.data(), range.begin(), range.end())) changed.store(true, std::memory_order_relaxed);
   });
+  order.key_cells = outside;
+  if (same_result && !changed.load()) {
+    if (!with_cells) order.cell.clear();
+    return false;
+  }
   sort_by_key(outside, with_cells, order);
-}
-
-PointGridOrder PointGridOrderCache::take() {
-  const std::unique_lock lock(mutex_, std::try_to_lock);
-  if (!lock.owns_lock()) return {};
-  return std::move(cached_);
-}
-
-void PointGridOrderCache::give_back(PointGridOrder&& order) {
-  const std::lock_guard lock(mutex_);
-  cached_ = std::move(order);
+  return true;
 }
 
 }  // namespace probedeform

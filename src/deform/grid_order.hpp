@@ -2,14 +2,14 @@
 // Visiting points through the probe grid (weights/probe_grid.hpp), as every backend does
 // from some number of probes of bounded reach: whether a grid applies, the points in grid
 // order (consecutive points are neighbours in space, so a block of them has few candidate
-// probes), and the prefetch that grid order's jumps through memory need.
+// probes), and the prefetch that grid order's jumps through memory need (grid_staging.hpp
+// makes those jumps short).
 //
 // Only the speed depends on the order, never a result: each point's sums run over its own
 // candidates in ascending order whichever block it falls in.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <mutex>
 #include <optional>
 #include <span>
 #include <utility>
@@ -44,18 +44,26 @@ std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeS
                                         std::size_t points, std::size_t min_probes);
 
 // The points in grid order, and (if asked for) the cell (ProbeGrid::cell_of, -1 outside) at
-// each position. In huge pages, as the point arrays they index: with the scratch, 24 bytes a
-// point (240 MB at 10M), whose 4 KiB page faults were a fifth of a simd call at 10,000
-// probes while the buffers were fresh every call.
+// each position. In huge pages, as the point arrays they index: with the partition and the
+// scratch, 32 bytes a point (320 MB at 10M), whose 4 KiB page faults were a fifth of a simd
+// call at 10,000 probes while the buffers were fresh every call.
 struct PointGridOrder {
   HugePageVector<std::uint32_t> order;  // point indices
   HugePageVector<std::int64_t> cell;    // cell of point order[p], ascending (-1 last); or empty
-  // The sort's scratch (each point's key, the counts per chunk and bucket, the partitioned
-  // (key, index) pairs), kept with the result so that an order filled again
-  // (PointGridOrderCache) allocates nothing.
+  // The sort's first pass partitions the points by their keys' high bits into about 1024
+  // buckets, each chunk of 65,536 points of memory order writing its share of each bucket in
+  // index order; the second sorts each bucket in its own range of positions. Point i went
+  // to position partition_of[i] of the partition, and position p of the order holds the
+  // point at partition_position[p] of it. grid_staging.hpp moves point arrays through the
+  // partition in streams.
+  HugePageVector<std::uint32_t> partition_of;
+  HugePageVector<std::uint32_t> partition_position;
+  // The sort's scratch, kept so that an order filled again (KeptBuffers) allocates nothing:
+  // each point's key, the counts per chunk and bucket, the partitioned (key, index) pairs.
   HugePageVector<std::uint32_t> keys;
   HugePageVector<std::uint32_t> counts;
   HugePageVector<std::uint64_t> pairs;
+  std::size_t key_cells = 0;  // the grid's cell count the keys were made for (0: none yet)
 };
 
 // By cell (the points outside the grid last), within a cell by octant (a Z-order over its
@@ -65,31 +73,15 @@ struct PointGridOrder {
 // (grid_reach_factor).
 PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells = false);
 // The same into `order`, whose vectors are reused: no allocation where they are already as
-// large (the cell vector is emptied unless with_cells).
-void point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order);
-
-// One grid order's buffers, kept from one call of a deformer to the next: a frame sequence
-// sorts as many points every frame, and the kernel zeroes each fresh page on its first
-// touch. At 1M points (bench_simd_deform reach/grid_order, one thread, before the sort had
-// two passes) the sort took 9.6-9.8 ms into fresh buffers, 8.4 ms into reused ones; perf
-// of a whole simd call at 10,000 probes had 12% in clear_page_erms under point_grid_order,
-// none after. The price: the last call's buffers stay allocated between calls. Thread-safe:
-// a call that finds the buffers taken by another works with fresh ones. A copy starts empty.
-class PointGridOrderCache {
- public:
-  PointGridOrderCache() = default;
-  PointGridOrderCache(const PointGridOrderCache&) {}
-  PointGridOrderCache& operator=(const PointGridOrderCache&) { return *this; }
-
-  // The buffers given back last (empty vectors if none); fill them with point_grid_order.
-  PointGridOrder take();
-  // Keeps `order`'s buffers for the next take().
-  void give_back(PointGridOrder&& order);
-
- private:
-  std::mutex mutex_;
-  PointGridOrder cached_;
-};
+// large (the cell vector is emptied unless with_cells). Where every point's key (cell and
+// octant) is what `order` last sorted, for a grid of as many cells, the sort is skipped:
+// the order is a function of the keys, so it stands as it is (a cloud deformed frame after
+// frame by one rig's spheres, or points that moved within their octants). Returns whether
+// it sorted. The keys are computed and compared every call (one pass over the points):
+// bench_simd_deform reach/grid_order/threads:1/{reused,same_points}, one thread, two runs,
+// median of 3: sorted again 7.6-8.3 ms at 1M points, 89-100 ms at 10M; standing 0.84-0.98
+// and 11-14 ms.
+bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order);
 
 // Grid order visits memory out of order: without help a block waits on a cache miss per
 // point and array. Called while the block at positions first .. first + count - 1 computes,

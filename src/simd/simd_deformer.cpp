@@ -17,6 +17,7 @@
 #include "math/sym3_closed_form.hpp"
 #include "simd/simd_kernel.hpp"
 #include "deform/grid_order.hpp"
+#include "deform/grid_staging.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform::simd {
@@ -157,7 +158,11 @@ std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
 //    lists less the probes whose grown reach misses the block's bounding box.
 // The records are gathered into a per-task array; the kernel then drops the probes out of
 // reach of each vector of lanes (KernelFrame::reach_filter). Whether a grid applies, the
-// order and the prefetch are deform/grid_order.hpp's, as on the CPU path.
+// order and the prefetch are deform/grid_order.hpp's, as on the CPU path. The points'
+// arrays are staged in the order's partition (deform/grid_staging.hpp) around the visit:
+// bench_simd_deform reach/simd/.../probes:10000/grid/points:10000000, one thread, the order
+// kept, 930 -> 314-334 ms; at 1M points, where the arrays nearly fit the cache, 39.5 ->
+// 38.0 ms.
 
 // Below this many probes brute force (the kernel over every probe) is used. Measured
 // (bench/simd_deform reach/probes:{32,64,96,128}: jittered lattices, ~7 probes in reach,
@@ -277,6 +282,15 @@ struct BlockProbes {
   }
 };
 
+// `source` (`width` doubles a point) copied into `staged` in the layout of `order`'s
+// partition (grid_staging.hpp); the copy's data.
+double* stage(const PointGridOrder& order, std::span<const double> source, std::size_t width,
+              HugePageVector<double>& staged) {
+  staged.resize(source.size());
+  stage_points(order, source, width, staged);
+  return staged.data();
+}
+
 // How many points the block at position `first` of grid order takes: up to kBlock before
 // `end`, cut where the cell of `first` ends (`cell` is in runs of one cell, -1 last).
 std::size_t block_in_cell(std::span<const std::int64_t> cell, std::size_t first, std::size_t end) {
@@ -360,24 +374,30 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
   assert(points.mask.empty() || points.mask.size() == n);
   if (n == 0) return;
   const KernelSettings settings(frame);
-  std::vector<double*> vectors, normals;
-  for (const auto& v : points.vectors) vectors.push_back(v.data());
-  for (const auto& v : points.normals) normals.push_back(v.data());
-  const detail::KernelPoints kernel_points{points.rest.data(), points.deformed.data(),
-                                           points.mask.empty() ? nullptr : points.mask.data(),
-                                           vectors.data(), vectors.size(), normals.data(), normals.size()};
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_)) {
-    PointGridOrder order = grid_order_cache_.take();
-    point_grid_order(grid->grid, points.rest, true, order);
+    GridBuffers buffers = grid_buffers_.take();
+    const PointGridOrder& order = buffers.order;
+    point_grid_order(grid->grid, points.rest, true, buffers.order);
+    // Staged (grid_staging.hpp), each in the partition's layout: the positions (deformed in
+    // place), the vectors and the normals (changed in place), the mask.
+    std::vector<std::span<double>> in_place = points.vectors;
+    in_place.insert(in_place.end(), points.normals.begin(), points.normals.end());
+    std::vector<HugePageVector<double>>& staged = buffers.staged;
+    staged.resize(std::max(staged.size(), 2 + in_place.size()));
+    double* positions = stage(order, points.rest, 3, staged[0]);
+    std::vector<double*> staged_in_place;
+    for (std::size_t a = 0; a < in_place.size(); ++a) staged_in_place.push_back(stage(order, in_place[a], 3, staged[1 + a]));
+    const double* mask = points.mask.empty() ? nullptr : stage(order, points.mask, 1, staged[1 + in_place.size()]);
+    const detail::KernelPoints staged_points{positions, positions, mask, staged_in_place.data(), points.vectors.size(),
+                                             staged_in_place.data() + points.vectors.size(), points.normals.size()};
     const detail::DeformBlock deform = kernel_of(isa_).deform_block;
-    std::vector<const double*> prefetched = {points.rest.data(), points.deformed.data()};
-    for (double* v : vectors) prefetched.push_back(v);
-    for (double* v : normals) prefetched.push_back(v);
-    const PointPrefetch prefetch(order.order, std::move(prefetched), kernel_points.mask);
+    std::vector<const double*> prefetched = {positions};
+    prefetched.insert(prefetched.end(), staged_in_place.begin(), staged_in_place.end());
+    const PointPrefetch prefetch(order.partition_position, std::move(prefetched), mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
-      const std::uint32_t* indices = order.order.data();
-      const double* first_point = points.rest.data() + 3 * static_cast<std::size_t>(indices[range.begin()]);
+      const std::uint32_t* indices = order.partition_position.data();
+      const double* first_point = positions + 3 * static_cast<std::size_t>(indices[range.begin()]);
       const double origin[3] = {first_point[0], first_point[1], first_point[2]};
       BlockProbes block;
       std::vector<float> scratch;
@@ -386,12 +406,20 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
         prefetch.ahead(first, count, range.end());
         block.gather_cell(*grid, settings.kernel, order.cell[first], origin);
         if (scratch.size() < scratch_floats(block.frame.probes, true)) scratch.resize(scratch_floats(block.frame.probes, true));
-        deform(block.frame, block.records.data(), kernel_points, indices + first, count, origin, scratch.data());
+        deform(block.frame, block.records.data(), staged_points, indices + first, count, origin, scratch.data());
       }
     });
-    grid_order_cache_.give_back(std::move(order));
+    unstage_points(order, staged[0], 3, points.deformed);
+    for (std::size_t a = 0; a < in_place.size(); ++a) unstage_points(order, staged[1 + a], 3, in_place[a]);
+    grid_buffers_.give_back(std::move(buffers));
     return;
   }
+  std::vector<double*> vectors, normals;
+  for (const auto& v : points.vectors) vectors.push_back(v.data());
+  for (const auto& v : points.normals) normals.push_back(v.data());
+  const detail::KernelPoints kernel_points{points.rest.data(), points.deformed.data(),
+                                           points.mask.empty() ? nullptr : points.mask.data(),
+                                           vectors.data(), vectors.size(), normals.data(), normals.size()};
   const detail::DeformRange deform = kernel_of(isa_).deform;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
@@ -420,14 +448,21 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
     const bool same_grid = grid_before->grid == grid_after->grid;
-    PointGridOrder order = grid_order_cache_.take();
-    point_grid_order(grid_before->grid, rest, true, order);
+    GridBuffers buffers = grid_buffers_.take();
+    const PointGridOrder& order = buffers.order;
+    point_grid_order(grid_before->grid, rest, true, buffers.order);
+    // Staged (grid_staging.hpp): the positions, the velocities (added to in place), the mask.
+    std::vector<HugePageVector<double>>& staged = buffers.staged;
+    staged.resize(std::max<std::size_t>(staged.size(), 3));
+    const double* positions = stage(order, rest, 3, staged[0]);
+    double* velocities = stage(order, velocity, 3, staged[1]);
+    const double* staged_mask = mask.empty() ? nullptr : stage(order, mask, 1, staged[2]);
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
-    const PointPrefetch prefetch(order.order, {rest.data(), velocity.data()}, mask_data);
+    const PointPrefetch prefetch(order.partition_position, {positions, velocities}, staged_mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
-      const std::uint32_t* indices = order.order.data();
-      const double* first_point = rest.data() + 3 * static_cast<std::size_t>(indices[range.begin()]);
+      const std::uint32_t* indices = order.partition_position.data();
+      const double* first_point = positions + 3 * static_cast<std::size_t>(indices[range.begin()]);
       const double origin[3] = {first_point[0], first_point[1], first_point[2]};
       BlockProbes block_before, block_after;
       std::vector<float> scratch;
@@ -442,9 +477,9 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
           count = std::min(detail::kBlock, range.end() - first);
           prefetch.ahead(first, count, range.end());
           double lo[3], hi[3];
-          bounding_box(rest.data(), indices + first, count, lo, hi);
+          bounding_box(positions, indices + first, count, lo, hi);
           for (std::size_t l = 0; l < count; ++l) {
-            const double* x = rest.data() + 3 * static_cast<std::size_t>(indices[first + l]);
+            const double* x = positions + 3 * static_cast<std::size_t>(indices[first + l]);
             cells_after[l] = grid_after->grid.cell_of(Vec3(x[0], x[1], x[2]));
           }
           std::sort(cells_after.begin(), cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
@@ -455,10 +490,11 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
         const std::size_t probes = std::max(block_before.frame.probes, block_after.frame.probes);
         if (scratch.size() < scratch_floats(probes, true)) scratch.resize(scratch_floats(probes, true));
         kernel(block_before.frame, block_before.records.data(), block_after.frame, block_after.records.data(), fps,
-               rest.data(), mask_data, velocity.data(), indices + first, count, origin, scratch.data());
+               positions, staged_mask, velocities, indices + first, count, origin, scratch.data());
       }
     });
-    grid_order_cache_.give_back(std::move(order));
+    unstage_points(order, staged[1], 3, velocity);
+    grid_buffers_.give_back(std::move(buffers));
     return;
   }
   const detail::VelocityRange kernel = kernel_of(isa_).velocity;

@@ -23,23 +23,26 @@
 // (per chunk: the probes' records and the weights' scratch).
 //
 // With a probe grid (weights/probe_grid.hpp): where every ramp's reach is bounded (cutoff,
-// curve; not softmax, not inverse) and there are at least 48 probes, one grid per call. The
+// curve; not softmax, not inverse) and there are at least 80 probes, one grid per call. The
 // points are visited in grid order (by cell, then by octant of the cell: one counting sort,
-// O(N + cells)); chunks and blocks of 16 are consecutive runs of that order, and the kernel
-// (DeformBlock: the block's points gathered by index, the results written back to the same
-// indices, so the output's order never changes) loops over the block's candidates only,
-// their records gathered per task: a block inside one cell takes that cell's whole list
-// (gathered once for the run of blocks in the cell; the grid's pad covers float's rounding,
-// as for the GPU); a block across cells the union of their lists, less the probes whose
-// reach (grown by 1e-5 relatively, and by 1e-6 of the float coordinates) misses the block's
-// bounding box. The kernel then drops, per vector of lanes, the probes none of whose lanes
-// is within the grown reach (float |x - c|² against ProbeRecord::reach2, with
-// KernelFrame::reach_filter) and runs the weights and the sums over the rest. A probe left
-// out thus weighs exactly 0 in float at every lane, and the lists are ascending, so the
-// sums add the same nonzero terms in the same order as over every probe; but the chunks'
-// origins are points of grid order, not of memory order, so the result is not bit for bit
-// the brute force's (both within the accuracy below). --velocity-from-motion: grid order by
-// the first frame's grid, each frame's candidates from its own (both frames must qualify).
+// O(N + cells), kept from the last call where no point's key changed, deform/
+// grid_order.hpp); their arrays are first staged in the sort's partition and the results
+// copied back, in streams (deform/grid_staging.hpp), so that the visit reads and writes
+// within one bucket's stretch of memory. Chunks and blocks of 16 are consecutive runs of
+// grid order, a block never spanning two cells, and the kernel (DeformBlock: the block's
+// points gathered by their staged positions, the results written back to them) loops over
+// the block's cell's list only, its records gathered once per run of blocks in the cell
+// (the grid's pad covers float's rounding, as for the GPU). The kernel then drops, per
+// vector of lanes, the probes none of whose lanes is within the grown reach (float
+// |x - c|² against ProbeRecord::reach2, with KernelFrame::reach_filter) and runs the
+// weights and the sums over the rest. A probe left out thus weighs exactly 0 in float at
+// every lane, and the lists are ascending, so the sums add the same nonzero terms in the
+// same order as over every probe; but the chunks' origins are points of grid order, not of
+// memory order, so the result is not bit for bit the brute force's (both within the
+// accuracy below). --velocity-from-motion: grid order by the first frame's grid, each
+// frame's candidates from its own (both frames must qualify); where the spheres moved, a
+// block may span cells and takes, per frame, the union of its points' cells' lists less
+// the probes whose reach misses its bounding box.
 //
 // Accuracy: float32 relative to a local origin o, the first point of each chunk (of grid
 // order with the grid), with the probes' positions prepared in double relative to o and
@@ -52,16 +55,14 @@
 // per CPU-second), avx2 28M, baseline 9.1M; the double reference 5.2M in the same run. The
 // fixed part per point (closed forms, conversions) is ~85% of it at 8 probes; each probe adds
 // ~0.35 ns a point. Blocks of 32 (two AVX-512 vectors in flight) measured no faster.
-// Many probes (bench/simd_deform reach/...: lie, cutoff p = 2 linear, 1M points, avx512, one
-// thread, CPU-time rates, best of 5, same run): 8 probes all in reach (brute force) 89M
-// points/s; 10,000 probes in a jittered lattice, ~8 in reach, with the grid 15.8M (5.6x
-// slower) with the points in random memory order, 18.2M (4.9x) with them stored in Z-order.
-// A probe costs the kernel ~1 ns a point in cutoff (a sqrt and a division a probe and lane:
-// 32 probes brute force run at 27M), and a block of 16 points is reached by about twice the
-// probes that reach one point, so the kernel alone stays above 2x; the rest is the grid
-// order (one counting sort, its arrays' first touch included), the gathers of points by
-// index (cache misses in random order) and of records. The grid pays from about 48 probes
-// (kGridMinProbes in the .cpp).
+// Many probes (bench/simd_deform reach/...: lie, cutoff p = 2 linear, avx512, one thread,
+// CPU time, median of 3, two runs): 8 probes all in reach (brute force) 11.4-12.0 ms at 1M
+// points; 10,000 probes in a jittered lattice, ~8 in reach, with the grid, points in random
+// memory order, 38.0-38.1 ms where the cloud is the last call's (3.2-3.3x), 43.5-44.8 ms
+// where every call's points differ (the sort again); 10M points 314-334 ms (one call; 930
+// ms before the staging). A block of 16 points is reached by about twice the probes that
+// reach one point (block_reach), so the kernel alone is ~1.7x the 8-probe call; the rest is
+// the staging, the grid, the keys and the records' gathers.
 //
 // Runtime dispatch: the kernel is compiled three times, for x86-64 baseline (SSE2), AVX2 +
 // FMA and AVX-512, into separate namespaces; the best one the CPU (and its operating
@@ -72,10 +73,13 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "deform/deform_frame.hpp"
 #include "deform/grid_order.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "util/huge_page_allocator.hpp"
+#include "util/kept_buffers.hpp"
 
 namespace probedeform::simd {
 
@@ -92,7 +96,7 @@ class SimdDeformer {
   explicit SimdDeformer(Isa isa);  // precondition: isa_supported(isa)
   // How the probes near a point are found (vertex_deformer.hpp probedeform::detail::ProbeSearch; tests and
   // benchmarks): Automatic (the default) takes the grid where the reach is bounded and there
-  // are at least 48 probes, Grid wherever the reach is bounded, BruteForce never.
+  // are at least 80 probes (kGridMinProbes), Grid wherever the reach is bounded, BruteForce never.
   SimdDeformer(Isa isa, probedeform::detail::ProbeSearch search);  // precondition: isa_supported(isa)
 
   Isa isa() const { return isa_; }
@@ -111,7 +115,13 @@ class SimdDeformer {
  private:
   Isa isa_;
   probedeform::detail::ProbeSearch search_ = probedeform::detail::ProbeSearch::Automatic;
-  mutable PointGridOrderCache grid_order_cache_;  // the grid path's buffers, frame to frame
+  // The grid path's buffers, frame to frame: the points' grid order, and the arrays staged
+  // in its partition (deform/grid_staging.hpp).
+  struct GridBuffers {
+    PointGridOrder order;
+    std::vector<HugePageVector<double>> staged;
+  };
+  mutable KeptBuffers<GridBuffers> grid_buffers_;
 };
 
 // One-off calls with best_isa().

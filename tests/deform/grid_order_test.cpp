@@ -1,6 +1,7 @@
 // The points' grid order (deform/grid_order.hpp) against its definition computed point by
 // point through ProbeGrid::cell_of, and its buffers reused: an order filled again into used
-// vectors, or taken back from a PointGridOrderCache, is the order a fresh call gives.
+// vectors is the order a fresh call gives, and it is sorted again exactly where some
+// point's key changed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -116,26 +117,72 @@ TEST(PointGridOrder, RefilledBuffersGiveTheFreshOrderWithoutReallocating) {
   EXPECT_TRUE(std::equal(reused.cell.begin(), reused.cell.end(), fresh.cell.begin(), fresh.cell.end()));
 }
 
-TEST(PointGridOrderCache, GivesBackTheBuffersItWasGiven) {
-  RandomGeometry random(73);
+// The order is a function of the keys: where none changed it stands, unsorted, and equals
+// the fresh order of the points now given (here: every point moved to the centre of its
+// octant); where one did, or the grid or the count changed, it is sorted again.
+TEST(PointGridOrder, StandsWhereNoKeyChangedAndIsSortedAgainWhereOneDid) {
+  RandomGeometry random(75);
   const ProbeGrid grid = random_grid(random);
-  const std::vector<double> rest = random_points(random, 2000, 4.0);
-  PointGridOrderCache cache;
-  PointGridOrder order = cache.take();
-  EXPECT_TRUE(order.order.empty());
-  point_grid_order(grid, rest, true, order);
-  const std::uint32_t* memory = order.order.data();
-  cache.give_back(std::move(order));
+  std::vector<double> rest = random_points(random, 20'000, 4.5);
+  PointGridOrder order;
+  EXPECT_TRUE(point_grid_order(grid, rest, true, order));
+  EXPECT_FALSE(point_grid_order(grid, rest, true, order));  // the same points
+  EXPECT_EQ(as_vector(order.order), expected_order(grid, rest));
 
-  PointGridOrderCache copy = cache;  // a copy starts empty
-  EXPECT_TRUE(copy.take().order.empty());
+  std::vector<double> centred = rest;
+  for (std::size_t i = 0; i < rest.size() / 3; ++i) {
+    const Vec3 x(rest[3 * i], rest[3 * i + 1], rest[3 * i + 2]);
+    if (grid.cell_of(x) < 0) continue;
+    for (int a = 0; a < 3; ++a) {
+      const double half = std::floor(2.0 * (x(a) - grid.origin()(a)) * grid.inverse_cell_size());
+      centred[3 * i + a] = grid.origin()(a) + (half + 0.5) * 0.5 * grid.cell_size();
+    }
+  }
+  ASSERT_NE(centred, rest);
+  EXPECT_FALSE(point_grid_order(grid, centred, true, order));
+  EXPECT_EQ(as_vector(order.order), expected_order(grid, centred));
+  const PointGridOrder fresh = point_grid_order(grid, centred, true);
+  EXPECT_TRUE(std::equal(order.cell.begin(), order.cell.end(), fresh.cell.begin(), fresh.cell.end()));
 
-  PointGridOrder again = cache.take();
-  EXPECT_EQ(again.order.data(), memory);
-  EXPECT_TRUE(cache.take().order.empty());  // taken: the next caller gets fresh buffers
-  point_grid_order(grid, rest, true, again);
-  EXPECT_EQ(again.order.data(), memory);
-  EXPECT_EQ(as_vector(again.order), expected_order(grid, rest));
+  EXPECT_FALSE(point_grid_order(grid, centred, false, order));  // no cells asked for: none
+  EXPECT_TRUE(order.cell.empty());
+  EXPECT_TRUE(point_grid_order(grid, centred, true, order));  // cells again: sorted for them
+  EXPECT_TRUE(std::equal(order.cell.begin(), order.cell.end(), fresh.cell.begin(), fresh.cell.end()));
+
+  std::swap(centred[0], centred[3]);  // two points' x: at least one key changes
+  EXPECT_TRUE(point_grid_order(grid, centred, true, order));
+  EXPECT_EQ(as_vector(order.order), expected_order(grid, centred));
+  const std::vector<double> fewer(centred.begin(), centred.end() - 3);
+  EXPECT_TRUE(point_grid_order(grid, fewer, true, order));
+  EXPECT_EQ(as_vector(order.order), expected_order(grid, fewer));
+}
+
+// Keys equal under two grids of different cell counts: a grid grown by one layer of cells
+// along z gives a point of that layer the key the smaller grid gives every point outside
+// it. The order is sorted again, and the point's cell is the larger grid's.
+TEST(PointGridOrder, IsSortedAgainForAGridOfOtherCells) {
+  std::vector<WeightProbe> probes = {{Vec3(0, 0, 0), 1.0, 1.0}, {Vec3(0, 0, 2), 1.0, 1.0}};
+  const ProbeGrid small(probes, 1.0);
+  probes.push_back({Vec3(0, 0, 4), 1.0, 1.0});
+  const ProbeGrid grown(probes, 1.0);
+  ASSERT_LT((grown.origin() - small.origin()).norm(), 1e-6);  // the pad grows with the box
+  ASSERT_DOUBLE_EQ(grown.cell_size(), small.cell_size());
+  ASSERT_EQ(grown.dims()[0], small.dims()[0]);
+  ASSERT_EQ(grown.dims()[1], small.dims()[1]);
+  ASSERT_GT(grown.dims()[2], small.dims()[2]);
+  const double h = 0.25 * small.cell_size();
+  const Vec3 layer = small.origin() + Vec3(h, h, small.dims()[2] * small.cell_size() + h);
+  const Vec3 inside = small.origin() + Vec3(h, h, h);
+  ASSERT_EQ(small.cell_of(layer), -1);
+  ASSERT_EQ(grown.cell_of(layer), static_cast<std::int64_t>(small.cell_count()));  // octant 0 in both
+  ASSERT_EQ(grown.cell_of(inside), 0);
+  ASSERT_EQ(small.cell_of(inside), 0);
+  const std::vector<double> rest = {layer.x(), layer.y(), layer.z(), inside.x(), inside.y(), inside.z()};
+  PointGridOrder order;
+  point_grid_order(small, rest, true, order);
+  EXPECT_EQ(order.cell[1], -1);
+  EXPECT_TRUE(point_grid_order(grown, rest, true, order));
+  EXPECT_EQ(order.cell[1], static_cast<std::int64_t>(small.cell_count()));
 }
 
 }  // namespace

@@ -1,0 +1,58 @@
+#include "deform/grid_staging.hpp"
+
+#include <cassert>
+#include <cstdint>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace probedeform {
+
+namespace {
+
+// Point i's values to or from partition position partition_of[i]: within a stretch of
+// memory order the positions of one bucket ascend, so the staged side is about 1024
+// streams.
+template <std::size_t Width, bool ToStaged>
+void move_points(const PointGridOrder& order, const double* __restrict from, double* __restrict to) {
+  const std::uint32_t* partition_of = order.partition_of.data();
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.partition_of.size(), 16384),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const std::size_t staged = Width * std::size_t{partition_of[i]}, memory = Width * i;
+      for (std::size_t k = 0; k < Width; ++k) {
+        if constexpr (ToStaged) {
+          to[staged + k] = from[memory + k];
+        } else {
+          to[memory + k] = from[staged + k];
+        }
+      }
+    }
+  });
+}
+
+template <bool ToStaged>
+void move_points(const PointGridOrder& order, std::size_t width, const double* from, double* to) {
+  assert(width == 1 || width == 3);
+  if (width == 3) {
+    move_points<3, ToStaged>(order, from, to);
+  } else {
+    move_points<1, ToStaged>(order, from, to);
+  }
+}
+
+}  // namespace
+
+void stage_points(const PointGridOrder& order, std::span<const double> source, std::size_t width,
+                  std::span<double> staged) {
+  assert(source.size() == width * order.partition_of.size() && staged.size() == source.size());
+  move_points<true>(order, width, source.data(), staged.data());
+}
+
+void unstage_points(const PointGridOrder& order, std::span<const double> staged, std::size_t width,
+                    std::span<double> target) {
+  assert(target.size() == width * order.partition_of.size() && staged.size() == target.size());
+  move_points<false>(order, width, staged.data(), target.data());
+}
+
+}  // namespace probedeform
