@@ -26,6 +26,7 @@
 #include <span>
 #include <utility>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -40,6 +41,7 @@
 #include "simd/simd_deformer.hpp"
 #include "simd/simd_kernel.hpp"
 #include "util/cpu_clones.hpp"
+#include "util/huge_page_allocator.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform {
@@ -181,7 +183,7 @@ constexpr std::size_t kReachPoints = 1'000'000;
 
 struct ReachScene {
   DeformFrame frame;
-  std::vector<double> rest;
+  HugePageVector<double> rest;
   double in_reach = 0.0;  // probes reaching a point, on average (sampled)
 };
 
@@ -209,7 +211,7 @@ ReachScene all_in_reach_scene(int probes) {
   scene.frame = bench::make_frame(base, BlendMode::Lie);
   for (WeightProbe& p : scene.frame.weight_probes) p.radius = 12.0;  // [-2, 2]³ to [-3, 3]³: every point
   scene.frame.weights = cutoff_weights();
-  scene.rest = base.rest;
+  scene.rest.assign(base.rest.begin(), base.rest.end());
   scene.in_reach = average_in_reach(scene);
   return scene;
 }
@@ -284,7 +286,7 @@ const ReachScene& coherent_lattice_scene() {
       keyed[i] = {key, static_cast<std::uint32_t>(i)};
     }
     std::sort(keyed.begin(), keyed.end());
-    std::vector<double> sorted(scene.rest.size());
+    HugePageVector<double> sorted(scene.rest.size());
     for (std::size_t j = 0; j < n; ++j) {
       for (int a = 0; a < 3; ++a) sorted[3 * j + a] = scene.rest[3 * keyed[j].second + a];
     }
@@ -330,18 +332,38 @@ BlockReach block_reach(const ReachScene& scene) {
   return {sums.reaching / static_cast<double>(blocks), sums.candidates / static_cast<double>(blocks)};
 }
 
-void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), const simd::SimdDeformer* deformer) {
+// The scene's points in reversed memory order: the same cloud, so the same kernel work,
+// with every point's key changed, so a deformer sorts again.
+const HugePageVector<double>& reversed_rest(const ReachScene& scene) {
+  static std::map<const ReachScene*, HugePageVector<double>> reversed;  // once a scene
+  HugePageVector<double>& r = reversed[&scene];
+  if (r.empty()) {
+    const std::size_t n = scene.rest.size() / 3;
+    r.resize(scene.rest.size());
+    for (std::size_t i = 0; i < n; ++i) std::copy_n(scene.rest.data() + 3 * (n - 1 - i), 3, r.data() + 3 * i);
+  }
+  return r;
+}
+
+// Frames of one cloud (`changing` false: the grid order stands from call to call), or of a
+// cloud whose points change every frame (true: the scene's points and their reversal in
+// turn, so that every call sorts).
+void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), const simd::SimdDeformer* deformer,
+                  bool changing) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
   const ReachScene& scene = *scene_of();
-  std::vector<double> out(scene.rest.size());
+  HugePageVector<double> out(scene.rest.size());
   const PointBuffers buffers{scene.rest, out, {}, {}, {}};
+  const PointBuffers reversed{changing ? reversed_rest(scene) : scene.rest, out, {}, {}, {}};
   deformer->deform_points(scene.frame, buffers);  // warm-up: pages in the output
+  bool odd = false;
   for (auto _ : state) {
-    deformer->deform_points(scene.frame, buffers);
+    deformer->deform_points(scene.frame, odd ? reversed : buffers);
+    odd = !odd;
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kReachPoints));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(scene.rest.size() / 3));
   state.counters["in_reach"] = scene.in_reach;
   state.counters["probes"] = static_cast<double>(scene.frame.probes.size());
   if (scene.frame.probes.size() >= 10000) {
@@ -363,7 +385,7 @@ void velocity_reach(benchmark::State& state, bool spheres_move, const simd::Simd
   if (spheres_move) {
     for (WeightProbe& p : after.weight_probes) p.centre += Vec3(0.05, 0.0, -0.03);
   }
-  std::vector<double> velocity(scene.rest.size(), 0.0);
+  HugePageVector<double> velocity(scene.rest.size(), 0.0);
   for (auto _ : state) {
     deformer->add_motion_velocity(scene.frame, after, 24.0, scene.rest, {}, velocity);
     benchmark::DoNotOptimize(velocity.data());
@@ -373,20 +395,31 @@ void velocity_reach(benchmark::State& state, bool spheres_move, const simd::Simd
 }
 
 // The grid order alone (deform/grid_order.hpp) of the lattice scene's points, with cells,
-// as the simd path sorts them: into fresh buffers every call, or into the last call's
-// (what the simd and Vulkan deformers do frame after frame; the CPU one sorts afresh).
-void grid_order(benchmark::State& state, const ReachScene& (*scene_of)(), bool reused) {
+// as the simd path sorts them:
+//  - fresh: into fresh buffers every call;
+//  - reused: into the last call's buffers, the points changing every call (the scene's and
+//    their reversal in turn), so that every call sorts: the simd and Vulkan deformers on a
+//    cache whose points move (the CPU one sorts afresh);
+//  - same_points: into the last call's buffers, the same points: the keys computed and
+//    found unchanged, no sort: those deformers on one cloud, frame after frame.
+enum class OrderBuffers { Fresh, Reused, SamePoints };
+
+void grid_order(benchmark::State& state, const ReachScene& (*scene_of)(), OrderBuffers buffers) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
   const ReachScene& scene = scene_of();
   const ProbeGrid grid(scene.frame.weight_probes, reach_factor(scene.frame.weights).value());
+  const HugePageVector<double>& other = buffers == OrderBuffers::Reused ? reversed_rest(scene) : scene.rest;
   PointGridOrder kept;
+  point_grid_order(grid, other, true, kept);
+  bool odd = false;
   for (auto _ : state) {
-    if (reused) {
-      point_grid_order(grid, scene.rest, true, kept);
-      benchmark::DoNotOptimize(kept.order.data());
-    } else {
+    if (buffers == OrderBuffers::Fresh) {
       const PointGridOrder fresh = point_grid_order(grid, scene.rest, true);
       benchmark::DoNotOptimize(fresh.order.data());
+    } else {
+      point_grid_order(grid, odd ? other : scene.rest, true, kept);
+      odd = !odd;
+      benchmark::DoNotOptimize(kept.order.data());
     }
     benchmark::ClobberMemory();
   }
@@ -403,6 +436,7 @@ const ReachScene* block_reach_probes() {
 }
 const ReachScene* lattice() { return &lattice_scene(); }
 const ReachScene* coherent_lattice() { return &coherent_lattice_scene(); }
+const ReachScene* dense_lattice() { return &dense_lattice_scene(); }
 
 double largest(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
 double smallest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
@@ -428,17 +462,21 @@ void register_benchmarks() {
                                     std::pair{"/probes:96", &small_lattice<6>}, std::pair{"/probes:128", &small_lattice<8>}}) {
     for (std::size_t k = 0; k < searches.size(); ++k) {
       benchmark::RegisterBenchmark((prefix + name + (k == 0 ? "/grid" : "/brute") + "/cpu").c_str(), deform_reach,
-                                   scene, &searches[k])
+                                   scene, &searches[k], false)
           ->Unit(benchmark::kMillisecond)
           ->ComputeStatistics("max", largest)
           ->ComputeStatistics("min", smallest);
     }
   }
   for (const bool real : {true, false}) {
-    for (const auto& [name, scene] : {std::pair{"/probes:8", &few_probes}, std::pair{"/probes:16", &block_reach_probes},
-                                    std::pair{"/probes:10000/grid", &lattice},
-                                    std::pair{"/probes:10000/grid/coherent", &coherent_lattice}}) {
-      auto* b = benchmark::RegisterBenchmark((prefix + name + (real ? "/real" : "/cpu")).c_str(), deform_reach, scene, &best)
+    for (const auto& [name, scene, changing] :
+         {std::tuple{"/probes:8", &few_probes, false}, std::tuple{"/probes:16", &block_reach_probes, false},
+          std::tuple{"/probes:10000/grid", &lattice, false}, std::tuple{"/probes:10000/grid/changing", &lattice, true},
+          std::tuple{"/probes:10000/grid/coherent", &coherent_lattice, false},
+          std::tuple{"/probes:10000/grid/coherent/changing", &coherent_lattice, true},
+          std::tuple{"/probes:10000/grid/points:10000000", &dense_lattice, false}}) {
+      auto* b = benchmark::RegisterBenchmark((prefix + name + (real ? "/real" : "/cpu")).c_str(), deform_reach, scene,
+                                             &best, changing)
                     ->Unit(benchmark::kMillisecond)
                     ->ComputeStatistics("max", largest)
                     ->ComputeStatistics("min", smallest);
@@ -454,10 +492,10 @@ void register_benchmarks() {
         ->ComputeStatistics("min", smallest);
   }
   for (const auto& [points, scene] : {std::pair{"", &lattice_scene}, std::pair{"/points:10000000", &dense_lattice_scene}}) {
-    for (const bool reused : {false, true}) {
-      benchmark::RegisterBenchmark(
-          (std::string("reach/grid_order/threads:1") + points + (reused ? "/reused" : "/fresh")).c_str(), grid_order,
-          scene, reused)
+    for (const auto& [name, buffers] : {std::pair{"/fresh", OrderBuffers::Fresh}, std::pair{"/reused", OrderBuffers::Reused},
+                                        std::pair{"/same_points", OrderBuffers::SamePoints}}) {
+      benchmark::RegisterBenchmark((std::string("reach/grid_order/threads:1") + points + name).c_str(), grid_order,
+                                   scene, buffers)
           ->Unit(benchmark::kMillisecond)
           ->ComputeStatistics("max", largest)
           ->ComputeStatistics("min", smallest);
