@@ -49,6 +49,13 @@ void stage_points(const PointGridOrder& order, std::span<const double> source, s
   move_points<true>(order, width, source.data(), staged.data());
 }
 
+std::span<double> stage_points(const PointGridOrder& order, std::span<const double> source, std::size_t width,
+                               HugePageVector<double>& staged) {
+  staged.resize(source.size());
+  stage_points(order, source, width, std::span<double>(staged));
+  return staged;
+}
+
 void unstage_points(const PointGridOrder& order, std::span<const double> staged, std::size_t width,
                     std::span<double> target) {
   assert(target.size() == width * order.partition_of.size() && staged.size() == target.size());

@@ -20,12 +20,17 @@
 #include <span>
 
 #include "deform/grid_order.hpp"
+#include "util/huge_page_allocator.hpp"
 
 namespace probedeform {
 
 // staged[partition position of i] = source[i], for every point i.
 void stage_points(const PointGridOrder& order, std::span<const double> source, std::size_t width,
                   std::span<double> staged);
+// The same into `staged`, resized to fit `source` (its memory kept from call to call); the
+// staged copy.
+std::span<double> stage_points(const PointGridOrder& order, std::span<const double> source, std::size_t width,
+                               HugePageVector<double>& staged);
 // target[i] = staged[partition position of i], for every point i.
 void unstage_points(const PointGridOrder& order, std::span<const double> staged, std::size_t width,
                     std::span<double> target);

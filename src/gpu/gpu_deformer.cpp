@@ -15,6 +15,7 @@
 #include <tbb/parallel_for.h>
 
 #include "deform/grid_order.hpp"
+#include "deform/grid_staging.hpp"
 #include "gpu/compute_device.hpp"
 #include "gpu/deform_layout.hpp"
 #include "gpu/deform_pipeline.hpp"
@@ -129,6 +130,8 @@ class GpuDeformer::Impl {
   void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points);
   void finish(std::size_t index, const PointBuffers& points);
   void download_points(Slot& slot, const PointBuffers& points);
+  PointBuffers stage(const PointBuffers& points);
+  void unstage(const PointBuffers& visited, const PointBuffers& points);
   void abandon_in_flight();
 
   VulkanInstance instance_;  // first: destroyed last
@@ -144,6 +147,7 @@ class GpuDeformer::Impl {
   bool texel_records_;  // GpuOptions::texel_records
   bool grid_order_;     // GpuOptions::grid_order
   PointGridOrder grid_order_buffers_;  // filled again every call: no fresh memory a frame
+  std::vector<HugePageVector<double>> staged_arrays_;  // stage()'s, kept likewise
 };
 
 GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
@@ -258,8 +262,12 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     // the whole call 2.1x, for 7-9 ms of sorting on the host.
     const bool sorted = grid && grid_order_ && n <= std::numeric_limits<std::uint32_t>::max();
     if (sorted) point_grid_order(*grid, points.rest, false, grid_order_buffers_);
-    const std::uint32_t* order = sorted ? grid_order_buffers_.order.data() : nullptr;
     timings.weights += seconds_since(grid_start);
+    // In grid order, the chunks read and write the points' arrays staged in the sort's
+    // partition (deform/grid_staging.hpp), in place, rather than all over the caller's.
+    const PointBuffers visited = sorted ? stage(points) : PointBuffers{};
+    const PointBuffers& arrays = sorted ? visited : points;
+    const std::uint32_t* order = sorted ? grid_order_buffers_.partition_position.data() : nullptr;
     const SpecialisationKey key = pipeline_key(frame, grid ? &*grid : nullptr, !points.mask.empty(),
                                                points.vectors.size(), points.normals.size());
     const VkPipeline pipeline = n == 0 ? VK_NULL_HANDLE : pipelines_.pipeline(key);
@@ -267,14 +275,14 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
       Slot& slot = slots_[index % kSlots];
-      if (slot.in_flight) finish(index % kSlots, points);
+      if (slot.in_flight) finish(index % kSlots, arrays);
       slot.chunk = {first, std::min(chunk, n - first),
                     Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2]),
                     order};
-      prepare(slot, frame, grid_or_null, points, chunk);
-      upload_points(slot, points);
+      prepare(slot, frame, grid_or_null, arrays, chunk);
+      upload_points(slot, arrays);
       set_probes(slot, frame, grid_or_null);
-      dispatch(index % kSlots, pipeline, frame, points);
+      dispatch(index % kSlots, pipeline, frame, arrays);
       ++timings.chunks;
       if (grid) ++timings.grid_chunks;
       if (key[kSpecTexelRecords] != 0) ++timings.texel_chunks;
@@ -282,14 +290,48 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     // The chunks still in flight, oldest first.
     for (std::size_t k = 0; k < kSlots; ++k) {
       const std::size_t oldest = (index + k) % kSlots;
-      if (slots_[oldest].in_flight) finish(oldest, points);
+      if (slots_[oldest].in_flight) finish(oldest, arrays);
     }
+    if (sorted) unstage(visited, points);
   } catch (...) {
     abandon_in_flight();
     throw;
   }
   timings.points += n;
   timings.wall += seconds_since(start);
+}
+
+// The arrays of `points` copied into the grid order's partition (its deformed positions
+// written over the staged rest: download_points reads each value before it writes it).
+PointBuffers GpuDeformer::Impl::stage(const PointBuffers& points) {
+  const Clock::time_point start = Clock::now();
+  const PointGridOrder& order = grid_order_buffers_;
+  std::vector<HugePageVector<double>>& staged = staged_arrays_;
+  staged.resize(std::max(staged.size(), 2 + points.vectors.size() + points.normals.size()));
+  PointBuffers visited;
+  const std::span<double> rest = stage_points(order, points.rest, 3, staged[0]);
+  visited.rest = rest;
+  visited.deformed = rest;
+  std::size_t a = 1;
+  if (!points.mask.empty()) visited.mask = stage_points(order, points.mask, 1, staged[a++]);
+  for (const std::span<double> v : points.vectors) visited.vectors.push_back(stage_points(order, v, 3, staged[a++]));
+  for (const std::span<double> v : points.normals) visited.normals.push_back(stage_points(order, v, 3, staged[a++]));
+  timings.upload += seconds_since(start);
+  return visited;
+}
+
+// The staged results back into the caller's arrays, in memory order.
+void GpuDeformer::Impl::unstage(const PointBuffers& visited, const PointBuffers& points) {
+  const Clock::time_point start = Clock::now();
+  const PointGridOrder& order = grid_order_buffers_;
+  unstage_points(order, visited.deformed, 3, points.deformed);
+  for (std::size_t a = 0; a < points.vectors.size(); ++a) {
+    unstage_points(order, visited.vectors[a], 3, points.vectors[a]);
+  }
+  for (std::size_t a = 0; a < points.normals.size(); ++a) {
+    unstage_points(order, visited.normals[a], 3, points.normals[a]);
+  }
+  timings.download += seconds_since(start);
 }
 
 // Buffers large enough for a chunk of `chunk` points of these attributes, bound to the

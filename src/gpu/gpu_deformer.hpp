@@ -20,7 +20,10 @@
 // lavapipe about twice the points/s of storage-buffer reads. With a grid the points also go
 // up in grid order (deform/grid_order.hpp) and come back to their own places, so that the
 // lanes of a subgroup are neighbours in space: they share a cell's list, loop as often as
-// one point does, and read the same records.
+// one point does, and read the same records. The host's copies take them from, and give
+// them back to, the arrays staged in the sort's partition (deform/grid_staging.hpp), not
+// the caller's arrays in random order: lavapipe, 10M points, 10,000 probes, cutoff, 2
+// threads, copy-in 0.136-0.186 -> 0.090-0.101 s, copy-out 0.077-0.085 -> 0.054-0.066 s.
 //
 // Accuracy: float32 relative to a local origin, so the error is about 1e-7 of the chunk's
 // extent wherever the cloud lies; lie-origin, which blends about the world origin, is the

@@ -282,15 +282,6 @@ struct BlockProbes {
   }
 };
 
-// `source` (`width` doubles a point) copied into `staged` in the layout of `order`'s
-// partition (grid_staging.hpp); the copy's data.
-double* stage(const PointGridOrder& order, std::span<const double> source, std::size_t width,
-              HugePageVector<double>& staged) {
-  staged.resize(source.size());
-  stage_points(order, source, width, staged);
-  return staged.data();
-}
-
 // How many points the block at position `first` of grid order takes: up to kBlock before
 // `end`, cut where the cell of `first` ends (`cell` is in runs of one cell, -1 last).
 std::size_t block_in_cell(std::span<const std::int64_t> cell, std::size_t first, std::size_t end) {
@@ -384,10 +375,13 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
     in_place.insert(in_place.end(), points.normals.begin(), points.normals.end());
     std::vector<HugePageVector<double>>& staged = buffers.staged;
     staged.resize(std::max(staged.size(), 2 + in_place.size()));
-    double* positions = stage(order, points.rest, 3, staged[0]);
+    double* positions = stage_points(order, points.rest, 3, staged[0]).data();
     std::vector<double*> staged_in_place;
-    for (std::size_t a = 0; a < in_place.size(); ++a) staged_in_place.push_back(stage(order, in_place[a], 3, staged[1 + a]));
-    const double* mask = points.mask.empty() ? nullptr : stage(order, points.mask, 1, staged[1 + in_place.size()]);
+    for (std::size_t a = 0; a < in_place.size(); ++a) {
+      staged_in_place.push_back(stage_points(order, in_place[a], 3, staged[1 + a]).data());
+    }
+    const double* mask =
+        points.mask.empty() ? nullptr : stage_points(order, points.mask, 1, staged[1 + in_place.size()]).data();
     const detail::KernelPoints staged_points{positions, positions, mask, staged_in_place.data(), points.vectors.size(),
                                              staged_in_place.data() + points.vectors.size(), points.normals.size()};
     const detail::DeformBlock deform = kernel_of(isa_).deform_block;
@@ -454,9 +448,9 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
     // Staged (grid_staging.hpp): the positions, the velocities (added to in place), the mask.
     std::vector<HugePageVector<double>>& staged = buffers.staged;
     staged.resize(std::max<std::size_t>(staged.size(), 3));
-    const double* positions = stage(order, rest, 3, staged[0]);
-    double* velocities = stage(order, velocity, 3, staged[1]);
-    const double* staged_mask = mask.empty() ? nullptr : stage(order, mask, 1, staged[2]);
+    const double* positions = stage_points(order, rest, 3, staged[0]).data();
+    double* velocities = stage_points(order, velocity, 3, staged[1]).data();
+    const double* staged_mask = mask.empty() ? nullptr : stage_points(order, mask, 1, staged[2]).data();
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
     const PointPrefetch prefetch(order.partition_position, {positions, velocities}, staged_mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
