@@ -148,6 +148,7 @@ class GpuDeformer::Impl {
   bool grid_order_;     // GpuOptions::grid_order
   PointGridOrder grid_order_buffers_;  // filled again every call: no fresh memory a frame
   std::vector<HugePageVector<double>> staged_arrays_;  // stage()'s, kept likewise
+  KeptProbeGrid kept_grid_;  // the last call's grid, while the spheres stay
 };
 
 GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
@@ -241,8 +242,8 @@ void GpuDeformer::Impl::prepare_pipeline(const DeformFrame& frame, bool has_mask
   check_curves(frame);
   // The grid itself too, as deform_points builds it: whether its frame buffer fits the texel
   // views picks the pipeline (a few ms against the compile's 40-210).
-  const std::optional<ProbeGrid> grid = probe_grid_ ? make_probe_grid(frame) : std::nullopt;
-  (void)pipelines_.pipeline(pipeline_key(frame, grid ? &*grid : nullptr, has_mask, vectors, normals));
+  const std::shared_ptr<const ProbeGrid> grid = probe_grid_ ? make_probe_grid(frame, kept_grid_) : nullptr;
+  (void)pipelines_.pipeline(pipeline_key(frame, grid.get(), has_mask, vectors, normals));
 }
 
 void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffers& points) {
@@ -255,7 +256,7 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     check_curves(frame);
     // The probe grid, once for every chunk of this call (each gets it relative to its origin).
     const Clock::time_point grid_start = Clock::now();
-    const std::optional<ProbeGrid> grid = n == 0 || !probe_grid_ ? std::nullopt : make_probe_grid(frame);
+    const std::shared_ptr<const ProbeGrid> grid = n == 0 || !probe_grid_ ? nullptr : make_probe_grid(frame, kept_grid_);
     // The points in the grid's order, so that a subgroup's lanes share a cell and its list:
     // on lavapipe (`bench --backend vulkan --points 1000000 --probes 10000 --weights cutoff`,
     // back to back on a shared machine) dispatch 1.7-4.1M -> 4.0-8.7M points/s, 2.2-2.4x,
@@ -268,10 +269,10 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     const PointBuffers visited = sorted ? stage(points) : PointBuffers{};
     const PointBuffers& arrays = sorted ? visited : points;
     const std::uint32_t* order = sorted ? grid_order_buffers_.partition_position.data() : nullptr;
-    const SpecialisationKey key = pipeline_key(frame, grid ? &*grid : nullptr, !points.mask.empty(),
+    const SpecialisationKey key = pipeline_key(frame, grid.get(), !points.mask.empty(),
                                                points.vectors.size(), points.normals.size());
     const VkPipeline pipeline = n == 0 ? VK_NULL_HANDLE : pipelines_.pipeline(key);
-    const ProbeGrid* grid_or_null = grid ? &*grid : nullptr;
+    const ProbeGrid* grid_or_null = grid.get();
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
       Slot& slot = slots_[index % kSlots];

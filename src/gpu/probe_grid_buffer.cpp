@@ -21,9 +21,9 @@ bool takes_probe_grid(const DeformFrame& frame) {
   return frame.weight_probes.size() >= kGridMinProbes && reach_factor(frame.weights).has_value();
 }
 
-std::optional<ProbeGrid> make_probe_grid(const DeformFrame& frame) {
-  if (!takes_probe_grid(frame)) return std::nullopt;
-  return ProbeGrid(frame.weight_probes, *reach_factor(frame.weights), kShaderCellPerReach);
+std::shared_ptr<const ProbeGrid> make_probe_grid(const DeformFrame& frame, KeptProbeGrid& kept) {
+  if (!takes_probe_grid(frame)) return nullptr;
+  return kept.grid(frame.weight_probes, *reach_factor(frame.weights), kShaderCellPerReach);
 }
 
 std::size_t probe_grid_floats(const ProbeGrid& grid) {

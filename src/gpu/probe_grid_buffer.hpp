@@ -12,10 +12,12 @@
 // shader puts in a neighbouring cell still finds every probe that reaches it.
 #include <cstddef>
 #include <optional>
+#include <memory>
 #include <span>
 
 #include "deform/deform_frame.hpp"
 #include "math/types.hpp"
+#include "weights/kept_probe_grid.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform::gpu {
@@ -33,8 +35,9 @@ inline constexpr std::size_t kGridMinProbes = 33;
 // weights) and at least kGridMinProbes probes.
 bool takes_probe_grid(const DeformFrame& frame);
 
-// The grid over `frame`'s weight probes and their reach, where takes_probe_grid(frame).
-std::optional<ProbeGrid> make_probe_grid(const DeformFrame& frame);
+// The grid over `frame`'s weight probes and their reach, where takes_probe_grid(frame)
+// (else null): `kept`'s, where the spheres are the last call's.
+std::shared_ptr<const ProbeGrid> make_probe_grid(const DeformFrame& frame, KeptProbeGrid& kept);
 
 // Floats of the grid in the frame buffer: header, cell starts, indices.
 std::size_t probe_grid_floats(const ProbeGrid& grid);

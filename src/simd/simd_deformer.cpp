@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -183,7 +184,8 @@ constexpr double kFloatSlack = 1e-6;
 // One frame's grid, and what a block gathers from: the records' origin-free parts and the
 // two centres in double (made relative to each chunk's origin when gathered).
 struct GridProbes {
-  GridProbes(const DeformFrame& frame, double factor) : grid(frame.weight_probes, factor) {
+  GridProbes(const DeformFrame& frame, double factor, KeptProbeGrid& kept)
+      : kept_grid(kept.grid(frame.weight_probes, factor)), grid(*kept_grid) {
     const double zero[3] = {0.0, 0.0, 0.0};
     prepare_records(frame, zero, base);
     for (std::size_t i = 0; i < base.size(); ++i) {
@@ -200,7 +202,8 @@ struct GridProbes {
     }
   }
 
-  ProbeGrid grid;
+  std::shared_ptr<const ProbeGrid> kept_grid;
+  const ProbeGrid& grid;  // *kept_grid
   std::vector<ProbeRecord> base;
   // Per probe: the weight centre, its grown reach (1 + kReachSlack) · factor · r, the blend
   // centre, padding (one cache line per two probes).
@@ -208,10 +211,11 @@ struct GridProbes {
   double largest_reach = 0.0;
 };
 
-std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points, probedeform::detail::ProbeSearch search) {
+std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points, probedeform::detail::ProbeSearch search,
+                                    KeptProbeGrid& kept) {
   const std::optional<double> factor = grid_reach_factor(frame, search, points, kGridMinProbes);
   if (!factor) return {};
-  return std::optional<GridProbes>(std::in_place, frame, *factor);
+  return std::optional<GridProbes>(std::in_place, frame, *factor, kept);
 }
 
 // A task's gather of one block's candidates, for one frame.
@@ -365,7 +369,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
   assert(points.mask.empty() || points.mask.size() == n);
   if (n == 0) return;
   const KernelSettings settings(frame);
-  if (const std::optional<GridProbes> grid = make_grid(frame, n, search_)) {
+  if (const std::optional<GridProbes> grid = make_grid(frame, n, search_, kept_grid_)) {
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
     point_grid_order(grid->grid, points.rest, true, buffers.order);
@@ -438,10 +442,11 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   if (n == 0) return;
   const KernelSettings settings_before(before), settings_after(after);
   const double* mask_data = mask.empty() ? nullptr : mask.data();
-  std::optional<GridProbes> grid_before = make_grid(before, n, search_), grid_after = make_grid(after, n, search_);
+  std::optional<GridProbes> grid_before = make_grid(before, n, search_, kept_grid_),
+                              grid_after = make_grid(after, n, search_, kept_grid_);
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
-    const bool same_grid = grid_before->grid == grid_after->grid;
+    const bool same_grid = grid_before->kept_grid == grid_after->kept_grid || grid_before->grid == grid_after->grid;
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
     point_grid_order(grid_before->grid, rest, true, buffers.order);

@@ -80,6 +80,7 @@
 #include "deform/vertex_deformer.hpp"
 #include "util/huge_page_allocator.hpp"
 #include "util/kept_buffers.hpp"
+#include "weights/kept_probe_grid.hpp"
 
 namespace probedeform::simd {
 
@@ -122,6 +123,7 @@ class SimdDeformer {
     std::vector<HugePageVector<double>> staged;
   };
   mutable KeptBuffers<GridBuffers> grid_buffers_;
+  mutable KeptProbeGrid kept_grid_;  // the last call's grid, while the spheres stay
 };
 
 // One-off calls with best_isa().

@@ -43,8 +43,9 @@ TEST(ProbeGridBuffer, TakenForManyProbesOfBoundedReach) {
   EXPECT_TRUE(gpu::takes_probe_grid(row_of_probes(gpu::kGridMinProbes, cutoff())));
   EXPECT_FALSE(gpu::takes_probe_grid(row_of_probes(gpu::kGridMinProbes - 1, cutoff())));
   EXPECT_FALSE(gpu::takes_probe_grid(row_of_probes(1000, WeightSettings{})));  // inverse
-  EXPECT_FALSE(gpu::make_probe_grid(row_of_probes(1000, WeightSettings{})).has_value());
-  EXPECT_TRUE(gpu::make_probe_grid(row_of_probes(40, cutoff())).has_value());
+  KeptProbeGrid kept;
+  EXPECT_EQ(gpu::make_probe_grid(row_of_probes(1000, WeightSettings{}), kept), nullptr);
+  EXPECT_NE(gpu::make_probe_grid(row_of_probes(40, cutoff()), kept), nullptr);
 }
 
 // The written floats are the ProbeGrid's flat form: its origin relative to the chunk's (in

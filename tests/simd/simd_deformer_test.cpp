@@ -396,28 +396,34 @@ TEST_P(SimdDeformerTest, ForcedGridAndForcedBruteForce) {
   }
 }
 
-// One deformer, frame after frame: the grid order it keeps from the last call (sorted
-// again only where some point's key changed, deform/grid_order.hpp) gives, bit for bit,
+// One deformer, frame after frame: the grid order and the probe grid it keeps from the
+// last call (sorted again only where some point's key changed, deform/grid_order.hpp;
+// built again only where a sphere moved, weights/kept_probe_grid.hpp) give, bit for bit,
 // what a fresh deformer gives. The clouds: A, A again, A with two points swapped (their
-// keys changed), that again nudged by 1e-9, and A.
+// keys changed), that nudged by 1e-9; the rig's spheres moved for the last three calls but
+// one.
 TEST_P(SimdDeformerTest, GridFramesMatchAFreshDeformer) {
   RandomGeometry random(26);
   DeformFrame frame = lattice_lie_frame(random, kLatticeSide);
   frame.weights.rotation = frame.weights.stretch = frame.weights.translation = {Falloff::Cutoff, 2.0,
                                                                                Normalisation::Linear, {}};
+  DeformFrame moved = frame;
+  for (WeightProbe& p : moved.weight_probes) p.centre += Vec3(0.05, 0.0, -0.03);
   const std::vector<double> a = points_in(random, 6000, -1.0, kLatticeSide);
   std::vector<double> swapped = a;
   std::swap_ranges(swapped.begin(), swapped.begin() + 3, swapped.end() - 3);
   std::vector<double> nudged = swapped;
   for (double& x : nudged) x += 1e-9;
   const simd::SimdDeformer kept(GetParam());
-  const std::array<const std::vector<double>*, 5> frames = {&a, &a, &swapped, &nudged, &a};
-  for (std::size_t f = 0; f < frames.size(); ++f) {
-    const std::vector<double>& rest = *frames[f];
-    std::vector<double> expected(rest.size()), actual(rest.size());
-    simd::SimdDeformer(GetParam()).deform_points(frame, {rest, expected, {}, {}, {}});
-    kept.deform_points(frame, {rest, actual, {}, {}, {}});
-    EXPECT_EQ(actual, expected) << name_of(GetParam()) << " frame " << f;
+  const std::array<std::pair<const DeformFrame*, const std::vector<double>*>, 6> calls = {
+      std::pair{&frame, &a},           std::pair{&frame, &a},     std::pair{&frame, &swapped},
+      std::pair{&moved, &swapped},     std::pair{&moved, &nudged}, std::pair{&frame, &a}};
+  for (std::size_t f = 0; f < calls.size(); ++f) {
+    const auto& [rig, rest] = calls[f];
+    std::vector<double> expected(rest->size()), actual(rest->size());
+    simd::SimdDeformer(GetParam()).deform_points(*rig, {*rest, expected, {}, {}, {}});
+    kept.deform_points(*rig, {*rest, actual, {}, {}, {}});
+    EXPECT_EQ(actual, expected) << name_of(GetParam()) << " call " << f;
   }
 }
 
