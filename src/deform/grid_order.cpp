@@ -10,6 +10,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "deform/grid_staging.hpp"
 #include "util/cpu_clones.hpp"
 
 namespace probedeform {
@@ -153,7 +154,8 @@ PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> r
   return order;
 }
 
-bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order) {
+bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order,
+                      std::span<double> staged_rest) {
   constexpr std::size_t kGrain = 4096;
   const std::size_t n = rest.size() / 3;
   const std::size_t outside = grid.cell_count();  // < 2^24 (ProbeGrid's cap): keys fit 32 bits
@@ -164,8 +166,12 @@ bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
   HugePageVector<std::uint32_t>& key = order.keys;
   key.resize(n);
   std::atomic<bool> changed = false;
+  // Staged by the last sort's partition while the range is in the cache; wasted (but in
+  // bounds: the same count) where some key changed and it sorts again.
+  const bool stage = same_result && !staged_rest.empty();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& range) {
     if (keys(grid, rest.data(), key.data(), range.begin(), range.end())) changed.store(true, std::memory_order_relaxed);
+    if (stage) stage_point_range(order, rest, 3, staged_rest, range.begin(), range.end());
   });
   order.key_cells = outside;
   if (same_result && !changed.load()) {

@@ -10,35 +10,42 @@ namespace probedeform {
 
 namespace {
 
-// Point i's values to or from partition position partition_of[i]: within a stretch of
-// memory order the positions of one bucket ascend, so the staged side is about 1024
-// streams.
+// Point i's values to or from partition position partition_of[i], for points begin ..
+// end - 1: within a stretch of memory order the positions of one bucket ascend, so the
+// staged side is about 1024 streams.
 template <std::size_t Width, bool ToStaged>
-void move_points(const PointGridOrder& order, const double* __restrict from, double* __restrict to) {
+void move_range(const PointGridOrder& order, const double* __restrict from, double* __restrict to, std::size_t begin,
+                std::size_t end) {
   const std::uint32_t* partition_of = order.partition_of.data();
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.partition_of.size(), 16384),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const std::size_t staged = Width * std::size_t{partition_of[i]}, memory = Width * i;
-      for (std::size_t k = 0; k < Width; ++k) {
-        if constexpr (ToStaged) {
-          to[staged + k] = from[memory + k];
-        } else {
-          to[memory + k] = from[staged + k];
-        }
+  for (std::size_t i = begin; i != end; ++i) {
+    const std::size_t staged = Width * std::size_t{partition_of[i]}, memory = Width * i;
+    for (std::size_t k = 0; k < Width; ++k) {
+      if constexpr (ToStaged) {
+        to[staged + k] = from[memory + k];
+      } else {
+        to[memory + k] = from[staged + k];
       }
     }
-  });
+  }
+}
+
+template <bool ToStaged>
+void move_range(const PointGridOrder& order, std::size_t width, const double* from, double* to, std::size_t begin,
+                std::size_t end) {
+  assert(width == 1 || width == 3);
+  if (width == 3) {
+    move_range<3, ToStaged>(order, from, to, begin, end);
+  } else {
+    move_range<1, ToStaged>(order, from, to, begin, end);
+  }
 }
 
 template <bool ToStaged>
 void move_points(const PointGridOrder& order, std::size_t width, const double* from, double* to) {
-  assert(width == 1 || width == 3);
-  if (width == 3) {
-    move_points<3, ToStaged>(order, from, to);
-  } else {
-    move_points<1, ToStaged>(order, from, to);
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.partition_of.size(), 16384),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+    move_range<ToStaged>(order, width, from, to, range.begin(), range.end());
+  });
 }
 
 }  // namespace
@@ -47,6 +54,13 @@ void stage_points(const PointGridOrder& order, std::span<const double> source, s
                   std::span<double> staged) {
   assert(source.size() == width * order.partition_of.size() && staged.size() == source.size());
   move_points<true>(order, width, source.data(), staged.data());
+}
+
+void stage_point_range(const PointGridOrder& order, std::span<const double> source, std::size_t width,
+                       std::span<double> staged, std::size_t begin, std::size_t end) {
+  assert(source.size() == width * order.partition_of.size() && staged.size() == source.size());
+  assert(begin <= end && end <= order.partition_of.size());
+  move_range<true>(order, width, source.data(), staged.data(), begin, end);
 }
 
 std::span<double> stage_points(const PointGridOrder& order, std::span<const double> source, std::size_t width,

@@ -31,6 +31,10 @@ void stage_points(const PointGridOrder& order, std::span<const double> source, s
 // staged copy.
 std::span<double> stage_points(const PointGridOrder& order, std::span<const double> source, std::size_t width,
                                HugePageVector<double>& staged);
+// stage_points for points begin .. end - 1 only, on the calling thread (for a pass over the
+// points that already runs on every core).
+void stage_point_range(const PointGridOrder& order, std::span<const double> source, std::size_t width,
+                       std::span<double> staged, std::size_t begin, std::size_t end);
 // target[i] = staged[partition position of i], for every point i.
 void unstage_points(const PointGridOrder& order, std::span<const double> staged, std::size_t width,
                     std::span<double> target);

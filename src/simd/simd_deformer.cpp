@@ -372,14 +372,18 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_, kept_grid_)) {
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
-    point_grid_order(grid->grid, points.rest, true, buffers.order);
     // Staged (grid_staging.hpp), each in the partition's layout: the positions (deformed in
-    // place), the vectors and the normals (changed in place), the mask.
+    // place; during the key pass where the order stands), the vectors and the normals
+    // (changed in place), the mask.
     std::vector<std::span<double>> in_place = points.vectors;
     in_place.insert(in_place.end(), points.normals.begin(), points.normals.end());
     std::vector<HugePageVector<double>>& staged = buffers.staged;
     staged.resize(std::max(staged.size(), 2 + in_place.size()));
-    double* positions = stage_points(order, points.rest, 3, staged[0]).data();
+    staged[0].resize(points.rest.size());
+    if (point_grid_order(grid->grid, points.rest, true, buffers.order, staged[0])) {
+      stage_points(order, points.rest, 3, std::span<double>(staged[0]));
+    }
+    double* positions = staged[0].data();
     std::vector<double*> staged_in_place;
     for (std::size_t a = 0; a < in_place.size(); ++a) {
       staged_in_place.push_back(stage_points(order, in_place[a], 3, staged[1 + a]).data());
@@ -449,11 +453,15 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
     const bool same_grid = grid_before->kept_grid == grid_after->kept_grid || grid_before->grid == grid_after->grid;
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
-    point_grid_order(grid_before->grid, rest, true, buffers.order);
-    // Staged (grid_staging.hpp): the positions, the velocities (added to in place), the mask.
+    // Staged (grid_staging.hpp): the positions (during the key pass where the order
+    // stands), the velocities (added to in place), the mask.
     std::vector<HugePageVector<double>>& staged = buffers.staged;
     staged.resize(std::max<std::size_t>(staged.size(), 3));
-    const double* positions = stage_points(order, rest, 3, staged[0]).data();
+    staged[0].resize(rest.size());
+    if (point_grid_order(grid_before->grid, rest, true, buffers.order, staged[0])) {
+      stage_points(order, rest, 3, std::span<double>(staged[0]));
+    }
+    const double* positions = staged[0].data();
     double* velocities = stage_points(order, velocity, 3, staged[1]).data();
     const double* staged_mask = mask.empty() ? nullptr : stage_points(order, mask, 1, staged[2]).data();
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
