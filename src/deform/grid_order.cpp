@@ -179,6 +179,7 @@ bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
     return false;
   }
   sort_by_key(outside, with_cells, order);
+  if (!staged_rest.empty()) stage_points(order, rest, 3, staged_rest);
   return true;
 }
 

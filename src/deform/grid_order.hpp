@@ -81,9 +81,9 @@ PointGridOrder point_grid_order(const ProbeGrid& grid, std::span<const double> r
 // bench_simd_deform reach/grid_order/threads:1/{reused,same_points}, one thread, two runs,
 // median of 3: sorted again 7.6-8.3 ms at 1M points, 89-100 ms at 10M; standing 0.84-0.98
 // and 11-14 ms.
-// Given `staged_rest` (3 doubles a point), where the order stands the positions are staged
-// into it as grid_staging.hpp's stage_points would, during the key pass, while each range
-// of them is in the cache: one read of the points fewer. Where it sorted, stage them after.
+// Given `staged_rest` (3 doubles a point), the positions are staged into it as
+// grid_staging.hpp's stage_points does: where the order stands, during the key pass, while
+// each range of them is in the cache (one read of the points fewer); else after the sort.
 bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool with_cells, PointGridOrder& order,
                       std::span<double> staged_rest = {});
 

@@ -185,7 +185,7 @@ constexpr double kFloatSlack = 1e-6;
 // two centres in double (made relative to each chunk's origin when gathered).
 struct GridProbes {
   GridProbes(const DeformFrame& frame, double factor, KeptProbeGrid& kept)
-      : kept_grid(kept.grid(frame.weight_probes, factor)), grid(*kept_grid) {
+      : grid_(kept.grid(frame.weight_probes, factor)) {
     const double zero[3] = {0.0, 0.0, 0.0};
     prepare_records(frame, zero, base);
     for (std::size_t i = 0; i < base.size(); ++i) {
@@ -202,13 +202,19 @@ struct GridProbes {
     }
   }
 
-  std::shared_ptr<const ProbeGrid> kept_grid;
-  const ProbeGrid& grid;  // *kept_grid
+  const ProbeGrid& grid() const { return *grid_; }
+  // Whether the two frames' grids are the same: one object (KeptProbeGrid keeps it while
+  // the spheres stay), or equal cells and lists.
+  bool same_grid(const GridProbes& other) const { return grid_ == other.grid_ || grid() == other.grid(); }
+
   std::vector<ProbeRecord> base;
   // Per probe: the weight centre, its grown reach (1 + kReachSlack) · factor · r, the blend
   // centre, padding (one cache line per two probes).
   std::vector<std::array<double, 8>> centres;
   double largest_reach = 0.0;
+
+ private:
+  std::shared_ptr<const ProbeGrid> grid_;
 };
 
 std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points, probedeform::detail::ProbeSearch search,
@@ -229,7 +235,7 @@ struct BlockProbes {
   // as records relative to `origin`; frame.probes says how many.
   void gather(const GridProbes& probes, const KernelFrame& settings, std::span<const std::int64_t> cells,
               const double* lo, const double* hi, const double* origin) {
-    const std::span<const std::uint32_t> candidates = probes.grid.union_of_cells(cells, merged, buffer);
+    const std::span<const std::uint32_t> candidates = probes.grid().union_of_cells(cells, merged, buffer);
     if (kept.size() < candidates.size()) {
       kept.resize(candidates.size());
       records.resize(candidates.size());
@@ -263,7 +269,7 @@ struct BlockProbes {
   void gather_cell(const GridProbes& probes, const KernelFrame& settings, std::int64_t cell, const double* origin) {
     if (cell == cached_cell) return;
     const std::span<const std::uint32_t> list =
-        cell < 0 ? std::span<const std::uint32_t>() : probes.grid.cell_probes(static_cast<std::size_t>(cell));
+        cell < 0 ? std::span<const std::uint32_t>() : probes.grid().cell_probes(static_cast<std::size_t>(cell));
     if (records.size() < list.size()) records.resize(list.size());
     for (std::size_t j = 0; j < list.size(); ++j) record(probes, list[j], origin, records[j]);
     frame = settings;
@@ -380,9 +386,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
     std::vector<HugePageVector<double>>& staged = buffers.staged;
     staged.resize(std::max(staged.size(), 2 + in_place.size()));
     staged[0].resize(points.rest.size());
-    if (point_grid_order(grid->grid, points.rest, true, buffers.order, staged[0])) {
-      stage_points(order, points.rest, 3, std::span<double>(staged[0]));
-    }
+    point_grid_order(grid->grid(), points.rest, true, buffers.order, staged[0]);
     double* positions = staged[0].data();
     std::vector<double*> staged_in_place;
     for (std::size_t a = 0; a < in_place.size(); ++a) {
@@ -450,7 +454,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
                               grid_after = make_grid(after, n, search_, kept_grid_);
   if (grid_before && grid_after) {
     // Grid order by the first frame's grid; each frame's candidates from its own grid.
-    const bool same_grid = grid_before->kept_grid == grid_after->kept_grid || grid_before->grid == grid_after->grid;
+    const bool same_grid = grid_before->same_grid(*grid_after);
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
     // Staged (grid_staging.hpp): the positions (during the key pass where the order
@@ -458,9 +462,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
     std::vector<HugePageVector<double>>& staged = buffers.staged;
     staged.resize(std::max<std::size_t>(staged.size(), 3));
     staged[0].resize(rest.size());
-    if (point_grid_order(grid_before->grid, rest, true, buffers.order, staged[0])) {
-      stage_points(order, rest, 3, std::span<double>(staged[0]));
-    }
+    point_grid_order(grid_before->grid(), rest, true, buffers.order, staged[0]);
     const double* positions = staged[0].data();
     double* velocities = stage_points(order, velocity, 3, staged[1]).data();
     const double* staged_mask = mask.empty() ? nullptr : stage_points(order, mask, 1, staged[2]).data();
@@ -487,7 +489,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
           bounding_box(positions, indices + first, count, lo, hi);
           for (std::size_t l = 0; l < count; ++l) {
             const double* x = positions + 3 * static_cast<std::size_t>(indices[first + l]);
-            cells_after[l] = grid_after->grid.cell_of(Vec3(x[0], x[1], x[2]));
+            cells_after[l] = grid_after->grid().cell_of(Vec3(x[0], x[1], x[2]));
           }
           std::sort(cells_after.begin(), cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
           block_before.gather(*grid_before, settings_before.kernel, std::span(order.cell).subspan(first, count), lo, hi,

@@ -4,6 +4,7 @@
 // staging the whole; and the key pass of a standing order stages the positions alike.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -72,16 +73,19 @@ TEST(GridStaging, StagedInThePartitionAndBackBitForBit) {
   EXPECT_TRUE(same_bytes(std::vector<double>(sized.begin(), sized.end()), staged));
 }
 
-// Where the order stands, point_grid_order stages the positions on its key pass.
-TEST(GridStaging, AStandingOrderStagesThePositionsOnItsKeyPass) {
+// Given a staged array, point_grid_order stages the positions: after the sort where it
+// sorts, on its key pass where the order stands.
+TEST(GridStaging, TheOrderStagesThePositionsWhetherItSortsOrStands) {
   RandomGeometry random(82);
   const Scene scene = random_scene(random, 30'000);
   PointGridOrder order;
   std::vector<double> staged(scene.rest.size(), -7.0);
-  EXPECT_TRUE(point_grid_order(scene.grid, scene.rest, true, order, staged));  // sorted: stage after
+  EXPECT_TRUE(point_grid_order(scene.grid, scene.rest, true, order, staged));  // sorted
   std::vector<double> expected(scene.rest.size());
   stage_points(order, scene.rest, 3, expected);
-  EXPECT_FALSE(point_grid_order(scene.grid, scene.rest, true, order, staged));  // stands: staged
+  EXPECT_TRUE(same_bytes(staged, expected));
+  std::fill(staged.begin(), staged.end(), -7.0);
+  EXPECT_FALSE(point_grid_order(scene.grid, scene.rest, true, order, staged));  // stands
   EXPECT_TRUE(same_bytes(staged, expected));
 }
 
