@@ -221,6 +221,33 @@ const ReachScene& few_probes_scene() {
   return s;
 }
 
+// 8 probes turned, stretched along their own axes and moved, as probedeform bench's rig's
+// are, their spheres' edges crossing the cloud (about 4 in reach). Such a stretch leaves
+// the off-diagonal terms of Y = log S at rounding level (1e-17 down to 1e-35 here): weighted
+// and multiplied together in the kernel's exp(Ȳ) they underflow float, and every denormal
+// cost Intel cores a microcode assist until the kernel flushed them
+// (util/flush_denormals.hpp). With those terms set to exactly 0 the row ran as fast
+// unflushed (23.1-23.3 -> 16.7 ms, one thread of a Xeon).
+const ReachScene& underflow_probes_scene() {
+  static const ReachScene s = [] {
+    ReachScene scene = all_in_reach_scene(8);
+    bench::SceneRandom random(bench::kSceneSeed);
+    bench::Scene base;
+    for (const WeightProbe& w : scene.frame.weight_probes) {
+      const Vec3 c = w.centre;
+      const Mat3 pose = random.rotation(1.5) * (Vec3::Ones() + random.vector(0.3)).asDiagonal();
+      base.probes.push_back(parametrise(make_affine(Mat3::Identity(), c), make_affine(pose, c + random.vector(0.3))));
+      base.weight_probes.push_back({w.centre, 3.5, w.strength});
+    }
+    const WeightConfig weights = scene.frame.weights;
+    scene.frame = bench::make_frame(base, BlendMode::Lie);
+    scene.frame.weights = weights;
+    scene.in_reach = average_in_reach(scene);
+    return scene;
+  }();
+  return s;
+}
+
 ReachScene make_lattice_scene(int nx, int ny, int nz, std::size_t points) {
     ReachScene scene;
     bench::SceneRandom random(bench::kSceneSeed);
@@ -428,6 +455,7 @@ void grid_order(benchmark::State& state, const ReachScene& (*scene_of)(), OrderB
 }
 
 const ReachScene* few_probes() { return &few_probes_scene(); }
+const ReachScene* underflow_probes() { return &underflow_probes_scene(); }
 // As many probes as reach a 16-point block of the lattice (block_reach), every one at every
 // point: the kernel's work per vector at 10,000 probes, without the grid.
 const ReachScene* block_reach_probes() {
@@ -470,7 +498,8 @@ void register_benchmarks() {
   }
   for (const bool real : {true, false}) {
     for (const auto& [name, scene, changing] :
-         {std::tuple{"/probes:8", &few_probes, false}, std::tuple{"/probes:16", &block_reach_probes, false},
+         {std::tuple{"/probes:8", &few_probes, false}, std::tuple{"/probes:8/underflow", &underflow_probes, false},
+          std::tuple{"/probes:16", &block_reach_probes, false},
           std::tuple{"/probes:10000/grid", &lattice, false}, std::tuple{"/probes:10000/grid/changing", &lattice, true},
           std::tuple{"/probes:10000/grid/coherent", &coherent_lattice, false},
           std::tuple{"/probes:10000/grid/coherent/changing", &coherent_lattice, true},

@@ -19,6 +19,7 @@
 #include "simd/simd_kernel.hpp"
 #include "deform/grid_order.hpp"
 #include "deform/grid_staging.hpp"
+#include "util/flush_denormals.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform::simd {
@@ -402,6 +403,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
     const PointPrefetch prefetch(order.partition_position, std::move(prefetched), mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
+      const FlushDenormals flush;  // each task, on whichever thread runs it
       const std::uint32_t* indices = order.partition_position.data();
       const double* first_point = positions + 3 * static_cast<std::size_t>(indices[range.begin()]);
       const double origin[3] = {first_point[0], first_point[1], first_point[2]};
@@ -429,6 +431,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
   const detail::DeformRange deform = kernel_of(isa_).deform;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
+    const FlushDenormals flush;  // each task, on whichever thread runs it
     const double* origin = points.rest.data() + 3 * range.begin();
     std::vector<ProbeRecord> records;
     prepare_records(frame, origin, records);
@@ -470,6 +473,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
     const PointPrefetch prefetch(order.partition_position, {positions, velocities}, staged_mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
+      const FlushDenormals flush;  // each task, on whichever thread runs it
       const std::uint32_t* indices = order.partition_position.data();
       const double* first_point = positions + 3 * static_cast<std::size_t>(indices[range.begin()]);
       const double origin[3] = {first_point[0], first_point[1], first_point[2]};
@@ -509,6 +513,7 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
   const detail::VelocityRange kernel = kernel_of(isa_).velocity;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
+    const FlushDenormals flush;  // each task, on whichever thread runs it
     const double* origin = rest.data() + 3 * range.begin();
     std::vector<ProbeRecord> records_before, records_after;
     prepare_records(before, origin, records_before);

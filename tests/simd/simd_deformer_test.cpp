@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -245,6 +246,32 @@ TEST_P(SimdDeformerTest, MotionVelocity) {
 }
 
 // Other blend modes run the CPU reference itself: the same bytes.
+// Probes turned and stretched along their own axes, their spheres' edges crossing the
+// cloud: the off-diagonal terms of each Y are rounding residues (down to 1e-35), whose
+// products underflow float, and the kernel flushes those denormals
+// (util/flush_denormals.hpp). The result is still the reference's, and the caller's
+// thread gets its own floating-point behaviour back: a denormal product is still one.
+TEST_P(SimdDeformerTest, AxisStretchesWhoseResiduesUnderflowMatchTheReference) {
+  RandomGeometry random(17);
+  DeformFrame frame;
+  frame.blend = BlendMode::Lie;
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 centre(random.uniform(-2.0, 2.0), random.uniform(-2.0, 2.0), random.uniform(-2.0, 2.0));
+    const Mat3 turn = Eigen::AngleAxisd(random.uniform(-1.5, 1.5), random.unit_vector()).toRotationMatrix();
+    const Vec3 stretch(random.uniform(0.7, 1.3), random.uniform(0.7, 1.3), random.uniform(0.7, 1.3));
+    const ProbeParameters p = parametrise(make_affine(Mat3::Identity(), centre),
+                                          make_affine(turn * stretch.asDiagonal(), centre + Vec3(0.1, -0.2, 0.1)));
+    frame.probes.push_back(prepare_blend_probe(BlendMode::Lie, p, "p"));
+    frame.weight_probes.push_back({p.centre, 3.0, 1.0});
+  }
+  frame.weights.rotation = frame.weights.stretch = frame.weights.translation = {Falloff::Cutoff, 2.0,
+                                                                                 Normalisation::Linear, {}};
+  EXPECT_LT(position_deviation(frame, random_points(random, 4001)), kTolerance) << name_of(GetParam());
+
+  volatile float tiny = std::numeric_limits<float>::min(), quarter = 0.25f;
+  EXPECT_GT(tiny * quarter, 0.0f) << "the caller's thread was left flushing denormals";
+}
+
 TEST_P(SimdDeformerTest, OtherModesTakeTheReference) {
   RandomGeometry random(10);
   DeformFrame frame = random_lie_frame(random, 4);
