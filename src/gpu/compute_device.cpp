@@ -1,8 +1,10 @@
 #include "gpu/compute_device.hpp"
 
+#include <optional>
 #include <vector>
 
 #include "gpu/vulkan_error.hpp"
+#include "util/flush_denormals.hpp"
 
 namespace probedeform::gpu {
 
@@ -26,7 +28,19 @@ ComputeDevice::ComputeDevice(const DeviceCandidate& candidate)
   info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue;
+  // A CPU device (lavapipe) runs the shaders on threads that vkCreateDevice starts, and a
+  // thread starts with its creator's floating-point environment: created with denormals
+  // flushed, they run the shaders so. lavapipe (Mesa 22.3) reports no
+  // shaderDenormFlushToZeroFloat32, so a shader cannot ask for it, and its compute threads
+  // do not flush of themselves (their MXCSR, read with gdb). The blend's float math
+  // underflows as the simd kernel's does (util/flush_denormals.hpp): LP_NUM_THREADS=2
+  // probedeform bench --backend vulkan --points 1000000 --probes 8 --weights cutoff --io
+  // none --repeats 40, three alternations on a Xeon, dispatch 22.5-24.4 -> 16.7-19.6 ms (at
+  // 10,000 probes no change). A GPU's own threads are left as they were.
+  std::optional<FlushDenormals> flush;
+  if (properties_.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU) flush.emplace();
   check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
+  flush.reset();
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
 }
 

@@ -526,6 +526,33 @@ TEST_F(GpuDeformerTest, MatchesCpuWithRotationsOfSeveralTurns) {
   }
 }
 
+// Probes turned and stretched along their own axes, their spheres' edges crossing the
+// cloud: each Y's off-diagonal terms are rounding residues whose products underflow float.
+// A CPU device's shader threads flush those denormals (gpu/compute_device.cpp): the result
+// is still the CPU's, and the thread that made the device keeps its own floating-point
+// behaviour (a denormal product is still one).
+TEST_F(GpuDeformerTest, MatchesCpuWithAxisStretchesWhoseResiduesUnderflow) {
+  RandomGeometry random(303);
+  std::vector<RandomProbe> probes;
+  for (int i = 0; i < 8; ++i) {
+    RandomProbe p;
+    const Vec3 centre = random.vector(2.0);
+    const Mat3 turn = Eigen::AngleAxisd(random.uniform(-1.5, 1.5), random.unit_vector()).toRotationMatrix();
+    const Vec3 stretch(random.uniform(0.7, 1.3), random.uniform(0.7, 1.3), random.uniform(0.7, 1.3));
+    p.rest = make_affine(Mat3::Identity(), centre);
+    p.pose = make_affine(turn * stretch.asDiagonal(), centre + random.vector(0.3));
+    p.radius = 3.0;
+    probes.push_back(p);
+  }
+  const WeightSettings cutoff{Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
+  const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff));
+  const Cloud cloud{random_points(random, 20'000), {}, {}, {}};
+  expect_parity(deformer(), frame, cloud, describe(frame) + ", axis stretches");
+
+  volatile float tiny = std::numeric_limits<float>::min(), quarter = 0.25f;
+  EXPECT_GT(tiny * quarter, 0.0f) << "the calling thread was left flushing denormals";
+}
+
 // ω̄, Ȳ and t̄, c̄ each take their own ramp; the mask (clamped to [0, 1]) and an envelope
 // below 1 scale every weight: the same on both paths.
 TEST_F(GpuDeformerTest, MatchesCpuWithPerComponentWeightsMaskAndEnvelope) {
