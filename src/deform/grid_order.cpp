@@ -166,12 +166,15 @@ bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
   HugePageVector<std::uint32_t>& key = order.keys;
   key.resize(n);
   std::atomic<bool> changed = false;
-  // Staged by the last sort's partition while the range is in the cache; wasted (but in
-  // bounds: the same count) where some key changed and it sorts again.
+  // Staged by the last sort's partition while the range is in the cache, until some key is
+  // found changed: the sort then stages every point again, so staging more is waste (it
+  // was: bench_simd_deform reach/.../grid/changing had 8% of its time in this staging).
   const bool stage = same_result && !staged_rest.empty();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& range) {
     if (keys(grid, rest.data(), key.data(), range.begin(), range.end())) changed.store(true, std::memory_order_relaxed);
-    if (stage) stage_point_range(order, rest, 3, staged_rest, range.begin(), range.end());
+    if (stage && !changed.load(std::memory_order_relaxed)) {
+      stage_point_range(order, rest, 3, staged_rest, range.begin(), range.end());
+    }
   });
   order.key_cells = outside;
   if (same_result && !changed.load()) {

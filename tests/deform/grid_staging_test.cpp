@@ -74,8 +74,8 @@ TEST(GridStaging, StagedInThePartitionAndBackBitForBit) {
 }
 
 // Given a staged array, point_grid_order stages the positions: after the sort where it
-// sorts, on its key pass where the order stands.
-TEST(GridStaging, TheOrderStagesThePositionsWhetherItSortsOrStands) {
+// sorts, on its key pass where the order stands (until a changed key is found).
+TEST(GridStaging, TheOrderStagesThePositionsWhetherItSortsOrStandsOrAKeyChanges) {
   RandomGeometry random(82);
   const Scene scene = random_scene(random, 30'000);
   PointGridOrder order;
@@ -87,6 +87,18 @@ TEST(GridStaging, TheOrderStagesThePositionsWhetherItSortsOrStands) {
   std::fill(staged.begin(), staged.end(), -7.0);
   EXPECT_FALSE(point_grid_order(scene.grid, scene.rest, true, order, staged));  // stands
   EXPECT_TRUE(same_bytes(staged, expected));
+
+  // A key changed at the start, or only near the end (where the key pass may have staged
+  // many ranges by the old partition before it finds the change): sorted again, and the
+  // staged array is the new order's.
+  for (const std::size_t moved : {std::size_t{0}, scene.rest.size() / 3 - 5}) {
+    std::vector<double> rest = scene.rest;
+    std::swap_ranges(rest.begin() + 3 * moved, rest.begin() + 3 * moved + 3, rest.begin() + 3 * (moved / 2 + 7));
+    std::fill(staged.begin(), staged.end(), -7.0);
+    EXPECT_TRUE(point_grid_order(scene.grid, rest, true, order, staged)) << "point " << moved;
+    stage_points(order, rest, 3, expected);
+    EXPECT_TRUE(same_bytes(staged, expected)) << "point " << moved;
+  }
 }
 
 }  // namespace
