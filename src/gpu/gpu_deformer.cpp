@@ -98,6 +98,11 @@ struct Slot {
   VkFence fence = VK_NULL_HANDLE;
   bool in_flight = false;
   Chunk chunk;
+  // The grid whose cell starts and lists `frame` holds from float `grid_at` on (held, so
+  // that no later grid can take its address): a kept grid (weights/kept_probe_grid.hpp)
+  // then needs only its header written for the next chunk.
+  std::shared_ptr<const ProbeGrid> written_grid;
+  std::size_t grid_at = 0;
 };
 
 class GpuDeformer::Impl {
@@ -126,7 +131,7 @@ class GpuDeformer::Impl {
                                  std::size_t vectors, std::size_t normals) const;
   std::size_t frame_floats(const DeformFrame& frame, const ProbeGrid* grid) const;
   void upload_points(Slot& slot, const PointBuffers& points);
-  void set_probes(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid);
+  void set_probes(Slot& slot, const DeformFrame& frame, const std::shared_ptr<const ProbeGrid>& grid);
   void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points);
   void finish(std::size_t index, const PointBuffers& points);
   void download_points(Slot& slot, const PointBuffers& points);
@@ -282,7 +287,7 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
                     order};
       prepare(slot, frame, grid_or_null, arrays, chunk);
       upload_points(slot, arrays);
-      set_probes(slot, frame, grid_or_null);
+      set_probes(slot, frame, grid);
       dispatch(index % kSlots, pipeline, frame, arrays);
       ++timings.chunks;
       if (grid) ++timings.grid_chunks;
@@ -380,6 +385,7 @@ void GpuDeformer::Impl::set_frame_buffer(Slot& slot, std::size_t floats) {
   MappedBuffer buffer(device_, floats, HostAccess::Write, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
   destroy_frame_views(slot);  // before their buffer
   slot.frame = std::move(buffer);
+  slot.written_grid.reset();
   const std::size_t max_texels = device_.limits().maxTexelBufferElements;
   const auto make_view = [&](VkFormat format, std::size_t floats_per_texel) {
     VkBufferViewCreateInfo info{};
@@ -451,12 +457,24 @@ void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points) {
   timings.upload += seconds_since(start);
 }
 
-// The records, then the grid (if any) after the curves, both relative to the chunk's origin.
-void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid) {
+// The records, then the grid (if any) after the curves, both relative to the chunk's origin;
+// of a grid the slot's buffer holds already, only the header.
+void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame, const std::shared_ptr<const ProbeGrid>& grid) {
   const Clock::time_point start = Clock::now();
   const std::span<float> out = slot.frame.floats();
+  const std::size_t at = frame_buffer_floats(frame);
   write_frame_buffer(frame, slot.chunk.origin, out);
-  if (grid != nullptr) write_probe_grid(*grid, slot.chunk.origin, out.subspan(frame_buffer_floats(frame)));
+  if (at > slot.grid_at) slot.written_grid.reset();  // these records reach into its lists
+  if (grid != nullptr) {
+    if (slot.written_grid == grid && slot.grid_at == at) {
+      write_probe_grid_header(*grid, slot.chunk.origin, out.subspan(at));
+    } else {
+      slot.written_grid.reset();  // should the write throw, the buffer holds no grid
+      write_probe_grid(*grid, slot.chunk.origin, out.subspan(at));
+      slot.written_grid = grid;
+      slot.grid_at = at;
+    }
+  }
   timings.weights += seconds_since(start);
 }
 

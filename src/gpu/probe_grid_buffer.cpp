@@ -30,16 +30,21 @@ std::size_t probe_grid_floats(const ProbeGrid& grid) {
   return kGridCellStart + grid.cell_start().size() + grid.indices().size();
 }
 
-void write_probe_grid(const ProbeGrid& grid, const Vec3& origin, std::span<float> out) {
-  assert(out.size() >= probe_grid_floats(grid));
+void write_probe_grid_header(const ProbeGrid& grid, const Vec3& origin, std::span<float> out) {
+  assert(out.size() >= kGridCellStart);
   const Vec3 corner = grid.origin() - origin;  // in double, then float, as the points
   for (int k = 0; k < 3; ++k) out[kGridOrigin + k] = static_cast<float>(corner(k));
   out[kGridInverseCellSize] = static_cast<float>(1.0 / grid.cell_size());
   for (std::size_t k = 0; k < 3; ++k) out[kGridDims + k] = bits_of(grid.dims()[k]);
+  out[kGridIndices] = bits_of(static_cast<std::uint32_t>(kGridCellStart + grid.cell_start().size()));
+}
+
+void write_probe_grid(const ProbeGrid& grid, const Vec3& origin, std::span<float> out) {
+  assert(out.size() >= probe_grid_floats(grid));
+  write_probe_grid_header(grid, origin, out);
   const std::span<const std::uint32_t> starts = grid.cell_start();
   const std::span<const std::uint32_t> indices = grid.indices();
   const std::size_t indices_at = kGridCellStart + starts.size();
-  out[kGridIndices] = bits_of(static_cast<std::uint32_t>(indices_at));
   std::transform(starts.begin(), starts.end(), out.begin() + kGridCellStart, bits_of);
   std::transform(indices.begin(), indices.end(), out.begin() + static_cast<std::ptrdiff_t>(indices_at),
                  bits_of);

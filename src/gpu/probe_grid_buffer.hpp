@@ -45,5 +45,8 @@ std::size_t probe_grid_floats(const ProbeGrid& grid);
 // Writes `grid` for a chunk with origin `origin` into `out` (probe_grid_floats(grid) floats),
 // laid out as deform_layout.h's kGrid* say.
 void write_probe_grid(const ProbeGrid& grid, const Vec3& origin, std::span<float> out);
+// The header alone (origin, cell size, dims, where the lists start): what differs between
+// two chunks' copies of one grid, so a buffer that holds `grid` already needs only this.
+void write_probe_grid_header(const ProbeGrid& grid, const Vec3& origin, std::span<float> out);
 
 }  // namespace probedeform::gpu

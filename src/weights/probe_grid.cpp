@@ -25,7 +25,7 @@ constexpr double kCoordinatePad = 2.5e-7;
 // The cell count cap: at least kMinCellCap, kCellsPerProbe per probe, never above
 // kMaxCells (4 bytes of cell_start each: 64 MiB at most).
 constexpr double kMinCellCap = 4096.0;
-constexpr double kCellsPerProbe = 16.0;
+constexpr double kCellsPerProbe = 64.0;
 constexpr double kMaxCells = 16777216.0;  // 2^24
 
 // Cells along one axis for an extent, at least 1; in double and clamped above the cap, so

@@ -992,6 +992,46 @@ TEST_F(GpuDeformerTest, ProbeGridMatchesCpuForEveryBlendMode) {
   }
 }
 
+// Each slot keeps a grid's lists in its frame buffer from call to call (gpu_deformer.cpp,
+// Slot::written_grid) and writes them again where they would be stale: half the spheres
+// moved (another grid, other lists), or a frame without the grid wrote records reaching into them (three
+// unbounded curves of 16 points: 96 floats past where the lists began). The cloud holds a
+// point in each of the grid's first 128 cells, whose starts those records overwrite. Every
+// call agrees with the CPU.
+TEST_F(GpuDeformerTest, ProbeGridListsKeptFromCallToCallAreNeverStale) {
+  RandomGeometry random(327);
+  using enum Normalisation;
+  const auto probes = lattice_probes(random, 6, 1.0, 8.0, 0.6);
+  const DeformFrame grid_frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Linear)));
+  std::vector<RandomProbe> half_moved = probes;  // every other probe moved: other lists
+  for (std::size_t i = 0; i < half_moved.size(); i += 2) half_moved[i] = translated({half_moved[i]}, Vec3(0.4, -0.3, 0.2))[0];
+  const DeformFrame moved = make_frame(half_moved, BlendMode::Lie, one_ramp(cutoff(2.0, Linear)));
+  WeightSettings unbounded = curve(Linear);
+  unbounded.curve.clear();
+  for (int k = 0; k < 16; ++k) unbounded.curve.push_back({0.1 * k, 1.0 - 0.05 * k});  // ends at 0.25
+  const DeformFrame no_grid = make_frame(probes, BlendMode::Lie, one_ramp(unbounded));
+  ASSERT_TRUE(gpu::takes_probe_grid(grid_frame));
+  ASSERT_FALSE(gpu::takes_probe_grid(no_grid));
+
+  Cloud cloud{random_points_in(random, 3'000, 4.0), {}, {}, {}};
+  const ProbeGrid grid(grid_frame.weight_probes, reach_factor(grid_frame.weights).value(), kShaderCellPerReach);
+  for (std::uint32_t cell = 0; cell < 128; ++cell) {
+    const std::uint32_t x = cell % grid.dims()[0], y = cell / grid.dims()[0];
+    const Vec3 centre = grid.origin() + grid.cell_size() * Vec3(x + 0.5, y + 0.5, 0.5);
+    for (int k = 0; k < 3; ++k) cloud.rest.push_back(centre(k));
+  }
+  int call = 0;
+  const std::vector<const DeformFrame*> calls = {&grid_frame, &grid_frame, &moved, &grid_frame, &no_grid, &grid_frame};
+  for (const DeformFrame* frame : calls) {
+    const std::string what = describe(*frame) + ", call " + std::to_string(++call);
+    if (frame == &no_grid) {
+      expect_parity(deformer(), *frame, cloud, what);
+    } else {
+      expect_grid_parity(deformer(), *frame, cloud, what);
+    }
+  }
+}
+
 // Per-component ramps of different reach (the grid takes the largest), a mask, an envelope,
 // vectors and normals, over several chunks (each with its own origin, so its own grid
 // origin) and in one.

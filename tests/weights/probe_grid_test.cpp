@@ -243,7 +243,7 @@ TEST(ProbeGrid, HugeSpreadStaysWithinTheCap) {
   probes.push_back({Vec3(1e6, -1e6, 3e5), 1.0, 1.0});
   probes.push_back({Vec3(-1e300, 0, 0), 1.0, 1.0});
   const ProbeGrid grid(probes, 1.0);
-  EXPECT_LE(grid.cell_start().size() - 1, 4096u);
+  EXPECT_LE(grid.cell_start().size() - 1, std::max<std::size_t>(4096, 64 * probes.size()));  // the cap
   std::uniform_real_distribution<double> position(-3.0, 3.0);
   for (int k = 0; k < 200; ++k) {
     expect_conservative(grid, probes, 1.0,
@@ -285,8 +285,8 @@ TEST(ProbeGrid, ManyProbesGiveShortLists) {
   }
   EXPECT_LT(total / points, 80u);
 
-  // The shader's finer cells (half the reach radius) list fewer candidates a point: about
-  // 18 against 39 in bench_gpu_deform's scene; here well under the default's.
+  // The shader's finer cells (a quarter of the reach radius) list fewer candidates a point:
+  // about 13 against 39 here; well under the default's.
   const ProbeGrid fine(probes, 1.0, kShaderCellPerReach);
   std::size_t fine_total = 0;
   for (int k = 0; k < points; ++k) {
