@@ -23,7 +23,7 @@ bool takes_probe_grid(const DeformFrame& frame) {
 
 std::shared_ptr<const ProbeGrid> make_probe_grid(const DeformFrame& frame, KeptProbeGrid& kept) {
   if (!takes_probe_grid(frame)) return nullptr;
-  return kept.grid(frame.weight_probes, *reach_factor(frame.weights), kShaderCellPerReach);
+  return kept.grid(frame.weight_probes, *reach_factor(frame.weights), shader_cell_per_reach(frame.weight_probes.size()));
 }
 
 std::size_t probe_grid_floats(const ProbeGrid& grid) {

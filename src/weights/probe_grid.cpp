@@ -77,6 +77,12 @@ std::optional<double> reach_factor(const WeightConfig& config) {
   return largest;
 }
 
+double shader_cell_per_reach(std::size_t probes) {
+  constexpr double kFinestUpTo = 16384.0;
+  return std::clamp(kShaderCellPerReach * std::cbrt(static_cast<double>(probes) / kFinestUpTo), kShaderCellPerReach,
+                    2.0 * kShaderCellPerReach);
+}
+
 ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
                      double cell_per_reach) {
   assert(std::isfinite(reach_factor) && reach_factor >= 0.0);

@@ -54,6 +54,13 @@ std::optional<double> reach_factor(const WeightConfig& config);
 inline constexpr double kCellPerReach = 1.0;
 inline constexpr double kShaderCellPerReach = 0.25;
 
+// The shader's cell over the median reach for a rig of `probes` probes: kShaderCellPerReach
+// up to 16,384 probes, then growing as the cube root of the count, to 0.5 at 131,072 and
+// beyond, so that the lists stay near 7M entries where they would grow with the probes: at
+// 97k probes 0.25 would list 43M (a 188 MB buffer a chunk) and take 0.52 s to build, 0.5
+// lists 8.2M in 0.1 s (a Xeon core).
+double shader_cell_per_reach(std::size_t probes);
+
 // A uniform grid over the probes' spheres of reach (centre c_i, radius factor · r_i), built
 // per frame on the CPU; read by the CPU deformer and, flattened, by the shader.
 //

@@ -297,6 +297,17 @@ TEST(ProbeGrid, ManyProbesGiveShortLists) {
   EXPECT_LT(fine_total * 3, total * 2);
 }
 
+// The shader's cell: the finest up to 16,384 probes, coarser with the cube root of the
+// count beyond, twice the finest from 131,072 probes.
+TEST(ProbeGrid, ShaderCellsCoarsenOnlyForHugeRigs) {
+  EXPECT_EQ(shader_cell_per_reach(0), kShaderCellPerReach);
+  EXPECT_EQ(shader_cell_per_reach(10'648), kShaderCellPerReach);
+  EXPECT_EQ(shader_cell_per_reach(16'384), kShaderCellPerReach);
+  EXPECT_NEAR(shader_cell_per_reach(55'296), 1.5 * kShaderCellPerReach, 1e-12);  // 16,384 · 1.5³
+  EXPECT_NEAR(shader_cell_per_reach(131'072), 2.0 * kShaderCellPerReach, 1e-12);
+  EXPECT_EQ(shader_cell_per_reach(10'000'000), 2.0 * kShaderCellPerReach);
+}
+
 // Grids are equal where their cells and lists are: built from the same spheres, whatever the
 // strengths; not where a sphere moved, grew, or the reach factor changed.
 TEST(ProbeGrid, EqualWhereTheSpheresAreTheSame) {
