@@ -44,13 +44,14 @@ std::optional<double> reach_factor(const WeightConfig& config);
 // blocks and barely feel the difference. The shader visits every candidate of every point:
 // on lavapipe (bench_gpu_deform gpu/grid/, 10,648 probes) 1.0 gives 35 candidates and 1.45-
 // 1.76M points/s (lie), 0.5 gives 18.5 and 2.15-2.44M. At 0.25 (and the cap at 64 cells a
-// probe, which 0.5 needed no more than 16 of) a point of bench_math's scene has 13.2
-// candidates against 20.1 at 0.5, for 493k cells, 4.7M entries and a 43 ms build instead of
-// 64k, 0.9M and 10 ms (a Xeon core); the Vulkan backend keeps the grid while the spheres
-// stay, and its lists in each chunk's buffer (gpu/gpu_deformer.cpp). LP_NUM_THREADS=2
-// probedeform bench --backend vulkan --weights cutoff --io none at 10,000 probes, 0.5 -> 0.25:
-// 1M points, the call 125-131 -> 86-108 ms; 10M points 0.99-1.01 -> 0.80-0.82 s; 1000 probes
-// at 1M points 119 -> 74 ms, 100 probes 91 -> 83 ms.
+// probe, which 0.5 needed no more than 16 of) a point of a jittered lattice of 22³ probes
+// (probe_grid_test's ManyProbesGiveShortLists) has 13.2 candidates against 20.1 at 0.5,
+// for 493k cells, 4.7M entries and a 43 ms build instead of 64k, 0.9M and 10 ms (a Xeon
+// core); the Vulkan backend keeps the grid while the spheres stay, and its lists in each
+// chunk's buffer (gpu/gpu_deformer.cpp). LP_NUM_THREADS=2 probedeform bench --backend
+// vulkan --weights cutoff --io none at 10,000 probes, 0.5 -> 0.25: 1M points, the call
+// 125-131 -> 86-108 ms; 10M points 0.99-1.01 -> 0.80-0.82 s; 1000 probes at 1M points 119
+// -> 74 ms, 100 probes 91 -> 83 ms.
 inline constexpr double kCellPerReach = 1.0;
 inline constexpr double kShaderCellPerReach = 0.25;
 
