@@ -469,7 +469,6 @@ void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame, const s
     if (slot.written_grid == grid && slot.grid_at == at) {
       write_probe_grid_header(*grid, slot.chunk.origin, out.subspan(at));
     } else {
-      slot.written_grid.reset();  // should the write throw, the buffer holds no grid
       write_probe_grid(*grid, slot.chunk.origin, out.subspan(at));
       slot.written_grid = grid;
       slot.grid_at = at;

@@ -11,7 +11,6 @@
 // ProbeGrid grows every sphere by a pad meant for float32 cell rounding, so a point the
 // shader puts in a neighbouring cell still finds every probe that reaches it.
 #include <cstddef>
-#include <optional>
 #include <memory>
 #include <span>
 

@@ -9,7 +9,7 @@ std::shared_ptr<const ProbeGrid> KeptProbeGrid::grid(std::span<const WeightProbe
   const std::lock_guard lock(mutex_);
   const bool same = grid_ != nullptr && reach_factor == reach_factor_ && cell_per_reach == cell_per_reach_ &&
                     std::equal(probes.begin(), probes.end(), spheres_.begin(), spheres_.end(),
-                               [](const WeightProbe& p, const Sphere& s) { return p.centre == s.centre && p.radius == s.radius; });
+                               [](const WeightProbe& p, const Sphere& s) { return Sphere{p.centre, p.radius} == s; });
   if (same) return grid_;
   auto grid = std::make_shared<const ProbeGrid>(probes, reach_factor, cell_per_reach);  // may throw: keeps the old
   spheres_.resize(probes.size());
