@@ -403,16 +403,24 @@ void time_many_probes(benchmark::State& state, BlendMode mode, int probe_count,
   state.counters["listed"] = listed / static_cast<double>(sample);
 }
 
-void time_grid_build(benchmark::State& state, int probe_count) {
-  const ManyProbeScene scene = make_many_probe_scene(BlendMode::Lie, probe_count, 1);
+// `cell_per_reach`: the CPU backends' (kCellPerReach) or the shader's
+// (shader_cell_per_reach); `listed`: candidates a point, over the scene's points.
+void time_grid_build(benchmark::State& state, int probe_count, double cell_per_reach) {
+  const ManyProbeScene scene = make_many_probe_scene(BlendMode::Lie, probe_count, 2000);
   for (auto _ : state) {
-    const ProbeGrid grid(scene.frame.weight_probes, 1.0);
+    const ProbeGrid grid(scene.frame.weight_probes, 1.0, cell_per_reach);
     benchmark::DoNotOptimize(grid.indices().data());
   }
-  const ProbeGrid grid(scene.frame.weight_probes, 1.0);
+  const ProbeGrid grid(scene.frame.weight_probes, 1.0, cell_per_reach);
+  double listed = 0.0;
+  for (std::size_t i = 0; 3 * i < scene.rest.size(); ++i) {
+    const Vec3 x(scene.rest[3 * i], scene.rest[3 * i + 1], scene.rest[3 * i + 2]);
+    listed += static_cast<double>(grid.candidates(x).size());
+  }
   state.counters["cells"] = static_cast<double>(grid.cell_start().size() - 1);
   state.counters["entries"] = static_cast<double>(grid.indices().size());
   state.counters["longest"] = static_cast<double>(grid.max_cell_probes());
+  state.counters["listed"] = listed / static_cast<double>(scene.rest.size() / 3);
 }
 
 // many_probes/<mode>/<brute|grid>/probes:<M>: deform_points with the cutoff falloff, points
@@ -420,7 +428,8 @@ void time_grid_build(benchmark::State& state, int probe_count) {
 // cheap and a costlier blend); brute force visits every probe at every point, the grid only the
 // listed ones. Brute force at 10,000 probes runs on a tenth of the points (a second a pass).
 // .../points:1000000: the 8-probe and 10,000-probe rows again on 1M points.
-// many_probes/grid_build/probes:<M>: one ProbeGrid, as deform_points builds per call.
+// many_probes/grid_build/probes:<M>: one ProbeGrid, as deform_points builds per call;
+// .../grid_build/shader/probes:<M>: the Vulkan backend's, of finer cells.
 void register_many_probes() {
   for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear, BlendMode::Quat}) {
     for (const int m : {8, 1'000, 10'000, 100'000}) {
@@ -452,7 +461,11 @@ void register_many_probes() {
   }
   for (const int m : {1'000, 10'000, 100'000}) {
     benchmark::RegisterBenchmark(("many_probes/grid_build" + probes_suffix(m)).c_str(),
-                                 time_grid_build, m)
+                                 time_grid_build, m, kCellPerReach)
+        ->Unit(benchmark::kMicrosecond);
+    const double shader_cell = shader_cell_per_reach(static_cast<std::size_t>(m));
+    benchmark::RegisterBenchmark(("many_probes/grid_build/shader" + probes_suffix(m)).c_str(),
+                                 time_grid_build, m, shader_cell)
         ->Unit(benchmark::kMicrosecond);
   }
 }

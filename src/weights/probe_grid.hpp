@@ -44,22 +44,23 @@ std::optional<double> reach_factor(const WeightConfig& config);
 // blocks and barely feel the difference. The shader visits every candidate of every point:
 // on lavapipe (bench_gpu_deform gpu/grid/, 10,648 probes) 1.0 gives 35 candidates and 1.45-
 // 1.76M points/s (lie), 0.5 gives 18.5 and 2.15-2.44M. At 0.25 (and the cap at 64 cells a
-// probe, which 0.5 needed no more than 16 of) a point of a jittered lattice of 22³ probes
-// (probe_grid_test's ManyProbesGiveShortLists) has 13.2 candidates against 20.1 at 0.5,
-// for 493k cells, 4.7M entries and a 43 ms build instead of 64k, 0.9M and 10 ms (a Xeon
-// core); the Vulkan backend keeps the grid while the spheres stay, and its lists in each
-// chunk's buffer (gpu/gpu_deformer.cpp). LP_NUM_THREADS=2 probedeform bench --backend
-// vulkan --weights cutoff --io none at 10,000 probes, 0.5 -> 0.25: 1M points, the call
-// 125-131 -> 86-108 ms; 10M points 0.99-1.01 -> 0.80-0.82 s; 1000 probes at 1M points 119
-// -> 74 ms, 100 probes 91 -> 83 ms.
+// probe, which 0.5 needed no more than 16 of) a point has 13.1 candidates against 19.8 at
+// 0.5, for 474k cells, 4.4M entries and a 50-67 ms build instead of 61k, 0.84M and 6.9 ms
+// (bench_math many_probes/grid_build/shader/probes:10000, a Xeon core); the Vulkan
+// backend keeps the grid while the spheres stay, and its lists in each chunk's buffer
+// (gpu/gpu_deformer.cpp). LP_NUM_THREADS=2 probedeform bench --backend vulkan --weights
+// cutoff --io none at 10,000 probes, 0.5 -> 0.25: 1M points, the call 125-131 -> 86-108
+// ms; 10M points 0.99-1.01 -> 0.80-0.82 s; 1000 probes at 1M points 119 -> 74 ms, 100
+// probes 91 -> 83 ms.
 inline constexpr double kCellPerReach = 1.0;
 inline constexpr double kShaderCellPerReach = 0.25;
 
 // The shader's cell over the median reach for a rig of `probes` probes: kShaderCellPerReach
 // up to 16,384 probes, then growing as the cube root of the count, to 0.5 at 131,072 and
-// beyond, so that the lists stay near 7M entries where they would grow with the probes: at
-// 97k probes 0.25 would list 43M (a 188 MB buffer a chunk) and take 0.52 s to build, 0.5
-// lists 8.2M in 0.1 s (a Xeon core).
+// beyond, so that up to there the lists grow far slower than the probes: at 100,000 probes
+// (.../grid_build/shader/probes:100000) 0.25 would list 44M (a 180 MB buffer a chunk) and
+// take 0.65 s to build; 0.5 lists 8.4M in 0.15 s, this rule's 0.46 lists 10.3M (18.6
+// candidates a point against 20.0) in 0.13-0.14 s.
 double shader_cell_per_reach(std::size_t probes);
 
 // A uniform grid over the probes' spheres of reach (centre c_i, radius factor · r_i), built
