@@ -42,7 +42,11 @@
 //                                          (GpuOptions::texel_records = false);
 //   gpu/grid/<mode>/probes:10648/points:1000000/memory_order  the points sent in memory
 //                                          order, not grid order (GpuOptions::grid_order
-//                                          = false).
+//                                          = false);
+//   gpu/grid/<mode>/probes:8/points:1000000/looped  the 8 probes visited in the shader's loop,
+//                                          read as texels as the grid's candidates are, not
+//                                          as straight-line code (GpuOptions::straight_line
+//                                          = false): what any loop costs, grid or not.
 // Counters: dispatch_points_per_second, points_per_cpu_second (the process's CPU time, the
 // steadier figure on a shared machine), weights_seconds (host: records and grid per
 // iteration), texel_chunks (chunks whose grid was read as texels), in_reach and candidates
@@ -345,12 +349,13 @@ std::pair<double, double> reach_statistics(const DeformFrame& frame) {
 
 // Which deformer a grid row runs on: the default one (device()), or one with an option
 // turned off: every probe visited (GpuOptions::probe_grid), the grid read from the storage
-// buffer (texel_records), the points in memory order (grid_order).
-enum class GridDevice { Default, Brute, Storage, MemoryOrder };
+// buffer (texel_records), the points in memory order (grid_order), a small rig in the loop
+// (straight_line).
+enum class GridDevice { Default, Brute, Storage, MemoryOrder, Looped };
 
-// The three variants' deformers, made on first use; reset in main().
-std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 3>& variant_device_holders() {
-  static std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 3> devices;
+// The four variants' deformers, made on first use; reset in main().
+std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 4>& variant_device_holders() {
+  static std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 4> devices;
   return devices;
 }
 
@@ -362,6 +367,7 @@ gpu::Result<gpu::GpuDeformer>& grid_device(GridDevice which) {
     options.probe_grid = which != GridDevice::Brute;
     options.texel_records = which != GridDevice::Storage;
     options.grid_order = which != GridDevice::MemoryOrder;
+    options.straight_line = which != GridDevice::Looped;
     holder.emplace(gpu::GpuDeformer::create(options));
   }
   return *holder;
@@ -442,6 +448,8 @@ void register_grid_benchmarks() {
     const std::string million = lattice_probes_label() + "/points:" + std::to_string(kGridRowPoints[0]);
     add(million + "/storage", true, GridDevice::Storage, kGridRowPoints[0]);
     add(million + "/memory_order", true, GridDevice::MemoryOrder, kGridRowPoints[0]);
+    add("probes:8/points:" + std::to_string(kGridRowPoints[0]) + "/looped", false, GridDevice::Looped,
+        kGridRowPoints[0]);
     add(lattice_probes_label() + "/brute", true, GridDevice::Brute, kBrutePoints);
   }
 }
@@ -469,6 +477,16 @@ void print_grid_summary() {
     if (brute && grid) {
       std::fprintf(stderr, "  %-8s every probe visited: %7.4fM/s dispatch; the grid %6.0fx that\n",
                    std::string(blend_mode_name(mode)).c_str(), *brute / 1e6, *grid / *brute);
+    }
+    // The loop's own cost: llvmpipe reads every record in a loop lane by lane (or, as texels,
+    // by gathers), which straight-line code reads once for all lanes.
+    const std::string few_row = grid_row_name(mode, "probes:8/points:1000000");
+    const auto straight = best_rate(few_row + " dispatch"), looped = best_rate(few_row + "/looped dispatch");
+    if (straight && looped && grid) {
+      std::fprintf(stderr, "  %-8s 8 probes in the loop %7.2fM/s dispatch, %5.2fx the straight-line passes' time; "
+                   "the grid's %s %5.2fx the loop's rate\n",
+                   std::string(blend_mode_name(mode)).c_str(), *looped / 1e6, *straight / *looped,
+                   lattice_probes_label().c_str(), *grid / *looped);
     }
     const std::string grid_row = grid_row_name(mode, lattice_probes_label() + "/points:1000000");
     const auto texels = best_rate(grid_row + " cpu"), storage = best_rate(grid_row + "/storage cpu");

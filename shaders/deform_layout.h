@@ -91,7 +91,8 @@ PROBEDEFORM_CONSTANT uint kSpecProbeGrid = 14u;
 //   gpu/grid/*/probes:10648 against its /storage row, 7.6 of 35 candidates in reach, 2
 //   threads): 2-3.5x the points/s (deform_points.comp, record_float). The host sets it with
 //   kSpecProbeGrid where the frame buffer fits maxTexelBufferElements as R32UI texels (Vulkan
-//   guarantees only 65536; lavapipe has 128M).
+//   guarantees only 65536; lavapipe has 128M), and for any loop when measuring one
+//   (GpuOptions::straight_line).
 PROBEDEFORM_CONSTANT uint kSpecTexelRecords = 15u;
 PROBEDEFORM_CONSTANT uint kRuntimeCount = 0xffffffffu;
 PROBEDEFORM_CONSTANT uint kMaxUnrolledProbes = 32u;

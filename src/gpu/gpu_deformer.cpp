@@ -151,6 +151,7 @@ class GpuDeformer::Impl {
   bool probe_grid_;     // GpuOptions::probe_grid
   bool texel_records_;  // GpuOptions::texel_records
   bool grid_order_;     // GpuOptions::grid_order
+  bool straight_line_;  // GpuOptions::straight_line
   PointGridOrder grid_order_buffers_;  // filled again every call: no fresh memory a frame
   std::vector<HugePageVector<double>> staged_arrays_;  // stage()'s, kept likewise
   KeptProbeGrid kept_grid_;  // the last call's grid, while the spheres stay
@@ -158,7 +159,8 @@ class GpuDeformer::Impl {
 
 GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
     : instance_(std::move(instance)), device_(candidate), pipelines_(device_), probe_grid_(options.probe_grid),
-      texel_records_(options.texel_records), grid_order_(options.grid_order) {
+      texel_records_(options.texel_records), grid_order_(options.grid_order),
+      straight_line_(options.straight_line) {
   const std::size_t chunk_points = options.chunk_points;
   const VkPhysicalDeviceLimits& limits = device_.limits();
   // A chunk's positions fit one binding, and its workgroups one dispatch.
@@ -416,14 +418,16 @@ std::size_t GpuDeformer::Impl::frame_floats(const DeformFrame& frame, const Prob
   return frame_buffer_floats(frame) + (grid != nullptr ? probe_grid_floats(*grid) : 0);
 }
 
-// The pipeline of `frame` with `grid` (or none): the grid's loop reads through the texel
-// views where the frame buffer fits them.
+// The pipeline of `frame` with `grid` (or none): the grid's loop (or, without straight_line_,
+// any loop) reads through the texel views where the frame buffer fits them.
 SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, const ProbeGrid* grid,
                                                   bool has_mask, std::size_t vectors,
                                                   std::size_t normals) const {
+  const bool loop_reads_texels = (grid != nullptr || !straight_line_) && texel_records_ &&
+                                 texel_records_fit(frame_floats(frame, grid));
   return specialisation_key(frame, has_mask, static_cast<std::uint32_t>(vectors),
                             static_cast<std::uint32_t>(normals), workgroup_size_, grid != nullptr,
-                            grid != nullptr && texel_records_ && texel_records_fit(frame_floats(frame, grid)));
+                            loop_reads_texels, straight_line_);
 }
 
 // Whether the views reach every float of a frame buffer of `frame_floats` floats: its R32UI

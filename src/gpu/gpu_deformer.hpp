@@ -50,6 +50,11 @@ struct GpuOptions {
                                       // texel views (for measuring them; same result to the bit)
   bool grid_order = true;             // false: with a grid, the points go up in memory order, not
                                       // in grid order (for measuring it; same result to the bit)
+  bool straight_line = true;          // false: a rig of up to 32 probes is visited in the shader's
+                                      // loop, as a grid's candidates are, not as straight-line
+                                      // code, and every loop reads the texel views (for
+                                      // measuring what a loop costs llvmpipe; same result to
+                                      // the bit)
 };
 
 // Seconds spent in each phase, summed over all calls since the last reset. With chunks
@@ -64,7 +69,7 @@ struct GpuTimings {
   std::size_t points = 0;
   std::size_t chunks = 0;
   std::size_t grid_chunks = 0;  // of `chunks`, those whose shader visited a probe grid's candidates
-  std::size_t texel_chunks = 0;  // of `grid_chunks`, those that read records and grid as texels
+  std::size_t texel_chunks = 0;  // of `chunks`, those whose loop read records (and grid) as texels
 };
 
 class GpuDeformer {

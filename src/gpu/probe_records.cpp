@@ -140,7 +140,7 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
 
 SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
                                      std::uint32_t normals, std::uint32_t workgroup_size,
-                                     bool probe_grid, bool texel_records) {
+                                     bool probe_grid, bool texel_records, bool straight_line) {
   SpecialisationKey key{};
   key[kSpecBlendMode] = static_cast<uint>(frame.blend);
   key[kSpecFalloffRotation] = static_cast<uint>(frame.weights.rotation.falloff);
@@ -155,9 +155,10 @@ SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, st
   // Straight-line probes for small rigs (deform_layout.h: llvmpipe reads buffers inside loops
   // lane by lane); a loop beyond.
   const std::size_t probes = frame.probes.size();
-  key[kSpecUnrolledProbes] = !probe_grid && probes <= kMaxUnrolledProbes ? static_cast<uint>(probes) : 0u;
+  key[kSpecUnrolledProbes] =
+      straight_line && !probe_grid && probes <= kMaxUnrolledProbes ? static_cast<uint>(probes) : 0u;
   key[kSpecProbeGrid] = probe_grid ? 1u : 0u;
-  key[kSpecTexelRecords] = probe_grid && texel_records ? 1u : 0u;
+  key[kSpecTexelRecords] = (probe_grid || !straight_line) && texel_records ? 1u : 0u;
   for (int component = 0; component < 3; ++component) {
     if (ramp(frame.weights, component).power == 2.0) key[kSpecSquarePowers] |= 1u << component;
   }

@@ -43,9 +43,12 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
 // passes visit the candidates of the frame buffer's probe grid (probe_grid_buffer.hpp), and
 // with `texel_records` as well they read the records and the grid through the frame
 // buffer's texel views (kSpecTexelRecords: the caller checks that the frame buffer fits
-// maxTexelBufferElements).
+// maxTexelBufferElements). Without `straight_line`, a rig small enough for straight-line
+// passes is visited in the loop instead, reading through the texel views as the grid's
+// loop does with `texel_records` (GpuOptions::straight_line).
 SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
                                      std::uint32_t normals, std::uint32_t workgroup_size,
-                                     bool probe_grid = false, bool texel_records = false);
+                                     bool probe_grid = false, bool texel_records = false,
+                                     bool straight_line = true);
 
 }  // namespace probedeform::gpu

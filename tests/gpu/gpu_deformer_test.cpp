@@ -1133,6 +1133,38 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
   EXPECT_EQ(storage.validation_messages(), 0u);
 }
 
+// A rig small enough for straight-line passes, visited in the shader's loop instead
+// (GpuOptions::straight_line = false, the bench's .../looped rows): the loop visits the same
+// probes in the same order and reads the same floats (through the texel views), so the
+// result is the same to the bit, for the single pass and for softmax's two passes, with a
+// mask, vectors and normals.
+TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
+  gpu::GpuOptions options = options_with(0);
+  options.straight_line = false;
+  gpu::Result<gpu::GpuDeformer> created = gpu::GpuDeformer::create(options);
+  ASSERT_TRUE(created) << created.reason();
+  gpu::GpuDeformer& looped = created.value();
+  RandomGeometry random(329);
+  const auto probes = random_probes(random, 7);
+  // Each case compiles two pipelines (about 2 s each on lavapipe with every attribute).
+  for (const Normalisation normalisation : {Normalisation::Linear, Normalisation::Softmax}) {
+    const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(inverse(2.0, normalisation)));
+    const std::size_t n = 2'000;
+    const Cloud cloud{random_points(random, n), random_mask(random, n), {random_vectors(random, n, 1.0)},
+                      {random.unit_vectors(n)}};
+    looped.reset_timings();
+    const Deformed in_loop = deform_on_gpu(looped, frame, cloud);
+    EXPECT_EQ(looped.timings().texel_chunks, looped.timings().chunks);
+    deformer().reset_timings();
+    const Deformed straight = deform_on_gpu(deformer(), frame, cloud);
+    EXPECT_EQ(deformer().timings().texel_chunks, 0u);
+    const std::string what = describe(frame) + ", the loop against straight-line passes";
+    expect_same_bits(in_loop, straight, what);
+    EXPECT_NE(in_loop.positions, cloud.rest) << what << ": nothing moved";
+  }
+  EXPECT_EQ(looped.validation_messages(), 0u);
+}
+
 // With a grid the points go up in grid order and come back to their own places; the chunk
 // keeps the origin of memory order, so in one chunk every point gets the same floats as in
 // memory order (GpuOptions::grid_order = false): the same result to the bit, with a mask,
