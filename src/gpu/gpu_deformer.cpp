@@ -423,11 +423,11 @@ std::size_t GpuDeformer::Impl::frame_floats(const DeformFrame& frame, const Prob
 SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, const ProbeGrid* grid,
                                                   bool has_mask, std::size_t vectors,
                                                   std::size_t normals) const {
-  const bool loop_reads_texels = (grid != nullptr || !straight_line_) && texel_records_ &&
-                                 texel_records_fit(frame_floats(frame, grid));
+  // Which loops read texels is specialisation_key's rule; here only whether the views may.
+  const bool texels = texel_records_ && texel_records_fit(frame_floats(frame, grid));
   return specialisation_key(frame, has_mask, static_cast<std::uint32_t>(vectors),
-                            static_cast<std::uint32_t>(normals), workgroup_size_, grid != nullptr,
-                            loop_reads_texels, straight_line_);
+                            static_cast<std::uint32_t>(normals), workgroup_size_, grid != nullptr, texels,
+                            straight_line_);
 }
 
 // Whether the views reach every float of a frame buffer of `frame_floats` floats: its R32UI

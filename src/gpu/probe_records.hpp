@@ -42,8 +42,8 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
 // not and with `vectors` vector and `normals` normal attributes; with `probe_grid`, the
 // passes visit the candidates of the frame buffer's probe grid (probe_grid_buffer.hpp), and
 // with `texel_records` as well they read the records and the grid through the frame
-// buffer's texel views (kSpecTexelRecords: the caller checks that the frame buffer fits
-// maxTexelBufferElements). Without `straight_line`, a rig small enough for straight-line
+// buffer's texel views (kSpecTexelRecords: the caller passes it only where the frame buffer
+// fits maxTexelBufferElements; without a grid, and with straight_line, it is ignored). Without `straight_line`, a rig small enough for straight-line
 // passes is visited in the loop instead, reading through the texel views as the grid's
 // loop does with `texel_records` (GpuOptions::straight_line).
 SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
