@@ -5,6 +5,8 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config
+  # the code_format test's formatter
+  clang-format
   libeigen3-dev nlohmann-json3-dev libcli11-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libvulkan-dev mesa-vulkan-drivers glslang-tools spirv-tools vulkan-validationlayers
@@ -16,6 +18,11 @@ packages=(
   # idle OpenBLAS threads spin on sched_yield beside TBB's.
   libopenblas0-serial
   libpng-dev libstb-dev
+  # The manifests' checksum (XXH3, header-only); Slurm and MUNGE for the farm test, which
+  # runs a one-node cluster on this machine (tests/slurm/run_slurm_tests.sh).
+  libxxhash-dev slurm-wlm munge
+  # The Python module (python/, docs/python.md) and its tests.
+  python3-dev python3-numpy pybind11-dev python3-pytest
 )
 
 missing=()

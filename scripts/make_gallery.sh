@@ -11,6 +11,8 @@
 #                                   as-rigid-as-possible with its painted stiffness
 #   tentacle_weights_inverse.png, tentacle_weights_harmonic.png
 #                                   Figure 7: the tip probe's weight, inverse distance and harmonic
+#   splats.png                      Gaussian splats at rest and turned and stretched, each drawn
+#                                   as its covariance's ellipse at 2 standard deviations
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 probedeform="${PROBEDEFORM:-$root/build/src/probedeform}"
@@ -37,4 +39,6 @@ render "$assets/tentacle.ply" --rig "$rigs/tentacle_swirl.json" --weights invers
   -o "$gallery/tentacle_weights_inverse.png"
 render "$assets/tentacle.ply" --rig "$rigs/tentacle_swirl.json" --weights harmonic --color weight:tip \
   -o "$gallery/tentacle_weights_harmonic.png"
+render "$assets/splats.ply" --rig "$rigs/splats_twist.json" --compare-blends rest,lie \
+  --camera 0.33,-6.2,1.0,0.33,0,0.3,0,0,1,35 -o "$gallery/splats.png"
 echo "make_gallery.sh: wrote $(ls "$gallery"/*.png | wc -l) pictures to $gallery"

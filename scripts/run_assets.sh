@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, and deform the bundled assets into out/
 # with the paper's rigs (Figures 2, 3 and 6, and two more), the particles as a VDB cache,
-# and the meshes through the as-rigid-as-possible deformer (Figures 5 and 8).
+# the meshes through the as-rigid-as-possible deformer (Figures 5 and 8), and a Gaussian-
+# splat scene whose covariances and spherical harmonics follow the deformation.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -25,9 +26,16 @@ $probedeform deform assets/rigs/pillar_twist.json assets/pillar.ply -o out/pilla
   --arap --iterations 5 --stiffness stiffness --stats
 $probedeform deform assets/rigs/tentacle_swirl.json assets/tentacle.ply -o 'out/tentacle_swirl_arap.####.ply' \
   --frames 1-48 --arap --weights harmonic
-# Pictures: the swirl with three blends side by side (Figure 2), the ARAP pillar.
+# Gaussian splats (3DGS layout, SH degree 3), turned and stretched: every splat's
+# covariance becomes J Σ Jᵀ and its spherical harmonics turn with the rotation of J.
+$probedeform deform assets/rigs/splats_twist.json assets/splats.ply -o out/splats_twist.ply
+$probedeform info out/splats_twist.ply
+# Pictures: the swirl with three blends side by side (Figure 2), the ARAP pillar, the splats
+# before and after as their covariance ellipses.
 $probedeform render assets/tentacle.ply --rig assets/rigs/tentacle_swirl.json --frame 48 \
   --compare-blends lie,quat,linear -o out/tentacle_swirl.png
 $probedeform render assets/pillar.ply --rig assets/rigs/pillar_twist.json --arap --iterations 5 \
   --stiffness stiffness --color displacement -o out/pillar_twist_arap.png
+$probedeform render assets/splats.ply --rig assets/rigs/splats_twist.json --compare-blends rest,lie \
+  --camera 0.33,-6.2,1.0,0.33,0,0.3,0,0,1,35 -o out/splats_twist.png
 echo "done: the deformed assets and their pictures are in out/"
