@@ -8,7 +8,7 @@
 //   1 deformed   3N  output positions y - o
 //   2 mask       N   mask values (spec constant kHasMask), else a dummy buffer
 //   3 vectors    3N per vector attribute, attribute after attribute: v -> J v, in place
-//   4 normals    3N per normal attribute, the same: n -> J^-T n renormalised, in place
+//   4 normals    3N per normal attribute, the same: n -> J^-T n scaled to |n|, in place
 //   5 frame      probe_count records of kProbeFloats floats, then the curves' (u, f) pairs,
 //                then (kSpecProbeGrid) the probe grid at push.grid_offset (kGrid* below)
 //   6 frame as RGBA32F texels (kSpecTexelRecords): texel p · kProbeTexels + k / 4 holds
@@ -58,7 +58,7 @@ PROBEDEFORM_CONSTANT uint kSpecNormalisationTranslation = 6u;
 PROBEDEFORM_CONSTANT uint kSpecComponentsEqual = 7u;  // bool: one weight ramp serves all three
 PROBEDEFORM_CONSTANT uint kSpecHasMask = 8u;          // bool: binding 2 holds a mask
 PROBEDEFORM_CONSTANT uint kSpecWorkgroupSize = 9u;    // local_size_x
-// Optional, for llvmpipe (shared/docs/lavapipe.md; shaders/deform_points.comp measures
+// Optional, for llvmpipe (Mesa's CPU Vulkan driver; shaders/deform_points.comp measures
 // them): their defaults are always correct, setting them makes the kernel about 10x faster
 // there. llvmpipe reads a storage buffer with one scalar read only in straight-line code at
 // an index of constants and push constants (inside any loop every read goes lane by lane,

@@ -5,9 +5,9 @@
 //
 // Per point: the weights' pass 1 over the probes (normalisation sums, weights.glsl), pass 2
 // (each probe's final weights, accumulated by blend.glsl), the closed forms of the blend
-// mode, then x' = J x + offset, vectors v -> J v, normals n -> J^-T n renormalised.
+// mode, then x' = J x + offset, vectors v -> J v, normals n -> J^-T n scaled to |n|.
 //
-// Written for llvmpipe (shared/docs/lavapipe.md) as much as for GPUs: no early return (a
+// Written for llvmpipe (Mesa's CPU Vulkan driver) as much as for GPUs: no early return (a
 // point past the end loads the last point and only its stores are skipped, or llvmpipe
 // turns every load into a per-lane gather); every choice the rig fixes is a specialisation
 // constant, so its branches fold away, and what varies per point is a select. llvmpipe
@@ -247,14 +247,16 @@ bool curve_too_long(Ramp ramp) {
   return ramp.falloff == kFalloffCurve && ramp.curve_count > kMaxCurvePoints;
 }
 
-// J^-T n renormalised (transform_normal): the cofactor matrix is det(J) J^-T, so only det's
-// sign matters; a zero result stays zero.
+// J^-T n scaled back to |n| (transform_normal): the cofactor matrix is det(J) J^-T, so only
+// det's sign matters. Scale 0 where cof n is 0 (J of rank 1 or 0), so a zero normal stays
+// zero; 1 where cof n is n (J the identity), so that the host gets the input back: the two
+// squared lengths, or a division of 2.5 ulp (Vulkan's bound), need not give exactly 1.
 vec3 transform_normal(mat3 j, vec3 n) {
   const vec3 c0 = cross(j[1], j[2]), c1 = cross(j[2], j[0]), c2 = cross(j[0], j[1]);
   const vec3 result = n.x * c0 + n.y * c1 + n.z * c2;
   const float length2 = dot(result, result);
-  const float sign = dot(j[0], c0) < 0.0 ? -1.0 : 1.0;
-  return result * (length2 > 0.0 ? sign * inversesqrt(length2) : 0.0);
+  const float ratio = all(equal(result, n)) ? 1.0 : (length2 > 0.0 ? sqrt(dot(n, n) / length2) : 0.0);
+  return result * (dot(j[0], c0) < 0.0 ? -ratio : ratio);
 }
 
 void main() {

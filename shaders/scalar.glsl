@@ -12,30 +12,21 @@
 #ifndef PROBEDEFORM_SCALAR_GLSL
 #define PROBEDEFORM_SCALAR_GLSL
 
-const float kPi = 3.14159265358979;
-const float kHalfPi = 1.57079632679490;
-const float kSqrt3 = 1.73205080756888;
-
-// π/2 in three parts: the first two have 12 significant bits, so q times either is exact
-// for |q| < 4096 (|x| < 6400), and x - q·c1 is exact (Sterbenz). The third part leaves a
-// residue of 6e-18 q.
-const float kHalfPi1 = 1.57080078125;
-const float kHalfPi2 = -4.453584551811218e-06;
-const float kHalfPi3 = -8.705515752716053e-10;
+// The constants and polynomials, shared with the simd kernel.
+#include "float_maths.h"
 
 // sin x and cos x from one range reduction (math/lanes.hpp sin_cos): x = q π/2 + r,
 // |r| <= π/4, then both polynomials and the quadrant's swap and signs. Accurate to ~1 ULP
 // relative for |x| below a few thousand; in particular relative at small x, which
 // Rodrigues' sin θ / θ needs.
 void sin_cos(float x, out float s, out float c) {
-  const float q = round(x * 0.636619772367581);  // 2/π
+  const float q = round(x * kTwoOverPi);
   precise float r = x - q * kHalfPi1;
   r = r - q * kHalfPi2;
   r = r - q * kHalfPi3;
   const float z = r * r;
-  const float sin_r = r + r * z * (-1.6666654611e-1 + z * (8.3321608736e-3 + z * -1.9515295891e-4));
-  const float cos_r = 1.0 - 0.5 * z +
-                      z * z * (4.166664568298827e-2 + z * (-1.388731625493765e-3 + z * 2.443315711809948e-5));
+  const float sin_r = PROBEDEFORM_SIN_REDUCED(r, z);
+  const float cos_r = PROBEDEFORM_COS_REDUCED(z);
   // Quadrant q mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) of r.
   const int quadrant = int(q);
   const bool swap = (quadrant & 1) != 0;
@@ -49,10 +40,8 @@ void sin_cos(float x, out float s, out float c) {
 // Taylor series through x^11 and x^12, whose first omitted terms are below 3e-10 there.
 void sin_cos_small(float x, out float s, out float c) {
   const float z = x * x;
-  s = x + x * z * (-1.0 / 6.0 + z * (1.0 / 120.0 + z * (-1.0 / 5040.0 + z * (1.0 / 362880.0 +
-      z * (-1.0 / 39916800.0)))));
-  c = 1.0 - 0.5 * z + z * z * (1.0 / 24.0 + z * (-1.0 / 720.0 + z * (1.0 / 40320.0 +
-      z * (-1.0 / 3628800.0 + z * (1.0 / 479001600.0)))));
+  s = PROBEDEFORM_SIN_TAYLOR(x, z);
+  c = PROBEDEFORM_COS_TAYLOR(z);
 }
 
 // acos x for x in [-1, 1] (std::acos), to ~1 ULP: asin on |x| <= 1/2 by its polynomial,
@@ -63,30 +52,23 @@ float acos_accurate(float x) {
   const bool outer = a > 0.5;
   const float z = outer ? 0.5 * (1.0 - a) : a * a;
   const float t = outer ? sqrt(z) : a;
-  const float asin_t =
-      t + t * z * (1.6666752422e-1 + z * (7.4953002686e-2 + z * (4.5470025998e-2 +
-                                                                  z * (2.4181311049e-2 + z * 4.2163199048e-2))));
+  const float asin_t = PROBEDEFORM_ASIN_REDUCED(t, z);
   const float acos_a = outer ? 2.0 * asin_t : kHalfPi - asin_t;  // acos |x|
   return x < 0.0 ? kPi - acos_a : acos_a;
 }
-
-// ln 2 in two parts (Cephes): k times the first (9 bits) is exact for |k| < 2^15.
-const float kLn2Hi = 0.693359375;
-const float kLn2Lo = -2.12194440e-4;
 
 // x = k ln 2 + r with |r| <= ln2/2 and expm1(r) by Cephes' expf polynomial, written as
 // r + r² P(r): relative to expm1(r), not only to e^r. `two_k` = 2^k exactly. The argument is
 // clamped so that 2^k stays a normal float or +inf: exp(-87.3) = 1.2e-38 stands in for
 // anything smaller (absolute error below 1.2e-38), and x >= 88.73 overflows to +inf.
 float expm1_reduced(float x, out float two_k) {
-  const float y = clamp(x, -87.3, 88.8);
-  const float k = round(y * 1.44269504088896);  // 1/ln 2
+  const float y = clamp(x, kExpArgumentMin, kExpArgumentMax);
+  const float k = round(y * kInverseLn2);
   precise float r = y - k * kLn2Hi;
   r = r - k * kLn2Lo;
   // 2^k from its exponent bits; k = 128 (only for y > 88.38) gives the bits of +inf.
   two_k = intBitsToFloat((int(k) + 127) << 23);
-  return r + r * r * (5.0000001201e-1 + r * (1.6666665459e-1 + r * (4.1665795894e-2 +
-                      r * (8.3334519073e-3 + r * (1.3981999507e-3 + r * 1.9875691500e-4)))));
+  return PROBEDEFORM_EXPM1_REDUCED(r);
 }
 
 // e^x (std::exp), ~1 ULP.
@@ -109,10 +91,8 @@ float expm1(float x) {
 // ln(1 + t) for |t| <= √2 - 1 (Cephes logf's polynomial): t - t²/2 + t³ P(t), ~1 ULP.
 float log1p_reduced(float t) {
   const float z = t * t;
-  const float p = 3.3333331174e-1 + t * (-2.4999993993e-1 + t * (2.0000714765e-1 + t * (-1.6668057665e-1 +
-                  t * (1.4249322787e-1 + t * (-1.2420140846e-1 + t * (1.1676998740e-1 +
-                  t * (-1.1514610310e-1 + t * 7.0376836292e-2)))))));
-  return t - 0.5 * z + t * z * p;
+  const float p = PROBEDEFORM_LOG1P_P(t);
+  return PROBEDEFORM_LOG1P_REDUCED(t, z, p);
 }
 
 // x^p (std::pow) for a normal x > 0, to a few ULP whatever the size of p log x. GLSL's pow
@@ -127,7 +107,7 @@ float pow_accurate(float x, float p) {
   const int bits = floatBitsToInt(x);
   int e = ((bits >> 23) & 0xff) - 127;
   float m = intBitsToFloat((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
-  const bool high = m > 1.41421356237310;
+  const bool high = m > kSqrt2;
   m = high ? 0.5 * m : m;
   e = high ? e + 1 : e;
   const float fe = float(e);
@@ -136,11 +116,11 @@ float pow_accurate(float x, float p) {
   precise const float a = p_hi * fe;
   const float n = round(a);
   precise const float f = a - n;
-  precise const float z = f + (p_lo * fe + (p * 1.44269504088896) * log1p_reduced(m - 1.0));
+  precise const float z = f + (p_lo * fe + (p * kInverseLn2) * log1p_reduced(m - 1.0));
   // 2^n in two halves, so that the exponent field holds any n a float result can have.
-  const int n_int = int(clamp(n, -252.0, 254.0));
+  const int n_int = int(clamp(n, kPowExponentMin, kPowExponentMax));
   const int n1 = n_int / 2, n2 = n_int - n_int / 2;
-  return exp_accurate(z * 0.693147180559945) * intBitsToFloat((n1 + 127) << 23) *
+  return exp_accurate(z * kLn2) * intBitsToFloat((n1 + 127) << 23) *
          intBitsToFloat((n2 + 127) << 23);
 }
 

@@ -11,13 +11,8 @@
 
 #include "scalar.glsl"
 
-// Below this θ² (θ < 1e-4) a and b come from their series (next terms below θ⁴/120, 1e-18):
-// sin_cos is relative-accurate down to tiny angles, so the closed form only needs keeping
-// away from 0/0 and from θ² underflowing; the series takes over long before that.
-const float kSmallAngle2 = 1e-8;
-
 // a = sin θ / θ and b = (1 - cos θ) / θ² from θ², and the sincos of θ/2 they came from
-// (se3.glsl reuses it for sin θ).
+// (se3.glsl reuses it for sin θ); below kSmallAngle2 (float_maths.h) from their series.
 void rodrigues_coefficients(float theta2, out float a, out float b, out float sin_half,
                             out float cos_half) {
   const bool small = theta2 < kSmallAngle2;
@@ -26,8 +21,8 @@ void rodrigues_coefficients(float theta2, out float a, out float b, out float si
   const float theta = sqrt(theta2);
   sin_cos(0.5 * theta, sin_half, cos_half);
   const float sin_half_over_theta = sin_half / theta;
-  a = small ? 1.0 - theta2 * (1.0 / 6.0) : 2.0 * cos_half * sin_half_over_theta;
-  b = small ? 0.5 - theta2 * (1.0 / 24.0) : 2.0 * sin_half_over_theta * sin_half_over_theta;
+  a = small ? 1.0 - theta2 * kRodriguesA2 : 2.0 * cos_half * sin_half_over_theta;
+  b = small ? 0.5 - theta2 * kRodriguesB2 : 2.0 * sin_half_over_theta * sin_half_over_theta;
 }
 
 // I + a [ω]x + b [ω]x² for given a and b.

@@ -31,14 +31,6 @@ mat3 to_mat3(Sym3 s) {
               s.off_diagonal.y, s.off_diagonal.z, s.diagonal.z);
 }
 
-// Below this eigenvalue spread (absolute: exp(Y + cI) = e^c exp(Y)) f[λ1,λ2,λ3] is taken as
-// e^mean / 2, e^mean as e^λ2 (1 + (mean - λ2)). Both are off by O(spread²) relative (the
-// first-order term vanishes about the mean), and multiply (Y - λ1)(Y - λ2), of norm at most
-// spread²: 1e-12 e^λ in all. Above it the quotient (f[λ1,λ2] - f[λ2,λ3]) / spread loses
-// ~6ε e^λ / spread to cancellation, times the same spread²: at most 6ε·spread e^λ. So the
-// threshold only has to keep 0/0 away; 1e-3 leaves both sides far below float rounding.
-const float kConfluentSpread = 1e-3;
-
 // Smith (1961): the eigenvalues of B = (Y - qI)/p, q = tr(Y)/3, p² = tr((Y - qI)²)/6, are
 // 2 cos(φ + 2πk/3) with cos 3φ = r = det(B)/2 and φ = acos(r)/3 in [0, π/3]. p = 0 (and
 // r = 0, which keeps acos quiet) when Y = qI.
@@ -84,7 +76,8 @@ vec3 eigenvalues_sym(Sym3 y) {
 // gaps h1 = λ1 - λ2 >= 0 and h2 = λ2 - λ3 >= 0:
 //   e^λ1 = e^λ2 (1 + expm1(h1)),  f[λ1,λ2] = e^λ2 expm1(h1)/h1,  f[λ2,λ3] = e^λ2 (-expm1(-h2))/h2,
 // exact to rounding for every gap, 0 included. e^λ1 from e^λ2 saves an exp; it overflows
-// early only for a spread beyond 88, far past any stretch (e^88 = 1.6e38).
+// early only for a spread beyond 88, far past any stretch (e^88 = 1.6e38). Below a spread of
+// kConfluentSpread (float_maths.h, where its bound is derived) f[λ1,λ2,λ3] is e^mean / 2.
 vec3 exp_divided_differences(vec3 l) {
   const float h1 = l.x - l.y;
   const float h2 = l.y - l.z;

@@ -1,5 +1,5 @@
 #version 450
-// The floor of the Vulkan backend (`probedeform bench`, issue 6 item 5; src/gpu/transform_floor.hpp):
+// The floor of the Vulkan backend (`probedeform bench`; src/gpu/transform_floor.hpp):
 // every point x -> A x + t with one matrix, in float32, one invocation per point, reading and
 // writing the same float arrays (x0 y0 z0 x1 ...) as deform_points.comp. No weights, no blend:
 // what the device takes to stream a chunk of points through a shader at all.

@@ -14,16 +14,7 @@
 #ifndef PROBEDEFORM_WEIGHTS_GLSL
 #define PROBEDEFORM_WEIGHTS_GLSL
 
-#include "scalar.glsl"
-
-// The smallest normal float: an on-centre threshold (1e-12 r)² below it (r < 1.1e-7) would
-// flush to 0 on devices without denormals, and a point exactly on the centre (d² = 0) would
-// escape the rule; flooring it keeps d² = 0 on-centre, as in double.
-const float kFloatMinNormal = 1.17549435e-38;
-
-// The largest inverse-falloff weight: far above any weight of a point off a centre, far
-// enough below float's 3.4e38 that sums of a few dozen of them times probe data stay finite.
-const float kMaxInverseWeight = 1e30;
+#include "scalar.glsl"  // and float_maths.h: kFloatMinNormal, kMaxInverseWeight
 
 // One ramp's settings: falloff and normalisation are specialisation constants (so every
 // branch on them folds away), power and the curve come from the push constants.

@@ -3,14 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <span>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
 
-#include "cli/bounds.hpp"
-#include "cli/point_attributes.hpp"
-#include "cli/point_files.hpp"
 #include "io/point_file.hpp"
+#include "pipeline/bounds.hpp"
+#include "pipeline/non_finite_match.hpp"
+#include "pipeline/point_attributes.hpp"
+#include "pipeline/point_files.hpp"
 #include "util/error.hpp"
 
 namespace probedeform {
@@ -22,12 +24,21 @@ struct AttributeDifference {
   double max_abs = 0.0;
   double relative = 0.0;  // max_abs over the attribute's largest magnitude in A
   bool differs = false;
+  NonFiniteCounts non_finite;  // values NaN or infinite in one file and not alike in the other
 };
+
+nlohmann::json non_finite_json(const NonFiniteCounts& counts) {
+  return {{"nan_only_in_a", counts.nan_only_in_a},
+          {"nan_only_in_b", counts.nan_only_in_b},
+          {"infinity_only_in_a", counts.infinity_only_in_a},
+          {"infinity_only_in_b", counts.infinity_only_in_b},
+          {"differing", counts.differing},
+          {"alike", counts.alike}};
+}
 
 // For each point of A, its index in B: by id when both files have one, else by order.
 // -1 for an id of A that B lacks.
-std::vector<long> match_points(const io::PointFile& a, const io::PointFile& b, const std::string& b_path,
-                               bool& by_id) {
+std::vector<long> match_points(const io::PointFile& a, const io::PointFile& b, const std::string& b_path, bool& by_id) {
   const std::size_t n = a.point_count();
   std::vector<long> match(n, -1);
   by_id = a.has_attribute("id") && b.has_attribute("id");
@@ -54,8 +65,7 @@ std::vector<long> match_points(const io::PointFile& a, const io::PointFile& b, c
 
 }  // namespace
 
-int run_compare(const std::string& a_path, const std::string& b_path, double tolerance, bool json,
-                std::ostream& out) {
+int run_compare(const std::string& a_path, const std::string& b_path, double tolerance, bool json, std::ostream& out) {
   if (!(tolerance >= 0.0) || !std::isfinite(tolerance)) {
     throw InputError("--tolerance: expected a finite number >= 0");
   }
@@ -69,10 +79,13 @@ int run_compare(const std::string& a_path, const std::string& b_path, double tol
   const double diagonal = bounds_of(pa).diagonal();
   double max_difference = 0.0, sum = 0.0, sum_squares = 0.0;
   std::size_t matched = 0;
+  NonFiniteCounts position_non_finite;
   for (std::size_t i = 0; i < match.size(); ++i) {
     if (match[i] < 0) continue;
     const std::size_t j = static_cast<std::size_t>(match[i]);
-    const double d = (Vec3(pa[3 * i], pa[3 * i + 1], pa[3 * i + 2]) - Vec3(pb[3 * j], pb[3 * j + 1], pb[3 * j + 2])).norm();
+    unsigned flags = 0;
+    const double d = point_distance(std::span(pa).subspan(3 * i, 3), std::span(pb).subspan(3 * j, 3), flags);
+    if (position_non_finite.add(flags)) continue;  // counted, not measured
     max_difference = std::max(max_difference, d);
     sum += d;
     sum_squares += d * d;
@@ -97,48 +110,60 @@ int run_compare(const std::string& a_path, const std::string& b_path, double tol
   for (const std::string& name : names_a) {
     if (!names_b.count(name)) continue;
     const std::vector<double> va = a->read_scalar(name), vb = b->read_scalar(name);
-    AttributeDifference d{name};
+    AttributeDifference d;
+    d.name = name;
     double magnitude = 0.0;
     for (std::size_t i = 0; i < match.size(); ++i) {
       if (match[i] < 0) continue;
-      magnitude = std::max(magnitude, std::abs(va[i]));
-      const double difference = std::abs(va[i] - vb[static_cast<std::size_t>(match[i])]);
-      // NaN on one side only is a difference; NaN on both is equal.
-      if (std::isnan(difference) && !(std::isnan(va[i]) && std::isnan(vb[static_cast<std::size_t>(match[i])]))) {
-        d.max_abs = std::numeric_limits<double>::infinity();
-      } else if (difference > d.max_abs) {
-        d.max_abs = difference;
-      }
+      const std::size_t j = static_cast<std::size_t>(match[i]);
+      if (std::isfinite(va[i])) magnitude = std::max(magnitude, std::abs(va[i]));
+      unsigned flags = 0;
+      const double difference = point_distance(std::span(va).subspan(i, 1), std::span(vb).subspan(j, 1), flags);
+      if (!d.non_finite.add(flags)) d.max_abs = std::max(d.max_abs, difference);
     }
     d.relative = magnitude > 0.0 ? d.max_abs / magnitude : d.max_abs;
-    d.differs = d.relative > tolerance;
+    d.differs = d.relative > tolerance || d.non_finite.differing != 0;
     attributes.push_back(d);
   }
 
   const bool same_count = a->point_count() == b->point_count();
-  const bool attributes_match = only_a.empty() && only_b.empty() &&
+  const bool attributes_match =
+      only_a.empty() && only_b.empty() &&
       std::none_of(attributes.begin(), attributes.end(), [](const auto& d) { return d.differs; });
-  const bool match_ok = same_count && unmatched == 0 && max_difference / scale <= tolerance && attributes_match;
+  const bool match_ok = same_count && unmatched == 0 && max_difference / scale <= tolerance &&
+                        position_non_finite.differing == 0 && attributes_match;
 
   if (json) {
     nlohmann::json report;
     report["a"] = a_path;
     report["b"] = b_path;
-    report["points"] = {{"a", a->point_count()}, {"b", b->point_count()}, {"matched_by", by_id ? "id" : "order"},
+    report["points"] = {{"a", a->point_count()},
+                        {"b", b->point_count()},
+                        {"matched_by", by_id ? "id" : "order"},
                         {"unmatched", unmatched}};
-    report["position"] = {{"max", max_difference}, {"rms", rms}, {"mean", mean}, {"diagonal", diagonal},
-                          {"max_relative", max_difference / scale}, {"rms_relative", rms / scale},
-                          {"mean_relative", mean / scale}};
+    report["position"] = {{"max", max_difference},
+                          {"rms", rms},
+                          {"mean", mean},
+                          {"diagonal", diagonal},
+                          {"max_relative", max_difference / scale},
+                          {"rms_relative", rms / scale},
+                          {"mean_relative", mean / scale},
+                          {"non_finite", non_finite_json(position_non_finite)}};
     report["attributes"] = nlohmann::json::array();
     for (const auto& d : attributes) {
-      report["attributes"].push_back({{"name", d.name}, {"max", d.max_abs}, {"relative", d.relative}, {"differs", d.differs}});
+      report["attributes"].push_back({{"name", d.name},
+                                      {"max", d.max_abs},
+                                      {"relative", d.relative},
+                                      {"differs", d.differs},
+                                      {"non_finite", non_finite_json(d.non_finite)}});
     }
     report["only_in_a"] = only_a;
     report["only_in_b"] = only_b;
     report["lists_not_compared"] = std::vector<std::string>(lists.begin(), lists.end());
     report["tolerance"] = tolerance;
     report["match"] = match_ok;
-    out << report.dump(2) << '\n';
+    // A path or an attribute name need not be UTF-8: such bytes print as U+FFFD rather than fail.
+    out << report.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     return match_ok ? 0 : 1;
   }
   out << "points: " << a->point_count() << " and " << b->point_count() << ", matched by " << (by_id ? "id" : "order");
@@ -146,15 +171,28 @@ int run_compare(const std::string& a_path, const std::string& b_path, double tol
   out << '\n';
   out << "position: max " << max_difference << ", rms " << rms << ", mean " << mean << "; relative to the diagonal "
       << diagonal << ": max " << max_difference / scale << ", rms " << rms / scale << ", mean " << mean / scale << '\n';
+  if (position_non_finite.differing) out << "position: " << describe_differences(position_non_finite) << '\n';
+  if (position_non_finite.alike) {
+    out << "position: " << position_non_finite.alike << (position_non_finite.alike == 1 ? " point is" : " points are")
+        << " NaN or infinite alike in both (equal)\n";
+  }
   std::string differing, equal;
   for (const auto& d : attributes) {
-    (d.differs ? differing : equal) += " " + d.name + (d.differs ? " (max " + std::to_string(d.max_abs) + ")" : "");
+    std::string why;
+    if (d.non_finite.differing) why = describe_differences(d.non_finite);
+    if (d.relative > tolerance) why += (why.empty() ? "max " : ", max ") + std::to_string(d.max_abs);
+    (d.differs ? differing : equal) += " " + d.name + (d.differs ? " (" + why + ")" : "");
   }
   if (!differing.empty()) out << "attributes that differ:" << differing << '\n';
   if (!equal.empty()) out << "attributes within tolerance:" << equal << '\n';
   for (const auto& name : only_a) out << "only in " << a_path << ": " << name << '\n';
   for (const auto& name : only_b) out << "only in " << b_path << ": " << name << '\n';
-  if (!lists.empty()) out << "list attributes (not compared):" << [&] { std::string s; for (auto& l : lists) s += " " + l; return s; }() << '\n';
+  if (!lists.empty())
+    out << "list attributes (not compared):" << [&] {
+      std::string s;
+      for (auto& l : lists) s += " " + l;
+      return s;
+    }() << '\n';
   out << (match_ok ? "match" : "MISMATCH") << " (tolerance " << tolerance << ")\n";
   return match_ok ? 0 : 1;
 }

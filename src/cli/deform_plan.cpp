@@ -4,7 +4,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "cli/frame_pattern.hpp"
+#include "io/ply.hpp"
+#include "pipeline/converted_file.hpp"
+#include "pipeline/frame_pattern.hpp"
+#include "pipeline/point_files.hpp"
 #include "util/error.hpp"
 
 namespace probedeform {
@@ -35,54 +38,73 @@ std::vector<FrameJob> plan_frames(const DeformOptions& options) {
   std::vector<double> frames;
   if (options.frames) {
     if (options.frame) throw InputError("--frame: cannot be combined with --frames");
-    const auto range = parse_frame_range(*options.frames);
-    if (!range) throw InputError("--frames: expected A-B with A <= B, got '" + *options.frames + "'");
-    for (int f = range->first; f <= range->last; ++f) frames.push_back(f);
+    for (int f : parse_frame_range(*options.frames).frames()) frames.push_back(f);
   } else {
+    if (options.frame && !std::isfinite(*options.frame)) {
+      throw InputError("--frame: expected a finite number, got " + std::to_string(*options.frame));
+    }
     frames.push_back(options.frame.value_or(1.0));
   }
   const bool whole = std::all_of(frames.begin(), frames.end(), [](double f) { return f == std::floor(f); });
-  if ((input.is_sequence() || output.is_sequence()) && !whole) {
-    throw InputError("--frame: a frame sequence needs a whole frame number");
+  if ((input.needs_whole_frames() || output.needs_whole_frames()) && !whole) {
+    throw InputError("--frame: a frame token other than $FF needs a whole frame number");
   }
   if (frames.size() > 1 && !output.is_sequence()) {
     throw InputError("-o: " + options.output + ": a frame range needs a frame token (#### or $F4) in the output path");
   }
   std::vector<FrameJob> jobs;
   for (double f : frames) {
-    const int whole_frame = static_cast<int>(f);
-    jobs.push_back({f, input.path_for(whole_frame), output.path_for(whole_frame)});
+    jobs.push_back({f, input.path_for(f), output.path_for(f)});
     if (!std::filesystem::exists(jobs.back().input)) {
       throw IoError(jobs.back().input + ": cannot open: No such file or directory");
+    }
+    // A wrong output path is said before any work, not when the first frame is written.
+    const std::filesystem::path destination(jobs.back().output);
+    std::error_code error;
+    if (std::filesystem::is_directory(destination, error))
+      throw InputError("-o: " + destination.string() + ": is a folder");
+    const std::filesystem::path folder = destination.has_parent_path() ? destination.parent_path() : ".";
+    if (!std::filesystem::is_directory(folder, error)) {
+      throw InputError("-o: " + destination.string() + ": no folder " + folder.string());
     }
   }
   return jobs;
 }
 
-FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOptions& options, const std::string& path) {
-  FilePlan plan;
-  if (rig.weights.mask) {
-    if (!file.has_attribute(*rig.weights.mask)) {
-      throw InputError(path + ": the rig's weights.mask names attribute '" + *rig.weights.mask +
-                       "', which this file does not have");
+void check_output_holds(const io::PointFile& file, const FrameJob& job) {
+  const io::FileFormat target = format_of_path(job.output);
+  if (file.format() == target) return;
+  const std::vector<std::string> lost = attributes_lost_in_conversion(file, target, false);
+  if (lost.empty()) return;
+  std::string names;
+  for (const std::string& name : lost) names += (names.empty() ? "" : ", ") + name;
+  throw InputError("-o: " + job.output + ": cannot hold " + names + " of " + job.input +
+                   " (convert --drop-attributes makes an input without them)");
+}
+
+void check_frame_headers(const std::vector<FrameJob>& jobs) {
+  for (const FrameJob& job : jobs) {
+    switch (format_of_path(job.input)) {
+      case io::FileFormat::Ply:
+        io::PlyFile::check_header(job.input);
+        break;
+      case io::FileFormat::Vdb:
+        vdb::VdbPointFile::check_header(job.input);
+        break;
+      // Text formats without a length in their header: a regular file is all that can be said.
+      case io::FileFormat::Xyz:
+      case io::FileFormat::Obj:
+      case io::FileFormat::Off:
+        if (!std::filesystem::is_regular_file(job.input))
+          throw IoError(job.input + ": cannot open: not a regular file");
+        break;
     }
-    plan.mask = *rig.weights.mask;
   }
-  for (const std::string& prefix : options.vectors) {
-    const auto names = find_vector(file, prefix);
-    if (!names) {
-      const bool asked = prefix != "v";  // `v` is only looked for; other prefixes were asked for
-      if (asked) throw InputError(path + ": --vector " + prefix + ": no attributes " + prefix + "x " + prefix + "y " + prefix + "z");
-      continue;
-    }
-    if (prefix == "v") plan.velocity = plan.vectors.size();
-    plan.vectors.push_back(*names);
-  }
-  if (options.velocity_from_motion && !plan.velocity) {
-    throw InputError(path + ": --velocity-from-motion needs a velocity attribute (vx vy vz)");
-  }
-  plan.normals = find_normals(file);
-  return plan;
+}
+
+FileOptions file_options(const DeformOptions& options) {
+  return {options.vectors, options.attributes, options.splats != "off", options.velocity_from_motion,
+          options.write_jacobian};
 }
 
 }  // namespace probedeform

@@ -1,14 +1,12 @@
 #pragma once
 // What `deform` will do, decided before any point is read: the rig with the command
 // line's overrides, and the frames with their input and output paths.
-#include <cstddef>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli/deform_command.hpp"
-#include "cli/point_attributes.hpp"
 #include "io/point_file.hpp"
+#include "pipeline/file_plan.hpp"
 #include "rig/rig.hpp"
 
 namespace probedeform {
@@ -23,21 +21,30 @@ struct FrameJob {
   std::string output;
 };
 
-// --frame / --frames and the paths' frame tokens. Throws InputError for a bad range or a
-// range without a token in the output, IoError for a missing input frame.
+// --frame / --frames and the paths' frame tokens (pipeline/frame_pattern.hpp): one job per
+// frame, in the range's order. Throws InputError for a bad range, a malformed token, or a
+// range without a token in the output; IoError for a missing input frame.
 std::vector<FrameJob> plan_frames(const DeformOptions& options);
 
-// What the deformer transforms in one file, by name: the rig's mask, the --vector
-// attributes (`v` if the file has it), and the normals.
-struct FilePlan {
-  std::optional<std::string> mask;
-  std::vector<AttributeTriple> vectors;
-  std::optional<std::size_t> velocity;  // index into vectors of `v`
-  std::optional<AttributeTriple> normals;
-};
+// Reads the header of every job's input (and, where the header says how long the file must
+// be, checks its length), so that a missing, foreign or truncated frame stops the run
+// before anything is written. Throws what opening the file would throw, naming it.
+void check_frame_headers(const std::vector<FrameJob>& jobs);
 
-// Throws InputError naming `path` for a mask or --vector attribute the file lacks, or
-// --velocity-from-motion without a velocity.
-FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOptions& options, const std::string& path);
+// InputError naming -o and the attributes of `file` (the input of `job`) that the output's
+// format cannot hold (pipeline/converted_file.hpp), before any work on it.
+void check_output_holds(const io::PointFile& file, const FrameJob& job);
+
+// The per-file part of the options, for pipeline/file_plan.hpp and FileDeformer.
+FileOptions file_options(const DeformOptions& options);
+
+// plan_file and add_written_attributes (pipeline/file_plan.hpp) with the command line's options.
+inline FilePlan plan_file(const io::PointFile& file, const Rig& rig, const DeformOptions& options,
+                          const std::string& path) {
+  return plan_file(file, rig, file_options(options), path);
+}
+inline void add_written_attributes(io::PointFile& file, const DeformOptions& options, const std::string& path) {
+  add_written_attributes(file, file_options(options), path);
+}
 
 }  // namespace probedeform

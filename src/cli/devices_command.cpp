@@ -14,8 +14,13 @@ int run_devices(bool json, std::ostream& out) {
     nlohmann::json devices = nlohmann::json::array();
     for (std::size_t i = 0; i < list.devices.size(); ++i) {
       const gpu::DeviceReport& d = list.devices[i];
-      devices.push_back({{"index", d.index}, {"name", d.name}, {"type", d.type}, {"api_version", d.api_version},
-                         {"driver", d.driver}, {"usable", d.usable}, {"default", have_default && i == 0},
+      devices.push_back({{"index", d.index},
+                         {"name", d.name},
+                         {"type", d.type},
+                         {"api_version", d.api_version},
+                         {"driver", d.driver},
+                         {"usable", d.usable},
+                         {"default", have_default && i == 0},
                          {"reason", d.reason}});
     }
     nlohmann::json report = {{"devices", devices}};

@@ -1,6 +1,8 @@
 #pragma once
-// `probedeform info FILE [--json]`: format, point count, attributes with their types,
-// bounds, and what else the file holds (comments, other elements).
+// `probedeform info FILE [--json]`: format, point count, attributes with their scalar
+// types, how each follows a deformation (its attribute type, as `deform` takes it with no
+// overrides; Gaussian splats and their SH degree), bounds, and what else the file holds
+// (comments, other elements).
 #include <ostream>
 #include <string>
 

@@ -6,13 +6,16 @@
 #include <cstdio>
 
 #include "cli/file_mesh.hpp"
-#include "cli/point_attributes.hpp"
-#include "cli/point_files.hpp"
 #include "cli/run_summary.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "math/polar.hpp"
 #include "mesh/face_stiffness.hpp"
 #include "mesh/mesh_deformer.hpp"
 #include "mesh/sparse_cholesky.hpp"
+#include "pipeline/converted_file.hpp"
+#include "pipeline/point_attributes.hpp"
+#include "pipeline/point_files.hpp"
+#include "pipeline/typed_attributes.hpp"
 #include "util/error.hpp"
 
 namespace probedeform {
@@ -80,7 +83,8 @@ void warn_about(const mesh::MeshDeformer& deformer, const std::string& path, std
     }
     if (const std::size_t count = solver->anchored_components()) {
       add(count == 1 ? "1 component out of every constraint radius held at its vertex nearest a probe"
-                     : std::to_string(count) + " components out of every constraint radius held at their vertices nearest a probe");
+                     : std::to_string(count) +
+                           " components out of every constraint radius held at their vertices nearest a probe");
     }
   }
   const auto& field = deformer.weights().harmonic_field;
@@ -92,10 +96,14 @@ void warn_about(const mesh::MeshDeformer& deformer, const std::string& path, std
   if (!text.empty()) log << "probedeform: warning: " << path << ": " << text << '\n';
 }
 
-std::string energies_line(double frame, const std::vector<double>& energies) {
-  char text[64];
-  std::snprintf(text, sizeof text, "probedeform: stats: frame %g: energy", frame);
+// One frame's --stats line: its solve time (the velocity's two extra solves included), and
+// with ARAP the energy after each iteration.
+std::string frame_solve_line(double frame, double seconds, const std::vector<double>& energies) {
+  char text[96];
+  std::snprintf(text, sizeof text, "probedeform: stats: frame %g: solve %.4f s", frame, seconds);
   std::string line = text;
+  if (energies.empty()) return line;
+  line += ", energy";
   for (double e : energies) {
     std::snprintf(text, sizeof text, " %.6g", e);
     line += text;
@@ -110,6 +118,24 @@ void write_frame(io::PointFile& file, const mesh::MeshFrame& frame, const FilePl
   std::vector<double> xyz(3 * n);
   for (std::size_t v = 0; v < n; ++v) {
     for (int c = 0; c < 3; ++c) xyz[3 * v + c] = frame.positions[v][c];
+  }
+  if (!plan.typed.empty()) {
+    // The typed attributes follow each vertex's linear map (its faces' mean B̂) and its
+    // rotation (the polar factor), as the vertex deformer's follow its J and R_J.
+    std::vector<double> linear_maps(9 * n), rotations(9 * n);
+    for (std::size_t v = 0; v < n; ++v) {
+      const Mat3 rotation = polar_decompose(frame.vertex_linear[v]).rotation;
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          linear_maps[9 * v + static_cast<std::size_t>(3 * r + c)] = frame.vertex_linear[v](r, c);
+          rotations[9 * v + static_cast<std::size_t>(3 * r + c)] = rotation(r, c);
+        }
+      }
+    }
+    TypedBatch typed;
+    typed.read(file, plan.typed, 0, n);
+    typed.deform(plan.typed, file.read_vec3(kPositionNames), xyz, linear_maps, rotations);
+    typed.write(file, plan.typed);
   }
   file.write_vec3(kPositionNames, xyz);
   for (std::size_t k = 0; k < plan.vectors.size(); ++k) {
@@ -151,13 +177,10 @@ bool needs_mesh_deformer(const DeformOptions& options, const Rig& rig) {
   return false;
 }
 
-int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vector<FrameJob>& jobs,
-                    std::ostream& log) {
+int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vector<FrameJob>& jobs, std::ostream& log,
+                    RunSummary& summary, RunReport& report) {
   if (options.check) {
     throw InputError("--check: compares the Vulkan and CPU vertex deformers; the mesh deformer runs on the CPU only");
-  }
-  if (options.backend == "vulkan" || options.backend == "simd") {
-    log << "probedeform: note: the mesh deformer runs on the CPU\n";
   }
   if (options.stiffness && !options.stiffness_from.empty()) {
     throw InputError("--stiffness-from: cannot be combined with --stiffness");
@@ -171,20 +194,28 @@ int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vec
   if (!(settings.constraint_weight > 0.0) || !std::isfinite(settings.constraint_weight)) {
     throw InputError("--constraint-weight: expected a finite number > 0");
   }
-  RunSummary summary("deformed");
+  // After the checks, so that a refused option prints its one error line and nothing else.
+  if (options.backend == "vulkan" || options.backend == "simd") {
+    log << "probedeform: note: the mesh deformer runs on the CPU\n";
+  }
+  report.deformer = "mesh";
+  report.backend = report.backend_description = "cpu";
   Progress progress(log, options.progress, jobs.size());
   std::optional<mesh::MeshDeformer> deformer;
   mesh::MeshFrame frame, before, after;
   for (const FrameJob& job : jobs) {
     std::unique_ptr<io::PointFile> file = open_point_file(job.input);
+    check_output_holds(*file, job);
     progress.start_frame(job.frame, file->point_count());
     FileMesh file_mesh = mesh_of(*file, job.input);
+    add_written_attributes(*file, options, job.input);
     const FilePlan plan = plan_file(*file, rig, options, job.input);
     // A new rest mesh (the first, or a frame of a sequence whose input moved) precomputes
     // again; otherwise the weights and the factor carry over.
     if (!deformer || !same_mesh(deformer->rest(), file_mesh.mesh)) {
       const std::vector<double> mask = plan.mask ? file->read_scalar(*plan.mask) : std::vector<double>{};
-      settings.face_stiffness = options.arap ? face_stiffness(options, *file, file_mesh, job.input) : std::vector<double>{};
+      settings.face_stiffness =
+          options.arap ? face_stiffness(options, *file, file_mesh, job.input) : std::vector<double>{};
       const auto start = Clock::now();
       deformer.emplace(std::move(file_mesh.mesh), rig, mask, settings);
       const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -192,30 +223,40 @@ int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vec
       if (options.stats) {
         char line[256];
         const mesh::ArapSolver* solver = deformer->solver();
-        std::snprintf(line, sizeof line, "probedeform: stats: mesh: %zu vertices, %zu triangles; precompute %.3f s%s%s",
-                      deformer->rest().vertices.size(), deformer->rest().triangles.size(), seconds,
-                      solver ? ", factor of " : "", solver ? std::string(mesh::SparseCholesky::backend_name(static_cast<Eigen::Index>(solver->unknowns()))).c_str() : "");
+        std::snprintf(
+            line, sizeof line, "probedeform: stats: mesh: %zu vertices, %zu triangles; precompute %.3f s%s%s",
+            deformer->rest().vertices.size(), deformer->rest().triangles.size(), seconds, solver ? ", factor of " : "",
+            solver
+                ? std::string(mesh::SparseCholesky::backend_name(static_cast<Eigen::Index>(solver->unknowns()))).c_str()
+                : "");
         log << line;
         if (solver) log << " (" << solver->unknowns() << " unknowns, " << solver->nonzeros() << " nonzeros)";
         log << '\n';
       }
     }
+    const auto solve_start = Clock::now();
     deformer->deform(make_mesh_deform_frame(rig, job.frame), frame);
     std::optional<std::vector<Vec3>> motion;
     if (options.velocity_from_motion) {
       deformer->deform(make_mesh_deform_frame(rig, job.frame - 0.5), before);
       deformer->deform(make_mesh_deform_frame(rig, job.frame + 0.5), after);
       motion.emplace(frame.positions.size());
-      for (std::size_t v = 0; v < motion->size(); ++v) (*motion)[v] = (after.positions[v] - before.positions[v]) * rig.fps;
+      for (std::size_t v = 0; v < motion->size(); ++v)
+        (*motion)[v] = (after.positions[v] - before.positions[v]) * rig.fps;
     }
-    if (options.stats && options.arap) log << energies_line(job.frame, frame.energies) << '\n';
+    if (options.stats) {
+      const double solve_seconds = std::chrono::duration<double>(Clock::now() - solve_start).count();
+      log << frame_solve_line(job.frame, solve_seconds, options.arap ? frame.energies : std::vector<double>{}) << '\n';
+    }
     write_frame(*file, frame, plan, motion);
-    file->save(job.output);
+    save_in_format_of(
+        *file, job.output,
+        ConversionOptions{std::nullopt, position_codec_option(options.position_codec, job.output), job.input});
+    report.outputs.push_back(job.output);
     progress.advance(file->point_count());
     summary.add_frame(file->point_count());
   }
   progress.finish();
-  log << summary.line() << '\n';
   return 0;
 }
 

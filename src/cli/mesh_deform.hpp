@@ -6,6 +6,7 @@
 
 #include "cli/deform_command.hpp"
 #include "cli/deform_plan.hpp"
+#include "cli/run_summary.hpp"
 #include "rig/rig.hpp"
 
 namespace probedeform {
@@ -14,8 +15,9 @@ namespace probedeform {
 bool needs_mesh_deformer(const DeformOptions& options, const Rig& rig);
 
 // Deforms every frame; the factor (and the weights) are reused while the rest mesh stays
-// the same. Throws InputError for an input without faces and bad mesh options.
-int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vector<FrameJob>& jobs,
-                    std::ostream& log);
+// the same. Adds each frame to `summary` and fills `report`; the summary is the caller's to
+// print. Throws InputError for an input without faces and bad mesh options.
+int run_mesh_deform(const DeformOptions& options, const Rig& rig, const std::vector<FrameJob>& jobs, std::ostream& log,
+                    RunSummary& summary, RunReport& report);
 
 }  // namespace probedeform

@@ -17,8 +17,9 @@ constexpr double kGiB = 1024.0 * kMiB;
 
 std::string frame_stats_line(double frame, const FrameTimes& times) {
   char line[200];
-  std::snprintf(line, sizeof line, "probedeform: stats: frame %g: read %.3f s, deform %.3f s, move %.3f s, write %.3f s",
-                frame, times.read, times.deform, times.move, times.write);
+  std::snprintf(line, sizeof line,
+                "probedeform: stats: frame %g: read %.3f s, deform %.3f s, move %.3f s, write %.3f s", frame,
+                times.read, times.deform, times.move, times.write);
   return line;
 }
 

@@ -8,38 +8,14 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "util/seeded_random.hpp"
+
 namespace probedeform {
 
 namespace {
 
 // Points per TBB task: a few hundred microseconds of work.
 constexpr std::size_t kGrain = std::size_t{1} << 14;
-
-// One point's random stream: splitmix64 (Steele, Lea and Flood 2014) from a state that
-// mixes the seed and the point's index, so every point is independent of the others.
-class PointRandom {
- public:
-  PointRandom(std::uint64_t seed, std::uint64_t index)
-      : state_(seed * 0xD1B54A32D192ED03ULL ^ (index + 1) * 0x9E3779B97F4A7C15ULL) {}
-
-  // Uniform in [0, 1), 53 random bits.
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  double uniform(double low, double high) { return low + (high - low) * uniform(); }
-  // Standard normal (Box-Muller; 1 - u keeps the logarithm finite).
-  double normal() {
-    const double u = 1.0 - uniform(), v = uniform();
-    return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * std::numbers::pi * v);
-  }
-
- private:
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  std::uint64_t state_;
-};
 
 struct Blob {
   std::array<double, 3> centre{};
@@ -50,7 +26,7 @@ struct Blob {
 std::array<Blob, kClusters> blobs_of(std::uint64_t seed) {
   std::array<Blob, kClusters> blobs;
   for (int k = 0; k < kClusters; ++k) {
-    PointRandom random(seed, (std::uint64_t{1} << 63) + static_cast<std::uint64_t>(k));
+    SeededRandom random(seed, (std::uint64_t{1} << 63) + static_cast<std::uint64_t>(k));
     for (double& c : blobs[k].centre) c = random.uniform(-0.8, 0.8);
     blobs[k].sigma = random.uniform(0.03, 0.12);
   }
@@ -68,9 +44,12 @@ std::optional<CloudShape> parse_cloud_shape(std::string_view name) {
 
 std::string_view cloud_shape_name(CloudShape shape) {
   switch (shape) {
-    case CloudShape::Uniform: return "uniform";
-    case CloudShape::Sphere: return "sphere";
-    case CloudShape::Clustered: return "clustered";
+    case CloudShape::Uniform:
+      return "uniform";
+    case CloudShape::Sphere:
+      return "sphere";
+    case CloudShape::Clustered:
+      return "clustered";
   }
   return "uniform";
 }
@@ -82,7 +61,7 @@ void synthetic_cloud(CloudShape shape, std::uint64_t seed, std::uint64_t first, 
   constexpr double kInnerCubed = kShellInner * kShellInner * kShellInner;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrain), [&](const tbb::blocked_range<std::size_t>& range) {
     for (std::size_t i = range.begin(); i < range.end(); ++i) {
-      PointRandom random(seed, first + i);
+      SeededRandom random(seed, first + i);
       double* p = &xyz[3 * i];
       switch (shape) {
         case CloudShape::Uniform:
@@ -115,8 +94,10 @@ void synthetic_cloud(CloudShape shape, std::uint64_t seed, std::uint64_t first, 
 
 double cloud_volume(CloudShape shape, std::uint64_t seed) {
   switch (shape) {
-    case CloudShape::Uniform: return 8.0;
-    case CloudShape::Sphere: return 4.0 / 3.0 * std::numbers::pi * (1.0 - kShellInner * kShellInner * kShellInner);
+    case CloudShape::Uniform:
+      return 8.0;
+    case CloudShape::Sphere:
+      return 4.0 / 3.0 * std::numbers::pi * (1.0 - kShellInner * kShellInner * kShellInner);
     case CloudShape::Clustered: {
       // ∫ p² of an equal mixture of K blobs that do not overlap: Σ_k (1/K)² / ((4π)^{3/2} σ_k³).
       double integral = 0.0;

@@ -2,6 +2,7 @@
 // Everything the vertex deformer needs for one frame, computed once per frame on the CPU:
 // each probe's blend data (its 12 numbers and what the mode derives from them) and its
 // weight data. Per point, only weights and the blend remain.
+#include <string>
 #include <vector>
 
 #include "math/blend.hpp"
@@ -19,6 +20,7 @@ struct DeformFrame {
   // here (`bench --backend simd --points 100000 --probes 10000 --weights cutoff`).
   HugePageVector<BlendProbe> probes;
   std::vector<WeightProbe> weight_probes;  // same order as probes
+  std::vector<std::string> probe_names;    // same order, for messages; may be empty
 };
 
 // The rig evaluated at `frame` (fractional allowed) and prepared for its blend mode.

@@ -15,8 +15,8 @@
 
 namespace probedeform {
 
-std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeSearch search,
-                                        std::size_t points, std::size_t min_probes) {
+std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeSearch search, std::size_t points,
+                                        std::size_t min_probes) {
   if (search == detail::ProbeSearch::BruteForce || points == 0 || frame.probes.empty()) return {};
   if (search == detail::ProbeSearch::Automatic && frame.probes.size() < min_probes) return {};
   if (points > std::numeric_limits<std::uint32_t>::max()) return {};  // 32-bit point order
@@ -56,8 +56,8 @@ PROBEDEFORM_CPU_CLONES bool keys(const ProbeGrid& grid, const double* __restrict
                h2 = static_cast<std::int32_t>(in2 ? t2 : 0.0);
     const std::int32_t cell = (h0 >> 1) + s1 * (h1 >> 1) + s2 * (h2 >> 1);
     const std::int32_t octant = (h0 & 1) | (h1 & 1) << 1 | (h2 & 1) << 2;
-    const auto k = static_cast<std::uint32_t>(in0 & in1 & in2 ? cell * static_cast<std::int32_t>(kOctants) + octant
-                                                                : outside_key);
+    const auto k =
+        static_cast<std::uint32_t>(in0 & in1 & in2 ? cell * static_cast<std::int32_t>(kOctants) + octant : outside_key);
     differ |= key[i] ^ k;
     key[i] = k;
   }
@@ -161,8 +161,8 @@ bool point_grid_order(const ProbeGrid& grid, std::span<const double> rest, bool 
   const std::size_t outside = grid.cell_count();  // < 2^24 (ProbeGrid's cap): keys fit 32 bits
   // The order is a function of the keys alone (and of the outside key, and of whether it
   // has cells): where all three are as last time, it stands.
-  const bool same_result = order.order.size() == n && order.key_cells == outside &&
-                           order.keys.size() == n && (!with_cells || order.cell.size() == n);
+  const bool same_result = order.order.size() == n && order.key_cells == outside && order.keys.size() == n &&
+                           (!with_cells || order.cell.size() == n);
   HugePageVector<std::uint32_t>& key = order.keys;
   key.resize(n);
   std::atomic<bool> changed = false;

@@ -23,7 +23,7 @@ namespace probedeform {
 
 namespace detail {
 
-// How a deformer finds the probes that reach a point (issue 6, many probes). Where the
+// How a deformer finds the probes that reach a point (many probes). Where the
 // weights reach a bounded distance (weights/probe_grid.hpp's reach_factor: cutoff, curve
 // ending at 0, no softmax), a ProbeGrid built per call over the probes' spheres lists the
 // probes near each point, and weights and sums run over those alone: the same result as
@@ -40,8 +40,8 @@ enum class ProbeSearch { Automatic, BruteForce, Grid };
 // visits every probe: brute force asked for, no points or probes, fewer than `min_probes`
 // probes under Automatic, more points than a 32-bit order holds, or an unbounded reach
 // (reach_factor).
-std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeSearch search,
-                                        std::size_t points, std::size_t min_probes);
+std::optional<double> grid_reach_factor(const DeformFrame& frame, detail::ProbeSearch search, std::size_t points,
+                                        std::size_t min_probes);
 
 // The points in grid order, and (if asked for) the cell (ProbeGrid::cell_of, -1 outside) at
 // each position. In huge pages, as the point arrays they index: with the partition and the

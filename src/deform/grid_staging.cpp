@@ -32,8 +32,10 @@ void move_range(const PointGridOrder& order, const double* __restrict from, doub
 template <bool ToStaged>
 void move_range(const PointGridOrder& order, std::size_t width, const double* from, double* to, std::size_t begin,
                 std::size_t end) {
-  assert(width == 1 || width == 3);
-  if (width == 3) {
+  assert(width == 1 || width == 3 || width == 9);
+  if (width == 9) {  // a 3x3 matrix a point (the simd backend's J and R_J)
+    move_range<9, ToStaged>(order, from, to, begin, end);
+  } else if (width == 3) {
     move_range<3, ToStaged>(order, from, to, begin, end);
   } else {
     move_range<1, ToStaged>(order, from, to, begin, end);
@@ -44,8 +46,8 @@ template <bool ToStaged>
 void move_points(const PointGridOrder& order, std::size_t width, const double* from, double* to) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, order.partition_of.size(), 16384),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    move_range<ToStaged>(order, width, from, to, range.begin(), range.end());
-  });
+                      move_range<ToStaged>(order, width, from, to, range.begin(), range.end());
+                    });
 }
 
 }  // namespace

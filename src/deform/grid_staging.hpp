@@ -13,9 +13,10 @@
 // the cache while the deformer walks it), and one more pass copies the results back in
 // memory order.
 //
-// Layout: `width` doubles a point (3 for positions and vectors, 1 for a mask), the point at
-// partition position q in staged[width · q ..]. Preconditions: `order` was sorted
-// (point_grid_order) for these points; the arrays hold width · order.partition_of.size() doubles.
+// Layout: `width` doubles a point (3 for positions and vectors, 1 for a mask, 9 for a 3x3
+// matrix), the point at partition position q in staged[width · q ..]. Preconditions: `order`
+// was sorted (point_grid_order) for these points; the arrays hold width ·
+// order.partition_of.size() doubles.
 #include <cstddef>
 #include <span>
 

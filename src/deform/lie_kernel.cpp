@@ -6,8 +6,8 @@
 #include <iterator>
 #include <optional>
 
-#include "math/lie_compose.hpp"
 #include "math/lanes.hpp"
+#include "math/lie_compose.hpp"
 #include "math/sym3_closed_form.hpp"
 
 namespace probedeform::detail {
@@ -34,7 +34,7 @@ bool is_inverse_square(const WeightSettings& settings) {
 
 struct LieKernel::Block {
   Lanes x, y, z;  // the block's points, then copies of the last one
-  Lanes scale;  // mask times envelope
+  Lanes scale;    // mask times envelope
 };
 
 // Columns 0 .. count - 1 of the block's weights and sums are these probes: every probe
@@ -136,16 +136,15 @@ LieKernel::ProbeSet LieKernel::all_probes() const {
 // The probes near the block's first `count` points: the ascending union of their cells'
 // lists, less the probes whose grown sphere of reach holds none of the block's points
 // (the padding lanes copy the last point, so they add nothing), gathered.
-LieKernel::ProbeSet LieKernel::near_probes(const Block& block, std::size_t count,
-                                           Scratch& scratch) const {
+LieKernel::ProbeSet LieKernel::near_probes(const Block& block, std::size_t count, Scratch& scratch) const {
   // The union; the points of a block usually share one cell, whose list is then used as is.
   std::array<std::int64_t, kB> cells{};
   for (std::size_t b = 0; b < count; ++b) {
     const auto e = static_cast<Eigen::Index>(b);
     cells[b] = grid_->cell_of(Vec3(block.x[e], block.y[e], block.z[e]));
   }
-  const std::span<const std::uint32_t> candidates = grid_->union_of_cells(
-      std::span(cells).first(count), scratch.union_probes, scratch.merged);
+  const std::span<const std::uint32_t> candidates =
+      grid_->union_of_cells(std::span(cells).first(count), scratch.union_probes, scratch.merged);
   assert(candidates.size() <= columns_);
 
   // Near: some lane within the grown reach (whole blocks, as inverse_square_weights).
@@ -155,8 +154,8 @@ LieKernel::ProbeSet LieKernel::near_probes(const Block& block, std::size_t count
   scratch.near_lanes.resize(candidates.size());
   std::size_t near = 0;
   for (const std::uint32_t i : candidates) {
-    const Lanes d2 = (block.x - weight_x_[i]).square() + (block.y - weight_y_[i]).square() +
-                     (block.z - weight_z_[i]).square();
+    const Lanes d2 =
+        (block.x - weight_x_[i]).square() + (block.y - weight_y_[i]).square() + (block.z - weight_z_[i]).square();
     const auto inside = d2 < reach2_[i];
     unsigned lanes = 0;
     for (std::size_t b = 0; b < kB; ++b) {
@@ -197,8 +196,7 @@ namespace {
 // Σ_i w_i v_i per lane, over the first `count` columns in order, from zero: blend()'s sums.
 // The sum is a local until the end so that it stays in registers (`out` might alias w as
 // far as the compiler knows).
-void weighted_sum(const LieKernel::BlockWeights& w, const double* v, std::size_t count,
-                  LieKernel::Lanes& out) {
+void weighted_sum(const LieKernel::BlockWeights& w, const double* v, std::size_t count, LieKernel::Lanes& out) {
   LieKernel::Lanes sum = LieKernel::Lanes::Zero();
   for (std::size_t i = 0; i < count; ++i) sum += w.col(static_cast<Eigen::Index>(i)) * v[i];
   out = sum;
@@ -208,14 +206,13 @@ void weighted_sum(const LieKernel::BlockWeights& w, const double* v, std::size_t
 
 // w_i = s_i r_i / d_i² (falloff_weights' inverse mode at p = 2), normalised, times the
 // point's scale.
-void LieKernel::inverse_square_weights(Normalisation normalisation, const ProbeSet& probes,
-                                       const Block& block, BlockWeights& w) const {
+void LieKernel::inverse_square_weights(Normalisation normalisation, const ProbeSet& probes, const Block& block,
+                                       BlockWeights& w) const {
   const std::size_t n = probes.count;
   Lanes total = Lanes::Zero();
   Lanes on_centre = Lanes::Zero();  // 1 where some d_i < 1e-12 r_i
   for (std::size_t i = 0; i < n; ++i) {
-    const Lanes d2 = (block.x - probes.weight_x[i]).square() +
-                     (block.y - probes.weight_y[i]).square() +
+    const Lanes d2 = (block.x - probes.weight_x[i]).square() + (block.y - probes.weight_y[i]).square() +
                      (block.z - probes.weight_z[i]).square();
     const Lanes value = probes.strength_radius[i] * d2.inverse();
     w.col(static_cast<Eigen::Index>(i)) = value;
@@ -225,8 +222,7 @@ void LieKernel::inverse_square_weights(Normalisation normalisation, const ProbeS
   // normalise_weights: linear divides by Σw when Σw > 0, cap when Σw > 1, none never.
   // Dividing by 1 instead is exact, so one branch-free loop serves all three.
   const double limit = normalisation == Normalisation::Cap ? 1.0 : 0.0;
-  const Lanes divisor = normalisation == Normalisation::None ? Lanes::Ones().eval()
-                                                             : if_less(limit, total, total, 1.0);
+  const Lanes divisor = normalisation == Normalisation::None ? Lanes::Ones().eval() : if_less(limit, total, total, 1.0);
   for (std::size_t i = 0; i < n; ++i) {
     const auto c = static_cast<Eigen::Index>(i);
     w.col(c) = w.col(c) / divisor * block.scale;
@@ -253,15 +249,15 @@ void LieKernel::inverse_square_weights(Normalisation normalisation, const ProbeS
 // Any other ramp: point_weights per point, the generic path's own call. With a grid, over
 // the probes whose reach holds the point, the lane's other columns 0: the weights left out
 // are exactly 0 and Σw adds the same terms in the same order.
-void LieKernel::generic_weights(const WeightSettings& settings, const ProbeSet& probes,
-                                const Block& block, Scratch& scratch, BlockWeights& w) const {
+void LieKernel::generic_weights(const WeightSettings& settings, const ProbeSet& probes, const Block& block,
+                                Scratch& scratch, BlockWeights& w) const {
   const std::size_t n = probes.count;
   for (Eigen::Index b = 0; b < static_cast<Eigen::Index>(kB); ++b) {
     const Vec3 x(block.x[b], block.y[b], block.z[b]);
     if (probes.lanes == nullptr) {
       const std::span<double> weights = std::span<double>(scratch.weights).first(n);
-      point_weights(settings, probes.weight_probes, x, block.scale[b],
-                    std::span<double>(scratch.distances).first(n), weights);
+      point_weights(settings, probes.weight_probes, x, block.scale[b], std::span<double>(scratch.distances).first(n),
+                    weights);
       for (std::size_t i = 0; i < n; ++i) w(b, static_cast<Eigen::Index>(i)) = weights[i];
       continue;
     }
@@ -275,15 +271,15 @@ void LieKernel::generic_weights(const WeightSettings& settings, const ProbeSet& 
       scratch.lane_probes[j] = probes.weight_probes[scratch.lane_columns[j]];
     }
     const std::span<double> weights = std::span<double>(scratch.weights).first(m);
-    point_weights(settings, std::span<const WeightProbe>(scratch.lane_probes).first(m), x,
-                  block.scale[b], std::span<double>(scratch.distances).first(m), weights);
+    point_weights(settings, std::span<const WeightProbe>(scratch.lane_probes).first(m), x, block.scale[b],
+                  std::span<double>(scratch.distances).first(m), weights);
     w.row(b).head(static_cast<Eigen::Index>(n)).setZero();
     for (std::size_t j = 0; j < m; ++j) w(b, scratch.lane_columns[j]) = weights[j];
   }
 }
 
-void LieKernel::weights(const WeightSettings& settings, const ProbeSet& probes,
-                        const Block& block, Scratch& scratch, BlockWeights& w) const {
+void LieKernel::weights(const WeightSettings& settings, const ProbeSet& probes, const Block& block, Scratch& scratch,
+                        BlockWeights& w) const {
   if (is_inverse_square(settings)) {
     assert(probes.strength_radius != nullptr);
     inverse_square_weights(settings.normalisation, probes, block, w);
@@ -293,8 +289,8 @@ void LieKernel::weights(const WeightSettings& settings, const ProbeSet& probes,
 }
 
 void LieKernel::blend_block(std::span<const double> rest, std::span<const double> mask,
-                            std::span<const std::size_t> points, Scratch& scratch,
-                            std::array<Affine, kLieBlock>& maps) const {
+                            std::span<const std::size_t> points, Scratch& scratch, std::array<Affine, kLieBlock>& maps,
+                            std::array<Mat3, kLieBlock>* rotations) const {
   const std::size_t count = points.size();
   assert(count > 0 && count <= kB);
   Block block;
@@ -342,13 +338,21 @@ void LieKernel::blend_block(std::span<const double> rest, std::span<const double
   }
 
   // The closed forms on whole blocks: compose_lie<Lanes>, blend()'s compose_lie per lane.
-  const AffineOf<Lanes> block_maps = compose_lie<Lanes>(
-      omega, Sym3Of<Lanes>{y[0], y[1], y[2], y[3], y[4], y[5]}, centre, displacement);
+  const AffineOf<Lanes> block_maps =
+      compose_lie<Lanes>(omega, Sym3Of<Lanes>{y[0], y[1], y[2], y[3], y[4], y[5]}, centre, displacement);
   for (std::size_t b = 0; b < count; ++b) {
     Affine& map = maps[b];
     for (int i = 0; i < 3; ++i) {
       for (int j = 0; j < 3; ++j) map.linear(i, j) = lane(block_maps.linear[i][j], b);
       map.offset(i) = lane(block_maps.offset[i], b);
+    }
+  }
+  if (rotations == nullptr) return;
+  // The same closed form as compose_lie's rotation factor, so R_J is the one inside J.
+  const Mat3Of<Lanes> r = exp_so3_closed_form(omega[0], omega[1], omega[2]);
+  for (std::size_t b = 0; b < count; ++b) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) (*rotations)[b](i, j) = lane(r[i][j], b);
     }
   }
 }

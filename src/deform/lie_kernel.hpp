@@ -22,7 +22,7 @@
 //  - inverse weights of power 2 (the default) take one division and no sqrt or pow;
 //    other falloffs and softmax call point_weights per point, exactly as the generic path;
 //  - per point, the closed forms cost one acos, two sincos, two exp, two expm1 and two sqrt.
-// Many probes (issue 6): where the weights reach a bounded distance (cutoff, curve; see
+// Many probes: where the weights reach a bounded distance (cutoff, curve; see
 // weights/probe_grid.hpp) the caller passes a ProbeGrid, and a block visits only the probes
 // near it: the ascending union of its points' cells' lists, then those whose sphere of
 // reach (grown by 1e-9, kNearSlack) holds one of the block's points, checked on whole
@@ -84,7 +84,7 @@ class LieKernel {
    private:
     friend class LieKernel;
     BlockWeights rotation, stretch, translation;
-    BlockWeights translation_abs;  // |w| of the translation weights, for c̄
+    BlockWeights translation_abs;            // |w| of the translation weights, for c̄
     std::vector<double> distances, weights;  // probes: point_weights' scratch
     // With a grid: the union of the block's cells' lists, a merge buffer, the probes near
     // the block (ascending) and their data.
@@ -100,21 +100,22 @@ class LieKernel {
   // The blended maps x -> J x + offset of the points rest[3 points[b] ..] (3N interleaved),
   // b < points.size(), weighted with `mask` (N values, or empty) and the frame's envelope,
   // into maps[0 .. points.size() - 1]. Precondition: 0 < points.size() <= kLieBlock.
-  void blend_block(std::span<const double> rest, std::span<const double> mask,
-                   std::span<const std::size_t> points, Scratch& scratch,
-                   std::array<Affine, kLieBlock>& maps) const;
+  // With `rotations`, also each map's rotation exp([ω̄]x), the factor of J = exp([ω̄]x) exp(Ȳ).
+  void blend_block(std::span<const double> rest, std::span<const double> mask, std::span<const std::size_t> points,
+                   Scratch& scratch, std::array<Affine, kLieBlock>& maps,
+                   std::array<Mat3, kLieBlock>* rotations = nullptr) const;
 
  private:
   struct Block;     // one block's points, as structure of arrays
   struct ProbeSet;  // the probes a block's weights and sums run over, as structure of arrays
   ProbeSet all_probes() const;
   ProbeSet near_probes(const Block& block, std::size_t count, Scratch& scratch) const;
-  void weights(const WeightSettings& settings, const ProbeSet& probes, const Block& block,
-               Scratch& scratch, BlockWeights& w) const;
-  void inverse_square_weights(Normalisation normalisation, const ProbeSet& probes,
-                              const Block& block, BlockWeights& w) const;
-  void generic_weights(const WeightSettings& settings, const ProbeSet& probes,
-                       const Block& block, Scratch& scratch, BlockWeights& w) const;
+  void weights(const WeightSettings& settings, const ProbeSet& probes, const Block& block, Scratch& scratch,
+               BlockWeights& w) const;
+  void inverse_square_weights(Normalisation normalisation, const ProbeSet& probes, const Block& block,
+                              BlockWeights& w) const;
+  void generic_weights(const WeightSettings& settings, const ProbeSet& probes, const Block& block, Scratch& scratch,
+                       BlockWeights& w) const;
 
   const DeformFrame& frame_;
   const ProbeGrid* grid_;

@@ -12,7 +12,9 @@
 #include <tbb/parallel_for.h>
 
 #include "deform/lie_kernel.hpp"
+#include "math/attribute_rules.hpp"
 #include "math/lanes.hpp"
+#include "math/polar.hpp"
 #include "weights/probe_grid.hpp"
 
 namespace probedeform {
@@ -40,9 +42,7 @@ static_assert(kGenericGroup % detail::kLanes == 0);
 using GroupMask = std::uint32_t;  // one bit a point of a group
 static_assert(kGenericGroup <= 32);
 
-Vec3 load(std::span<const double> xyz, std::size_t i) {
-  return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
-}
+Vec3 load(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 
 void store(std::span<double> xyz, std::size_t i, const Vec3& v) {
   xyz[3 * i] = v.x();
@@ -79,8 +79,7 @@ class GenericBlend {
       const std::size_t n =
           blend.grid_ == nullptr
               ? probes
-              : std::max<std::size_t>(
-                    1, std::min(probes, kGenericGroup * blend.grid_->max_cell_probes()));
+              : std::max<std::size_t>(1, std::min(probes, kGenericGroup * blend.grid_->max_cell_probes()));
       for (auto* column : {&distances, &rotation, &stretch, &translation}) column->resize(n);
       if (blend.grid_ == nullptr) return;
       for (auto* list : {&union_probes, &merged, &near}) list->reserve(n);
@@ -99,8 +98,7 @@ class GenericBlend {
 
   // With a grid: the probes near points rest[3 group[k] ..]; then operator() serves those
   // points (and blends over these probes alone).
-  void gather(std::span<const double> rest, std::span<const std::size_t> group,
-              Scratch& s) const {
+  void gather(std::span<const double> rest, std::span<const std::size_t> group, Scratch& s) const {
     if (grid_ == nullptr) return;
     // The group's points as blocks of Lanes (the last point repeated to fill them).
     std::array<std::int64_t, kGenericGroup> cells{};
@@ -113,8 +111,8 @@ class GenericBlend {
       y[k / detail::kLanes][lane] = p.y();
       z[k / detail::kLanes][lane] = p.z();
     }
-    const std::span<const std::uint32_t> candidates = grid_->union_of_cells(
-        std::span(cells).first(group.size()), s.union_probes, s.merged);
+    const std::span<const std::uint32_t> candidates =
+        grid_->union_of_cells(std::span(cells).first(group.size()), s.union_probes, s.merged);
     // Near: in the grown reach of some point of the group; bit k for the group's point k.
     s.near.resize(candidates.size());
     s.near_points.resize(candidates.size());
@@ -123,11 +121,9 @@ class GenericBlend {
       const Vec3& c = frame_.weight_probes[i].centre;
       GroupMask points = 0;
       for (std::size_t b = 0; b < kGroupBlocks; ++b) {
-        const auto inside = ((x[b] - c.x()).square() + (y[b] - c.y()).square() +
-                             (z[b] - c.z()).square()) < reach2_[i];
+        const auto inside = ((x[b] - c.x()).square() + (y[b] - c.y()).square() + (z[b] - c.z()).square()) < reach2_[i];
         for (std::size_t lane = 0; lane < detail::kLanes; ++lane) {
-          points |= GroupMask{inside[static_cast<Eigen::Index>(lane)]}
-                    << (b * detail::kLanes + lane);
+          points |= GroupMask{inside[static_cast<Eigen::Index>(lane)]} << (b * detail::kLanes + lane);
         }
       }
       s.near[near] = i;  // branch-free, as in operator()
@@ -152,15 +148,13 @@ class GenericBlend {
     }
     const std::span<const std::uint32_t> indices = std::span(s.point_indices).first(m);
     for (std::size_t j = 0; j < m; ++j) s.point_probes[j] = frame_.weight_probes[indices[j]];
-    return blend(frame_.blend, frame_.probes, indices,
-                 weigh(std::span(s.point_probes).first(m), x, scale, s));
+    return blend(frame_.blend, frame_.probes, indices, weigh(std::span(s.point_probes).first(m), x, scale, s));
   }
 
  private:
   // The weights at x of `probes` (every probe, or the ones that reach x), one entry a probe
   // in each component, in s's columns.
-  BlendWeights weigh(std::span<const WeightProbe> probes, const Vec3& x, double scale,
-                     Scratch& s) const {
+  BlendWeights weigh(std::span<const WeightProbe> probes, const Vec3& x, double scale, Scratch& s) const {
     const std::size_t n = probes.size();
     const std::span<double> distances = std::span(s.distances).first(n);
     const std::span<double> rotation = std::span(s.rotation).first(n);
@@ -188,26 +182,37 @@ double point_scale(const DeformFrame& frame, std::span<const double> mask, std::
   return m * frame.weights.envelope;
 }
 
-// x', J v and J^-T n of point i, at x = its rest position.
-void apply_map(const Affine& map, const Vec3& x, const PointBuffers& points, std::size_t i) {
-  store(points.deformed, i, map.apply(x));
-  for (const auto& vectors : points.vectors) store(vectors, i, map.linear * load(vectors, i));
+void store_rows(std::span<double> rows, std::size_t i, const Mat3& m) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) rows[9 * i + static_cast<std::size_t>(3 * r + c)] = m(r, c);
+  }
+}
+
+// x', J v and J^-T n of point i, at x = its rest position; J and R_J where asked for. By
+// math/attribute_rules.hpp's rules, so that where J is exactly the identity every value keeps
+// its bits (-0 included).
+// `rotation`: R_J where the blend knows it (lie), else nullptr (the polar factor of J).
+void apply_map(const Affine& map, const Vec3& x, const PointBuffers& points, std::size_t i,
+               const Mat3* rotation = nullptr) {
+  store(points.deformed, i, deform_point(map, x));
+  for (const auto& vectors : points.vectors) store(vectors, i, deform_vector(map.linear, load(vectors, i)));
   for (const auto& normals : points.normals) {
     store(normals, i, transform_normal(map.linear, load(normals, i)));
+  }
+  if (!points.linear_maps.empty()) store_rows(points.linear_maps, i, map.linear);
+  if (!points.rotations.empty()) {
+    store_rows(points.rotations, i, rotation != nullptr ? *rotation : polar_decompose(map.linear).rotation);
   }
 }
 
 // The grid for one call, or none (brute force): see detail::ProbeSearch.
-std::optional<ProbeGrid> make_grid(const DeformFrame& frame, detail::ProbeSearch search,
-                                   std::size_t points) {
+std::optional<ProbeGrid> make_grid(const DeformFrame& frame, detail::ProbeSearch search, std::size_t points) {
   const std::optional<double> factor = grid_reach_factor(frame, search, points, detail::kGridMinProbes);
   if (!factor) return {};
   return ProbeGrid(frame.weight_probes, *factor);
 }
 
-const ProbeGrid* pointer(const std::optional<ProbeGrid>& grid) {
-  return grid ? &*grid : nullptr;
-}
+const ProbeGrid* pointer(const std::optional<ProbeGrid>& grid) { return grid ? &*grid : nullptr; }
 
 // The order a call visits the points in (grid order, or memory order without a grid: an
 // empty `order`), and the prefetch of the arrays it reads and writes in that order.
@@ -240,11 +245,12 @@ VisitOrder velocity_order(const ProbeGrid* grid_before, const ProbeGrid* grid_af
 // Calls body(indices, maps) for blocks of up to kLieBlock points at positions `range` of
 // visit.order (or of 0, 1, 2, ... where it is empty), with the lie kernel's blended
 // maps of those points.
+// With `rotations`, the maps' rotations go there too.
 template <class Body>
 void for_each_lie_block(const detail::LieKernel& kernel, detail::LieKernel::Scratch& scratch,
-                        const tbb::blocked_range<std::size_t>& range,
-                        std::span<const double> rest, std::span<const double> mask,
-                        const VisitOrder& visit, Body body) {
+                        const tbb::blocked_range<std::size_t>& range, std::span<const double> rest,
+                        std::span<const double> mask, const VisitOrder& visit, Body body,
+                        std::array<Mat3, detail::kLieBlock>* rotations = nullptr) {
   const std::span<const std::uint32_t> order = visit.order;
   std::array<Affine, detail::kLieBlock> maps;
   std::array<std::size_t, detail::kLieBlock> indices{};
@@ -253,57 +259,59 @@ void for_each_lie_block(const detail::LieKernel& kernel, detail::LieKernel::Scra
     for (std::size_t b = 0; b < count; ++b) indices[b] = order.empty() ? first + b : order[first + b];
     visit.prefetch.ahead(first, count, range.end());
     const std::span<const std::size_t> block(indices.data(), count);
-    kernel.blend_block(rest, mask, block, scratch, maps);
+    kernel.blend_block(rest, mask, block, scratch, maps, rotations);
     body(block, maps);
   }
 }
 
-void deform_points_lie(const DeformFrame& frame, const ProbeGrid* grid,
-                       const PointBuffers& points, std::size_t n) {
+void deform_points_lie(const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points, std::size_t n) {
   const detail::LieKernel kernel(frame, grid);
   const VisitOrder visit = deform_order(grid, points);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    detail::LieKernel::Scratch scratch(kernel);
-    for_each_lie_block(kernel, scratch, range, points.rest, points.mask, visit,
-                       [&](std::span<const std::size_t> indices, const auto& maps) {
-      for (std::size_t b = 0; b < indices.size(); ++b) {
-        apply_map(maps[b], load(points.rest, indices[b]), points, indices[b]);
-      }
-    });
-  });
+                      detail::LieKernel::Scratch scratch(kernel);
+                      std::array<Mat3, detail::kLieBlock> rotations;
+                      const bool with_rotations = !points.rotations.empty();
+                      for_each_lie_block(
+                          kernel, scratch, range, points.rest, points.mask, visit,
+                          [&](std::span<const std::size_t> indices, const auto& maps) {
+                            for (std::size_t b = 0; b < indices.size(); ++b) {
+                              apply_map(maps[b], load(points.rest, indices[b]), points, indices[b],
+                                        with_rotations ? &rotations[b] : nullptr);
+                            }
+                          },
+                          with_rotations ? &rotations : nullptr);
+                    });
 }
 
-void add_motion_velocity_lie(const DeformFrame& before, const ProbeGrid* grid_before,
-                             const DeformFrame& after, const ProbeGrid* grid_after, double fps,
-                             std::span<const double> rest, std::span<const double> mask,
-                             std::span<double> velocity) {
+void add_motion_velocity_lie(const DeformFrame& before, const ProbeGrid* grid_before, const DeformFrame& after,
+                             const ProbeGrid* grid_after, double fps, std::span<const double> rest,
+                             std::span<const double> mask, std::span<double> velocity) {
   const std::size_t n = rest.size() / 3;
   const detail::LieKernel kernel_before(before, grid_before), kernel_after(after, grid_after);
   const VisitOrder visit = velocity_order(grid_before, grid_after, rest, mask, velocity);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    detail::LieKernel::Scratch scratch_before(kernel_before), scratch_after(kernel_after);
-    std::array<Affine, detail::kLieBlock> maps_after;
-    for_each_lie_block(kernel_before, scratch_before, range, rest, mask, visit,
-                       [&](std::span<const std::size_t> indices, const auto& maps_before) {
-      kernel_after.blend_block(rest, mask, indices, scratch_after, maps_after);
-      for (std::size_t b = 0; b < indices.size(); ++b) {
-        const std::size_t i = indices[b];
-        const Vec3 x = load(rest, i);
-        const Vec3 x0 = maps_before[b].apply(x);
-        const Vec3 x1 = maps_after[b].apply(x);
-        store(velocity, i, load(velocity, i) + (x1 - x0) * fps);
-      }
-    });
-  });
+                      detail::LieKernel::Scratch scratch_before(kernel_before), scratch_after(kernel_after);
+                      std::array<Affine, detail::kLieBlock> maps_after;
+                      for_each_lie_block(kernel_before, scratch_before, range, rest, mask, visit,
+                                         [&](std::span<const std::size_t> indices, const auto& maps_before) {
+                                           kernel_after.blend_block(rest, mask, indices, scratch_after, maps_after);
+                                           for (std::size_t b = 0; b < indices.size(); ++b) {
+                                             const std::size_t i = indices[b];
+                                             const Vec3 x = load(rest, i);
+                                             const Vec3 x0 = maps_before[b].apply(x);
+                                             const Vec3 x1 = maps_after[b].apply(x);
+                                             store(velocity, i, load(velocity, i) + (x1 - x0) * fps);
+                                           }
+                                         });
+                    });
 }
 
 // Calls body(first, indices) for groups of up to kGenericGroup points at positions
 // first, first + 1, ... of `range` in visit.order (or of 0, 1, 2, ... where it is empty).
 template <class Body>
-void for_each_group(const tbb::blocked_range<std::size_t>& range, const VisitOrder& visit,
-                    Body body) {
+void for_each_group(const tbb::blocked_range<std::size_t>& range, const VisitOrder& visit, Body body) {
   const std::span<const std::uint32_t> order = visit.order;
   std::array<std::size_t, kGenericGroup> indices{};
   for (std::size_t first = range.begin(); first < range.end(); first += kGenericGroup) {
@@ -314,84 +322,72 @@ void for_each_group(const tbb::blocked_range<std::size_t>& range, const VisitOrd
   }
 }
 
-void deform_points_generic(const DeformFrame& frame, const ProbeGrid* grid,
-                           const PointBuffers& points) {
+void deform_points_generic(const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points) {
   const std::size_t n = points.rest.size() / 3;
   const GenericBlend blended_map(frame, grid);
   const VisitOrder visit = deform_order(grid, points);
   const std::span<const std::uint32_t> order = visit.order;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    GenericBlend::Scratch scratch(blended_map);
-    // With a grid, the task's rest positions copied in grid order first, so that the groups
-    // read them in sequence: read in grid order, each cost a cache miss that the prefetch
-    // did not hide (the load of `rest` was 44% of gather() in a profile of
-    // many_probes/linear/grid/probes:10000), while the copy's loads are independent and
-    // overlap. Per task, so the copy is small (kGrainPoints points) and stays in cache.
-    std::vector<double> sorted_rest;
-    std::array<std::size_t, kGenericGroup> positions{};
-    if (!order.empty()) {
-      sorted_rest.resize(3 * range.size());
-      for (std::size_t p = range.begin(); p != range.end(); ++p) {
-        store(sorted_rest, p - range.begin(), load(points.rest, order[p]));
-      }
-    }
-    for_each_group(range, visit, [&](std::size_t first, std::span<const std::size_t> group) {
-      // The group's points in `rest` (memory order) or in `sorted_rest` (grid order).
-      std::span<const double> rest = points.rest;
-      std::span<const std::size_t> at = group;
-      if (!order.empty()) {
-        for (std::size_t k = 0; k < group.size(); ++k) positions[k] = first - range.begin() + k;
-        rest = sorted_rest;
-        at = std::span(positions).first(group.size());
-      }
-      blended_map.gather(rest, at, scratch);
-      for (std::size_t k = 0; k < group.size(); ++k) {
-        const std::size_t i = group[k];
-        const Vec3 x = load(rest, at[k]);
-        apply_map(blended_map(k, x, point_scale(frame, points.mask, i), scratch), x, points, i);
-      }
-    });
-  });
+                      GenericBlend::Scratch scratch(blended_map);
+                      // With a grid, the task's rest positions copied in grid order first, so that the groups
+                      // read them in sequence: read in grid order, each cost a cache miss that the prefetch
+                      // did not hide (the load of `rest` was 44% of gather() in a profile of
+                      // many_probes/linear/grid/probes:10000), while the copy's loads are independent and
+                      // overlap. Per task, so the copy is small (kGrainPoints points) and stays in cache.
+                      std::vector<double> sorted_rest;
+                      std::array<std::size_t, kGenericGroup> positions{};
+                      if (!order.empty()) {
+                        sorted_rest.resize(3 * range.size());
+                        for (std::size_t p = range.begin(); p != range.end(); ++p) {
+                          store(sorted_rest, p - range.begin(), load(points.rest, order[p]));
+                        }
+                      }
+                      for_each_group(range, visit, [&](std::size_t first, std::span<const std::size_t> group) {
+                        // The group's points in `rest` (memory order) or in `sorted_rest` (grid order).
+                        std::span<const double> rest = points.rest;
+                        std::span<const std::size_t> at = group;
+                        if (!order.empty()) {
+                          for (std::size_t k = 0; k < group.size(); ++k) positions[k] = first - range.begin() + k;
+                          rest = sorted_rest;
+                          at = std::span(positions).first(group.size());
+                        }
+                        blended_map.gather(rest, at, scratch);
+                        for (std::size_t k = 0; k < group.size(); ++k) {
+                          const std::size_t i = group[k];
+                          const Vec3 x = load(rest, at[k]);
+                          apply_map(blended_map(k, x, point_scale(frame, points.mask, i), scratch), x, points, i);
+                        }
+                      });
+                    });
 }
 
-void add_motion_velocity_generic(const DeformFrame& before, const ProbeGrid* grid_before,
-                                 const DeformFrame& after, const ProbeGrid* grid_after, double fps,
-                                 std::span<const double> rest, std::span<const double> mask,
-                                 std::span<double> velocity) {
+void add_motion_velocity_generic(const DeformFrame& before, const ProbeGrid* grid_before, const DeformFrame& after,
+                                 const ProbeGrid* grid_after, double fps, std::span<const double> rest,
+                                 std::span<const double> mask, std::span<double> velocity) {
   const std::size_t n = rest.size() / 3;
   const GenericBlend map_before(before, grid_before), map_after(after, grid_after);
   const VisitOrder visit = velocity_order(grid_before, grid_after, rest, mask, velocity);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kGrainPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    GenericBlend::Scratch scratch_before(map_before), scratch_after(map_after);
-    for_each_group(range, visit, [&](std::size_t, std::span<const std::size_t> group) {
-      map_before.gather(rest, group, scratch_before);
-      map_after.gather(rest, group, scratch_after);
-      for (std::size_t k = 0; k < group.size(); ++k) {
-        const std::size_t i = group[k];
-        const Vec3 x = load(rest, i);
-        const Vec3 x0 = map_before(k, x, point_scale(before, mask, i), scratch_before).apply(x);
-        const Vec3 x1 = map_after(k, x, point_scale(after, mask, i), scratch_after).apply(x);
-        store(velocity, i, load(velocity, i) + (x1 - x0) * fps);
-      }
-    });
-  });
+                      GenericBlend::Scratch scratch_before(map_before), scratch_after(map_after);
+                      for_each_group(range, visit, [&](std::size_t, std::span<const std::size_t> group) {
+                        map_before.gather(rest, group, scratch_before);
+                        map_after.gather(rest, group, scratch_after);
+                        for (std::size_t k = 0; k < group.size(); ++k) {
+                          const std::size_t i = group[k];
+                          const Vec3 x = load(rest, i);
+                          const Vec3 x0 = map_before(k, x, point_scale(before, mask, i), scratch_before).apply(x);
+                          const Vec3 x1 = map_after(k, x, point_scale(after, mask, i), scratch_after).apply(x);
+                          store(velocity, i, load(velocity, i) + (x1 - x0) * fps);
+                        }
+                      });
+                    });
 }
 
 }  // namespace
 
-// The cofactor matrix is det(J) J^-T, so only det's sign matters.
-Vec3 transform_normal(const Mat3& j, const Vec3& n) {
-  Mat3 cofactor;
-  cofactor.col(0) = j.col(1).cross(j.col(2));
-  cofactor.col(1) = j.col(2).cross(j.col(0));
-  cofactor.col(2) = j.col(0).cross(j.col(1));
-  Vec3 result = cofactor * n;
-  if (j.determinant() < 0.0) result = -result;
-  const double length = result.norm();
-  return length > 0.0 ? Vec3(result / length) : result;
-}
+Vec3 transform_normal(const Mat3& j, const Vec3& n) { return deform_normal(j, n); }
 
 // The fast path and the plain path are chosen here, once: the lie kernel for the lie blend
 // (deform/lie_kernel.hpp), the generic weights-then-blend() loop for every other mode; and
@@ -400,11 +396,9 @@ void deform_points(const DeformFrame& frame, const PointBuffers& points) {
   detail::deform_points(frame, points, detail::ProbeSearch::Automatic);
 }
 
-void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                         std::span<const double> rest, std::span<const double> mask,
-                         std::span<double> velocity) {
-  detail::add_motion_velocity(before, after, fps, rest, mask, velocity,
-                              detail::ProbeSearch::Automatic);
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps, std::span<const double> rest,
+                         std::span<const double> mask, std::span<double> velocity) {
+  detail::add_motion_velocity(before, after, fps, rest, mask, velocity, detail::ProbeSearch::Automatic);
 }
 
 namespace detail {
@@ -421,20 +415,18 @@ void deform_points(const DeformFrame& frame, const PointBuffers& points, ProbeSe
   }
 }
 
-void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                         std::span<const double> rest, std::span<const double> mask,
-                         std::span<double> velocity, ProbeSearch search) {
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps, std::span<const double> rest,
+                         std::span<const double> mask, std::span<double> velocity, ProbeSearch search) {
   const std::size_t n = rest.size() / 3;
   assert(velocity.size() == 3 * n);
   assert(mask.empty() || mask.size() == n);
   const std::optional<ProbeGrid> grid_before = make_grid(before, search, n);
   const std::optional<ProbeGrid> grid_after = make_grid(after, search, n);
   if (before.blend == BlendMode::Lie && after.blend == BlendMode::Lie) {
-    add_motion_velocity_lie(before, pointer(grid_before), after, pointer(grid_after), fps, rest,
-                            mask, velocity);
+    add_motion_velocity_lie(before, pointer(grid_before), after, pointer(grid_after), fps, rest, mask, velocity);
   } else {
-    probedeform::add_motion_velocity_generic(before, pointer(grid_before), after,
-                                             pointer(grid_after), fps, rest, mask, velocity);
+    probedeform::add_motion_velocity_generic(before, pointer(grid_before), after, pointer(grid_after), fps, rest, mask,
+                                             velocity);
   }
 }
 
@@ -448,8 +440,7 @@ void add_motion_velocity_generic(const DeformFrame& before, const DeformFrame& a
                                  std::span<const double> rest, std::span<const double> mask,
                                  std::span<double> velocity) {
   assert(velocity.size() == rest.size());
-  probedeform::add_motion_velocity_generic(before, nullptr, after, nullptr, fps, rest, mask,
-                                           velocity);
+  probedeform::add_motion_velocity_generic(before, nullptr, after, nullptr, fps, rest, mask, velocity);
 }
 
 }  // namespace detail

@@ -17,11 +17,16 @@
 namespace probedeform {
 
 struct PointBuffers {
-  std::span<const double> rest;              // 3N input positions
-  std::span<double> deformed;                // 3N output positions (may not alias rest)
-  std::span<const double> mask;              // N mask values in [0, 1] (clamped), or empty
-  std::vector<std::span<double>> vectors;    // 3N each: v -> J v, in place
-  std::vector<std::span<double>> normals;    // 3N each: n -> J^-T n renormalised, in place
+  std::span<const double> rest;            // 3N input positions
+  std::span<double> deformed;              // 3N output positions (may not alias rest)
+  std::span<const double> mask;            // N mask values in [0, 1] (clamped), or empty
+  std::vector<std::span<double>> vectors;  // 3N each: v -> J v, in place
+  std::vector<std::span<double>> normals;  // 3N each: n -> J^-T n scaled to |n|, in place
+  // Outputs for the attribute rules (math/attribute_rules.hpp), each 9N row by row or empty:
+  // J, the blended linear part at each point, and R_J, its rotation (lie: exp([ω̄]x)
+  // itself; every other mode: the right polar factor of J).
+  std::span<double> linear_maps = {};
+  std::span<double> rotations = {};
 };
 
 // Deforms N = rest.size() / 3 points with one frame's probes.
@@ -30,12 +35,14 @@ void deform_points(const DeformFrame& frame, const PointBuffers& points);
 // Adds the deformer's own motion at each point to `velocity` (3N, in place):
 // (x'(f + ½) - x'(f - ½)) · fps, the rig evaluated half a frame either side of the same
 // input positions (math.md, --velocity-from-motion).
-void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                         std::span<const double> rest, std::span<const double> mask,
-                         std::span<double> velocity);
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps, std::span<const double> rest,
+                         std::span<const double> mask, std::span<double> velocity);
 
-// J^-T n renormalised (how a normal follows the linear map J), computed through the
-// cofactor matrix so that a singular J still gives a direction.
+// How a normal follows the linear map J (math.md "Attributes carried by a point"): J^-T n
+// scaled back to the input's length, so a unit normal stays unit and any other keeps its
+// length; a zero normal stays zero; where J is exactly the identity, n itself, bit for bit.
+// Through the cofactor matrix, so that a singular J still gives a direction (zero where J
+// has rank 1 or 0). The rule is math/attribute_rules.hpp's deform_normal.
 Vec3 transform_normal(const Mat3& j, const Vec3& n);
 
 namespace detail {
@@ -44,9 +51,8 @@ namespace detail {
 inline constexpr std::size_t kGridMinProbes = 32;
 
 void deform_points(const DeformFrame& frame, const PointBuffers& points, ProbeSearch search);
-void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                         std::span<const double> rest, std::span<const double> mask,
-                         std::span<double> velocity, ProbeSearch search);
+void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps, std::span<const double> rest,
+                         std::span<const double> mask, std::span<double> velocity, ProbeSearch search);
 
 // deform_points and add_motion_velocity by the generic path for every blend mode, lie
 // included: weights, then blend(), one point at a time, over every probe. The scalar

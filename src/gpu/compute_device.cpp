@@ -1,5 +1,6 @@
 #include "gpu/compute_device.hpp"
 
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -24,10 +25,22 @@ ComputeDevice::ComputeDevice(const DeviceCandidate& candidate)
   queue.queueFamilyIndex = queue_family_;
   queue.queueCount = 1;
   queue.pQueuePriorities = &priority;
+  std::uint32_t extension_count = 0;
+  vkEnumerateDeviceExtensionProperties(physical_, nullptr, &extension_count, nullptr);
+  std::vector<VkExtensionProperties> extensions(extension_count);
+  vkEnumerateDeviceExtensionProperties(physical_, nullptr, &extension_count, extensions.data());
+  for (const VkExtensionProperties& extension : extensions) {
+    if (std::strcmp(extension.extensionName, VK_EXT_PIPELINE_CREATION_FEEDBACK_EXTENSION_NAME) == 0) {
+      creation_feedback_ = true;
+    }
+  }
+  const char* const feedback = VK_EXT_PIPELINE_CREATION_FEEDBACK_EXTENSION_NAME;
   VkDeviceCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queue;
+  info.enabledExtensionCount = creation_feedback_ ? 1 : 0;
+  info.ppEnabledExtensionNames = creation_feedback_ ? &feedback : nullptr;
   // A CPU device (lavapipe) runs the shaders on threads that vkCreateDevice starts, and a
   // thread starts with its creator's floating-point environment: created with denormals
   // flushed, they run the shaders so. lavapipe (Mesa 22.3) reports no
@@ -52,11 +65,9 @@ ComputeDevice::~ComputeDevice() {
 }
 
 std::uint32_t ComputeDevice::memory_type(std::uint32_t type_bits, HostAccess access) const {
-  constexpr VkMemoryPropertyFlags required =
-      VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  const VkMemoryPropertyFlags preferred = access == HostAccess::Write
-                                              ? VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT
-                                              : VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+  constexpr VkMemoryPropertyFlags required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  const VkMemoryPropertyFlags preferred =
+      access == HostAccess::Write ? VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT : VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
   std::uint32_t fallback = ~0u;
   for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
     const VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;

@@ -1,5 +1,7 @@
 #include "gpu/deform_pipeline.hpp"
 
+#include <chrono>
+#include <span>
 #include <vector>
 
 #include "gpu/deform_layout.hpp"
@@ -8,7 +10,19 @@
 
 namespace probedeform::gpu {
 
-DeformPipelines::DeformPipelines(const ComputeDevice& device) : device_(device.handle()) {
+namespace {
+
+std::span<const std::uint32_t> deform_shader() {
+  return {deform_points_spv, sizeof(deform_points_spv) / sizeof(deform_points_spv[0])};
+}
+
+}  // namespace
+
+DeformPipelines::DeformPipelines(const ComputeDevice& device, const std::optional<std::filesystem::path>& cache_folder)
+    : device_(device.handle()),
+      feedback_(device.creation_feedback()),
+      cache_(device.handle(), pipeline_cache_identity(device.properties(), deform_shader()), cache_folder) {
+  stats_.feedback = feedback_;
   VkShaderModuleCreateInfo module{};
   module.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
   module.codeSize = sizeof(deform_points_spv);
@@ -71,10 +85,26 @@ VkPipeline DeformPipelines::pipeline(const SpecialisationKey& key) {
   info.stage.pName = "main";
   info.stage.pSpecializationInfo = &specialisation;
   info.layout = layout_;
+  VkPipelineCreationFeedbackEXT whole{}, stage{};
+  VkPipelineCreationFeedbackCreateInfoEXT feedback{};
+  feedback.sType = VK_STRUCTURE_TYPE_PIPELINE_CREATION_FEEDBACK_CREATE_INFO_EXT;
+  feedback.pPipelineCreationFeedback = &whole;
+  feedback.pipelineStageCreationFeedbackCount = 1;
+  feedback.pPipelineStageCreationFeedbacks = &stage;
+  if (feedback_) info.pNext = &feedback;
   VkPipeline pipeline = VK_NULL_HANDLE;
-  check(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline),
-        "vkCreateComputePipelines");
+  const auto start = std::chrono::steady_clock::now();
+  check(vkCreateComputePipelines(device_, cache_.handle(), 1, &info, nullptr, &pipeline), "vkCreateComputePipelines");
+  stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ++stats_.created;
   pipelines_.emplace(key, pipeline);
+  const bool hit = feedback_ && (whole.flags & VK_PIPELINE_CREATION_FEEDBACK_VALID_BIT_EXT) != 0 &&
+                   (whole.flags & VK_PIPELINE_CREATION_FEEDBACK_APPLICATION_PIPELINE_CACHE_HIT_BIT_EXT) != 0;
+  if (hit) {
+    ++stats_.cache_hits;
+  } else {
+    cache_.save();  // a compile the next run need not repeat
+  }
   return pipeline;
 }
 

@@ -10,13 +10,13 @@
 namespace probedeform::gpu {
 
 struct DeviceReport {
-  std::uint32_t index = 0;   // the loader's enumeration index (what --device INDEX takes)
-  std::string name;          // VkPhysicalDeviceProperties::deviceName
-  std::string type;          // "discrete GPU", "integrated GPU", "virtual GPU", "CPU", "other"
-  std::string api_version;   // "1.3.230"
-  std::string driver;        // driver name and info, where the driver says
+  std::uint32_t index = 0;  // the loader's enumeration index (what --device INDEX takes)
+  std::string name;         // VkPhysicalDeviceProperties::deviceName
+  std::string type;         // "discrete GPU", "integrated GPU", "virtual GPU", "CPU", "other"
+  std::string api_version;  // "1.3.230"
+  std::string driver;       // driver name and info, where the driver says
   bool usable = false;
-  std::string reason;        // why it was passed over (empty when usable)
+  std::string reason;  // why it was passed over (empty when usable)
 };
 
 struct DeviceList {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -14,12 +16,15 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "deform/float_origin.hpp"
 #include "deform/grid_order.hpp"
 #include "deform/grid_staging.hpp"
+#include "deform/point_isolation.hpp"
 #include "gpu/compute_device.hpp"
 #include "gpu/deform_layout.hpp"
 #include "gpu/deform_pipeline.hpp"
 #include "gpu/device_selection.hpp"
+#include "gpu/gpu_tuning.hpp"
 #include "gpu/mapped_buffer.hpp"
 #include "gpu/probe_grid_buffer.hpp"
 #include "gpu/probe_records.hpp"
@@ -49,21 +54,26 @@ constexpr std::size_t kConvertGrain = std::size_t{1} << 15;
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 // Positions first .. first + count - 1 of the call's order of visit: memory order, or with a
 // grid the points' grid order; point(i) is the index of the chunk's i-th point.
 struct Chunk {
   std::size_t first = 0;
   std::size_t count = 0;
-  // The point at index `first` (memory order, in grid order too, so that the order changes no
-  // float): every point is within the cloud's extent of it.
+  // The rig's (deform/float_origin.hpp), the same for every chunk: no point's result
+  // depends on the chunk it falls in, nor on the order of visit.
   Vec3 origin = Vec3::Zero();
   const std::uint32_t* order = nullptr;  // or none: memory order
 
   std::size_t point(std::size_t i) const { return order == nullptr ? first + i : order[first + i]; }
+};
+
+// What the host's loops counted (deform/point_isolation.hpp), from any thread; they add
+// only where they find something.
+struct SharedCensus {
+  std::atomic<std::size_t> special{0}, non_finite{0};
+  FloatCensus total() const { return {special.load(), non_finite.load()}; }
 };
 
 template <class Body>
@@ -107,18 +117,24 @@ struct Slot {
 
 class GpuDeformer::Impl {
  public:
-  Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options);
+  Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options,
+       const detail::GpuTuning& tuning);
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
   ~Impl();
 
-  void deform_points(const DeformFrame& frame, const PointBuffers& points);
+  // Leaves the points float_special names alone (their position the rest position, their
+  // vectors and normals as they were), and counts them and the non-finite results.
+  FloatCensus deform_points(const DeformFrame& frame, const PointBuffers& points);
   void prepare_pipeline(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals);
 
   const std::string& name() const { return device_.name(); }
   std::size_t chunk_points() const { return chunk_points_; }
   std::size_t validation_messages() const { return instance_.validation_messages(); }
   GpuTimings timings;
+  GpuStartup startup() const;
+  double instance_seconds = 0.0;  // GpuStartup::instance
+  double device_seconds = 0.0;    // GpuStartup::device
 
  private:
   std::size_t chunk_for(const PointBuffers& points) const;
@@ -127,14 +143,14 @@ class GpuDeformer::Impl {
   void set_frame_buffer(Slot& slot, std::size_t floats);
   void destroy_frame_views(Slot& slot);
   bool texel_records_fit(std::size_t frame_floats) const;
-  SpecialisationKey pipeline_key(const DeformFrame& frame, const ProbeGrid* grid, bool has_mask,
-                                 std::size_t vectors, std::size_t normals) const;
+  SpecialisationKey pipeline_key(const DeformFrame& frame, const ProbeGrid* grid, bool has_mask, std::size_t vectors,
+                                 std::size_t normals) const;
   std::size_t frame_floats(const DeformFrame& frame, const ProbeGrid* grid) const;
   void upload_points(Slot& slot, const PointBuffers& points);
   void set_probes(Slot& slot, const DeformFrame& frame, const std::shared_ptr<const ProbeGrid>& grid);
   void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points);
-  void finish(std::size_t index, const PointBuffers& points);
-  void download_points(Slot& slot, const PointBuffers& points);
+  void finish(std::size_t index, const PointBuffers& points, SharedCensus& census);
+  void download_points(Slot& slot, const PointBuffers& points, SharedCensus& census);
   PointBuffers stage(const PointBuffers& points);
   void unstage(const PointBuffers& visited, const PointBuffers& points);
   void abandon_in_flight();
@@ -148,32 +164,31 @@ class GpuDeformer::Impl {
   std::array<Slot, kSlots> slots_;
   std::size_t chunk_points_;
   std::uint32_t workgroup_size_;
-  bool probe_grid_;     // GpuOptions::probe_grid
-  bool texel_records_;  // GpuOptions::texel_records
-  bool grid_order_;     // GpuOptions::grid_order
-  bool straight_line_;  // GpuOptions::straight_line
-  PointGridOrder grid_order_buffers_;  // filled again every call: no fresh memory a frame
+  detail::GpuTuning tuning_;
+  PointGridOrder grid_order_buffers_;                  // filled again every call: no fresh memory a frame
   std::vector<HugePageVector<double>> staged_arrays_;  // stage()'s, kept likewise
-  KeptProbeGrid kept_grid_;  // the last call's grid, while the spheres stay
+  KeptProbeGrid kept_grid_;                            // the last call's grid, while the spheres stay
 };
 
-GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options)
-    : instance_(std::move(instance)), device_(candidate), pipelines_(device_), probe_grid_(options.probe_grid),
-      texel_records_(options.texel_records), grid_order_(options.grid_order),
-      straight_line_(options.straight_line) {
+GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options,
+                        const detail::GpuTuning& tuning)
+    : instance_(std::move(instance)),
+      device_(candidate),
+      pipelines_(device_, options.cache_folder ? options.cache_folder : pipeline_cache_folder()),
+      tuning_(tuning) {
   const std::size_t chunk_points = options.chunk_points;
   const VkPhysicalDeviceLimits& limits = device_.limits();
   // A chunk's positions fit one binding, and its workgroups one dispatch.
   const std::size_t by_range = limits.maxStorageBufferRange / (3 * sizeof(float));
-  workgroup_size_ = std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0],
-                              limits.maxComputeWorkGroupInvocations});
+  workgroup_size_ =
+      std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations});
   const std::size_t by_groups = std::size_t{limits.maxComputeWorkGroupCount[0]} * workgroup_size_;
   chunk_points_ = std::min({chunk_points == 0 ? kDefaultChunkPoints : chunk_points, by_range, by_groups});
   const VkDevice device = device_.handle();
 
-  const std::array<VkDescriptorPoolSize, 2> sizes = {{
-      {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSlots * kBindingStorageCount},
-      {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kSlots * (kBindingCount - kBindingStorageCount)}}};
+  const std::array<VkDescriptorPoolSize, 2> sizes = {
+      {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSlots * kBindingStorageCount},
+       {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kSlots * (kBindingCount - kBindingStorageCount)}}};
   VkDescriptorPoolCreateInfo pool{};
   pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
   pool.maxSets = kSlots;
@@ -249,12 +264,14 @@ void GpuDeformer::Impl::prepare_pipeline(const DeformFrame& frame, bool has_mask
   check_curves(frame);
   // The grid itself too, as deform_points builds it: whether its frame buffer fits the texel
   // views picks the pipeline (a few ms against the compile's 40-210).
-  const std::shared_ptr<const ProbeGrid> grid = probe_grid_ ? make_probe_grid(frame, kept_grid_) : nullptr;
+  const std::shared_ptr<const ProbeGrid> grid = tuning_.probe_grid ? make_probe_grid(frame, kept_grid_) : nullptr;
   (void)pipelines_.pipeline(pipeline_key(frame, grid.get(), has_mask, vectors, normals));
 }
 
-void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffers& points) {
+FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffers& points) {
   const Clock::time_point start = Clock::now();
+  SharedCensus census;
+  const Vec3 origin = float_origin(frame);
   const std::size_t n = points.rest.size() / 3;
   assert(points.deformed.size() == 3 * n);
   assert(points.mask.empty() || points.mask.size() == n);
@@ -263,12 +280,13 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     check_curves(frame);
     // The probe grid, once for every chunk of this call (each gets it relative to its origin).
     const Clock::time_point grid_start = Clock::now();
-    const std::shared_ptr<const ProbeGrid> grid = n == 0 || !probe_grid_ ? nullptr : make_probe_grid(frame, kept_grid_);
+    const std::shared_ptr<const ProbeGrid> grid =
+        n == 0 || !tuning_.probe_grid ? nullptr : make_probe_grid(frame, kept_grid_);
     // The points in the grid's order, so that a subgroup's lanes share a cell and its list:
     // on lavapipe (`bench --backend vulkan --points 1000000 --probes 10000 --weights cutoff`,
     // back to back on a shared machine) dispatch 1.7-4.1M -> 4.0-8.7M points/s, 2.2-2.4x,
     // the whole call 2.1x, for 7-9 ms of sorting on the host.
-    const bool sorted = grid && grid_order_ && n <= std::numeric_limits<std::uint32_t>::max();
+    const bool sorted = grid && tuning_.grid_order && n <= std::numeric_limits<std::uint32_t>::max();
     if (sorted) point_grid_order(*grid, points.rest, false, grid_order_buffers_);
     timings.weights += seconds_since(grid_start);
     // In grid order, the chunks read and write the points' arrays staged in the sort's
@@ -276,17 +294,15 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     const PointBuffers visited = sorted ? stage(points) : PointBuffers{};
     const PointBuffers& arrays = sorted ? visited : points;
     const std::uint32_t* order = sorted ? grid_order_buffers_.partition_position.data() : nullptr;
-    const SpecialisationKey key = pipeline_key(frame, grid.get(), !points.mask.empty(),
-                                               points.vectors.size(), points.normals.size());
+    const SpecialisationKey key =
+        pipeline_key(frame, grid.get(), !points.mask.empty(), points.vectors.size(), points.normals.size());
     const VkPipeline pipeline = n == 0 ? VK_NULL_HANDLE : pipelines_.pipeline(key);
     const ProbeGrid* grid_or_null = grid.get();
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
       Slot& slot = slots_[index % kSlots];
-      if (slot.in_flight) finish(index % kSlots, arrays);
-      slot.chunk = {first, std::min(chunk, n - first),
-                    Vec3(points.rest[3 * first], points.rest[3 * first + 1], points.rest[3 * first + 2]),
-                    order};
+      if (slot.in_flight) finish(index % kSlots, arrays, census);
+      slot.chunk = {first, std::min(chunk, n - first), origin, order};
       prepare(slot, frame, grid_or_null, arrays, chunk);
       upload_points(slot, arrays);
       set_probes(slot, frame, grid);
@@ -298,7 +314,7 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
     // The chunks still in flight, oldest first.
     for (std::size_t k = 0; k < kSlots; ++k) {
       const std::size_t oldest = (index + k) % kSlots;
-      if (slots_[oldest].in_flight) finish(oldest, arrays);
+      if (slots_[oldest].in_flight) finish(oldest, arrays, census);
     }
     if (sorted) unstage(visited, points);
   } catch (...) {
@@ -307,6 +323,7 @@ void GpuDeformer::Impl::deform_points(const DeformFrame& frame, const PointBuffe
   }
   timings.points += n;
   timings.wall += seconds_since(start);
+  return census.total();
 }
 
 // The arrays of `points` copied into the grid order's partition (its deformed positions
@@ -344,8 +361,8 @@ void GpuDeformer::Impl::unstage(const PointBuffers& visited, const PointBuffers&
 
 // Buffers large enough for a chunk of `chunk` points of these attributes, bound to the
 // slot's descriptor set.
-void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid,
-                                const PointBuffers& points, std::size_t chunk) {
+void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points,
+                                std::size_t chunk) {
   const auto grow = [&](MappedBuffer& buffer, std::size_t floats, HostAccess access) {
     if (buffer.size() < floats) buffer = MappedBuffer(device_, floats, access);
   };
@@ -357,8 +374,8 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
     set_frame_buffer(slot, std::max(floats, slot.frame.size()));
   }
 
-  const std::array<const MappedBuffer*, kBindingStorageCount> buffers = {
-      &slot.rest, &slot.deformed, &slot.mask, &slot.vectors, &slot.normals, &slot.frame};
+  const std::array<const MappedBuffer*, kBindingStorageCount> buffers = {&slot.rest,    &slot.deformed, &slot.mask,
+                                                                         &slot.vectors, &slot.normals,  &slot.frame};
   std::array<VkDescriptorBufferInfo, kBindingStorageCount> infos{};
   std::array<VkWriteDescriptorSet, kBindingCount> writes{};
   for (uint b = 0; b < kBindingCount; ++b) {
@@ -418,16 +435,20 @@ std::size_t GpuDeformer::Impl::frame_floats(const DeformFrame& frame, const Prob
   return frame_buffer_floats(frame) + (grid != nullptr ? probe_grid_floats(*grid) : 0);
 }
 
-// The pipeline of `frame` with `grid` (or none): the grid's loop (or, without straight_line_,
-// any loop) reads through the texel views where the frame buffer fits them.
-SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, const ProbeGrid* grid,
-                                                  bool has_mask, std::size_t vectors,
-                                                  std::size_t normals) const {
+// The pipeline of `frame` with `grid` (or none): the grid's loop (or, without
+// tuning_.straight_line, any loop) reads through the texel views where the frame buffer fits them.
+SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, const ProbeGrid* grid, bool has_mask,
+                                                  std::size_t vectors, std::size_t normals) const {
   // Which loops read texels is specialisation_key's rule; here only whether the views may.
-  const bool texels = texel_records_ && texel_records_fit(frame_floats(frame, grid));
-  return specialisation_key(frame, has_mask, static_cast<std::uint32_t>(vectors),
-                            static_cast<std::uint32_t>(normals), workgroup_size_, grid != nullptr, texels,
-                            straight_line_);
+  PassChoice passes;
+  passes.probe_grid = grid != nullptr;
+  passes.texel_records = tuning_.texel_records && texel_records_fit(frame_floats(frame, grid));
+  passes.straight_line = tuning_.straight_line;
+  PointLayout layout;
+  layout.has_mask = has_mask;
+  layout.vectors = static_cast<std::uint32_t>(vectors);
+  layout.normals = static_cast<std::uint32_t>(normals);
+  return specialisation_key(frame, layout, workgroup_size_, passes);
 }
 
 // Whether the views reach every float of a frame buffer of `frame_floats` floats: its R32UI
@@ -447,15 +468,22 @@ void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points) {
   const std::span<float> normals = slot.normals.floats();
   parallel_points(chunk.count, [&](std::size_t i) {
     const std::size_t p = chunk.point(i);
+    const double* x = points.rest.data() + 3 * p;
+    const double* m = points.mask.empty() ? nullptr : points.mask.data() + p;
+    // A point left alone goes up as the origin, with mask 0: finite work in its own lane,
+    // whose results download_points does not take.
+    const bool special = float_special(x, m);
     for (int k = 0; k < 3; ++k) {
-      rest[3 * i + k] = static_cast<float>(points.rest[3 * p + k] - chunk.origin(k));
+      rest[3 * i + k] = special ? 0.0f : static_cast<float>(x[k] - chunk.origin(k));
     }
-    if (!points.mask.empty()) mask[i] = static_cast<float>(points.mask[p]);
+    if (m != nullptr) mask[i] = special ? 0.0f : static_cast<float>(*m);
     for (std::size_t a = 0; a < points.vectors.size(); ++a) {
-      for (int k = 0; k < 3; ++k) vectors[3 * (a * chunk.count + i) + k] = static_cast<float>(points.vectors[a][3 * p + k]);
+      for (int k = 0; k < 3; ++k)
+        vectors[3 * (a * chunk.count + i) + k] = static_cast<float>(points.vectors[a][3 * p + k]);
     }
     for (std::size_t a = 0; a < points.normals.size(); ++a) {
-      for (int k = 0; k < 3; ++k) normals[3 * (a * chunk.count + i) + k] = static_cast<float>(points.normals[a][3 * p + k]);
+      for (int k = 0; k < 3; ++k)
+        normals[3 * (a * chunk.count + i) + k] = static_cast<float>(points.normals[a][3 * p + k]);
     }
   });
   timings.upload += seconds_since(start);
@@ -485,9 +513,9 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
                                  const PointBuffers& points) {
   Slot& slot = slots_[index];
   const auto query = static_cast<std::uint32_t>(2 * index);
-  const DeformPush push = make_push(frame, slot.chunk.origin, static_cast<std::uint32_t>(slot.chunk.count),
-                                    static_cast<std::uint32_t>(points.vectors.size()),
-                                    static_cast<std::uint32_t>(points.normals.size()));
+  const DeformPush push =
+      make_push(frame, slot.chunk.origin, static_cast<std::uint32_t>(slot.chunk.count),
+                static_cast<std::uint32_t>(points.vectors.size()), static_cast<std::uint32_t>(points.normals.size()));
   check(vkResetCommandBuffer(slot.commands, 0), "vkResetCommandBuffer");
   VkCommandBufferBeginInfo begin{};
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
@@ -498,8 +526,8 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
     vkCmdWriteTimestamp(slot.commands, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, query);
   }
   vkCmdBindPipeline(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-  vkCmdBindDescriptorSets(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_.layout(), 0, 1, &slot.set,
-                          0, nullptr);
+  vkCmdBindDescriptorSets(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_.layout(), 0, 1, &slot.set, 0,
+                          nullptr);
   vkCmdPushConstants(slot.commands, pipelines_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
   const auto groups = static_cast<std::uint32_t>((slot.chunk.count + workgroup_size_ - 1) / workgroup_size_);
   vkCmdDispatch(slot.commands, groups, 1, 1);
@@ -511,8 +539,8 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
   barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
   barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
   barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  vkCmdPipelineBarrier(slot.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1,
-                       &barrier, 0, nullptr, 0, nullptr);
+  vkCmdPipelineBarrier(slot.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier,
+                       0, nullptr, 0, nullptr);
   check(vkEndCommandBuffer(slot.commands), "vkEndCommandBuffer");
 
   VkSubmitInfo submit{};
@@ -524,7 +552,7 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
 }
 
 // Waits for the slot's chunk, adds its device time and downloads it.
-void GpuDeformer::Impl::finish(std::size_t index, const PointBuffers& points) {
+void GpuDeformer::Impl::finish(std::size_t index, const PointBuffers& points, SharedCensus& census) {
   Slot& slot = slots_[index];
   const VkDevice device = device_.handle();
   check(vkWaitForFences(device, 1, &slot.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
@@ -540,10 +568,10 @@ void GpuDeformer::Impl::finish(std::size_t index, const PointBuffers& points) {
     const std::uint64_t elapsed = ((ticks[1] & mask) - (ticks[0] & mask)) & mask;
     timings.dispatch += static_cast<double>(elapsed) * device_.limits().timestampPeriod * 1e-9;
   }
-  download_points(slot, points);
+  download_points(slot, points, census);
 }
 
-void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points) {
+void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points, SharedCensus& census) {
   const Clock::time_point start = Clock::now();
   const Chunk& chunk = slot.chunk;
   const std::span<const float> rest = slot.rest.floats();
@@ -557,11 +585,19 @@ void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points) 
   };
   parallel_points(chunk.count, [&](std::size_t i) {
     const std::size_t p = chunk.point(i);
+    const double* x = points.rest.data() + 3 * p;
+    if (float_special(x, points.mask.empty() ? nullptr : points.mask.data() + p)) {
+      std::copy_n(x, 3, points.deformed.data() + 3 * p);  // and its vectors and normals stay
+      census.special.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    bool finite = true;
     for (int k = 0; k < 3; ++k) {
       const float moved = deformed[3 * i + k];
-      points.deformed[3 * p + k] =
-          moved == rest[3 * i + k] ? points.rest[3 * p + k] : chunk.origin(k) + static_cast<double>(moved);
+      finite = finite && std::isfinite(moved);
+      points.deformed[3 * p + k] = moved == rest[3 * i + k] ? x[k] : chunk.origin(k) + static_cast<double>(moved);
     }
+    if (!finite) census.non_finite.fetch_add(1, std::memory_order_relaxed);
     for (std::size_t a = 0; a < points.vectors.size(); ++a) {
       for (int k = 0; k < 3; ++k) {
         double& value = points.vectors[a][3 * p + k];
@@ -588,18 +624,72 @@ void GpuDeformer::Impl::abandon_in_flight() {
   }
 }
 
-Result<GpuDeformer> GpuDeformer::create(const GpuOptions& options) {
+namespace {
+
+// The difference of the two frames' deformed positions, both taken on the device, times fps,
+// added to `velocity` but at the points left alone; what the device calls counted.
+FloatCensus add_velocity_increments(GpuDeformer::Impl& impl, const DeformFrame& before, const DeformFrame& after,
+                                    double fps, std::span<const double> rest, std::span<const double> mask,
+                                    std::span<double> velocity) {
+  const std::size_t n = rest.size() / 3;
+  assert(velocity.size() == 3 * n);
+  // Pieces of a few chunks: enough to keep every slot busy, scratch bounded.
+  const std::size_t piece = kSlots * impl.chunk_points();
+  std::vector<double> x0(3 * std::min(n, piece)), x1(x0.size());
+  FloatCensus census;
+  for (std::size_t first = 0; first < n; first += piece) {
+    const std::size_t count = std::min(piece, n - first);
+    const std::span<const double> rest_piece = rest.subspan(3 * first, 3 * count);
+    const std::span<const double> mask_piece = mask.empty() ? mask : mask.subspan(first, count);
+    const std::span<double> out0(x0.data(), 3 * count), out1(x1.data(), 3 * count);
+    const FloatCensus census0 = impl.deform_points(before, {rest_piece, out0, mask_piece, {}, {}});
+    const FloatCensus census1 = impl.deform_points(after, {rest_piece, out1, mask_piece, {}, {}});
+    census.special += census0.special;
+    census.non_finite += census0.non_finite + census1.non_finite;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (float_special(&rest_piece[3 * i], mask_piece.empty() ? nullptr : &mask_piece[i])) continue;
+      for (std::size_t k = 3 * i; k < 3 * i + 3; ++k) velocity[3 * first + k] += (out1[k] - out0[k]) * fps;
+    }
+  }
+  return census;
+}
+
+}  // namespace
+
+GpuStartup GpuDeformer::Impl::startup() const {
+  GpuStartup startup;
+  startup.instance = instance_seconds;
+  startup.device = device_seconds;
+  startup.cache = pipelines_.cache_status();
+  startup.pipeline_cache = startup.cache.load_seconds;
+  const PipelineStats& stats = pipelines_.stats();
+  startup.pipelines = stats.seconds;
+  startup.pipelines_created = stats.created;
+  startup.pipeline_cache_hits = stats.cache_hits;
+  startup.feedback = stats.feedback;
+  return startup;
+}
+
+Result<GpuDeformer> detail::create_tuned(const GpuOptions& options, const GpuTuning& tuning) {
+  const Clock::time_point start = Clock::now();
   Result<VulkanInstance> instance = VulkanInstance::create(options.validation);
   if (!instance) return Result<GpuDeformer>::failure(instance.reason());
+  const double instance_seconds = seconds_since(start);
+  const Clock::time_point device_start = Clock::now();
   const std::vector<DeviceCandidate> ranked = rank_devices(instance.value().handle());
   Result<DeviceCandidate> chosen = choose_device(ranked, options.device);
   if (!chosen) return Result<GpuDeformer>::failure(chosen.reason());
   try {
-    return GpuDeformer(std::make_unique<Impl>(std::move(instance.value()), chosen.value(), options));
+    auto impl = std::make_unique<GpuDeformer::Impl>(std::move(instance.value()), chosen.value(), options, tuning);
+    impl->instance_seconds = instance_seconds;
+    impl->device_seconds = seconds_since(device_start);
+    return GpuDeformer(std::move(impl));
   } catch (const VulkanError& error) {
     return Result<GpuDeformer>::failure(chosen.value().report.name + ": " + error.what());
   }
 }
+
+Result<GpuDeformer> GpuDeformer::create(const GpuOptions& options) { return detail::create_tuned(options, {}); }
 
 GpuDeformer::GpuDeformer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 GpuDeformer::GpuDeformer(GpuDeformer&&) noexcept = default;
@@ -609,35 +699,26 @@ GpuDeformer::~GpuDeformer() = default;
 const std::string& GpuDeformer::device_name() const { return impl_->name(); }
 std::size_t GpuDeformer::chunk_points() const { return impl_->chunk_points(); }
 
-void GpuDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) {
-  impl_->deform_points(frame, points);
+IsolatedPoints GpuDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) {
+  return finish_float_deform(frame, points, impl_->deform_points(frame, points));
 }
 
 void GpuDeformer::prepare(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals) {
   impl_->prepare_pipeline(frame, has_mask, vectors, normals);
 }
 
-void GpuDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                                      std::span<const double> rest, std::span<const double> mask,
-                                      std::span<double> velocity) {
-  const std::size_t n = rest.size() / 3;
-  assert(velocity.size() == 3 * n);
-  // Pieces of a few chunks: enough to keep every slot busy, scratch bounded.
-  const std::size_t piece = kSlots * impl_->chunk_points();
-  std::vector<double> x0(3 * std::min(n, piece)), x1(x0.size());
-  for (std::size_t first = 0; first < n; first += piece) {
-    const std::size_t count = std::min(piece, n - first);
-    const std::span<const double> rest_piece = rest.subspan(3 * first, 3 * count);
-    const std::span<const double> mask_piece = mask.empty() ? mask : mask.subspan(first, count);
-    const std::span<double> out0(x0.data(), 3 * count), out1(x1.data(), 3 * count);
-    impl_->deform_points(before, {rest_piece, out0, mask_piece, {}, {}});
-    impl_->deform_points(after, {rest_piece, out1, mask_piece, {}, {}});
-    for (std::size_t k = 0; k < 3 * count; ++k) velocity[3 * first + k] += (out1[k] - out0[k]) * fps;
-  }
+IsolatedPoints GpuDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                                std::span<const double> rest, std::span<const double> mask,
+                                                std::span<double> velocity) {
+  const FloatCensus census = add_velocity_increments(*impl_, before, after, fps, rest, mask, velocity);
+  return finish_float_velocity(before, after, fps, rest, mask, velocity, census, [&](std::span<double> zeroed) {
+    (void)add_velocity_increments(*impl_, before, after, fps, rest, mask, zeroed);
+  });
 }
 
 const GpuTimings& GpuDeformer::timings() const { return impl_->timings; }
 void GpuDeformer::reset_timings() { impl_->timings = {}; }
+GpuStartup GpuDeformer::startup() const { return impl_->startup(); }
 std::size_t GpuDeformer::validation_messages() const { return impl_->validation_messages(); }
 
 }  // namespace probedeform::gpu

@@ -10,7 +10,7 @@
 // in flight at once, so the host converts one chunk while the device blends another, and
 // device memory is bounded whatever the point count.
 //
-// Many probes (issue 6): where the weights reach a bounded distance (cutoff, curve ending at
+// Many probes: where the weights reach a bounded distance (cutoff, curve ending at
 // 0, no softmax) and the rig has more probes than the shader runs as straight-line code, a
 // uniform grid over the probes' spheres (weights/probe_grid.hpp) is built once per call and
 // travels with each chunk's records, and the shader visits only the candidates of each
@@ -25,17 +25,30 @@
 // the caller's arrays in random order: lavapipe, 10M points, 10,000 probes, cutoff, 2
 // threads, copy-in 0.136-0.186 -> 0.090-0.101 s, copy-out 0.077-0.085 -> 0.054-0.066 s.
 //
-// Accuracy: float32 relative to a local origin, so the error is about 1e-7 of the chunk's
-// extent wherever the cloud lies; lie-origin, which blends about the world origin, is the
-// exception (its error grows with the distance from the world origin).
+// Accuracy: float32 relative to a local origin, the rig's (deform/float_origin.hpp), so the
+// error is about 1e-7 of the rig's extent and of a point's distance from the probes,
+// wherever the cloud lies; lie-origin, which blends about the world origin, is the exception
+// (its error grows with the distance from the world origin). The origin is the same for
+// every chunk and each invocation blends its own point, so a point's result does not
+// depend on the other points, the chunks or the order of visit: the same bytes every run.
+//
+// Points it does not blend (deform/point_isolation.hpp): upload_points sends a point with a
+// NaN or infinite coordinate, one of magnitude 2^60 or more, or a NaN mask value as the
+// origin with mask 0, and download_points keeps its rest position and leaves its vectors
+// and normals (and velocity) as they were; the far ones then go to the double reference
+// (finish_float_deform). A non-finite result of any other point is counted on download and
+// named (NonFinitePointError).
 #include <cstddef>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
 
 #include "deform/deform_frame.hpp"
+#include "deform/point_isolation.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "gpu/pipeline_cache_status.hpp"
 #include "gpu/result.hpp"
 
 namespace probedeform::gpu {
@@ -44,17 +57,9 @@ struct GpuOptions {
   std::optional<std::string> device;  // NAME (case-insensitive substring) or INDEX; else the preferred
   std::size_t chunk_points = 0;       // points per chunk; 0 picks from the device's limits
   bool validation = false;            // VK_LAYER_KHRONOS_validation, messages counted and printed
-  bool probe_grid = true;             // false: every probe visited, even where a grid would serve
-                                      // (for measuring the grid against the brute-force loop)
-  bool texel_records = true;          // false: the grid's loop reads the storage buffer, not the
-                                      // texel views (for measuring them; same result to the bit)
-  bool grid_order = true;             // false: with a grid, the points go up in memory order, not
-                                      // in grid order (for measuring it; same result to the bit)
-  bool straight_line = true;          // false: a rig of up to 32 probes is visited in the shader's
-                                      // loop, as a grid's candidates are, not as straight-line
-                                      // code, and every loop reads the texel views (for
-                                      // measuring what a loop costs llvmpipe; same result to
-                                      // the bit)
+  // The folder of the pipeline cache; none: the environment's (gpu/pipeline_cache.hpp:
+  // PROBEDEFORM_CACHE_DIR, XDG_CACHE_HOME, HOME), and no cache on disk without them.
+  std::optional<std::filesystem::path> cache_folder;
 };
 
 // Seconds spent in each phase, summed over all calls since the last reset. With chunks
@@ -68,9 +73,33 @@ struct GpuTimings {
   double wall = 0.0;      // the calls themselves, end to end
   std::size_t points = 0;
   std::size_t chunks = 0;
-  std::size_t grid_chunks = 0;  // of `chunks`, those whose shader visited a probe grid's candidates
+  std::size_t grid_chunks = 0;   // of `chunks`, those whose shader visited a probe grid's candidates
   std::size_t texel_chunks = 0;  // of `chunks`, those whose loop read records (and grid) as texels
 };
+
+// What it took to get ready, once per deformer (reset_timings leaves it): the instance,
+// the device, and the pipelines, compiled or found in the pipeline cache.
+struct GpuStartup {
+  double instance = 0.0;        // the loader and the instance
+  double device = 0.0;          // choosing the device, the logical device, its pools and buffers
+  double pipeline_cache = 0.0;  // reading and checking the cache file (of `device`)
+  double pipelines = 0.0;       // vkCreateComputePipelines, every pipeline so far
+  std::size_t pipelines_created = 0;
+  // Of pipelines_created, those the driver took from the cache; known only where the
+  // device reports it (VK_EXT_pipeline_creation_feedback: `feedback`).
+  std::size_t pipeline_cache_hits = 0;
+  bool feedback = false;
+  PipelineCacheStatus cache;
+
+  double total() const { return instance + device + pipelines; }
+};
+
+class GpuDeformer;
+
+namespace detail {
+struct GpuTuning;
+Result<GpuDeformer> create_tuned(const GpuOptions& options, const GpuTuning& tuning);
+}  // namespace detail
 
 class GpuDeformer {
  public:
@@ -84,8 +113,10 @@ class GpuDeformer {
   const std::string& device_name() const;
   std::size_t chunk_points() const;
 
-  // As probedeform::deform_points (vertex_deformer.hpp), on the device.
-  void deform_points(const DeformFrame& frame, const PointBuffers& points);
+  // As probedeform::deform_points (vertex_deformer.hpp), on the device, with the points
+  // isolated as point_isolation.hpp says: what was left unchanged or computed in double.
+  // Throws NonFinitePointError for a point whose result is not finite.
+  IsolatedPoints deform_points(const DeformFrame& frame, const PointBuffers& points);
 
   // Compiles the pipeline that deform_points will take for `frame` and points with these
   // attributes, so that the compile (about a second on lavapipe) can overlap other work.
@@ -93,13 +124,14 @@ class GpuDeformer {
   void prepare(const DeformFrame& frame, bool has_mask, std::size_t vectors, std::size_t normals);
 
   // As probedeform::add_motion_velocity: the difference of two deformed positions per
-  // point, both taken on the device.
-  void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                           std::span<const double> rest, std::span<const double> mask,
-                           std::span<double> velocity);
+  // point, both taken on the device; points isolated likewise.
+  IsolatedPoints add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                     std::span<const double> rest, std::span<const double> mask,
+                                     std::span<double> velocity);
 
   const GpuTimings& timings() const;
   void reset_timings();
+  GpuStartup startup() const;
 
   // Validation-layer messages seen so far (0 unless options.validation).
   std::size_t validation_messages() const;
@@ -107,6 +139,7 @@ class GpuDeformer {
   class Impl;
 
  private:
+  friend Result<GpuDeformer> detail::create_tuned(const GpuOptions& options, const detail::GpuTuning& tuning);
   explicit GpuDeformer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };

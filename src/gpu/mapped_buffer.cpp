@@ -7,8 +7,7 @@
 
 namespace probedeform::gpu {
 
-MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access,
-                           VkBufferUsageFlags usage)
+MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access, VkBufferUsageFlags usage)
     : device_(device.handle()), floats_(std::max<std::size_t>(floats, 1)) {
   VkBufferCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;

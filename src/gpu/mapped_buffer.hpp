@@ -17,8 +17,7 @@ class MappedBuffer {
   MappedBuffer() = default;
   // `floats` float32 values (at least one, so that a binding always has a buffer).
   // `usage` is added to VK_BUFFER_USAGE_STORAGE_BUFFER_BIT.
-  MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access,
-               VkBufferUsageFlags usage = 0);
+  MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access, VkBufferUsageFlags usage = 0);
   MappedBuffer(MappedBuffer&& other) noexcept;
   MappedBuffer& operator=(MappedBuffer&& other) noexcept;
   MappedBuffer(const MappedBuffer&) = delete;

@@ -23,7 +23,8 @@ bool takes_probe_grid(const DeformFrame& frame) {
 
 std::shared_ptr<const ProbeGrid> make_probe_grid(const DeformFrame& frame, KeptProbeGrid& kept) {
   if (!takes_probe_grid(frame)) return nullptr;
-  return kept.grid(frame.weight_probes, *reach_factor(frame.weights), shader_cell_per_reach(frame.weight_probes.size()));
+  return kept.grid(frame.weight_probes, *reach_factor(frame.weights),
+                   shader_cell_per_reach(frame.weight_probes.size()));
 }
 
 std::size_t probe_grid_floats(const ProbeGrid& grid) {
@@ -46,8 +47,7 @@ void write_probe_grid(const ProbeGrid& grid, const Vec3& origin, std::span<float
   const std::span<const std::uint32_t> indices = grid.indices();
   const std::size_t indices_at = kGridCellStart + starts.size();
   std::transform(starts.begin(), starts.end(), out.begin() + kGridCellStart, bits_of);
-  std::transform(indices.begin(), indices.end(), out.begin() + static_cast<std::ptrdiff_t>(indices_at),
-                 bits_of);
+  std::transform(indices.begin(), indices.end(), out.begin() + static_cast<std::ptrdiff_t>(indices_at), bits_of);
 }
 
 }  // namespace probedeform::gpu

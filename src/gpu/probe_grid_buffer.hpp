@@ -1,5 +1,5 @@
 #pragma once
-// The probe grid as the shader reads it (issue 6, many probes): where a frame's weights reach
+// The probe grid as the shader reads it (many probes): where a frame's weights reach
 // a bounded distance (cutoff and curve falloffs, weights/probe_grid.hpp's reach_factor), the
 // host builds a ProbeGrid over the probes' spheres once per frame and writes it into each
 // chunk's frame buffer after the curves (shaders/deform_layout.h, kGrid*); the pipeline with

@@ -37,8 +37,8 @@ void put_quaternion(std::span<float> record, uint at, const Quaternion& q) {
   for (int k = 0; k < 4; ++k) record[at + k] = static_cast<float>(entries[k]);
 }
 
-void write_record(BlendMode mode, const BlendProbe& probe, const WeightProbe& weight,
-                  const Vec3& origin, std::span<float> record) {
+void write_record(BlendMode mode, const BlendProbe& probe, const WeightProbe& weight, const Vec3& origin,
+                  std::span<float> record) {
   const ProbeParameters& p = probe.parameters;
   const Vec3 centre = p.centre - origin;
   put_vec3(record, kProbeCentre, weight.centre - origin);
@@ -46,8 +46,7 @@ void write_record(BlendMode mode, const BlendProbe& probe, const WeightProbe& we
   record[kProbeStrength] = static_cast<float>(weight.strength);
   // The same expressions as falloff_weights.
   record[kProbeStrengthRadius] = static_cast<float>(weight.strength * weight.radius);
-  record[kProbeOnCentre] =
-      static_cast<float>(kOnCentreDistance * kOnCentreDistance * weight.radius * weight.radius);
+  record[kProbeOnCentre] = static_cast<float>(kOnCentreDistance * kOnCentreDistance * weight.radius * weight.radius);
   put_vec3(record, kProbeDisplacement, p.displacement);
   const bool stretch_minus_identity = mode == BlendMode::Quat || mode == BlendMode::Dq;
   put_sym3(record, kProbeStretch, stretch_minus_identity ? Mat3(probe.stretch - Mat3::Identity()) : p.log_stretch);
@@ -117,8 +116,8 @@ void write_frame_buffer(const DeformFrame& frame, const Vec3& origin, std::span<
   }
 }
 
-DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t points,
-                     std::uint32_t vectors, std::uint32_t normals) {
+DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t points, std::uint32_t vectors,
+                     std::uint32_t normals) {
   DeformPush push{};
   push.point_count = points;
   push.probe_count = static_cast<uint>(frame.probes.size());
@@ -138,9 +137,10 @@ DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t
   return push;
 }
 
-SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
-                                     std::uint32_t normals, std::uint32_t workgroup_size,
-                                     bool probe_grid, bool texel_records, bool straight_line) {
+SpecialisationKey specialisation_key(const DeformFrame& frame, const PointLayout& points, std::uint32_t workgroup_size,
+                                     const PassChoice& passes) {
+  const bool probe_grid = passes.probe_grid;
+  const bool straight_line = passes.straight_line;
   SpecialisationKey key{};
   key[kSpecBlendMode] = static_cast<uint>(frame.blend);
   key[kSpecFalloffRotation] = static_cast<uint>(frame.weights.rotation.falloff);
@@ -150,7 +150,7 @@ SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, st
   key[kSpecNormalisationStretch] = static_cast<uint>(frame.weights.stretch.normalisation);
   key[kSpecNormalisationTranslation] = static_cast<uint>(frame.weights.translation.normalisation);
   key[kSpecComponentsEqual] = frame.weights.components_equal() ? 1u : 0u;
-  key[kSpecHasMask] = has_mask ? 1u : 0u;
+  key[kSpecHasMask] = points.has_mask ? 1u : 0u;
   key[kSpecWorkgroupSize] = workgroup_size;
   // Straight-line probes for small rigs (deform_layout.h: llvmpipe reads buffers inside loops
   // lane by lane); a loop beyond.
@@ -158,12 +158,12 @@ SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, st
   key[kSpecUnrolledProbes] =
       straight_line && !probe_grid && probes <= kMaxUnrolledProbes ? static_cast<uint>(probes) : 0u;
   key[kSpecProbeGrid] = probe_grid ? 1u : 0u;
-  key[kSpecTexelRecords] = (probe_grid || !straight_line) && texel_records ? 1u : 0u;
+  key[kSpecTexelRecords] = (probe_grid || !straight_line) && passes.texel_records ? 1u : 0u;
   for (int component = 0; component < 3; ++component) {
     if (ramp(frame.weights, component).power == 2.0) key[kSpecSquarePowers] |= 1u << component;
   }
-  key[kSpecVectorCount] = vectors;
-  key[kSpecNormalCount] = normals;
+  key[kSpecVectorCount] = points.vectors;
+  key[kSpecNormalCount] = points.normals;
   return key;
 }
 

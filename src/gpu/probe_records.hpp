@@ -35,20 +35,31 @@ void write_frame_buffer(const DeformFrame& frame, const Vec3& origin, std::span<
 
 // The push constants of a chunk of `points` points with `vectors` vector attributes and
 // `normals` normal attributes.
-DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t points,
-                     std::uint32_t vectors, std::uint32_t normals);
+DeformPush make_push(const DeformFrame& frame, const Vec3& origin, std::uint32_t points, std::uint32_t vectors,
+                     std::uint32_t normals);
 
-// The specialisation constants of `frame`'s blend and weights, for points with a mask or
-// not and with `vectors` vector and `normals` normal attributes; with `probe_grid`, the
-// passes visit the candidates of the frame buffer's probe grid (probe_grid_buffer.hpp), and
-// with `texel_records` as well they read the records and the grid through the frame
-// buffer's texel views (kSpecTexelRecords: the caller passes it only where the frame buffer
-// fits maxTexelBufferElements; without a grid, and with straight_line, it is ignored). Without `straight_line`, a rig small enough for straight-line
-// passes is visited in the loop instead, reading through the texel views as the grid's
-// loop does with `texel_records` (GpuOptions::straight_line).
-SpecialisationKey specialisation_key(const DeformFrame& frame, bool has_mask, std::uint32_t vectors,
-                                     std::uint32_t normals, std::uint32_t workgroup_size,
-                                     bool probe_grid = false, bool texel_records = false,
-                                     bool straight_line = true);
+// The attributes a chunk's points carry.
+struct PointLayout {
+  bool has_mask = false;
+  std::uint32_t vectors = 0;  // vector attributes
+  std::uint32_t normals = 0;  // normal attributes
+};
+
+// How the shader's passes visit the probes.
+struct PassChoice {
+  // The passes visit the candidates of the frame buffer's probe grid (probe_grid_buffer.hpp).
+  bool probe_grid = false;
+  // The loop reads the records (and the grid) through the frame buffer's texel views
+  // (kSpecTexelRecords); the caller sets it only where the frame buffer fits
+  // maxTexelBufferElements. Ignored for straight-line passes.
+  bool texel_records = false;
+  // A rig small enough runs as straight-line passes; false: in the loop, as a grid's
+  // candidates are (detail::GpuTuning::straight_line).
+  bool straight_line = true;
+};
+
+// The specialisation constants of `frame`'s blend and weights for `points`.
+SpecialisationKey specialisation_key(const DeformFrame& frame, const PointLayout& points, std::uint32_t workgroup_size,
+                                     const PassChoice& passes = {});
 
 }  // namespace probedeform::gpu

@@ -1,6 +1,6 @@
 #pragma once
 // Result<T>: a value, or the reason there is none. For outcomes a caller branches on, such
-// as "no Vulkan device here" (shared/docs/style.md, point 5; after vk-bootstrap): not an
+// as "no Vulkan device here" (after vk-bootstrap): not an
 // exception, because running without a GPU is normal.
 #include <cassert>
 #include <string>

@@ -57,8 +57,8 @@ struct FloorObjects {
 FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int repeats) {
   const ComputeDevice device(candidate);
   const VkPhysicalDeviceLimits& limits = device.limits();
-  const std::uint32_t workgroup = std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0],
-                                            limits.maxComputeWorkGroupInvocations});
+  const std::uint32_t workgroup =
+      std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations});
   points = std::min({points, std::size_t{limits.maxStorageBufferRange} / (3 * sizeof(float)),
                      std::size_t{limits.maxComputeWorkGroupCount[0]} * workgroup});
   points = std::max<std::size_t>(points, 1);
@@ -124,8 +124,8 @@ FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int 
   allocate.pSetLayouts = &objects.set_layout;
   VkDescriptorSet set = VK_NULL_HANDLE;
   check(vkAllocateDescriptorSets(handle, &allocate, &set), "vkAllocateDescriptorSets");
-  const std::array<VkDescriptorBufferInfo, 2> infos = {{{rest.handle(), 0, VK_WHOLE_SIZE},
-                                                         {deformed.handle(), 0, VK_WHOLE_SIZE}}};
+  const std::array<VkDescriptorBufferInfo, 2> infos = {
+      {{rest.handle(), 0, VK_WHOLE_SIZE}, {deformed.handle(), 0, VK_WHOLE_SIZE}}};
   std::array<VkWriteDescriptorSet, 2> writes{};
   for (std::uint32_t b = 0; b < writes.size(); ++b) {
     writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;

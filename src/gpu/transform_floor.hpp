@@ -1,5 +1,5 @@
 #pragma once
-// The floor of the Vulkan backend, for `probedeform bench` (issue 6, item 5): one chunk of
+// The floor of the Vulkan backend, for `probedeform bench`: one chunk of
 // points through shaders/transform_points.comp, x -> A x + t with one matrix in float32,
 // timed by the device's timestamps like GpuDeformer's dispatch. The deform's dispatch over
 // this floor is what the weights and the blend cost on the device, apart from streaming the
@@ -16,8 +16,8 @@
 namespace probedeform::gpu {
 
 struct FloorTiming {
-  std::size_t points = 0;          // of the chunk
-  double seconds = 0.0;            // the best dispatch
+  std::size_t points = 0;  // of the chunk
+  double seconds = 0.0;    // the best dispatch
   double points_per_second = 0.0;
 };
 

@@ -16,8 +16,7 @@ constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
 
 VKAPI_ATTR VkBool32 VKAPI_CALL print_message(VkDebugUtilsMessageSeverityFlagBitsEXT /*severity*/,
                                              VkDebugUtilsMessageTypeFlagsEXT /*type*/,
-                                             const VkDebugUtilsMessengerCallbackDataEXT* data,
-                                             void* user) {
+                                             const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
   ++*static_cast<std::atomic<std::size_t>*>(user);
   std::fprintf(stderr, "probedeform: vulkan validation: %s\n", data->pMessage);
   return VK_FALSE;
@@ -74,8 +73,8 @@ Result<VulkanInstance> VulkanInstance::create(bool validation) {
     layers.push_back(kValidationLayer);
     extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     messenger.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
-    messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
-                                VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    messenger.messageSeverity =
+        VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
     messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
                             VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
                             VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
@@ -90,10 +89,9 @@ Result<VulkanInstance> VulkanInstance::create(bool validation) {
 
   const VkResult result = vkCreateInstance(&info, nullptr, &instance.instance_);
   if (result != VK_SUCCESS) {
-    return Result<VulkanInstance>::failure(
-        result == VK_ERROR_INCOMPATIBLE_DRIVER
-            ? "no Vulkan 1.1 driver is installed (Debian: mesa-vulkan-drivers)"
-            : "vkCreateInstance failed: " + std::string(result_name(result)));
+    return Result<VulkanInstance>::failure(result == VK_ERROR_INCOMPATIBLE_DRIVER
+                                               ? "no Vulkan 1.1 driver is installed (Debian: mesa-vulkan-drivers)"
+                                               : "vkCreateInstance failed: " + std::string(result_name(result)));
   }
   if (validation) {
     const auto create_messenger = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(

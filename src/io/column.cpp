@@ -21,8 +21,7 @@ T convert_from_double(double value) {
     constexpr double midpoint = 0x1.ffffffp+127;
     const double magnitude = std::fabs(value);
     if (magnitude > max && !std::isnan(value)) {
-      const float rounded =
-          magnitude >= midpoint ? std::numeric_limits<float>::infinity() : static_cast<float>(max);
+      const float rounded = magnitude >= midpoint ? std::numeric_limits<float>::infinity() : static_cast<float>(max);
       return std::signbit(value) ? -rounded : rounded;
     }
     return static_cast<float>(value);

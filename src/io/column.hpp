@@ -23,25 +23,56 @@ namespace probedeform::io {
 // The C++ type stored for each ScalarType.
 template <ScalarType type>
 struct ScalarOf;
-template <> struct ScalarOf<ScalarType::Int8> { using type = std::int8_t; };
-template <> struct ScalarOf<ScalarType::UInt8> { using type = std::uint8_t; };
-template <> struct ScalarOf<ScalarType::Int16> { using type = std::int16_t; };
-template <> struct ScalarOf<ScalarType::UInt16> { using type = std::uint16_t; };
-template <> struct ScalarOf<ScalarType::Int32> { using type = std::int32_t; };
-template <> struct ScalarOf<ScalarType::UInt32> { using type = std::uint32_t; };
-template <> struct ScalarOf<ScalarType::Float32> { using type = float; };
-template <> struct ScalarOf<ScalarType::Float64> { using type = double; };
+template <>
+struct ScalarOf<ScalarType::Int8> {
+  using type = std::int8_t;
+};
+template <>
+struct ScalarOf<ScalarType::UInt8> {
+  using type = std::uint8_t;
+};
+template <>
+struct ScalarOf<ScalarType::Int16> {
+  using type = std::int16_t;
+};
+template <>
+struct ScalarOf<ScalarType::UInt16> {
+  using type = std::uint16_t;
+};
+template <>
+struct ScalarOf<ScalarType::Int32> {
+  using type = std::int32_t;
+};
+template <>
+struct ScalarOf<ScalarType::UInt32> {
+  using type = std::uint32_t;
+};
+template <>
+struct ScalarOf<ScalarType::Float32> {
+  using type = float;
+};
+template <>
+struct ScalarOf<ScalarType::Float64> {
+  using type = double;
+};
 
 // The ScalarType of a C++ type (only the eight above).
 template <class T>
 constexpr ScalarType scalar_type_of() {
-  if constexpr (std::is_same_v<T, std::int8_t>) return ScalarType::Int8;
-  else if constexpr (std::is_same_v<T, std::uint8_t>) return ScalarType::UInt8;
-  else if constexpr (std::is_same_v<T, std::int16_t>) return ScalarType::Int16;
-  else if constexpr (std::is_same_v<T, std::uint16_t>) return ScalarType::UInt16;
-  else if constexpr (std::is_same_v<T, std::int32_t>) return ScalarType::Int32;
-  else if constexpr (std::is_same_v<T, std::uint32_t>) return ScalarType::UInt32;
-  else if constexpr (std::is_same_v<T, float>) return ScalarType::Float32;
+  if constexpr (std::is_same_v<T, std::int8_t>)
+    return ScalarType::Int8;
+  else if constexpr (std::is_same_v<T, std::uint8_t>)
+    return ScalarType::UInt8;
+  else if constexpr (std::is_same_v<T, std::int16_t>)
+    return ScalarType::Int16;
+  else if constexpr (std::is_same_v<T, std::uint16_t>)
+    return ScalarType::UInt16;
+  else if constexpr (std::is_same_v<T, std::int32_t>)
+    return ScalarType::Int32;
+  else if constexpr (std::is_same_v<T, std::uint32_t>)
+    return ScalarType::UInt32;
+  else if constexpr (std::is_same_v<T, float>)
+    return ScalarType::Float32;
   else {
     static_assert(std::is_same_v<T, double>, "not one of the eight PLY scalar types");
     return ScalarType::Float64;
@@ -52,14 +83,22 @@ constexpr ScalarType scalar_type_of() {
 template <class F>
 decltype(auto) visit_scalar_type(ScalarType type, F&& f) {
   switch (type) {
-    case ScalarType::Int8: return std::forward<F>(f)(std::int8_t{});
-    case ScalarType::UInt8: return std::forward<F>(f)(std::uint8_t{});
-    case ScalarType::Int16: return std::forward<F>(f)(std::int16_t{});
-    case ScalarType::UInt16: return std::forward<F>(f)(std::uint16_t{});
-    case ScalarType::Int32: return std::forward<F>(f)(std::int32_t{});
-    case ScalarType::UInt32: return std::forward<F>(f)(std::uint32_t{});
-    case ScalarType::Float32: return std::forward<F>(f)(float{});
-    case ScalarType::Float64: break;
+    case ScalarType::Int8:
+      return std::forward<F>(f)(std::int8_t{});
+    case ScalarType::UInt8:
+      return std::forward<F>(f)(std::uint8_t{});
+    case ScalarType::Int16:
+      return std::forward<F>(f)(std::int16_t{});
+    case ScalarType::UInt16:
+      return std::forward<F>(f)(std::uint16_t{});
+    case ScalarType::Int32:
+      return std::forward<F>(f)(std::int32_t{});
+    case ScalarType::UInt32:
+      return std::forward<F>(f)(std::uint32_t{});
+    case ScalarType::Float32:
+      return std::forward<F>(f)(float{});
+    case ScalarType::Float64:
+      break;
   }
   return std::forward<F>(f)(double{});
 }
@@ -71,9 +110,8 @@ T convert_from_double(double value);
 class Column {
  public:
   // Alternatives in ScalarType order, so storage_.index() is the ScalarType.
-  using Storage = std::variant<std::vector<std::int8_t>, std::vector<std::uint8_t>,
-                               std::vector<std::int16_t>, std::vector<std::uint16_t>,
-                               std::vector<std::int32_t>, std::vector<std::uint32_t>,
+  using Storage = std::variant<std::vector<std::int8_t>, std::vector<std::uint8_t>, std::vector<std::int16_t>,
+                               std::vector<std::uint16_t>, std::vector<std::int32_t>, std::vector<std::uint32_t>,
                                std::vector<float>, std::vector<double>>;
 
   // An empty Float32 column.

@@ -35,29 +35,25 @@ std::size_t DoubleColumnsFile::column_index(std::string_view name) const {
   throw InputError(source_ + ": no attribute " + quote(name) + " (" + holder_ + " has " + list + ")");
 }
 
-std::vector<double> DoubleColumnsFile::read_scalar(std::string_view name) const {
-  return columns_[column_index(name)];
-}
+std::vector<double> DoubleColumnsFile::read_scalar(std::string_view name) const { return columns_[column_index(name)]; }
 
 void DoubleColumnsFile::write_scalar(std::string_view name, std::span<const double> values) {
   auto& column = columns_[column_index(name)];
   if (values.size() != column.size()) {
-    throw std::invalid_argument(source_ + ": write_scalar '" + std::string(name) + "': " +
-                                std::to_string(values.size()) + " values for " +
-                                std::to_string(column.size()) + " points");
+    throw std::invalid_argument(source_ + ": write_scalar '" + std::string(name) +
+                                "': " + std::to_string(values.size()) + " values for " + std::to_string(column.size()) +
+                                " points");
   }
   column.assign(values.begin(), values.end());
 }
 
-void DoubleColumnsFile::read_scalar_range(std::string_view name, std::size_t begin,
-                                          std::span<double> out) const {
+void DoubleColumnsFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
   const auto& column = columns_[column_index(name)];
   check_index_range(begin, out.size(), column.size(), source_ + ": points");
   std::copy_n(column.begin() + static_cast<std::ptrdiff_t>(begin), out.size(), out.begin());
 }
 
-void DoubleColumnsFile::write_scalar_range(std::string_view name, std::size_t begin,
-                                           std::span<const double> values) {
+void DoubleColumnsFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
   auto& column = columns_[column_index(name)];
   check_index_range(begin, values.size(), column.size(), source_ + ": points");
   std::copy(values.begin(), values.end(), column.begin() + static_cast<std::ptrdiff_t>(begin));

@@ -16,8 +16,7 @@ namespace probedeform::io::detail {
 namespace {
 
 [[noreturn]] void fail(const std::filesystem::path& path, std::string_view action, int error) {
-  throw IoError(path.string() + ": " + std::string(action) + ": " +
-                std::generic_category().message(error));
+  throw IoError(path.string() + ": " + std::string(action) + ": " + std::generic_category().message(error));
 }
 
 // Closes the descriptor on every path out of the constructor.

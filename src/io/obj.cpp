@@ -4,9 +4,13 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
+#include <cstdint>
 #include <istream>
+#include <limits>
 #include <stdexcept>
 #include <streambuf>
+#include <unordered_set>
 #include <utility>
 
 #include "io/message.hpp"
@@ -45,16 +49,54 @@ std::string one_line(std::string text) {
 // One f line, as the scan saw it: what the faces from tinyobjloader are checked against
 // and what their error messages need.
 struct FaceLine {
-  std::size_t number = 0;   // line number
+  std::size_t number = 0;  // line number
   LineSpan span;
   std::size_t corners = 0;
+  std::size_t first_corner = 0;    // its corners' indices: Corners, from here
   std::size_t vertices_above = 0;  // v lines before this line: what -1 counts back from
   std::size_t normals_above = 0;
-  bool names_normals = false;  // some corner has a vn part (v//vn, v/vt/vn)
 };
 
-void add_distinct(std::vector<std::string>& names, std::string name) {
-  if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(std::move(name));
+// A face corner's v and vn indices as written (v, v/vt, v//vn or v/vt/vn), read strictly
+// as whole numbers: tinyobjloader reads them with atoi, which takes "1.5" as 1 and wraps
+// 4294967297 to 1. Beyond the int64 range an index saturates, still out of any range.
+struct CornerIndices {
+  static constexpr std::int64_t kAbsent = 0;  // no vn part (0 is no index in OBJ)
+  static constexpr std::int64_t kNotWhole = std::numeric_limits<std::int64_t>::min();
+  std::int64_t vertex = kAbsent;
+  std::int64_t normal = kAbsent;
+};
+
+std::int64_t parse_index(std::string_view text) {
+  if (text.empty()) return CornerIndices::kNotWhole;
+  std::int64_t value = 0;
+  const auto result = std::from_chars(text.data() + (text.front() == '+'), text.data() + text.size(), value);
+  if (result.ptr != text.data() + text.size() ||
+      (result.ec != std::errc() && result.ec != std::errc::result_out_of_range)) {
+    return CornerIndices::kNotWhole;
+  }
+  if (result.ec == std::errc::result_out_of_range) {
+    value =
+        text.front() == '-' ? std::numeric_limits<std::int64_t>::min() + 1 : std::numeric_limits<std::int64_t>::max();
+  }
+  return value;
+}
+
+CornerIndices parse_corner(std::string_view token) {
+  CornerIndices corner;
+  const auto first = token.find('/');
+  corner.vertex = parse_index(token.substr(0, first));
+  if (first == std::string_view::npos) return corner;
+  const auto second = token.find('/', first + 1);
+  if (second != std::string_view::npos && second + 1 < token.size()) {
+    corner.normal = parse_index(token.substr(second + 1));
+  }
+  return corner;
+}
+
+// `name` appended to `names` unless `seen` has it: a file may have 10^5 groups.
+void add_distinct(std::vector<std::string>& names, std::unordered_set<std::string>& seen, std::string name) {
+  if (seen.insert(name).second) names.push_back(std::move(name));
 }
 
 // The text of corner `corner` of the face on `line`.
@@ -64,28 +106,18 @@ std::string corner_text(std::string_view text, const FaceLine& line, std::size_t
   return corner + 1 < tokens.size() ? std::string(tokens[corner + 1]) : std::string();
 }
 
-// Whether a corner token (v, v/vt, v//vn, v/vt/vn) names a normal.
-bool names_normal(std::string_view token) {
-  const auto first = token.find('/');
-  if (first == std::string_view::npos) return false;
-  const auto second = token.find('/', first + 1);
-  return second != std::string_view::npos && second + 1 < token.size();
-}
-
 struct Faces {
   Polygons polygons;
   std::vector<std::uint32_t> normal_hosts;
 };
 
 // The faces, read with tinyobjloader and checked against the f lines of the scan.
-Faces read_faces(std::string_view text, std::string_view source, std::size_t vertices,
-                 std::size_t normals, const std::vector<FaceLine>& face_lines);
+Faces read_faces(std::string_view text, std::string_view source, std::size_t vertices, std::size_t normals,
+                 const std::vector<FaceLine>& face_lines, const std::vector<CornerIndices>& corners);
 
 }  // namespace
 
-ObjFile ObjFile::load(const std::filesystem::path& path) {
-  return parse(detail::read_text_file(path), path.string());
-}
+ObjFile ObjFile::load(const std::filesystem::path& path) { return parse(detail::read_text_file(path), path.string()); }
 
 ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
   ObjFile file;
@@ -97,11 +129,15 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
   // number as 0) and where they lie, and the f lines. first_w and first_colour are the
   // numbers of the first v line with a w and the first with colours, 0 for none.
   std::vector<FaceLine> face_lines;
+  std::vector<CornerIndices> corner_indices;  // of every f line, in order
   std::size_t first_w = 0;
   std::size_t first_colour = 0;
   std::vector<std::string_view> tokens;
   std::array<std::vector<double>, 6> columns;  // x y z r g b; r g b 1 where a line has none
+  std::unordered_set<std::string> seen_groups, seen_materials;
+  std::size_t last_line = 0;
   detail::for_each_line(all, [&](std::size_t number, std::string_view line, std::size_t begin) {
+    last_line = number;
     if (line.find('\0') != std::string_view::npos) {
       fail_at_line(source, number, "a NUL byte: an OBJ file is text");
     }
@@ -113,8 +149,7 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
       const std::size_t count = tokens.size() - 1;
       if (count != 3 && count != 4 && count != 6) {
         fail_at_line(source, number,
-                     "a v line of " + std::to_string(count) +
-                         " numbers (expected x y z, x y z w or x y z r g b)");
+                     "a v line of " + std::to_string(count) + " numbers (expected x y z, x y z w or x y z r g b)");
       }
       for (std::size_t k = 0; k < 3; ++k) {
         columns[k].push_back(parse_double(tokens[1 + k], source, number));
@@ -131,20 +166,18 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
       file.vertex_lines_.push_back(span);
     } else if (keyword == "vn") {
       if (tokens.size() != 4) {
-        fail_at_line(source, number,
-                     "a vn line of " + std::to_string(tokens.size() - 1) + " numbers (expected x y z)");
+        fail_at_line(source, number, "a vn line of " + std::to_string(tokens.size() - 1) + " numbers (expected x y z)");
       }
       for (std::size_t k = 1; k < 4; ++k) file.normals_.push_back(parse_double(tokens[k], source, number));
       file.normal_lines_.push_back(span);
     } else if (keyword == "f") {
       const std::size_t corners = tokens.size() - 1;
       if (corners < 3) {
-        fail_at_line(source, number,
-                     "a face of " + std::to_string(corners) + " corners; a face needs at least 3");
+        fail_at_line(source, number, "a face of " + std::to_string(corners) + " corners; a face needs at least 3");
       }
-      const bool with_normals = std::any_of(tokens.begin() + 1, tokens.end(), names_normal);
       face_lines.push_back(
-          {number, span, corners, file.vertex_lines_.size(), file.normal_lines_.size(), with_normals});
+          {number, span, corners, corner_indices.size(), file.vertex_lines_.size(), file.normal_lines_.size()});
+      for (std::size_t k = 1; k < tokens.size(); ++k) corner_indices.push_back(parse_corner(tokens[k]));
     } else if (keyword == "vt") {
       ++file.summary_.texture_coordinates;
     } else if (keyword == "o") {
@@ -153,13 +186,13 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
       // tinyobjloader's name for a line of several groups: the names joined by spaces.
       std::string name(tokens[1]);
       for (std::size_t k = 2; k < tokens.size(); ++k) name += " " + std::string(tokens[k]);
-      add_distinct(file.summary_.groups, std::move(name));
+      add_distinct(file.summary_.groups, seen_groups, std::move(name));
     } else if (keyword == "mtllib" && tokens.size() > 1) {
       const auto start = static_cast<std::size_t>(tokens[1].data() - line.data());
       const auto end = static_cast<std::size_t>(tokens.back().data() - line.data()) + tokens.back().size();
       file.summary_.mtllibs.emplace_back(line.substr(start, end - start));
     } else if (keyword == "usemtl" && tokens.size() > 1) {
-      add_distinct(file.summary_.materials, std::string(tokens[1]));
+      add_distinct(file.summary_.materials, seen_materials, std::string(tokens[1]));
     } else if (keyword == "l") {
       ++file.summary_.lines;
     } else if (keyword == "p") {
@@ -167,10 +200,13 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
     }
   });
 
+  detail::require_final_line_break(all, "\r\n", source, last_line);
+  // No count says how many vertices there should be: a file without any is more likely a
+  // failed write or a cut than a mesh of none.
+  if (file.vertex_lines_.empty()) fail(source, "no vertices: an OBJ file holds a v line per vertex");
   if (first_w != 0 && first_colour != 0) {
     fail_at_line(source, std::max(first_w, first_colour),
-                 "line " + std::to_string(first_w) + " has x y z w and line " +
-                     std::to_string(first_colour) +
+                 "line " + std::to_string(first_w) + " has x y z w and line " + std::to_string(first_colour) +
                      " has x y z r g b; a file cannot mix the two (they read alike)");
   }
   file.has_colours_ = first_colour != 0;
@@ -180,7 +216,8 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
   for (std::size_t k = 0; k < file.columns().size(); ++k) file.column(k) = std::move(columns[k]);
   file.read_columns_ = file.columns();
   file.read_normals_ = file.normals_;
-  Faces faces = read_faces(file.text_, source, file.point_count(), file.normals_.size() / 3, face_lines);
+  Faces faces =
+      read_faces(file.text_, source, file.point_count(), file.normals_.size() / 3, face_lines, corner_indices);
   file.polygons_ = std::move(faces.polygons);
   file.normal_hosts_ = std::move(faces.normal_hosts);
   return file;
@@ -188,8 +225,8 @@ ObjFile ObjFile::parse(std::string text, std::string_view source_name) {
 
 namespace {
 
-Faces read_faces(std::string_view text, std::string_view source, std::size_t vertices,
-                 std::size_t normals, const std::vector<FaceLine>& face_lines) {
+Faces read_faces(std::string_view text, std::string_view source, std::size_t vertices, std::size_t normals,
+                 const std::vector<FaceLine>& face_lines, const std::vector<CornerIndices>& corner_indices) {
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
@@ -218,9 +255,8 @@ Faces read_faces(std::string_view text, std::string_view source, std::size_t ver
   if (attrib.vertices.size() != 3 * vertices || attrib.normals.size() != 3 * normals ||
       face_count != face_lines.size() || corner_count != scanned_corners) {
     fail(source, "tinyobjloader read " + std::to_string(attrib.vertices.size() / 3) + " vertices, " +
-                     std::to_string(face_count) + " faces where the file has " +
-                     std::to_string(vertices) + " v lines and " +
-                     std::to_string(face_lines.size()) + " f lines");
+                     std::to_string(face_count) + " faces where the file has " + std::to_string(vertices) +
+                     " v lines and " + std::to_string(face_lines.size()) + " f lines");
   }
 
   Faces faces;
@@ -240,33 +276,37 @@ Faces read_faces(std::string_view text, std::string_view source, std::size_t ver
       }
       for (std::size_t corner = 0; corner < line.corners; ++corner) {
         const tinyobj::index_t& index = shape.mesh.indices[corner_index++];
-        const int v = index.vertex_index;
-        if (v < 0 || static_cast<std::size_t>(v) >= vertices) {
-          fail_at_line(source, line.number,
-                       "face corner " + quote(corner_text(text, line, corner)) +
-                           (v < 0 ? " names a vertex before the first (" + std::to_string(line.vertices_above) +
-                                        " v lines above this line)"
-                                  : " names vertex " + std::to_string(v + 1) + ", but the file has " +
-                                        std::to_string(vertices) + " vertices"));
-        }
+        const CornerIndices& written = corner_indices[line.first_corner + corner];
+        const auto fail_corner = [&](const std::string& what) {
+          fail_at_line(source, line.number, "face corner " + quote(corner_text(text, line, corner)) + " " + what);
+        };
+        // The index as written, resolved (counted from 1, or back from the line above for a
+        // negative one) and checked against `count`; -1 for one before the first.
+        const auto resolve = [&](std::int64_t raw, std::size_t above, std::size_t count, const std::string& kind,
+                                 const std::string& kinds, const std::string& lines) -> std::int64_t {
+          if (raw == CornerIndices::kNotWhole) fail_corner("has a " + kind + " index that is not a whole number");
+          const std::int64_t resolved = raw > 0 ? raw - 1 : static_cast<std::int64_t>(above) + raw;
+          if (resolved < 0) {
+            fail_corner("names a " + kind + " before the first (" + std::to_string(above) + " " + lines +
+                        " lines above this line)");
+          }
+          if (static_cast<std::uint64_t>(resolved) >= count) {
+            fail_corner("names " + kind + " " + std::to_string(raw) + ", but the file has " + std::to_string(count) +
+                        " " + kinds);
+          }
+          return resolved;
+        };
+        const std::int64_t v = resolve(written.vertex, line.vertices_above, vertices, "vertex", "vertices", "v");
+        // tinyobjloader's atoi must have read the same; if not, its faces are not the file's.
+        if (v != index.vertex_index)
+          fail_corner("was read by tinyobjloader as vertex " + std::to_string(index.vertex_index + 1));
         polygons.indices.push_back(static_cast<std::uint32_t>(v));
-        const int n = index.normal_index;
-        // -1 is both "no normal" and a relative index one before the first; the token says.
-        const bool bad_normal =
-            n >= 0 ? static_cast<std::size_t>(n) >= normals
-                   : line.names_normals && names_normal(corner_text(text, line, corner));
-        if (bad_normal) {
-          fail_at_line(source, line.number,
-                       "face corner " + quote(corner_text(text, line, corner)) +
-                           (n < 0 ? " names a normal before the first (" + std::to_string(line.normals_above) +
-                                        " vn lines above this line)"
-                                  : " names normal " + std::to_string(n + 1) + ", but the file has " +
-                                        std::to_string(normals) + " normals"));
-        }
-        if (n >= 0) {
-          auto& host = faces.normal_hosts[static_cast<std::size_t>(n)];
-          if (host == PointFile::kNoHost) host = static_cast<std::uint32_t>(v);
-        }
+        if (written.normal == CornerIndices::kAbsent) continue;
+        const std::int64_t n = resolve(written.normal, line.normals_above, normals, "normal", "normals", "vn");
+        if (n != index.normal_index)
+          fail_corner("was read by tinyobjloader as normal " + std::to_string(index.normal_index + 1));
+        auto& host = faces.normal_hosts[static_cast<std::size_t>(n)];
+        if (host == PointFile::kNoHost) host = static_cast<std::uint32_t>(v);
       }
       polygons.offsets.push_back(polygons.indices.size());
     }
@@ -350,9 +390,7 @@ std::string ObjFile::serialize() const {
   return out;
 }
 
-void ObjFile::save(const std::filesystem::path& path) const {
-  detail::write_text_file(path, serialize());
-}
+void ObjFile::save(const std::filesystem::path& path) const { detail::write_text_file(path, serialize()); }
 
 std::vector<std::string> ObjFile::extra_content() const {
   std::vector<std::string> out;

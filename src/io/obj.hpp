@@ -28,8 +28,11 @@
 //
 // Errors: IoError if the file cannot be read. InputError "<path>: line N: <what>" for a v
 // or vn line that does not hold numbers (or holds too few or too many), a face of fewer
-// than 3 corners, a face corner naming a vertex or normal that does not exist, a NUL
-// byte; tinyobjloader's own errors (e.g. an index of 0) as "<path>: <its message>".
+// than 3 corners, a face corner naming a vertex or normal that does not exist (its index
+// read as a whole number of any size: tinyobjloader's atoi wrapped 4294967297 to 1) or
+// not a whole number, a NUL byte, a last line other than blanks or a comment without a
+// line break (a cut inside it would still read); "<path>: no vertices" for a file without
+// a v line; tinyobjloader's own errors (e.g. an index of 0) as "<path>: <its message>".
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -76,9 +79,9 @@ class ObjFile final : public detail::DoubleColumnsFile {
   struct Summary {
     std::size_t texture_coordinates = 0;
     std::size_t objects = 0;
-    std::size_t lines = 0;   // l elements
-    std::size_t points = 0;  // p elements
-    std::size_t with_w = 0;  // v lines of 4 numbers
+    std::size_t lines = 0;               // l elements
+    std::size_t points = 0;              // p elements
+    std::size_t with_w = 0;              // v lines of 4 numbers
     std::vector<std::string> groups;     // distinct g names, in order
     std::vector<std::string> mtllibs;    // the text after each mtllib
     std::vector<std::string> materials;  // distinct usemtl names, in order

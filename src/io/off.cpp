@@ -32,11 +32,15 @@ constexpr std::size_t max_face_colour = 4;
 
 enum class Stage { Keyword, Counts, Vertices, Faces, Done };
 
+// The tokens of an OFF line: '#' starts a comment anywhere, also right after a number
+// (files in use have vertex lines like "1 -1 0 0.9 0 0#red").
+void off_tokens(std::string_view line, std::vector<std::string_view>& tokens) {
+  detail::split_tokens(line.substr(0, line.find('#')), tokens);
+}
+
 }  // namespace
 
-OffFile OffFile::load(const std::filesystem::path& path) {
-  return parse(detail::read_text_file(path), path.string());
-}
+OffFile OffFile::load(const std::filesystem::path& path) { return parse(detail::read_text_file(path), path.string()); }
 
 OffFile OffFile::parse(std::string text, std::string_view source_name) {
   OffFile file;
@@ -47,19 +51,18 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
   std::uint64_t vertex_count = 0;
   std::uint64_t face_count = 0;
   bool has_colours = false;
-  std::size_t width = 0;            // numbers per vertex line, fixed by the first
+  std::size_t width = 0;  // numbers per vertex line, fixed by the first
   std::size_t first_vertex_line = 0;
   std::size_t last_line = 0;
   std::vector<std::string_view> tokens;
   // The columns of names(), once has_normals_ and colour_components_ are known.
-  const auto make_columns = [&] {
-    file.set_columns(file.names(), source, "this OFF file");
-  };
+  const auto make_columns = [&] { file.set_columns(file.names(), source, "this OFF file"); };
 
   const auto read_counts = [&](std::span<const std::string_view> counts, std::size_t number) {
     std::array<std::uint64_t, 3> values{};
     bool ok = counts.size() == 3;
-    for (std::size_t k = 0; ok && k < 3; ++k) ok = detail::parse_number(counts[k], values[k]) == detail::ParseStatus::Ok;
+    for (std::size_t k = 0; ok && k < 3; ++k)
+      ok = detail::parse_number(counts[k], values[k]) == detail::ParseStatus::Ok;
     if (!ok) {
       fail_at_line(source, number, "expected the counts 'vertices faces edges' (three whole numbers)");
     }
@@ -104,11 +107,11 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
       const std::size_t colours = tokens.size() - std::min(tokens.size(), base);
       if (tokens.size() < base || (has_colours ? colours != 3 && colours != 4 : colours != 0)) {
         const std::string expected = file.has_normals_ ? "x y z nx ny nz" : "x y z";
-        fail_at_line(source, number,
-                     std::to_string(tokens.size()) + " numbers; a vertex line of this file holds " + expected +
-                         (has_colours ? " r g b [a] (" + std::to_string(base + 3) + " or " +
-                                            std::to_string(base + 4) + ")"
-                                      : " (" + std::to_string(base) + ")"));
+        fail_at_line(
+            source, number,
+            std::to_string(tokens.size()) + " numbers; a vertex line of this file holds " + expected +
+                (has_colours ? " r g b [a] (" + std::to_string(base + 3) + " or " + std::to_string(base + 4) + ")"
+                             : " (" + std::to_string(base) + ")"));
       }
       file.colour_components_ = colours;
       width = tokens.size();
@@ -116,8 +119,8 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
       make_columns();
     } else if (tokens.size() != width) {
       fail_at_line(source, number,
-                   std::to_string(tokens.size()) + " numbers, but line " + std::to_string(first_vertex_line) +
-                       " has " + std::to_string(width));
+                   std::to_string(tokens.size()) + " numbers, but line " + std::to_string(first_vertex_line) + " has " +
+                       std::to_string(width));
     }
     for (std::size_t k = 0; k < width; ++k) file.column(k).push_back(parse_double(tokens[k], source, number));
     file.vertex_lines_.push_back(span);
@@ -132,8 +135,7 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
                    "face " + std::to_string(face) + " has " + quote(tokens[0]) +
                        " corners; a face needs a whole number of at least 3");
     }
-    const std::size_t count =
-        static_cast<double>(tokens.size() - 1) < corners ? 0 : static_cast<std::size_t>(corners);
+    const std::size_t count = static_cast<double>(tokens.size() - 1) < corners ? 0 : static_cast<std::size_t>(corners);
     if (count == 0) {
       fail_at_line(source, number,
                    "face " + std::to_string(face) + " says " + std::string(tokens[0]) + " corners but lists " +
@@ -151,9 +153,8 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
     const std::size_t colour = tokens.size() - 1 - count;
     if (colour > max_face_colour) {
       fail_at_line(source, number,
-                   "face " + std::to_string(face) + " has " + std::to_string(colour) +
-                       " numbers after its " + std::to_string(count) +
-                       " indices; a face colour has at most 4");
+                   "face " + std::to_string(face) + " has " + std::to_string(colour) + " numbers after its " +
+                       std::to_string(count) + " indices; a face colour has at most 4");
     }
     for (std::size_t k = 1 + count; k < tokens.size(); ++k) (void)parse_double(tokens[k], source, number);
     if (colour > 0) ++file.coloured_faces_;
@@ -163,7 +164,7 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
 
   detail::for_each_line(file.text_, [&](std::size_t number, std::string_view line, std::size_t begin) {
     last_line = number;
-    detail::split_tokens(line, tokens);
+    off_tokens(line, tokens);
     if (tokens.empty()) return;
     switch (stage) {
       case Stage::Keyword:
@@ -178,8 +179,7 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
         break;
     }
     fail_at_line(source, number,
-                 "a line after the last of the " + std::to_string(face_count) +
-                     " faces the counts announce");
+                 "a line after the last of the " + std::to_string(face_count) + " faces the counts announce");
   });
 
   switch (stage) {
@@ -198,6 +198,7 @@ OffFile OffFile::parse(std::string text, std::string_view source_name) {
     case Stage::Done:
       break;
   }
+  detail::require_final_line_break(file.text_, "\r\n", source, last_line);
   if (width == 0) {
     // No vertex lines: the columns still exist, empty.
     file.colour_components_ = has_colours ? 3 : 0;
@@ -234,7 +235,7 @@ std::string OffFile::serialize() const {
     if (!changed) continue;
     const LineSpan span = vertex_lines_[v];
     const std::string_view line = text.substr(span.begin, span.end - span.begin);
-    detail::split_tokens(line, tokens);
+    off_tokens(line, tokens);
     out.append(text.substr(copied, span.begin - copied));
     detail::append_updated_line(line, tokens, 0, before, after, out);
     copied = span.end;
@@ -243,9 +244,7 @@ std::string OffFile::serialize() const {
   return out;
 }
 
-void OffFile::save(const std::filesystem::path& path) const {
-  detail::write_text_file(path, serialize());
-}
+void OffFile::save(const std::filesystem::path& path) const { detail::write_text_file(path, serialize()); }
 
 std::string OffFile::describe() const {
   const std::string keyword = std::string(colour_components_ > 0 ? "C" : "") + (has_normals_ ? "N" : "") + "OFF";

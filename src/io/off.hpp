@@ -4,7 +4,8 @@
 //
 //   COFF                   the keyword: OFF, COFF (vertex colours), NOFF (vertex normals)
 //                          or CNOFF (both)
-//   # a comment            '#' comments out the rest of any line; blank lines are skipped
+//   # a comment            '#' comments out the rest of any line, also right after a
+//                          number ("0 0#red"); blank lines are skipped
 //   4 2 0                  the counts: vertices faces edges (may follow the keyword on
 //                          its line; the edge count is not used)
 //   0 0 0 1 0 0 1          one vertex per line: x y z [nx ny nz] [r g b [a]]
@@ -22,8 +23,9 @@
 // missing or unknown keyword (binary OFF and the ST, 4 and n variants are refused), a
 // missing counts line, a token that is not a number, a vertex line with the wrong count
 // of numbers, a face of fewer than 3 corners or with fewer indices than it says, a face
-// index out of range, fewer vertex or face lines than the counts announce, or lines after
-// the last face.
+// index out of range, fewer vertex or face lines than the counts announce, lines after
+// the last face, or a last line other than blanks or a comment without a line break (a
+// last face cut short, "3 1 3 2" to "3 1 3", would still read).
 #include <cstddef>
 #include <filesystem>
 #include <memory>

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <unordered_set>
 #include <utility>
 
 #include "io/byte_order.hpp"
@@ -21,18 +22,16 @@ namespace probedeform::io {
 
 namespace {
 
-using detail::quote;
 using detail::fail;
 using detail::fail_at_line;
 using detail::load_scalar;
+using detail::quote;
 using detail::store_scalar;
 
 constexpr std::string_view whitespace = " \t\r\n\v\f";
 
 // One of `whitespace`; a plain comparison, since the ASCII reader asks for every byte.
-constexpr bool is_space(char c) {
-  return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
-}
+constexpr bool is_space(char c) { return c == ' ' || c == '\n' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
 bool is_valid_name(std::string_view name) {
   return !name.empty() && name.find_first_of(whitespace) == std::string_view::npos;
@@ -49,6 +48,12 @@ std::uint64_t max_list_length(ScalarType type) {
     }
   });
 }
+
+// Rows of fixed size are read and written a block of about this many bytes at a time, every
+// column of the block while its rows are in L2. Column by column over a whole element, each
+// column took every row's cache line from memory again: 62 float columns of 1M rows read in
+// 0.40-0.50 s and serialised in 0.27-0.30 s here, 0.22-0.32 s and 0.18-0.23 s in blocks.
+constexpr std::size_t kBlockBytes = std::size_t{1} << 18;
 
 bool needs_swap(PlyEncoding encoding) {
   const bool big = encoding == PlyEncoding::BinaryBigEndian;
@@ -101,6 +106,9 @@ ScalarType parse_type_word(std::string_view word, std::string_view source, std::
 Header parse_header(std::string_view text, std::string_view source) {
   Header header;
   bool have_format = false;
+  // The names so far, for the duplicate checks: a header may have 10^5 of either.
+  std::unordered_set<std::string> element_names;
+  std::unordered_set<std::string> property_names;  // of the last element
   std::size_t position = 0;
   while (true) {
     if (position >= text.size()) {
@@ -159,30 +167,27 @@ Header parse_header(std::string_view text, std::string_view source) {
       HeaderElement element;
       element.name = std::string(words[1]);
       if (detail::parse_number(words[2], element.count) != detail::ParseStatus::Ok) {
-        fail_at_line(source, number,
-                     "bad element count " + quote(words[2]) + " for element " + quote(words[1]));
+        fail_at_line(source, number, "bad element count " + quote(words[2]) + " for element " + quote(words[1]));
       }
-      for (const auto& other : header.elements) {
-        if (other.name == element.name) {
-          fail_at_line(source, number, "a second element named " + quote(element.name));
-        }
+      if (!element_names.insert(element.name).second) {
+        fail_at_line(source, number, "a second element named " + quote(element.name));
       }
+      // A fresh set, not clear(), which costs the old set's bucket count for every element.
+      if (!property_names.empty()) property_names = {};
       header.elements.push_back(std::move(element));
     } else if (keyword == "property") {
       if (header.elements.empty()) fail_at_line(source, number, "property before any element");
       HeaderProperty property;
       if (words.size() >= 2 && words[1] == "list") {
         if (words.size() != 5) {
-          fail_at_line(source, number,
-                       "bad list property: expected 'property list <count type> <type> <name>'");
+          fail_at_line(source, number, "bad list property: expected 'property list <count type> <type> <name>'");
         }
         property.is_list = true;
         property.count_type = parse_type_word(words[2], source, number);
         property.type = parse_type_word(words[3], source, number);
         property.name = std::string(words[4]);
         if (is_floating(property.count_type)) {
-          fail_at_line(source, number,
-                       "list count type " + quote(words[2]) + " is not an integer type");
+          fail_at_line(source, number, "list count type " + quote(words[2]) + " is not an integer type");
         }
       } else {
         if (words.size() != 3) {
@@ -192,12 +197,9 @@ Header parse_header(std::string_view text, std::string_view source) {
         property.name = std::string(words[2]);
       }
       auto& element = header.elements.back();
-      for (const auto& other : element.properties) {
-        if (other.name == property.name) {
-          fail_at_line(source, number,
-                       "element " + quote(element.name) + " has a second property " +
-                           quote(property.name));
-        }
+      if (!property_names.insert(property.name).second) {
+        fail_at_line(source, number,
+                     "element " + quote(element.name) + " has a second property " + quote(property.name));
       }
       element.properties.push_back(std::move(property));
     } else if (keyword == "end_header") {
@@ -217,9 +219,8 @@ void check_vertex_element(const Header& header, std::string_view source) {
                                    [](const auto& element) { return element.name == "vertex"; });
   if (vertex == header.elements.end()) fail(source, "no 'vertex' element");
   for (const std::string_view axis : {"x", "y", "z"}) {
-    const auto property =
-        std::find_if(vertex->properties.begin(), vertex->properties.end(),
-                     [&](const auto& candidate) { return candidate.name == axis; });
+    const auto property = std::find_if(vertex->properties.begin(), vertex->properties.end(),
+                                       [&](const auto& candidate) { return candidate.name == axis; });
     if (property == vertex->properties.end()) {
       fail(source, "element 'vertex' has no property " + quote(axis));
     }
@@ -239,9 +240,8 @@ std::size_t saturating_product(std::size_t a, std::size_t b) {
   return product;
 }
 
-[[noreturn]] void fail_truncated(std::string_view source, const std::string& element,
-                                 std::size_t needed, std::size_t available,
-                                 const std::string& detail = {}) {
+[[noreturn]] void fail_truncated(std::string_view source, const std::string& element, std::size_t needed,
+                                 std::size_t available, const std::string& detail = {}) {
   std::string what = "truncated: element " + quote(element) + " needs ";
   if (needed == std::numeric_limits<std::size_t>::max()) {
     what += "more bytes than any file holds";
@@ -272,7 +272,7 @@ class BinaryReader {
 
  private:
   // Rows of equal size: the whole element is checked once, then each column is gathered
-  // with a stride, in its own type.
+  // with a stride, in its own type, a block of rows at a time (kBlockBytes).
   void read_fixed(const HeaderElement& header, PlyElement& element) {
     std::size_t row_size = 0;
     for (const auto& property : header.properties) row_size += scalar_size(property.type);
@@ -281,26 +281,34 @@ class BinaryReader {
     if (needed > left()) fail_truncated(source_, header.name, needed, left());
 
     const std::byte* rows = data_.data() + position_;
-    std::size_t offset = 0;
-    for (const auto& property : header.properties) {
-      Column column(property.type, count);
-      column.visit([&](auto& values) {
-        using T = typename std::remove_reference_t<decltype(values)>::value_type;
-        const std::byte* source = rows + offset;
-        // The byte order is decided once per column, so the loop is a plain strided copy.
-        const auto gather = [&](auto swap) {
-          for (std::size_t row = 0; row < count; ++row) {
-            values[row] = load_scalar<T>(source + row * row_size, swap());
+    std::vector<Column> columns;
+    columns.reserve(header.properties.size());
+    for (const auto& property : header.properties) columns.emplace_back(property.type, count);
+    const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
+    for (std::size_t first = 0; first < count; first += block_rows) {
+      const std::size_t last = std::min(count, first + block_rows);
+      std::size_t offset = 0;
+      for (std::size_t p = 0; p < columns.size(); ++p) {
+        columns[p].visit([&](auto& values) {
+          using T = typename std::remove_reference_t<decltype(values)>::value_type;
+          const std::byte* source = rows + offset;
+          // The byte order is decided once per column, so the loop is a plain strided copy.
+          const auto gather = [&](auto swap) {
+            for (std::size_t row = first; row < last; ++row) {
+              values[row] = load_scalar<T>(source + row * row_size, swap());
+            }
+          };
+          if (swap_) {
+            gather([] { return true; });
+          } else {
+            gather([] { return false; });
           }
-        };
-        if (swap_) {
-          gather([] { return true; });
-        } else {
-          gather([] { return false; });
-        }
-      });
-      element.add_property(property.name, std::move(column));
-      offset += scalar_size(property.type);
+        });
+        offset += scalar_size(header.properties[p].type);
+      }
+    }
+    for (std::size_t p = 0; p < columns.size(); ++p) {
+      element.add_property(header.properties[p].name, std::move(columns[p]));
     }
     position_ += needed;
   }
@@ -366,24 +374,21 @@ class BinaryReader {
     for (std::size_t i = 0; i < header.properties.size(); ++i) {
       const auto& property = header.properties[i];
       if (property.is_list) {
-        element.add_list_property(property.name, property.count_type,
-                                  std::move(targets[i].offsets), std::move(targets[i].values));
+        element.add_list_property(property.name, property.count_type, std::move(targets[i].offsets),
+                                  std::move(targets[i].values));
       } else {
         element.add_property(property.name, std::move(targets[i].values));
       }
     }
   }
 
-  void require(std::size_t bytes, const HeaderElement& header, std::size_t row,
-               const std::string& what = {}) const {
+  void require(std::size_t bytes, const HeaderElement& header, std::size_t row, const std::string& what = {}) const {
     if (bytes > left()) {
-      fail_truncated(source_, header.name, bytes, left(),
-                     " (row " + std::to_string(row) + what + ")");
+      fail_truncated(source_, header.name, bytes, left(), " (row " + std::to_string(row) + what + ")");
     }
   }
 
-  std::uint64_t read_count(const HeaderProperty& property, const HeaderElement& header,
-                           std::size_t row) {
+  std::uint64_t read_count(const HeaderProperty& property, const HeaderElement& header, std::size_t row) {
     const std::byte* at = data_.data() + position_;
     position_ += scalar_size(property.count_type);
     return visit_scalar_type(property.count_type, [&](auto tag) -> std::uint64_t {
@@ -394,9 +399,8 @@ class BinaryReader {
         const T count = load_scalar<T>(at, swap_);
         if constexpr (std::is_signed_v<T>) {
           if (count < 0) {
-            fail(source_, "element " + quote(header.name) + " row " + std::to_string(row) +
-                              ": negative list count " + std::to_string(count) + " for " +
-                              quote(property.name));
+            fail(source_, "element " + quote(header.name) + " row " + std::to_string(row) + ": negative list count " +
+                              std::to_string(count) + " for " + quote(property.name));
           }
         }
         return static_cast<std::uint64_t>(count);
@@ -426,9 +430,8 @@ class TextReader {
     // The guard on allocations: every value takes at least one character.
     if (saturating_product(count, width) > left()) {
       fail_at_line(source_, line_,
-                   "truncated: element " + quote(header.name) + " declares " +
-                       std::to_string(count) + " rows of " + std::to_string(width) +
-                       " values, more than the " + std::to_string(left()) +
+                   "truncated: element " + quote(header.name) + " declares " + std::to_string(count) + " rows of " +
+                       std::to_string(width) + " values, more than the " + std::to_string(left()) +
                        " bytes of data left hold");
     }
 
@@ -449,8 +452,8 @@ class TextReader {
         const auto& property = header.properties[i];
         if (!property.is_list) {
           columns[i].visit([&](auto& values) {
-            values[row] = next_value<typename std::remove_reference_t<decltype(values)>::value_type>(
-                header, property, row);
+            values[row] =
+                next_value<typename std::remove_reference_t<decltype(values)>::value_type>(header, property, row);
           });
           continue;
         }
@@ -468,21 +471,26 @@ class TextReader {
     for (std::size_t i = 0; i < width; ++i) {
       const auto& property = header.properties[i];
       if (property.is_list) {
-        element.add_list_property(property.name, property.count_type, std::move(offsets[i]),
-                                  std::move(columns[i]));
+        element.add_list_property(property.name, property.count_type, std::move(offsets[i]), std::move(columns[i]));
       } else {
         element.add_property(property.name, std::move(columns[i]));
       }
     }
   }
 
-  // After the last element only whitespace may follow.
+  // After the last element only whitespace may follow, and at least one character of it
+  // after the last value: a value cut short ("1.25" to "1.2") would still read.
   void expect_end() {
     const auto token = next_token();
     if (!token.empty()) {
-      fail_at_line(source_, line_,
-                   "data after the last element (" + quote(token) +
-                       "): the header's element counts do not match the data");
+      fail_at_line(
+          source_, line_,
+          "data after the last element (" + quote(token) + "): the header's element counts do not match the data");
+    }
+    if (!text_.empty() && !is_space(text_.back())) {
+      fail_at_line(source_, token_line_,
+                   "the last value does not end with a line break: the file may have been cut short "
+                   "(a complete file ends with one)");
     }
   }
 
@@ -513,8 +521,8 @@ class TextReader {
     if (token.empty()) {
       // The line of the last value, not the empty one after the final line break.
       fail_at_line(source_, token_line_,
-                   "truncated: element " + quote(header.name) + " ends after " +
-                       std::to_string(row) + " of " + std::to_string(header.count) + " rows");
+                   "truncated: element " + quote(header.name) + " ends after " + std::to_string(row) + " of " +
+                       std::to_string(header.count) + " rows");
     }
     return token;
   }
@@ -532,19 +540,17 @@ class TextReader {
         return value;
       case detail::ParseStatus::NotANumber:
         fail_at_line(source_, line_,
-                     quote(token) + (std::is_floating_point_v<T> ? " is not a number"
-                                                                  : " is not an integer") +
+                     quote(token) + (std::is_floating_point_v<T> ? " is not a number" : " is not an integer") +
                          where(header, property));
       case detail::ParseStatus::OutOfRange:
         break;
     }
     fail_at_line(source_, line_,
-                 quote(token) + " is out of range for " +
-                     std::string(scalar_type_name(scalar_type_of<T>())) + where(header, property));
+                 quote(token) + " is out of range for " + std::string(scalar_type_name(scalar_type_of<T>())) +
+                     where(header, property));
   }
 
-  std::uint64_t next_count(const HeaderElement& header, const HeaderProperty& property,
-                           std::size_t row) {
+  std::uint64_t next_count(const HeaderElement& header, const HeaderProperty& property, std::size_t row) {
     const std::int64_t length = visit_scalar_type(property.count_type, [&](auto tag) -> std::int64_t {
       using T = decltype(tag);
       if constexpr (std::is_floating_point_v<T>) {
@@ -554,15 +560,14 @@ class TextReader {
       }
     });
     if (length < 0) {
-      fail_at_line(source_, line_,
-                   "negative list count " + std::to_string(length) + where(header, property));
+      fail_at_line(source_, line_, "negative list count " + std::to_string(length) + where(header, property));
     }
     const auto size = static_cast<std::uint64_t>(length);
     // Each value takes a character and a separator (the last may end the file).
     if (size > left() / 2 + 1) {
-      fail_at_line(source_, line_,
-                   "list count " + std::to_string(size) + " is more than the rest of the file holds" +
-                       where(header, property));
+      fail_at_line(
+          source_, line_,
+          "list count " + std::to_string(size) + " is more than the rest of the file holds" + where(header, property));
     }
     return size;
   }
@@ -582,13 +587,51 @@ void check_consistent(const PlyFile& file) {
     for (const auto& property : element.properties()) {
       const std::size_t expected = property.is_list() ? property.offsets().back() : element.count();
       if (property.values().size() != expected) {
-        throw std::logic_error(file.source_name() + ": property '" + property.name() +
-                               "' of element '" + element.name() + "' has " +
-                               std::to_string(property.values().size()) + " values, expected " +
-                               std::to_string(expected));
+        throw std::logic_error(file.source_name() + ": property '" + property.name() + "' of element '" +
+                               element.name() + "' has " + std::to_string(property.values().size()) +
+                               " values, expected " + std::to_string(expected));
       }
     }
   }
+}
+
+// The header as read while the structure gives the canonical header it gave then, else the
+// canonical one.
+const std::string& written_header(const std::string& canonical, const std::string& original,
+                                  const std::string& original_canonical) {
+  return !original.empty() && canonical == original_canonical ? original : canonical;
+}
+
+// Rows [first, last) of an element without lists, each `row_size` bytes, into `target`.
+void scatter_rows(const PlyElement& element, bool swap, std::size_t row_size, std::size_t first, std::size_t last,
+                  std::byte* target) {
+  std::size_t offset = 0;
+  for (const auto& property : element.properties()) {
+    property.values().visit([&](const auto& values) {
+      const auto scatter = [&](auto swapped) {
+        for (std::size_t row = first; row < last; ++row) {
+          store_scalar(target + offset + (row - first) * row_size, values[row], swapped());
+        }
+      };
+      if (swap) {
+        scatter([] { return true; });
+      } else {
+        scatter([] { return false; });
+      }
+    });
+    offset += scalar_size(property.type());
+  }
+}
+
+bool has_lists(const PlyElement& element) {
+  return std::any_of(element.properties().begin(), element.properties().end(),
+                     [](const auto& property) { return property.is_list(); });
+}
+
+std::size_t fixed_row_size(const PlyElement& element) {
+  std::size_t row_size = 0;
+  for (const auto& property : element.properties()) row_size += scalar_size(property.type());
+  return row_size;
 }
 
 void write_binary(const PlyElement& element, bool swap, std::vector<std::byte>& out) {
@@ -606,24 +649,11 @@ void write_binary(const PlyElement& element, bool swap, std::vector<std::byte>& 
   out.resize(start + total);
   std::byte* target = out.data() + start;
 
-  const bool has_lists = std::any_of(properties.begin(), properties.end(),
-                                     [](const auto& property) { return property.is_list(); });
-  if (!has_lists) {
-    std::size_t offset = 0;
-    for (const auto& property : properties) {
-      property.values().visit([&](const auto& values) {
-        const auto scatter = [&](auto swapped) {
-          for (std::size_t row = 0; row < count; ++row) {
-            store_scalar(target + offset + row * row_size, values[row], swapped());
-          }
-        };
-        if (swap) {
-          scatter([] { return true; });
-        } else {
-          scatter([] { return false; });
-        }
-      });
-      offset += scalar_size(property.type());
+  if (!has_lists(element)) {
+    const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
+    for (std::size_t first = 0; first < count; first += block_rows) {
+      const std::size_t last = std::min(count, first + block_rows);
+      scatter_rows(element, swap, row_size, first, last, target + first * row_size);
     }
     return;
   }
@@ -688,6 +718,71 @@ void write_ascii(const PlyElement& element, std::string& out) {
   }
 }
 
+// The element and property lines of a canonical header: what fixes the ASCII data's
+// tokens (comment lines, which come before them, do not).
+std::string_view element_lines(std::string_view canonical_header) {
+  const std::size_t at = canonical_header.find("\nelement ");
+  return at == std::string_view::npos ? std::string_view{} : canonical_header.substr(at);
+}
+
+// The ASCII data text as read, `original`, brought up to date with `elements`, which have
+// the elements, properties and types it was read into: a value whose bits are unchanged
+// keeps its token (-0 stays -0, 0.44719999999999999 stays so written), a changed one is
+// replaced by its shortest text, and every other byte is kept. False, with `out` as it
+// was, where the text no longer fits (a list's length changed).
+bool write_ascii_over(const std::deque<PlyElement>& elements, std::string_view original, std::string& out) {
+  const std::size_t out_size = out.size();
+  std::size_t position = 0;
+  std::size_t copied = 0;  // original[0, copied) is in `out`
+  const auto next_token = [&] {
+    while (position < original.size() && is_space(original[position])) ++position;
+    const std::size_t start = position;
+    while (position < original.size() && !is_space(original[position])) ++position;
+    return original.substr(start, position - start);
+  };
+  // Keeps the next token if it reads back to `value`'s bits, else writes `value` in its
+  // place; false if there is no such token.
+  const auto put = [&](auto value) {
+    using T = decltype(value);
+    const std::string_view token = next_token();
+    T was{};
+    if (token.empty() || detail::parse_number(token, was) != detail::ParseStatus::Ok) return false;
+    if (std::memcmp(&was, &value, sizeof(T)) == 0) return true;
+    const auto start = static_cast<std::size_t>(token.data() - original.data());
+    out.append(original.substr(copied, start - copied));
+    append_number(value, out);
+    copied = start + token.size();
+    return true;
+  };
+  const auto give_up = [&] {
+    out.resize(out_size);
+    return false;
+  };
+  for (const auto& element : elements) {
+    const auto& properties = element.properties();
+    for (std::size_t row = 0; !properties.empty() && row < element.count(); ++row) {
+      for (const auto& property : properties) {
+        bool ok = true;
+        if (!property.is_list()) {
+          property.values().visit([&](const auto& values) { ok = put(values[row]); });
+          if (!ok) return give_up();
+          continue;
+        }
+        const std::uint64_t first = property.offsets()[row];
+        const std::uint64_t length = property.offsets()[row + 1] - first;
+        std::uint64_t was = 0;
+        if (detail::parse_number(next_token(), was) != detail::ParseStatus::Ok || was != length) return give_up();
+        property.values().visit([&](const auto& values) {
+          for (std::uint64_t k = 0; ok && k < length; ++k) ok = put(values[first + k]);
+        });
+        if (!ok) return give_up();
+      }
+    }
+  }
+  out.append(original.substr(copied));
+  return true;
+}
+
 // The scalar vertex property `name` of a PlyFile (const or not), or InputError naming it.
 template <class File>
 auto& vertex_scalar(File& file, std::string_view name) {
@@ -711,6 +806,22 @@ const PlyProperty* face_index_list(const PlyFile& file) {
   return nullptr;
 }
 
+// Removes the item `name` from `items` and from `positions` (each item's position by
+// name), moving the later positions down; false if there is none.
+template <class Item>
+bool remove_named(std::deque<Item>& items, std::map<std::string, std::size_t, std::less<>>& positions,
+                  std::string_view name) {
+  const auto it = positions.find(name);
+  if (it == positions.end()) return false;
+  const std::size_t removed = it->second;
+  items.erase(items.begin() + static_cast<std::ptrdiff_t>(removed));
+  positions.erase(it);
+  for (auto& [other, position] : positions) {
+    if (position > removed) --position;
+  }
+  return true;
+}
+
 // Every face index names a vertex: a whole number in [0, vertex count).
 void check_face_indices(const PlyFile& file) {
   const auto* list = face_index_list(file);
@@ -725,8 +836,8 @@ void check_face_indices(const PlyFile& file) {
         if (!(index >= 0 && index < static_cast<double>(vertices) && index == std::floor(index))) {
           std::string text;
           append_number(values[k], text);
-          fail(file.source_name(), "face " + std::to_string(face) + " refers to vertex " + text +
-                                       "; the file has " + std::to_string(vertices) + " vertices");
+          fail(file.source_name(), "face " + std::to_string(face) + " refers to vertex " + text + "; the file has " +
+                                       std::to_string(vertices) + " vertices");
         }
       }
     }
@@ -737,9 +848,12 @@ void check_face_indices(const PlyFile& file) {
 
 std::string_view ply_encoding_name(PlyEncoding encoding) {
   switch (encoding) {
-    case PlyEncoding::Ascii: return "ascii";
-    case PlyEncoding::BinaryLittleEndian: return "binary_little_endian";
-    case PlyEncoding::BinaryBigEndian: return "binary_big_endian";
+    case PlyEncoding::Ascii:
+      return "ascii";
+    case PlyEncoding::BinaryLittleEndian:
+      return "binary_little_endian";
+    case PlyEncoding::BinaryBigEndian:
+      return "binary_big_endian";
   }
   return "?";
 }
@@ -747,13 +861,11 @@ std::string_view ply_encoding_name(PlyEncoding encoding) {
 // ---------------------------------------------------------------------------------------
 // PlyProperty, PlyElement
 
-PlyProperty::PlyProperty(std::string name, Column values)
-    : name_(std::move(name)), values_(std::move(values)) {
+PlyProperty::PlyProperty(std::string name, Column values) : name_(std::move(name)), values_(std::move(values)) {
   if (!is_valid_name(name_)) throw std::invalid_argument("PLY property name '" + name_ + "'");
 }
 
-PlyProperty::PlyProperty(std::string name, ScalarType count_type,
-                         std::vector<std::uint64_t> offsets, Column values)
+PlyProperty::PlyProperty(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets, Column values)
     : name_(std::move(name)),
       values_(std::move(values)),
       is_list_(true),
@@ -770,32 +882,25 @@ PlyProperty::PlyProperty(std::string name, ScalarType count_type,
   for (std::size_t row = 0; row + 1 < offsets_.size(); ++row) {
     if (offsets_[row + 1] < offsets_[row]) bad("offsets must not decrease");
     if (offsets_[row + 1] - offsets_[row] > longest) {
-      bad("row " + std::to_string(row) + " is too long for count type " +
-          std::string(scalar_type_name(count_type_)));
+      bad("row " + std::to_string(row) + " is too long for count type " + std::string(scalar_type_name(count_type_)));
     }
   }
 }
 
-std::size_t PlyProperty::list_size(std::size_t row) const {
-  return offsets_.at(row + 1) - offsets_.at(row);
-}
+std::size_t PlyProperty::list_size(std::size_t row) const { return offsets_.at(row + 1) - offsets_.at(row); }
 
 PlyElement::PlyElement(std::string name, std::size_t count) : name_(std::move(name)), count_(count) {
   if (!is_valid_name(name_)) throw std::invalid_argument("PLY element name '" + name_ + "'");
 }
 
 const PlyProperty* PlyElement::find(std::string_view property) const {
-  for (const auto& candidate : properties_) {
-    if (candidate.name() == property) return &candidate;
-  }
-  return nullptr;
+  const auto it = positions_.find(property);
+  return it == positions_.end() ? nullptr : &properties_[it->second];
 }
 
 PlyProperty* PlyElement::find(std::string_view property) {
-  for (auto& candidate : properties_) {
-    if (candidate.name() == property) return &candidate;
-  }
-  return nullptr;
+  const auto it = positions_.find(property);
+  return it == positions_.end() ? nullptr : &properties_[it->second];
 }
 
 void PlyElement::check_new_name(const std::string& name) const {
@@ -808,29 +913,28 @@ PlyProperty& PlyElement::add_property(std::string name, Column values) {
   check_new_name(name);
   if (values.size() != count_) {
     throw std::invalid_argument("PLY property '" + name + "': " + std::to_string(values.size()) +
-                                " values for element '" + name_ + "' of " +
-                                std::to_string(count_) + " rows");
+                                " values for element '" + name_ + "' of " + std::to_string(count_) + " rows");
   }
+  positions_.emplace(name, properties_.size());
   return properties_.emplace_back(std::move(name), std::move(values));
 }
 
-PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_type,
-                                           std::vector<std::uint64_t> offsets, Column values) {
+PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets,
+                                           Column values) {
   check_new_name(name);
   if (offsets.size() != count_ + 1) {
-    throw std::invalid_argument("PLY list property '" + name + "': " +
-                                std::to_string(offsets.size()) + " offsets for element '" +
-                                name_ + "' of " + std::to_string(count_) + " rows");
+    throw std::invalid_argument("PLY list property '" + name + "': " + std::to_string(offsets.size()) +
+                                " offsets for element '" + name_ + "' of " + std::to_string(count_) + " rows");
   }
-  return properties_.emplace_back(std::move(name), count_type, std::move(offsets),
-                                  std::move(values));
+  PlyProperty& property = properties_.emplace_back(std::move(name), count_type, std::move(offsets), std::move(values));
+  positions_.emplace(property.name(), properties_.size() - 1);
+  return property;
 }
 
-PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_type,
-                                           std::size_t row_size, Column values) {
+PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_type, std::size_t row_size,
+                                           Column values) {
   if (values.size() != count_ * row_size) {
-    throw std::invalid_argument("PLY list property '" + name + "': " +
-                                std::to_string(values.size()) + " values for " +
+    throw std::invalid_argument("PLY list property '" + name + "': " + std::to_string(values.size()) + " values for " +
                                 std::to_string(count_) + " rows of " + std::to_string(row_size));
   }
   std::vector<std::uint64_t> offsets(count_ + 1);
@@ -838,13 +942,7 @@ PlyProperty& PlyElement::add_list_property(std::string name, ScalarType count_ty
   return add_list_property(std::move(name), count_type, std::move(offsets), std::move(values));
 }
 
-bool PlyElement::remove_property(std::string_view property) {
-  const auto it = std::find_if(properties_.begin(), properties_.end(),
-                               [&](const auto& candidate) { return candidate.name() == property; });
-  if (it == properties_.end()) return false;
-  properties_.erase(it);
-  return true;
-}
+bool PlyElement::remove_property(std::string_view property) { return remove_named(properties_, positions_, property); }
 
 // ---------------------------------------------------------------------------------------
 // PlyFile
@@ -854,6 +952,33 @@ PlyFile::PlyFile(PlyEncoding encoding) : encoding_(encoding) {}
 PlyFile PlyFile::load(const std::filesystem::path& path) {
   const detail::MappedFile file(path);
   return parse(file.bytes(), path.string());
+}
+
+void PlyFile::check_header(const std::filesystem::path& path) {
+  const detail::MappedFile file(path);  // mapped: only the header's pages are read
+  const std::string source = path.string();
+  const std::string_view text(reinterpret_cast<const char*>(file.bytes().data()), file.bytes().size());
+  const Header header = parse_header(text, source);
+  check_vertex_element(header, source);
+  if (header.encoding == PlyEncoding::Ascii) return;
+  // Rows of fixed size (no lists): the header alone says how many bytes of data follow.
+  std::uint64_t needed = 0;
+  for (const auto& element : header.elements) {
+    std::uint64_t row = 0;
+    for (const auto& property : element.properties) {
+      if (property.is_list) return;
+      row += scalar_size(property.type);
+    }
+    if (row != 0 && element.count > (std::numeric_limits<std::uint64_t>::max() - needed) / row) {
+      fail(source, "truncated: element '" + element.name + "' needs more bytes than any file holds");
+    }
+    needed += element.count * row;
+  }
+  const std::uint64_t present = text.size() - header.size;
+  if (present < needed) {
+    fail(source, "truncated: the header's elements need " + std::to_string(needed) + " bytes of data, the file has " +
+                     std::to_string(present));
+  }
 }
 
 PlyFile PlyFile::parse(std::span<const std::byte> bytes, std::string_view source_name) {
@@ -880,6 +1005,7 @@ PlyFile PlyFile::parse(std::span<const std::byte> bytes, std::string_view source
   check_face_indices(file);
   file.original_header_ = std::string(text.substr(0, header.size));
   file.original_canonical_header_ = file.canonical_header();
+  if (header.encoding == PlyEncoding::Ascii) file.original_ascii_data_ = std::string(text.substr(header.size));
   return file;
 }
 
@@ -912,14 +1038,18 @@ std::string PlyFile::canonical_header() const {
 std::vector<std::byte> PlyFile::serialize() const {
   check_consistent(*this);
   const std::string canonical = canonical_header();
-  const std::string& header =
-      !original_header_.empty() && canonical == original_canonical_header_ ? original_header_
-                                                                           : canonical;
+  const std::string& header = written_header(canonical, original_header_, original_canonical_header_);
   std::vector<std::byte> out(header.size());
   std::memcpy(out.data(), header.data(), header.size());
   if (encoding_ == PlyEncoding::Ascii) {
     std::string text;
-    for (const auto& element : elements_) write_ascii(element, text);
+    // Read as ASCII into the elements there are now: the text as read, numbers updated.
+    const bool kept = !original_ascii_data_.empty() &&
+                      element_lines(canonical) == element_lines(original_canonical_header_) &&
+                      write_ascii_over(elements_, original_ascii_data_, text);
+    if (!kept) {
+      for (const auto& element : elements_) write_ascii(element, text);
+    }
     const std::size_t start = out.size();
     out.resize(start + text.size());
     std::memcpy(out.data() + start, text.data(), text.size());
@@ -950,33 +1080,25 @@ void PlyFile::add_obj_info(std::string text) {
 }
 
 const PlyElement* PlyFile::find_element(std::string_view name) const {
-  for (const auto& element : elements_) {
-    if (element.name() == name) return &element;
-  }
-  return nullptr;
+  const auto it = positions_.find(name);
+  return it == positions_.end() ? nullptr : &elements_[it->second];
 }
 
 PlyElement* PlyFile::find_element(std::string_view name) {
-  for (auto& element : elements_) {
-    if (element.name() == name) return &element;
-  }
-  return nullptr;
+  const auto it = positions_.find(name);
+  return it == positions_.end() ? nullptr : &elements_[it->second];
 }
 
 PlyElement& PlyFile::add_element(std::string name, std::size_t count) {
   if (find_element(name) != nullptr) {
     throw std::invalid_argument("PLY file already has an element '" + name + "'");
   }
-  return elements_.emplace_back(std::move(name), count);
+  PlyElement& element = elements_.emplace_back(std::move(name), count);
+  positions_.emplace(element.name(), elements_.size() - 1);
+  return element;
 }
 
-bool PlyFile::remove_element(std::string_view name) {
-  const auto it = std::find_if(elements_.begin(), elements_.end(),
-                               [&](const auto& element) { return element.name() == name; });
-  if (it == elements_.end()) return false;
-  elements_.erase(it);
-  return true;
-}
+bool PlyFile::remove_element(std::string_view name) { return remove_named(elements_, positions_, name); }
 
 std::size_t PlyFile::point_count() const {
   const auto* vertex = find_element("vertex");
@@ -1008,17 +1130,69 @@ void PlyFile::write_scalar_range(std::string_view name, std::size_t begin, std::
 void PlyFile::write_scalar(std::string_view name, std::span<const double> values) {
   auto& property = vertex_scalar(*this, name);
   if (values.size() != point_count()) {
-    throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) + "': " +
-                                std::to_string(values.size()) + " values for " +
-                                std::to_string(point_count()) + " points");
+    throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) +
+                                "': " + std::to_string(values.size()) + " values for " + std::to_string(point_count()) +
+                                " points");
   }
   property.values().assign_doubles(values);
 }
 
+std::vector<std::string> PlyFile::add_float_attribute(const std::string& name, std::size_t components) {
+  std::vector<std::string> names;
+  if (components == 3) {
+    const bool short_spelling = name == "v" || name == "n";
+    for (const char* axis : {"x", "y", "z"}) names.push_back(name + (short_spelling ? "" : "_") + axis);
+  } else {
+    for (std::size_t r = 0; r < 3; ++r) {
+      for (std::size_t c = 0; c < 3; ++c) names.push_back(name + "_" + std::to_string(r) + std::to_string(c));
+    }
+  }
+  PlyElement* vertex = find_element("vertex");
+  for (const std::string& n : names) {
+    if (vertex->find(n) != nullptr) throw InputError("attribute '" + n + "' exists already");
+  }
+  for (const std::string& n : names) vertex->add_property(n, Column(std::vector<float>(vertex->count(), 0.0f)));
+  return names;
+}
+
 void PlyFile::save(const std::filesystem::path& path) const {
-  const auto bytes = serialize();
+  if (encoding_ == PlyEncoding::Ascii) {
+    const auto bytes = serialize();
+    write_file_atomically(path, [&](std::ostream& out) {
+      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    });
+    return;
+  }
+  // Binary: serialize()'s bytes, streamed. Rows of fixed size go out a block at a time
+  // through one buffer, so that a large file is never held twice (a 744 MB copy of fresh
+  // memory took as long to fault in as to write).
+  check_consistent(*this);
+  const std::string canonical = canonical_header();
+  const std::string& header = written_header(canonical, original_header_, original_canonical_header_);
+  const bool swap = needs_swap(encoding_);
   write_file_atomically(path, [&](std::ostream& out) {
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    const auto put = [&](std::span<const std::byte> bytes) {
+      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    };
+    put(std::as_bytes(std::span(header)));
+    std::vector<std::byte> block;
+    for (const auto& element : elements_) {
+      if (element.properties().empty()) continue;
+      block.clear();
+      if (has_lists(element)) {
+        write_binary(element, swap, block);
+        put(block);
+        continue;
+      }
+      const std::size_t row_size = fixed_row_size(element);
+      const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
+      for (std::size_t first = 0; first < element.count(); first += block_rows) {
+        const std::size_t last = std::min(element.count(), first + block_rows);
+        block.resize((last - first) * row_size);
+        scatter_rows(element, swap, row_size, first, last, block.data());
+        put(block);
+      }
+    }
   });
 }
 
@@ -1058,8 +1232,7 @@ std::string PlyFile::describe() const { return "ply " + std::string(ply_encoding
 std::vector<std::string> PlyFile::extra_content() const {
   std::vector<std::string> out;
   for (const auto& comment : comments_) {
-    out.push_back((comment.kind == PlyComment::Kind::Comment ? "comment " : "obj_info ") +
-                  comment.text);
+    out.push_back((comment.kind == PlyComment::Kind::Comment ? "comment " : "obj_info ") + comment.text);
   }
   for (const auto& element : elements_) {
     if (element.name() == "vertex") continue;

@@ -25,8 +25,10 @@
 // What we keep. Every element, property (in its own type), comment and obj_info line.
 // The header text itself is kept verbatim and written back as long as the structure it
 // describes is unchanged (same encoding, comments, elements, counts, properties and
-// types), so a binary file that is read and saved comes back byte for byte. ASCII data is
-// rewritten one row per line with the shortest text that reads back to the same value.
+// types), so a binary file that is read and saved comes back byte for byte. ASCII data
+// read into the same elements, properties, types and list lengths is written back as
+// read, except that a value whose bits changed (-0 against 0 counts) is replaced by its
+// shortest text; other ASCII data is written one row per line in that shortest text.
 //
 // How it is stored. By column: one Column (typed array) per property; a list property is
 // offsets (rows + 1, into the values) plus one Column of all rows' values concatenated.
@@ -42,12 +44,15 @@
 // Errors. parse() and load() throw InputError "<source>: <what>", with "line N: " for
 // header and ASCII problems, "truncated: element 'vertex' needs 1200 bytes more" where
 // data ends early, and an error for data left after the last element (the header's
-// counts are wrong either way). Nothing is allocated beyond what the input's size could
-// hold, whatever the header claims.
+// counts are wrong either way) and for ASCII data whose last value has no white space
+// after it (a value cut short would still read). Nothing is allocated beyond what the
+// input's size could hold, whatever the header claims.
 #include <cstddef>
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <memory>
 #include <ostream>
 #include <span>
@@ -81,8 +86,7 @@ class PlyProperty {
   // A scalar property.
   PlyProperty(std::string name, Column values);
   // A list property: row r's values are values[offsets[r] .. offsets[r + 1]).
-  PlyProperty(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets,
-              Column values);
+  PlyProperty(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets, Column values);
 
   const std::string& name() const { return name_; }
   // The value type (for lists, the type of each list entry).
@@ -128,12 +132,11 @@ class PlyElement {
   // Appends a list property from offsets (count() + 1 of them, non-decreasing, from 0 to
   // values.size()). Throws std::invalid_argument if they are inconsistent, if count_type
   // is not an integer type or a row is longer than count_type can say.
-  PlyProperty& add_list_property(std::string name, ScalarType count_type,
-                                 std::vector<std::uint64_t> offsets, Column values);
+  PlyProperty& add_list_property(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets,
+                                 Column values);
   // Appends a list property in which every row has `row_size` values (a triangle or quad
   // face list): values.size() must equal count() * row_size.
-  PlyProperty& add_list_property(std::string name, ScalarType count_type, std::size_t row_size,
-                                 Column values);
+  PlyProperty& add_list_property(std::string name, ScalarType count_type, std::size_t row_size, Column values);
   // Removes a property; false if there is none of that name.
   bool remove_property(std::string_view property);
 
@@ -143,6 +146,9 @@ class PlyElement {
   std::string name_;
   std::size_t count_ = 0;
   std::deque<PlyProperty> properties_;
+  // The position of each property by name, so that adding and finding stay O(log n) in
+  // an element of many properties.
+  std::map<std::string, std::size_t, std::less<>> positions_;
 };
 
 class PlyFile final : public PointFile {
@@ -154,6 +160,10 @@ class PlyFile final : public PointFile {
   // Reads a file (memory-mapped). Throws IoError if it cannot be read, InputError
   // "<path>: ..." if it is not a valid PLY point file (see the header comment).
   static PlyFile load(const std::filesystem::path& path);
+  // Reads only the header (and, for binary rows of fixed size, checks that the data the
+  // header describes is all there): what a frame sequence checks of every frame before it
+  // writes anything. Throws what load() throws for a bad header or a short file.
+  static void check_header(const std::filesystem::path& path);
   // Parses a whole file held in memory; `source_name` starts every error message.
   static PlyFile parse(std::span<const std::byte> bytes, std::string_view source_name);
 
@@ -190,6 +200,7 @@ class PlyFile final : public PointFile {
   void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
   void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void write_scalar(std::string_view name, std::span<const double> values) override;
+  std::vector<std::string> add_float_attribute(const std::string& name, std::size_t components) override;
   void save(const std::filesystem::path& path) const override;
   // The rows of the face element's index list, as they are now (empty without one).
   Polygons polygons() const override;
@@ -207,10 +218,13 @@ class PlyFile final : public PointFile {
   std::string source_name_ = "(new ply)";
   std::vector<PlyComment> comments_;
   std::deque<PlyElement> elements_;
+  std::map<std::string, std::size_t, std::less<>> positions_;  // of each element by name
   // The header as read, and canonical_header() at that moment: while the structure still
   // gives the same canonical header, the original text is written back.
   std::string original_header_;
   std::string original_canonical_header_;
+  // The ASCII data text as read (empty for binary or new files).
+  std::string original_ascii_data_;
 };
 
 }  // namespace probedeform::io

@@ -33,16 +33,14 @@ PlyFile ply_from_points(const PointFile& source) {
   PlyElement& vertex = out.add_element("vertex", source.point_count());
   for (const AttributeInfo& attribute : source.attributes()) {
     if (attribute.is_list) continue;
-    vertex.add_property(attribute.name,
-                        Column::from_doubles(attribute.type, source.read_scalar(attribute.name)));
+    vertex.add_property(attribute.name, Column::from_doubles(attribute.type, source.read_scalar(attribute.name)));
   }
   return out;
 }
 
 XyzFile xyz_from_points(const PointFile& source) {
   const std::vector<double> positions = source.read_vec3(kPositions);
-  const std::vector<double> normals =
-      has_normals(source) ? source.read_vec3(kNormals) : std::vector<double>{};
+  const std::vector<double> normals = has_normals(source) ? source.read_vec3(kNormals) : std::vector<double>{};
   return XyzFile(positions, normals);
 }
 
@@ -54,8 +52,7 @@ std::vector<std::string> attributes_lost_in(const PointFile& source, FileFormat 
   if (target == FileFormat::Ply && dynamic_cast<const PlyFile*>(&source) != nullptr) return lost;
   const bool with_normals = has_normals(source);
   for (const AttributeInfo& attribute : source.attributes()) {
-    const bool kept = target == FileFormat::Ply ? !attribute.is_list
-                                                : is_xyz_attribute(attribute.name, with_normals);
+    const bool kept = target == FileFormat::Ply ? !attribute.is_list : is_xyz_attribute(attribute.name, with_normals);
     if (!kept) lost.push_back(attribute.name);
   }
   return lost;

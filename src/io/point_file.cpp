@@ -26,15 +26,14 @@ std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path) {
   if (extension == ".xyz") return std::make_unique<XyzFile>(XyzFile::load(path));
   if (extension == ".obj") return std::make_unique<ObjFile>(ObjFile::load(path));
   if (extension == ".off") return std::make_unique<OffFile>(OffFile::load(path));
-  // Read by src/vdb (cli/point_files.hpp opens it), which this folder does not include.
+  // Read by src/vdb (pipeline/point_files.hpp opens it), which this folder does not include.
   if (extension == ".vdb") {
     throw UnsupportedError(path.string() + ": .vdb files are read by the vdb library, not here");
   }
   if (extension.empty()) {
     throw InputError(path.string() + ": no file extension; expected .ply, .xyz, .obj or .off");
   }
-  throw InputError(path.string() + ": unknown file type '" + extension +
-                   "'; expected .ply, .xyz, .obj or .off");
+  throw InputError(path.string() + ": unknown file type '" + extension + "'; expected .ply, .xyz, .obj or .off");
 }
 
 std::vector<double> PointFile::read_face_scalar(std::string_view name) const {
@@ -65,8 +64,7 @@ void check_scalars(const PointFile& file, const std::array<std::string, 3>& name
 }  // namespace
 
 std::vector<double> PointFile::read_vec3(const std::array<std::string, 3>& names) const {
-  const std::array<std::vector<double>, 3> columns{read_scalar(names[0]), read_scalar(names[1]),
-                                                   read_scalar(names[2])};
+  const std::array<std::vector<double>, 3> columns{read_scalar(names[0]), read_scalar(names[1]), read_scalar(names[2])};
   const std::size_t count = point_count();
   std::vector<double> out(3 * count);
   for (std::size_t i = 0; i < count; ++i) {
@@ -78,8 +76,8 @@ std::vector<double> PointFile::read_vec3(const std::array<std::string, 3>& names
 void PointFile::write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz) {
   const std::size_t count = point_count();
   if (xyz.size() != 3 * count) {
-    throw std::invalid_argument("write_vec3: " + std::to_string(xyz.size()) + " values for " +
-                                std::to_string(count) + " points");
+    throw std::invalid_argument("write_vec3: " + std::to_string(xyz.size()) + " values for " + std::to_string(count) +
+                                " points");
   }
   // Check all three names before changing anything; read_scalar throws the message.
   check_scalars(*this, names);
@@ -135,6 +133,10 @@ std::vector<double> read_vec3(const PointFile& file, const std::array<std::strin
 
 void write_vec3(PointFile& file, const std::array<std::string, 3>& names, std::span<const double> xyz) {
   file.write_vec3(names, xyz);
+}
+
+std::vector<std::string> PointFile::add_float_attribute(const std::string& name, std::size_t) {
+  throw InputError("this format (" + describe() + ") cannot hold a new attribute '" + name + "'; .ply and .vdb can");
 }
 
 }  // namespace probedeform::io

@@ -1,7 +1,7 @@
 #pragma once
-// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz, .obj, .off, .vdb): N points, each with named attributes kept in their own on-disk type. The
-// deformer reads positions, vectors and normals out as doubles and writes them back;
-// everything else is carried bit for bit.
+// A point file as the deformer and the CLI see it, whatever its format (.ply, .xyz, .obj, .off, .vdb): N points, each
+// with named attributes kept in their own on-disk type. The deformer reads positions, vectors and normals out as
+// doubles and writes them back; everything else is carried bit for bit.
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -65,10 +65,17 @@ class PointFile {
   // batch); every format of ours stores columns or leaves and overrides them.
   virtual void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const;
   virtual void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values);
-  virtual void read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
-                               std::span<double> xyz) const;
+  virtual void read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin, std::span<double> xyz) const;
   virtual void write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
                                 std::span<const double> xyz);
+
+  // Adds attribute `name` of `components` floats a point, every value 0, for the deformer
+  // to fill (--velocity-from-motion's v where there is none, --write-jacobian), and returns
+  // its scalar names: 3 a vector (PLY vx vy vz for v, NAME_x NAME_y NAME_z otherwise; VDB
+  // vec3s), 9 a 3x3 matrix row by row (NAME_00 .. NAME_22; VDB mat3s). Throws InputError
+  // (for the caller to prefix with the path) where the format cannot hold it (XYZ, OBJ,
+  // OFF) or the name is taken.
+  virtual std::vector<std::string> add_float_attribute(const std::string& name, std::size_t components);
 
   // Writes the file in its own format (the format it was read in, or `format()`), to
   // `path`, atomically. Binary PLY that was read and not changed is written back byte for
@@ -110,13 +117,12 @@ class PointFile {
 // Reads .ply, .xyz, .obj or .off by extension (case-insensitive). Throws InputError
 // "<path>: <what is wrong>" (bad header, truncated data, count mismatch, unknown type,
 // unknown extension), UnsupportedError for .vdb (read by src/vdb, which this folder
-// precedes; cli/point_files.hpp opens every format), IoError "<path>: cannot open:
+// precedes; pipeline/point_files.hpp opens every format), IoError "<path>: cannot open:
 // <reason>".
 std::unique_ptr<PointFile> load_point_file(const std::filesystem::path& path);
 
 // file.read_vec3(names) and file.write_vec3(names, xyz).
 std::vector<double> read_vec3(const PointFile& file, const std::array<std::string, 3>& names);
-void write_vec3(PointFile& file, const std::array<std::string, 3>& names,
-                std::span<const double> xyz);
+void write_vec3(PointFile& file, const std::array<std::string, 3>& names, std::span<const double> xyz);
 
 }  // namespace probedeform::io

@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include "io/mapped_file.hpp"
+#include "io/message.hpp"
 #include "io/text_number.hpp"
 #include "util/atomic_file.hpp"
 
@@ -22,9 +23,20 @@ std::string read_text_file(const std::filesystem::path& path) {
 }
 
 void write_text_file(const std::filesystem::path& path, std::string_view text) {
-  write_file_atomically(path, [&](std::ostream& out) {
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  });
+  write_file_atomically(path,
+                        [&](std::ostream& out) { out.write(text.data(), static_cast<std::streamsize>(text.size())); });
+}
+
+void require_final_line_break(std::string_view text, std::string_view line_breaks, std::string_view source,
+                              std::size_t last_line) {
+  if (text.empty() || line_breaks.find(text.back()) != std::string_view::npos) return;
+  const std::size_t last_break = text.find_last_of(line_breaks);
+  std::string_view line = text.substr(last_break == std::string_view::npos ? 0 : last_break + 1);
+  const std::size_t first = line.find_first_not_of(" \t\r\v\f");
+  if (first == std::string_view::npos || line[first] == '#') return;
+  fail_at_line(source, last_line,
+               "the last line does not end with a line break: the file may have been cut short "
+               "(a complete file ends with one)");
 }
 
 void split_tokens(std::string_view line, std::vector<std::string_view>& tokens) {
@@ -39,9 +51,8 @@ void split_tokens(std::string_view line, std::vector<std::string_view>& tokens) 
   }
 }
 
-void append_updated_line(std::string_view line, std::span<const std::string_view> tokens,
-                         std::size_t first, std::span<const double> before,
-                         std::span<const double> after, std::string& out) {
+void append_updated_line(std::string_view line, std::span<const std::string_view> tokens, std::size_t first,
+                         std::span<const double> before, std::span<const double> after, std::string& out) {
   assert(first + before.size() <= tokens.size() && before.size() <= after.size());
   char buffer[max_number_chars];
   std::size_t copied = 0;  // line[0, copied) is in `out`

@@ -44,15 +44,20 @@ void for_each_line(std::string_view text, Visit&& visit) {
   }
 }
 
+// A text format cannot tell a last line cut short from one that ends there ("1.25" cut
+// to "1.2" still reads), so a text whose last line holds anything but white space or a
+// '#' comment must end with one of `line_breaks`. Throws InputError "<source>: line N:
+// ..." naming `last_line`, the number of that line.
+void require_final_line_break(std::string_view text, std::string_view line_breaks, std::string_view source,
+                              std::size_t last_line);
+
 // The tokens of `line` into `tokens` (cleared first): runs of characters other than space
 // and tab, up to a token that starts with '#', which comments out the rest of the line.
 void split_tokens(std::string_view line, std::vector<std::string_view>& tokens);
 
 // Bit for bit equality: a number "changed" only if its bits did, so -0.0 differs from 0.0
 // and a NaN that was read is not rewritten.
-inline bool same_bits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
+inline bool same_bits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b); }
 
 // Appends `line` to `out` with its numbers brought up to date. `tokens` are split_tokens'
 // tokens of `line`; tokens[first + k] holds the number before[k]. Where after[k] differs
@@ -60,8 +65,7 @@ inline bool same_bits(double a, double b) {
 // values past before.size() have no token yet and are appended after the last token,
 // each after one space. Every other byte (spacing, other tokens, a comment) is kept.
 // Requires first + before.size() <= tokens.size() and before.size() <= after.size().
-void append_updated_line(std::string_view line, std::span<const std::string_view> tokens,
-                         std::size_t first, std::span<const double> before,
-                         std::span<const double> after, std::string& out);
+void append_updated_line(std::string_view line, std::span<const std::string_view> tokens, std::size_t first,
+                         std::span<const double> before, std::span<const double> after, std::string& out);
 
 }  // namespace probedeform::io::detail

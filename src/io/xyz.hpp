@@ -6,12 +6,17 @@
 //   0.5 1 -2 0 0 1           or x y z nx ny nz; every line of a file has the same arity
 //
 // Numbers are separated by spaces or tabs; lines end in \n or \r\n. The attributes are x,
-// y, z and, where the file has them, nx, ny, nz, all Float64. save() writes each number in
-// the shortest form that reads back to the same double, so values round-trip exactly;
-// comment lines are not written back.
+// y, z and, where the file has them, nx, ny, nz, all Float64. save() of a file that was
+// read writes its text as read (comments, spacing, line breaks), except that a number
+// whose value changed, bit for bit (-0 against 0 counts), is replaced by its shortest text
+// (io/text_number.hpp): an untouched file saves byte for byte. A file built from values
+// is written one line per point, each number in its shortest form.
 //
 // Errors: InputError "<source>: line N: <what>" for a token that is not a number (or out
-// of double's range) and for a line of the wrong arity.
+// of double's range), for a line of the wrong arity and for a last line of numbers without
+// a line break (a number cut short still reads, so a complete file ends with one);
+// "<source>: no points" for a file without a point line (an empty file is more likely a
+// failed write than an empty cloud). A cut between lines reads as the points before it.
 #include <cstddef>
 #include <filesystem>
 #include <memory>
@@ -22,6 +27,7 @@
 
 #include "io/double_columns_file.hpp"
 #include "io/point_file.hpp"
+#include "io/text_lines.hpp"
 
 namespace probedeform::io {
 
@@ -36,7 +42,7 @@ class XyzFile final : public detail::DoubleColumnsFile {
   // Parses text held in memory; `source_name` starts every error message.
   static XyzFile parse(std::span<const std::byte> bytes, std::string_view source_name);
 
-  // The file's text, one line per point.
+  // The file's text as save() writes it.
   std::string serialize() const;
 
   bool has_normals() const { return has_normals_; }
@@ -53,6 +59,11 @@ class XyzFile final : public detail::DoubleColumnsFile {
   void set_xyz_columns(std::string_view source);
 
   bool has_normals_ = false;
+  // The text as read (empty for a file built from values), where its point lines lie, and
+  // the columns as read; columns() are as now.
+  std::string text_;
+  std::vector<detail::LineSpan> point_lines_;
+  std::vector<std::vector<double>> read_columns_;
 };
 
 }  // namespace probedeform::io

@@ -17,11 +17,10 @@ namespace probedeform {
 
 namespace {
 
-constexpr std::array<BlendMode, 8> kModes = {BlendMode::Lie,  BlendMode::LieOrigin, BlendMode::Se3,
-                                             BlendMode::Log3, BlendMode::Log4,      BlendMode::Quat,
-                                             BlendMode::Dq,   BlendMode::Linear};
-constexpr std::array<std::string_view, 8> kModeNames = {"lie",  "lie-origin", "se3",  "log3",
-                                                        "log4", "quat",       "dq",   "linear"};
+constexpr std::array<BlendMode, 8> kModes = {BlendMode::Lie,  BlendMode::LieOrigin, BlendMode::Se3, BlendMode::Log3,
+                                             BlendMode::Log4, BlendMode::Quat,      BlendMode::Dq,  BlendMode::Linear};
+constexpr std::array<std::string_view, 8> kModeNames = {"lie",  "lie-origin", "se3", "log3",
+                                                        "log4", "quat",       "dq",  "linear"};
 
 double sum(std::span<const double> w) {
   double s = 0.0;
@@ -111,8 +110,7 @@ Affine blend_lie(const Probes& probes, const BlendWeights& w) {
   Vec3 omega = Vec3::Zero();
   for (std::size_t i = 0; i < probes.size(); ++i) omega += w.rotation[i] * probes[i].parameters.omega;
   return detail::compose_lie(omega, to_sym3(blended_log_stretch(probes, w.stretch)),
-                             blended_centre(probes, w.translation),
-                             blended_displacement(probes, w.translation));
+                             blended_centre(probes, w.translation), blended_displacement(probes, w.translation));
 }
 
 template <class Probes>
@@ -134,8 +132,7 @@ Affine blend_se3(const Probes& probes, const BlendWeights& w) {
     xi.u += w.rotation[i] * probes[i].twist.u;
   }
   const Mat4 g = exp_se3(xi);
-  return rigid_after_stretch({linear_part(g), translation_part(g)},
-                             exp_sym(blended_log_stretch(probes, w.stretch)),
+  return rigid_after_stretch({linear_part(g), translation_part(g)}, exp_sym(blended_log_stretch(probes, w.stretch)),
                              blended_centre(probes, w.translation));
 }
 
@@ -157,8 +154,7 @@ Affine blend_log4(const Probes& probes, const BlendWeights& w) {
 
 template <class Probes>
 Affine blend_quat(const Probes& probes, const BlendWeights& w) {
-  const Quaternion reference =
-      reference_of(probes, w.rotation, [](const BlendProbe& p) { return p.rotation; });
+  const Quaternion reference = reference_of(probes, w.rotation, [](const BlendProbe& p) { return p.rotation; });
   Eigen::Vector4d q = (1.0 - sum(w.rotation)) * Quaternion::Identity().coeffs();
   for (std::size_t i = 0; i < probes.size(); ++i) {
     const double sign = dot(probes[i].rotation, reference) < 0.0 ? -1.0 : 1.0;
@@ -166,15 +162,13 @@ Affine blend_quat(const Probes& probes, const BlendWeights& w) {
   }
   const double norm = q.norm();
   const Mat3 r = norm > 0.0 ? Quaternion(q / norm).toRotationMatrix() : Mat3::Identity();
-  return about_centre(r * blended_stretch(probes, w.stretch),
-                      blended_centre(probes, w.translation),
+  return about_centre(r * blended_stretch(probes, w.stretch), blended_centre(probes, w.translation),
                       blended_displacement(probes, w.translation));
 }
 
 template <class Probes>
 Affine blend_dq(const Probes& probes, const BlendWeights& w) {
-  const Quaternion reference =
-      reference_of(probes, w.rotation, [](const BlendProbe& p) { return p.motion.real; });
+  const Quaternion reference = reference_of(probes, w.rotation, [](const BlendProbe& p) { return p.motion.real; });
   // The identity takes the weight the probes leave.
   DualQuaternion sum_dq{Quaternion(0, 0, 0, 0), Quaternion(0, 0, 0, 0)};
   add_scaled(sum_dq, 1.0 - sum(w.rotation), DualQuaternion{});
@@ -202,14 +196,22 @@ Affine blend_probes(BlendMode mode, const Probes& probes, const BlendWeights& we
   assert(weights.stretch.size() == probes.size());
   assert(weights.translation.size() == probes.size());
   switch (mode) {
-    case BlendMode::Lie: return blend_lie(probes, weights);
-    case BlendMode::LieOrigin: return blend_lie_origin(probes, weights);
-    case BlendMode::Se3: return blend_se3(probes, weights);
-    case BlendMode::Log3: return blend_log3(probes, weights);
-    case BlendMode::Log4: return blend_log4(probes, weights);
-    case BlendMode::Quat: return blend_quat(probes, weights);
-    case BlendMode::Dq: return blend_dq(probes, weights);
-    case BlendMode::Linear: return blend_linear(probes, weights);
+    case BlendMode::Lie:
+      return blend_lie(probes, weights);
+    case BlendMode::LieOrigin:
+      return blend_lie_origin(probes, weights);
+    case BlendMode::Se3:
+      return blend_se3(probes, weights);
+    case BlendMode::Log3:
+      return blend_log3(probes, weights);
+    case BlendMode::Log4:
+      return blend_log4(probes, weights);
+    case BlendMode::Quat:
+      return blend_quat(probes, weights);
+    case BlendMode::Dq:
+      return blend_dq(probes, weights);
+    case BlendMode::Linear:
+      return blend_linear(probes, weights);
   }
   return {};
 }
@@ -232,14 +234,11 @@ std::optional<BlendMode> parse_blend_mode(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view blend_mode_name(BlendMode mode) {
-  return kModeNames[static_cast<std::size_t>(mode)];
-}
+std::string_view blend_mode_name(BlendMode mode) { return kModeNames[static_cast<std::size_t>(mode)]; }
 
 std::span<const BlendMode> all_blend_modes() { return kModes; }
 
-BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters,
-                               std::string_view probe_name) {
+BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters, std::string_view probe_name) {
   BlendProbe p;
   p.parameters = parameters;
   const Mat4 transform = compose(parameters);
@@ -278,8 +277,8 @@ Affine blend(BlendMode mode, std::span<const BlendProbe> probes, const BlendWeig
   return blend_probes(mode, Dense{probes}, weights);
 }
 
-Affine blend(BlendMode mode, std::span<const BlendProbe> probes,
-             std::span<const std::uint32_t> indices, const BlendWeights& weights) {
+Affine blend(BlendMode mode, std::span<const BlendProbe> probes, std::span<const std::uint32_t> indices,
+             const BlendWeights& weights) {
   assert(std::is_sorted(indices.begin(), indices.end()));
   assert(std::adjacent_find(indices.begin(), indices.end()) == indices.end());
   assert(indices.empty() || indices.back() < probes.size());

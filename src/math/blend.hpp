@@ -31,22 +31,21 @@ std::span<const BlendMode> all_blend_modes();
 
 // What the blend of one mode needs from one probe, computed once per frame.
 struct BlendProbe {
-  ProbeParameters parameters;           // ω, Y, t, c
-  Mat3 linear = Mat3::Identity();       // Â
-  Vec3 offset = Vec3::Zero();           // T(A) = A(0)
-  Mat3 stretch = Mat3::Identity();      // S = exp(Y)
-  Twist twist;                          // se3: log of G: x -> R (x - c) + c + t
-  Mat3 log_linear = Mat3::Zero();       // log3: principal log Â
-  Mat4 log_transform = Mat4::Zero();    // log4: principal log A
-  Quaternion rotation = Quaternion(1, 0, 0, 0);     // quat, dq: q of R with w >= 0
-  DualQuaternion motion;                      // dq: G as a unit dual quaternion, real.w >= 0
+  ProbeParameters parameters;                    // ω, Y, t, c
+  Mat3 linear = Mat3::Identity();                // Â
+  Vec3 offset = Vec3::Zero();                    // T(A) = A(0)
+  Mat3 stretch = Mat3::Identity();               // S = exp(Y)
+  Twist twist;                                   // se3: log of G: x -> R (x - c) + c + t
+  Mat3 log_linear = Mat3::Zero();                // log3: principal log Â
+  Mat4 log_transform = Mat4::Zero();             // log4: principal log A
+  Quaternion rotation = Quaternion(1, 0, 0, 0);  // quat, dq: q of R with w >= 0
+  DualQuaternion motion;                         // dq: G as a unit dual quaternion, real.w >= 0
 };
 
 // Precompute for `mode`. Throws InputError naming `probe_name` when the mode cannot
 // represent the probe: log3/log4 with no real principal log; se3 with a whole number of
 // turns and a sideways translation (no screw motion on that branch).
-BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters,
-                               std::string_view probe_name);
+BlendProbe prepare_blend_probe(BlendMode mode, const ProbeParameters& parameters, std::string_view probe_name);
 
 // Per-point weights, one entry per probe in each span (all of the same length), already
 // normalised, masked and enveloped: what is left, 1 - Σw, belongs to the identity.
@@ -67,7 +66,7 @@ Affine blend(BlendMode mode, std::span<const BlendProbe> probes, const BlendWeig
 // quat's and dq's sign reference is the same first probe of nonzero weight. For callers
 // that know which probes can weigh at a point (the deformer's probe grid): the cost is that
 // of the listed probes, and they stay where they are (no copy into a contiguous array).
-Affine blend(BlendMode mode, std::span<const BlendProbe> probes,
-             std::span<const std::uint32_t> indices, const BlendWeights& weights);
+Affine blend(BlendMode mode, std::span<const BlendProbe> probes, std::span<const std::uint32_t> indices,
+             const BlendWeights& weights);
 
 }  // namespace probedeform

@@ -24,8 +24,7 @@ struct AffineOf {
 
 template <class T>
 inline AffineOf<T> compose_lie(const std::array<T, 3>& omega, const Sym3Of<T>& log_stretch,
-                               const std::array<T, 3>& centre,
-                               const std::array<T, 3>& displacement) {
+                               const std::array<T, 3>& centre, const std::array<T, 3>& displacement) {
   const Mat3Of<T> r = exp_so3_closed_form(omega[0], omega[1], omega[2]);
   const Sym3Of<T> s = exp_sym3(log_stretch);
   AffineOf<T> map;
@@ -38,17 +37,14 @@ inline AffineOf<T> compose_lie(const std::array<T, 3>& omega, const Sym3Of<T>& l
     map.linear[i][1] = r0 * s.xy + r1 * s.yy + r2 * s.yz;
     map.linear[i][2] = r0 * s.xz + r1 * s.yz + r2 * s.zz;
     map.offset[i] = (centre[i] + displacement[i]) -
-                    (map.linear[i][0] * centre[0] + map.linear[i][1] * centre[1] +
-                     map.linear[i][2] * centre[2]);
+                    (map.linear[i][0] * centre[0] + map.linear[i][1] * centre[1] + map.linear[i][2] * centre[2]);
   }
   return map;
 }
 
-inline Affine compose_lie(const Vec3& omega, const Sym3& log_stretch, const Vec3& centre,
-                          const Vec3& displacement) {
+inline Affine compose_lie(const Vec3& omega, const Sym3& log_stretch, const Vec3& centre, const Vec3& displacement) {
   const AffineOf<double> map =
-      compose_lie<double>({omega.x(), omega.y(), omega.z()}, log_stretch,
-                          {centre.x(), centre.y(), centre.z()},
+      compose_lie<double>({omega.x(), omega.y(), omega.z()}, log_stretch, {centre.x(), centre.y(), centre.z()},
                           {displacement.x(), displacement.y(), displacement.z()});
   Affine result;
   for (int i = 0; i < 3; ++i) {

@@ -36,24 +36,30 @@ constexpr double kEpsilon = std::numeric_limits<double>::epsilon();
 // Padé degrees and the 1-norm below which each reaches double precision in backward error
 // (Higham 2005, Table 2.3, the θ_m for unit roundoff 2^-53).
 constexpr std::array<int, 4> kPadeDegrees = {3, 5, 7, 9};
-constexpr std::array<double, 4> kPadeTheta = {1.495585217958292e-2, 2.539398330063230e-1,
-                                              9.504178996162932e-1, 2.097847961257068e0};
+constexpr std::array<double, 4> kPadeTheta = {1.495585217958292e-2, 2.539398330063230e-1, 9.504178996162932e-1,
+                                              2.097847961257068e0};
 constexpr double kPade13Theta = 5.371920351148152;
 
 // Coefficients b_0..b_m of the [m/m] Padé approximant p(x)/p(-x) of e^x.
 constexpr std::array<double, 4> kPade3 = {120.0, 60.0, 12.0, 1.0};
 constexpr std::array<double, 6> kPade5 = {30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0};
-constexpr std::array<double, 8> kPade7 = {17297280.0, 8648640.0, 1995840.0, 277200.0,
-                                          25200.0,    1512.0,    56.0,      1.0};
-constexpr std::array<double, 10> kPade9 = {17643225600.0, 8821612800.0, 2075673600.0,
-                                           302702400.0,   30270240.0,   2162160.0,
-                                           110880.0,      3960.0,       90.0,
-                                           1.0};
-constexpr std::array<double, 14> kPade13 = {
-    64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
-    129060195264000.0,   10559470521600.0,    670442572800.0,     33522128640.0,
-    1323241920.0,        40840800.0,          960960.0,           16380.0,
-    182.0,               1.0};
+constexpr std::array<double, 8> kPade7 = {17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0};
+constexpr std::array<double, 10> kPade9 = {17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0,
+                                           2162160.0,     110880.0,     3960.0,       90.0,        1.0};
+constexpr std::array<double, 14> kPade13 = {64764752532480000.0,
+                                            32382376266240000.0,
+                                            7771770303897600.0,
+                                            1187353796428800.0,
+                                            129060195264000.0,
+                                            10559470521600.0,
+                                            670442572800.0,
+                                            33522128640.0,
+                                            1323241920.0,
+                                            40840800.0,
+                                            960960.0,
+                                            16380.0,
+                                            182.0,
+                                            1.0};
 
 template <int N>
 using Square = Eigen::Matrix<double, N, N>;
@@ -83,10 +89,8 @@ Square<N> pade13(const Square<N>& a) {
   const Square<N> a4 = a2 * a2;
   const Square<N> a6 = a4 * a2;
   const Square<N> u =
-      a * (a6 * (b[13] * a6 + b[11] * a4 + b[9] * a2) + b[7] * a6 + b[5] * a4 + b[3] * a2 +
-           b[1] * identity);
-  const Square<N> v = a6 * (b[12] * a6 + b[10] * a4 + b[8] * a2) + b[6] * a6 + b[4] * a4 +
-                      b[2] * a2 + b[0] * identity;
+      a * (a6 * (b[13] * a6 + b[11] * a4 + b[9] * a2) + b[7] * a6 + b[5] * a4 + b[3] * a2 + b[1] * identity);
+  const Square<N> v = a6 * (b[12] * a6 + b[10] * a4 + b[8] * a2) + b[6] * a6 + b[4] * a4 + b[2] * a2 + b[0] * identity;
   return (v - u).partialPivLu().solve(v + u);
 }
 
@@ -99,10 +103,14 @@ Square<N> exp_matrix_impl(const Square<N>& m) {
     if (norm <= kPadeTheta[i]) {
       const Square<N> a2 = m * m;
       switch (kPadeDegrees[i]) {
-        case 3: return pade_low<N>(m, a2, kPade3);
-        case 5: return pade_low<N>(m, a2, kPade5);
-        case 7: return pade_low<N>(m, a2, kPade7);
-        default: return pade_low<N>(m, a2, kPade9);
+        case 3:
+          return pade_low<N>(m, a2, kPade3);
+        case 5:
+          return pade_low<N>(m, a2, kPade5);
+        case 7:
+          return pade_low<N>(m, a2, kPade7);
+        default:
+          return pade_low<N>(m, a2, kPade9);
       }
     }
   }
@@ -125,15 +133,13 @@ using ComplexSquare = Eigen::Matrix<Complex, N, N>;
 // ||X|| = 0.5 is 6e-19 (Kenney & Laub's bound: the scalar error at x = -||X||), so
 // square roots stop at kSquareRootTarget.
 constexpr std::array<double, 12> kGaussNodes = {
-    0.99078031712335962535, 0.95205862818523742834, 0.88495133709715234352,
-    0.79365897714330872365, 0.68391574949909009688, 0.56261670425573445774,
-    0.43738329574426554226, 0.31608425050090990312, 0.20634102285669127635,
-    0.11504866290284765648, 0.047941371814762571661, 0.0092196828766403746547};
+    0.99078031712335962535, 0.95205862818523742834, 0.88495133709715234352,  0.79365897714330872365,
+    0.68391574949909009688, 0.56261670425573445774, 0.43738329574426554226,  0.31608425050090990312,
+    0.20634102285669127635, 0.11504866290284765648, 0.047941371814762571661, 0.0092196828766403746547};
 constexpr std::array<double, 12> kGaussWeights = {
-    0.023587668193255913597, 0.05346966299765921548, 0.080039164271673113167,
-    0.10158371336153296087,  0.11674626826917740438, 0.1245735229067013925,
-    0.1245735229067013925,   0.11674626826917740438, 0.10158371336153296087,
-    0.080039164271673113167, 0.05346966299765921548, 0.023587668193255913597};
+    0.023587668193255913597, 0.05346966299765921548,  0.080039164271673113167, 0.10158371336153296087,
+    0.11674626826917740438,  0.1245735229067013925,   0.1245735229067013925,   0.11674626826917740438,
+    0.10158371336153296087,  0.080039164271673113167, 0.05346966299765921548,  0.023587668193255913597};
 constexpr double kSquareRootTarget = 0.5;
 
 // Each square root halves the log's eigenvalues; 2^-100 of any double is within the target.
@@ -163,9 +169,7 @@ ComplexSquare<N> sqrt_upper_triangular(const ComplexSquare<N>& t) {
 }
 
 // The unwinding number U(z) = ceil((Im z - π) / 2π).
-double unwinding(const Complex& z) {
-  return std::ceil((z.imag() - std::numbers::pi) / (2.0 * std::numbers::pi));
-}
+double unwinding(const Complex& z) { return std::ceil((z.imag() - std::numbers::pi) / (2.0 * std::numbers::pi)); }
 
 // (log λ2 - log λ1) / (λ2 - λ1), the log's divided difference, without cancellation when
 // λ1 ≈ λ2 (Higham 2008, eq. 11.28).

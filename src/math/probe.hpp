@@ -16,10 +16,10 @@ namespace probedeform {
 // ψ(A): ω (3, on the chosen branch), Y (6: symmetric), t (3); plus the centre c, which is
 // the probe's rest position rather than a blended parameter.
 struct ProbeParameters {
-  Vec3 omega = Vec3::Zero();        // rotation vector of R
-  Mat3 log_stretch = Mat3::Zero();  // Y = log S, symmetric
-  Vec3 displacement = Vec3::Zero(); // t = T(M) - c
-  Vec3 centre = Vec3::Zero();       // c = T(M0)
+  Vec3 omega = Vec3::Zero();         // rotation vector of R
+  Mat3 log_stretch = Mat3::Zero();   // Y = log S, symmetric
+  Vec3 displacement = Vec3::Zero();  // t = T(M) - c
+  Vec3 centre = Vec3::Zero();        // c = T(M0)
 };
 
 // A = M M0^-1.

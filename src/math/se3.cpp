@@ -39,10 +39,8 @@ Mat4 exp_se3(const Twist& xi) {
   double a;  // (1 - cos θ)/θ²
   double b;  // (θ - sin θ)/θ³
   if (theta < kSmallAngle) {
-    a = 1.0 / 2 - theta2 * (1.0 / 24 - theta2 * (1.0 / 720 - theta2 * (1.0 / 40320 -
-                                                                          theta2 / 3628800)));
-    b = 1.0 / 6 - theta2 * (1.0 / 120 - theta2 * (1.0 / 5040 - theta2 * (1.0 / 362880 -
-                                                                           theta2 / 39916800)));
+    a = 1.0 / 2 - theta2 * (1.0 / 24 - theta2 * (1.0 / 720 - theta2 * (1.0 / 40320 - theta2 / 3628800)));
+    b = 1.0 / 6 - theta2 * (1.0 / 120 - theta2 * (1.0 / 5040 - theta2 * (1.0 / 362880 - theta2 / 39916800)));
   } else {
     const double s = std::sin(0.5 * theta);
     a = 2.0 * s * s / theta2;
@@ -61,9 +59,8 @@ std::optional<Twist> log_se3(const Vec3& omega, const Vec3& translation) {
   const Vec3 w_t = omega.cross(translation);
   if (theta < kSmallAngle) {
     // θ -> 0: V^-1 -> I.
-    const double c = 1.0 / 12 + theta2 * (1.0 / 720 + theta2 * (1.0 / 30240 +
-                                                                theta2 * (1.0 / 1209600 +
-                                                                          theta2 / 47900160)));
+    const double c =
+        1.0 / 12 + theta2 * (1.0 / 720 + theta2 * (1.0 / 30240 + theta2 * (1.0 / 1209600 + theta2 / 47900160)));
     xi.u = translation - 0.5 * w_t + c * omega.cross(w_t);
     return xi;
   }

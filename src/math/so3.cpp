@@ -28,8 +28,7 @@ Mat3 exp_so3(const Vec3& omega) { return detail::exp_so3_closed_form(omega); }
 Vec3 log_so3(const Mat3& r) {
   // The axis times sin θ comes from the skew part; cos θ from the trace. atan2 of the two
   // is accurate at every angle, unlike acos near 0 and π.
-  const Vec3 axis_sin(0.5 * (r(2, 1) - r(1, 2)), 0.5 * (r(0, 2) - r(2, 0)),
-                      0.5 * (r(1, 0) - r(0, 1)));
+  const Vec3 axis_sin(0.5 * (r(2, 1) - r(1, 2)), 0.5 * (r(0, 2) - r(2, 0)), 0.5 * (r(1, 0) - r(0, 1)));
   const double sin_theta = axis_sin.norm();
   const double cos_theta = std::clamp(0.5 * (r.trace() - 1.0), -1.0, 1.0);
   const double theta = std::atan2(sin_theta, cos_theta);

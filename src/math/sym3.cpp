@@ -32,9 +32,7 @@ detail::DividedDifferences<double> log_differences(const std::array<double, 3>& 
 
 }  // namespace
 
-std::array<double, 3> eigenvalues_sym(const Mat3& y) {
-  return detail::eigenvalues_sym3(to_sym3(y));
-}
+std::array<double, 3> eigenvalues_sym(const Mat3& y) { return detail::eigenvalues_sym3(to_sym3(y)); }
 
 Mat3 exp_sym(const Mat3& y) { return to_mat3(detail::exp_sym3(to_sym3(y))); }
 

@@ -35,8 +35,7 @@ using Sym3 = Sym3Of<double>;
 
 // (Y + Yᵀ)/2 of any 3x3 Y (exactly Y's entries when Y is symmetric).
 inline Sym3 to_sym3(const Mat3& y) {
-  return {y(0, 0), y(1, 1), y(2, 2), 0.5 * (y(0, 1) + y(1, 0)), 0.5 * (y(0, 2) + y(2, 0)),
-          0.5 * (y(1, 2) + y(2, 1))};
+  return {y(0, 0), y(1, 1), y(2, 2), 0.5 * (y(0, 1) + y(1, 0)), 0.5 * (y(0, 2) + y(2, 0)), 0.5 * (y(1, 2) + y(2, 1))};
 }
 
 inline Mat3 to_mat3(const Sym3& s) {
@@ -102,14 +101,12 @@ inline T smith_angle(const SmithReduction<T>& s) {
 // Eigenvalues in descending order from cos φ and sin φ: the largest is q + 2p cos φ, the
 // smallest q + 2p cos(φ + 2π/3) = q - p (cos φ + √3 sin φ), from the same sincos.
 template <class T>
-inline Eigenvalues<T> smith_eigenvalues(const SmithReduction<T>& s, const T& cos_phi,
-                                        const T& sin_phi) {
+inline Eigenvalues<T> smith_eigenvalues(const SmithReduction<T>& s, const T& cos_phi, const T& sin_phi) {
   const T largest = s.q + 2.0 * s.p * cos_phi;
   const T smallest = s.q - s.p * (cos_phi + std::numbers::sqrt3 * sin_phi);
   const T middle = 3.0 * s.q - largest - smallest;
   // Rounding can put `middle` a hair outside [smallest, largest]. At p = 0 all are q.
-  return {if_equal(s.p, 0.0, s.q, largest),
-          if_equal(s.p, 0.0, s.q, clamp(middle, smallest, largest)),
+  return {if_equal(s.p, 0.0, s.q, largest), if_equal(s.p, 0.0, s.q, clamp(middle, smallest, largest)),
           if_equal(s.p, 0.0, s.q, smallest)};
 }
 
@@ -138,8 +135,7 @@ inline DividedDifferences<T> exp_divided_differences(const Eigenvalues<T>& l) {
     lane(exp1, k) = std::exp(lane(l[0], k));
     lane(exp2, k) = std::exp(lane(l[1], k));
     lane(expm1_h1, k) = std::expm1(lane(h1, k));
-    lane(tail, k) = lane(spread, k) < kConfluentSpread ? std::exp(lane(mean, k))
-                                                       : std::expm1(-lane(h2, k));
+    lane(tail, k) = lane(spread, k) < kConfluentSpread ? std::exp(lane(mean, k)) : std::expm1(-lane(h2, k));
   }
   const T d1 = if_equal(h1, 0.0, exp2, T(exp2 * (expm1_h1 / h1)));
   const T d23 = if_equal(h2, 0.0, exp2, T(exp2 * (-tail / h2)));
@@ -151,8 +147,7 @@ inline DividedDifferences<T> exp_divided_differences(const Eigenvalues<T>& l) {
 // A and B commute, so A B is symmetric; its rounding is symmetrised, (A B + B A)/2, as the
 // Mat3 form (A B + (A B)ᵀ)/2 does.
 template <class T>
-inline Sym3Of<T> spectral_function(const Sym3Of<T>& y, const Eigenvalues<T>& l,
-                                   const DividedDifferences<T>& d) {
+inline Sym3Of<T> spectral_function(const Sym3Of<T>& y, const Eigenvalues<T>& l, const DividedDifferences<T>& d) {
   const T a_xx = y.xx - l[0], a_yy = y.yy - l[0], a_zz = y.zz - l[0];
   const T b_xx = y.xx - l[1], b_yy = y.yy - l[1], b_zz = y.zz - l[1];
   const T& xy = y.xy;  // off-diagonal entries of A and of B
@@ -165,9 +160,8 @@ inline Sym3Of<T> spectral_function(const Sym3Of<T>& y, const Eigenvalues<T>& l,
   const T ab_xy = (a_xx * xy + xy * b_yy + xz * yz) + (b_xx * xy + xy * a_yy + xz * yz);
   const T ab_xz = (a_xx * xz + xy * yz + xz * b_zz) + (b_xx * xz + xy * yz + xz * a_zz);
   const T ab_yz = (xy * xz + a_yy * yz + yz * b_zz) + (xy * xz + b_yy * yz + yz * a_zz);
-  return {d.f1 + (d.d1 * a_xx + d.d2 * ab_xx), d.f1 + (d.d1 * a_yy + d.d2 * ab_yy),
-          d.f1 + (d.d1 * a_zz + d.d2 * ab_zz), d.d1 * xy + d.d2 * (0.5 * ab_xy),
-          d.d1 * xz + d.d2 * (0.5 * ab_xz),    d.d1 * yz + d.d2 * (0.5 * ab_yz)};
+  return {d.f1 + (d.d1 * a_xx + d.d2 * ab_xx), d.f1 + (d.d1 * a_yy + d.d2 * ab_yy), d.f1 + (d.d1 * a_zz + d.d2 * ab_zz),
+          d.d1 * xy + d.d2 * (0.5 * ab_xy),    d.d1 * xz + d.d2 * (0.5 * ab_xz),    d.d1 * yz + d.d2 * (0.5 * ab_yz)};
 }
 
 // exp(Y) for Y in sym(3): symmetric positive definite.

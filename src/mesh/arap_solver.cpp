@@ -8,10 +8,10 @@
 #include <optional>
 #include <stdexcept>
 
-#include <Eigen/Dense>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
+#include <Eigen/Dense>
 
 #include "math/polar.hpp"
 #include "mesh/sparse_cholesky.hpp"
@@ -37,8 +37,8 @@ template <class Body>
 void for_each_face(std::size_t count, Body body) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, kGrainFaces),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t f = range.begin(); f != range.end(); ++f) body(f);
-  });
+                      for (std::size_t f = range.begin(); f != range.end(); ++f) body(f);
+                    });
 }
 
 // The sparsity of a #V by #V matrix with an entry for every pair of vertices sharing a
@@ -123,22 +123,22 @@ struct ArapSolver::State {
   TriangleMesh rest;
   ArapSetup setup;
   MeshRepair repair;
-  HugePageVector<FaceTerm> faces;         // per welded triangle
+  HugePageVector<FaceTerm> faces;  // per welded triangle
   std::vector<ConstraintTerm> constraints;
-  std::vector<bool> constrained_vertex;   // per welded vertex
-  std::vector<bool> constrained_face;     // per input triangle
+  std::vector<bool> constrained_vertex;  // per welded vertex
+  std::vector<bool> constrained_face;    // per input triangle
   std::vector<std::uint32_t> unsolved;
   std::size_t anchored_components = 0;
   std::size_t nearest_vertex_anchors = 0;
-  SparseMatrix face_part;                 // Σ_τ w M^T M, constant
+  SparseMatrix face_part;  // Σ_τ w M^T M, constant
   SparseMatrix h;
   std::optional<SparseCholesky> factor;
   std::size_t factor_count = 0;
   // Per frame, sized once.
-  Eigen::MatrixXd rhs;                    // unknowns x 3: G, then the solution
-  HugePageVector<Mat3> targets;           // per welded face, this iteration's Â
-  HugePageVector<Mat3> stretches;         // per welded face, S(Â) of the blend (refinement)
-  std::vector<Mat3> maps;                 // per input triangle, B̂ of the last solve
+  Eigen::MatrixXd rhs;             // unknowns x 3: G, then the solution
+  HugePageVector<Mat3> targets;    // per welded face, this iteration's Â
+  HugePageVector<Mat3> stretches;  // per welded face, S(Â) of the blend (refinement)
+  std::vector<Mat3> maps;          // per input triangle, B̂ of the last solve
 
   std::size_t unknowns() const { return repair.welded.vertices.size(); }
   void build_faces();
@@ -163,8 +163,7 @@ void ArapSolver::State::build_faces() {
     const Mat3 e = tetrahedron_edges(mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
     const Eigen::Matrix<double, 3, 4> m = e.inverse().transpose() * d;
     const Vec3 mu = m.col(3).normalized();
-    const double stiffness =
-        setup.face_stiffness.empty() ? 1.0 : setup.face_stiffness[repair.source_triangle[f]];
+    const double stiffness = setup.face_stiffness.empty() ? 1.0 : setup.face_stiffness[repair.source_triangle[f]];
     FaceTerm& face = faces[f];
     face.vertices = t;
     face.mu = mu;
@@ -258,7 +257,7 @@ void ArapSolver::State::build_constraints() {
 
 void ArapSolver::State::factor_h() {
   if (unknowns() == 0) return;  // no usable face: nothing to solve
-  h = face_part;  // every unknown is in a face, so the diagonal is stored already
+  h = face_part;                // every unknown is in a face, so the diagonal is stored already
   for (const ConstraintTerm& term : constraints) coefficient(h, term.vertex, term.vertex) += term.weight;
   factor.reset();
   try {

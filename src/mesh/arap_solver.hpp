@@ -41,7 +41,7 @@ struct ConstraintProbe {
 struct ArapSetup {
   std::vector<double> face_stiffness;  // α_τ >= 0 per triangle; empty: every face 1
   std::vector<ConstraintProbe> probes;
-  double constraint_weight = 1.0;      // κ
+  double constraint_weight = 1.0;  // κ
 };
 
 // The cut-off weight d(v) = ((|v - c| - C) / C)² inside the constraint radius, else 0.
@@ -84,9 +84,9 @@ class ArapSolver {
   std::size_t nearest_vertex_anchors() const;
   std::size_t anchored_components() const;
   std::size_t constraint_count() const;  // (vertex, probe) pairs with d > 0, anchors included
-  std::size_t unknowns() const;      // welded vertices (the ghosts are eliminated)
-  std::size_t nonzeros() const;      // of H, both triangles
-  std::size_t factor_count() const;  // times H was factored (1 + refactors)
+  std::size_t unknowns() const;          // welded vertices (the ghosts are eliminated)
+  std::size_t nonzeros() const;          // of H, both triangles
+  std::size_t factor_count() const;      // times H was factored (1 + refactors)
 
  private:
   struct State;

@@ -18,8 +18,7 @@ SparseMatrix cotangent_laplacian(const TriangleMesh& mesh, const LaplacianOption
   std::vector<bool> in_face(mesh.vertices.size(), false);
 
   for (const Triangle& t : mesh.triangles) {
-    assert(t[0] < mesh.vertices.size() && t[1] < mesh.vertices.size() &&
-           t[2] < mesh.vertices.size());
+    assert(t[0] < mesh.vertices.size() && t[1] < mesh.vertices.size() && t[2] < mesh.vertices.size());
     if (t[0] == t[1] || t[1] == t[2] || t[2] == t[0]) continue;
     const Vec3& p0 = mesh.vertices[t[0]];
     const Vec3& p1 = mesh.vertices[t[1]];
@@ -35,8 +34,7 @@ SparseMatrix cotangent_laplacian(const TriangleMesh& mesh, const LaplacianOption
       const std::uint32_t b = t[(k + 1) % 3];
       const std::uint32_t c = t[(k + 2) % 3];
       const Vec3& pa = mesh.vertices[a];
-      const double half_cot =
-          0.5 * (mesh.vertices[b] - pa).dot(mesh.vertices[c] - pa) / double_area;
+      const double half_cot = 0.5 * (mesh.vertices[b] - pa).dot(mesh.vertices[c] - pa) / double_area;
       triplets.emplace_back(static_cast<Index>(b), static_cast<Index>(c), -half_cot);
       triplets.emplace_back(static_cast<Index>(c), static_cast<Index>(b), -half_cot);
       in_face[a] = true;

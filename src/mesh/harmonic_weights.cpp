@@ -55,8 +55,7 @@ std::vector<std::uint32_t> nearest_vertices(const TriangleMesh& mesh, std::span<
 // Connected components of the graph whose edges are L's strictly negative off-diagonal
 // entries (the positive clamped weights: a zero weight couples nothing, so it cannot keep
 // the free block non-singular). `held[v]` false: no component (kNone).
-std::vector<std::uint32_t> weighted_components(const SparseMatrix& laplacian,
-                                               const std::vector<bool>& held,
+std::vector<std::uint32_t> weighted_components(const SparseMatrix& laplacian, const std::vector<bool>& held,
                                                std::uint32_t& count) {
   const std::size_t n = held.size();
   std::vector<std::uint32_t> component(n, kNone);
@@ -140,8 +139,7 @@ HarmonicWeights harmonic_weights(const TriangleMesh& mesh, std::span<const Vec3>
   // A component with no anchor has no boundary values: L_ff would be singular there.
   // Each probe anchors at its nearest vertex of that component as well.
   std::uint32_t component_count = 0;
-  const std::vector<std::uint32_t> component =
-      weighted_components(laplacian, held, component_count);
+  const std::vector<std::uint32_t> component = weighted_components(laplacian, held, component_count);
   std::vector<bool> anchored(component_count, false);
   for (const std::uint32_t v : nearest) anchored[component[v]] = true;
   // Vertices by component (counting sort), to search each unanchored one alone.
@@ -191,8 +189,7 @@ HarmonicWeights harmonic_weights(const TriangleMesh& mesh, std::span<const Vec3>
       const std::uint32_t fi = free_index[static_cast<std::size_t>(it.row())];
       if (fi == kNone || it.value() == 0.0) continue;
       if (j_free) {
-        triplets.emplace_back(static_cast<Index>(fi), static_cast<Index>(free_index[vj]),
-                              it.value());
+        triplets.emplace_back(static_cast<Index>(fi), static_cast<Index>(free_index[vj]), it.value());
       } else {
         const double* w = row(vj);
         for (std::size_t i = 0; i < probe_count; ++i) {

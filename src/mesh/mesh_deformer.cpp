@@ -40,13 +40,13 @@ void MeshDeformer::deform_vertices(const DeformFrame& frame, std::span<const std
                                    MeshFrame& out) const {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), kGrainElements),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t k = range.begin(); k != range.end(); ++k) {
-      const std::uint32_t v = vertices[k];
-      const Affine map = blend(frame.blend, frame.probes, weights_.vertices.at(v));
-      out.positions[v] = map.apply(rest_.vertices[v]);
-      out.vertex_linear[v] = map.linear;
-    }
-  });
+                      for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                        const std::uint32_t v = vertices[k];
+                        const Affine map = blend(frame.blend, frame.probes, weights_.vertices.at(v));
+                        out.positions[v] = map.apply(rest_.vertices[v]);
+                        out.vertex_linear[v] = map.linear;
+                      }
+                    });
 }
 
 void MeshDeformer::deform(const DeformFrame& frame, MeshFrame& out) {
@@ -61,10 +61,10 @@ void MeshDeformer::deform(const DeformFrame& frame, MeshFrame& out) {
   // The targets Â_τ, blended at each triangle, and the probes' own maps A_i.
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rest_.triangles.size(), kGrainElements),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t f = range.begin(); f != range.end(); ++f) {
-      targets_[f] = blend(frame.blend, frame.probes, weights_.triangles.at(f)).linear;
-    }
-  });
+                      for (std::size_t f = range.begin(); f != range.end(); ++f) {
+                        targets_[f] = blend(frame.blend, frame.probes, weights_.triangles.at(f)).linear;
+                      }
+                    });
   probe_maps_.clear();
   for (const BlendProbe& probe : frame.probes) probe_maps_.push_back({probe.linear, probe.offset});
   solver_->solve(targets_, probe_maps_, settings_.iterations, out.positions,

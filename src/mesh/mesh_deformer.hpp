@@ -16,18 +16,18 @@
 namespace probedeform::mesh {
 
 struct MeshDeformSettings {
-  bool arap = true;                   // false: vertex by vertex
-  int iterations = 1;                 // of the solve, >= 1
-  double constraint_weight = 1.0;     // κ
-  std::vector<double> face_stiffness; // α per triangle, or empty (all 1)
-  bool report_energies = false;       // fill MeshFrame::energies (one more pass per iteration)
+  bool arap = true;                    // false: vertex by vertex
+  int iterations = 1;                  // of the solve, >= 1
+  double constraint_weight = 1.0;      // κ
+  std::vector<double> face_stiffness;  // α per triangle, or empty (all 1)
+  bool report_energies = false;        // fill MeshFrame::energies (one more pass per iteration)
 };
 
 // One frame's result, caller-owned and reused from frame to frame.
 struct MeshFrame {
-  std::vector<Vec3> positions;        // per vertex
-  std::vector<Mat3> vertex_linear;    // per vertex: the linear map vectors and normals follow
-  std::vector<double> energies;       // the solve's energy after each iteration (ARAP, if asked)
+  std::vector<Vec3> positions;      // per vertex
+  std::vector<Mat3> vertex_linear;  // per vertex: the linear map vectors and normals follow
+  std::vector<double> energies;     // the solve's energy after each iteration (ARAP, if asked)
 };
 
 // The constraint probes (rest centre, constraint radius) of a rig.

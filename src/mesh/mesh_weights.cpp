@@ -53,33 +53,34 @@ void component_weights(const TriangleMesh& mesh, const WeightSettings& settings,
   const bool is_harmonic = settings.falloff == Falloff::Harmonic;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.vertices.size(), kGrainElements),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    std::vector<double> distances(m);
-    for (std::size_t v = range.begin(); v != range.end(); ++v) {
-      const std::span<double> out(vertices.data() + v * m, m);
-      const double scale = mask_of(mask, v) * envelope;
-      if (is_harmonic) {
-        for (std::size_t i = 0; i < m; ++i) out[i] = harmonic[v * m + i] * scale;
-      } else {
-        point_weights(settings, frame.weight_probes, mesh.vertices[v], scale, distances, out);
-      }
-    }
-  });
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), kGrainElements),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    std::vector<double> distances(m);
-    for (std::size_t f = range.begin(); f != range.end(); ++f) {
-      const Triangle& t = mesh.triangles[f];
-      const std::span<double> out(triangles.data() + f * m, m);
-      const double scale = (mask_of(mask, t[0]) + mask_of(mask, t[1]) + mask_of(mask, t[2])) / 3.0 * envelope;
-      if (is_harmonic) {
-        for (std::size_t i = 0; i < m; ++i) {
-          out[i] = (harmonic[t[0] * m + i] + harmonic[t[1] * m + i] + harmonic[t[2] * m + i]) / 3.0 * scale;
+                      std::vector<double> distances(m);
+                      for (std::size_t v = range.begin(); v != range.end(); ++v) {
+                        const std::span<double> out(vertices.data() + v * m, m);
+                        const double scale = mask_of(mask, v) * envelope;
+                        if (is_harmonic) {
+                          for (std::size_t i = 0; i < m; ++i) out[i] = harmonic[v * m + i] * scale;
+                        } else {
+                          point_weights(settings, frame.weight_probes, mesh.vertices[v], scale, distances, out);
+                        }
+                      }
+                    });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), kGrainElements),
+      [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<double> distances(m);
+        for (std::size_t f = range.begin(); f != range.end(); ++f) {
+          const Triangle& t = mesh.triangles[f];
+          const std::span<double> out(triangles.data() + f * m, m);
+          const double scale = (mask_of(mask, t[0]) + mask_of(mask, t[1]) + mask_of(mask, t[2])) / 3.0 * envelope;
+          if (is_harmonic) {
+            for (std::size_t i = 0; i < m; ++i) {
+              out[i] = (harmonic[t[0] * m + i] + harmonic[t[1] * m + i] + harmonic[t[2] * m + i]) / 3.0 * scale;
+            }
+          } else {
+            point_weights(settings, frame.weight_probes, centroid(mesh, t), scale, distances, out);
+          }
         }
-      } else {
-        point_weights(settings, frame.weight_probes, centroid(mesh, t), scale, distances, out);
-      }
-    }
-  });
+      });
 }
 
 }  // namespace

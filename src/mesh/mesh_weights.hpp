@@ -31,9 +31,9 @@ struct ElementWeights {
 };
 
 struct MeshWeights {
-  ElementWeights vertices;   // per input vertex
-  ElementWeights triangles;  // per input triangle
-  bool harmonic = false;     // some component is harmonic
+  ElementWeights vertices;         // per input vertex
+  ElementWeights triangles;        // per input triangle
+  bool harmonic = false;           // some component is harmonic
   HarmonicWeights harmonic_field;  // on the welded mesh, when harmonic
 };
 

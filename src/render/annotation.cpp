@@ -23,16 +23,16 @@ namespace {
 // Viridis (van der Walt and Smith, matplotlib) sampled at t = 0, 0.1, ..., 1; colour_map
 // interpolates linearly between the samples.
 constexpr std::array<Rgb, 11> kViridis = {{{68, 1, 84},
-                                          {72, 36, 117},
-                                          {65, 68, 135},
-                                          {53, 95, 141},
-                                          {42, 120, 142},
-                                          {33, 145, 140},
-                                          {34, 168, 132},
-                                          {68, 191, 112},
-                                          {122, 209, 81},
-                                          {189, 223, 38},
-                                          {253, 231, 37}}};
+                                           {72, 36, 117},
+                                           {65, 68, 135},
+                                           {53, 95, 141},
+                                           {42, 120, 142},
+                                           {33, 145, 140},
+                                           {34, 168, 132},
+                                           {68, 191, 112},
+                                           {122, 209, 81},
+                                           {189, 223, 38},
+                                           {253, 231, 37}}};
 
 constexpr Rgb kNotANumberGrey{128, 128, 128};
 
@@ -92,10 +92,8 @@ void draw_text(Image& image, int x, int y, std::string_view text, Rgb colour, in
     const FontVertex& bottom_right = vertices[static_cast<std::size_t>(q) * 4 + 2];
     const int left = std::max(0, x + scale * static_cast<int>(std::lround(top_left.x)));
     const int top = std::max(0, y + scale * static_cast<int>(std::lround(top_left.y)));
-    const int right =
-        std::min(image.width(), x + scale * static_cast<int>(std::lround(bottom_right.x)));
-    const int bottom =
-        std::min(image.height(), y + scale * static_cast<int>(std::lround(bottom_right.y)));
+    const int right = std::min(image.width(), x + scale * static_cast<int>(std::lround(bottom_right.x)));
+    const int bottom = std::min(image.height(), y + scale * static_cast<int>(std::lround(bottom_right.y)));
     for (int j = top; j < bottom; ++j) {
       for (int i = left; i < right; ++i) image.at(i, j) = colour;
     }
@@ -112,8 +110,7 @@ int text_width(std::string_view text, int scale) {
 // vertically, `margin` pixels from the right edge; the values sit left of its top and
 // bottom ends, the label right-aligned with the bar above it. Row r of the bar (from the
 // top, of n) shows colour_map(1 - r / (n - 1)).
-void draw_colour_bar(Image& image, double low, double high, const std::string& label,
-                     Rgb text_colour) {
+void draw_colour_bar(Image& image, double low, double high, const std::string& label, Rgb text_colour) {
   constexpr int bar_width = 16;
   constexpr int margin = 12;
   constexpr int gap = 4;
@@ -132,12 +129,11 @@ void draw_colour_bar(Image& image, double low, double high, const std::string& l
   }
   const std::string high_text = format_value(high), low_text = format_value(low);
   const int text_height = kGlyphHeight * scale;
-  draw_text(image, bar_left - gap - text_width(high_text, scale), bar_top, high_text, text_colour,
+  draw_text(image, bar_left - gap - text_width(high_text, scale), bar_top, high_text, text_colour, scale);
+  draw_text(image, bar_left - gap - text_width(low_text, scale), bar_top + bar_height - text_height, low_text,
+            text_colour, scale);
+  draw_text(image, bar_left + bar_width - text_width(label, scale), bar_top - gap - text_height, label, text_colour,
             scale);
-  draw_text(image, bar_left - gap - text_width(low_text, scale), bar_top + bar_height - text_height,
-            low_text, text_colour, scale);
-  draw_text(image, bar_left + bar_width - text_width(label, scale), bar_top - gap - text_height,
-            label, text_colour, scale);
 }
 
 }  // namespace probedeform::render

@@ -26,8 +26,7 @@ bool finite(const Vec3& v) { return v.allFinite(); }
 }  // namespace
 
 void check_camera(const Camera& camera) {
-  if (!finite(camera.from) || !finite(camera.at) || !finite(camera.up) ||
-      !std::isfinite(camera.fov_degrees)) {
+  if (!finite(camera.from) || !finite(camera.at) || !finite(camera.up) || !std::isfinite(camera.fov_degrees)) {
     throw InputError("--camera: not a finite number");
   }
   const Vec3 view = camera.at - camera.from;
@@ -52,8 +51,7 @@ Camera frame_box(const Vec3& low, const Vec3& high, int width, int height) {
   double radius = 0.5 * (high - low).norm();
   if (!(radius > 0.0) || !std::isfinite(radius)) radius = 1.0;
   const double half_vertical = 0.5 * fov * kRadiansPerDegree;
-  const double aspect =
-      static_cast<double>(std::max(width, 1)) / static_cast<double>(std::max(height, 1));
+  const double aspect = static_cast<double>(std::max(width, 1)) / static_cast<double>(std::max(height, 1));
   const double half_horizontal = std::atan(std::tan(half_vertical) * aspect);
   const double half = std::min(half_vertical, half_horizontal);
   const double distance = margin * radius / std::sin(half);
@@ -80,12 +78,24 @@ std::optional<Projection::Pixel> Projection::project(const Vec3& world) const {
   const Vec3 d = world - from_;
   const double depth = d.dot(forward_);
   if (!(depth > near_)) return std::nullopt;
-  return Pixel{0.5 * width_ + focal_ * d.dot(right_) / depth,
-               0.5 * height_ + focal_ * d.dot(down_) / depth, depth};
+  return Pixel{0.5 * width_ + focal_ * d.dot(right_) / depth, 0.5 * height_ + focal_ * d.dot(down_) / depth, depth};
 }
 
 Vec3 Projection::ray_to(const Vec3& world) const { return (world - from_).normalized(); }
 
 double Projection::pixel_size_at(double depth) const { return depth / focal_; }
+
+// x = W/2 + f (d · right) / depth, depth = d · forward, d = world - from: the quotient rule
+// gives ∂x/∂world = f / depth · (right - (d · right) / depth · forward), and the same for y.
+Eigen::Matrix<double, 2, 3> Projection::jacobian(const Vec3& world) const {
+  Eigen::Matrix<double, 2, 3> j = Eigen::Matrix<double, 2, 3>::Zero();
+  const Vec3 d = world - from_;
+  const double depth = d.dot(forward_);
+  if (!(depth > near_)) return j;
+  const double scale = focal_ / depth;
+  j.row(0) = scale * (right_ - d.dot(right_) / depth * forward_).transpose();
+  j.row(1) = scale * (down_ - d.dot(down_) / depth * forward_).transpose();
+  return j;
+}
 
 }  // namespace probedeform::render

@@ -29,8 +29,8 @@ class Projection {
   Projection(const Camera& camera, int width, int height);  // check_camera first
 
   struct Pixel {
-    double x, y;    // picture coordinates
-    double depth;   // distance along the view direction (> 0 in front of the eye)
+    double x, y;   // picture coordinates
+    double depth;  // distance along the view direction (> 0 in front of the eye)
   };
   // Nothing for points at or behind the eye's plane (depth <= 1e-9 of the distance to `at`).
   std::optional<Pixel> project(const Vec3& world) const;
@@ -39,6 +39,10 @@ class Projection {
   const Vec3& forward() const { return forward_; }
   // World length that covers one pixel at `depth`.
   double pixel_size_at(double depth) const;
+  // The derivative of project()'s (x, y) with respect to the world position at `world`
+  // (pixels per unit, 2x3): what maps a small world covariance Σ to the picture's, P Σ Pᵀ.
+  // Zero for a point project() refuses.
+  Eigen::Matrix<double, 2, 3> jacobian(const Vec3& world) const;
 
  private:
   Vec3 from_, forward_, right_, down_;

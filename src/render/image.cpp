@@ -51,9 +51,8 @@ bool encode_rows(png_structp png, png_infop info, const Image& image, std::vecto
   if (setjmp(png_jmpbuf(png))) return false;
   png_set_write_fn(png, out, append_bytes, flush_nothing);
   png_set_compression_level(png, kPngCompressionLevel);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width()),
-               static_cast<png_uint_32>(image.height()), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width()), static_cast<png_uint_32>(image.height()), 8,
+               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < image.height(); ++y) {
     png_write_row(png, reinterpret_cast<png_const_bytep>(&image.at(0, y)));
@@ -94,14 +93,12 @@ bool decode_rows(png_structp png, png_infop info, MemoryReader* reader, DecodedR
   png_set_strip_16(png);
   png_set_packing(png);
   if (colour_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
-  if (colour_type == PNG_COLOR_TYPE_GRAY || colour_type == PNG_COLOR_TYPE_GRAY_ALPHA)
-    png_set_gray_to_rgb(png);
+  if (colour_type == PNG_COLOR_TYPE_GRAY || colour_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
   if (png_get_valid(png, info, PNG_INFO_tRNS) != 0) png_set_tRNS_to_alpha(png);
   png_set_strip_alpha(png);  // RGBA (and transparency) read as its RGB
   const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
-  if (png_get_rowbytes(png, info) != std::size_t{out->width} * 3)
-    png_error(png, "unexpected row layout");
+  if (png_get_rowbytes(png, info) != std::size_t{out->width} * 3) png_error(png, "unexpected row layout");
   out->samples.resize(std::size_t{out->width} * out->height * 3);
   for (int pass = 0; pass < passes; ++pass) {
     for (png_uint_32 y = 0; y < out->height; ++y) {
@@ -116,8 +113,8 @@ bool decode_rows(png_structp png, png_infop info, MemoryReader* reader, DecodedR
 
 Image::Image(int width, int height, Rgb fill) : width_(width), height_(height) {
   if (width < 1 || height < 1 || width > kMaxSide || height > kMaxSide) {
-    throw std::invalid_argument("image size " + std::to_string(width) + " x " +
-                                std::to_string(height) + " is outside 1..16384");
+    throw std::invalid_argument("image size " + std::to_string(width) + " x " + std::to_string(height) +
+                                " is outside 1..16384");
   }
   pixels_.assign(static_cast<std::size_t>(width) * height, fill);
 }
@@ -135,8 +132,7 @@ void Image::paste(const Image& other, int x, int y) {
 
 std::vector<std::byte> encode_png(const Image& image) {
   PngErrors errors;
-  png_structp png =
-      png_create_write_struct(PNG_LIBPNG_VER_STRING, &errors, on_png_error, on_png_warning);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &errors, on_png_error, on_png_warning);
   if (png == nullptr) throw std::bad_alloc();
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -153,23 +149,19 @@ std::vector<std::byte> encode_png(const Image& image) {
 void write_png(const Image& image, const std::filesystem::path& path) {
   const std::vector<std::byte> bytes = encode_png(image);
   write_file_atomically(path, [&](std::ostream& stream) {
-    stream.write(reinterpret_cast<const char*>(bytes.data()),
-                 static_cast<std::streamsize>(bytes.size()));
+    stream.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   });
 }
 
 Image read_png(const std::filesystem::path& path) {
   std::ifstream stream(path, std::ios::binary);
   if (!stream) throw IoError(path.string() + ": cannot open for reading");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(stream)),
-                                         std::istreambuf_iterator<char>());
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
   if (stream.bad()) throw IoError(path.string() + ": read failed");
-  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0)
-    throw InputError(path.string() + ": not a PNG file");
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) throw InputError(path.string() + ": not a PNG file");
 
   PngErrors errors;
-  png_structp png =
-      png_create_read_struct(PNG_LIBPNG_VER_STRING, &errors, on_png_error, on_png_warning);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &errors, on_png_error, on_png_warning);
   if (png == nullptr) throw std::bad_alloc();
   png_infop info = png_create_info_struct(png);
   if (info == nullptr) {
@@ -185,8 +177,7 @@ Image read_png(const std::filesystem::path& path) {
   Image image(static_cast<int>(rows.width), static_cast<int>(rows.height), Rgb{});
   for (int y = 0; y < image.height(); ++y) {
     for (int x = 0; x < image.width(); ++x) {
-      const unsigned char* s =
-          rows.samples.data() + (static_cast<std::size_t>(y) * image.width() + x) * 3;
+      const unsigned char* s = rows.samples.data() + (static_cast<std::size_t>(y) * image.width() + x) * 3;
       image.at(x, y) = Rgb{s[0], s[1], s[2]};
     }
   }

@@ -21,9 +21,7 @@ double light(double n_dot_v) { return kAmbient + kDiffuse * std::abs(n_dot_v); }
 // behind it, so an axis drawn on (or just inside) a surface still shows.
 constexpr double kSegmentBiasPixels = 2.0;
 
-std::uint8_t channel(double value) {
-  return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
-}
+std::uint8_t channel(double value) { return static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L)); }
 
 Rgb scaled(Rgb colour, double factor) {
   return {channel(colour.r * factor), channel(colour.g * factor), channel(colour.b * factor)};
@@ -71,8 +69,7 @@ void Rasteriser::shade(int x, int y, double depth, Rgb colour) {
 // Triangles with a corner at or behind the eye's plane are skipped (there is no clipping).
 // Depth and colours are interpolated perspective-correctly: the barycentric weights of a
 // pixel centre in the picture, divided by each corner's depth, are linear in 1/depth.
-void Rasteriser::triangle(const Vec3& a, const Vec3& b, const Vec3& c, Rgb colour_a, Rgb colour_b,
-                          Rgb colour_c) {
+void Rasteriser::triangle(const Vec3& a, const Vec3& b, const Vec3& c, Rgb colour_a, Rgb colour_b, Rgb colour_c) {
   const Vec3 normal = (b - a).cross(c - a);
   if (!(normal.norm() > 0.0)) return;
   const auto pa = projection_.project(a), pb = projection_.project(b), pc = projection_.project(c);
@@ -94,10 +91,8 @@ void Rasteriser::triangle(const Vec3& a, const Vec3& b, const Vec3& c, Rgb colou
   const bool own2 = owns_edge(p[0].x, p[0].y, p[1].x, p[1].y);
 
   int x0, x1, y0, y1;
-  pixel_span(std::min({p[0].x, p[1].x, p[2].x}), std::max({p[0].x, p[1].x, p[2].x}), image_.width(),
-             x0, x1);
-  pixel_span(std::min({p[0].y, p[1].y, p[2].y}), std::max({p[0].y, p[1].y, p[2].y}),
-             image_.height(), y0, y1);
+  pixel_span(std::min({p[0].x, p[1].x, p[2].x}), std::max({p[0].x, p[1].x, p[2].x}), image_.width(), x0, x1);
+  pixel_span(std::min({p[0].y, p[1].y, p[2].y}), std::max({p[0].y, p[1].y, p[2].y}), image_.height(), y0, y1);
   for (int j = y0; j <= y1; ++j) {
     const double py = j + 0.5;
     for (int i = x0; i <= x1; ++i) {
@@ -142,6 +137,47 @@ void Rasteriser::splat(const Vec3& position, double radius_pixels, Rgb colour) {
   }
 }
 
+// Inside when m = qᵀ Σ₂⁻¹ q <= k² (q the pixel centre's offset from the projected centre).
+// The rim: pixels whose distance to the boundary along q, (k - sqrt(m)) |q| / sqrt(m) (the
+// ellipse's radius in q's direction is k |q| / sqrt(m)), is below kGaussianRim.
+void Rasteriser::gaussian(const Vec3& position, const Mat3& covariance, Rgb colour, double opacity) {
+  const auto centre = projection_.project(position);
+  if (!centre || !covariance.allFinite() || !(opacity > 0.0)) return;
+  const Eigen::Matrix<double, 2, 3> p = projection_.jacobian(position);
+  Eigen::Matrix2d sigma = p * covariance * p.transpose();
+  sigma(0, 1) = sigma(1, 0) = 0.5 * (sigma(0, 1) + sigma(1, 0));
+  sigma.diagonal().array() += kGaussianBlur;
+  const double det = sigma.determinant();
+  if (!(det > 0.0) || !std::isfinite(det)) return;
+  const Eigen::Matrix2d inverse = sigma.inverse();
+  const double alpha = std::min(opacity, 1.0);
+  const double k2 = kGaussianSigmas * kGaussianSigmas;
+  // The bounding box of the ellipse: k sqrt(Σ₂ₓₓ) and k sqrt(Σ₂ᵧᵧ) either side.
+  const double half_x = kGaussianSigmas * std::sqrt(sigma(0, 0));
+  const double half_y = kGaussianSigmas * std::sqrt(sigma(1, 1));
+  int x0, x1, y0, y1;
+  pixel_span(centre->x - half_x, centre->x + half_x, image_.width(), x0, x1);
+  pixel_span(centre->y - half_y, centre->y + half_y, image_.height(), y0, y1);
+  const Rgb rim = scaled(colour, kGaussianRimShade);
+  for (int j = y0; j <= y1; ++j) {
+    const double dy = j + 0.5 - centre->y;
+    for (int i = x0; i <= x1; ++i) {
+      const double dx = i + 0.5 - centre->x;
+      const double m = inverse(0, 0) * dx * dx + 2.0 * inverse(0, 1) * dx * dy + inverse(1, 1) * dy * dy;
+      if (m > k2) continue;
+      double& stored = depth_[static_cast<std::size_t>(j) * image_.width() + i];
+      if (centre->depth > stored) continue;  // behind something drawn; of equal depth, blended
+      stored = centre->depth;
+      const double r = std::sqrt(m);
+      const bool on_rim = r > 0.0 && (kGaussianSigmas - r) * std::hypot(dx, dy) / r < kGaussianRim;
+      const Rgb over = on_rim ? rim : colour;
+      Rgb& pixel = image_.at(i, j);
+      pixel = {channel(alpha * over.r + (1.0 - alpha) * pixel.r), channel(alpha * over.g + (1.0 - alpha) * pixel.g),
+               channel(alpha * over.b + (1.0 - alpha) * pixel.b)};
+    }
+  }
+}
+
 // Covers the pixel centres within width_pixels / 2 of the projected segment. The depth at
 // a pixel is the segment's at the nearest point (perspective-correct along it); the pixel
 // is drawn if that is less than the stored depth plus kSegmentBiasPixels' world length.
@@ -159,9 +195,7 @@ void Rasteriser::segment(const Vec3& a, const Vec3& b, double width_pixels, Rgb 
     const double py = j + 0.5;
     for (int i = x0; i <= x1; ++i) {
       const double px = i + 0.5;
-      const double t = length2 > 0.0
-                           ? std::clamp(((px - pa->x) * ex + (py - pa->y) * ey) / length2, 0.0, 1.0)
-                           : 0.0;
+      const double t = length2 > 0.0 ? std::clamp(((px - pa->x) * ex + (py - pa->y) * ey) / length2, 0.0, 1.0) : 0.0;
       const double cx = pa->x + t * ex - px, cy = pa->y + t * ey - py;
       if (cx * cx + cy * cy > half * half) continue;
       const double depth = 1.0 / ((1.0 - t) / pa->depth + t / pb->depth);

@@ -1,5 +1,5 @@
 #pragma once
-// The rig file (shared/spec/rig.md): probes, their rest frames and poses or keys, and how
+// The rig file (docs/rig.md): probes, their rest frames and poses or keys, and how
 // their influence is weighted and blended.
 #include <filesystem>
 #include <optional>
@@ -9,6 +9,7 @@
 
 #include "math/blend.hpp"
 #include "math/types.hpp"
+#include "rig/attribute_type.hpp"
 #include "weights/weight_settings.hpp"
 
 namespace probedeform {
@@ -34,13 +35,22 @@ struct Key {
 };
 
 struct ProbeSpec {
-  std::string name;                // default "probe<i>"
+  std::string name;  // default "probe<i>"
   double radius = 1.0;
   double strength = 1.0;
   double constraint_radius = 0.5;  // default radius / 2
   Mat4 rest = Mat4::Identity();
-  PoseSpec pose;                   // used when keys is empty
-  std::vector<Key> keys;           // sorted by frame, frames distinct
+  PoseSpec pose;          // used when keys is empty
+  std::vector<Key> keys;  // sorted by frame, frames distinct
+};
+
+// One entry of the rig's "attributes" object: how the point attribute `name` follows
+// the deformation.
+struct RigAttribute {
+  std::string name;
+  AttributeType type = AttributeType::None;
+
+  bool operator==(const RigAttribute&) const = default;
 };
 
 struct Rig {
@@ -48,16 +58,29 @@ struct Rig {
   BlendMode blend = BlendMode::Lie;
   WeightConfig weights;
   double fps = 24.0;
-  std::vector<ProbeSpec> probes;   // never empty
+  std::vector<ProbeSpec> probes;         // never empty
+  std::vector<RigAttribute> attributes;  // in file order, names distinct; empty if none
 };
 
 // Parses and validates a rig. `source` names the file in messages. Throws InputError
 // "<source>: <key path>: <what is wrong>" for malformed JSON ("<source>: invalid JSON at
 // byte N: ..."), unknown or doubled keys, missing required keys, wrong types, numbers that
-// overflow to Inf, out-of-range values (including |degrees| > 1e9), a mirrored, singular or
-// non-finite frame (FrameDefect), a probe transform out of range or ill-conditioned
-// (TransformDefect), duplicate probe names or key frames, an empty probe list. Keys come
-// back sorted by frame. load_rig throws IoError when the file cannot be read.
+// overflow to Inf, out-of-range values, a mirrored, singular or non-finite frame
+// (FrameDefect), a probe transform out of range or ill-conditioned (TransformDefect),
+// duplicate probe names or key frames, an empty probe list, an unknown attribute type.
+// Keys that begin with '_' are ignored, with their values, at any level.
+//
+// The ranges keep every backend's results finite (the float ones overflow at 3.4e38) for
+// cache points within 1e15 of the origin: positions and translations (rest position, a
+// matrix's translation, translate) within 1e15 in each coordinate; radius and
+// constraint_radius, scale factors and the stretches of each probe transform in
+// [1e-15, 1e15]; strength in [0, 1e15]; a curve's f within 1e15; key frames within 1e15;
+// fps in (0, 1e6]; |degrees| <= 1e9; envelope in [0, 1]. Then, with weights that sum to
+// at most 1 (normalise linear, cap or softmax), a deformed point is below 1e31 and a
+// squared distance to a centre below 1e32. Unnormalised weights ("none") can exceed any
+// bound near a centre; what they overflow is found when deforming.
+//
+// Keys come back sorted by frame. load_rig throws IoError when the file cannot be read.
 Rig parse_rig(std::string_view json_text, std::string_view source);
 Rig load_rig(const std::filesystem::path& path);
 
@@ -99,7 +122,7 @@ std::string_view frame_defect_message(FrameDefect defect);
 // Why a probe's transform A = M M0^-1 cannot be parametrised to useful accuracy: checked
 // for every pose and key when a rig is parsed, and for the blend between keys.
 enum class TransformDefect {
-  OutOfRange,      // not finite, or a singular value of Â beyond 1e100 or below 1e-100
+  OutOfRange,      // not finite, or a singular value of Â beyond 1e15 or below 1e-15
   IllConditioned,  // Â's largest singular value over its smallest exceeds 1e12
 };
 std::optional<TransformDefect> transform_defect(const Mat4& rest, const Mat4& pose);

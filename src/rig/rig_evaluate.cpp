@@ -25,8 +25,7 @@ std::vector<ProbeParameters> walk_keys(const ProbeSpec& probe, std::size_t count
   for (std::size_t k = 0; k < count; ++k) {
     const PoseSpec& pose = probe.keys[k].pose;
     const std::optional<Vec3> stated = stated_rotation(pose);
-    parameters.push_back(
-        parametrise(probe.rest, pose_frame(probe.rest, pose), stated ? stated : previous));
+    parameters.push_back(parametrise(probe.rest, pose_frame(probe.rest, pose), stated ? stated : previous));
     previous = parameters.back().omega;
   }
   return parameters;
@@ -53,8 +52,8 @@ ProbeParameters keyed_parameters(const Rig& rig, const ProbeSpec& probe, double 
   if (frame <= keys.front().frame) return walk_keys(probe, 1).front();
   if (frame >= keys.back().frame) return walk_keys(probe, keys.size()).back();
   // keys[next - 1].frame <= frame < keys[next].frame.
-  const auto after = std::upper_bound(keys.begin(), keys.end(), frame,
-                                      [](double f, const Key& key) { return f < key.frame; });
+  const auto after =
+      std::upper_bound(keys.begin(), keys.end(), frame, [](double f, const Key& key) { return f < key.frame; });
   const auto next = static_cast<std::size_t>(after - keys.begin());
   const std::vector<ProbeParameters> walked = walk_keys(probe, next + 1);
   const ProbeParameters& from = walked[next - 1];
@@ -80,11 +79,9 @@ ProbeParameters keyed_parameters(const Rig& rig, const ProbeSpec& probe, double 
     defect = transform_defect_message(*transform_problem);
   }
   if (defect) {
-    throw InputError("probe '" + probe.name + "': between its keys at frames " +
-                     format_frame(keys[next - 1].frame) + " and " + format_frame(keys[next].frame) +
-                     ", the " + std::string(blend_mode_name(rig.blend)) +
-                     " blend cannot pose it at frame " + format_frame(frame) + " (" + *defect +
-                     "); use another blend");
+    throw InputError("probe '" + probe.name + "': between its keys at frames " + format_frame(keys[next - 1].frame) +
+                     " and " + format_frame(keys[next].frame) + ", the " + std::string(blend_mode_name(rig.blend)) +
+                     " blend cannot pose it at frame " + format_frame(frame) + " (" + *defect + "); use another blend");
   }
   // ω takes the branch nearest the same blend of the keys' ω, so 0 and 720 degrees pass
   // through 360 halfway rather than through the principal log of R(360) = I.
@@ -94,9 +91,7 @@ ProbeParameters keyed_parameters(const Rig& rig, const ProbeSpec& probe, double 
 
 }  // namespace
 
-std::vector<ProbeParameters> key_parameters(const ProbeSpec& probe) {
-  return walk_keys(probe, probe.keys.size());
-}
+std::vector<ProbeParameters> key_parameters(const ProbeSpec& probe) { return walk_keys(probe, probe.keys.size()); }
 
 std::vector<ProbeAtFrame> evaluate_rig(const Rig& rig, double frame) {
   if (!std::isfinite(frame)) {
@@ -113,8 +108,7 @@ std::vector<ProbeAtFrame> evaluate_rig(const Rig& rig, double frame) {
     probe.strength = spec.strength;
     probe.constraint_radius = spec.constraint_radius;
     probe.parameters = spec.keys.empty()
-                           ? parametrise(spec.rest, pose_frame(spec.rest, spec.pose),
-                                         stated_rotation(spec.pose))
+                           ? parametrise(spec.rest, pose_frame(spec.rest, spec.pose), stated_rotation(spec.pose))
                            : keyed_parameters(rig, spec, frame);
   });
   return probes;

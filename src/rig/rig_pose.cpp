@@ -1,5 +1,5 @@
 // The posed frame a rig's pose describes, the rotation it states, and the check that a
-// matrix is a probe frame (shared/spec/rig.md "pose", math.md "Conventions").
+// matrix is a probe frame (docs/rig.md "pose", docs/math.md "Conventions").
 #include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
@@ -17,9 +17,10 @@ namespace {
 constexpr double singular_volume_ratio = 1e-12;
 
 // The range of stretches a probe transform may have: far beyond any real deformation, and
-// far enough inside the double range that S and its square (the eigenvalue formulas of
-// log_sym work with squares) stay finite and normal.
-constexpr double max_stretch = 1e100;
+// small enough that a point within 1e15 of the origin, stretched, stays far inside float's
+// range (rig.hpp), as do S and its square (the eigenvalue formulas of log_sym work with
+// squares) in the float backends.
+constexpr double max_stretch = 1e15;
 // The largest ratio of Â's singular values: the same 12 of 16 digits as for frames; past
 // it, the smallest stretch is lost in the rounding of the largest.
 constexpr double max_condition = 1e12;
@@ -48,8 +49,7 @@ std::optional<FrameDefect> frame_defect(const Mat4& frame) {
   const Mat3 linear = linear_part(frame);
   const double det = linear.determinant();
   // stableNorm: an axis of length 1e200 is finite, its squared length is not.
-  const double volume =
-      linear.col(0).stableNorm() * linear.col(1).stableNorm() * linear.col(2).stableNorm();
+  const double volume = linear.col(0).stableNorm() * linear.col(1).stableNorm() * linear.col(2).stableNorm();
   if (!frame.allFinite() || !std::isfinite(det) || !std::isfinite(volume)) {
     return FrameDefect::NotFinite;
   }
@@ -79,7 +79,7 @@ std::optional<TransformDefect> transform_defect(const Mat4& rest, const Mat4& po
 std::string_view transform_defect_message(TransformDefect defect) {
   switch (defect) {
     case TransformDefect::OutOfRange:
-      return "probe transform out of range, a stretch beyond 1e100 either way or not finite";
+      return "probe transform out of range, a stretch beyond 1e15 either way or not finite";
     case TransformDefect::IllConditioned:
       return "probe transform ill-conditioned, its stretches differ by more than 1e12";
   }
@@ -88,9 +88,12 @@ std::string_view transform_defect_message(TransformDefect defect) {
 
 std::string_view frame_defect_message(FrameDefect defect) {
   switch (defect) {
-    case FrameDefect::NotFinite: return "frame not finite";
-    case FrameDefect::Singular: return "singular frame";
-    case FrameDefect::Mirrored: return "mirrored frame (det < 0)";
+    case FrameDefect::NotFinite:
+      return "frame not finite";
+    case FrameDefect::Singular:
+      return "singular frame";
+    case FrameDefect::Mirrored:
+      return "mirrored frame (det < 0)";
   }
   return "invalid frame";
 }

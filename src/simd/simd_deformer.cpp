@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
@@ -15,10 +16,11 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "math/sym3_closed_form.hpp"
-#include "simd/simd_kernel.hpp"
+#include "deform/float_origin.hpp"
 #include "deform/grid_order.hpp"
 #include "deform/grid_staging.hpp"
+#include "math/sym3_closed_form.hpp"
+#include "simd/simd_kernel.hpp"
 #include "util/flush_denormals.hpp"
 #include "weights/probe_grid.hpp"
 
@@ -30,12 +32,40 @@ using detail::KernelFrame;
 using detail::KernelRamp;
 using detail::ProbeRecord;
 
-// Points per TBB task, and so per local origin: the probes' records (a few dozen doubles
-// each) are prepared once per chunk, which costs nothing next to 4096 blends; small enough
-// to balance two to a few dozen cores. A multiple of the kernel's block. With the grid, a
-// chunk is 4096 consecutive points of grid order, a compact region (a few cells).
+// Points per TBB task: small enough to balance two to a few dozen cores, large enough that
+// a task's scratch costs nothing next to its blends. A multiple of the kernel's block. With
+// the grid, a chunk is 4096 consecutive points of grid order, a compact region (a few
+// cells). No result depends on it: each point's local origin is the rig's, or its cell's.
 constexpr std::size_t kChunkPoints = 4096;
 static_assert(kChunkPoints % detail::kBlock == 0);
+
+// The kernel leaves alone exactly the points that point_isolation.hpp's float_special names.
+static_assert(kFloatCoordinateLimit == static_cast<double>(std::uint64_t{1} << detail::kFloatLimitExponent));
+
+// A task's census, added to the call's once at its end.
+class CallCensus {
+ public:
+  void add(const detail::KernelCensus& task) {
+    special_.fetch_add(task.special, std::memory_order_relaxed);
+    non_finite_.fetch_add(task.non_finite, std::memory_order_relaxed);
+  }
+  FloatCensus total() const { return {special_.load(), non_finite_.load()}; }
+
+ private:
+  std::atomic<std::size_t> special_{0}, non_finite_{0};
+};
+
+// The local origin of the points of a grid cell (cell_of's index): its centre, so that they
+// and the cell's candidates lie within a cell and a reach of it; outside the grid, `outside`.
+std::array<double, 3> cell_origin(const ProbeGrid& grid, std::int64_t cell, const Vec3& outside) {
+  if (cell < 0) return {outside.x(), outside.y(), outside.z()};
+  const auto index = static_cast<std::uint64_t>(cell);
+  const std::array<std::uint32_t, 3>& dims = grid.dims();
+  const std::array<std::uint64_t, 3> k = {index % dims[0], index / dims[0] % dims[1], index / dims[0] / dims[1]};
+  std::array<double, 3> origin{};
+  for (int a = 0; a < 3; ++a) origin[a] = grid.origin()(a) + (static_cast<double>(k[a]) + 0.5) * grid.cell_size();
+  return origin;
+}
 
 // Off x86-64 (no PROBEDEFORM_SIMD_X86, src/CMakeLists.txt) the baseline kernel is the only
 // one built, and __builtin_cpu_supports knows none of the x86 features.
@@ -84,14 +114,22 @@ struct KernelSettings {
       const WeightSettings& s = *ramps[r];
       KernelRamp& k = kernel.ramps[r];
       assert(s.falloff != Falloff::Harmonic);
-      k.falloff = s.falloff == Falloff::Inverse ? detail::kInverse
+      k.falloff = s.falloff == Falloff::Inverse  ? detail::kInverse
                   : s.falloff == Falloff::Cutoff ? detail::kCutoff
                                                  : detail::kCurve;
       switch (s.normalisation) {
-        case Normalisation::Linear: k.normalisation = detail::kLinear; break;
-        case Normalisation::Cap: k.normalisation = detail::kCap; break;
-        case Normalisation::None: k.normalisation = detail::kNone; break;
-        case Normalisation::Softmax: k.normalisation = detail::kSoftmax; break;
+        case Normalisation::Linear:
+          k.normalisation = detail::kLinear;
+          break;
+        case Normalisation::Cap:
+          k.normalisation = detail::kCap;
+          break;
+        case Normalisation::None:
+          k.normalisation = detail::kNone;
+          break;
+        case Normalisation::Softmax:
+          k.normalisation = detail::kSoftmax;
+          break;
       }
       k.power = static_cast<float>(s.power);
       k.square = s.power == 2.0;
@@ -135,6 +173,22 @@ void prepare_records(const DeformFrame& frame, const double* origin, std::vector
     for (int k = 0; k < 6; ++k) r.log_stretch[k] = static_cast<float>(y6[k]);
   }
 }
+
+// PointBuffers' J and R_J outputs as the kernel writes them: both or neither; where a call
+// asks for one only, the other goes to `spare`.
+struct MapOutputs {
+  MapOutputs(const PointBuffers& points, std::size_t n) {
+    if (points.linear_maps.empty() && points.rotations.empty()) return;
+    if (points.linear_maps.empty() || points.rotations.empty()) spare.resize(9 * n);
+    linear = points.linear_maps.empty() ? spare.data() : points.linear_maps.data();
+    rotations = points.rotations.empty() ? spare.data() : points.rotations.data();
+  }
+  bool wanted() const { return linear != nullptr; }
+
+  std::vector<double> spare;
+  double* linear = nullptr;
+  double* rotations = nullptr;
+};
 
 std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
   static_assert(sizeof(std::uint32_t) == sizeof(float));  // the reach filter's kept indices
@@ -218,8 +272,8 @@ struct GridProbes {
   std::shared_ptr<const ProbeGrid> grid_;
 };
 
-std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points, probedeform::detail::ProbeSearch search,
-                                    KeptProbeGrid& kept) {
+std::optional<GridProbes> make_grid(const DeformFrame& frame, std::size_t points,
+                                    probedeform::detail::ProbeSearch search, KeptProbeGrid& kept) {
   const std::optional<double> factor = grid_reach_factor(frame, search, points, kGridMinProbes);
   if (!factor) return {};
   return std::optional<GridProbes>(std::in_place, frame, *factor, kept);
@@ -303,14 +357,19 @@ std::size_t block_in_cell(std::span<const std::int64_t> cell, std::size_t first,
                                   block.begin());
 }
 
-// The box of points `indices` (count of them).
+// The box of points `indices` (count of them) but those the kernel leaves alone (a NaN
+// would empty it, 1e300 fill it); empty (lo > hi) where there are only such points.
 void bounding_box(const double* rest, const std::uint32_t* indices, std::size_t count, double* lo, double* hi) {
-  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = rest[3 * static_cast<std::size_t>(indices[0]) + k];
-  for (std::size_t l = 1; l < count; ++l) {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -std::numeric_limits<double>::infinity();
+  }
+  for (std::size_t l = 0; l < count; ++l) {
+    const double* x = rest + 3 * static_cast<std::size_t>(indices[l]);
+    if (float_special(x, nullptr)) continue;
     for (int k = 0; k < 3; ++k) {
-      const double v = rest[3 * static_cast<std::size_t>(indices[l]) + k];
-      lo[k] = std::min(lo[k], v);
-      hi[k] = std::max(hi[k], v);
+      lo[k] = std::min(lo[k], x[k]);
+      hi[k] = std::max(hi[k], x[k]);
     }
   }
 }
@@ -328,9 +387,12 @@ Isa environment_isa(Isa best) {
 
 std::string_view isa_name(Isa isa) {
   switch (isa) {
-    case Isa::Baseline: return "baseline";
-    case Isa::Avx2: return "avx2";
-    case Isa::Avx512: return "avx512";
+    case Isa::Baseline:
+      return "baseline";
+    case Isa::Avx2:
+      return "avx2";
+    case Isa::Avx512:
+      return "avx512";
   }
   return "baseline";
 }
@@ -366,16 +428,18 @@ std::string SimdDeformer::description() const {
 
 bool SimdDeformer::blends(BlendMode mode) { return mode == BlendMode::Lie; }
 
-void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) const {
+IsolatedPoints SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) const {
   if (!blends(frame.blend)) {
-    probedeform::deform_points(frame, points);
-    return;
+    return deform_isolated(frame, points);
   }
   const std::size_t n = points.rest.size() / 3;
   assert(points.deformed.size() == 3 * n);
   assert(points.mask.empty() || points.mask.size() == n);
-  if (n == 0) return;
+  if (n == 0) return {};
   const KernelSettings settings(frame);
+  const Vec3 rig_origin = float_origin(frame);
+  const MapOutputs maps(points, n);
+  CallCensus census;
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_, kept_grid_)) {
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
@@ -385,7 +449,7 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
     std::vector<std::span<double>> in_place = points.vectors;
     in_place.insert(in_place.end(), points.normals.begin(), points.normals.end());
     std::vector<HugePageVector<double>>& staged = buffers.staged;
-    staged.resize(std::max(staged.size(), 2 + in_place.size()));
+    staged.resize(std::max(staged.size(), 4 + in_place.size()));
     staged[0].resize(points.rest.size());
     point_grid_order(grid->grid(), points.rest, true, buffers.order, staged[0]);
     double* positions = staged[0].data();
@@ -395,68 +459,111 @@ void SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& p
     }
     const double* mask =
         points.mask.empty() ? nullptr : stage_points(order, points.mask, 1, staged[1 + in_place.size()]).data();
-    const detail::KernelPoints staged_points{positions, positions, mask, staged_in_place.data(), points.vectors.size(),
-                                             staged_in_place.data() + points.vectors.size(), points.normals.size()};
+    // J and R_J, written at the points' staged positions (after the mask's array).
+    HugePageVector<double>& staged_linear = staged[2 + in_place.size()];
+    HugePageVector<double>& staged_rotations = staged[3 + in_place.size()];
+    if (maps.wanted()) {
+      staged_linear.resize(9 * n);
+      staged_rotations.resize(9 * n);
+    }
+    const detail::KernelPoints staged_points{positions,
+                                             positions,
+                                             mask,
+                                             staged_in_place.data(),
+                                             points.vectors.size(),
+                                             staged_in_place.data() + points.vectors.size(),
+                                             points.normals.size(),
+                                             maps.wanted() ? staged_linear.data() : nullptr,
+                                             maps.wanted() ? staged_rotations.data() : nullptr};
     const detail::DeformBlock deform = kernel_of(isa_).deform_block;
     std::vector<const double*> prefetched = {positions};
     prefetched.insert(prefetched.end(), staged_in_place.begin(), staged_in_place.end());
     const PointPrefetch prefetch(order.partition_position, std::move(prefetched), mask);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                       [&](const tbb::blocked_range<std::size_t>& range) {
-      const FlushDenormals flush;  // each task, on whichever thread runs it
-      const std::uint32_t* indices = order.partition_position.data();
-      const double* first_point = positions + 3 * static_cast<std::size_t>(indices[range.begin()]);
-      const double origin[3] = {first_point[0], first_point[1], first_point[2]};
-      BlockProbes block;
-      std::vector<float> scratch;
-      for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
-        count = block_in_cell(order.cell, first, range.end());
-        prefetch.ahead(first, count, range.end());
-        block.gather_cell(*grid, settings.kernel, order.cell[first], origin);
-        if (scratch.size() < scratch_floats(block.frame.probes, true)) scratch.resize(scratch_floats(block.frame.probes, true));
-        deform(block.frame, block.records.data(), staged_points, indices + first, count, origin, scratch.data());
-      }
-    });
+                        const FlushDenormals flush;  // each task, on whichever thread runs it
+                        const std::uint32_t* indices = order.partition_position.data();
+                        BlockProbes block;
+                        std::vector<float> scratch;
+                        detail::KernelCensus task;
+                        for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
+                          count = block_in_cell(order.cell, first, range.end());
+                          prefetch.ahead(first, count, range.end());
+                          const std::int64_t cell = order.cell[first];
+                          const std::array<double, 3> origin = cell_origin(grid->grid(), cell, rig_origin);
+                          block.gather_cell(*grid, settings.kernel, cell, origin.data());
+                          if (scratch.size() < scratch_floats(block.frame.probes, true))
+                            scratch.resize(scratch_floats(block.frame.probes, true));
+                          deform(block.frame, block.records.data(), staged_points, indices + first, count,
+                                 origin.data(), scratch.data(), task);
+                        }
+                        census.add(task);
+                      });
     unstage_points(order, staged[0], 3, points.deformed);
     for (std::size_t a = 0; a < in_place.size(); ++a) unstage_points(order, staged[1 + a], 3, in_place[a]);
+    if (maps.wanted()) {
+      unstage_points(order, staged_linear, 9, std::span(maps.linear, 9 * n));
+      unstage_points(order, staged_rotations, 9, std::span(maps.rotations, 9 * n));
+    }
     grid_buffers_.give_back(std::move(buffers));
-    return;
+    return finish_float_deform(frame, points, census.total());
   }
   std::vector<double*> vectors, normals;
   for (const auto& v : points.vectors) vectors.push_back(v.data());
   for (const auto& v : points.normals) normals.push_back(v.data());
-  const detail::KernelPoints kernel_points{points.rest.data(), points.deformed.data(),
+  const detail::KernelPoints kernel_points{points.rest.data(),
+                                           points.deformed.data(),
                                            points.mask.empty() ? nullptr : points.mask.data(),
-                                           vectors.data(), vectors.size(), normals.data(), normals.size()};
+                                           vectors.data(),
+                                           vectors.size(),
+                                           normals.data(),
+                                           normals.size(),
+                                           maps.linear,
+                                           maps.rotations};
   const detail::DeformRange deform = kernel_of(isa_).deform;
+  const double origin[3] = {rig_origin.x(), rig_origin.y(), rig_origin.z()};
+  std::vector<ProbeRecord> records;
+  prepare_records(frame, origin, records);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    const FlushDenormals flush;  // each task, on whichever thread runs it
-    const double* origin = points.rest.data() + 3 * range.begin();
-    std::vector<ProbeRecord> records;
-    prepare_records(frame, origin, records);
-    std::vector<float> scratch(scratch_floats(frame.probes.size()));
-    deform(settings.kernel, records.data(), kernel_points, range.begin(), range.end(), origin, scratch.data());
+                      const FlushDenormals flush;  // each task, on whichever thread runs it
+                      std::vector<float> scratch(scratch_floats(frame.probes.size()));
+                      detail::KernelCensus task;
+                      deform(settings.kernel, records.data(), kernel_points, range.begin(), range.end(), origin,
+                             scratch.data(), task);
+                      census.add(task);
+                    });
+  return finish_float_deform(frame, points, census.total());
+}
+
+IsolatedPoints SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                                 std::span<const double> rest, std::span<const double> mask,
+                                                 std::span<double> velocity) const {
+  if (!blends(before.blend) || !blends(after.blend)) {
+    return add_motion_velocity_isolated(before, after, fps, rest, mask, velocity);
+  }
+  const FloatCensus census = add_velocity_increments(before, after, fps, rest, mask, velocity);
+  return finish_float_velocity(before, after, fps, rest, mask, velocity, census, [&](std::span<double> zeroed) {
+    (void)add_velocity_increments(before, after, fps, rest, mask, zeroed);
   });
 }
 
-void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                                       std::span<const double> rest, std::span<const double> mask,
-                                       std::span<double> velocity) const {
-  if (!blends(before.blend) || !blends(after.blend)) {
-    probedeform::add_motion_velocity(before, after, fps, rest, mask, velocity);
-    return;
-  }
+FloatCensus SimdDeformer::add_velocity_increments(const DeformFrame& before, const DeformFrame& after, double fps,
+                                                  std::span<const double> rest, std::span<const double> mask,
+                                                  std::span<double> velocity) const {
   const std::size_t n = rest.size() / 3;
   assert(velocity.size() == 3 * n);
   assert(mask.empty() || mask.size() == n);
-  if (n == 0) return;
+  if (n == 0) return {};
   const KernelSettings settings_before(before), settings_after(after);
   const double* mask_data = mask.empty() ? nullptr : mask.data();
+  const Vec3 rig_origin = float_origin(before, after);
+  CallCensus census;
   std::optional<GridProbes> grid_before = make_grid(before, n, search_, kept_grid_),
-                              grid_after = make_grid(after, n, search_, kept_grid_);
+                            grid_after = make_grid(after, n, search_, kept_grid_);
   if (grid_before && grid_after) {
-    // Grid order by the first frame's grid; each frame's candidates from its own grid.
+    // Grid order by the first frame's grid; each frame's candidates from its own grid. A
+    // block stays within one cell of the first frame's grid, whose centre is its origin.
     const bool same_grid = grid_before->same_grid(*grid_after);
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
@@ -471,67 +578,72 @@ void SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFr
     const double* staged_mask = mask.empty() ? nullptr : stage_points(order, mask, 1, staged[2]).data();
     const detail::VelocityBlock kernel = kernel_of(isa_).velocity_block;
     const PointPrefetch prefetch(order.partition_position, {positions, velocities}, staged_mask);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-      const FlushDenormals flush;  // each task, on whichever thread runs it
-      const std::uint32_t* indices = order.partition_position.data();
-      const double* first_point = positions + 3 * static_cast<std::size_t>(indices[range.begin()]);
-      const double origin[3] = {first_point[0], first_point[1], first_point[2]};
-      BlockProbes block_before, block_after;
-      std::vector<float> scratch;
-      std::array<std::int64_t, detail::kBlock> cells_after{};
-      for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
-        if (same_grid) {
-          count = block_in_cell(order.cell, first, range.end());
-          prefetch.ahead(first, count, range.end());
-          block_before.gather_cell(*grid_before, settings_before.kernel, order.cell[first], origin);
-          block_after.gather_cell(*grid_after, settings_after.kernel, order.cell[first], origin);
-        } else {
-          count = std::min(detail::kBlock, range.end() - first);
-          prefetch.ahead(first, count, range.end());
-          double lo[3], hi[3];
-          bounding_box(positions, indices + first, count, lo, hi);
-          for (std::size_t l = 0; l < count; ++l) {
-            const double* x = positions + 3 * static_cast<std::size_t>(indices[first + l]);
-            cells_after[l] = grid_after->grid().cell_of(Vec3(x[0], x[1], x[2]));
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, kChunkPoints), [&](const tbb::blocked_range<std::size_t>& range) {
+          const FlushDenormals flush;  // each task, on whichever thread runs it
+          const std::uint32_t* indices = order.partition_position.data();
+          BlockProbes block_before, block_after;
+          std::vector<float> scratch;
+          std::array<std::int64_t, detail::kBlock> cells_after{};
+          detail::KernelCensus task;
+          for (std::size_t first = range.begin(), count = 0; first < range.end(); first += count) {
+            count = block_in_cell(order.cell, first, range.end());
+            prefetch.ahead(first, count, range.end());
+            const std::int64_t cell = order.cell[first];
+            const std::array<double, 3> origin = cell_origin(grid_before->grid(), cell, rig_origin);
+            if (same_grid) {
+              block_before.gather_cell(*grid_before, settings_before.kernel, cell, origin.data());
+              block_after.gather_cell(*grid_after, settings_after.kernel, cell, origin.data());
+            } else {
+              double lo[3], hi[3];
+              bounding_box(positions, indices + first, count, lo, hi);
+              for (std::size_t l = 0; l < count; ++l) {
+                const double* x = positions + 3 * static_cast<std::size_t>(indices[first + l]);
+                cells_after[l] = grid_after->grid().cell_of(Vec3(x[0], x[1], x[2]));
+              }
+              std::sort(cells_after.begin(),
+                        cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
+              block_before.gather(*grid_before, settings_before.kernel, std::span(order.cell).subspan(first, count), lo,
+                                  hi, origin.data());
+              block_after.gather(*grid_after, settings_after.kernel, std::span(cells_after).first(count), lo, hi,
+                                 origin.data());
+            }
+            const std::size_t probes = std::max(block_before.frame.probes, block_after.frame.probes);
+            if (scratch.size() < scratch_floats(probes, true)) scratch.resize(scratch_floats(probes, true));
+            kernel(block_before.frame, block_before.records.data(), block_after.frame, block_after.records.data(), fps,
+                   positions, staged_mask, velocities, indices + first, count, origin.data(), scratch.data(), task);
           }
-          std::sort(cells_after.begin(), cells_after.begin() + static_cast<std::ptrdiff_t>(count));  // runs of one cell
-          block_before.gather(*grid_before, settings_before.kernel, std::span(order.cell).subspan(first, count), lo, hi,
-                              origin);
-          block_after.gather(*grid_after, settings_after.kernel, std::span(cells_after).first(count), lo, hi, origin);
-        }
-        const std::size_t probes = std::max(block_before.frame.probes, block_after.frame.probes);
-        if (scratch.size() < scratch_floats(probes, true)) scratch.resize(scratch_floats(probes, true));
-        kernel(block_before.frame, block_before.records.data(), block_after.frame, block_after.records.data(), fps,
-               positions, staged_mask, velocities, indices + first, count, origin, scratch.data());
-      }
-    });
+          census.add(task);
+        });
     unstage_points(order, staged[1], 3, velocity);
     grid_buffers_.give_back(std::move(buffers));
-    return;
+    return census.total();
   }
   const detail::VelocityRange kernel = kernel_of(isa_).velocity;
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kChunkPoints),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    const FlushDenormals flush;  // each task, on whichever thread runs it
-    const double* origin = rest.data() + 3 * range.begin();
-    std::vector<ProbeRecord> records_before, records_after;
-    prepare_records(before, origin, records_before);
-    prepare_records(after, origin, records_after);
-    std::vector<float> scratch(scratch_floats(std::max(before.probes.size(), after.probes.size())));
-    kernel(settings_before.kernel, records_before.data(), settings_after.kernel, records_after.data(), fps,
-           rest.data(), mask_data, velocity.data(), range.begin(), range.end(), origin, scratch.data());
-  });
+  const double origin[3] = {rig_origin.x(), rig_origin.y(), rig_origin.z()};
+  std::vector<ProbeRecord> records_before, records_after;
+  prepare_records(before, origin, records_before);
+  prepare_records(after, origin, records_after);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, n, kChunkPoints), [&](const tbb::blocked_range<std::size_t>& range) {
+        const FlushDenormals flush;  // each task, on whichever thread runs it
+        std::vector<float> scratch(scratch_floats(std::max(before.probes.size(), after.probes.size())));
+        detail::KernelCensus task;
+        kernel(settings_before.kernel, records_before.data(), settings_after.kernel, records_after.data(), fps,
+               rest.data(), mask_data, velocity.data(), range.begin(), range.end(), origin, scratch.data(), task);
+        census.add(task);
+      });
+  return census.total();
 }
 
-void deform_points(const DeformFrame& frame, const PointBuffers& points) {
-  SimdDeformer().deform_points(frame, points);
+IsolatedPoints deform_points(const DeformFrame& frame, const PointBuffers& points) {
+  return SimdDeformer().deform_points(frame, points);
 }
 
-void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                         std::span<const double> rest, std::span<const double> mask,
-                         std::span<double> velocity) {
-  SimdDeformer().add_motion_velocity(before, after, fps, rest, mask, velocity);
+IsolatedPoints add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                   std::span<const double> rest, std::span<const double> mask,
+                                   std::span<double> velocity) {
+  return SimdDeformer().add_motion_velocity(before, after, fps, rest, mask, velocity);
 }
 
 namespace detail {

@@ -8,8 +8,9 @@
 // with the same float algorithms (shaders/scalar.glsl, so3.glsl, sym3.glsl, weights.glsl):
 // every falloff (inverse at any power, cutoff, curve) and normalisation (linear, cap, none,
 // softmax), separate rotation / stretch / translation ramps, the mask and the envelope,
-// the inverse falloff's on-centre rule, vectors (v -> J v), normals (J^-T n renormalised)
-// and --velocity-from-motion.
+// the inverse falloff's on-centre rule, vectors (v -> J v), normals (J^-T n scaled back to its length)
+// and --velocity-from-motion; and where PointBuffers asks for them, J and R_J (exp([ω̄]x)) of
+// each point for the attribute rules (simd_jacobian_kernel.inc), widened to double.
 //
 // Other blend modes run the double-precision reference (probedeform::deform_points)
 // instead: blends(mode) says which, and the CLI says so once on stderr.
@@ -20,7 +21,7 @@
 // Smith's eigenvalues and the divided-difference exp of a symmetric matrix) on whole
 // vectors; J and the offset are applied in float and written back as doubles. Both
 // cores through tbb::parallel_for over chunks of points; nothing is allocated per point
-// (per chunk: the probes' records and the weights' scratch).
+// (per call: the probes' records; per chunk: the weights' scratch).
 //
 // With a probe grid (weights/probe_grid.hpp): where every ramp's reach is bounded (cutoff,
 // curve; not softmax, not inverse) and there are at least 80 probes, one grid per call. The
@@ -37,18 +38,30 @@
 // |x - c|² against ProbeRecord::reach2, with KernelFrame::reach_filter) and runs the
 // weights and the sums over the rest. A probe left out thus weighs exactly 0 in float at
 // every lane, and the lists are ascending, so the sums add the same nonzero terms in the
-// same order as over every probe; but the chunks' origins are points of grid order, not of
-// memory order, so the result is not bit for bit the brute force's (both within the
-// accuracy below). --velocity-from-motion: grid order by the first frame's grid, each
-// frame's candidates from its own (both frames must qualify); where the spheres moved, a
-// block may span cells and takes, per frame, the union of its points' cells' lists less
-// the probes whose reach misses its bounding box.
+// same order as over every probe; but the origins are the cells' centres, not the rig's, so
+// the result is not bit for bit the brute force's (both within the accuracy below).
+// --velocity-from-motion: grid order by the first frame's grid, each frame's candidates
+// from its own (both frames must qualify); where the spheres moved, a block (still within
+// one cell of the first frame's grid) takes, per frame, the union of its points' cells'
+// lists less the probes whose reach misses its bounding box.
 //
-// Accuracy: float32 relative to a local origin o, the first point of each chunk (of grid
-// order with the grid), with the probes' positions prepared in double relative to o and
-// then rounded (as the GPU path, gpu/gpu_deformer.hpp), so the error is about 1e-7 of the
-// cloud's extent wherever it lies (tests/simd/simd_deformer_test.cpp holds it to 2e-6 of
-// the extent on random rigs, and on a 2197-probe lattice with the grid).
+// Accuracy: float32 relative to a local origin o (deform/float_origin.hpp: the centre of
+// the rig's probes; with the grid, the centre of the point's cell), with the probes'
+// positions prepared in double relative to o and then rounded (as the GPU path,
+// gpu/gpu_deformer.hpp), so the error is about 1e-7 of the rig's extent and of the
+// point's distance from the probes (tests/simd/simd_deformer_test.cpp holds it to 2e-6 of
+// the cloud's extent on random rigs, and on a 2197-probe lattice with the grid). o
+// depends on the rig alone, and each lane of the kernel on its own point alone, so a
+// point's result is the same whatever the other points of the call, their order, the
+// chunks and the threads: the same bytes on every run.
+//
+// Points it does not blend (deform/point_isolation.hpp): a point with a NaN or infinite
+// coordinate, one of magnitude 2^60 or more, or a NaN mask value is found in the kernel's
+// own loads (a few integer operations a block), its lane given the origin's input, and its
+// results not stored: its position is its rest position, its vectors, normals and
+// velocity stay; the call then hands the far ones to the double reference
+// (finish_float_deform). A non-finite result of any other point is counted in the stores
+// and named by finish_float_deform (NonFinitePointError).
 //
 // Speed (bench/simd_deform: 10M points, 8 probes, lie, inverse weights; a 2-core Zen 5 VM
 // shared with other jobs, load ~6, best of 3): one thread avx512 55M points/s (about 80M
@@ -77,6 +90,7 @@
 
 #include "deform/deform_frame.hpp"
 #include "deform/grid_order.hpp"
+#include "deform/point_isolation.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "util/huge_page_allocator.hpp"
 #include "util/kept_buffers.hpp"
@@ -106,14 +120,21 @@ class SimdDeformer {
   // True for the modes this backend blends itself (lie); the others take the CPU reference.
   static bool blends(BlendMode mode);
 
-  // As probedeform::deform_points (vertex_deformer.hpp), in float32.
-  void deform_points(const DeformFrame& frame, const PointBuffers& points) const;
-  // As probedeform::add_motion_velocity, in float32.
-  void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                           std::span<const double> rest, std::span<const double> mask,
-                           std::span<double> velocity) const;
+  // As probedeform::deform_points (vertex_deformer.hpp), in float32, with the points
+  // isolated as point_isolation.hpp says: what was left unchanged or computed in double.
+  // Throws NonFinitePointError for a point whose result is not finite.
+  IsolatedPoints deform_points(const DeformFrame& frame, const PointBuffers& points) const;
+  // As probedeform::add_motion_velocity, in float32, likewise.
+  IsolatedPoints add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                     std::span<const double> rest, std::span<const double> mask,
+                                     std::span<double> velocity) const;
 
  private:
+  // The kernel's velocity increments added to `velocity`, what it counted.
+  FloatCensus add_velocity_increments(const DeformFrame& before, const DeformFrame& after, double fps,
+                                      std::span<const double> rest, std::span<const double> mask,
+                                      std::span<double> velocity) const;
+
   Isa isa_;
   probedeform::detail::ProbeSearch search_ = probedeform::detail::ProbeSearch::Automatic;
   // The grid path's buffers, frame to frame: the points' grid order, and the arrays staged
@@ -127,10 +148,10 @@ class SimdDeformer {
 };
 
 // One-off calls with best_isa().
-void deform_points(const DeformFrame& frame, const PointBuffers& points);
-void add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
-                         std::span<const double> rest, std::span<const double> mask,
-                         std::span<double> velocity);
+IsolatedPoints deform_points(const DeformFrame& frame, const PointBuffers& points);
+IsolatedPoints add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
+                                   std::span<const double> rest, std::span<const double> mask,
+                                   std::span<double> velocity);
 
 namespace detail {
 // Every ISA this machine supports, slowest first (for tests and benchmarks that force each).

@@ -17,7 +17,7 @@ namespace probedeform::simd::detail {
 // four SSE2 registers. Every intermediate of the blend is one such vector.
 inline constexpr std::size_t kBlock = 16;
 
-// What the kernel reads of one probe, all in float, every position relative to the chunk's
+// What the kernel reads of one probe, all in float, every position relative to the local
 // origin o (prepared in double, then rounded).
 struct ProbeRecord {
   float centre[3];        // c_i - o (weights)
@@ -40,7 +40,7 @@ struct KernelRamp {
   int falloff = kInverse;
   int normalisation = kLinear;
   float power = 2.0f;
-  bool square = true;  // power == 2: no pow
+  bool square = true;              // power == 2: no pow
   const float* curve_u = nullptr;  // curve points (u, f), curve_count of them (>= 1 for curve)
   const float* curve_f = nullptr;
   std::size_t curve_count = 0;
@@ -58,13 +58,30 @@ struct KernelFrame {
 
 // Caller-owned points (vertex_deformer.hpp's PointBuffers as pointers).
 struct KernelPoints {
-  const double* rest = nullptr;  // 3N
-  double* deformed = nullptr;    // 3N
-  const double* mask = nullptr;  // N, or null
+  const double* rest = nullptr;      // 3N
+  double* deformed = nullptr;        // 3N
+  const double* mask = nullptr;      // N, or null
   double* const* vectors = nullptr;  // vector_count arrays of 3N, in place
   std::size_t vector_count = 0;
   double* const* normals = nullptr;  // normal_count arrays of 3N, in place
   std::size_t normal_count = 0;
+  // J and R_J of each point (9N each, row by row; simd_jacobian_kernel.inc), or both null.
+  double* linear_maps = nullptr;
+  double* rotations = nullptr;
+};
+
+// A point the kernel leaves alone (deform/point_isolation.hpp float_special, which
+// simd_deformer.cpp holds to this): a coordinate of magnitude 2^kFloatLimitExponent or more
+// (its exponent field at 1023 + kFloatLimitExponent or above; NaN and infinities too), or a
+// NaN mask value. Its deformed position is its rest position, bit for bit, and its vectors,
+// normals and velocity stay as they were.
+inline constexpr int kFloatLimitExponent = 60;
+
+// What a call of the kernel counted, added to by each call.
+struct KernelCensus {
+  std::size_t special = 0;     // points left alone
+  std::size_t non_finite = 0;  // not 0 where some other point's position (or velocity
+                               // increment) came out NaN or infinite
 };
 
 // A range's or block's scratch: 3 · probes · kBlock + kBlock floats (the kernel aligns it
@@ -72,28 +89,26 @@ struct KernelPoints {
 // for `probes` 32-bit indices after that.
 
 // Points begin .. end - 1, with `probes` prepared relative to `origin` (3 doubles).
-using DeformRange = void (*)(const KernelFrame& frame, const ProbeRecord* probes,
-                             const KernelPoints& points, std::size_t begin, std::size_t end,
-                             const double* origin, float* scratch);
+using DeformRange = void (*)(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points,
+                             std::size_t begin, std::size_t end, const double* origin, float* scratch,
+                             KernelCensus& census);
 // velocity += (x'_after - x'_before) · fps at points begin .. end - 1.
-using VelocityRange = void (*)(const KernelFrame& before, const ProbeRecord* probes_before,
-                               const KernelFrame& after, const ProbeRecord* probes_after,
-                               double fps, const double* rest, const double* mask,
-                               double* velocity, std::size_t begin, std::size_t end,
-                               const double* origin, float* scratch);
+using VelocityRange = void (*)(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
+                               const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
+                               double* velocity, std::size_t begin, std::size_t end, const double* origin,
+                               float* scratch, KernelCensus& census);
 
 // The probe grid's path (simd_deformer.cpp): one block of count <= kBlock points given by
 // index, rest[3 indices[l] ..], their results written back at those indices; `probes` is
 // the block's candidate list (frame.probes of them, gathered contiguously, relative to
 // `origin`). Per point the same arithmetic as DeformRange over the same records.
-using DeformBlock = void (*)(const KernelFrame& frame, const ProbeRecord* probes,
-                             const KernelPoints& points, const std::uint32_t* indices,
-                             std::size_t count, const double* origin, float* scratch);
-using VelocityBlock = void (*)(const KernelFrame& before, const ProbeRecord* probes_before,
-                               const KernelFrame& after, const ProbeRecord* probes_after,
-                               double fps, const double* rest, const double* mask,
-                               double* velocity, const std::uint32_t* indices,
-                               std::size_t count, const double* origin, float* scratch);
+using DeformBlock = void (*)(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points,
+                             const std::uint32_t* indices, std::size_t count, const double* origin, float* scratch,
+                             KernelCensus& census);
+using VelocityBlock = void (*)(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
+                               const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
+                               double* velocity, const std::uint32_t* indices, std::size_t count, const double* origin,
+                               float* scratch, KernelCensus& census);
 
 struct KernelTable {
   DeformRange deform;
@@ -102,8 +117,14 @@ struct KernelTable {
   VelocityBlock velocity_block;
 };
 
-namespace baseline { KernelTable kernel_table(); }
-namespace avx2 { KernelTable kernel_table(); }
-namespace avx512 { KernelTable kernel_table(); }
+namespace baseline {
+KernelTable kernel_table();
+}
+namespace avx2 {
+KernelTable kernel_table();
+}
+namespace avx512 {
+KernelTable kernel_table();
+}
 
 }  // namespace probedeform::simd::detail

@@ -1,6 +1,7 @@
 // The lie blend of a block of kBlock points in float32: the native twin of
 // shaders/deform_points.comp (weights.glsl, blend.glsl's lie mode, so3.glsl, sym3.glsl,
-// scalar.glsl, with the same algorithms and branches) and of deform/lie_kernel.cpp.
+// scalar.glsl, with the same algorithms and branches) and of deform/lie_kernel.cpp; their
+// constants and polynomials come from one header, shaders/float_maths.h.
 //
 // Included by simd_kernel_{baseline,avx2,avx512}.cpp, each compiled with its own target
 // flags, with PROBEDEFORM_SIMD_ISA naming the namespace. Everything here is in an anonymous
@@ -22,10 +23,14 @@
 #include <immintrin.h>  // movemask and test-mask: no out-of-line copies (always inline)
 #endif
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 
 #include "simd/simd_kernel.hpp"
+// The constants and polynomials of the float maths, one source with the shaders' (relative
+// to this file, so that the kernel needs no include path of the Vulkan build).
+#include "../../shaders/float_maths.h"
 
 namespace probedeform::simd::detail::PROBEDEFORM_SIMD_ISA {
 
@@ -48,13 +53,7 @@ static_assert(kBlock % kW == 0);
 using V = float __attribute__((vector_size(4 * kW), may_alias));
 using VI = std::int32_t __attribute__((vector_size(4 * kW), may_alias));
 
-constexpr float kPi = 3.14159265358979f;
-constexpr float kHalfPi = 1.57079632679490f;
-constexpr float kSqrt3 = 1.73205080756888f;
-constexpr float kFloatMinNormal = 1.17549435e-38f;
-constexpr float kMaxInverseWeight = 1e30f;  // weights.glsl: finite sums whatever the power
-constexpr float kSmallAngle2 = 1e-8f;       // so3.glsl: series below θ = 1e-4
-constexpr float kConfluentSpread = 1e-3f;   // sym3.glsl: float's threshold, see there
+using namespace ::probedeform::float_maths;
 
 PD_INLINE V splat(float a) { return V{} + a; }
 PD_INLINE VI splat_int(std::int32_t a) { return VI{} + a; }
@@ -85,20 +84,15 @@ PD_INLINE V to_float(VI x) { return __builtin_convertvector(x, V); }
 
 // --- scalar.glsl ---------------------------------------------------------------------
 
-constexpr float kHalfPi1 = 1.57080078125f;
-constexpr float kHalfPi2 = -4.453584551811218e-06f;
-constexpr float kHalfPi3 = -8.705515752716053e-10f;
-
 // sin x and cos x from one Cody-Waite reduction, ~1 ULP for |x| below a few thousand.
 PD_INLINE void sin_cos(V x, V& s, V& c) {
-  const V q = round_nearest(x * 0.636619772367581f);
+  const V q = round_nearest(x * kTwoOverPi);
   V r = x - q * kHalfPi1;
   r = r - q * kHalfPi2;
   r = r - q * kHalfPi3;
   const V z = r * r;
-  const V sin_r = r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
-  const V cos_r = 1.0f - 0.5f * z +
-                  z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+  const V sin_r = PROBEDEFORM_SIN_REDUCED(r, z);
+  const V cos_r = PROBEDEFORM_COS_REDUCED(z);
   const VI quadrant = to_int(q);
   const VI swap = (quadrant & 1) != 0;
   const V sin_abs = select(swap, cos_r, sin_r);
@@ -110,10 +104,8 @@ PD_INLINE void sin_cos(V x, V& s, V& c) {
 // sin x and cos x for |x| <= π/3 (Smith's angle) by Taylor series through x^11 and x^12.
 PD_INLINE void sin_cos_small(V x, V& s, V& c) {
   const V z = x * x;
-  s = x + x * z * (-1.0f / 6.0f + z * (1.0f / 120.0f + z * (-1.0f / 5040.0f + z * (1.0f / 362880.0f +
-      z * (-1.0f / 39916800.0f)))));
-  c = 1.0f - 0.5f * z + z * z * (1.0f / 24.0f + z * (-1.0f / 720.0f + z * (1.0f / 40320.0f +
-      z * (-1.0f / 3628800.0f + z * (1.0f / 479001600.0f)))));
+  s = PROBEDEFORM_SIN_TAYLOR(x, z);
+  c = PROBEDEFORM_COS_TAYLOR(z);
 }
 
 // acos x for x in [-1, 1], ~1 ULP up to ±1.
@@ -122,24 +114,19 @@ PD_INLINE V acos_accurate(V x) {
   const VI outer = a > 0.5f;
   const V z = select(outer, 0.5f * (1.0f - a), a * a);
   const V t = select(outer, vsqrt(z), a);
-  const V asin_t = t + t * z * (1.6666752422e-1f + z * (7.4953002686e-2f + z * (4.5470025998e-2f +
-                   z * (2.4181311049e-2f + z * 4.2163199048e-2f))));
+  const V asin_t = PROBEDEFORM_ASIN_REDUCED(t, z);
   const V acos_a = select(outer, 2.0f * asin_t, kHalfPi - asin_t);
   return select(x < 0.0f, kPi - acos_a, acos_a);
 }
 
-constexpr float kLn2Hi = 0.693359375f;
-constexpr float kLn2Lo = -2.12194440e-4f;
-
 // x = k ln 2 + r, |r| <= ln2/2: returns expm1(r) and 2^k (exactly; +inf from y > 88.38).
 PD_INLINE V expm1_reduced(V x, V& two_k) {
-  const V y = clamp(x, -87.3f, 88.8f);
-  const V k = round_nearest(y * 1.44269504088896f);
+  const V y = clamp(x, kExpArgumentMin, kExpArgumentMax);
+  const V k = round_nearest(y * kInverseLn2);
   V r = y - k * kLn2Hi;
   r = r - k * kLn2Lo;
   two_k = as_float((to_int(k) + 127) << 23);
-  return r + r * r * (5.0000001201e-1f + r * (1.6666665459e-1f + r * (4.1665795894e-2f +
-                      r * (8.3334519073e-3f + r * (1.3981999507e-3f + r * 1.9875691500e-4f)))));
+  return PROBEDEFORM_EXPM1_REDUCED(r);
 }
 
 PD_INLINE V exp_accurate(V x) {
@@ -156,10 +143,8 @@ PD_INLINE V expm1(V x) {
 
 PD_INLINE V log1p_reduced(V t) {
   const V z = t * t;
-  const V p = 3.3333331174e-1f + t * (-2.4999993993e-1f + t * (2.0000714765e-1f + t * (-1.6668057665e-1f +
-              t * (1.4249322787e-1f + t * (-1.2420140846e-1f + t * (1.1676998740e-1f +
-              t * (-1.1514610310e-1f + t * 7.0376836292e-2f)))))));
-  return t - 0.5f * z + t * z * p;
+  const V p = PROBEDEFORM_LOG1P_P(t);
+  return PROBEDEFORM_LOG1P_REDUCED(t, z, p);
 }
 
 // x^p for normal x > 0 (scalar.glsl pow_accurate): a few ULP whatever p log x.
@@ -167,19 +152,20 @@ PD_INLINE V pow_accurate(V x, float p) {
   const VI bits = as_int(x);
   VI e = ((bits >> 23) & 0xff) - 127;
   V m = as_float((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
-  const VI high = m > 1.41421356237310f;
+  const VI high = m > kSqrt2;
   m = select(high, 0.5f * m, m);
   e = high ? e + 1 : e;
   const V fe = to_float(e);
-  const float p_hi = __builtin_bit_cast(float, __builtin_bit_cast(std::int32_t, p) & static_cast<std::int32_t>(0xffffff00u));
+  const float p_hi =
+      __builtin_bit_cast(float, __builtin_bit_cast(std::int32_t, p) & static_cast<std::int32_t>(0xffffff00u));
   const float p_lo = p - p_hi;
   const V a = p_hi * fe;
   const V n = round_nearest(a);
   const V f = a - n;
-  const V z = f + (p_lo * fe + (p * 1.44269504088896f) * log1p_reduced(m - 1.0f));
-  const VI n_int = to_int(clamp(n, -252.0f, 254.0f));
+  const V z = f + (p_lo * fe + (p * kInverseLn2) * log1p_reduced(m - 1.0f));
+  const VI n_int = to_int(clamp(n, kPowExponentMin, kPowExponentMax));
   const VI n1 = n_int / 2, n2 = n_int - n_int / 2;
-  return exp_accurate(z * 0.693147180559945f) * as_float((n1 + 127) << 23) * as_float((n2 + 127) << 23);
+  return exp_accurate(z * kLn2) * as_float((n1 + 127) << 23) * as_float((n2 + 127) << 23);
 }
 
 // --- weights.glsl --------------------------------------------------------------------
@@ -225,8 +211,7 @@ PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, Probes pr
       const VI on = d2 < p.on_centre;
       hit = ((hit < 0) & on) ? splat_int(static_cast<std::int32_t>(i)) : hit;
       const V floored = vmax(d2, splat(p.on_centre));
-      raw = ramp.square ? p.strength_radius / floored
-                        : p.strength_radius * pow_accurate(floored, -0.5f * ramp.power);
+      raw = ramp.square ? p.strength_radius / floored : p.strength_radius * pow_accurate(floored, -0.5f * ramp.power);
       raw = clamp(raw, -kMaxInverseWeight, kMaxInverseWeight);
     } else if constexpr (Falloff == kCutoff) {
       const V d = vsqrt(d2);
@@ -273,9 +258,15 @@ PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, Probes pr
 template <class Probes>
 PD_INLINE void ramp_weights(const KernelRamp& ramp, const Block& b, Probes probes, std::size_t n, float* w) {
   switch (ramp.falloff) {
-    case kInverse: ramp_weights_of<kInverse>(ramp, b, probes, n, w); return;
-    case kCutoff: ramp_weights_of<kCutoff>(ramp, b, probes, n, w); return;
-    default: ramp_weights_of<kCurve>(ramp, b, probes, n, w); return;
+    case kInverse:
+      ramp_weights_of<kInverse>(ramp, b, probes, n, w);
+      return;
+    case kCutoff:
+      ramp_weights_of<kCutoff>(ramp, b, probes, n, w);
+      return;
+    default:
+      ramp_weights_of<kCurve>(ramp, b, probes, n, w);
+      return;
   }
 }
 
@@ -294,8 +285,8 @@ PD_INLINE void exp_so3(V x, V y, V z, V (&r)[3][3]) {
   V sin_half, cos_half;
   sin_cos(0.5f * theta, sin_half, cos_half);
   const V sin_half_over_theta = sin_half / theta;  // discarded (series) at θ = 0
-  const V a = select(small, 1.0f - theta2 * (1.0f / 6.0f), 2.0f * cos_half * sin_half_over_theta);
-  const V b = select(small, 0.5f - theta2 * (1.0f / 24.0f), 2.0f * sin_half_over_theta * sin_half_over_theta);
+  const V a = select(small, 1.0f - theta2 * kRodriguesA2, 2.0f * cos_half * sin_half_over_theta);
+  const V b = select(small, 0.5f - theta2 * kRodriguesB2, 2.0f * sin_half_over_theta * sin_half_over_theta);
   const V bxy = b * (x * y), bxz = b * (x * z), byz = b * (y * z);
   const V ax = a * x, ay = a * y, az = a * z;
   r[0][0] = 1.0f - b * (yy + zz);
@@ -354,7 +345,7 @@ PD_INLINE Sym3 exp_sym(const Sym3& y) {
   const V ab_xy = (ax + bx + ay + by) * y.xy + 2.0f * (y.xz * y.yz);
   const V ab_xz = (ax + bx + az + bz) * y.xz + 2.0f * (y.xy * y.yz);
   const V ab_yz = (ay + by + az + bz) * y.yz + 2.0f * (y.xy * y.xz);
-  return {f1 + (d1 * ax + d2 * ab_xx), f1 + (d1 * ay + d2 * ab_yy), f1 + (d1 * az + d2 * ab_zz),
+  return {f1 + (d1 * ax + d2 * ab_xx),     f1 + (d1 * ay + d2 * ab_yy),     f1 + (d1 * az + d2 * ab_zz),
           d1 * y.xy + d2 * (0.5f * ab_xy), d1 * y.xz + d2 * (0.5f * ab_xz), d1 * y.yz + d2 * (0.5f * ab_yz)};
 }
 
@@ -362,13 +353,14 @@ PD_INLINE Sym3 exp_sym(const Sym3& y) {
 struct Maps {
   alignas(64) float j[9][kBlock];  // row-major J
   alignas(64) float offset[3][kBlock];
+  alignas(64) float r[9][kBlock];  // row-major R_J = exp([ω̄]x), for simd_jacobian_kernel.inc
 };
 
 // The weights of every component, the sums of blend(), the closed forms: math.md "lie",
 //   x' = exp([ω̄]x) exp(Ȳ) (x - c̄) + c̄ + t̄.
 template <class Probes>
-PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b,
-                           const float* origin_f, float* scratch, Maps& maps, std::size_t at) {
+PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b, const float* origin_f,
+                           float* scratch, Maps& maps, std::size_t at) {
   const std::size_t n = frame.probes;
   float* w_rotation = scratch;
   float* w_stretch = scratch;
@@ -406,6 +398,7 @@ PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block&
   exp_so3(omega[0], omega[1], omega[2], r);
   const Sym3 s = exp_sym({y[0], y[1], y[2], y[3], y[4], y[5]});
   for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) store(maps.r[3 * i + k] + at, r[i][k]);
     const V j0 = r[i][0] * s.xx + r[i][1] * s.xy + r[i][2] * s.xz;
     const V j1 = r[i][0] * s.xy + r[i][1] * s.yy + r[i][2] * s.yz;
     const V j2 = r[i][0] * s.xz + r[i][1] * s.yz + r[i][2] * s.zz;
@@ -420,12 +413,53 @@ PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block&
 
 struct BlockInput {
   alignas(64) float x[kBlock], y[kBlock], z[kBlock], scale[kBlock];
+  std::uint32_t special = 0;  // bit l: lane l's point is left alone (simd_kernel.hpp)
 };
+
+// Tests of a double's exponent field that are adds and ORs, so that the loops over a block
+// vectorise: the field plus a carry reaches the sign bit where it is at least
+// 1023 + kFloatLimitExponent (kLimitCarry: |v| >= 2^60, NaN and infinities included), or
+// all ones (kNonFiniteCarry: NaN and infinities).
+constexpr std::uint64_t kExponentField = 0x7ff0000000000000u;
+constexpr std::uint64_t kLimitCarry = std::uint64_t{2048 - 1023 - kFloatLimitExponent} << 52;
+constexpr std::uint64_t kNonFiniteCarry = std::uint64_t{1} << 52;
+
+PD_INLINE std::uint64_t carried(double v, std::uint64_t carry) {
+  return (__builtin_bit_cast(std::uint64_t, v) & kExponentField) + carry;
+}
+// A float's: bit 31 set where it is NaN or infinite.
+PD_INLINE std::uint32_t float_carried(float v) {
+  return (__builtin_bit_cast(std::uint32_t, v) & 0x7f800000u) + 0x00800000u;
+}
+
+// Whether any of values[0 .. n - 1] passes the test of `carry`.
+PD_INLINE bool any_carries(const double* values, std::size_t n, std::uint64_t carry) {
+  std::uint64_t any = 0;
+  for (std::size_t i = 0; i < n; ++i) any |= carried(values[i], carry);
+  return (any >> 63) != 0;
+}
+
+// The lanes whose point is left alone, marked, their input replaced by the origin's with
+// scale 0 (finite work whose results are never kept). A short block's repeated lanes are
+// replaced too but not marked: nothing of theirs is stored.
+__attribute__((noinline, cold)) void mark_special(const double* rest, const double* mask, std::size_t first,
+                                                  std::size_t count, BlockInput& in) {
+  for (std::size_t l = 0; l < kBlock; ++l) {
+    const std::size_t i = first + (l < count ? l : count - 1);
+    const bool beyond = any_carries(rest + 3 * i, 3, kLimitCarry);
+    const bool nan_mask = mask != nullptr && mask[i] != mask[i];
+    if (!beyond && !nan_mask) continue;
+    in.x[l] = in.y[l] = in.z[l] = 0.0f;
+    in.scale[l] = 0.0f;
+    if (l < count) in.special |= std::uint32_t{1} << l;
+  }
+}
 
 // Points first .. first + count - 1 relative to the origin; a short block repeats its last
 // point, so every lane computes something finite.
-PD_INLINE void load_block(const double* rest, const double* mask, float envelope, std::size_t first,
-                          std::size_t count, const double* o, BlockInput& in) {
+PD_INLINE void load_block(const double* rest, const double* mask, float envelope, std::size_t first, std::size_t count,
+                          const double* o, BlockInput& in) {
+  bool beyond = false;
   if (count == kBlock) {
     const double* p = rest + 3 * first;
     for (int l = 0; l < kB; ++l) {
@@ -433,6 +467,7 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
       in.y[l] = static_cast<float>(p[3 * l + 1] - o[1]);
       in.z[l] = static_cast<float>(p[3 * l + 2] - o[2]);
     }
+    beyond = any_carries(p, 3 * kBlock, kLimitCarry);
   } else {
     for (std::size_t l = 0; l < kBlock; ++l) {
       const std::size_t i = first + (l < count ? l : count - 1);
@@ -440,7 +475,9 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
       in.y[l] = static_cast<float>(rest[3 * i + 1] - o[1]);
       in.z[l] = static_cast<float>(rest[3 * i + 2] - o[2]);
     }
+    beyond = any_carries(rest + 3 * first, 3 * count, kLimitCarry);
   }
+  bool nan_mask = false;
   if (mask == nullptr) {
     for (int l = 0; l < kB; ++l) in.scale[l] = envelope;
   } else {
@@ -448,8 +485,11 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
       const double m = mask[first + (l < count ? l : count - 1)];
       const double clamped = m < 0.0 ? 0.0 : (m > 1.0 ? 1.0 : m);  // NaN stays NaN, as std::clamp
       in.scale[l] = static_cast<float>(clamped) * envelope;
+      nan_mask |= m != m;
     }
   }
+  in.special = 0;
+  if (beyond || nan_mask) mark_special(rest, mask, first, count, in);
 }
 
 // Whether any lane of a compare's result is set: one sign-bit mask (an OR-fold by halves
@@ -505,37 +545,104 @@ PD_INLINE void blend_block(const KernelFrame& frame, const ProbeRecord* probes, 
   }
 }
 
-// x' = x + ((J - I)(x - o) + offset) for lanes 0 .. count - 1 into out (3 · count
-// doubles): the float part is the displacement, so a point whose map is the identity (all
-// weights 0) keeps its input bits, and the rounding is relative to how far a point moves.
-PD_INLINE void store_positions(const Maps& m, const BlockInput& in, const double* rest, std::size_t count,
-                               double* out) {
-  for (std::size_t l = 0; l < count; ++l) {
+// The arithmetic on the points of a block (store_positions, transform_vectors,
+// transform_normals, add_velocity) always runs over all kBlock lanes, in one loop of a fixed
+// count: loops of other counts vectorise and contract a * b + c differently (a normal's
+// last bit moved with the block it fell in), and each point's bits must not depend on which
+// block, or how full a block, it falls in. A block with fewer points, or with points left
+// alone, runs on a padded copy (PaddedPoints).
+
+// A displacement negated, as it is subtracted from a coordinate: 0 - d is +0.0 for either
+// zero, and x - +0.0 is x for every x, -0.0 too (x + d would turn -0.0 + +0.0 into +0.0);
+// otherwise exactly -d. Arithmetic, not a select: with a select GCC left the loop scalar
+// (control flow), and the deform took 30% longer.
+PD_INLINE double negated(float displacement) { return static_cast<double>(0.0f - displacement); }
+
+// x' = x + ((J - I)(x - o) + offset) for every lane into out (3 · kBlock doubles): the float
+// part is the displacement, so the rounding is relative to how far a point moves, and a
+// point whose map is the identity (of a still rig, or beyond every probe's reach) keeps its
+// input bits. Whether a displacement is not finite (the rest position of a point the kernel
+// blends is finite, and below 2^60: the sum is finite exactly where the displacement is),
+// tested in the same loop, on the values in registers.
+PD_INLINE bool store_positions(const Maps& m, const BlockInput& in, const double* rest, double* out) {
+  std::uint32_t non_finite = 0;
+  for (std::size_t l = 0; l < kBlock; ++l) {
     const float x = in.x[l], y = in.y[l], z = in.z[l];
     const float dx = (m.j[0][l] - 1.0f) * x + m.j[1][l] * y + m.j[2][l] * z + m.offset[0][l];
     const float dy = m.j[3][l] * x + (m.j[4][l] - 1.0f) * y + m.j[5][l] * z + m.offset[1][l];
     const float dz = m.j[6][l] * x + m.j[7][l] * y + (m.j[8][l] - 1.0f) * z + m.offset[2][l];
-    out[3 * l] = rest[3 * l] + static_cast<double>(dx);
-    out[3 * l + 1] = rest[3 * l + 1] + static_cast<double>(dy);
-    out[3 * l + 2] = rest[3 * l + 2] + static_cast<double>(dz);
+    non_finite |= float_carried(dx) | float_carried(dy) | float_carried(dz);
+    out[3 * l] = rest[3 * l] - negated(dx);
+    out[3 * l + 1] = rest[3 * l + 1] - negated(dy);
+    out[3 * l + 2] = rest[3 * l + 2] - negated(dz);
+  }
+  return (non_finite >> 31) != 0;
+}
+
+// `first ? a : b` by bit masks. The vectoriser keeps these loops vectorised only so: it turns
+// a ?: into control flow (the loop then stays scalar) where it may move work into an arm (a
+// division that may trap), or store only in one arm (a value written back where it was read).
+PD_INLINE float pick(bool first, float a, float b) {
+  const std::uint32_t mask = std::uint32_t{0} - static_cast<std::uint32_t>(first);
+  return std::bit_cast<float>((std::bit_cast<std::uint32_t>(a) & mask) | (std::bit_cast<std::uint32_t>(b) & ~mask));
+}
+
+PD_INLINE double pick(bool first, double a, double b) {
+  const std::uint64_t mask = std::uint64_t{0} - static_cast<std::uint64_t>(first);
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(a) & mask) | (std::bit_cast<std::uint64_t>(b) & ~mask));
+}
+
+// Whether any of a point's results equals its float-rounded input, as a bit: the
+// arithmetic's loops OR it over the block.
+PD_INLINE std::uint32_t any_equal(float rx, float ry, float rz, float x, float y, float z) {
+  return static_cast<std::uint32_t>(rx == x) | static_cast<std::uint32_t>(ry == y) |
+         static_cast<std::uint32_t>(rz == z);
+}
+
+// A block's float results (3 · kBlock, x y z a point) back into the doubles they came from:
+// a result equal to its float-rounded input keeps the input double, so that a map that leaves
+// a value alone gives its bits back (-0.0 == +0.0: a zero keeps its sign); the others are
+// widened. A pass of its own over the contiguous components (in the arithmetic's loop, the
+// doubles' masks kept it from 16-float vectors, and normals took 8x as long), and where no
+// result equals its input (`some_equal` 0: a block that moves), the widening alone.
+PD_INLINE void keep_or_take(const float* results, std::uint32_t some_equal, double* v) {
+  if (some_equal == 0) {
+    for (std::size_t i = 0; i < 3 * kBlock; ++i) v[i] = static_cast<double>(results[i]);
+    return;
+  }
+  for (std::size_t i = 0; i < 3 * kBlock; ++i) {
+    v[i] = pick(results[i] == static_cast<float>(v[i]), v[i], static_cast<double>(results[i]));
   }
 }
 
 // v -> J v in place.
-PD_INLINE void transform_vectors(const Maps& m, std::size_t count, double* v) {
-  for (std::size_t l = 0; l < count; ++l) {
+PD_INLINE void transform_vectors(const Maps& m, double* v) {
+  alignas(64) float results[3 * kBlock];
+  std::uint32_t some_equal = 0;
+  for (std::size_t l = 0; l < kBlock; ++l) {
     const float x = static_cast<float>(v[3 * l]), y = static_cast<float>(v[3 * l + 1]),
                 z = static_cast<float>(v[3 * l + 2]);
-    v[3 * l] = static_cast<double>(m.j[0][l] * x + m.j[1][l] * y + m.j[2][l] * z);
-    v[3 * l + 1] = static_cast<double>(m.j[3][l] * x + m.j[4][l] * y + m.j[5][l] * z);
-    v[3 * l + 2] = static_cast<double>(m.j[6][l] * x + m.j[7][l] * y + m.j[8][l] * z);
+    const float rx = m.j[0][l] * x + m.j[1][l] * y + m.j[2][l] * z;
+    const float ry = m.j[3][l] * x + m.j[4][l] * y + m.j[5][l] * z;
+    const float rz = m.j[6][l] * x + m.j[7][l] * y + m.j[8][l] * z;
+    results[3 * l] = rx;
+    results[3 * l + 1] = ry;
+    results[3 * l + 2] = rz;
+    some_equal |= any_equal(rx, ry, rz, x, y, z);
   }
+  keep_or_take(results, some_equal, v);
 }
 
-// n -> J^-T n renormalised, through the cofactor matrix (vertex_deformer.cpp
-// transform_normal): cof = det(J) J^-T, negated where det < 0.
-PD_INLINE void transform_normals(const Maps& m, std::size_t count, double* v) {
-  for (std::size_t l = 0; l < count; ++l) {
+// n -> J^-T n scaled back to |n| in place (vertex_deformer.hpp transform_normal), through the
+// cofactor matrix: cof = det(J) J^-T, negated where det < 0. The scale sqrt(|n|² / |cof n|²),
+// one division and one square root as a renormalisation takes; 0 where cof n is 0 (J of rank
+// 1 or 0), so a zero normal comes out zero; and 1 where cof n is n (J the identity), since
+// the two squared lengths, contracted into FMAs in different orders, can differ in their
+// last bit. The squares are in float: lengths from about 1e-19 to 1e19.
+PD_INLINE void transform_normals(const Maps& m, double* v) {
+  alignas(64) float results[3 * kBlock];
+  std::uint32_t some_equal = 0;
+  for (std::size_t l = 0; l < kBlock; ++l) {
     const float a = m.j[0][l], b = m.j[1][l], c = m.j[2][l];
     const float d = m.j[3][l], e = m.j[4][l], f = m.j[5][l];
     const float g = m.j[6][l], h = m.j[7][l], k = m.j[8][l];
@@ -547,20 +654,88 @@ PD_INLINE void transform_normals(const Maps& m, std::size_t count, double* v) {
     const float x = static_cast<float>(v[3 * l]), y = static_cast<float>(v[3 * l + 1]),
                 z = static_cast<float>(v[3 * l + 2]);
     // cofactor matrix C has columns (c00 c10 c20), (c01 c11 c21), (c02 c12 c22).
-    float rx = c00 * x + c01 * y + c02 * z;
-    float ry = c10 * x + c11 * y + c12 * z;
-    float rz = c20 * x + c21 * y + c22 * z;
-    const float sign = det < 0.0f ? -1.0f : 1.0f;
+    const float rx = c00 * x + c01 * y + c02 * z;
+    const float ry = c10 * x + c11 * y + c12 * z;
+    const float rz = c20 * x + c21 * y + c22 * z;
+    const float input2 = x * x + y * y + z * z;
     const float length2 = rx * rx + ry * ry + rz * rz;
-    const float scale = length2 > 0.0f ? sign / __builtin_sqrtf(length2) : 1.0f;
-    rx *= scale;
-    ry *= scale;
-    rz *= scale;
-    v[3 * l] = static_cast<double>(rx);
-    v[3 * l + 1] = static_cast<double>(ry);
-    v[3 * l + 2] = static_cast<double>(rz);
+    const bool unchanged = (rx == x) & (ry == y) & (rz == z);
+    const float ratio = pick(unchanged, 1.0f, pick(length2 > 0.0f, __builtin_sqrtf(input2 / length2), 0.0f));
+    const float scale = det < 0.0f ? -ratio : ratio;
+    const float nx = rx * scale, ny = ry * scale, nz = rz * scale;
+    results[3 * l] = nx;
+    results[3 * l + 1] = ny;
+    results[3 * l + 2] = nz;
+    some_equal |= any_equal(nx, ny, nz, x, y, z);
+  }
+  keep_or_take(results, some_equal, v);
+}
+
+// A block's points 0 .. count - 1 of an array of 3 doubles a point, as the fixed-count loops
+// take them: in place where the block is whole and blends every point, else a copy padded
+// with the last point, whose results go back for the points blended only.
+struct PaddedPoints {
+  PD_INLINE PaddedPoints(const BlockInput& in, std::size_t count, double* v)
+      : values(count == kBlock && in.special == 0 ? v : copy), source(v), count_(count), special_(in.special) {
+    if (values == v) return;
+    for (std::size_t l = 0; l < kBlock; ++l) {
+      const std::size_t from = l < count ? l : count - 1;
+      for (std::size_t k = 0; k < 3; ++k) copy[3 * l + k] = v[3 * from + k];
+    }
+  }
+  // The blended points' results back into the array (a special lane's value stays).
+  PD_INLINE void put_back() const {
+    if (values == source) return;
+    for (std::size_t l = 0; l < count_; ++l) {
+      if ((special_ >> l & 1u) != 0) continue;
+      for (std::size_t k = 0; k < 3; ++k) source[3 * l + k] = copy[3 * l + k];
+    }
+  }
+
+  alignas(64) double copy[3 * kBlock];
+  double* values;
+  double* source;
+  std::size_t count_;
+  std::uint32_t special_;
+};
+
+// Points 0 .. count - 1 of the block stored into out (3 · count doubles): the blended
+// positions (a non-finite one counted, a special lane's too: the census only says where to
+// look), and the rest positions of the special lanes.
+PD_INLINE void store_block_positions(const Maps& maps, const BlockInput& in, const double* rest, std::size_t count,
+                                     double* out, KernelCensus& census) {
+  if (count == kBlock && in.special == 0) {
+    census.non_finite += store_positions(maps, in, rest, out) ? 1 : 0;
+    return;
+  }
+  alignas(64) double padded[3 * kBlock], moved[3 * kBlock];
+  for (std::size_t l = 0; l < kBlock; ++l) {
+    const std::size_t from = l < count ? l : count - 1;
+    for (std::size_t k = 0; k < 3; ++k) padded[3 * l + k] = rest[3 * from + k];
+  }
+  census.non_finite += store_positions(maps, in, padded, moved) ? 1 : 0;
+  census.special += static_cast<std::size_t>(__builtin_popcount(in.special));
+  for (std::size_t l = 0; l < count; ++l) {
+    const double* from = (in.special >> l & 1u) != 0 ? rest : moved;
+    for (std::size_t k = 0; k < 3; ++k) out[3 * l + k] = from[3 * l + k];
   }
 }
+
+// v -> J v and n -> J^-T n in place for points 0 .. count - 1, the special lanes' left as
+// they were.
+PD_INLINE void transform_block_vectors(const Maps& maps, const BlockInput& in, std::size_t count, double* v) {
+  const PaddedPoints lanes(in, count, v);
+  transform_vectors(maps, lanes.values);
+  lanes.put_back();
+}
+
+PD_INLINE void transform_block_normals(const Maps& maps, const BlockInput& in, std::size_t count, double* v) {
+  const PaddedPoints lanes(in, count, v);
+  transform_normals(maps, lanes.values);
+  lanes.put_back();
+}
+
+#include "simd/simd_jacobian_kernel.inc"  // J and R_J for the attribute rules
 
 PD_INLINE float* aligned(float* p) {
   const auto address = reinterpret_cast<std::uintptr_t>(p);
@@ -571,8 +746,8 @@ PD_INLINE void origin_floats(const double* origin, float (&o)[3]) {
   for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(origin[k]);
 }
 
-void deform_range(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points,
-                  std::size_t begin, std::size_t end, const double* origin, float* scratch_unaligned) {
+void deform_range(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points, std::size_t begin,
+                  std::size_t end, const double* origin, float* scratch_unaligned, KernelCensus& census) {
   float* scratch = aligned(scratch_unaligned);
   float origin_f[3];
   origin_floats(origin, origin_f);
@@ -582,37 +757,49 @@ void deform_range(const KernelFrame& frame, const ProbeRecord* probes, const Ker
     const std::size_t count = end - first < kBlock ? end - first : kBlock;
     load_block(points.rest, points.mask, frame.envelope, first, count, origin, in);
     blend_block(frame, probes, in, origin_f, scratch, maps);
-    // A whole block takes the fixed-count loops, which vectorise.
-    if (count == kBlock) {
-      store_positions(maps, in, points.rest + 3 * first, kBlock, points.deformed + 3 * first);
-      for (std::size_t a = 0; a < points.vector_count; ++a) transform_vectors(maps, kBlock, points.vectors[a] + 3 * first);
-      for (std::size_t a = 0; a < points.normal_count; ++a) transform_normals(maps, kBlock, points.normals[a] + 3 * first);
-    } else {
-      store_positions(maps, in, points.rest + 3 * first, count, points.deformed + 3 * first);
-      for (std::size_t a = 0; a < points.vector_count; ++a) transform_vectors(maps, count, points.vectors[a] + 3 * first);
-      for (std::size_t a = 0; a < points.normal_count; ++a) transform_normals(maps, count, points.normals[a] + 3 * first);
+    store_block_positions(maps, in, points.rest + 3 * first, count, points.deformed + 3 * first, census);
+    for (std::size_t a = 0; a < points.vector_count; ++a)
+      transform_block_vectors(maps, in, count, points.vectors[a] + 3 * first);
+    for (std::size_t a = 0; a < points.normal_count; ++a)
+      transform_block_normals(maps, in, count, points.normals[a] + 3 * first);
+    if (points.linear_maps != nullptr) {
+      store_block_maps(maps, in, count, points.linear_maps + 9 * first, points.rotations + 9 * first);
     }
   }
 }
 
-PD_INLINE void add_velocity(const Maps& before, const Maps& after, const BlockInput& in, double fps,
-                            std::size_t count, double* v) {
-  for (std::size_t l = 0; l < count; ++l) {
+// velocity += (x1 - x0) · fps for every lane; whether an increment is not finite.
+PD_INLINE bool add_velocity(const Maps& before, const Maps& after, const BlockInput& in, double fps, double* v) {
+  std::uint64_t non_finite = 0;
+  for (std::size_t l = 0; l < kBlock; ++l) {
     const float x = in.x[l], y = in.y[l], z = in.z[l];
     for (int k = 0; k < 3; ++k) {
-      const float x0 = before.j[3 * k][l] * x + before.j[3 * k + 1][l] * y + before.j[3 * k + 2][l] * z +
-                       before.offset[k][l];
-      const float x1 = after.j[3 * k][l] * x + after.j[3 * k + 1][l] * y + after.j[3 * k + 2][l] * z +
-                       after.offset[k][l];
-      v[3 * l + static_cast<std::size_t>(k)] += static_cast<double>(x1 - x0) * fps;
+      const float x0 =
+          before.j[3 * k][l] * x + before.j[3 * k + 1][l] * y + before.j[3 * k + 2][l] * z + before.offset[k][l];
+      const float x1 =
+          after.j[3 * k][l] * x + after.j[3 * k + 1][l] * y + after.j[3 * k + 2][l] * z + after.offset[k][l];
+      const double increment = static_cast<double>(x1 - x0) * fps;
+      non_finite |= carried(increment, kNonFiniteCarry);
+      v[3 * l + static_cast<std::size_t>(k)] += increment;
     }
   }
+  return (non_finite >> 63) != 0;
+}
+
+// add_velocity for points 0 .. count - 1, the special lanes' velocities left as they were,
+// and counted.
+PD_INLINE void add_block_velocity(const Maps& before, const Maps& after, const BlockInput& in, double fps,
+                                  std::size_t count, double* v, KernelCensus& census) {
+  const PaddedPoints lanes(in, count, v);
+  census.non_finite += add_velocity(before, after, in, fps, lanes.values) ? 1 : 0;
+  census.special += static_cast<std::size_t>(__builtin_popcount(in.special));
+  lanes.put_back();
 }
 
 void velocity_range(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
                     const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
                     double* velocity, std::size_t begin, std::size_t end, const double* origin,
-                    float* scratch_unaligned) {
+                    float* scratch_unaligned, KernelCensus& census) {
   float* scratch = aligned(scratch_unaligned);
   float origin_f[3];
   origin_floats(origin, origin_f);
@@ -624,11 +811,7 @@ void velocity_range(const KernelFrame& before, const ProbeRecord* probes_before,
     load_block(rest, mask, after.envelope, first, count, origin, in_after);
     blend_block(before, probes_before, in_before, origin_f, scratch, maps_before);
     blend_block(after, probes_after, in_after, origin_f, scratch, maps_after);
-    if (count == kBlock) {
-      add_velocity(maps_before, maps_after, in_before, fps, kBlock, velocity + 3 * first);
-    } else {
-      add_velocity(maps_before, maps_after, in_before, fps, count, velocity + 3 * first);
-    }
+    add_block_velocity(maps_before, maps_after, in_before, fps, count, velocity + 3 * first, census);
   }
 }
 
@@ -667,8 +850,8 @@ PD_INLINE const double* gather_block(const double* rest, const double* mask, con
 }
 
 void deform_block(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points,
-                  const std::uint32_t* indices, std::size_t count, const double* origin,
-                  float* scratch_unaligned) {
+                  const std::uint32_t* indices, std::size_t count, const double* origin, float* scratch_unaligned,
+                  KernelCensus& census) {
   if (count == 0) return;
   float* scratch = aligned(scratch_unaligned);
   float origin_f[3];
@@ -679,37 +862,25 @@ void deform_block(const KernelFrame& frame, const ProbeRecord* probes, const Ker
   Maps maps;
   load_block(g.rest, mask, frame.envelope, 0, count, origin, in);
   blend_block(frame, probes, in, origin_f, scratch, maps);
-  const bool whole = count == kBlock;  // the fixed-count loops, which vectorise
-  if (whole) {
-    store_positions(maps, in, g.rest, kBlock, g.out);
-  } else {
-    store_positions(maps, in, g.rest, count, g.out);
-  }
+  store_block_positions(maps, in, g.rest, count, g.out, census);
   scatter_xyz(g.out, indices, count, points.deformed);
   for (std::size_t a = 0; a < points.vector_count; ++a) {
     gather_xyz(points.vectors[a], indices, count, g.out);
-    if (whole) {
-      transform_vectors(maps, kBlock, g.out);
-    } else {
-      transform_vectors(maps, count, g.out);
-    }
+    transform_block_vectors(maps, in, count, g.out);
     scatter_xyz(g.out, indices, count, points.vectors[a]);
   }
   for (std::size_t a = 0; a < points.normal_count; ++a) {
     gather_xyz(points.normals[a], indices, count, g.out);
-    if (whole) {
-      transform_normals(maps, kBlock, g.out);
-    } else {
-      transform_normals(maps, count, g.out);
-    }
+    transform_block_normals(maps, in, count, g.out);
     scatter_xyz(g.out, indices, count, points.normals[a]);
   }
+  if (points.linear_maps != nullptr) scatter_block_maps(maps, in, indices, count, points.linear_maps, points.rotations);
 }
 
 void velocity_block(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
                     const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
                     double* velocity, const std::uint32_t* indices, std::size_t count, const double* origin,
-                    float* scratch_unaligned) {
+                    float* scratch_unaligned, KernelCensus& census) {
   if (count == 0) return;
   float* scratch = aligned(scratch_unaligned);
   float origin_f[3];
@@ -723,11 +894,7 @@ void velocity_block(const KernelFrame& before, const ProbeRecord* probes_before,
   blend_block(before, probes_before, in_before, origin_f, scratch, maps_before);
   blend_block(after, probes_after, in_after, origin_f, scratch, maps_after);
   gather_xyz(velocity, indices, count, g.out);
-  if (count == kBlock) {
-    add_velocity(maps_before, maps_after, in_before, fps, kBlock, g.out);
-  } else {
-    add_velocity(maps_before, maps_after, in_before, fps, count, g.out);
-  }
+  add_block_velocity(maps_before, maps_after, in_before, fps, count, g.out, census);
   scatter_xyz(g.out, indices, count, velocity);
 }
 

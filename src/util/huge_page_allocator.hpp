@@ -41,7 +41,9 @@ class HugePageAllocator {
   }
 
   template <class U>
-  bool operator==(const HugePageAllocator<U>&) const { return true; }
+  bool operator==(const HugePageAllocator<U>&) const {
+    return true;
+  }
 
  private:
   static constexpr std::size_t kHugePage = std::size_t{2} << 20;

@@ -1,16 +1,21 @@
 #include "vdb/content_uuid.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
 #include <cstdint>
-#include <fstream>
-#include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
 
-#include "io/mapped_file.hpp"
-#include "util/error.hpp"
+// Header-only use of Debian's libxxhash-dev: nothing to link.
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
+#include "util/atomic_file.hpp"
 
 namespace probedeform::vdb {
 
@@ -20,6 +25,21 @@ namespace {
 // the has-grid-offsets flag (1) come before the UUID.
 constexpr std::size_t kUuidOffset = 21;
 constexpr std::size_t kUuidLength = 36;  // 8-4-4-4-12 hex digits
+constexpr std::size_t kPieceBytes = std::size_t{1} << 20;
+
+// Reads `count` bytes at `offset`; false if the file ends first.
+bool read_fully(int fd, char* out, std::size_t count, off_t offset, const std::string& path) {
+  while (count > 0) {
+    const ssize_t n = ::pread(fd, out, count, offset);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw_system_error(path, "cannot write", errno);
+    if (n == 0) return false;
+    out += n;
+    count -= static_cast<std::size_t>(n);
+    offset += n;
+  }
+  return true;
+}
 
 bool looks_like_uuid(std::string_view text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -41,23 +61,28 @@ std::string format_uuid(std::uint64_t high, std::uint64_t low) {
 
 }  // namespace
 
-void stamp_content_uuid(const std::filesystem::path& path) {
-  std::string uuid;
-  {
-    const io::detail::MappedFile file(path);
-    const auto bytes = file.bytes();
-    if (bytes.size() < kUuidOffset + kUuidLength) return;
-    const std::string_view all(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-    if (!looks_like_uuid(all.substr(kUuidOffset, kUuidLength))) return;
-    const std::string_view rest = all.substr(kUuidOffset + kUuidLength);
-    // Two 64-bit hashes: of everything after the UUID, and of its second half.
-    const std::hash<std::string_view> hash;
-    uuid = format_uuid(hash(rest), hash(rest.substr(rest.size() / 2)) ^ rest.size());
+void stamp_content_uuid(int fd, const std::string& path) {
+  char header[kUuidOffset + kUuidLength];
+  if (!read_fully(fd, header, sizeof header, 0, path)) return;  // too short to hold one
+  if (!looks_like_uuid(std::string_view(header + kUuidOffset, kUuidLength))) return;
+  // One XXH3-128 of everything after the UUID, read in pieces: one pass at the speed of
+  // the page cache (std::hash, twice over, took a quarter of a second at 200 MB).
+  XXH3_state_t state;
+  XXH3_128bits_reset(&state);
+  std::vector<char> buffer(kPieceBytes);
+  for (off_t at = kUuidOffset + kUuidLength;;) {
+    const ssize_t n = ::pread(fd, buffer.data(), buffer.size(), at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw_system_error(path, "cannot write", errno);
+    if (n == 0) break;
+    XXH3_128bits_update(&state, buffer.data(), static_cast<std::size_t>(n));
+    at += n;
   }
-  std::fstream out(path, std::ios::in | std::ios::out | std::ios::binary);
-  out.seekp(static_cast<std::streamoff>(kUuidOffset));
-  out.write(uuid.data(), static_cast<std::streamsize>(uuid.size()));
-  if (!out) throw IoError(path.string() + ": cannot write: the file's UUID");
+  const XXH128_hash_t hash = XXH3_128bits_digest(&state);
+  const std::string uuid = format_uuid(hash.high64, hash.low64);
+  if (::pwrite(fd, uuid.data(), uuid.size(), static_cast<off_t>(kUuidOffset)) != static_cast<ssize_t>(uuid.size())) {
+    throw_system_error(path, "cannot write", errno != 0 ? errno : EIO);
+  }
 }
 
 }  // namespace probedeform::vdb

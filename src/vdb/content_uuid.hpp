@@ -5,12 +5,13 @@
 // same bytes (a frame deformed alone is byte-identical to that frame within a sequence),
 // and different content still gets a different UUID, which is what OpenVDB's readers use
 // it for.
-#include <filesystem>
+#include <string>
 
 namespace probedeform::vdb {
 
-// Rewrites the UUID of the .vdb file at `path` in place. Throws IoError naming `path`;
-// leaves a file whose header does not hold a UUID where expected untouched.
-void stamp_content_uuid(const std::filesystem::path& path);
+// Rewrites the UUID of the .vdb file open as `fd` (for reading and writing) in place.
+// Throws EnvironmentError naming `path` where the system refuses; leaves a file whose
+// header does not hold a UUID where expected untouched.
+void stamp_content_uuid(int fd, const std::string& path);
 
 }  // namespace probedeform::vdb

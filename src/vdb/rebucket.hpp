@@ -21,8 +21,11 @@ namespace probedeform::vdb {
 // Points keep their order within a voxel; every other attribute (groups and strings
 // included) is copied bit for bit, and arrays that were uniform in every leaf with a codec
 // that round-trips exactly are uniform again. `release`, if given, is called as soon as
-// `xyz` is no longer read (P is written before the other attributes are copied). `view` is
-// stale afterwards.
-void rebucket_points(PointGridView& view, std::span<const double> xyz, const std::function<void()>& release = {});
+// `xyz` is no longer read (P is written before the other attributes are copied). With
+// `overwrite_xyz` the memory of `xyz` (which the caller owns and must not read again) holds
+// the new offsets in voxels and its unused half goes back to the system, so the positions
+// and what replaces them are never both whole in memory. `view` is stale afterwards.
+void rebucket_points(PointGridView& view, std::span<const double> xyz, const std::function<void()>& release = {},
+                     bool overwrite_xyz = false);
 
 }  // namespace probedeform::vdb

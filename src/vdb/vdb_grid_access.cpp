@@ -73,9 +73,19 @@ bool has_scalars(const openvdb::NamePair& type, const openvdb::points::Attribute
 // The name a PointFile gives element `element` of value `stride_index` of attribute `name`.
 std::string slot_name(const std::string& name, unsigned stride, unsigned stride_index, unsigned elements,
                       unsigned element) {
-  const std::string base = stride > 1 ? element_name(name, stride_index) : name;
-  if (elements == 3) return vector_component_names(base)[element];
-  return elements > 1 ? element_name(base, element) : base;
+  const std::string base = stride > 1 ? array_element_name(name, stride_index) : name;
+  switch (elements) {
+    case 3:
+      return vector_component_names(base)[element];
+    case 4:
+      return quaternion_component_names(base)[element];
+    case 9:
+      return matrix_component_names(base, 3)[element];
+    case 16:
+      return matrix_component_names(base, 4)[element];
+    default:
+      return base;
+  }
 }
 
 template <class F>
@@ -155,20 +165,52 @@ bool has_vec3_attribute(const PointDataGrid& grid, const std::string& name) {
          set.getConst(position)->hasConstantStride();
 }
 
-void gather_positions(const PointGridView& view, std::uint64_t begin, std::span<double> xyz) {
-  const openvdb::math::Transform& transform = view.grid->constTransform();
-  for_each_leaf_in(view, begin, begin + xyz.size() / 3, [&](const PointLeaf& leaf, std::uint64_t first, Index low, Index high) {
-    AttributeHandle<openvdb::Vec3f> positions(leaf.constAttributeArray("P"));
-    for (auto it = leaf.beginIndexAll(); it; ++it) {
-      if (*it < low || *it >= high) continue;
-      const openvdb::Vec3d world =
-          transform.indexToWorld(openvdb::Vec3d(positions.get(*it)) + it.getCoord().asVec3d());
-      double* out = &xyz[3 * (first + *it - begin)];
-      out[0] = world[0];
-      out[1] = world[1];
-      out[2] = world[2];
+namespace {
+
+// The leaf's points low..high-1 in world space, voxel by voxel (a voxel's value is the end
+// of its points), into out[3 * (i - low)...]. `Handle` decodes P: one of a known codec
+// decodes inline, the generic one through a function pointer per point.
+template <class Handle>
+void leaf_positions(const PointLeaf& leaf, const Handle& positions, const openvdb::math::Transform& transform,
+                    Index low, Index high, double* out) {
+  Index start = 0;
+  for (Index voxel = 0; voxel < PointLeaf::SIZE; ++voxel) {
+    const Index end = leaf.getValue(voxel);
+    const Index from = std::max(start, low), to = std::min(end, high);
+    if (from < to) {
+      const openvdb::Vec3d ijk = leaf.offsetToGlobalCoord(voxel).asVec3d();
+      for (Index i = from; i < to; ++i) {
+        const openvdb::Vec3d world = transform.indexToWorld(openvdb::Vec3d(positions.get(i)) + ijk);
+        double* at = out + 3 * (i - low);
+        at[0] = world[0];
+        at[1] = world[1];
+        at[2] = world[2];
+      }
     }
-  });
+    start = end;
+  }
+}
+
+}  // namespace
+
+void gather_positions(const PointGridView& view, std::uint64_t begin, std::span<double> xyz) {
+  using openvdb::points::FixedPointCodec;
+  using openvdb::points::NullCodec;
+  using openvdb::points::TypedAttributeArray;
+  const openvdb::math::Transform& transform = view.grid->constTransform();
+  for_each_leaf_in(
+      view, begin, begin + xyz.size() / 3, [&](const PointLeaf& leaf, std::uint64_t first, Index low, Index high) {
+        const auto& array = leaf.constAttributeArray("P");
+        double* out = &xyz[3 * (first + low - begin)];
+        if (array.isType<TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<false>>>()) {
+          leaf_positions(leaf, AttributeHandle<openvdb::Vec3f, FixedPointCodec<false>>(array), transform, low, high,
+                         out);
+        } else if (array.isType<TypedAttributeArray<openvdb::Vec3f, NullCodec>>()) {
+          leaf_positions(leaf, AttributeHandle<openvdb::Vec3f, NullCodec>(array), transform, low, high, out);
+        } else {
+          leaf_positions(leaf, AttributeHandle<openvdb::Vec3f>(array), transform, low, high, out);
+        }
+      });
 }
 
 void gather_scalar(const PointGridView& view, const ScalarSlot& slot, std::uint64_t begin, std::span<double> out) {
@@ -242,15 +284,16 @@ void scatter_vec3(PointGridView& view, const std::string& name, std::uint64_t be
   const auto& descriptor = view.leaves.front()->attributeSet().descriptor();
   visit_vec3_type(descriptor.valueType(descriptor.find(name)), [&](auto prototype) {
     using T = decltype(prototype);
-    for_each_leaf_in(view, begin, begin + xyz.size() / 3, [&](PointLeaf& leaf, std::uint64_t first, Index low, Index high) {
-      AttributeWriteHandle<T> handle(leaf.attributeArray(name));
-      for (Index i = low; i < high; ++i) {
-        T value;
-        const double* in = &xyz[3 * (first + i - begin)];
-        for (unsigned axis = 0; axis < 3; ++axis) ValueElements<T>::set(value, axis, in[axis]);
-        handle.set(i, value);
-      }
-    });
+    for_each_leaf_in(view, begin, begin + xyz.size() / 3,
+                     [&](PointLeaf& leaf, std::uint64_t first, Index low, Index high) {
+                       AttributeWriteHandle<T> handle(leaf.attributeArray(name));
+                       for (Index i = low; i < high; ++i) {
+                         T value;
+                         const double* in = &xyz[3 * (first + i - begin)];
+                         for (unsigned axis = 0; axis < 3; ++axis) ValueElements<T>::set(value, axis, in[axis]);
+                         handle.set(i, value);
+                       }
+                     });
   });
 }
 
@@ -290,7 +333,8 @@ GridSummary summarise_grid(const openvdb::GridBase& base) {
     const openvdb::CoordBBox box = base.evalActiveVoxelBoundingBox();
     if (!box.empty()) {
       summary.empty = false;
-      const openvdb::Vec3d low = box.min().asVec3d() - openvdb::Vec3d(0.5), high = box.max().asVec3d() + openvdb::Vec3d(0.5);
+      const openvdb::Vec3d low = box.min().asVec3d() - openvdb::Vec3d(0.5),
+                           high = box.max().asVec3d() + openvdb::Vec3d(0.5);
       summary.min = {std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
                      std::numeric_limits<double>::max()};
       summary.max = {std::numeric_limits<double>::lowest(), std::numeric_limits<double>::lowest(),
@@ -312,7 +356,8 @@ GridSummary summarise_grid(const openvdb::GridBase& base) {
       openvdb::gridConstPtrCast<PointDataGrid>(points->copyGrid())));
   summary.point_count = view.count;
   summary.attributes = summarise_attributes(points->constTree());
-  if (const auto leaf = points->constTree().cbeginLeaf()) summary.groups = groups_in_order(leaf->attributeSet().descriptor());
+  if (const auto leaf = points->constTree().cbeginLeaf())
+    summary.groups = groups_in_order(leaf->attributeSet().descriptor());
   if (view.count > 0) {
     std::vector<double> xyz(3 * view.count);
     gather_positions(view, 0, xyz);

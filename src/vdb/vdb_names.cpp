@@ -22,14 +22,30 @@ constexpr std::array<std::string_view, 3> kSuffixes = {"_x", "_y", "_z"};
 
 std::array<std::string, 3> vector_component_names(std::string_view name) {
   for (const Spelling& s : kConventional) {
-    if (s.vector == name) return {std::string(s.components[0]), std::string(s.components[1]), std::string(s.components[2])};
+    if (s.vector == name)
+      return {std::string(s.components[0]), std::string(s.components[1]), std::string(s.components[2])};
   }
   const std::string base(name);
   return {base + "_x", base + "_y", base + "_z"};
 }
 
-std::string element_name(std::string_view name, unsigned index) {
-  return std::string(name) + "[" + std::to_string(index) + "]";
+std::array<std::string, 4> quaternion_component_names(std::string_view name) {
+  const std::string base(name);
+  return {base + "_x", base + "_y", base + "_z", base + "_w"};
+}
+
+std::vector<std::string> matrix_component_names(std::string_view name, unsigned size) {
+  std::vector<std::string> names;
+  for (unsigned row = 0; row < size; ++row) {
+    for (unsigned column = 0; column < size; ++column) {
+      names.push_back(std::string(name) + "_" + std::to_string(row) + std::to_string(column));
+    }
+  }
+  return names;
+}
+
+std::string array_element_name(std::string_view name, unsigned index) {
+  return std::string(name) + "_" + std::to_string(index);
 }
 
 std::optional<VectorComponent> as_vector_component(std::string_view scalar) {

@@ -1,24 +1,26 @@
 #include "vdb/vdb_point_file.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
+#include <new>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <openvdb/openvdb.h>
+#include <openvdb/points/PointAttribute.h>
 #include <openvdb/points/PointCount.h>
 #include <openvdb/points/PointDataGrid.h>
 #include <tbb/parallel_for.h>
 
 #include "io/index_range.hpp"
+#include "util/atomic_file.hpp"
 #include "util/error.hpp"
 #include "vdb/content_uuid.hpp"
-#include "vdb/grid_order.hpp"
+#include "vdb/file_grid_order.hpp"
 #include "vdb/position_codes.hpp"
 #include "vdb/rebucket.hpp"
 #include "vdb/vdb_file_content.hpp"
+#include "vdb/vdb_file_layout.hpp"
 #include "vdb/vdb_grid_access.hpp"
 #include "vdb/vdb_names.hpp"
 
@@ -33,10 +35,14 @@ namespace {
 openvdb::NamePair position_type(PositionCodec codec) {
   using namespace openvdb::points;
   switch (codec) {
-    case PositionCodec::Null: return TypedAttributeArray<openvdb::Vec3f, NullCodec>::attributeType();
-    case PositionCodec::Fixed16: return TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<false>>::attributeType();
-    case PositionCodec::Fixed8: return TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<true>>::attributeType();
-    case PositionCodec::Truncate: break;
+    case PositionCodec::Null:
+      return TypedAttributeArray<openvdb::Vec3f, NullCodec>::attributeType();
+    case PositionCodec::Fixed16:
+      return TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<false>>::attributeType();
+    case PositionCodec::Fixed8:
+      return TypedAttributeArray<openvdb::Vec3f, FixedPointCodec<true>>::attributeType();
+    case PositionCodec::Truncate:
+      break;
   }
   return TypedAttributeArray<openvdb::Vec3f, TruncateCodec>::attributeType();
 }
@@ -45,7 +51,7 @@ openvdb::NamePair position_type(PositionCodec codec) {
 std::string grid_that_fails(const std::string& path, const std::vector<std::string>& grids) {
   try {
     openvdb::io::File file(path);
-    file.open();
+    file.open(/*delayLoad=*/false);  // each readGrid reads its grid whole
     for (const std::string& grid : grids) {
       try {
         (void)file.readGrid(grid);
@@ -58,47 +64,61 @@ std::string grid_that_fails(const std::string& path, const std::vector<std::stri
   return "";
 }
 
-}  // namespace
-
-std::optional<PositionCodec> parse_position_codec(std::string_view name) {
-  if (name == "null") return PositionCodec::Null;
-  if (name == "fxpt16") return PositionCodec::Fixed16;
-  if (name == "fxpt8") return PositionCodec::Fixed8;
-  if (name == "trnc") return PositionCodec::Truncate;
-  return std::nullopt;
-}
-
-std::string_view position_codec_name(PositionCodec codec) {
-  switch (codec) {
-    case PositionCodec::Null: return "null";
-    case PositionCodec::Fixed16: return "fxpt16";
-    case PositionCodec::Fixed8: return "fxpt8";
-    case PositionCodec::Truncate: break;
+// Called in a catch block while OpenVDB reads `name`: its failure as an InputError naming
+// the file. Its own exceptions and stream failures say what; an allocation it could not
+// make was asked for by a size in the file (bloscFromStream allocates the compressed size
+// the file states, unchecked), so the file is corrupt.
+[[noreturn]] void rethrow_read_failure(const std::string& name) {
+  try {
+    throw;
+  } catch (const InputError&) {
+    throw;
+  } catch (const openvdb::Exception& e) {
+    throw InputError(name + ": not a readable OpenVDB file: " + e.what());
+  } catch (const std::ios_base::failure& e) {
+    throw InputError(name + ": not a readable OpenVDB file: " + e.what());
+  } catch (const std::bad_alloc&) {
+    throw InputError(name + ": not a readable OpenVDB file: a size in it asks for more memory than there is (corrupt)");
+  } catch (const std::length_error&) {
+    throw InputError(name + ": not a readable OpenVDB file: a size in it is beyond any container (corrupt)");
   }
-  return "trnc";
 }
+
+}  // namespace
 
 VdbPointFile::VdbPointFile(std::unique_ptr<Content> content) : content_(std::move(content)) {}
 VdbPointFile::VdbPointFile(const VdbPointFile& other) : content_(other.content_->copy()) {}
 VdbPointFile::~VdbPointFile() = default;
 
+namespace {
+
+// The layout of the regular file at `path`, read strictly up to the trees: truncation and
+// corrupt sizes there are ours to find (OpenVDB read a header cut short as a file without
+// grids). IoError for a missing or irregular file, InputError for a bad layout.
+VdbFileLayout checked_layout(const std::filesystem::path& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {
+    throw IoError(path.string() + ": cannot open: " +
+                  (std::filesystem::exists(path, error) ? "not a regular file" : "No such file or directory"));
+  }
+  return read_vdb_file_layout(path);
+}
+
+}  // namespace
+
 std::unique_ptr<VdbPointFile> VdbPointFile::load_compressed(const std::filesystem::path& path) {
   openvdb::initialize();  // the registry of grid and attribute types; idempotent
   const std::string name = path.string();
-  std::error_code error;
-  if (!std::filesystem::is_regular_file(path, error)) {
-    throw IoError(name + ": cannot open: " +
-                  (std::filesystem::exists(path, error) ? "not a regular file" : "No such file or directory"));
-  }
-  const GridLayout layout = read_grid_layout(path);
-  if (layout.end > 0 && static_cast<std::uintmax_t>(layout.end) > std::filesystem::file_size(path, error)) {
-    throw InputError(name + ": truncated: its grids end at byte " + std::to_string(layout.end) + " of " +
-                     std::to_string(std::filesystem::file_size(path, error)));
-  }
+  const VdbFileLayout layout = checked_layout(path);
   auto content = std::make_unique<Content>();
   content->source = name;
   try {
     openvdb::io::File file(name);
+    // Delayed loading copies a file below OPENVDB_DELAYED_LOAD_COPY_MAX_BYTES (500 MB) to a
+    // temporary file first, lest it change before it is read: a second read and write of
+    // the whole file (more than the read itself at 10M points). decompress() reads every
+    // array right after; our writers replace a file by renaming, never in place.
+    file.setCopyMaxBytes(0);
     file.open(/*delayLoad=*/true);  // the arrays are decompressed by decompress(), in parallel
     content->grids = in_order(std::move(*file.getGrids()), layout.names);
     content->metadata = file.getMetadata();
@@ -111,14 +131,31 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load_compressed(const std::filesyste
     // the grid by reading them one by one.
     throw InputError(name + ": " + grid_that_fails(name, layout.names) + "a type that this OpenVDB (" +
                      openvdb::getLibraryVersionString() + ") does not know: " + e.what());
-  } catch (const openvdb::Exception& e) {
-    throw InputError(name + ": not a readable OpenVDB file: " + e.what());
-  } catch (const std::ios_base::failure& e) {
-    throw InputError(name + ": not a readable OpenVDB file: " + e.what());
+  } catch (...) {
+    rethrow_read_failure(name);
   }
   if (!content->metadata) content->metadata = std::make_shared<openvdb::MetaMap>();
-  content->index();
+  try {
+    content->index();  // counts the points, which can read a delayed array
+  } catch (...) {
+    rethrow_read_failure(name);
+  }
   return std::unique_ptr<VdbPointFile>(new VdbPointFile(std::move(content)));
+}
+
+void VdbPointFile::check_header(const std::filesystem::path& path) {
+  openvdb::initialize();
+  const std::string name = path.string();
+  (void)checked_layout(path);
+  try {
+    openvdb::io::File file(name);
+    // The header and the grid descriptors, no grid. Not delayed: that would map the file
+    // and first copy it whole to a temporary file.
+    file.open(/*delayLoad=*/false);
+    file.close();
+  } catch (...) {
+    rethrow_read_failure(name);
+  }
 }
 
 std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& path) {
@@ -129,11 +166,15 @@ std::unique_ptr<VdbPointFile> VdbPointFile::load(const std::filesystem::path& pa
 
 void VdbPointFile::decompress() {
   // OpenVDB would read the arrays one by one as they are first used.
-  for (const PointGridView& view : content_->points) {
-    tbb::parallel_for(std::size_t{0}, view.leaves.size(), [&](std::size_t l) {
-      const auto& set = view.leaves[l]->attributeSet();
-      for (std::size_t a = 0; a < set.size(); ++a) set.getConst(a)->loadData();
-    });
+  try {
+    for (const PointGridView& view : content_->points) {
+      tbb::parallel_for(std::size_t{0}, view.leaves.size(), [&](std::size_t l) {
+        const auto& set = view.leaves[l]->attributeSet();
+        for (std::size_t a = 0; a < set.size(); ++a) set.getConst(a)->loadData();
+      });
+    }
+  } catch (...) {
+    rethrow_read_failure(content_->source);
   }
 }
 
@@ -197,15 +238,15 @@ void VdbPointFile::write_scalar(std::string_view name, std::span<const double> v
 void VdbPointFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
   io::check_index_range(begin, out.size(), point_count(), content_->source + ": points");
   if (!has_attribute(name)) throw InputError(content_->source + ": no attribute '" + std::string(name) + "'");
-  for_each_grid_in(content_->points, begin, out.size(), [&](const PointGridView& view, std::uint64_t first,
-                                                            std::uint64_t count, std::uint64_t offset) {
-    const auto part = out.subspan(offset, count);
-    if (const auto slot = find_slot(*view.grid, name)) {
-      gather_scalar(view, *slot, first, part);
-    } else {
-      std::fill(part.begin(), part.end(), 0.0);  // this grid lacks the attribute
-    }
-  });
+  for_each_grid_in(content_->points, begin, out.size(),
+                   [&](const PointGridView& view, std::uint64_t first, std::uint64_t count, std::uint64_t offset) {
+                     const auto part = out.subspan(offset, count);
+                     if (const auto slot = find_slot(*view.grid, name)) {
+                       gather_scalar(view, *slot, first, part);
+                     } else {
+                       std::fill(part.begin(), part.end(), 0.0);  // this grid lacks the attribute
+                     }
+                   });
 }
 
 void VdbPointFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
@@ -219,10 +260,11 @@ void VdbPointFile::write_scalar_range(std::string_view name, std::size_t begin, 
     for (std::size_t i = 0; i < values.size(); ++i) xyz[3 * (begin + i) + component->component] = values[i];
     return write_vec3(names, xyz);
   }
-  for_each_grid_in(content_->points, begin, values.size(), [&](PointGridView& view, std::uint64_t first,
-                                                               std::uint64_t count, std::uint64_t offset) {
-    if (const auto slot = find_slot(*view.grid, name)) scatter_scalar(view, *slot, first, values.subspan(offset, count));
-  });
+  for_each_grid_in(content_->points, begin, values.size(),
+                   [&](PointGridView& view, std::uint64_t first, std::uint64_t count, std::uint64_t offset) {
+                     if (const auto slot = find_slot(*view.grid, name))
+                       scatter_scalar(view, *slot, first, values.subspan(offset, count));
+                   });
 }
 
 std::vector<double> VdbPointFile::read_vec3(const std::array<std::string, 3>& names) const {
@@ -243,24 +285,24 @@ void VdbPointFile::write_vec3(const std::array<std::string, 3>& names, std::span
 void VdbPointFile::read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
                                    std::span<double> xyz) const {
   const auto vector = vector_of(names);
-  const bool stored_whole = vector && std::all_of(content_->points.begin(), content_->points.end(), [&](const auto& view) {
-                              return *vector == "P" || has_vec3_attribute(*view.grid, *vector) ||
-                                     !find_slot(*view.grid, names[0]);
-                            });
+  const bool stored_whole =
+      vector && std::all_of(content_->points.begin(), content_->points.end(), [&](const auto& view) {
+        return *vector == "P" || has_vec3_attribute(*view.grid, *vector) || !find_slot(*view.grid, names[0]);
+      });
   if (!stored_whole) return PointFile::read_vec3_range(names, begin, xyz);  // strided, or not one attribute
   io::check_index_range(begin, xyz.size() / 3, point_count(), content_->source + ": points");
   if (!has_attribute(names[0])) throw InputError(content_->source + ": no attribute '" + names[0] + "'");
-  for_each_grid_in(content_->points, begin, xyz.size() / 3, [&](const PointGridView& view, std::uint64_t first,
-                                                                std::uint64_t count, std::uint64_t offset) {
-    const auto part = xyz.subspan(3 * offset, 3 * count);
-    if (*vector == "P") {
-      gather_positions(view, first, part);
-    } else if (has_vec3_attribute(*view.grid, *vector)) {
-      gather_vec3(view, *vector, first, part);
-    } else {
-      std::fill(part.begin(), part.end(), 0.0);
-    }
-  });
+  for_each_grid_in(content_->points, begin, xyz.size() / 3,
+                   [&](const PointGridView& view, std::uint64_t first, std::uint64_t count, std::uint64_t offset) {
+                     const auto part = xyz.subspan(3 * offset, 3 * count);
+                     if (*vector == "P") {
+                       gather_positions(view, first, part);
+                     } else if (has_vec3_attribute(*view.grid, *vector)) {
+                       gather_vec3(view, *vector, first, part);
+                     } else {
+                       std::fill(part.begin(), part.end(), 0.0);
+                     }
+                   });
 }
 
 void VdbPointFile::write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
@@ -269,25 +311,29 @@ void VdbPointFile::write_vec3_range(const std::array<std::string, 3>& names, std
   if (vector == "P") {
     std::vector<double> all = read_vec3(names);
     std::copy(xyz.begin(), xyz.end(), all.begin() + static_cast<std::ptrdiff_t>(3 * begin));
-    return move_points(all);
+    return move_points(all, [&] { std::vector<double>().swap(all); });
   }
-  const bool stored_whole = vector && std::all_of(content_->points.begin(), content_->points.end(), [&](const auto& view) {
-                              return has_vec3_attribute(*view.grid, *vector) || !find_slot(*view.grid, names[0]);
-                            });
+  const bool stored_whole =
+      vector && std::all_of(content_->points.begin(), content_->points.end(), [&](const auto& view) {
+        return has_vec3_attribute(*view.grid, *vector) || !find_slot(*view.grid, names[0]);
+      });
   if (!stored_whole) return PointFile::write_vec3_range(names, begin, xyz);
   io::check_index_range(begin, xyz.size() / 3, point_count(), content_->source + ": points");
   if (!has_attribute(names[0])) throw InputError(content_->source + ": no attribute '" + names[0] + "'");
-  for_each_grid_in(content_->points, begin, xyz.size() / 3, [&](PointGridView& view, std::uint64_t first,
-                                                                std::uint64_t count, std::uint64_t offset) {
-    if (has_vec3_attribute(*view.grid, *vector)) scatter_vec3(view, *vector, first, xyz.subspan(3 * offset, 3 * count));
-  });
+  for_each_grid_in(content_->points, begin, xyz.size() / 3,
+                   [&](PointGridView& view, std::uint64_t first, std::uint64_t count, std::uint64_t offset) {
+                     if (has_vec3_attribute(*view.grid, *vector))
+                       scatter_vec3(view, *vector, first, xyz.subspan(3 * offset, 3 * count));
+                   });
 }
 
 void VdbPointFile::move_points(std::span<const double> xyz, const std::function<void()>& release) {
   for (std::size_t g = 0; g < content_->points.size(); ++g) {
     PointGridView& view = content_->points[g];
     const bool last = g + 1 == content_->points.size();
-    rebucket_points(view, xyz.subspan(3 * view.start, 3 * view.count), last ? release : std::function<void()>{});
+    // A caller that hands the positions over (release) lets each grid reuse their memory.
+    rebucket_points(view, xyz.subspan(3 * view.start, 3 * view.count), last ? release : std::function<void()>{},
+                    /*overwrite_xyz=*/static_cast<bool>(release));
   }
   if (content_->points.empty() && release) release();
   content_->index();
@@ -361,35 +407,61 @@ void VdbPointFile::set_position_codec(PositionCodec codec) {
   }
 }
 
+namespace {
+
+// OpenVDB's io::File opens its own std::ofstream and never checks it after writing, so a
+// full disk gave a truncated file and no error. Archive's writer takes any seekable stream:
+// this one gives it the AtomicFile's, whose errors are checked.
+class StreamArchive : public openvdb::io::Archive {
+ public:
+  void write_to(std::ostream& stream, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& metadata) const {
+    Archive::write(stream, grids, /*seekable=*/true, metadata);
+  }
+};
+
+}  // namespace
+
 void VdbPointFile::save(const std::filesystem::path& path) const {
   openvdb::initialize();  // the registry of grid and attribute types; idempotent
-  // The bytes go to a temporary file beside `path`, renamed over it once complete.
-  const std::filesystem::path temporary =
-      path.parent_path() / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  AtomicFile file(path);
+  const openvdb::GridCPtrVec grids(content_->grids.begin(), content_->grids.end());
   try {
-    openvdb::io::File file(temporary.string());
-    openvdb::GridCPtrVec grids(content_->grids.begin(), content_->grids.end());
-    file.write(grids, *content_->metadata);
-    file.close();
-    stamp_content_uuid(temporary);
-  } catch (const std::exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw IoError(path.string() + ": cannot write: " + e.what());
+    StreamArchive().write_to(file.stream(), grids, *content_->metadata);
+  } catch (const openvdb::Exception& e) {
+    file.flush();  // a refused write is the cause: it throws the system's reason
+    throw EnvironmentError(path.string() + ": cannot write: " + e.what());
   }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) {
-    std::filesystem::remove(temporary, error);
-    throw IoError(path.string() + ": cannot write: " + error.message());
+  file.flush();
+  stamp_content_uuid(file.descriptor(), path.string());
+  file.commit();
+}
+
+std::vector<std::string> VdbPointFile::add_float_attribute(const std::string& name, std::size_t components) {
+  for (const PointGridView& view : content_->points) {
+    if (view.grid->constTree().cbeginLeaf() && view.grid->constTree().cbeginLeaf()->attributeSet().descriptor().find(
+                                                   name) != openvdb::points::AttributeSet::INVALID_POS) {
+      throw InputError("attribute '" + name + "' exists already");
+    }
   }
+  for (PointGridView& view : content_->points) {
+    if (components == 3) {
+      openvdb::points::appendAttribute<openvdb::Vec3f>(view.grid->tree(), name);
+    } else {
+      openvdb::points::appendAttribute<openvdb::math::Mat3s>(view.grid->tree(), name, openvdb::math::Mat3s::zero());
+    }
+  }
+  if (components == 3) {
+    const auto names = vector_component_names(name);
+    return {names.begin(), names.end()};
+  }
+  return matrix_component_names(name, 3);
 }
 
 std::string VdbPointFile::describe() const {
   std::ostringstream out;
   const std::size_t grids = content_->grids.size(), points = content_->points.size();
-  out << "vdb (OpenVDB " << openvdb::getLibraryVersionString() << "): " << grids << (grids == 1 ? " grid, " : " grids, ")
-      << points << (points == 1 ? " point grid" : " point grids");
+  out << "vdb (OpenVDB " << openvdb::getLibraryVersionString() << "): " << grids
+      << (grids == 1 ? " grid, " : " grids, ") << points << (points == 1 ? " point grid" : " point grids");
   return out.str();
 }
 

@@ -14,11 +14,11 @@
 // OpenVDB's headers stay in the .cpp files: they cost about a minute per translation unit.
 #include <array>
 #include <cstdint>
-#include <span>
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,9 +37,9 @@ std::string_view position_codec_name(PositionCodec codec);
 // What `info` prints about one attribute array and one grid.
 struct AttributeSummary {
   std::string name;
-  std::string type;   // OpenVDB's value type name: "vec3s", "float", "int32", "string", ...
-  std::string codec;  // "null", "fxpt16", "uvec", "trnc", "str", ...
-  unsigned stride = 1;  // 0 for variable-length arrays
+  std::string type;      // OpenVDB's value type name: "vec3s", "float", "int32", "string", ...
+  std::string codec;     // "null", "fxpt16", "uvec", "trnc", "str", ...
+  unsigned stride = 1;   // 0 for variable-length arrays
   bool uniform = false;  // one value for every point (in every leaf)
 };
 
@@ -50,7 +50,7 @@ struct GridSummary {
   std::uint64_t point_count = 0;
   std::uint64_t leaf_count = 0;
   std::uint64_t active_voxels = 0;
-  double voxel_size = 0.0;  // of a uniform-scale transform; the x voxel size otherwise
+  double voxel_size = 0.0;                   // of a uniform-scale transform; the x voxel size otherwise
   std::vector<AttributeSummary> attributes;  // points only
   std::vector<std::string> groups;           // points only
   // World-space bounds: of the points for point grids, of the active voxels for volumes.
@@ -65,6 +65,10 @@ class VdbPointFile final : public io::PointFile {
   // attribute types this OpenVDB does not know (naming the grid and the type: OpenVDB
   // fails before the attribute's name can be seen).
   static std::unique_ptr<VdbPointFile> load(const std::filesystem::path& path);
+  // Reads only the header and the grid descriptors, and checks that the grids they
+  // describe are all in the file: what a frame sequence checks of every frame before it
+  // writes anything. Throws what load() throws for a missing, foreign or short file.
+  static void check_header(const std::filesystem::path& path);
   // The same, leaving the arrays compressed until decompress() or their first use: for a
   // caller with other work to overlap (the deformer compiles its device pipeline).
   static std::unique_ptr<VdbPointFile> load_compressed(const std::filesystem::path& path);
@@ -102,6 +106,7 @@ class VdbPointFile final : public io::PointFile {
   void write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
                         std::span<const double> xyz) override;
   void save(const std::filesystem::path& path) const override;
+  std::vector<std::string> add_float_attribute(const std::string& name, std::size_t components) override;
   std::string describe() const override;
   std::vector<std::string> extra_content() const override;
   std::unique_ptr<io::PointFile> clone() const override;
@@ -118,8 +123,9 @@ class VdbPointFile final : public io::PointFile {
   struct Content;
   explicit VdbPointFile(std::unique_ptr<Content> content);
   // Moves every point to its deformed world position (3 doubles per point, in this file's
-  // order), re-bucketing each point grid; calls `release` once the positions are no longer
-  // needed.
+  // order), re-bucketing each point grid. With `release` the positions are handed over:
+  // their memory is reused (overwritten) on the way, and `release` is called once they are
+  // no longer needed.
   void move_points(std::span<const double> xyz, const std::function<void()>& release = {});
   std::unique_ptr<Content> content_;
 };

@@ -24,11 +24,14 @@ struct ValueElements {
       value = element != 0.0;
     } else if constexpr (std::is_integral_v<T>) {
       // Round half away from zero and clamp, as io::Column does; NaN becomes 0.
-      if (std::isnan(element)) { value = 0; return; }
+      if (std::isnan(element)) {
+        value = 0;
+        return;
+      }
       const double lowest = static_cast<double>(std::numeric_limits<T>::lowest());
       const double highest = static_cast<double>(std::numeric_limits<T>::max());
       const double rounded = std::round(element);
-      value = rounded <= lowest ? std::numeric_limits<T>::lowest()
+      value = rounded <= lowest    ? std::numeric_limits<T>::lowest()
               : rounded >= highest ? std::numeric_limits<T>::max()
                                    : static_cast<T>(rounded);
     } else {
@@ -60,7 +63,9 @@ struct ValueElements<openvdb::math::Quat<U>> {
 template <class U>
 struct ValueElements<openvdb::math::Mat3<U>> {
   static constexpr unsigned count = 9;
-  static double get(const openvdb::math::Mat3<U>& value, unsigned e) { return static_cast<double>(value.asPointer()[e]); }
+  static double get(const openvdb::math::Mat3<U>& value, unsigned e) {
+    return static_cast<double>(value.asPointer()[e]);
+  }
   static void set(openvdb::math::Mat3<U>& value, unsigned e, double element) {
     value.asPointer()[e] = static_cast<U>(element);
   }
@@ -69,7 +74,9 @@ struct ValueElements<openvdb::math::Mat3<U>> {
 template <class U>
 struct ValueElements<openvdb::math::Mat4<U>> {
   static constexpr unsigned count = 16;
-  static double get(const openvdb::math::Mat4<U>& value, unsigned e) { return static_cast<double>(value.asPointer()[e]); }
+  static double get(const openvdb::math::Mat4<U>& value, unsigned e) {
+    return static_cast<double>(value.asPointer()[e]);
+  }
   static void set(openvdb::math::Mat4<U>& value, unsigned e, double element) {
     value.asPointer()[e] = static_cast<U>(element);
   }
@@ -101,22 +108,70 @@ constexpr io::ScalarType element_scalar_type() {
 template <class F>
 bool visit_value_type(std::string_view type, F&& f) {
   using namespace openvdb;
-  if (type == "bool") { f(bool{}); return true; }
-  if (type == "int8") { f(std::int8_t{}); return true; }
-  if (type == "int16") { f(std::int16_t{}); return true; }
-  if (type == "int32") { f(std::int32_t{}); return true; }
-  if (type == "int64") { f(std::int64_t{}); return true; }
-  if (type == "float") { f(float{}); return true; }
-  if (type == "double") { f(double{}); return true; }
-  if (type == "vec3i") { f(Vec3i{}); return true; }
-  if (type == "vec3s") { f(Vec3f{}); return true; }
-  if (type == "vec3d") { f(Vec3d{}); return true; }
-  if (type == "quats") { f(math::Quats{}); return true; }
-  if (type == "quatd") { f(math::Quatd{}); return true; }
-  if (type == "mat3s") { f(math::Mat3s{}); return true; }
-  if (type == "mat3d") { f(math::Mat3d{}); return true; }
-  if (type == "mat4s") { f(math::Mat4s{}); return true; }
-  if (type == "mat4d") { f(math::Mat4d{}); return true; }
+  if (type == "bool") {
+    f(bool{});
+    return true;
+  }
+  if (type == "int8") {
+    f(std::int8_t{});
+    return true;
+  }
+  if (type == "int16") {
+    f(std::int16_t{});
+    return true;
+  }
+  if (type == "int32") {
+    f(std::int32_t{});
+    return true;
+  }
+  if (type == "int64") {
+    f(std::int64_t{});
+    return true;
+  }
+  if (type == "float") {
+    f(float{});
+    return true;
+  }
+  if (type == "double") {
+    f(double{});
+    return true;
+  }
+  if (type == "vec3i") {
+    f(Vec3i{});
+    return true;
+  }
+  if (type == "vec3s") {
+    f(Vec3f{});
+    return true;
+  }
+  if (type == "vec3d") {
+    f(Vec3d{});
+    return true;
+  }
+  if (type == "quats") {
+    f(math::Quats{});
+    return true;
+  }
+  if (type == "quatd") {
+    f(math::Quatd{});
+    return true;
+  }
+  if (type == "mat3s") {
+    f(math::Mat3s{});
+    return true;
+  }
+  if (type == "mat3d") {
+    f(math::Mat3d{});
+    return true;
+  }
+  if (type == "mat4s") {
+    f(math::Mat4s{});
+    return true;
+  }
+  if (type == "mat4d") {
+    f(math::Mat4d{});
+    return true;
+  }
   return false;
 }
 

@@ -48,8 +48,8 @@ void normalise_weights(Normalisation normalisation, std::span<double> w) {
   }
 }
 
-void falloff_weights(const WeightSettings& settings, std::span<const WeightProbe> probes,
-                     std::span<const double> d2, std::span<double> w) {
+void falloff_weights(const WeightSettings& settings, std::span<const WeightProbe> probes, std::span<const double> d2,
+                     std::span<double> w) {
   const std::size_t n = probes.size();
   switch (settings.falloff) {
     case Falloff::Inverse: {
@@ -87,8 +87,8 @@ void falloff_weights(const WeightSettings& settings, std::span<const WeightProbe
   normalise_weights(settings.normalisation, w);
 }
 
-void point_weights(const WeightSettings& settings, std::span<const WeightProbe> probes,
-                   const Vec3& x, double scale, std::span<double> d2, std::span<double> w) {
+void point_weights(const WeightSettings& settings, std::span<const WeightProbe> probes, const Vec3& x, double scale,
+                   std::span<double> d2, std::span<double> w) {
   for (std::size_t i = 0; i < probes.size(); ++i) d2[i] = (x - probes[i].centre).squaredNorm();
   falloff_weights(settings, probes, d2, w);
   if (scale != 1.0) {

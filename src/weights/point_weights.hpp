@@ -33,9 +33,8 @@ void normalise_weights(Normalisation normalisation, std::span<double> weights);
 // The complete weights of one component at point x: falloff, normalisation, then every
 // weight times `scale` (the point's mask times the rig's envelope). `squared_distances`
 // is scratch of the probes' length.
-void point_weights(const WeightSettings& settings, std::span<const WeightProbe> probes,
-                   const Vec3& x, double scale, std::span<double> squared_distances,
-                   std::span<double> out);
+void point_weights(const WeightSettings& settings, std::span<const WeightProbe> probes, const Vec3& x, double scale,
+                   std::span<double> squared_distances, std::span<double> out);
 
 // f(u) of a curve: piecewise linear through its points, clamped to the end values.
 double evaluate_curve(std::span<const std::pair<double, double>> curve, double u);

@@ -30,9 +30,7 @@ constexpr double kMaxCells = 16777216.0;  // 2^24
 
 // Cells along one axis for an extent, at least 1; in double and clamped above the cap, so
 // that a huge extent over a tiny cell cannot overflow before the cell grows to fit.
-double cells_along(double extent, double cell) {
-  return std::clamp(std::ceil(extent / cell), 1.0, 2.0 * kMaxCells);
-}
+double cells_along(double extent, double cell) { return std::clamp(std::ceil(extent / cell), 1.0, 2.0 * kMaxCells); }
 
 double median(std::vector<double> values) {
   const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
@@ -83,8 +81,7 @@ double shader_cell_per_reach(std::size_t probes) {
                     2.0 * kShaderCellPerReach);
 }
 
-ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
-                     double cell_per_reach) {
+ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor, double cell_per_reach) {
   assert(std::isfinite(reach_factor) && reach_factor >= 0.0);
   assert(cell_per_reach > 0.0);
   assert(probes.size() < std::numeric_limits<std::uint32_t>::max());
@@ -121,12 +118,10 @@ ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
   hi.array() += pad;
 
   // Grow the cell until the grid fits the cap.
-  const double cap = std::min(
-      kMaxCells, std::max(kMinCellCap, kCellsPerProbe * static_cast<double>(probes.size())));
+  const double cap = std::min(kMaxCells, std::max(kMinCellCap, kCellsPerProbe * static_cast<double>(probes.size())));
   const Vec3 extent = hi - lo;
   auto cell_count_at = [&](double size) {
-    return cells_along(extent.x(), size) * cells_along(extent.y(), size) *
-           cells_along(extent.z(), size);
+    return cells_along(extent.x(), size) * cells_along(extent.y(), size) * cells_along(extent.z(), size);
   };
   for (double count = cell_count_at(cell); count > cap; count = cell_count_at(cell)) {
     cell *= std::max(1.01, std::cbrt(count / cap));
@@ -147,9 +142,8 @@ ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
   // most of the build's time otherwise.)
   auto cells_meeting = [](double centre, double half, std::uint32_t n) {
     const double top = static_cast<double>(n - 1);
-    return std::array<std::uint32_t, 2>{
-        static_cast<std::uint32_t>(std::clamp(centre - half, 0.0, top)),
-        static_cast<std::uint32_t>(std::clamp(centre + half, 0.0, top))};
+    return std::array<std::uint32_t, 2>{static_cast<std::uint32_t>(std::clamp(centre - half, 0.0, top)),
+                                        static_cast<std::uint32_t>(std::clamp(centre + half, 0.0, top))};
   };
   auto gap = [](double centre, std::uint32_t k) {
     const double low = static_cast<double>(k);
@@ -180,7 +174,7 @@ ProbeGrid::ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
   // One pass records each probe's cells (ascending probes) and counts each cell's probes;
   // then a stable counting sort by cell: each cell's list comes out ascending.
   cell_start_.assign(cells + 1, 0);
-  std::vector<std::uint32_t> visited;  // the cells of probe 0, then of probe 1, ...
+  std::vector<std::uint32_t> visited;                   // the cells of probe 0, then of probe 1, ...
   std::vector<std::uint32_t> probe_end(probes.size());  // where each probe's cells end
   visited.reserve(probes.size() * 32);
   for (std::size_t i = 0; i < probes.size(); ++i) {
@@ -244,8 +238,7 @@ std::span<const std::uint32_t> ProbeGrid::union_of_cells(std::span<const std::in
       merging = true;
     }
     buffer.clear();
-    std::set_union(merged.begin(), merged.end(), list.begin(), list.end(),
-                   std::back_inserter(buffer));
+    std::set_union(merged.begin(), merged.end(), list.begin(), list.end(), std::back_inserter(buffer));
     std::swap(merged, buffer);
   }
   return merging ? std::span<const std::uint32_t>(merged) : result;

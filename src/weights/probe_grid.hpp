@@ -1,5 +1,5 @@
 #pragma once
-// A uniform grid over the probes' spheres of reach (issue 6, many probes): in the `cutoff`
+// A uniform grid over the probes' spheres of reach (for rigs of many probes): in the `cutoff`
 // and `curve` falloffs a probe's weight is exactly 0 beyond factor · r_i of its centre
 // (math.md "Weights"), so a point needs only the probes whose sphere holds it, and the cost
 // per point grows with the probes in reach instead of with all of them.
@@ -77,8 +77,7 @@ class ProbeGrid {
   // finite. Precondition: reach_factor is finite and >= 0, cell_per_reach > 0.
   // cell_per_reach is the cell size over the median reach radius (kCellPerReach, the CPU
   // backends'; the shader takes finer cells, kShaderCellPerReach).
-  ProbeGrid(std::span<const WeightProbe> probes, double reach_factor,
-            double cell_per_reach = kCellPerReach);
+  ProbeGrid(std::span<const WeightProbe> probes, double reach_factor, double cell_per_reach = kCellPerReach);
 
   // Probe indices whose sphere may contain x, ascending (so sums over them keep the
   // brute-force order), empty outside the grid's box.
@@ -101,8 +100,8 @@ class ProbeGrid {
   std::int64_t cell_of(const Vec3& x) const;
   // The probes of one cell, ascending. Precondition: 0 <= cell < cell count.
   std::span<const std::uint32_t> cell_probes(std::size_t cell) const {
-    return std::span<const std::uint32_t>(indices_).subspan(
-        cell_start_[cell], cell_start_[cell + 1] - cell_start_[cell]);
+    return std::span<const std::uint32_t>(indices_).subspan(cell_start_[cell],
+                                                            cell_start_[cell + 1] - cell_start_[cell]);
   }
   std::size_t cell_count() const { return cell_start_.size() - 1; }
   // The same cells with the same lists (two frames whose spheres did not move): a point's
@@ -112,8 +111,7 @@ class ProbeGrid {
   // cell's own list when there is only one, else merged into `merged` (`buffer` is scratch).
   // What a block of points that may span cells needs; O(the lists' total length times the
   // number of distinct cells), no allocation once the vectors hold the longest union.
-  std::span<const std::uint32_t> union_of_cells(std::span<const std::int64_t> cells,
-                                                std::vector<std::uint32_t>& merged,
+  std::span<const std::uint32_t> union_of_cells(std::span<const std::int64_t> cells, std::vector<std::uint32_t>& merged,
                                                 std::vector<std::uint32_t>& buffer) const;
 
  private:

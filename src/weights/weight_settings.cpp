@@ -1,5 +1,5 @@
 // Names of the falloff and normalisation settings as the rig file spells them
-// (shared/spec/rig.md, math.md "Weights"), and equality of weight ramps.
+// (docs/rig.md, docs/math.md "Weights"), and equality of weight ramps.
 #include "weights/weight_settings.hpp"
 
 #include <array>
@@ -55,20 +55,15 @@ std::optional<Normalisation> parse_normalisation(std::string_view name) {
   return parse_name(normalisation_names, name);
 }
 
-std::string_view normalisation_name(Normalisation normalisation) {
-  return name_of(normalisation_names, normalisation);
-}
+std::string_view normalisation_name(Normalisation normalisation) { return name_of(normalisation_names, normalisation); }
 
 // Member-wise and exact: two ramps are equal when a rig file would have to spell them the
 // same. Fields a falloff ignores (the curve of `inverse`) still count, so "equal" never
 // claims more than it knows; a false "unequal" only costs a second weight vector.
 bool operator==(const WeightSettings& a, const WeightSettings& b) {
-  return a.falloff == b.falloff && a.power == b.power &&
-         a.normalisation == b.normalisation && a.curve == b.curve;
+  return a.falloff == b.falloff && a.power == b.power && a.normalisation == b.normalisation && a.curve == b.curve;
 }
 
-bool WeightConfig::components_equal() const {
-  return rotation == stretch && stretch == translation;
-}
+bool WeightConfig::components_equal() const { return rotation == stretch && stretch == translation; }
 
 }  // namespace probedeform

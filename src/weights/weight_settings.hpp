@@ -12,7 +12,7 @@ namespace probedeform {
 enum class Falloff { Inverse, Cutoff, Curve, Harmonic };
 enum class Normalisation { Linear, Cap, None, Softmax };
 
-std::optional<Falloff> parse_falloff(std::string_view name);      // inverse|cutoff|curve|harmonic
+std::optional<Falloff> parse_falloff(std::string_view name);  // inverse|cutoff|curve|harmonic
 std::string_view falloff_name(Falloff falloff);
 std::optional<Normalisation> parse_normalisation(std::string_view name);  // linear|cap|none|softmax
 std::string_view normalisation_name(Normalisation normalisation);

@@ -1,0 +1,128 @@
+#include <filesystem>
+#include <sstream>
+#include <utility>
+
+#include "api/handles.hpp"
+#include "pipeline/backend.hpp"
+#include "pipeline/file_deformer.hpp"
+#include "pipeline/frame_pattern.hpp"
+#include "pipeline/point_files.hpp"
+#include "util/error.hpp"
+
+namespace probedeform::api {
+
+namespace {
+
+FileOptions file_options(const DeformerOptions& options) {
+  return {options.vectors, options.attributes, options.splats, options.velocity_from_motion, options.write_jacobian};
+}
+
+// The mesh deformer (harmonic weights) needs a mesh solve the point deformer does not do.
+void check_point_rig(const Rig& rig) {
+  const WeightConfig& weights = rig.impl().rig.weights;
+  for (const WeightSettings* settings : {&weights.rotation, &weights.stretch, &weights.translation}) {
+    if (settings->falloff == Falloff::Harmonic) {
+      throw UnsupportedError(rig.path() +
+                             ": harmonic weights need the mesh deformer, which the library does not offer"
+                             " (probedeform deform runs it)");
+    }
+  }
+}
+
+BackendRequest backend_request(const DeformerOptions& options) {
+  std::optional<std::string> name;
+  if (options.backend != "auto") name = options.backend;
+  return {name, options.device};
+}
+
+}  // namespace
+
+struct Deformer::Impl {
+  // Where the backends write their notes; before `backend`, which keeps a pointer to it.
+  std::ostringstream log;
+  Backend backend;
+  FileDeformer file_deformer;
+  std::vector<std::string> notes;
+  bool planned = false;  // the plan's notes are said for the first file only
+
+  Impl(const Rig& rig, const DeformerOptions& options)
+      : backend(Backend::choose(backend_request(options), log)),
+        file_deformer(rig.impl().rig, rig.path(), file_options(options)) {
+    take_log();
+  }
+
+  // The lines the backends wrote since the last call, appended to the notes.
+  void take_log() {
+    std::istringstream lines(log.str());
+    for (std::string line; std::getline(lines, line);) {
+      if (!line.empty()) notes.push_back(line);
+    }
+    log.str("");
+  }
+};
+
+Deformer::Deformer(const Rig& rig, DeformerOptions options) {
+  Backend::check_name(backend_request(options).backend);
+  check_point_rig(rig);
+  impl_ = std::make_unique<Impl>(rig, options);
+}
+
+Deformer::Deformer(Deformer&&) noexcept = default;
+Deformer& Deformer::operator=(Deformer&&) noexcept = default;
+Deformer::~Deformer() = default;
+
+void Deformer::deform(Points& points, double frame) {
+  Impl& impl = *impl_;
+  io::PointFile& file = *points.impl().file;
+  const std::string& path = points.path();
+  const FilePlan plan = impl.file_deformer.plan(file, path);
+  if (!impl.planned) {
+    for (std::string& note : FileDeformer::notes(plan, impl.backend, path)) impl.notes.push_back(std::move(note));
+    impl.planned = true;
+  }
+  try {
+    const FileDeformation result = impl.file_deformer.deform(file, plan, frame, path, impl.backend);
+    impl.take_log();
+    if (!result.isolated_warning.empty()) impl.notes.push_back("probedeform: warning: " + result.isolated_warning);
+  } catch (...) {
+    impl.take_log();
+    throw;
+  }
+}
+
+std::string Deformer::backend() const { return impl_->backend.description(); }
+
+std::vector<std::string> Deformer::notes() const { return impl_->notes; }
+
+std::vector<SequenceFrame> sequence_frames(const std::string& input, const std::string& output,
+                                           const std::string& frames) {
+  const FramePattern input_pattern(input), output_pattern(output);
+  const std::vector<int> numbers = parse_frame_range(frames).frames();
+  if (numbers.size() > 1 && !output_pattern.is_sequence()) {
+    throw InputError(output + ": a frame range needs a frame token (#### or $F4) in the output path");
+  }
+  std::vector<SequenceFrame> sequence;
+  for (int f : numbers) sequence.push_back({double(f), input_pattern.path_for(f), output_pattern.path_for(f)});
+  return sequence;
+}
+
+SequenceSummary deform_sequence(const Rig& rig, const std::vector<SequenceFrame>& frames, DeformerOptions options) {
+  for (const SequenceFrame& frame : frames) {
+    if (!std::filesystem::exists(frame.input)) throw IoError(frame.input + ": cannot open: No such file or directory");
+    (void)format_of_path(frame.output);
+  }
+  Deformer deformer(rig, std::move(options));
+  SequenceSummary summary;
+  for (const SequenceFrame& frame : frames) {
+    Points points = load_points(frame.input);
+    deformer.deform(points, frame.frame);
+    save_points(points, frame.output);
+    ++summary.frames;
+    summary.points += points.point_count();
+  }
+  summary.backend = deformer.backend();
+  summary.notes = deformer.notes();
+  return summary;
+}
+
+}  // namespace probedeform::api

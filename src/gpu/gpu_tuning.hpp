@@ -1,0 +1,25 @@
+#pragma once
+// Switches that turn one part of the GPU deformer off, so that bench/ can measure the part
+// against its alternative and tests can prove that both give the same result. Not for
+// users: every default is the deformer's own choice, and GpuDeformer::create takes none.
+#include "gpu/gpu_deformer.hpp"
+#include "gpu/result.hpp"
+
+namespace probedeform::gpu::detail {
+
+struct GpuTuning {
+  // false: every probe visited, even where a probe grid would serve.
+  bool probe_grid = true;
+  // false: the loop reads records and grid from the storage buffer, not the texel views.
+  bool texel_records = true;
+  // false: with a grid, the points go up in memory order, not in grid order.
+  bool grid_order = true;
+  // false: a rig small enough for straight-line code is visited in the shader's loop, and
+  // every loop reads the texel views (what a loop costs, grid or not).
+  bool straight_line = true;
+};
+
+// As GpuDeformer::create, with `tuning`.
+Result<GpuDeformer> create_tuned(const GpuOptions& options, const GpuTuning& tuning);
+
+}  // namespace probedeform::gpu::detail

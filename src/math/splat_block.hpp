@@ -1,0 +1,42 @@
+#pragma once
+// The Gaussian-splat rules (math/splat_covariance.hpp, math/sh_rotation.hpp) for a block of
+// splats at once, one splat a lane, in double: Σ' = J Σ Jᵀ re-decomposed into scale and rot,
+// and the spherical harmonics rotated by R_J. Lane by lane the same bits as
+// deform_splat_shape and rotate_splat_sh: the same operations in the same order, vectorised
+// across the lanes (compiled for AVX-512, AVX2 and the baseline, chosen at run time, never
+// contracted into fused multiply-adds). A lane whose input is not finite, or whose factor
+// needs a scaling beyond the normal doubles, or whose Σ' is singular in a way that takes
+// the scalar code's rare branches, is handed to the scalar rule itself.
+#include <array>
+#include <cstddef>
+
+namespace probedeform {
+
+inline constexpr std::size_t kSplatLanes = 16;
+
+// A block's numbers, structure of arrays: [component][lane].
+struct SplatBlock {
+  using Lanes = std::array<double, kSplatLanes>;
+  std::array<Lanes, 9> linear;     // J, row by row
+  std::array<Lanes, 9> rotation;   // R_J, row by row
+  std::array<Lanes, 3> log_scale;  // scale_0..2, in place
+  std::array<Lanes, 4> rot;        // rot_0..3 (w x y z), in place
+  std::array<Lanes, 45> f_rest;    // 3 channels of sh_rest_count(degree) coefficients, in place
+};
+
+// Deforms every lane of `block` (a lane not in use may hold anything finite, e.g. the
+// identity). `degree`: of the harmonics, 0..3 (0: f_rest is left alone); any other throws
+// std::invalid_argument.
+void deform_splat_block(SplatBlock& block, int degree);
+
+namespace detail {
+
+// The instruction sets deform_splat_block chooses from (the widest this CPU runs), each
+// callable alone so that tests compare every one this CPU runs with the scalar rules.
+enum class SplatIsa { Baseline, Avx2, Avx512 };
+bool splat_isa_supported(SplatIsa isa);
+void deform_splat_block(SplatBlock& block, int degree, SplatIsa isa);
+
+}  // namespace detail
+
+}  // namespace probedeform

@@ -1,0 +1,270 @@
+#include "pipeline/file_deformer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <future>
+#include <limits>
+#include <optional>
+#include <span>
+#include <utility>
+
+#include "deform/non_finite_point.hpp"
+#include "deform/point_isolation.hpp"
+#include "deform/vertex_deformer.hpp"
+#include "pipeline/bounds.hpp"
+#include "pipeline/non_finite_match.hpp"
+#include "pipeline/point_files.hpp"
+#include "pipeline/typed_attributes.hpp"
+#include "util/error.hpp"
+#include "util/huge_page_allocator.hpp"
+#include "vdb/vdb_point_file.hpp"
+
+namespace probedeform {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+// One batch of points: its rest positions and the attributes the deformer changes.
+// Its buffers are reused from batch to batch.
+struct Batch {
+  std::size_t begin = 0, count = 0;
+  HugePageVector<double> rest, mask, normals;
+  std::vector<HugePageVector<double>> vectors;
+  TypedBatch typed;  // what follows J and R_J: read only where the plan has any
+};
+
+// The typed attributes are bound only where `typed` (the backend that writes its batch).
+void read_batch(io::PointFile& file, const FilePlan& plan, std::span<const double> positions, std::size_t begin,
+                std::size_t count, Batch& batch, bool typed) {
+  batch.begin = begin;
+  batch.count = count;
+  const auto rest = positions.subspan(3 * begin, 3 * count);
+  batch.rest.assign(rest.begin(), rest.end());
+  if (plan.mask) {
+    batch.mask.resize(count);
+    file.read_scalar_range(*plan.mask, begin, batch.mask);
+  }
+  batch.vectors.resize(plan.vectors.size());
+  for (std::size_t i = 0; i < plan.vectors.size(); ++i) {
+    batch.vectors[i].resize(3 * count);
+    file.read_vec3_range(plan.vectors[i], begin, batch.vectors[i]);
+  }
+  if (plan.normals) {
+    batch.normals.resize(3 * count);
+    file.read_vec3_range(*plan.normals, begin, batch.normals);
+  }
+  if (typed && !plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count);
+}
+
+void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
+  for (std::size_t i = 0; i < plan.vectors.size(); ++i)
+    file.write_vec3_range(plan.vectors[i], batch.begin, batch.vectors[i]);
+  if (plan.normals) file.write_vec3_range(*plan.normals, batch.begin, batch.normals);
+  if (!plan.typed.empty()) batch.typed.write(file, plan.typed);
+}
+
+// J and R_J of each point of the batch, then the typed attributes deformed with them: on the
+// simd backend from its float kernel (lie; other modes on the reference, as their
+// positions), else in double on the CPU reference (the Vulkan backend computes positions,
+// vectors and normals only).
+void deform_typed(Batch& batch, std::span<const double> deformed, const FilePlan& plan, const DeformFrame& frame,
+                  const Backend& backend) {
+  if (plan.typed.empty()) return;
+  try {
+    batch.typed.deform(plan.typed, frame, batch.rest, batch.mask, deformed, backend.simd());
+  } catch (const NonFinitePointError& error) {
+    throw error.offset_by(batch.begin);  // the point's index in its file
+  }
+}
+
+// The names of what follows J and R_J, for the note that the CPU reference computes them.
+std::string typed_names(const AttributePlan& typed) {
+  std::string names;
+  for (const TypedAttribute& a : typed.attributes) names += (names.empty() ? "" : ", ") + a.name;
+  if (typed.splats) names += std::string(names.empty() ? "" : ", ") + "the splats' shapes and colours";
+  return names;
+}
+
+// Errors about probes come from the maths ("probe 'tip': ..."); say which rig they are in.
+DeformFrame frame_of(const Rig& rig, double frame, const std::string& rig_path) {
+  try {
+    return make_deform_frame(rig, frame);
+  } catch (const InputError& error) {
+    throw InputError(rig_path + ": " + error.what());
+  }
+}
+
+// The rig prepared for one frame: at the frame, and half a frame either side for
+// velocity_from_motion.
+struct FrameMaps {
+  DeformFrame frame;
+  std::optional<DeformFrame> before, after;
+};
+
+FrameMaps maps_of(const Rig& rig, double frame, bool velocity_from_motion, const std::string& rig_path) {
+  FrameMaps maps{frame_of(rig, frame, rig_path), std::nullopt, std::nullopt};
+  if (velocity_from_motion) {
+    maps.before = frame_of(rig, frame - 0.5, rig_path);
+    maps.after = frame_of(rig, frame + 0.5, rig_path);
+  }
+  return maps;
+}
+
+// Deforms one batch: `deformed` (3 * count) gets the positions, and the batch's vectors and
+// normals change in place (its typed attributes are deform_typed's).
+void deform_batch(Batch& batch, std::span<double> deformed, const FilePlan& plan, const FrameMaps& maps, double fps,
+                  Backend& backend) {
+  PointBuffers points{batch.rest, deformed, batch.mask, {}, {}};
+  for (auto& vectors : batch.vectors) points.vectors.push_back(vectors);
+  if (plan.normals) points.normals.push_back(batch.normals);
+  try {
+    backend.deform_points(maps.frame, points);
+    if (maps.before) {
+      backend.add_motion_velocity(*maps.before, *maps.after, fps, batch.rest, batch.mask,
+                                  batch.vectors[*plan.velocity]);
+    }
+  } catch (const NonFinitePointError& error) {
+    throw error.offset_by(batch.begin);  // the point's index in its file
+  }
+}
+
+// The largest distance between two deformations of the same points: infinite where a
+// point is NaN or infinite in one and not alike in the other (NaN in both is equal).
+double largest_distance(std::span<const double> a, std::span<const double> b) {
+  double largest = 0.0;
+  for (std::size_t i = 0; i < a.size(); i += 3) {
+    unsigned flags = 0;
+    const double d = point_distance(a.subspan(i, 3), b.subspan(i, 3), flags);
+    if (flags & kNonFiniteDifference) return std::numeric_limits<double>::infinity();
+    largest = std::max(largest, d);
+  }
+  return largest;
+}
+
+// Normals shared by index (OBJ's vn) follow J^-T at the point each is first used with:
+// deformed as normals of points at those points' rest positions.
+void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span<const double> rest,
+                            const DeformFrame& frame, Backend& backend) {
+  io::PointFile::IndexedNormals shared = file.indexed_normals();
+  if (shared.xyz.empty()) return;
+  std::vector<double> hosts(shared.xyz.size()), deformed(shared.xyz.size()), mask;
+  const std::vector<double> point_mask = plan.mask ? file.read_scalar(*plan.mask) : std::vector<double>{};
+  if (plan.mask) mask.assign(shared.host.size(), 0.0);
+  for (std::size_t k = 0; k < shared.host.size(); ++k) {
+    // A normal no face uses is deformed at the origin and then put back unchanged.
+    if (shared.host[k] == io::PointFile::kNoHost) continue;
+    std::copy_n(rest.begin() + 3 * static_cast<std::ptrdiff_t>(shared.host[k]), 3,
+                hosts.begin() + 3 * static_cast<std::ptrdiff_t>(k));
+    if (plan.mask) mask[k] = point_mask[shared.host[k]];
+  }
+  std::vector<double> normals = shared.xyz;
+  try {
+    backend.deform_points(frame, PointBuffers{hosts, deformed, mask, {}, {normals}});
+  } catch (const NonFinitePointError& error) {
+    throw NonFinitePointError(shared.host[error.point()], error.result(), error.probe());
+  }
+  (void)backend.take_isolated_points();  // the hosts are counted with the batches
+  for (std::size_t k = 0; k < shared.host.size(); ++k) {
+    if (shared.host[k] == io::PointFile::kNoHost) std::copy_n(shared.xyz.begin() + 3 * k, 3, normals.begin() + 3 * k);
+  }
+  file.write_indexed_normals(normals);
+}
+
+// Every point of `file`, batch by batch. `prepared` is the backends' pipeline compile,
+// waited for before the first batch.
+FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, const FrameMaps& maps, double fps,
+                                 Backend& backend, Backend* second, std::future<void>& prepared,
+                                 const std::function<void(std::size_t)>& advance) {
+  const std::size_t n = file.point_count();
+  HugePageVector<double> positions(3 * n);  // rest, then deformed in place
+  file.read_vec3_range(kPositionNames, 0, positions);
+  deform_indexed_normals(file, plan, positions, maps.frame, backend);
+  const std::size_t batch_points = backend.batch_points();
+  FileDeformation result;
+  if (second) result.diagonal = bounds_of(positions).diagonal();
+  {  // the batch buffers are freed before the move, which needs memory of its own
+    HugePageVector<double> reference;
+    Batch batch, reference_batch;
+    for (std::size_t begin = 0; begin < n; begin += batch_points) {
+      const std::size_t count = std::min(batch_points, n - begin);
+      read_batch(file, plan, positions, begin, count, batch, true);
+      // Before the in-place vectors and normals change; the typed attributes, which only the
+      // first backend deforms, are left out.
+      if (second) read_batch(file, plan, positions, begin, count, reference_batch, false);
+      if (prepared.valid()) prepared.get();
+      const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
+      deform_batch(batch, deformed, plan, maps, fps, backend);
+      deform_typed(batch, deformed, plan, maps.frame, backend);
+      if (second) {
+        reference.resize(3 * count);
+        deform_batch(reference_batch, reference, plan, maps, fps, *second);
+        result.largest_distance = std::max(result.largest_distance, largest_distance(deformed, reference));
+      }
+      write_batch(file, plan, batch);
+      if (advance) advance(count);
+    }
+  }
+  const auto move_start = Clock::now();
+  file.write_positions(std::move(positions));
+  result.move_seconds = seconds_since(move_start);
+  return result;
+}
+
+}  // namespace
+
+FileDeformer::FileDeformer(Rig rig, std::string rig_path, FileOptions options)
+    : rig_(std::move(rig)), rig_path_(std::move(rig_path)), options_(std::move(options)) {}
+
+FilePlan FileDeformer::plan(io::PointFile& file, const std::string& path) const {
+  add_written_attributes(file, options_, path);
+  return plan_file(file, rig_, options_, path);
+}
+
+FileDeformation FileDeformer::deform(io::PointFile& file, const FilePlan& plan, double frame, const std::string& path,
+                                     Backend& backend, Backend* second,
+                                     const std::function<void(std::size_t)>& advance) const {
+  const FrameMaps maps = maps_of(rig_, frame, options_.velocity_from_motion, rig_path_);
+  // The device's pipeline compile (about a second on lavapipe) overlaps reading the points.
+  std::future<void> prepared = std::async(std::launch::async, [&] {
+    for (Backend* b : {&backend, second}) {
+      if (b) b->prepare(maps.frame, plan.mask.has_value(), plan.vectors.size(), plan.normals ? 1 : 0);
+    }
+  });
+  double decompress_seconds = 0.0;
+  if (auto* cache = dynamic_cast<vdb::VdbPointFile*>(&file)) {
+    const auto decompress_start = Clock::now();
+    naming_file(path, [&] { cache->decompress(); });  // a no-op when the loader already did it
+    decompress_seconds = seconds_since(decompress_start);
+  }
+  FileDeformation result = [&] {
+    try {
+      return deform_points_of(file, plan, maps, rig_.fps, backend, second, prepared, advance);
+    } catch (const NonFinitePointError& error) {
+      throw InputError(path + ": " + error.what());
+    }
+  }();
+  result.decompress_seconds = decompress_seconds;
+  result.isolated_warning = isolated_points_warning(path, backend.take_isolated_points());
+  return result;
+}
+
+std::vector<std::string> FileDeformer::notes(const FilePlan& plan, const Backend& backend, const std::string& path) {
+  std::vector<std::string> lines;
+  if (!backend.choice_note().empty()) lines.push_back(backend.choice_note());
+  if (plan.typed.splats) {
+    lines.push_back("probedeform: note: " + path + ": Gaussian splats, SH degree " +
+                    std::to_string(plan.typed.splats->degree) +
+                    ": their covariances and colours follow the deformation (--splats off carries them unchanged)");
+  }
+  // simd computes them itself (lie; its note says where another mode runs on the reference).
+  if (!plan.typed.empty() && backend.is_vulkan()) {
+    lines.push_back("probedeform: note: " + typed_names(plan.typed) + ": J and R_J come from the CPU reference (" +
+                    backend.description() + " deforms positions, vectors and normals)");
+  }
+  return lines;
+}
+
+}  // namespace probedeform

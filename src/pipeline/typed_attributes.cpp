@@ -1,0 +1,266 @@
+#include "pipeline/typed_attributes.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <limits>
+
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "deform/non_finite_point.hpp"
+#include "deform/point_isolation.hpp"
+#include "io/column.hpp"
+#include "io/ply.hpp"
+#include "math/splat_block.hpp"
+
+namespace probedeform {
+
+namespace {
+
+// Points whose J and R_J one call of the reference gives, at least: a piece's maps (21 doubles
+// a point: 344 kB) stay in L2 for the rules that follow, and a batch of 1M points is 512
+// tasks to share between the cores. The reference's set-up (the probes' grid and kernel)
+// is paid once a piece, so a rig of many probes takes pieces of kPointsPerProbe points a
+// probe (200k splats, 10,000 probes: 0.44 s in pieces of 2048 points, 0.18 s in 81,920).
+constexpr std::size_t kPiecePoints = 2048;
+constexpr std::size_t kPointsPerProbe = 8;
+// Points whose scalars are gathered from their columns at a time (a planned attribute's a
+// point after another, a splat's a block of lanes at a time), deformed and stored back.
+constexpr std::size_t kTilePoints = 64;
+
+// The lists of scalar names TypedBatch holds, in its order.
+std::vector<const std::vector<std::string>*> component_lists(const AttributePlan& plan) {
+  std::vector<const std::vector<std::string>*> lists;
+  for (const TypedAttribute& a : plan.attributes) lists.push_back(&a.components);
+  if (plan.splats) {
+    lists.push_back(&plan.splats->scale);
+    lists.push_back(&plan.splats->rot);
+    lists.push_back(&plan.splats->f_rest);
+  }
+  if (!plan.jacobian.empty()) lists.push_back(&plan.jacobian);
+  return lists;
+}
+
+Mat3 rows_at(const double* rows) {
+  Mat3 m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m(r, c) = rows[3 * r + c];
+  }
+  return m;
+}
+
+Vec3 vec3_at(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
+
+// `value` rounded to float as a float column rounds it (io::convert_from_double): the
+// common case inline, values beyond float's range by the column's own rule.
+float to_float(double value) {
+  constexpr double kLargest = std::numeric_limits<float>::max();
+  if (!(std::fabs(value) > kLargest)) return static_cast<float>(value);  // NaN included
+  return io::convert_from_double<float>(value);
+}
+
+}  // namespace
+
+void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count) {
+  begin_ = begin;
+  count_ = count;
+  const auto lists = component_lists(plan);
+  list_starts_.assign(1, 0);
+  for (const auto* names : lists) list_starts_.push_back(list_starts_.back() + names->size());
+  scalars_.resize(list_starts_.back());
+  io::PlyElement* vertex = nullptr;
+  if (auto* ply = dynamic_cast<io::PlyFile*>(&file)) vertex = ply->find_element("vertex");
+  std::size_t s = 0;
+  for (std::size_t l = 0; l < lists.size(); ++l) {
+    // --write-jacobian's J is only written.
+    const bool written_only = !plan.jacobian.empty() && l + 1 == lists.size();
+    for (const std::string& name : *lists[l]) {
+      Scalar& scalar = scalars_[s++];
+      scalar.floats = nullptr;
+      scalar.doubles = nullptr;
+      io::PlyProperty* property = vertex == nullptr ? nullptr : vertex->find(name);
+      if (property != nullptr && !property->is_list()) {
+        io::Column& column = property->values();
+        if (column.type() == io::ScalarType::Float32) scalar.floats = column.values<float>().data() + begin;
+        if (column.type() == io::ScalarType::Float64) scalar.doubles = column.values<double>().data() + begin;
+      }
+      if (scalar.floats != nullptr || scalar.doubles != nullptr) {
+        scalar.buffer = {};
+        continue;
+      }
+      scalar.buffer.resize(count);
+      if (!written_only) file.read_scalar_range(name, begin, scalar.buffer);
+      scalar.doubles = scalar.buffer.data();
+    }
+  }
+}
+
+void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
+                              std::span<const double> deformed, const double* maps, const double* rotations) {
+  const std::vector<TypedAttribute>& typed = plan.attributes;
+  const std::size_t lists = list_starts_.size() - 1;
+  const bool jacobian = !plan.jacobian.empty();
+  const std::size_t splat_list = typed.size();  // scale, then rot, then f_rest
+  // The tile of the planned attributes and J: list l's scalars of point t at
+  // tile[kTilePoints * list_starts_[l] + k t + c]. The splats' go through a SplatBlock.
+  thread_local std::vector<double> tile;
+  tile.resize(kTilePoints * scalars_.size());
+  const auto list_tile = [&](std::size_t l) { return tile.data() + kTilePoints * list_starts_[l]; };
+  const auto width = [&](std::size_t l) { return list_starts_[l + 1] - list_starts_[l]; };
+  const auto in_tile = [&](std::size_t l) { return l < typed.size() || (jacobian && l + 1 == lists); };
+  const auto load = [&](const Scalar& scalar, std::size_t from, std::size_t m, double* to, std::size_t stride) {
+    if (scalar.floats != nullptr) {
+      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.floats[from + t];
+    } else {
+      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.doubles[from + t];
+    }
+  };
+  const auto store = [&](const Scalar& scalar, std::size_t from, std::size_t m, const double* values,
+                         std::size_t stride) {
+    if (scalar.floats != nullptr) {
+      for (std::size_t t = 0; t < m; ++t) scalar.floats[from + t] = to_float(values[stride * t]);
+    } else {
+      for (std::size_t t = 0; t < m; ++t) scalar.doubles[from + t] = values[stride * t];
+    }
+  };
+
+  for (std::size_t t0 = 0; t0 < n; t0 += kTilePoints) {
+    const std::size_t m = std::min(kTilePoints, n - t0);
+    const std::size_t base = first + t0;  // in the batch
+    for (std::size_t l = 0; l < typed.size(); ++l) {
+      const std::size_t k = width(l);
+      for (std::size_t c = 0; c < k; ++c) load(scalars_[list_starts_[l] + c], base, m, list_tile(l) + c, k);
+    }
+    for (std::size_t t = 0; t < m; ++t) {
+      const std::size_t i = base + t;
+      const double* j = maps + 9 * (t0 + t);
+      const Vec3 x = vec3_at(rest, i);
+      if (!x.allFinite()) {
+        // Left unchanged, as the backends leave its position: its map is the identity.
+        if (jacobian) {
+          double* out = list_tile(lists - 1) + 9 * t;
+          for (std::size_t k = 0; k < 9; ++k) out[k] = k % 4 == 0 ? 1.0 : 0.0;
+        }
+        continue;
+      }
+      if (jacobian) std::copy_n(j, 9, list_tile(lists - 1) + 9 * t);
+      if (typed.empty()) continue;
+      AttributeFrame at;
+      at.map.linear = rows_at(j);
+      at.map.offset = vec3_at(deformed, i) - at.map.linear * x;
+      at.rotation = rows_at(rotations + 9 * (t0 + t));
+      for (std::size_t a = 0; a < typed.size(); ++a) {
+        const std::size_t k = width(a);
+        deform_attribute(typed[a].type, at, std::span(list_tile(a) + k * t, k));
+      }
+    }
+    for (std::size_t l = 0; l < lists; ++l) {
+      if (!in_tile(l)) continue;
+      const std::size_t k = width(l);
+      for (std::size_t c = 0; c < k; ++c) store(scalars_[list_starts_[l] + c], base, m, list_tile(l) + c, k);
+    }
+    if (!plan.splats) continue;
+    // The splats, a block of lanes at a time; a point left unchanged (and a lane past the
+    // last point) takes the identity, which gives its values back bit for bit.
+    const std::size_t rest_count = plan.splats->f_rest.size();
+    const Scalar* scale = &scalars_[list_starts_[splat_list]];
+    const Scalar* rot = &scalars_[list_starts_[splat_list + 1]];
+    const Scalar* f_rest = &scalars_[list_starts_[splat_list + 2]];
+    SplatBlock block;
+    for (std::size_t b0 = 0; b0 < m; b0 += kSplatLanes) {
+      const std::size_t lanes = std::min(kSplatLanes, m - b0), from = base + b0;
+      for (std::size_t l = 0; l < kSplatLanes; ++l) {
+        const std::size_t t = b0 + l;
+        const bool moved = l < lanes && vec3_at(rest, base + t).allFinite();
+        for (std::size_t k = 0; k < 9; ++k) {
+          block.linear[k][l] = moved ? maps[9 * (t0 + t) + k] : (k % 4 == 0 ? 1.0 : 0.0);
+          block.rotation[k][l] = moved ? rotations[9 * (t0 + t) + k] : (k % 4 == 0 ? 1.0 : 0.0);
+        }
+      }
+      for (std::size_t k = 0; k < 3; ++k) load(scale[k], from, lanes, block.log_scale[k].data(), 1);
+      for (std::size_t k = 0; k < 4; ++k) load(rot[k], from, lanes, block.rot[k].data(), 1);
+      for (std::size_t c = 0; c < rest_count; ++c) load(f_rest[c], from, lanes, block.f_rest[c].data(), 1);
+      for (std::size_t l = lanes; l < kSplatLanes; ++l) {
+        for (auto& values : block.log_scale) values[l] = 0.0;
+        for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1.0 : 0.0;
+        for (std::size_t c = 0; c < rest_count; ++c) block.f_rest[c][l] = 0.0;
+      }
+      deform_splat_block(block, plan.splats->degree);
+      for (std::size_t k = 0; k < 3; ++k) store(scale[k], from, lanes, block.log_scale[k].data(), 1);
+      for (std::size_t k = 0; k < 4; ++k) store(rot[k], from, lanes, block.rot[k].data(), 1);
+      for (std::size_t c = 0; c < rest_count; ++c) store(f_rest[c], from, lanes, block.f_rest[c].data(), 1);
+    }
+  }
+}
+
+void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest, std::span<const double> deformed,
+                        std::span<const double> linear_maps, std::span<const double> rotations) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count_, kPiecePoints),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      deform_range(plan, range.begin(), range.size(), rest, deformed,
+                                   linear_maps.data() + 9 * range.begin(), rotations.data() + 9 * range.begin());
+                    });
+}
+
+void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
+                        std::span<const double> mask, std::span<const double> deformed,
+                        const simd::SimdDeformer* simd) {
+  struct Maps {
+    std::vector<double> positions, linear, rotations;
+  };
+  tbb::enumerable_thread_specific<Maps> scratch;
+  const std::size_t piece =
+      (std::max(kPiecePoints, kPointsPerProbe * frame.probes.size()) + kPiecePoints - 1) / kPiecePoints * kPiecePoints;
+  const std::size_t pieces = (count_ + piece - 1) / piece;
+  // Each piece's error, so that the lowest point's is the one thrown whatever the schedule.
+  std::vector<std::exception_ptr> errors(pieces);
+  tbb::parallel_for(std::size_t{0}, pieces, [&](std::size_t p) {
+    const std::size_t first = p * piece, n = std::min(piece, count_ - first);
+    // Isolated: while the reference waits on its own tasks, this thread runs no other piece,
+    // which would take the same scratch.
+    tbb::this_task_arena::isolate([&] {
+      Maps& maps = scratch.local();
+      maps.positions.resize(3 * n);
+      maps.linear.resize(9 * n);
+      maps.rotations.resize(9 * n);
+      try {
+        // Isolated as the positions are: a point left unchanged gets the identity's J and R_J.
+        const PointBuffers points{rest.subspan(3 * first, 3 * n),
+                                  maps.positions,
+                                  mask.empty() ? mask : mask.subspan(first, n),
+                                  {},
+                                  {},
+                                  maps.linear,
+                                  maps.rotations};
+        (void)(simd != nullptr ? simd->deform_points(frame, points) : deform_isolated(frame, points));
+      } catch (const NonFinitePointError& error) {
+        errors[p] = std::make_exception_ptr(error.offset_by(first));
+        return;
+      }
+      // The rules of a large piece on every core too.
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          deform_range(plan, first + r.begin(), r.size(), rest, deformed,
+                                       maps.linear.data() + 9 * r.begin(), maps.rotations.data() + 9 * r.begin());
+                        });
+    });
+  });
+  for (const std::exception_ptr& error : errors) {
+    if (error) std::rethrow_exception(error);
+  }
+}
+
+void TypedBatch::write(io::PointFile& file, const AttributePlan& plan) const {
+  const auto lists = component_lists(plan);
+  std::size_t s = 0;
+  for (const auto* names : lists) {
+    for (const std::string& name : *names) {
+      const Scalar& scalar = scalars_[s++];
+      if (!scalar.buffer.empty()) file.write_scalar_range(name, begin_, scalar.buffer);
+    }
+  }
+}
+
+}  // namespace probedeform

@@ -1,0 +1,64 @@
+#pragma once
+// One batch's attributes that follow J or R_J per point beyond the backends' vectors and
+// normals (pipeline/attribute_plan.hpp): points, quaternions, matrices and Gaussian splats'
+// covariances and spherical harmonics. Deformed with each point's J and R_J (from the simd
+// backend's float kernel where it blends the frame's mode, lie; else from the
+// double-precision reference, whichever backend moved the positions; or the mesh
+// deformer's), computed in double and stored in the file's own type. A point whose rest
+// position is not finite keeps every value.
+//
+// A PLY file's float and double columns are changed where they lie; any other scalar (a
+// VDB attribute, an integer column) goes through a buffer of doubles, read_scalar_range
+// before and write_scalar_range after. Either way a value is rounded to its type once, as
+// write_scalar_range rounds it, so both give the same bits.
+#include <cstddef>
+#include <span>
+#include <vector>
+
+#include "deform/deform_frame.hpp"
+#include "io/point_file.hpp"
+#include "pipeline/attribute_plan.hpp"
+#include "simd/simd_deformer.hpp"
+
+namespace probedeform {
+
+class TypedBatch {
+ public:
+  // Points [begin, begin + count) of `file`, which must outlive the batch: a PLY column is
+  // changed in place by deform.
+  void read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count);
+  // With J and R_J given: `rest`, `deformed`: the batch's positions (3N); `linear_maps`,
+  // `rotations`: J and R_J of each point (9N each, row by row).
+  void deform(const AttributePlan& plan, std::span<const double> rest, std::span<const double> deformed,
+              std::span<const double> linear_maps, std::span<const double> rotations);
+  // J and R_J of `frame` (with `mask`, N values or empty), piece by piece on every core, each
+  // piece's rules right after it: from `simd` (its deform_points, in float32) where given,
+  // which blends lie itself and hands other modes to the reference; else from the
+  // double-precision reference (deform_isolated). Throws NonFinitePointError, with the
+  // point's index in the batch, for the lowest point deformed to a non-finite position.
+  void deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
+              std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd = nullptr);
+  // The buffered scalars back into the file (the in-place ones are there already).
+  void write(io::PointFile& file, const AttributePlan& plan) const;
+
+ private:
+  // One scalar of the plan: its batch's values, in the file's float or double column, or
+  // in `buffer` (the buffered doubles).
+  struct Scalar {
+    float* floats = nullptr;
+    double* doubles = nullptr;
+    std::vector<double> buffer;
+  };
+  // The rules for points [first, first + n) of the batch; `maps`, `rotations`: their J and
+  // R_J (9n each).
+  void deform_range(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
+                    std::span<const double> deformed, const double* maps, const double* rotations);
+
+  std::size_t begin_ = 0, count_ = 0;
+  // Per planned attribute, then the splats' scale, rot and f_rest, then --write-jacobian's J:
+  // the index of its first scalar in scalars_, and one past its last at the end.
+  std::vector<std::size_t> list_starts_;
+  std::vector<Scalar> scalars_;
+};
+
+}  // namespace probedeform
