@@ -39,6 +39,44 @@ target_link_libraries(probedeform_vdb_fixture PRIVATE OpenVDB::openvdb TBB::tbb 
 probedeform_tests(vdb "probedeform_vdb;probedeform_vdb_fixture")
 probedeform_tests(gpu "probedeform_gpu;probedeform_io")
 probedeform_tests(cli "probedeform_cli;probedeform_vdb_fixture")
+# The library's facade, through its installed header only (include/probedeform/).
+probedeform_tests(api probedeform_shared)
+add_dependencies(probedeform_api_tests probedeform)  # the bytes it compares with the command line's
+
+# cmake --install of this build into a scratch prefix, and a program outside the build
+# (install/consumer/) that finds it with find_package and with pkg-config, and deforms a cloud.
+add_test(NAME install_consumer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
+
 if(TARGET probedeform_cli_tests)
   add_dependencies(probedeform_cli_tests probedeform make_assets)
 endif()
+
+# Every ```sh block of README.md and docs/*.md, run from the source root against this build
+# (the rule for which blocks run is at the top of the script), so the examples stay true.
+add_test(NAME docs_commands
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_doc_commands.sh ${PROJECT_BINARY_DIR}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_commands PROPERTIES TIMEOUT 300)
+
+# Every C++ source as .clang-format writes it (bash scripts/check_format.sh --fix rewrites them).
+add_test(NAME code_format
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+
+# scripts/gpu_bundle.sh into a scratch folder, and its run.sh --smoke under env -i on
+# lavapipe with only the bundle's libraries (skipped where lavapipe is not installed).
+if(PROBEDEFORM_BUILD_BENCH)
+  add_test(NAME gpu_bundle
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundle/bundle_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(gpu_bundle PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77)
+endif()
+
+# The farm on a real Slurm: a one-node cluster started on this machine (as root; the test
+# installs slurm-wlm and munge where they are missing), stopped by its PIDs at the end.
+# Skipped (77) where it cannot start, saying why.
+add_test(NAME slurm_farm
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_tests.sh ${PROJECT_BINARY_DIR}
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_farm PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -1,5 +1,5 @@
-// The backends from the command line (src/cli/backend.cpp, devices_command.cpp): Vulkan by
-// default, the CPU when no device exists, --check, --device and `devices`.
+// The backends from the command line (src/pipeline/backend.cpp, devices_command.cpp): auto by
+// default (a Vulkan GPU, else simd), --check, --device and `devices`.
 #include <string>
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@ namespace {
 using testing::asset;
 using testing::expect_one_error_line;
 using testing::expect_only;
+using testing::have_vulkan;
 using testing::read_file;
 using testing::run;
 using testing::scratch;
@@ -24,16 +25,6 @@ constexpr const char* kNoVulkan = "VK_ICD_FILENAMES=/nonexistent/icd.json VK_DRI
 
 std::string deform_args(const std::string& rig, const std::string& input, const fs::path& output) {
   return "deform " + asset("rigs/" + rig) + " " + asset(input) + " -o " + output.string();
-}
-
-// True when `devices` lists a usable device (CI has lavapipe; elsewhere maybe not).
-bool have_vulkan(const fs::path& dir) {
-  const auto r = run("devices --json", dir);
-  const auto report = nlohmann::json::parse(r.out);
-  for (const auto& device : report["devices"]) {
-    if (device["usable"].get<bool>()) return true;
-  }
-  return false;
 }
 
 TEST(Devices, ListsEveryDeviceAndExitsZero) {
@@ -56,31 +47,43 @@ TEST(Devices, ListsEveryDeviceAndExitsZero) {
   EXPECT_TRUE(empty.contains("error"));
 }
 
-// No device: the default backend says so once and runs on the CPU, with the CPU's bytes.
-TEST(Backend, FallsBackToTheCpuWithOneLine) {
+// auto, the default: with no Vulkan device, or only a CPU one (lavapipe), it says so once
+// and runs on simd, with simd's bytes; the note follows the file's plan, so that a refused
+// file prints its one error line alone.
+TEST(Backend, AutoChoosesSimdWithoutAGpuAndSaysSoOnce) {
   const fs::path dir = scratch("fallback");
-  const auto fallback = run(deform_args("particles_six.json", "particles.ply", dir / "fallback.ply"), dir, kNoVulkan);
-  ASSERT_EQ(fallback.status, 0) << fallback.err;
-  const std::string note = "no Vulkan device";
-  const auto first = fallback.err.find(note);
-  ASSERT_NE(first, std::string::npos) << fallback.err;
-  EXPECT_EQ(fallback.err.find(note, first + 1), std::string::npos) << fallback.err;
-  const auto cpu = run(deform_args("particles_six.json", "particles.ply", dir / "cpu.ply") + " --backend cpu", dir);
-  ASSERT_EQ(cpu.status, 0) << cpu.err;
-  EXPECT_TRUE(read_file(dir / "fallback.ply") == read_file(dir / "cpu.ply"));
+  for (const std::string& environment : {std::string(kNoVulkan), std::string()}) {
+    SCOPED_TRACE(environment);
+    const auto automatic = run(deform_args("particles_six.json", "particles.ply", dir / "auto.ply"), dir, environment);
+    ASSERT_EQ(automatic.status, 0) << automatic.err;
+    const std::string note = "probedeform: backend: ";
+    const auto first = automatic.err.find(note);
+    ASSERT_NE(first, std::string::npos) << automatic.err;
+    EXPECT_EQ(automatic.err.find(note, first + 1), std::string::npos) << automatic.err;
+    if (automatic.err.find("chosen by auto: a Vulkan GPU") != std::string::npos) continue;  // a real GPU here
+    EXPECT_NE(automatic.err.find("backend: simd"), std::string::npos) << automatic.err;
+    const auto simd =
+        run(deform_args("particles_six.json", "particles.ply", dir / "simd.ply") + " --backend simd", dir);
+    ASSERT_EQ(simd.status, 0) << simd.err;
+    EXPECT_TRUE(read_file(dir / "auto.ply") == read_file(dir / "simd.ply"));
+  }
+  expect_one_error_line(
+      run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --vector nope", dir, kNoVulkan), "nope");
 }
 
 // Asked for by name, a missing Vulkan device is an error: exit 2, one line, no output.
 TEST(Backend, ExplicitVulkanWithoutDeviceIsAnError) {
   const fs::path dir = scratch("explicit");
-  expect_one_error_line(run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend vulkan", dir, kNoVulkan),
-                        "--backend vulkan");
-  expect_one_error_line(run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --check", dir, kNoVulkan),
-                        "--check");
+  expect_one_error_line(
+      run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend vulkan", dir, kNoVulkan),
+      "--backend vulkan");
+  expect_one_error_line(
+      run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend cpu --check", dir, kNoVulkan),
+      "--check");
   expect_one_error_line(run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --device no-such-gpu", dir),
                         "--device no-such-gpu");
-  expect_one_error_line(run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend cpu --device 0", dir),
-                        "--device");
+  expect_one_error_line(
+      run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend cpu --device 0", dir), "--device");
   expect_only(dir, 0);
 }
 
@@ -88,16 +91,19 @@ TEST(Backend, ExplicitVulkanWithoutDeviceIsAnError) {
 TEST(Backend, CheckPassesOnTheAssets) {
   const fs::path dir = scratch("check");
   if (!have_vulkan(dir)) GTEST_SKIP() << "no Vulkan device on this machine";
-  for (const auto& [rig, input] : {std::pair{"particles_six.json", "particles.ply"},
-                                   std::pair{"plate_bend.json", "plate.ply"},
-                                   std::pair{"sphere_squash.json", "sphere.xyz"}}) {
-    const auto r = run(deform_args(rig, input, dir / (std::string("out.") + fs::path(input).extension().string().substr(1))) +
-                       " --check", dir);
+  for (const auto& [rig, input] :
+       {std::pair{"particles_six.json", "particles.ply"}, std::pair{"plate_bend.json", "plate.ply"},
+        std::pair{"sphere_squash.json", "sphere.xyz"}}) {
+    const auto r =
+        run(deform_args(rig, input, dir / (std::string("out.") + fs::path(input).extension().string().substr(1))) +
+                " --check",
+            dir);
     EXPECT_EQ(r.status, 0) << rig << ": " << r.err;
     EXPECT_NE(r.err.find("check passed"), std::string::npos) << r.err;
   }
   const auto sequence = run("deform " + asset("rigs/tentacle_swirl.json") + " " + asset("tentacle.ply") + " -o " +
-                            (dir / "t.####.ply").string() + " --frames 46-48 --check", dir);
+                                (dir / "t.####.ply").string() + " --frames 46-48 --check",
+                            dir);
   EXPECT_EQ(sequence.status, 0) << sequence.err;
 }
 
@@ -105,7 +111,10 @@ TEST(Backend, CheckPassesOnTheAssets) {
 TEST(Backend, VulkanOutputMatchesTheCpuUnderCompare) {
   const fs::path dir = scratch("vulkan_vs_cpu");
   if (!have_vulkan(dir)) GTEST_SKIP() << "no Vulkan device on this machine";
-  ASSERT_EQ(run(deform_args("particles_six.json", "particles.ply", dir / "gpu.ply") + " --backend vulkan --device 0", dir).status, 0);
+  ASSERT_EQ(
+      run(deform_args("particles_six.json", "particles.ply", dir / "gpu.ply") + " --backend vulkan --device 0", dir)
+          .status,
+      0);
   ASSERT_EQ(run(deform_args("particles_six.json", "particles.ply", dir / "cpu.ply") + " --backend cpu", dir).status, 0);
   const auto r = run("compare " + (dir / "cpu.ply").string() + " " + (dir / "gpu.ply").string() + " --json", dir);
   EXPECT_EQ(r.status, 0) << r.out;

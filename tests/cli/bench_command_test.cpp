@@ -1,4 +1,4 @@
-// `probedeform bench` (src/cli/bench_command.cpp): every cloud, the phases, the limits and
+// `probedeform bench` (src/cli/bench/command.cpp): every cloud, the phases, the limits and
 // the machine in --json and in the table, and one error line per bad option. Small clouds,
 // one repeat: these test the report, not the speed.
 #include <cmath>
@@ -51,6 +51,7 @@ TEST(Bench, JsonHasEveryPhaseTheLimitsAndTheMachine) {
   }
   // The CPU reads the caller's doubles where they are: no copies to name.
   EXPECT_TRUE(phases["copy_in"].is_null());
+  EXPECT_TRUE(phases["startup"].is_null());  // nothing to start on the CPU
   EXPECT_TRUE(phases["copy_out"].is_null());
   EXPECT_DOUBLE_EQ(phases["deform"]["seconds"].get<double>(), report["seconds"].get<double>());
   EXPECT_NEAR(phases["io"]["seconds"].get<double>(),
@@ -67,8 +68,8 @@ TEST(Bench, JsonHasEveryPhaseTheLimitsAndTheMachine) {
   // 48 bytes a point: three doubles read, three written.
   EXPECT_NEAR(floor["bytes_per_second"].get<double>(), 48.0 * floor["points_per_second"].get<double>(),
               1e-9 * floor["bytes_per_second"].get<double>());
-  EXPECT_NEAR(floor["deform_over_floor"].get<double>(), report["seconds"].get<double>() / floor["seconds"].get<double>(),
-              1e-9);
+  EXPECT_NEAR(floor["deform_over_floor"].get<double>(),
+              report["seconds"].get<double>() / floor["seconds"].get<double>(), 1e-9);
   const auto& copy = report["limits"]["copy"];
   expect_rate(copy, copy["points"].get<double>());
   EXPECT_NEAR(copy["bytes_per_second"].get<double>(), 24.0 * copy["points_per_second"].get<double>(),
@@ -88,7 +89,8 @@ TEST(Bench, EveryCloudAndFalloffRuns) {
   for (const char* cloud : {"uniform", "sphere", "clustered"}) {
     for (const char* weights : {"inverse", "cutoff", "curve"}) {
       SCOPED_TRACE(std::string(cloud) + " " + weights);
-      const auto report = bench_json(std::string("--backend cpu --io none --cloud ") + cloud + " --weights " + weights, dir);
+      const auto report =
+          bench_json(std::string("--backend cpu --io none --cloud ") + cloud + " --weights " + weights, dir);
       EXPECT_EQ(report["cloud"], cloud);
       EXPECT_EQ(report["weights"], weights);
       EXPECT_TRUE(report["phases"]["io"].is_null());
@@ -101,7 +103,8 @@ TEST(Bench, EveryCloudAndFalloffRuns) {
 TEST(Bench, ReachRadiusShrinksWithTheProbeCount) {
   const auto dir = scratch("bench_radius");
   const auto eight = bench_json("--backend cpu --io none --weights cutoff", dir);
-  const auto r = run("bench --points 3000 --probes 64 --repeats 1 --json --backend cpu --io none --weights cutoff", dir);
+  const auto r =
+      run("bench --points 3000 --probes 64 --repeats 1 --json --backend cpu --io none --weights cutoff", dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto many = nlohmann::json::parse(r.out);
   EXPECT_NEAR(many["reach_radius"].get<double>() / eight["reach_radius"].get<double>(), 0.5, 1e-12);
@@ -120,9 +123,9 @@ TEST(Bench, TableNamesThePhasesTheLimitsAndTheMachine) {
   const auto dir = scratch("bench_table");
   const auto r = run(std::string(kSmall) + " --backend cpu --cloud clustered", dir);
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* text : {"3000 points (clustered cloud)", "machine: ", "hardware threads", "GiB", "backend: cpu",
-                           "weights", "copy-in", "dispatch", "copy-out", "deform call", "I/O (ply)", "total", "floor",
-                           "roofline", "GB/s"}) {
+  for (const char* text :
+       {"3000 points (clustered cloud)", "machine: ", "hardware threads", "GiB", "backend: cpu", "weights", "copy-in",
+        "dispatch", "copy-out", "deform call", "I/O (ply)", "total", "floor", "roofline", "GB/s"}) {
     EXPECT_NE(r.out.find(text), std::string::npos) << text << " in\n" << r.out;
   }
 }
@@ -140,13 +143,22 @@ TEST(Bench, VulkanNamesTheDeviceAndTheCopies) {
   }
   EXPECT_FALSE(report["machine"]["vulkan_device"].get<std::string>().empty());
   EXPECT_TRUE(report["machine"]["vulkan_driver"].is_string());
+  // Start-up, once for the run: instance, device and the one pipeline, which add up to it.
+  const auto& startup = report["phases"]["startup"];
+  EXPECT_EQ(startup["pipelines"], 1);
+  EXPECT_GT(startup["pipeline_seconds"].get<double>(), 0.0);
+  EXPECT_NEAR(startup["seconds"].get<double>(),
+              startup["instance_seconds"].get<double>() + startup["device_seconds"].get<double>() +
+                  startup["pipeline_seconds"].get<double>(),
+              1e-9);
   // The device's own floor: the cloud fits one chunk, so all 3000 points.
   const auto& floor = report["limits"]["device_floor"];
   EXPECT_EQ(floor["points"], 3000);
   expect_rate(floor, 3000.0);
-  EXPECT_NEAR(floor["dispatch_over_floor"].get<double>(),
-              floor["points_per_second"].get<double>() / report["phases"]["dispatch"]["points_per_second"].get<double>(),
-              1e-9 * floor["dispatch_over_floor"].get<double>());
+  EXPECT_NEAR(
+      floor["dispatch_over_floor"].get<double>(),
+      floor["points_per_second"].get<double>() / report["phases"]["dispatch"]["points_per_second"].get<double>(),
+      1e-9 * floor["dispatch_over_floor"].get<double>());
 }
 
 TEST(Bench, EachBadOptionIsOneErrorLine) {

@@ -1,10 +1,10 @@
-// The bench's limits (src/cli/bench_limits.cpp): the one-matrix floor computes A x + t, and
+// The bench's limits (src/cli/bench/limits.cpp): the one-matrix floor computes A x + t, and
 // both timings report rates that agree with their seconds.
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "cli/bench_limits.hpp"
+#include "cli/bench/limits.hpp"
 
 namespace probedeform {
 namespace {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace probedeform::testing {
 
@@ -39,8 +40,8 @@ inline fs::path scratch(const std::string& name) {
 // before the command ("VK_ICD_FILENAMES=/none").
 inline RunResult run(const std::string& args, const fs::path& dir, const std::string& environment = "") {
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string command = environment + " " + std::string(PROBEDEFORM_EXE) + " " + args + " >" + out.string() +
-                              " 2>" + err.string();
+  const std::string command =
+      environment + " " + std::string(PROBEDEFORM_EXE) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int raw = std::system(command.c_str());
   RunResult result;
   result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -53,8 +54,15 @@ inline RunResult run(const std::string& args, const fs::path& dir, const std::st
 
 inline std::string asset(const std::string& name) { return std::string(PROBEDEFORM_ASSETS) + "/" + name; }
 
-inline void write_text(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
+inline void write_text(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+// True when `devices` lists a usable Vulkan device (CI has lavapipe; elsewhere maybe not).
+inline bool have_vulkan(const fs::path& dir) {
+  const auto report = nlohmann::json::parse(run("devices --json", dir).out);
+  for (const auto& device : report["devices"]) {
+    if (device["usable"].get<bool>()) return true;
+  }
+  return false;
 }
 
 // One line on stderr, in the contract's form, naming `subject`.

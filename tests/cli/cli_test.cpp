@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 
 TEST(Cli, DeformsThePlateAndKeepsItsFaces) {
   const fs::path dir = scratch("plate");
-  const auto r = run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                     (dir / "bent.ply").string(), dir);
+  const auto r = run(
+      "deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " + (dir / "bent.ply").string(), dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("1681 points, 1 frame"), std::string::npos) << r.err;  // the summary
   const auto input = io::PlyFile::load(asset("plate.ply"));
@@ -47,8 +47,9 @@ TEST(Cli, DeformsThePlateAndKeepsItsFaces) {
 TEST(Cli, StillRigIsTheIdentityByteForByte) {
   const fs::path dir = scratch("still");
   write_text(dir / "still.json", R"({"version": 1, "probes": [{"rest": {"position": [0.3, 0, 0]}}]})");
-  const auto r = run("deform " + (dir / "still.json").string() + " " + asset("particles.ply") + " -o " +
-                     (dir / "out.ply").string(), dir);
+  const auto r = run(
+      "deform " + (dir / "still.json").string() + " " + asset("particles.ply") + " -o " + (dir / "out.ply").string(),
+      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(read_file(dir / "out.ply") == read_file(asset("particles.ply")));
 }
@@ -56,8 +57,9 @@ TEST(Cli, StillRigIsTheIdentityByteForByte) {
 // Every attribute comes out in its own type: ids and colours bit for bit, v turned by J.
 TEST(Cli, CarriesEveryAttribute) {
   const fs::path dir = scratch("attributes");
-  const auto r = run("deform " + asset("rigs/particles_six.json") + " " + asset("particles.ply") + " -o " +
-                     (dir / "out.ply").string(), dir);
+  const auto r = run(
+      "deform " + asset("rigs/particles_six.json") + " " + asset("particles.ply") + " -o " + (dir / "out.ply").string(),
+      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto input = io::PlyFile::load(asset("particles.ply"));
   const auto output = io::PlyFile::load(dir / "out.ply");
@@ -66,15 +68,16 @@ TEST(Cli, CarriesEveryAttribute) {
     EXPECT_EQ(input.attributes()[i].name, output.attributes()[i].name);
     EXPECT_EQ(input.attributes()[i].type, output.attributes()[i].type);
   }
-  for (const char* kept : {"id", "red", "green", "blue"}) EXPECT_EQ(input.read_scalar(kept), output.read_scalar(kept)) << kept;
+  for (const char* kept : {"id", "red", "green", "blue"})
+    EXPECT_EQ(input.read_scalar(kept), output.read_scalar(kept)) << kept;
   EXPECT_NE(input.read_scalar("vx"), output.read_scalar("vx"));
 }
 
 TEST(Cli, BadRigIsOneLineAndNoOutput) {
   const fs::path dir = scratch("bad_rig");
   write_text(dir / "typo.json", R"({"version": 1, "probes": [{"radius": 1, "rest": {"positon": [0, 0, 0]}}]})");
-  const auto r = run("deform " + (dir / "typo.json").string() + " " + asset("plate.ply") + " -o " +
-                     (dir / "out.ply").string(), dir);
+  const auto r = run(
+      "deform " + (dir / "typo.json").string() + " " + asset("plate.ply") + " -o " + (dir / "out.ply").string(), dir);
   expect_one_error_line(r, "probes[0].rest.positon");
   expect_only(dir, 1);
 }
@@ -84,7 +87,8 @@ TEST(Cli, TruncatedInputIsOneLineAndNoOutput) {
   const std::string bytes = read_file(asset("plate.ply"));
   write_text(dir / "cut.ply", bytes.substr(0, bytes.size() / 2));
   const auto r = run("deform " + asset("rigs/plate_bend.json") + " " + (dir / "cut.ply").string() + " -o " +
-                     (dir / "out.ply").string(), dir);
+                         (dir / "out.ply").string(),
+                     dir);
   expect_one_error_line(r, "cut.ply");
   expect_only(dir, 1);
 }
@@ -92,12 +96,14 @@ TEST(Cli, TruncatedInputIsOneLineAndNoOutput) {
 TEST(Cli, UnwritableOutputIsOneLineAndLeavesNothing) {
   const fs::path dir = scratch("unwritable");
   const auto missing_folder = run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                                  (dir / "no/such/folder/out.ply").string(), dir);
+                                      (dir / "no/such/folder/out.ply").string(),
+                                  dir);
   expect_one_error_line(missing_folder, "out.ply");
   fs::create_directories(dir / "locked");
   fs::permissions(dir / "locked", fs::perms::owner_read | fs::perms::owner_exec);
-  const auto locked = run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                          (dir / "locked/out.ply").string(), dir);
+  const auto locked = run(
+      "deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " + (dir / "locked/out.ply").string(),
+      dir);
   fs::permissions(dir / "locked", fs::perms::owner_all);
   if (::geteuid() != 0) {  // root writes anywhere: the permission case only means something for users
     expect_one_error_line(locked, "out.ply");
@@ -107,18 +113,29 @@ TEST(Cli, UnwritableOutputIsOneLineAndLeavesNothing) {
 
 TEST(Cli, MissingInputAndBadOptions) {
   const fs::path dir = scratch("bad_options");
-  expect_one_error_line(run("deform " + asset("rigs/plate_bend.json") + " nowhere.ply -o " + (dir / "o.ply").string(), dir),
-                        "nowhere.ply");
+  expect_one_error_line(
+      run("deform " + asset("rigs/plate_bend.json") + " nowhere.ply -o " + (dir / "o.ply").string(), dir),
+      "nowhere.ply");
   expect_one_error_line(run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                            (dir / "o.ply").string() + " --blend slerp", dir), "--blend");
+                                (dir / "o.ply").string() + " --blend slerp",
+                            dir),
+                        "--blend");
   expect_one_error_line(run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                            (dir / "o.ply").string() + " --backend metal", dir), "--backend");
+                                (dir / "o.ply").string() + " --backend metal",
+                            dir),
+                        "--backend");
   expect_one_error_line(run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                            (dir / "o.ply").string() + " --frames 1-3", dir), "frame token");
+                                (dir / "o.ply").string() + " --frames 1-3",
+                            dir),
+                        "frame token");
+  expect_one_error_line(
+      run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " + (dir / "o.off").string(),
+          dir),
+      "-o");  // a mesh format from its own only
   expect_one_error_line(run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                            (dir / "o.xyz").string(), dir), "-o");
-  expect_one_error_line(run("deform " + asset("rigs/plate_bend.json") + " " + asset("plate.ply") + " -o " +
-                            (dir / "o.ply").string() + " --no-such-flag", dir), "--no-such-flag");
+                                (dir / "o.ply").string() + " --no-such-flag",
+                            dir),
+                        "--no-such-flag");
   expect_only(dir, 0);
 }
 
@@ -127,7 +144,8 @@ TEST(Cli, MissingInputAndBadOptions) {
 TEST(Cli, AnyFrameAloneEqualsItWithinTheSequence) {
   const fs::path dir = scratch("sequence");
   const std::string rig = asset("rigs/tentacle_swirl.json"), input = asset("tentacle.ply");
-  ASSERT_EQ(run("deform " + rig + " " + input + " -o " + (dir / "seq.####.ply").string() + " --frames 1-5", dir).status, 0);
+  ASSERT_EQ(run("deform " + rig + " " + input + " -o " + (dir / "seq.####.ply").string() + " --frames 1-5", dir).status,
+            0);
   ASSERT_EQ(run("deform " + rig + " " + input + " -o " + (dir / "alone.ply").string() + " --frame 3", dir).status, 0);
   EXPECT_TRUE(fs::exists(dir / "seq.0005.ply"));
   EXPECT_TRUE(read_file(dir / "seq.0003.ply") == read_file(dir / "alone.ply"));
@@ -140,7 +158,8 @@ TEST(Cli, SequenceInputWithHoudiniToken) {
   for (int f = 1; f <= 2; ++f) fs::copy_file(asset("sphere.xyz"), dir / ("in." + std::to_string(f) + ".xyz"));
   // Single quotes keep the shell from expanding $F.
   const auto r = run("deform " + asset("rigs/sphere_squash.json") + " '" + (dir / "in.$F.xyz").string() + "' -o '" +
-                     (dir / "out.$F4.xyz").string() + "' --frames 1-2", dir);
+                         (dir / "out.$F4.xyz").string() + "' --frames 1-2",
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir / "out.0001.xyz") && fs::exists(dir / "out.0002.xyz"));
 }
@@ -149,7 +168,10 @@ TEST(Cli, CompareReportsMatchAndMismatch) {
   const fs::path dir = scratch("compare");
   EXPECT_EQ(run("compare " + asset("particles.ply") + " " + asset("particles.ply"), dir).status, 0);
   ASSERT_EQ(run("deform " + asset("rigs/particles_six.json") + " " + asset("particles.ply") + " -o " +
-                (dir / "moved.ply").string(), dir).status, 0);
+                    (dir / "moved.ply").string(),
+                dir)
+                .status,
+            0);
   const auto r = run("compare " + asset("particles.ply") + " " + (dir / "moved.ply").string() + " --json", dir);
   EXPECT_EQ(r.status, 1);
   const auto report = nlohmann::json::parse(r.out);
@@ -161,7 +183,9 @@ TEST(Cli, CompareReportsMatchAndMismatch) {
     const std::string name = attribute["name"];
     EXPECT_EQ(attribute["differs"].get<bool>(), name[0] == 'v') << name;
   }
-  EXPECT_EQ(run("compare " + asset("particles.ply") + " " + (dir / "moved.ply").string() + " --tolerance 1e9", dir).status, 0);
+  EXPECT_EQ(
+      run("compare " + asset("particles.ply") + " " + (dir / "moved.ply").string() + " --tolerance 1e9", dir).status,
+      0);
 }
 
 TEST(Cli, InfoJson) {
@@ -178,7 +202,7 @@ TEST(Assets, AreTheGeneratorsOutput) {
   const fs::path dir = scratch("assets");
   const std::string command = std::string(PROBEDEFORM_MAKE_ASSETS) + " " + dir.string() + " >/dev/null";
   ASSERT_EQ(std::system(command.c_str()), 0);
-  for (const char* name : {"plate.ply", "pillar.ply", "tentacle.ply", "particles.ply", "sphere.xyz"}) {
+  for (const char* name : {"plate.ply", "pillar.ply", "tentacle.ply", "particles.ply", "sphere.xyz", "splats.ply"}) {
     EXPECT_TRUE(read_file(dir / name) == read_file(asset(name))) << name;
   }
 }

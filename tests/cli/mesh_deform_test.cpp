@@ -30,18 +30,19 @@ using testing::scratch;
 using testing::write_text;
 namespace fs = std::filesystem;
 
-std::string deform(const std::string& rig, const std::string& input, const fs::path& output, const std::string& options) {
+std::string deform(const std::string& rig, const std::string& input, const fs::path& output,
+                   const std::string& options) {
   return "deform " + rig + " " + input + " -o " + output.string() + " " + options;
 }
 
-// The energies of a --stats line "frame F: energy e1 e2 ... (k iterations)".
+// The energies of a --stats line "frame F: solve S s, energy e1 e2 ... (k iterations)".
 std::vector<std::vector<double>> energies_in(const std::string& err) {
   std::vector<std::vector<double>> frames;
   std::istringstream lines(err);
   for (std::string line; std::getline(lines, line);) {
-    const auto at = line.find(": energy ");
+    const auto at = line.find(" s, energy ");
     if (at == std::string::npos) continue;
-    std::istringstream numbers(line.substr(at + 9));
+    std::istringstream numbers(line.substr(at + 11));
     frames.emplace_back();
     for (double e; numbers >> e;) frames.back().push_back(e);
   }
@@ -72,7 +73,8 @@ mesh::TriangleMesh triangles_of(const io::PlyFile& file) {
 TEST(MeshDeform, ArapOnThePillarIsTheLibrarySolveWithTheFacesKept) {
   const fs::path dir = scratch("arap_pillar");
   const auto r = run(deform(asset("rigs/pillar_twist.json"), asset("pillar.ply"), dir / "out.ply",
-                            "--arap --iterations 3 --stiffness stiffness"), dir);
+                            "--arap --iterations 3 --stiffness stiffness"),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("986 points, 1 frame"), std::string::npos) << r.err;
   const auto input = io::PlyFile::load(asset("pillar.ply"));
@@ -81,7 +83,8 @@ TEST(MeshDeform, ArapOnThePillarIsTheLibrarySolveWithTheFacesKept) {
   const auto* in_faces = input.find_element("face");
   const auto* out_faces = output.find_element("face");
   ASSERT_TRUE(in_faces && out_faces);
-  EXPECT_EQ(in_faces->properties().front().values().bytes().size(), out_faces->properties().front().values().bytes().size());
+  EXPECT_EQ(in_faces->properties().front().values().bytes().size(),
+            out_faces->properties().front().values().bytes().size());
   EXPECT_TRUE(std::equal(in_faces->properties().front().values().bytes().begin(),
                          in_faces->properties().front().values().bytes().end(),
                          out_faces->properties().front().values().bytes().begin()));
@@ -121,7 +124,8 @@ TEST(MeshDeform, ArapDiffersFromVertexByVertexAndStiffnessMatters) {
 TEST(MeshDeform, StatsShowTheEnergiesAndASequenceFactorsOnce) {
   const fs::path dir = scratch("arap_stats");
   const auto r = run(deform(asset("rigs/tentacle_swirl.json"), asset("tentacle.ply"), dir / "out.####.ply",
-                            "--arap --iterations 4 --frames 10-12 --stats"), dir);
+                            "--arap --iterations 4 --frames 10-12 --stats"),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(count_of(r.err, "stats: mesh: 1938 vertices, 3872 triangles"), 1u) << r.err;
   const auto frames = energies_in(r.err);
@@ -130,7 +134,17 @@ TEST(MeshDeform, StatsShowTheEnergiesAndASequenceFactorsOnce) {
     ASSERT_EQ(energies.size(), 4u);
     for (std::size_t k = 1; k < energies.size(); ++k) EXPECT_LE(energies[k], energies[k - 1] * (1 + 1e-9)) << r.err;
   }
-  for (int f = 10; f <= 12; ++f) EXPECT_TRUE(fs::exists(dir / ("out.00" + std::to_string(f) + ".ply")));
+  for (int f = 10; f <= 12; ++f) {
+    EXPECT_TRUE(fs::exists(dir / ("out.00" + std::to_string(f) + ".ply")));
+    EXPECT_EQ(count_of(r.err, "stats: frame " + std::to_string(f) + ": solve "), 1u) << r.err;
+  }
+  // Harmonic weights without ARAP: each frame's solve time, and no energies.
+  const auto harmonic = run(deform(asset("rigs/tentacle_swirl.json"), asset("tentacle.ply"), dir / "h.####.ply",
+                                   "--weights harmonic --frames 1-2 --stats"),
+                            dir);
+  ASSERT_EQ(harmonic.status, 0) << harmonic.err;
+  EXPECT_EQ(count_of(harmonic.err, ": solve "), 2u) << harmonic.err;
+  EXPECT_TRUE(energies_in(harmonic.err).empty()) << harmonic.err;
 }
 
 // An OBJ of quads with texture coordinates, groups and one shared normal: the solve moves
@@ -150,7 +164,8 @@ TEST(MeshDeform, ArapOnAnObjKeepsItsFacesTexturesAndGroups) {
     for (int i = 0; i < 4; ++i) {
       const int a = j * 5 + i + 1, b = a + 1, c = a + 6, d = a + 5;
       obj += "f " + std::to_string(a) + "/" + std::to_string(a) + "/1 " + std::to_string(b) + "/" + std::to_string(b) +
-             "/1 " + std::to_string(c) + "/" + std::to_string(c) + "/1 " + std::to_string(d) + "/" + std::to_string(d) + "/1\n";
+             "/1 " + std::to_string(c) + "/" + std::to_string(c) + "/1 " + std::to_string(d) + "/" + std::to_string(d) +
+             "/1\n";
     }
   }
   write_text(dir / "plate.obj", obj);
@@ -158,7 +173,8 @@ TEST(MeshDeform, ArapOnAnObjKeepsItsFacesTexturesAndGroups) {
       {"name": "fixed", "radius": 1.5, "constraint_radius": 0.6, "rest": {"position": [0, 1, 0]}},
       {"name": "lift", "radius": 1.5, "constraint_radius": 0.6, "rest": {"position": [2, 1, 0]},
        "pose": {"rotate": {"axis": [0, 1, 0], "degrees": -60}, "translate": [0, 0, 0.5]}}]})");
-  const auto r = run(deform((dir / "rig.json").string(), (dir / "plate.obj").string(), dir / "out.obj", "--arap --iterations 2"), dir);
+  const auto r = run(
+      deform((dir / "rig.json").string(), (dir / "plate.obj").string(), dir / "out.obj", "--arap --iterations 2"), dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string out = read_file(dir / "out.obj");
   std::istringstream in_lines(obj), out_lines(out);
@@ -225,7 +241,8 @@ TEST(MeshDeform, BrokenMeshesWarnOnceAndStayFinite) {
   write_text(dir / "rig.json", R"({"version": 1, "probes": [
       {"name": "a", "constraint_radius": 0.5, "rest": {"position": [0, 0, 0]},
        "pose": {"rotate": {"axis": [1, 0, 0], "degrees": 40}}}]})");
-  const auto r = run(deform((dir / "rig.json").string(), (dir / "broken.obj").string(), dir / "out.obj", "--arap"), dir);
+  const auto r =
+      run(deform((dir / "rig.json").string(), (dir / "broken.obj").string(), dir / "out.obj", "--arap"), dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(count_of(r.err, "warning"), 1u) << r.err;
   for (const char* what : {"2 degenerate faces left out", "1 duplicate vertex welded", "2 vertices in no face",
@@ -245,10 +262,13 @@ TEST(MeshDeform, StiffnessLearntFromExamples) {
   const fs::path dir = scratch("arap_learnt");
   const std::string rig = asset("rigs/pillar_twist.json");
   ASSERT_EQ(run(deform(rig, asset("pillar.ply"), dir / "example.ply", "--backend cpu"), dir).status, 0);
-  auto r = run(deform(rig, asset("pillar.ply"), dir / "learnt.ply", "--arap --stiffness-from " + (dir / "example.ply").string()), dir);
+  auto r = run(
+      deform(rig, asset("pillar.ply"), dir / "learnt.ply", "--arap --stiffness-from " + (dir / "example.ply").string()),
+      dir);
   ASSERT_EQ(r.status, 0) << r.err;
   ASSERT_EQ(run(deform(rig, asset("pillar.ply"), dir / "uniform.ply", "--arap"), dir).status, 0);
-  EXPECT_NE(io::PlyFile::load(dir / "learnt.ply").read_scalar("x"), io::PlyFile::load(dir / "uniform.ply").read_scalar("x"));
+  EXPECT_NE(io::PlyFile::load(dir / "learnt.ply").read_scalar("x"),
+            io::PlyFile::load(dir / "uniform.ply").read_scalar("x"));
 }
 
 TEST(MeshDeform, OptionErrorsAreOneLineAndLeaveNoOutput) {
@@ -262,15 +282,18 @@ TEST(MeshDeform, OptionErrorsAreOneLineAndLeaveNoOutput) {
       {"--arap --iterations 0", "--iterations: expected a whole number >= 1"},
       {"--arap --constraint-weight -1", "--constraint-weight: expected a finite number > 0"},
       {"--arap --stiffness softness", "--stiffness: " + pillar + " has no face or vertex attribute 'softness'"},
-      {"--arap --stiffness-from " + (dir / "few.xyz").string(), "--stiffness-from: " + (dir / "few.xyz").string() + ": 3 vertices"},
-      {"--arap --stiffness stiffness --stiffness-from " + pillar, "--stiffness-from: cannot be combined with --stiffness"},
+      {"--arap --stiffness-from " + (dir / "few.xyz").string(),
+       "--stiffness-from: " + (dir / "few.xyz").string() + ": 3 vertices"},
+      {"--arap --stiffness stiffness --stiffness-from " + pillar,
+       "--stiffness-from: cannot be combined with --stiffness"},
       {"--arap --check", "--check: compares the Vulkan and CPU vertex deformers"},
   };
   for (const auto& [options, message] : cases) {
     SCOPED_TRACE(options);
     expect_one_error_line(run(deform(rig, pillar, dir / "out.ply", options), dir), message);
   }
-  expect_one_error_line(run(deform(rig, (dir / "few.xyz").string(), dir / "out.xyz", "--arap"), dir), "few.xyz: no faces");
+  expect_one_error_line(run(deform(rig, (dir / "few.xyz").string(), dir / "out.xyz", "--arap"), dir),
+                        "few.xyz: no faces");
   expect_only(dir, 1);  // few.xyz
 }
 

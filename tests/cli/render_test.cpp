@@ -1,4 +1,4 @@
-// `render` (src/cli/render_command.cpp), run as a user would: deterministic bytes, known
+// `render` (src/cli/render/command.cpp), run as a user would: deterministic bytes, known
 // scenes on known pixels, the colour bar and its range, --compare-blends panels, and every
 // bad option as one error line with no picture left behind.
 #include <algorithm>
@@ -61,7 +61,8 @@ TEST(RenderCommand, OneSplatLandsOnThePictureCentre) {
   const fs::path dir = scratch("render_splat");
   write_text(dir / "one.xyz", "0 0 0\n");
   const auto r = run("render " + (dir / "one.xyz").string() + " " + kFrontCamera +
-                     "90 --size 64x64 --point-size 3 --background white -o " + (dir / "one.png").string(), dir);
+                         "90 --size 64x64 --point-size 3 --background white -o " + (dir / "one.png").string(),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const render::Image image = render::read_png(dir / "one.png");
   ASSERT_EQ(image.width(), 64);
@@ -88,7 +89,8 @@ TEST(RenderCommand, OneTriangleLandsOnItsPixels) {
   const fs::path dir = scratch("render_triangle");
   write_text(dir / "one.off", "OFF\n3 1 0\n-1 0 -1\n1 0 -1\n0 0 1.5\n3 0 1 2\n");
   const auto r = run("render " + (dir / "one.off").string() + " " + kFrontCamera +
-                     "20 --size 64x64 --background white -o " + (dir / "one.png").string(), dir);
+                         "20 --size 64x64 --background white -o " + (dir / "one.png").string(),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const render::Image image = render::read_png(dir / "one.png");
   EXPECT_NE(image.at(32, 32), kWhite);
@@ -109,9 +111,11 @@ TEST(RenderCommand, ColourRangeIsTheDataRange) {
              "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
              "property float temperature\nend_header\n0 0 0 0.25\n0.1 0 0 3.5\n0 0 0.1 -1.75\n");
   const auto r = run("render " + (dir / "three.ply").string() + " --color attribute:temperature --size 64x48 -o " +
-                     (dir / "three.png").string(), dir);
+                         (dir / "three.png").string(),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("probedeform: render: color attribute:temperature in [-1.75, 3.5]\n"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("probedeform: render: color attribute:temperature in [-1.75, 3.5]\n"), std::string::npos)
+      << r.err;
 }
 
 // The colour bar at the right edge runs from colour_map(0) at the bottom to colour_map(1)
@@ -123,7 +127,8 @@ TEST(RenderCommand, ColourBarRunsFromTheBottomOfTheMapToItsTop) {
              "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
              "property float heat\nend_header\n0 0 0 0\n0.01 0 0 1\n");
   const auto r = run("render " + (dir / "two.ply").string() + " " + kFrontCamera +
-                     "30 --point-size 3 --color attribute:heat --size 200x160 -o " + (dir / "two.png").string(), dir);
+                         "30 --point-size 3 --color attribute:heat --size 200x160 -o " + (dir / "two.png").string(),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("in [0, 1]"), std::string::npos) << r.err;
   const render::Image image = render::read_png(dir / "two.png");
@@ -131,7 +136,8 @@ TEST(RenderCommand, ColourBarRunsFromTheBottomOfTheMapToItsTop) {
   std::vector<render::Rgb> samples;
   for (int k = 0; k <= 255; ++k) samples.push_back(render::colour_map(k / 255.0));
   auto on_map = [&](render::Rgb c) {
-    return std::any_of(samples.begin(), samples.end(), [&](render::Rgb s) { return largest_channel_difference(c, s) <= 2; });
+    return std::any_of(samples.begin(), samples.end(),
+                       [&](render::Rgb s) { return largest_channel_difference(c, s) <= 2; });
   };
   int top = -1, bottom = -1;
   render::Rgb top_colour, bottom_colour;
@@ -152,7 +158,8 @@ TEST(RenderCommand, ColourBarRunsFromTheBottomOfTheMapToItsTop) {
 TEST(RenderCommand, CompareBlendsMakesOnePanelPerMode) {
   const fs::path dir = scratch("render_compare");
   const auto r = run("render " + asset("tentacle.ply") + " --rig " + asset("rigs/tentacle_swirl.json") +
-                     " --frame 48 --compare-blends lie,quat,linear --size 80x60 -o " + (dir / "swirl.png").string(), dir);
+                         " --frame 48 --compare-blends lie,quat,linear --size 80x60 -o " + (dir / "swirl.png").string(),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const render::Image image = render::read_png(dir / "swirl.png");
   EXPECT_EQ(image.width(), 240);
@@ -164,7 +171,8 @@ TEST(RenderCommand, CompareBlendsMakesOnePanelPerMode) {
 TEST(RenderCommand, HarmonicWeightOfAProbeSpansZeroToOne) {
   const fs::path dir = scratch("render_weights");
   const auto r = run("render " + asset("tentacle.ply") + " --rig " + asset("rigs/tentacle_swirl.json") +
-                     " --weights harmonic --color weight:tip --size 64x48 -o " + (dir / "w.png").string(), dir);
+                         " --weights harmonic --color weight:tip --size 64x48 -o " + (dir / "w.png").string(),
+                     dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto at = r.err.find("probedeform: render: color weight:tip in [");
   ASSERT_NE(at, std::string::npos) << r.err;
@@ -183,13 +191,13 @@ struct BadCase {
 TEST(RenderCommand, BadOptionsAreOneErrorLineAndNoPicture) {
   const std::string tentacle = asset("tentacle.ply"), rig = asset("rigs/tentacle_swirl.json");
   const std::vector<BadCase> cases = {
-      {tentacle + " --camera 1,2,3,1,2,3,0,0,1,30", "--camera"},           // from == at
-      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,0", "--camera"},           // fov 0
-      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,190", "--camera"},         // fov beyond 180
-      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,wide", "--camera"},        // not a number
-      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1", "--camera"},             // nine numbers
-      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,30,1", "--camera"},        // eleven
-      {tentacle + " --camera 0,-5,0,0,0,0,0,1,0,30", "--camera"},          // up along the view
+      {tentacle + " --camera 1,2,3,1,2,3,0,0,1,30", "--camera"},     // from == at
+      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,0", "--camera"},     // fov 0
+      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,190", "--camera"},   // fov beyond 180
+      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,wide", "--camera"},  // not a number
+      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1", "--camera"},       // nine numbers
+      {tentacle + " --camera 0,-5,0,0,0,0,0,0,1,30,1", "--camera"},  // eleven
+      {tentacle + " --camera 0,-5,0,0,0,0,0,1,0,30", "--camera"},    // up along the view
       {tentacle + " --size 640", "--size"},
       {tentacle + " --size 8x480", "--size"},
       {tentacle + " --size 640x9000", "--size"},
@@ -197,13 +205,13 @@ TEST(RenderCommand, BadOptionsAreOneErrorLineAndNoPicture) {
       {tentacle + " --background grey", "--background"},
       {tentacle + " --color rainbow", "--color"},
       {tentacle + " --rig " + rig + " --color weight:elbow", "elbow"},
-      {tentacle + " --rig " + rig + " --color energy", "--color"},         // energy without --arap
-      {tentacle + " --color attribute:heat", "heat"},                      // no such attribute
-      {tentacle + " --color weight:tip", "--color"},                       // no rig
+      {tentacle + " --rig " + rig + " --color energy", "--color"},  // energy without --arap
+      {tentacle + " --color attribute:heat", "heat"},               // no such attribute
+      {tentacle + " --color weight:tip", "--color"},                // no rig
       {tentacle + " --rig " + rig + " --compare-blends lie,slerp", "--compare-blends"},
       {tentacle + " --point-size 0", "--point-size"},
-      {tentacle + " --iterations 3", "--iterations"},                      // without --arap
-      {asset("sphere.xyz") + " --rig " + rig + " --arap", "--arap"},       // points have no faces
+      {tentacle + " --iterations 3", "--iterations"},                 // without --arap
+      {asset("sphere.xyz") + " --rig " + rig + " --arap", "--arap"},  // points have no faces
   };
   for (const BadCase& bad : cases) {
     SCOPED_TRACE(bad.options);
@@ -218,7 +226,8 @@ TEST(RenderCommand, BadOptionsAreOneErrorLineAndNoPicture) {
 TEST(RenderCommand, UnknownProbeListsTheRigsProbes) {
   const fs::path dir = scratch("render_probe");
   const auto r = run("render " + asset("tentacle.ply") + " --rig " + asset("rigs/tentacle_swirl.json") +
-                     " --color weight:elbow -o " + (dir / "out.png").string(), dir);
+                         " --color weight:elbow -o " + (dir / "out.png").string(),
+                     dir);
   expect_one_error_line(r, "(probes: base, tip)");
   expect_only(dir, 0);
 }
@@ -236,7 +245,7 @@ TEST(RenderCommand, TheCommittedGalleryIsTheScriptsOutput) {
     ++pictures;
     EXPECT_EQ(read_file(dir / entry.path().filename()), read_file(entry.path())) << entry.path().filename();
   }
-  EXPECT_EQ(pictures, 7u);
+  EXPECT_EQ(pictures, 8u);
 }
 
 }  // namespace

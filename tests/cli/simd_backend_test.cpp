@@ -1,4 +1,4 @@
-// `--backend simd` from the command line (src/cli/backend.cpp, deform_command.cpp): the
+// `--backend simd` from the command line (src/pipeline/backend.cpp, deform_command.cpp): the
 // native float backend, close to the CPU reference on the assets, checked against it by
 // --check, named in the unknown-backend error, the CPU reference for other blend modes
 // (said once, on the log the backend was chosen with).
@@ -10,8 +10,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cli/backend.hpp"
 #include "cli/cli_support.hpp"
+#include "pipeline/backend.hpp"
 
 namespace probedeform {
 namespace {
@@ -43,11 +43,13 @@ TEST(SimdBackend, OutputIsCloseToTheCpu) {
 // normalisations none and cap, a sequence, velocity from motion) within 1e-5.
 TEST(SimdBackend, CheckPassesOnTheAssets) {
   const fs::path dir = scratch("simd_check");
-  for (const auto& [rig, input] : {std::pair{"particles_six.json", "particles.ply"},
-                                   std::pair{"plate_bend.json", "plate.ply"},
-                                   std::pair{"sphere_squash.json", "sphere.xyz"}}) {
-    const auto r = run(deform_args(rig, input, dir / (std::string("out.") + fs::path(input).extension().string().substr(1))) +
-                       " --backend simd --check", dir);
+  for (const auto& [rig, input] :
+       {std::pair{"particles_six.json", "particles.ply"}, std::pair{"plate_bend.json", "plate.ply"},
+        std::pair{"sphere_squash.json", "sphere.xyz"}}) {
+    const auto r =
+        run(deform_args(rig, input, dir / (std::string("out.") + fs::path(input).extension().string().substr(1))) +
+                " --backend simd --check",
+            dir);
     EXPECT_EQ(r.status, 0) << rig << ": " << r.err;
     EXPECT_NE(r.err.find("check passed"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("between simd ("), std::string::npos) << r.err;
@@ -70,20 +72,24 @@ TEST(SimdBackend, UnknownBackendListsSimd) {
   const auto r = run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend avx", dir);
   expect_one_error_line(r, "--backend");
   EXPECT_NE(r.err.find("vulkan, simd or cpu"), std::string::npos) << r.err;
-  expect_one_error_line(run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend simd --device 0", dir),
-                        "--device");
+  expect_one_error_line(
+      run(deform_args("plate_bend.json", "plate.ply", dir / "o.ply") + " --backend simd --device 0", dir), "--device");
 }
 
 // A blend mode other than lie runs the CPU reference, said once: the CPU's bytes.
 TEST(SimdBackend, OtherBlendModesTakeTheCpuReference) {
   const fs::path dir = scratch("simd_linear");
-  const auto simd = run(deform_args("particles_six.json", "particles.ply", dir / "simd.ply") + " --backend simd --blend linear", dir);
+  const auto simd =
+      run(deform_args("particles_six.json", "particles.ply", dir / "simd.ply") + " --backend simd --blend linear", dir);
   ASSERT_EQ(simd.status, 0) << simd.err;
   const std::string note = "runs on the CPU reference";
   const auto first = simd.err.find(note);
   ASSERT_NE(first, std::string::npos) << simd.err;
   EXPECT_EQ(simd.err.find(note, first + 1), std::string::npos) << simd.err;
-  ASSERT_EQ(run(deform_args("particles_six.json", "particles.ply", dir / "cpu.ply") + " --backend cpu --blend linear", dir).status, 0);
+  ASSERT_EQ(
+      run(deform_args("particles_six.json", "particles.ply", dir / "cpu.ply") + " --backend cpu --blend linear", dir)
+          .status,
+      0);
   EXPECT_TRUE(read_file(dir / "simd.ply") == read_file(dir / "cpu.ply"));
 }
 

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_support.hpp"
@@ -33,7 +35,7 @@ constexpr const char* kZooRig = R"({
 })";
 
 // The deformed content the CLI must produce from `rest` at `frame`: positions, v and N
-// from deform_points on the decoded points, everything else as it was. N is only checked
+// from deform_points on the decoded points, orient turned by R_J, everything else as it was. N is only checked
 // to within its codec (compare_normals), so it is dropped here.
 VdbContent expected_after_deform(const VdbContent& rest, const fs::path& rig_path, double frame) {
   const DeformFrame deform_frame = make_deform_frame(load_rig(rig_path), frame);
@@ -47,8 +49,23 @@ VdbContent expected_after_deform(const VdbContent& rest, const fs::path& rig_pat
         if (has_v) v[a] = as_double(point.values["v"][a]);
         if (has_n) n[a] = as_double(point.values["N"][a]);
       }
-      PointBuffers buffers{x, y, {}, {std::span<double>(v)}, {std::span<double>(n)}};
+      std::vector<double> j(9);
+      PointBuffers buffers{x, y, {}, {std::span<double>(v)}, {std::span<double>(n)}, j, {}};
       deform_points(deform_frame, buffers);
+      if (auto it = point.values.find("orient"); it != point.values.end()) {
+        // q(R_J) ⊗ q, R_J the polar factor of J (by Eigen's SVD here, not the code under
+        // test), in OpenVDB's x y z w order, renormalised, on the input's side (w >= 0).
+        const Eigen::Matrix3d jacobian = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(j.data());
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(jacobian, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        const Eigen::Quaterniond turn(Eigen::Matrix3d(svd.matrixU() * svd.matrixV().transpose()));
+        const Eigen::Quaterniond q(as_double(it->second[3]), as_double(it->second[0]), as_double(it->second[1]),
+                                   as_double(it->second[2]));
+        Eigen::Quaterniond turned = turn * q;
+        turned.coeffs() *= q.norm() / turned.norm();
+        if ((turned.w() < 0.0) != (q.w() < 0.0)) turned.coeffs() = -turned.coeffs();
+        const double xyzw[4] = {turned.x(), turned.y(), turned.z(), turned.w()};
+        for (int a = 0; a < 4; ++a) it->second[a] = xyzw[a];
+      }
       for (int a = 0; a < 3; ++a) point.world[a] = y[a];
       if (has_v) {
         for (int a = 0; a < 3; ++a) point.values["v"][a] = static_cast<double>(static_cast<float>(v[a]));
@@ -59,6 +76,22 @@ VdbContent expected_after_deform(const VdbContent& rest, const fs::path& rig_pat
     }
   }
   return expected;
+}
+
+// orient (float quats) computed in double here: compared to float precision, then dropped.
+void compare_and_drop_orients(VdbContent& expected, VdbContent& actual) {
+  for (GridContent& grid : expected.grids) {
+    GridContent& out = actual.grid(grid.name);
+    for (auto& [id, point] : grid.points) {
+      auto it = point.values.find("orient");
+      if (it == point.values.end()) continue;
+      ASSERT_TRUE(out.points.count(id)) << "point " << id;
+      const auto& got = out.points.at(id).values.at("orient");
+      for (int a = 0; a < 4; ++a) EXPECT_NEAR(as_double(got[a]), as_double(it->second[a]), 1e-6) << "point " << id;
+      point.values.erase(it);
+      out.points.at(id).values.erase("orient");
+    }
+  }
 }
 
 // N is stored as a 16-bit unit vector (126 steps across an octant: about 0.02 per
@@ -109,6 +142,7 @@ TEST_F(VdbCache, DeformMatchesTheCpuDeformerOnTheSamePointsAndKeepsEverythingEls
     VdbContent expected = expected_after_deform(zoo.content, dir_ / "rig.json", 1.0);
     VdbContent actual = read_vdb_points(dir_ / "out.vdb");
     compare_and_drop_normals(expected, actual);
+    compare_and_drop_orients(expected, actual);
     // Positions are re-encoded by rounding: half a quantum, and a little for the float offset.
     EXPECT_EQ(joined(differences(expected, actual, {1.0, true})), "");
   }
@@ -179,10 +213,9 @@ TEST_F(VdbCache, AFrameAloneGivesTheBytesOfThatFrameInTheSequence) {
     write_codec_zoo(dir_ / ("cache." + std::to_string(f) + ".vdb"), options);
   }
   const std::string rig = (dir_ / "rig.json").string();
-  const RunResult sequence =
-      run("deform " + rig + " " + (dir_ / "cache.#.vdb").string() + " -o " + (dir_ / "out.####.vdb").string() +
-              " --frames 1-3 --backend cpu --stats",
-          dir_);
+  const RunResult sequence = run("deform " + rig + " " + (dir_ / "cache.#.vdb").string() + " -o " +
+                                     (dir_ / "out.####.vdb").string() + " --frames 1-3 --backend cpu --stats",
+                                 dir_);
   ASSERT_EQ(sequence.status, 0) << sequence.err;
   for (int f = 1; f <= 3; ++f) {
     EXPECT_NE(sequence.err.find("stats: frame " + std::to_string(f) + ": read"), std::string::npos) << sequence.err;
@@ -199,12 +232,13 @@ TEST_F(VdbCache, AFrameAloneGivesTheBytesOfThatFrameInTheSequence) {
 TEST_F(VdbCache, BadCachesAndOptionsAreOneLineErrorsWithNoOutput) {
   write_codec_zoo(dir_ / "zoo.vdb");
   const std::string rig = (dir_ / "rig.json").string(), zoo = (dir_ / "zoo.vdb").string();
-  expect_one_error_line(run("deform " + rig + " " + zoo + " -o " + (dir_ / "o.vdb").string() +
-                                " --position-codec fxpt12 --backend cpu",
-                            dir_),
-                        "--position-codec");
-  write_text(dir_ / "p.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                             "property float z\nend_header\n0 0 0\n");
+  expect_one_error_line(
+      run("deform " + rig + " " + zoo + " -o " + (dir_ / "o.vdb").string() + " --position-codec fxpt12 --backend cpu",
+          dir_),
+      "--position-codec");
+  write_text(dir_ / "p.ply",
+             "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+             "property float z\nend_header\n0 0 0\n");
   expect_one_error_line(run("deform " + rig + " " + (dir_ / "p.ply").string() + " -o " + (dir_ / "o.ply").string() +
                                 " --position-codec null --backend cpu",
                             dir_),
@@ -215,9 +249,9 @@ TEST_F(VdbCache, BadCachesAndOptionsAreOneLineErrorsWithNoOutput) {
           dir_),
       "not.vdb");
   const UnregisteredAttribute custom = write_unregistered_attribute_file(dir_ / "custom.vdb");
-  const RunResult r =
-      run("deform " + rig + " " + (dir_ / "custom.vdb").string() + " -o " + (dir_ / "o.vdb").string() + " --backend cpu",
-          dir_);
+  const RunResult r = run(
+      "deform " + rig + " " + (dir_ / "custom.vdb").string() + " -o " + (dir_ / "o.vdb").string() + " --backend cpu",
+      dir_);
   expect_one_error_line(r, "custom.vdb");
   EXPECT_NE(r.err.find(custom.type + "_" + custom.codec), std::string::npos) << r.err;
   expect_only(dir_, 5);  // rig, zoo, p.ply, not.vdb, custom.vdb
@@ -227,10 +261,10 @@ TEST_F(VdbCache, InfoListsGridsAttributesCodecsGroupsAndBounds) {
   write_codec_zoo(dir_ / "zoo.vdb");
   const RunResult text = run("info " + (dir_ / "zoo.vdb").string(), dir_);
   ASSERT_EQ(text.status, 0) << text.err;
-  for (const char* expected : {"grid 'points': 3000 points", "grid 'more': 400 points", "grid 'density_volume'",
-                               "attribute P: vec3s fxpt16", "attribute N: vec3s uvec", "attribute name: string str",
-                               "attribute weights3: float null, stride 3", "attribute density: float null, uniform",
-                               "groups: alpha beta gamma delta epsilon zeta eta theta iota"}) {
+  for (const char* expected :
+       {"grid 'points': 3000 points", "grid 'more': 400 points", "grid 'density_volume'", "attribute P: vec3s fxpt16",
+        "attribute N: vec3s uvec", "attribute name: string str", "attribute weights3: float null, stride 3",
+        "attribute density: float null, uniform", "groups: alpha beta gamma delta epsilon zeta eta theta iota"}) {
     EXPECT_NE(text.out.find(expected), std::string::npos) << expected << "\n" << text.out;
   }
   const RunResult json = run("info --json " + (dir_ / "zoo.vdb").string(), dir_);

@@ -56,8 +56,8 @@ std::vector<double> random_points(RandomGeometry& random, const DeformFrame& fra
 
 // Deforms n points, with one vector and one normal attribute, by deform_points (the kernel)
 // and by the generic path, and compares every point.
-void expect_matches_reference(const DeformFrame& frame, RandomGeometry& random, std::size_t n,
-                              bool with_mask, const std::string& what) {
+void expect_matches_reference(const DeformFrame& frame, RandomGeometry& random, std::size_t n, bool with_mask,
+                              const std::string& what) {
   const auto rest = random_points(random, frame, n);
   std::vector<double> mask;
   if (with_mask) {
@@ -76,8 +76,7 @@ void expect_matches_reference(const DeformFrame& frame, RandomGeometry& random, 
   std::vector<double> expected_vectors = vectors, expected_normals = normals;
   std::vector<double> out(3 * n), expected(3 * n);
   deform_points(frame, {rest, out, mask, {vectors}, {normals}});
-  detail::deform_points_generic(frame,
-                                {rest, expected, mask, {expected_vectors}, {expected_normals}});
+  detail::deform_points_generic(frame, {rest, expected, mask, {expected_vectors}, {expected_normals}});
 
   int failures = 0;
   for (std::size_t i = 0; i < n && failures < 5; ++i) {
@@ -93,8 +92,8 @@ void expect_matches_reference(const DeformFrame& frame, RandomGeometry& random, 
 }
 
 const std::vector<Normalisation>& every_normalisation() {
-  static const std::vector<Normalisation> all = {Normalisation::Linear, Normalisation::Cap,
-                                                 Normalisation::None, Normalisation::Softmax};
+  static const std::vector<Normalisation> all = {Normalisation::Linear, Normalisation::Cap, Normalisation::None,
+                                                 Normalisation::Softmax};
   return all;
 }
 
@@ -166,8 +165,7 @@ TEST(LieKernel, MatchesGenericBlendWithSeparateComponentWeights) {
     w.envelope = trial % 2 ? 1.0 : 0.4;
     ASSERT_FALSE(w.components_equal());
     expect_matches_reference(frame, random, 700, trial % 3 == 0,
-                             describe(w.rotation) + " / " + describe(w.stretch) + " / " +
-                                 describe(w.translation));
+                             describe(w.rotation) + " / " + describe(w.stretch) + " / " + describe(w.translation));
   }
 }
 
@@ -177,9 +175,8 @@ TEST(LieKernel, MatchesGenericBlendOnSmallInputs) {
   for (const int probes : {0, 1, 2}) {
     for (const std::size_t n : {std::size_t{7}, std::size_t{16}, std::size_t{17}}) {
       const DeformFrame frame = random_lie_frame(random, probes);
-      expect_matches_reference(
-          frame, random, n, true,
-          std::to_string(probes) + " probes, " + std::to_string(n) + " points");
+      expect_matches_reference(frame, random, n, true,
+                               std::to_string(probes) + " probes, " + std::to_string(n) + " points");
     }
   }
 }

@@ -28,8 +28,8 @@ using testing::relative_difference;
 constexpr double kTolerance = 1e-12;
 
 // `probes` probes with centres in [-spread, spread]³ and radii in [r_lo, r_hi].
-DeformFrame random_frame(RandomGeometry& random, BlendMode mode, int probes, double spread,
-                         double r_lo = 0.5, double r_hi = 1.5) {
+DeformFrame random_frame(RandomGeometry& random, BlendMode mode, int probes, double spread, double r_lo = 0.5,
+                         double r_hi = 1.5) {
   DeformFrame frame;
   frame.blend = mode;
   for (int i = 0; i < probes; ++i) {
@@ -68,8 +68,8 @@ struct Deformed {
 
 // Points `rest` with a random mask (outside [0, 1] too: clamped), one vector and one normal
 // attribute, deformed with `search`; or by the generic reference when `reference`.
-Deformed deform(const DeformFrame& frame, const std::vector<double>& rest,
-                const std::vector<double>& mask, ProbeSearch search, bool reference = false) {
+Deformed deform(const DeformFrame& frame, const std::vector<double>& rest, const std::vector<double>& mask,
+                ProbeSearch search, bool reference = false) {
   const std::size_t n = rest.size() / 3;
   RandomGeometry random(99);  // the same attributes for every call
   Deformed d{std::vector<double>(3 * n), std::vector<double>(3 * n), std::vector<double>(3 * n)};
@@ -90,28 +90,25 @@ Deformed deform(const DeformFrame& frame, const std::vector<double>& rest,
 void expect_same(const Deformed& actual, const Deformed& expected, const std::string& what) {
   int failures = 0;
   for (std::size_t i = 0; i < actual.positions.size() / 3 && failures < 5; ++i) {
-    const double error =
-        std::max({relative_difference(at(actual.positions, i), at(expected.positions, i)),
-                  relative_difference(at(actual.vectors, i), at(expected.vectors, i)),
-                  relative_difference(at(actual.normals, i), at(expected.normals, i))});
+    const double error = std::max({relative_difference(at(actual.positions, i), at(expected.positions, i)),
+                                   relative_difference(at(actual.vectors, i), at(expected.vectors, i)),
+                                   relative_difference(at(actual.normals, i), at(expected.normals, i))});
     if (!(error <= kTolerance)) {
       ++failures;
       ADD_FAILURE() << what << ", point " << i << ": relative difference " << error << "\n  x' "
-                    << at(actual.positions, i).transpose() << " vs "
-                    << at(expected.positions, i).transpose();
+                    << at(actual.positions, i).transpose() << " vs " << at(expected.positions, i).transpose();
     }
   }
 }
 
 // The grid path against brute force (the same blend path over every probe) and against
 // the generic reference.
-void expect_grid_matches(const DeformFrame& frame, const std::vector<double>& rest,
-                         const std::vector<double>& mask, const std::string& what) {
+void expect_grid_matches(const DeformFrame& frame, const std::vector<double>& rest, const std::vector<double>& mask,
+                         const std::string& what) {
   ASSERT_TRUE(reach_factor(frame.weights).has_value()) << what;
   const Deformed grid = deform(frame, rest, mask, ProbeSearch::Grid);
   expect_same(grid, deform(frame, rest, mask, ProbeSearch::BruteForce), what + ", brute force");
-  expect_same(grid, deform(frame, rest, mask, ProbeSearch::BruteForce, true),
-              what + ", generic reference");
+  expect_same(grid, deform(frame, rest, mask, ProbeSearch::BruteForce, true), what + ", generic reference");
 }
 
 std::vector<double> random_points(RandomGeometry& random, std::size_t n, double extent) {
@@ -156,8 +153,7 @@ TEST(DeformPointsGrid, MatchesBruteForceForEveryModeAndRamp) {
 // curve's 1.4); with one component unbounded there is no grid at all.
 TEST(DeformPointsGrid, SeparateComponentRamps) {
   RandomGeometry random(43);
-  for (const BlendMode mode :
-       {BlendMode::Lie, BlendMode::Se3, BlendMode::Quat, BlendMode::Linear}) {
+  for (const BlendMode mode : {BlendMode::Lie, BlendMode::Se3, BlendMode::Quat, BlendMode::Linear}) {
     DeformFrame frame = random_frame(random, mode, 150, 4.0);
     frame.weights.rotation = cutoff(2.0);
     frame.weights.stretch = curve({{0.0, 1.0}, {1.4, 0.0}}, Normalisation::Cap);
@@ -169,8 +165,7 @@ TEST(DeformPointsGrid, SeparateComponentRamps) {
     // An inverse translation ramp reaches everywhere: Grid falls back to brute force.
     frame.weights.translation = WeightSettings{};
     EXPECT_EQ(reach_factor(frame.weights), std::nullopt);
-    expect_same(deform(frame, rest, mask, ProbeSearch::Grid),
-                deform(frame, rest, mask, ProbeSearch::BruteForce, true),
+    expect_same(deform(frame, rest, mask, ProbeSearch::Grid), deform(frame, rest, mask, ProbeSearch::BruteForce, true),
                 std::string(blend_mode_name(mode)) + ", one ramp unbounded");
   }
 }
@@ -209,8 +204,7 @@ TEST(DeformPointsGrid, PointsAtTheEdgeOfReach) {
           }
         }
       }
-      expect_grid_matches(frame, rest, {},
-                          std::string(blend_mode_name(mode)) + ", power " + std::to_string(power));
+      expect_grid_matches(frame, rest, {}, std::string(blend_mode_name(mode)) + ", power " + std::to_string(power));
     }
   }
 }
@@ -234,8 +228,7 @@ TEST(DeformPointsGrid, AutomaticMatchesBoth) {
     DeformFrame frame = random_frame(random, BlendMode::Lie, probes, 3.0);
     set_ramp(frame, cutoff());
     const auto rest = random_points(random, 2000, 4.0);
-    expect_same(deform(frame, rest, {}, ProbeSearch::Automatic),
-                deform(frame, rest, {}, ProbeSearch::BruteForce, true),
+    expect_same(deform(frame, rest, {}, ProbeSearch::Automatic), deform(frame, rest, {}, ProbeSearch::BruteForce, true),
                 std::to_string(probes) + " probes");
     std::vector<double> out(rest.size());
     deform_points(frame, {rest, out, {}, {}, {}});  // the public entry point: Automatic

@@ -12,3 +12,5 @@ foreach(source ${PROBEDEFORM_FUZZ_SOURCES})
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${target} PRIVATE probedeform_core nlohmann_json::nlohmann_json)
 endforeach()
+# VDB input is read by src/vdb, which probedeform_core does not include.
+target_link_libraries(fuzz_vdb PRIVATE probedeform_vdb)

@@ -38,8 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     check(again.serialize() == out);
 
     // Every other encoding keeps the points too.
-    for (const auto encoding : {PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian,
-                                PlyEncoding::BinaryBigEndian}) {
+    for (const auto encoding : {PlyEncoding::Ascii, PlyEncoding::BinaryLittleEndian, PlyEncoding::BinaryBigEndian}) {
       if (encoding == file.encoding()) continue;
       PlyFile converted = file;
       converted.set_encoding(encoding);

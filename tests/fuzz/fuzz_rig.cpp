@@ -18,8 +18,7 @@ namespace {
 void check_finite(const std::vector<probedeform::ProbeAtFrame>& probes) {
   for (const auto& probe : probes) {
     const auto& p = probe.parameters;
-    if (!p.omega.allFinite() || !p.log_stretch.allFinite() || !p.displacement.allFinite() ||
-        !p.centre.allFinite()) {
+    if (!p.omega.allFinite() || !p.log_stretch.allFinite() || !p.displacement.allFinite() || !p.centre.allFinite()) {
       std::abort();
     }
   }

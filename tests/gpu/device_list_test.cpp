@@ -1,6 +1,6 @@
 // The Vulkan device list (src/gpu/device_list.hpp) and how GpuDeformer::create chooses
 // from it (GpuOptions::device). These need no GPU: "no loader", "no device" and "no usable
-// device" are answers to check too (shared/docs/style.md, after vk-bootstrap).
+// device" are answers to check too (after vk-bootstrap).
 #include "gpu/device_list.hpp"
 
 #include <algorithm>
@@ -36,8 +36,7 @@ gpu::GpuOptions options_for(std::optional<std::string> device) {
 
 // The device list's preference: discrete, integrated, virtual, CPU, other.
 int preference_rank(const std::string& type) {
-  static const std::string_view kOrder[] = {"discrete GPU", "integrated GPU", "virtual GPU", "CPU",
-                                            "other"};
+  static const std::string_view kOrder[] = {"discrete GPU", "integrated GPU", "virtual GPU", "CPU", "other"};
   const auto* found = std::find(std::begin(kOrder), std::end(kOrder), type);
   return static_cast<int>(found - std::begin(kOrder));
 }

@@ -1,8 +1,8 @@
 // The vertex deformer on a Vulkan device (src/gpu/gpu_deformer.hpp) against its reference,
 // the CPU path in double (deform/vertex_deformer.hpp): seeded random rigs for every blend
 // mode and weight mode, per-component weights, masks, far from the origin, chunking,
-// vectors and normals, the motion velocity and the bundled assets (issue 3, "Parity"); the
-// probe grid of many-probe rigs (issue 6).
+// vectors and normals, the motion velocity and the bundled assets; the
+// probe grid of many-probe rigs.
 //
 // One deformer serves the whole executable (pipelines cost 40-200 ms each to create on
 // lavapipe). PROBEDEFORM_TEST_VALIDATION=1 creates it with the Khronos validation layer,
@@ -28,11 +28,14 @@
 
 #include "deform/deform_frame.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "gpu/gpu_tuning.hpp"
 #include "gpu/probe_grid_buffer.hpp"
 #include "io/point_file.hpp"
 #include "math/blend.hpp"
 #include "math/probe.hpp"
 #include "rig/rig.hpp"
+#include "support/assets_folder.hpp"
+#include "support/exact_values.hpp"
 #include "support/random_rig.hpp"
 #include "weights/probe_grid.hpp"
 #include "weights/weight_settings.hpp"
@@ -40,11 +43,12 @@
 namespace probedeform {
 namespace {
 
+using testing::first_bit_difference;
 using testing::RandomGeometry;
 
-// Issue 3, "Parity": the GPU path's largest deviation from the CPU path is at most 1e-5 of
-// the rest cloud's bounding-box diagonal. Vectors are measured against their attribute's
-// longest input vector, normals (unit length) as they are.
+// Parity: the GPU path's largest deviation from the CPU path is at most 1e-5 of
+// the rest cloud's bounding-box diagonal. Vectors and normals are measured against their
+// attribute's longest input (1 for unit normals).
 constexpr double kTolerance = 1e-5;
 // float32 rounding alone (about 6e-8 relative per operation) with no blend to amplify it:
 // the identity, and one chunking of the same work against another.
@@ -63,7 +67,7 @@ bool validation_requested() {
 struct SharedDeformers {
   std::optional<gpu::Result<gpu::GpuDeformer>> plain;    // GpuOptions' defaults
   std::optional<gpu::Result<gpu::GpuDeformer>> chunked;  // chunk_points = kSmallChunk
-  std::optional<gpu::Result<gpu::GpuDeformer>> brute;    // probe_grid = false
+  std::optional<gpu::Result<gpu::GpuDeformer>> brute;    // GpuTuning::probe_grid = false
 };
 
 SharedDeformers& shared_deformers() {
@@ -94,9 +98,9 @@ gpu::Result<gpu::GpuDeformer>& chunked_deformer() {
 gpu::Result<gpu::GpuDeformer>& brute_force_deformer() {
   auto& shared = shared_deformers();
   if (!shared.brute) {
-    gpu::GpuOptions options = options_with(0);
-    options.probe_grid = false;
-    shared.brute.emplace(gpu::GpuDeformer::create(options));
+    gpu::detail::GpuTuning tuning;
+    tuning.probe_grid = false;
+    shared.brute.emplace(gpu::detail::create_tuned(options_with(0), tuning));
   }
   return *shared.brute;
 }
@@ -145,14 +149,12 @@ class GpuDeformerTest : public ::testing::Test {
 
   void TearDown() override {
     if (deformer_ == nullptr) return;
-    EXPECT_EQ(validation_messages_so_far(), messages_before_)
-        << "validation-layer messages while this test ran";
+    EXPECT_EQ(validation_messages_so_far(), messages_before_) << "validation-layer messages while this test ran";
     if (const double largest = largest_parity_deviation(); largest > 0.0) {
       std::ostringstream text;
       text << largest;
       RecordProperty("largest_deviation", text.str());
-      std::cout << "[ deviation] largest " << largest << " of the diagonal (tolerance "
-                << kTolerance << ")\n";
+      std::cout << "[ deviation] largest " << largest << " of the diagonal (tolerance " << kTolerance << ")\n";
     }
   }
 
@@ -212,8 +214,7 @@ std::vector<RandomProbe> turning_probes(RandomGeometry& random, int count) {
     const double sign = random.uniform(-1.0, 1.0) < 0.0 ? -1.0 : 1.0;
     const double angle = sign * random.uniform(3.0, 4.5) * std::numbers::pi;
     const Mat3 change = Eigen::AngleAxisd(angle, axis).toRotationMatrix() * random.stretch();
-    p.pose =
-        make_affine(change * linear_part(p.rest), translation_part(p.rest) + random.vector(0.5));
+    p.pose = make_affine(change * linear_part(p.rest), translation_part(p.rest) + random.vector(0.5));
     p.rotation_near = angle * axis;
     p.radius = random.uniform(0.5, 2.0);
     p.strength = random.uniform(0.5, 1.5);
@@ -231,8 +232,7 @@ std::vector<RandomProbe> translated(std::vector<RandomProbe> probes, const Vec3&
   return probes;
 }
 
-DeformFrame make_frame(std::span<const RandomProbe> probes, BlendMode mode,
-                       const WeightConfig& weights = {}) {
+DeformFrame make_frame(std::span<const RandomProbe> probes, BlendMode mode, const WeightConfig& weights = {}) {
   DeformFrame frame;
   frame.blend = mode;
   frame.weights = weights;
@@ -249,12 +249,10 @@ struct Cloud {
   std::vector<double> rest;                  // 3N
   std::vector<double> mask;                  // N, or empty
   std::vector<std::vector<double>> vectors;  // 3N each
-  std::vector<std::vector<double>> normals;  // 3N each, unit length
+  std::vector<std::vector<double>> normals;  // 3N each
 };
 
-Vec3 at(std::span<const double> xyz, std::size_t i) {
-  return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
-}
+Vec3 at(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 
 void set(std::span<double> xyz, std::size_t i, const Vec3& v) {
   for (int k = 0; k < 3; ++k) xyz[3 * i + k] = v[k];
@@ -282,7 +280,6 @@ std::vector<double> random_vectors(RandomGeometry& random, std::size_t n, double
   }
   return xyz;
 }
-
 
 // Mask values in [-0.2, 1.2] (the deformer clamps them to [0, 1]), with exact 0s and 1s.
 std::vector<double> random_mask(RandomGeometry& random, std::size_t n) {
@@ -334,9 +331,7 @@ WeightSettings curve(Normalisation normalisation) {
   return s;
 }
 
-WeightConfig one_ramp(const WeightSettings& settings) {
-  return {settings, settings, settings, std::nullopt, 1.0};
-}
+WeightConfig one_ramp(const WeightSettings& settings) { return {settings, settings, settings, std::nullopt, 1.0}; }
 
 // A number as a person writes it: 2, 0.6, 1e+05.
 std::string number(double value) {
@@ -437,8 +432,7 @@ struct Deviation {
 
 // The largest |actual_i - expected_i| / scale over points i; infinite where either side is
 // not finite or the sizes differ.
-Deviation largest_deviation(std::span<const double> actual, std::span<const double> expected,
-                            double scale) {
+Deviation largest_deviation(std::span<const double> actual, std::span<const double> expected, double scale) {
   constexpr double kInfinite = std::numeric_limits<double>::infinity();
   if (actual.size() != expected.size()) return {kInfinite, 0};
   Deviation worst;
@@ -450,19 +444,17 @@ Deviation largest_deviation(std::span<const double> actual, std::span<const doub
   return worst;
 }
 
-// Expects every position within tolerance · position_scale of `expected`, every vector
-// within tolerance · its attribute's longest input vector, every normal within tolerance.
+// Expects every position within tolerance · position_scale of `expected`, every vector and
+// normal within tolerance · its attribute's longest input.
 // Returns the positions' deviation relative to position_scale.
-double expect_close(const Deformed& actual, const Deformed& expected, const Cloud& cloud,
-                    double position_scale, double tolerance, const std::string& what) {
+double expect_close(const Deformed& actual, const Deformed& expected, const Cloud& cloud, double position_scale,
+                    double tolerance, const std::string& what) {
   const Deviation p = largest_deviation(actual.positions, expected.positions, position_scale);
   if (actual.positions.size() != expected.positions.size()) {
-    ADD_FAILURE() << what << ": " << actual.positions.size() << " coordinates, expected "
-                  << expected.positions.size();
+    ADD_FAILURE() << what << ": " << actual.positions.size() << " coordinates, expected " << expected.positions.size();
   } else if (!(p.value <= tolerance)) {
-    ADD_FAILURE() << what << ": point " << p.point << " deviates by " << p.value << " of the scale "
-                  << position_scale << " (tolerance " << tolerance
-                  << "): " << at(actual.positions, p.point).transpose() << " against "
+    ADD_FAILURE() << what << ": point " << p.point << " deviates by " << p.value << " of the scale " << position_scale
+                  << " (tolerance " << tolerance << "): " << at(actual.positions, p.point).transpose() << " against "
                   << at(expected.positions, p.point).transpose();
   }
   EXPECT_EQ(actual.vectors.size(), expected.vectors.size()) << what;
@@ -473,7 +465,8 @@ double expect_close(const Deformed& actual, const Deformed& expected, const Clou
     EXPECT_LE(v.value, tolerance) << what << ": vector attribute " << k << ", point " << v.point;
   }
   for (std::size_t k = 0; k < std::min(actual.normals.size(), expected.normals.size()); ++k) {
-    const Deviation n = largest_deviation(actual.normals[k], expected.normals[k], 1.0);
+    const double scale = std::max(longest(cloud.normals[k]), 1e-300);
+    const Deviation n = largest_deviation(actual.normals[k], expected.normals[k], scale);
     EXPECT_LE(n.value, tolerance) << what << ": normal attribute " << k << ", point " << n.point;
   }
   if (tolerance == kTolerance) {
@@ -494,7 +487,7 @@ double expect_parity(gpu::GpuDeformer& deformer, const DeformFrame& frame, const
 // ---------------------------------------------------------------------------------------
 // Parity on random rigs.
 
-// The CPU path is the reference (issue 3): every blend mode with every falloff, and every
+// The CPU path is the reference: every blend mode with every falloff, and every
 // normalisation, agrees with it to kTolerance.
 TEST_F(GpuDeformerTest, MatchesCpuForEveryBlendModeAndWeightMode) {
   RandomGeometry random(301);
@@ -515,8 +508,7 @@ TEST_F(GpuDeformerTest, MatchesCpuForEveryBlendModeAndWeightMode) {
 TEST_F(GpuDeformerTest, MatchesCpuWithRotationsOfSeveralTurns) {
   RandomGeometry random(302);
   for (const BlendMode mode : {BlendMode::Lie, BlendMode::LieOrigin}) {
-    for (const WeightSettings& settings :
-         {inverse(2.0, Normalisation::Linear), curve(Normalisation::None)}) {
+    for (const WeightSettings& settings : {inverse(2.0, Normalisation::Linear), curve(Normalisation::None)}) {
       const auto probes = turning_probes(random, 5);
       const DeformFrame frame = make_frame(probes, mode, one_ramp(settings));
       ASSERT_GT(frame.probes[0].parameters.omega.norm(), 2.9 * std::numbers::pi);
@@ -581,8 +573,8 @@ TEST_F(GpuDeformerTest, MatchesCpuWithPerComponentWeightsMaskAndEnvelope) {
 }
 
 // Points and probes 1e5 from the world origin, in every falloff: positions reach float32
-// relative to a local origin, so every mode but lie-origin keeps kTolerance there
-// (issue 3, "Precision"). Lie-origin blends about the world origin (math.md: J x plus
+// relative to a local origin, so every mode but lie-origin keeps kTolerance there.
+// Lie-origin blends about the world origin (docs/math.md: J x plus
 // Σ w_i A_i(0)), so any float32 rounding of a weight or of J is multiplied by |x| ≈ 1.7e5:
 // asserted near the origin, only recorded far from it.
 TEST_F(GpuDeformerTest, MatchesCpuFarFromTheOrigin) {
@@ -606,13 +598,11 @@ TEST_F(GpuDeformerTest, MatchesCpuFarFromTheOrigin) {
         continue;
       }
       const DeformFrame near_frame = make_frame(probes, modes[m], weights);
-      expect_parity(deformer(), near_frame, Cloud{near_points, {}, {}, {}},
-                    describe(near_frame) + ", near the origin");
+      expect_parity(deformer(), near_frame, Cloud{near_points, {}, {}, {}}, describe(near_frame) + ", near the origin");
       const Deformed expected = deform_on_cpu(far_frame, far_cloud);
       const Deformed actual = deform_on_gpu(deformer(), far_frame, far_cloud);
-      const double deviation = largest_deviation(actual.positions, expected.positions,
-                                                 bounding_box_diagonal(far_cloud.rest))
-                                   .value;
+      const double deviation =
+          largest_deviation(actual.positions, expected.positions, bounding_box_diagonal(far_cloud.rest)).value;
       RecordProperty("lie_origin_far_deviation_" + std::to_string(f), number(deviation));
       std::cout << "[ recorded ] " << what << ": largest deviation " << deviation
                 << " of the diagonal (not asserted: lie-origin blends about the world origin)\n";
@@ -620,7 +610,7 @@ TEST_F(GpuDeformerTest, MatchesCpuFarFromTheOrigin) {
   }
 }
 
-// Any number of probes (not a compile-time limit, issue 3): none is the identity on both
+// Any number of probes (not a compile-time limit): none is the identity on both
 // paths, one takes every point, forty overlap everywhere.
 TEST_F(GpuDeformerTest, MatchesCpuForAnyProbeCount) {
   RandomGeometry random(305);
@@ -629,8 +619,7 @@ TEST_F(GpuDeformerTest, MatchesCpuForAnyProbeCount) {
       const auto probes = random_probes(random, count);
       const DeformFrame frame = make_frame(probes, mode);
       const Cloud cloud{random_points(random, 5'000), {}, {}, {}};
-      expect_parity(deformer(), frame, cloud,
-                    describe(frame) + ", " + std::to_string(count) + " probes");
+      expect_parity(deformer(), frame, cloud, describe(frame) + ", " + std::to_string(count) + " probes");
     }
   }
 }
@@ -647,10 +636,8 @@ TEST_F(GpuDeformerTest, ChunksGiveTheResultOfOneChunk) {
   for (const BlendMode mode : all_blend_modes()) {
     const auto probes = random_probes(random, 5, 1.0);
     const DeformFrame frame = make_frame(probes, mode);
-    const Cloud cloud{random_points(random, n),
-                      random_mask(random, n),
-                      {random_vectors(random, n, 2.0)},
-                      {random.unit_vectors(n)}};
+    const Cloud cloud{
+        random_points(random, n), random_mask(random, n), {random_vectors(random, n, 2.0)}, {random.unit_vectors(n)}};
     const std::string what = describe(frame);
     small->reset_timings();
     deformer().reset_timings();
@@ -676,10 +663,7 @@ TEST_F(GpuDeformerTest, OnePointAndNoPoints) {
   for (const BlendMode mode : all_blend_modes()) {
     const auto probes = random_probes(random, 4);
     const DeformFrame frame = make_frame(probes, mode);
-    const Cloud one{random_points(random, 1),
-                    {0.5},
-                    {random_vectors(random, 1, 1.0)},
-                    {random.unit_vectors(1)}};
+    const Cloud one{random_points(random, 1), {0.5}, {random_vectors(random, 1, 1.0)}, {random.unit_vectors(1)}};
     // A single point has no extent: measure against the extent of the probes and point.
     std::vector<double> extent = one.rest;
     for (const WeightProbe& p : frame.weight_probes) {
@@ -687,8 +671,7 @@ TEST_F(GpuDeformerTest, OnePointAndNoPoints) {
     }
     const Deformed expected = deform_on_cpu(frame, one);
     const Deformed actual = deform_on_gpu(deformer(), frame, one);
-    expect_close(actual, expected, one, bounding_box_diagonal(extent), kTolerance,
-                 describe(frame) + ", one point");
+    expect_close(actual, expected, one, bounding_box_diagonal(extent), kTolerance, describe(frame) + ", one point");
 
     const Cloud none{{}, {}, {{}}, {{}}};
     deformer().reset_timings();
@@ -698,9 +681,9 @@ TEST_F(GpuDeformerTest, OnePointAndNoPoints) {
   }
 }
 
-// Vectors follow J and normals J^-T, renormalised (math.md "Attributes"), two vector
-// attributes and one normal attribute in one pass, as on the CPU. Turns up to 1 rad keep
-// linear's J well conditioned, so J^-T does not amplify float32 rounding.
+// Vectors follow J and normals J^-T, scaled back to their length (math.md "Attributes"),
+// two vector attributes and one normal attribute in one pass, as on the CPU. Turns up to
+// 1 rad keep linear's J well conditioned, so J^-T does not amplify float32 rounding.
 TEST_F(GpuDeformerTest, VectorsAndNormalsMatchCpu) {
   RandomGeometry random(308);
   const std::size_t n = 10'000;
@@ -710,37 +693,84 @@ TEST_F(GpuDeformerTest, VectorsAndNormalsMatchCpu) {
     const Cloud cloud{random_points(random, n),
                       {},
                       {random_vectors(random, n, 1.0), random_vectors(random, n, 50.0)},
-                      {random.unit_vectors(n)}};
+                      {random_vectors(random, n, 20.0)}};
     const Deformed expected = deform_on_cpu(frame, cloud);
     const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
-    expect_close(actual, expected, cloud, bounding_box_diagonal(cloud.rest), kTolerance,
-                 describe(frame));
+    expect_close(actual, expected, cloud, bounding_box_diagonal(cloud.rest), kTolerance, describe(frame));
     ASSERT_EQ(actual.normals.size(), 1u);
     double worst = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
-      worst = std::max(worst, std::abs(at(actual.normals[0], i).norm() - 1.0));
+      const double length = at(cloud.normals[0], i).norm();
+      worst = std::max(worst, std::abs(at(actual.normals[0], i).norm() - length) / length);
     }
-    EXPECT_LE(worst, kRounding) << describe(frame) << ": normals not unit length";
+    EXPECT_LE(worst, kRounding) << describe(frame) << ": normals do not keep their length";
   }
 }
 
 // Every probe in its rest pose is the identity in every mode (ψ(I) = 0): positions,
-// vectors and normals come back as they went in, to float rounding.
+// vectors and normals come back as they went in, bit for bit, with 5 probes (straight-line
+// passes) and with 40 (the grid, and the looped passes by brute force), some points beyond
+// every probe's reach: doubles that no float holds, -0.0, normals of any length and zero.
+// The shader's results equal its float inputs, and the host then takes the input doubles.
 TEST_F(GpuDeformerTest, RestPoseIsTheIdentity) {
+  auto& brute = brute_force_deformer();
+  ASSERT_TRUE(brute) << brute.reason();
   RandomGeometry random(309);
   const std::size_t n = 5'000;
   for (const BlendMode mode : all_blend_modes()) {
-    auto probes = random_probes(random, 5);
-    for (RandomProbe& p : probes) p.pose = p.rest;
+    for (const int count : {5, 40}) {
+      auto probes = random_probes(random, count);
+      for (RandomProbe& p : probes) p.pose = p.rest;
+      const DeformFrame frame = make_frame(probes, mode, one_ramp(cutoff(2.0, Normalisation::Linear)));
+      const Cloud cloud{testing::exact_test_points(random, n, 3.0),
+                        {},
+                        {testing::exact_test_vectors(random, n)},
+                        {testing::exact_test_normals(random, n)}};
+      std::vector<gpu::GpuDeformer*> deformers = {&deformer()};
+      if (count == 40) deformers.push_back(&brute.value());  // with 5, the plain one's passes
+      for (gpu::GpuDeformer* d : deformers) {
+        const Deformed actual = deform_on_gpu(*d, frame, cloud);
+        const std::string what =
+            describe(frame) + ", " + std::to_string(count) + " probes" + (d == &deformer() ? "" : ", brute force");
+        EXPECT_EQ(first_bit_difference(actual.positions, cloud.rest), std::nullopt) << what << ": positions";
+        EXPECT_EQ(first_bit_difference(actual.vectors[0], cloud.vectors[0]), std::nullopt) << what << ": vectors";
+        EXPECT_EQ(first_bit_difference(actual.normals[0], cloud.normals[0]), std::nullopt) << what << ": normals";
+      }
+    }
+  }
+}
+
+// One probe weighs every point alone (inverse weights, linear normalisation), so every mode's
+// J is the probe's Â = L(M) L(M0)^-1, turning and stretching: each normal goes to
+// (Â^-1)^T n scaled to |n|, to float precision (Eigen's inverse in double, in the test), and a
+// zero normal stays zero, bit for bit.
+TEST_F(GpuDeformerTest, NormalsKeepTheirLengthUnderATurnAndStretch) {
+  RandomGeometry random(313);
+  const std::size_t n = 2'000;
+  for (const BlendMode mode : all_blend_modes()) {
+    const auto probes = random_probes(random, 1);
     const DeformFrame frame = make_frame(probes, mode);
-    const Cloud cloud{random_points(random, n),
-                      {},
-                      {random_vectors(random, n, 1.0)},
-                      {random.unit_vectors(n)}};
-    const Deformed unchanged{cloud.rest, cloud.vectors, cloud.normals};
+    const Mat3 inverse_transpose =
+        (linear_part(probes[0].pose) * linear_part(probes[0].rest).inverse()).inverse().transpose();
+    const Cloud cloud{random_points(random, n), {}, {}, {testing::exact_test_normals(random, n)}};
     const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
-    expect_close(actual, unchanged, cloud, bounding_box_diagonal(cloud.rest), kRounding,
-                 describe(frame) + ", rest pose");
+    double worst_direction = 0.0, worst_length = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 input = at(cloud.normals[0], i);
+      if (input.norm() == 0.0) {
+        EXPECT_EQ(first_bit_difference(std::span(actual.normals[0]).subspan(3 * i, 3),
+                                       std::span(cloud.normals[0]).subspan(3 * i, 3)),
+                  std::nullopt)
+            << describe(frame) << ", zero normal " << i;
+        continue;
+      }
+      const Vec3 direction = inverse_transpose * input;
+      const Vec3 expected = direction * (input.norm() / direction.norm());
+      worst_direction = std::max(worst_direction, (at(actual.normals[0], i) - expected).norm() / input.norm());
+      worst_length = std::max(worst_length, std::abs(at(actual.normals[0], i).norm() - input.norm()) / input.norm());
+    }
+    EXPECT_LE(worst_direction, kTolerance) << describe(frame);
+    EXPECT_LE(worst_length, kRounding) << describe(frame);
   }
 }
 
@@ -752,10 +782,7 @@ TEST_F(GpuDeformerTest, ZeroWeightIsTheIdentity) {
   for (const BlendMode mode : all_blend_modes()) {
     const auto probes = random_probes(random, 5);
     DeformFrame frame = make_frame(probes, mode);
-    Cloud cloud{random_points(random, n),
-                {},
-                {random_vectors(random, n, 1.0)},
-                {random.unit_vectors(n)}};
+    Cloud cloud{random_points(random, n), {}, {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
     const Deformed unchanged{cloud.rest, cloud.vectors, cloud.normals};
     const double diagonal = bounding_box_diagonal(cloud.rest);
 
@@ -771,17 +798,14 @@ TEST_F(GpuDeformerTest, ZeroWeightIsTheIdentity) {
 
 // A point on probe k's centre takes probe k alone (the inverse falloff's on-centre rule)
 // and every mode then reproduces A_k: the point goes to the posed centre T(M_k) = c_k + t_k,
-// a vector v to Â_k v and a normal to Â_k^-T n renormalised; no CPU involved.
+// a vector v to Â_k v and a normal to Â_k^-T n scaled to |n|; no CPU involved.
 TEST_F(GpuDeformerTest, PointOnAProbeCentreTakesThatProbe) {
   RandomGeometry random(311);
   const std::size_t n = 2'000;
   for (const BlendMode mode : all_blend_modes()) {
     const auto probes = random_probes(random, 5);
     const DeformFrame frame = make_frame(probes, mode);
-    Cloud cloud{random_points(random, n),
-                {},
-                {random_vectors(random, n, 1.0)},
-                {random.unit_vectors(n)}};
+    Cloud cloud{random_points(random, n), {}, {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
     Deformed expected = outputs_for(cloud);
     std::vector<std::size_t> on_centre;
     for (std::size_t k = 0; k < probes.size(); ++k) {
@@ -791,8 +815,8 @@ TEST_F(GpuDeformerTest, PointOnAProbeCentreTakesThatProbe) {
       const Mat3 linear = linear_part(probes[k].pose) * linear_part(probes[k].rest).inverse();
       set(expected.positions, i, translation_part(probes[k].pose));
       set(expected.vectors[0], i, linear * at(cloud.vectors[0], i));
-      set(expected.normals[0], i,
-          (linear.inverse().transpose() * at(cloud.normals[0], i)).normalized());
+      const Vec3 direction = linear.inverse().transpose() * at(cloud.normals[0], i);
+      set(expected.normals[0], i, direction * (at(cloud.normals[0], i).norm() / direction.norm()));
     }
     const Deformed actual = deform_on_gpu(deformer(), frame, cloud);
     const double diagonal = bounding_box_diagonal(cloud.rest);
@@ -802,11 +826,9 @@ TEST_F(GpuDeformerTest, PointOnAProbeCentreTakesThatProbe) {
       EXPECT_LE((at(actual.positions, i) - at(expected.positions, i)).norm(), kTolerance * diagonal)
           << what << ": " << at(actual.positions, i).transpose() << " against "
           << at(expected.positions, i).transpose();
-      EXPECT_LE((at(actual.vectors[0], i) - at(expected.vectors[0], i)).norm(),
-                kTolerance * longest(cloud.vectors[0]))
+      EXPECT_LE((at(actual.vectors[0], i) - at(expected.vectors[0], i)).norm(), kTolerance * longest(cloud.vectors[0]))
           << what << ": vector";
-      EXPECT_LE((at(actual.normals[0], i) - at(expected.normals[0], i)).norm(), kTolerance)
-          << what << ": normal";
+      EXPECT_LE((at(actual.normals[0], i) - at(expected.normals[0], i)).norm(), kTolerance) << what << ": normal";
     }
   }
 }
@@ -825,8 +847,7 @@ TEST_F(GpuDeformerTest, MotionVelocityMatchesCpu) {
     const auto before = random_probes(random, 5);
     auto after = before;
     for (RandomProbe& p : after) {
-      p.pose = make_affine(random.rotation(0.1) * linear_part(p.pose),
-                           translation_part(p.pose) + random.vector(0.05));
+      p.pose = make_affine(random.rotation(0.1) * linear_part(p.pose), translation_part(p.pose) + random.vector(0.05));
     }
     const DeformFrame frame_before = make_frame(before, mode);
     const DeformFrame frame_after = make_frame(after, mode);
@@ -840,8 +861,8 @@ TEST_F(GpuDeformerTest, MotionVelocityMatchesCpu) {
       std::vector<double> velocity = start;
       device->add_motion_velocity(frame_before, frame_after, fps, rest, mask, velocity);
       const Deviation d = largest_deviation(velocity, expected, 1.0);
-      EXPECT_LE(d.value, bound) << describe(frame_before) << ", chunk " << device->chunk_points()
-                                << ": point " << d.point;
+      EXPECT_LE(d.value, bound) << describe(frame_before) << ", chunk " << device->chunk_points() << ": point "
+                                << d.point;
     }
   }
 }
@@ -859,18 +880,16 @@ struct AssetCase {
 // to 720 degrees over frames 1-48: halfway and at the end.
 const std::vector<AssetCase>& asset_cases() {
   static const std::vector<AssetCase> cases = {
-      {"plate_bend.json", "plate.ply", {1.0}},
-      {"tentacle_swirl.json", "tentacle.ply", {24.0, 48.0}},
-      {"particles_six.json", "particles.ply", {1.0}},
-      {"pillar_twist.json", "pillar.ply", {1.0}},
-      {"sphere_squash.json", "sphere.xyz", {1.0}},
+      {"plate_bend.json", "plate.ply", {1.0}},        {"tentacle_swirl.json", "tentacle.ply", {24.0, 48.0}},
+      {"particles_six.json", "particles.ply", {1.0}}, {"pillar_twist.json", "pillar.ply", {1.0}},
+      {"sphere_squash.json", "sphere.xyz", {1.0}},    {"splats_twist.json", "splats.ply", {1.0}},
   };
   return cases;
 }
 
 // The table above names every rig of assets/rigs, so no bundled rig goes untested.
 TEST(GpuDeformerAssets, EveryBundledRigHasACase) {
-  const std::filesystem::path folder = std::filesystem::path(PROBEDEFORM_ASSETS) / "rigs";
+  const std::filesystem::path folder = testing::assets_folder() / "rigs";
   std::set<std::string> listed;
   for (const AssetCase& c : asset_cases()) listed.insert(c.rig);
   std::size_t rigs = 0;
@@ -885,7 +904,7 @@ TEST(GpuDeformerAssets, EveryBundledRigHasACase) {
 // The assets with their own rigs, at their own frames, with the attributes they carry
 // (velocity `v`, normals): the GPU path agrees with the CPU path to kTolerance.
 TEST_F(GpuDeformerTest, BundledAssetsMatchCpu) {
-  const std::filesystem::path assets = PROBEDEFORM_ASSETS;
+  const std::filesystem::path assets = testing::assets_folder();
   for (const AssetCase& c : asset_cases()) {
     const Rig rig = load_rig(assets / "rigs" / c.rig);
     const auto file = io::load_point_file(assets / c.points);
@@ -900,14 +919,13 @@ TEST_F(GpuDeformerTest, BundledAssetsMatchCpu) {
     ASSERT_GT(cloud.rest.size(), 0u) << c.points;
     for (const double frame_number : c.frames) {
       const DeformFrame frame = make_deform_frame(rig, frame_number);
-      expect_parity(deformer(), frame, cloud,
-                    c.rig + " on " + c.points + " at frame " + number(frame_number));
+      expect_parity(deformer(), frame, cloud, c.rig + " on " + c.points + " at frame " + number(frame_number));
     }
   }
 }
 
 // ---------------------------------------------------------------------------------------
-// Many probes: the probe grid (issue 6). Where the weights reach a bounded distance (cutoff;
+// Many probes: the probe grid. Where the weights reach a bounded distance (cutoff;
 // a curve ending at 0; no softmax) and the rig has more than the shader's straight-line
 // probes, each point visits only the candidates of its grid cell; every other probe has
 // weight 0 there, so the result is the brute-force one and must match the CPU's.
@@ -915,8 +933,8 @@ TEST_F(GpuDeformerTest, BundledAssetsMatchCpu) {
 // Probes on a jittered lattice of per_axis³ points, `spacing` apart, centred on the origin:
 // about `in_reach` of them reach each point inside (radii drawn around the radius whose
 // sphere holds that many lattice cells), turns of at most max_angle.
-std::vector<RandomProbe> lattice_probes(RandomGeometry& random, int per_axis, double spacing,
-                                        double in_reach, double max_angle) {
+std::vector<RandomProbe> lattice_probes(RandomGeometry& random, int per_axis, double spacing, double in_reach,
+                                        double max_angle) {
   const double radius = spacing * std::cbrt(3.0 * in_reach / (4.0 * std::numbers::pi));
   const double half = 0.5 * (per_axis - 1) * spacing;
   std::vector<RandomProbe> probes;
@@ -948,10 +966,9 @@ std::vector<std::size_t> points_out_of_reach(const DeformFrame& frame, const Clo
   std::vector<std::size_t> out;
   const double factor = reach_factor(frame.weights).value();
   for (std::size_t i = 0; 3 * i < cloud.rest.size(); ++i) {
-    const bool reached = std::any_of(frame.weight_probes.begin(), frame.weight_probes.end(),
-                                     [&](const WeightProbe& p) {
-                                       return (at(cloud.rest, i) - p.centre).norm() < factor * p.radius;
-                                     });
+    const bool reached = std::any_of(frame.weight_probes.begin(), frame.weight_probes.end(), [&](const WeightProbe& p) {
+      return (at(cloud.rest, i) - p.centre).norm() < factor * p.radius;
+    });
     if (!reached) out.push_back(i);
   }
   return out;
@@ -974,9 +991,8 @@ TEST_F(GpuDeformerTest, ProbeGridMatchesCpuForEveryBlendMode) {
   RandomGeometry random(320);
   using enum Normalisation;
   const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
-  const std::vector<WeightSettings> ramps = {cutoff(2.0, Linear), bounded_curve(Cap),
-                                             cutoff(1.5, None), bounded_curve(Linear),
-                                             cutoff(2.0, Cap), bounded_curve(None)};
+  const std::vector<WeightSettings> ramps = {cutoff(2.0, Linear),   bounded_curve(Cap), cutoff(1.5, None),
+                                             bounded_curve(Linear), cutoff(2.0, Cap),   bounded_curve(None)};
   const auto modes = all_blend_modes();
   for (std::size_t m = 0; m < modes.size(); ++m) {
     const DeformFrame frame = make_frame(probes, modes[m], one_ramp(ramps[m % ramps.size()]));
@@ -1004,7 +1020,8 @@ TEST_F(GpuDeformerTest, ProbeGridListsKeptFromCallToCallAreNeverStale) {
   const auto probes = lattice_probes(random, 6, 1.0, 8.0, 0.6);
   const DeformFrame grid_frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Linear)));
   std::vector<RandomProbe> half_moved = probes;  // every other probe moved: other lists
-  for (std::size_t i = 0; i < half_moved.size(); i += 2) half_moved[i] = translated({half_moved[i]}, Vec3(0.4, -0.3, 0.2))[0];
+  for (std::size_t i = 0; i < half_moved.size(); i += 2)
+    half_moved[i] = translated({half_moved[i]}, Vec3(0.4, -0.3, 0.2))[0];
   const DeformFrame moved = make_frame(half_moved, BlendMode::Lie, one_ramp(cutoff(2.0, Linear)));
   WeightSettings unbounded = curve(Linear);
   unbounded.curve.clear();
@@ -1078,7 +1095,7 @@ TEST_F(GpuDeformerTest, ProbeGridMatchesCpuFarFromTheOrigin) {
 }
 
 // The grid only skips probes of weight 0, and adding 0 changes no float: the grid's result
-// is the brute-force loop's over every probe (GpuOptions::probe_grid = false) to the bit.
+// is the brute-force loop's over every probe (GpuTuning::probe_grid = false) to the bit.
 TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
   auto& created = brute_force_deformer();
   ASSERT_TRUE(created) << created.reason();
@@ -1089,8 +1106,10 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
     for (const WeightSettings& ramp : {cutoff(2.0, Normalisation::Linear), bounded_curve(Normalisation::None)}) {
       const DeformFrame frame = make_frame(probes, mode, one_ramp(ramp));
       const std::size_t n = 2'000;
-      const Cloud cloud{random_points_in(random, n, 9.0), random_mask(random, n),
-                        {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
+      const Cloud cloud{random_points_in(random, n, 9.0),
+                        random_mask(random, n),
+                        {random_vectors(random, n, 1.0)},
+                        {random.unit_vectors(n)}};
       brute.reset_timings();
       const Deformed everything = deform_on_gpu(brute, frame, cloud);
       EXPECT_EQ(brute.timings().grid_chunks, 0u);
@@ -1105,12 +1124,12 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
 
 // The grid's loop reads the records and lists through texel views of the frame buffer
 // (kSpecTexelRecords) where they fit the device's maxTexelBufferElements (lavapipe: 128M):
-// the same floats as the storage buffer's (GpuOptions::texel_records = false), so the same
+// the same floats as the storage buffer's (GpuTuning::texel_records = false), so the same
 // result to the bit, in modes that read records as vec3, vec4 and strided rows.
 TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorageBuffer) {
-  gpu::GpuOptions options = options_with(0);
-  options.texel_records = false;
-  gpu::Result<gpu::GpuDeformer> created = gpu::GpuDeformer::create(options);
+  gpu::detail::GpuTuning tuning;
+  tuning.texel_records = false;
+  gpu::Result<gpu::GpuDeformer> created = gpu::detail::create_tuned(options_with(0), tuning);
   ASSERT_TRUE(created) << created.reason();
   gpu::GpuDeformer& storage = created.value();
   RandomGeometry random(326);
@@ -1118,8 +1137,10 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
   for (const BlendMode mode : {BlendMode::Lie, BlendMode::Dq, BlendMode::Log4}) {
     const DeformFrame frame = make_frame(probes, mode, one_ramp(cutoff(2.0, Normalisation::Linear)));
     const std::size_t n = 2'000;
-    const Cloud cloud{random_points_in(random, n, 9.0), random_mask(random, n),
-                      {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
+    const Cloud cloud{random_points_in(random, n, 9.0),
+                      random_mask(random, n),
+                      {random_vectors(random, n, 1.0)},
+                      {random.unit_vectors(n)}};
     storage.reset_timings();
     const Deformed read_as_floats = deform_on_gpu(storage, frame, cloud);
     EXPECT_EQ(storage.timings().grid_chunks, storage.timings().chunks);
@@ -1134,14 +1155,14 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
 }
 
 // A rig small enough for straight-line passes, visited in the shader's loop instead
-// (GpuOptions::straight_line = false, the bench's .../looped rows): the loop visits the same
+// (GpuTuning::straight_line = false, the bench's .../looped rows): the loop visits the same
 // probes in the same order and reads the same floats (through the texel views), so the
 // result is the same to the bit, for the single pass and for softmax's two passes, with a
 // mask, vectors and normals.
 TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
-  gpu::GpuOptions options = options_with(0);
-  options.straight_line = false;
-  gpu::Result<gpu::GpuDeformer> created = gpu::GpuDeformer::create(options);
+  gpu::detail::GpuTuning tuning;
+  tuning.straight_line = false;
+  gpu::Result<gpu::GpuDeformer> created = gpu::detail::create_tuned(options_with(0), tuning);
   ASSERT_TRUE(created) << created.reason();
   gpu::GpuDeformer& looped = created.value();
   RandomGeometry random(329);
@@ -1150,8 +1171,8 @@ TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
   for (const Normalisation normalisation : {Normalisation::Linear, Normalisation::Softmax}) {
     const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(inverse(2.0, normalisation)));
     const std::size_t n = 2'000;
-    const Cloud cloud{random_points(random, n), random_mask(random, n), {random_vectors(random, n, 1.0)},
-                      {random.unit_vectors(n)}};
+    const Cloud cloud{
+        random_points(random, n), random_mask(random, n), {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
     looped.reset_timings();
     const Deformed in_loop = deform_on_gpu(looped, frame, cloud);
     EXPECT_EQ(looped.timings().texel_chunks, looped.timings().chunks);
@@ -1167,7 +1188,7 @@ TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
 
 // With a grid the points go up in grid order and come back to their own places; the chunk
 // keeps the origin of memory order, so in one chunk every point gets the same floats as in
-// memory order (GpuOptions::grid_order = false): the same result to the bit, with a mask,
+// memory order (GpuTuning::grid_order = false): the same result to the bit, with a mask,
 // vectors and normals. In several chunks a point may fall in another chunk (another
 // origin): there the result is the CPU's within float32, as everywhere.
 TEST_F(GpuDeformerTest, ProbeGridGivesTheSameResultInGridOrderAsInMemoryOrder) {
@@ -1175,11 +1196,13 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheSameResultInGridOrderAsInMemoryOrder) {
   const auto probes = lattice_probes(random, 13, 1.0, 8.0, 0.6);
   const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Normalisation::Linear)));
   const std::size_t n = 3'000;
-  const Cloud cloud{random_points_in(random, n, 11.0), random_mask(random, n),
-                    {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
-  gpu::GpuOptions in_memory_order = options_with(0);
+  const Cloud cloud{random_points_in(random, n, 11.0),
+                    random_mask(random, n),
+                    {random_vectors(random, n, 1.0)},
+                    {random.unit_vectors(n)}};
+  gpu::detail::GpuTuning in_memory_order;
   in_memory_order.grid_order = false;
-  gpu::Result<gpu::GpuDeformer> memory = gpu::GpuDeformer::create(in_memory_order);
+  gpu::Result<gpu::GpuDeformer> memory = gpu::detail::create_tuned(options_with(0), in_memory_order);
   ASSERT_TRUE(memory) << memory.reason();
   const Deformed expected = deform_on_gpu(memory.value(), frame, cloud);
   deformer().reset_timings();
@@ -1286,7 +1309,7 @@ TEST_F(GpuDeformerTest, TimingsCountTheWork) {
   EXPECT_TRUE(std::isfinite(t.upload + t.dispatch + t.download + t.wall));
 }
 
-// Last in the file: no validation-layer message over the whole run (issue 3, "Host").
+// Last in the file: no validation-layer message over the whole run.
 // Without PROBEDEFORM_TEST_VALIDATION=1 the count is 0 by definition; with it, this test
 // deforms in every mode itself, so that it means something when run on its own too.
 TEST_F(GpuDeformerTest, NoValidationMessages) {
@@ -1299,8 +1322,8 @@ TEST_F(GpuDeformerTest, NoValidationMessages) {
                       {random.unit_vectors(500)}};
     deform_on_gpu(deformer(), make_frame(probes, mode), cloud);
   }
-  std::cout << "[ validation ] " << (validation_requested() ? "requested" : "not requested")
-            << ", device " << deformer().device_name() << "\n";
+  std::cout << "[ validation ] " << (validation_requested() ? "requested" : "not requested") << ", device "
+            << deformer().device_name() << "\n";
   EXPECT_EQ(validation_messages_so_far(), 0u);
 }
 

@@ -25,8 +25,8 @@ TEST(Column, FloatsRoundToNearest) {
   // 2^128 - 2^103 is the midpoint between FLT_MAX and 2^128: from there up, infinity.
   const double midpoint = 0x1.ffffffp+127;
   const auto column = Column::from_doubles(
-      ScalarType::Float32, std::vector<double>{0.1, max, std::nextafter(midpoint, 0.0), midpoint,
-                                               -midpoint, 1e-50, -1e-50});
+      ScalarType::Float32,
+      std::vector<double>{0.1, max, std::nextafter(midpoint, 0.0), midpoint, -midpoint, 1e-50, -1e-50});
   const auto values = column.values<float>();
   EXPECT_EQ(values[0], 0.1f);
   EXPECT_EQ(values[1], std::numeric_limits<float>::max());
@@ -35,17 +35,15 @@ TEST(Column, FloatsRoundToNearest) {
   EXPECT_EQ(values[4], -std::numeric_limits<float>::infinity());
   EXPECT_EQ(values[5], 0.0f);
   EXPECT_TRUE(std::signbit(values[6]));  // -1e-50 rounds to -0
-  EXPECT_TRUE(std::isnan(Column::from_doubles(ScalarType::Float32,
-                                              std::vector<double>{std::nan("")})
-                             .values<float>()[0]));
+  EXPECT_TRUE(
+      std::isnan(Column::from_doubles(ScalarType::Float32, std::vector<double>{std::nan("")}).values<float>()[0]));
 }
 
 TEST(Column, IntegersRoundAndClamp) {
   const double inf = std::numeric_limits<double>::infinity();
   const std::vector<double> in{2.5, -2.5, 2.49, 1e12, -1e12, inf, -inf, std::nan("")};
   EXPECT_EQ(Column::from_doubles(ScalarType::Int32, in).to_doubles(),
-            (std::vector<double>{3, -3, 2, 2147483647.0, -2147483648.0, 2147483647.0,
-                                 -2147483648.0, 0}));
+            (std::vector<double>{3, -3, 2, 2147483647.0, -2147483648.0, 2147483647.0, -2147483648.0, 0}));
   EXPECT_EQ(Column::from_doubles(ScalarType::UInt32, in).to_doubles(),
             (std::vector<double>{3, 0, 2, 4294967295.0, 0, 4294967295.0, 0, 0}));
   EXPECT_EQ(Column::from_doubles(ScalarType::Int8, in).to_doubles(),

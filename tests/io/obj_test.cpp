@@ -54,9 +54,7 @@ const std::string cube_obj =
     "p 3\n"
     "# the end";
 
-ObjFile parse(const std::string& text, const std::string& name = "cube.obj") {
-  return ObjFile::parse(text, name);
-}
+ObjFile parse(const std::string& text, const std::string& name = "cube.obj") { return ObjFile::parse(text, name); }
 
 TEST(Obj, ReadsVerticesAndAttributes) {
   const auto file = parse(cube_obj);
@@ -166,8 +164,8 @@ TEST(Obj, WIsKeptAsText) {
   EXPECT_EQ(file.attributes().size(), 3u);
   file.write_scalar("x", std::vector<double>{7, 4});
   EXPECT_EQ(file.serialize(), "v 7 2 3 0.5\nv 4 5 6\n");
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_scalar("r"); }),
-                           {"cube.obj: ", "'r'", "x y z"}));
+  EXPECT_TRUE(
+      contains_all(message_of<InputError>([&] { (void)file.read_scalar("r"); }), {"cube.obj: ", "'r'", "x y z"}));
   EXPECT_THROW(file.write_scalar("x", std::vector<double>(3)), std::invalid_argument);
 }
 
@@ -210,10 +208,13 @@ TEST(Obj, RangesAgreeWithTheWholeFileCalls) {
 
 TEST(Obj, ExtraContentNamesWhatIsKept) {
   const auto extra = parse(cube_obj).extra_content();
-  const std::vector<std::string> expected{
-      "texture coordinates (vt): 3", "objects (o): 1",      "groups (g): 2: bottom, top side",
-      "mtllib cube.mtl (kept, not read)", "materials (usemtl): 2: red, blue", "lines (l): 1",
-      "points (p): 1"};
+  const std::vector<std::string> expected{"texture coordinates (vt): 3",
+                                          "objects (o): 1",
+                                          "groups (g): 2: bottom, top side",
+                                          "mtllib cube.mtl (kept, not read)",
+                                          "materials (usemtl): 2: red, blue",
+                                          "lines (l): 1",
+                                          "points (p): 1"};
   EXPECT_EQ(extra, expected);
 }
 
@@ -269,20 +270,58 @@ TEST(ObjErrors, NormalIndexOutOfRange) {
             "mesh.obj: line 5: face corner '2//-2' names a normal before the first (1 vn lines above this line)");
 }
 
+// tinyobjloader reads indices with atoi: 4294967297 wrapped to 1 and named the first
+// vertex, 1.5 read as 1. Indices are read as whole numbers of any size, and checked.
+TEST(ObjErrors, IndicesPastTheIntRangeDoNotWrap) {
+  const std::string vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\n";
+  EXPECT_EQ(error_of(vertices + "f 1 2 4294967297\n"),
+            "mesh.obj: line 5: face corner '4294967297' names vertex 4294967297, but the file has 3 vertices");
+  EXPECT_EQ(error_of(vertices + "f 1 -4294967295 3\n"),
+            "mesh.obj: line 5: face corner '-4294967295' names a vertex before the first (3 v lines above this line)");
+  EXPECT_EQ(error_of(vertices + "f 1 2 99999999999999999999999\n"),
+            "mesh.obj: line 5: face corner '99999999999999999999999' names vertex 9223372036854775807, but the "
+            "file has 3 vertices");
+  EXPECT_EQ(error_of(vertices + "f 1//1 2//4294967297 3//1\n"),
+            "mesh.obj: line 5: face corner '2//4294967297' names normal 4294967297, but the file has 1 normals");
+  EXPECT_EQ(error_of(vertices + "f 1 2.5 3\n"),
+            "mesh.obj: line 5: face corner '2.5' has a vertex index that is not a whole number");
+  EXPECT_EQ(error_of(vertices + "f 1 2/1/1x 3\n"),
+            "mesh.obj: line 5: face corner '2/1/1x' has a normal index that is not a whole number");
+  // In range, every spelling reads as before.
+  const auto file = parse(vertices + "vt 0 0\nf 1/1/1 +2//1 -1/1\n");
+  EXPECT_EQ(file.polygons().indices, (std::vector<std::uint32_t>{0, 1, 2}));
+}
+
 TEST(ObjErrors, FaceOfFewerThanThreeCorners) {
-  EXPECT_TRUE(contains_all(error_of("v 0 0 0\nv 1 0 0\nf 1 2\n"),
-                           {"mesh.obj: line 3: ", "a face of 2 corners", "at least 3"}));
+  EXPECT_TRUE(
+      contains_all(error_of("v 0 0 0\nv 1 0 0\nf 1 2\n"), {"mesh.obj: line 3: ", "a face of 2 corners", "at least 3"}));
 }
 
 TEST(ObjErrors, ZeroIndexIsTinyobjloadersError) {
-  EXPECT_TRUE(contains_all(error_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
-                           {"mesh.obj: ", "`f'", "line 4"}));
+  EXPECT_TRUE(contains_all(error_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), {"mesh.obj: ", "`f'", "line 4"}));
 }
 
 TEST(ObjErrors, WAndColoursMixed) {
   EXPECT_EQ(error_of("v 0 0 0 1\nv 0 0 0\nv 1 0 0 1 0 0\n"),
             "mesh.obj: line 3: line 1 has x y z w and line 3 has x y z r g b; a file cannot mix the two "
             "(they read alike)");
+}
+
+// Without counts, a cut between lines is a smaller valid mesh, but a cut inside the last
+// line ("f 12 13 14" to "f 12 13 1") would still read: a complete file ends with a line
+// break. A file without vertices is more likely a failed write than a mesh of none.
+TEST(ObjErrors, TheLastLineMustEndWithALineBreak) {
+  EXPECT_EQ(error_of("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3"),
+            "mesh.obj: line 4: the last line does not end with a line break: the file may have been cut "
+            "short (a complete file ends with one)");
+  EXPECT_EQ(parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n# end").polygons().size(), 1u);
+  EXPECT_EQ(parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\r").polygons().size(), 1u);
+}
+
+TEST(ObjErrors, AFileWithoutVerticesIsAnError) {
+  for (const char* text : {"", "# nothing\n", "g empty\nmtllib a.mtl\n"}) {
+    EXPECT_EQ(error_of(text), "mesh.obj: no vertices: an OBJ file holds a v line per vertex") << text;
+  }
 }
 
 TEST(ObjErrors, NulByte) {
@@ -293,8 +332,8 @@ TEST(ObjErrors, NulByte) {
 }
 
 TEST(ObjErrors, UnreadableFile) {
-  EXPECT_TRUE(contains_all(missing_file_message<ObjFile>("obj_unreadable", "missing.obj"),
-                           {"missing.obj: cannot open"}));
+  EXPECT_TRUE(
+      contains_all(missing_file_message<ObjFile>("obj_unreadable", "missing.obj"), {"missing.obj: cannot open"}));
 }
 
 }  // namespace

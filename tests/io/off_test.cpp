@@ -34,11 +34,9 @@ const std::string pyramid_off =
     "5e-1 0.5 1\n"
     "4 0 1 2 3 255 0 0\n"
     "\n"
-    "3  0 1 4";
+    "3  0 1 4\n";
 
-OffFile parse(const std::string& text, const std::string& name = "pyramid.off") {
-  return OffFile::parse(text, name);
-}
+OffFile parse(const std::string& text, const std::string& name = "pyramid.off") { return OffFile::parse(text, name); }
 
 // `text` with its first `from` replaced by `to`.
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
@@ -181,6 +179,16 @@ TEST(OffErrors, FewerVerticesThanAnnounced) {
             "mesh.off: line 4: the file ends after 2 of the 3 vertices the counts announce");
 }
 
+// The counts cannot tell a last face cut short ("3 1 3 2" to "3 1 3") from a complete one,
+// so a complete file ends with a line break (a last line of blanks or a comment needs none).
+TEST(OffErrors, TheLastLineMustEndWithALineBreak) {
+  EXPECT_EQ(error_of("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2"),
+            "mesh.off: line 6: the last line does not end with a line break: the file may have been cut "
+            "short (a complete file ends with one)");
+  EXPECT_EQ(parse("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n# end").polygons().size(), 1u);
+  EXPECT_EQ(parse("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\r").polygons().size(), 1u);  // a lone \r ends a line
+}
+
 TEST(OffErrors, FewerFacesThanAnnounced) {
   EXPECT_EQ(error_of("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n\n"),
             "mesh.off: line 7: the file ends after 1 of the 2 faces the counts announce");
@@ -224,8 +232,8 @@ TEST(OffErrors, LinesAfterTheLastFace) {
 }
 
 TEST(OffErrors, UnreadableFile) {
-  EXPECT_TRUE(contains_all(missing_file_message<OffFile>("off_unreadable", "missing.off"),
-                           {"missing.off: cannot open"}));
+  EXPECT_TRUE(
+      contains_all(missing_file_message<OffFile>("off_unreadable", "missing.off"), {"missing.off: cannot open"}));
 }
 
 }  // namespace

@@ -93,8 +93,7 @@ struct EveryType {
 std::vector<std::byte> every_type_file(bool big_endian) {
   const EveryType v;
   ByteBuilder b(big_endian);
-  b.text("ply\n").text(big_endian ? "format binary_big_endian 1.0\n"
-                                  : "format binary_little_endian 1.0\n");
+  b.text("ply\n").text(big_endian ? "format binary_big_endian 1.0\n" : "format binary_little_endian 1.0\n");
   b.text(every_type_header_body);
   for (std::size_t r = 0; r < 3; ++r) {
     b.put(v.c[r]).put(v.uc[r]).put(v.s[r]).put(v.us[r]).put(v.i[r]).put(v.ui[r]);
@@ -233,8 +232,7 @@ TEST(PlyBinary, BothByteOrdersReadToEqualValues) {
 }
 
 TEST(PlyBinary, ChangingTheEncodingKeepsEveryValue) {
-  for (const auto target : {PlyEncoding::BinaryBigEndian, PlyEncoding::BinaryLittleEndian,
-                            PlyEncoding::Ascii}) {
+  for (const auto target : {PlyEncoding::BinaryBigEndian, PlyEncoding::BinaryLittleEndian, PlyEncoding::Ascii}) {
     auto file = PlyFile::parse(every_type_file(false), "every.ply");
     file.set_encoding(target);
     const auto again = PlyFile::parse(file.serialize(), "again.ply");
@@ -252,8 +250,7 @@ TEST(PlyBinary, ChangedValuesKeepTheHeaderVerbatim) {
   ASSERT_EQ(out.size(), bytes.size());
   const std::string header = "ply\nformat binary_little_endian 1.0\n" + std::string(every_type_header_body);
   EXPECT_EQ(to_text(out).substr(0, header.size()), header);
-  expect_column(*PlyFile::parse(out, "out.ply").find_element("vertex"), "x",
-                std::vector<float>{1.0f, 2.0f, 3.0f});
+  expect_column(*PlyFile::parse(out, "out.ply").find_element("vertex"), "x", std::vector<float>{1.0f, 2.0f, 3.0f});
 }
 
 TEST(PlyBinary, ChangedStructureWritesANewHeader) {
@@ -271,8 +268,9 @@ TEST(PlyBinary, ChangedStructureWritesANewHeader) {
 TEST(PlyBinary, CrLfHeaderIsKept) {
   // Some writers end header lines with \r\n; the data starts after the \n.
   ByteBuilder b;
-  b.text("ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\n"
-         "property float x\r\nproperty float y\r\nproperty float z\r\nend_header\r\n");
+  b.text(
+      "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 1\r\n"
+      "property float x\r\nproperty float y\r\nproperty float z\r\nend_header\r\n");
   b.put(1.0f).put(2.0f).put(3.0f);
   const auto file = PlyFile::parse(b.bytes(), "crlf.ply");
   EXPECT_EQ(file.read_scalar("z"), std::vector<double>{3.0});
@@ -284,16 +282,33 @@ TEST(PlyBinary, CrLfHeaderIsKept) {
 
 TEST(PlyAscii, RoundTripsValueExactly) {
   // Edge values of every type, through text and back, compared bit for bit.
-  const std::vector<float> f{limits<float>::denorm_min(), -limits<float>::denorm_min(),
-                             limits<float>::min(), limits<float>::max(), limits<float>::lowest(),
-                             -0.0f, 0.0f, 0.1f, 1.0f / 3.0f, 16777216.0f,
-                             limits<float>::infinity(), -limits<float>::infinity(),
+  const std::vector<float> f{limits<float>::denorm_min(),
+                             -limits<float>::denorm_min(),
+                             limits<float>::min(),
+                             limits<float>::max(),
+                             limits<float>::lowest(),
+                             -0.0f,
+                             0.0f,
+                             0.1f,
+                             1.0f / 3.0f,
+                             16777216.0f,
+                             limits<float>::infinity(),
+                             -limits<float>::infinity(),
                              limits<float>::quiet_NaN()};
   const std::size_t n = f.size();
-  std::vector<double> d{limits<double>::denorm_min(), limits<double>::min(), limits<double>::max(),
-                        limits<double>::lowest(), -0.0, 0.1, 1.0 / 3.0, 9007199254740993.0,
-                        1e-310, limits<double>::infinity(), -limits<double>::infinity(),
-                        limits<double>::quiet_NaN(), 2.5};
+  std::vector<double> d{limits<double>::denorm_min(),
+                        limits<double>::min(),
+                        limits<double>::max(),
+                        limits<double>::lowest(),
+                        -0.0,
+                        0.1,
+                        1.0 / 3.0,
+                        9007199254740993.0,
+                        1e-310,
+                        limits<double>::infinity(),
+                        -limits<double>::infinity(),
+                        limits<double>::quiet_NaN(),
+                        2.5};
   const auto spread = [n](auto low, auto high) {
     using T = decltype(low);
     std::vector<T> out(n, T{0});
@@ -368,9 +383,9 @@ TEST(PlyAscii, ReadsHandWrittenText) {
   expect_list(*file.find_element("face"), "vertex_indices", ScalarType::UInt8,
               std::vector<std::vector<std::int32_t>>{{0, 1, 1}});
   EXPECT_EQ(file.comments().at(0).text, "from a scanner");
-  // Written back: the header verbatim (with its \r\n), the data one row per line.
-  const auto out = to_text(file.serialize());
-  EXPECT_EQ(out, text.substr(0, text.find("0.5")) + "0.5 -0.001 2 255\n150 3 4 0\n3 0 1 1\n");
+  // Written back unchanged: the header and the data verbatim (with their \r\n, tab and
+  // spellings such as -1e-3 and +2).
+  EXPECT_EQ(to_text(file.serialize()), text);
 }
 
 TEST(PlyAscii, TinyFloatsRoundToNearest) {
@@ -417,9 +432,8 @@ TEST(PlyFileTest, KeepsCommentsAndOtherElements) {
   // The header is unchanged, so it is the original text.
   EXPECT_EQ(to_text(test_support::read_file(folder / "out.ply")).substr(0, text.find("0 0 0")),
             text.substr(0, text.find("0 0 0")));
-  EXPECT_EQ(again.extra_content(),
-            (std::vector<std::string>{"comment first", "obj_info scanner 42", "comment last",
-                                      "element camera 1: float fov, list uchar float k"}));
+  EXPECT_EQ(again.extra_content(), (std::vector<std::string>{"comment first", "obj_info scanner 42", "comment last",
+                                                             "element camera 1: float fov, list uchar float k"}));
   EXPECT_EQ(again.describe(), "ply ascii");
 }
 
@@ -459,9 +473,8 @@ TEST(PlyFileTest, WriteScalarConvertsIntoTheColumnsType) {
   vertex.add_property("z", Column(ScalarType::Int16, 4));
   // Float: the nearest float, so 0.1 reads back as 0.1f.
   file.write_scalar("x", std::vector<double>{0.1, 1e39, -1e39, 1.0 + 1e-12});
-  EXPECT_EQ(file.read_scalar("x"),
-            (std::vector<double>{static_cast<double>(0.1f), limits<double>::infinity(),
-                                 -limits<double>::infinity(), 1.0}));
+  EXPECT_EQ(file.read_scalar("x"), (std::vector<double>{static_cast<double>(0.1f), limits<double>::infinity(),
+                                                        -limits<double>::infinity(), 1.0}));
   // Integers: rounded, then clamped to the type.
   file.write_scalar("y", std::vector<double>{300.0, -4.0, 2.5, 7.49});
   EXPECT_EQ(file.read_scalar("y"), (std::vector<double>{255.0, 0.0, 3.0, 7.0}));
@@ -471,13 +484,11 @@ TEST(PlyFileTest, WriteScalarConvertsIntoTheColumnsType) {
 
 TEST(PlyFileTest, MissingOrListAttributesNameThemselves) {
   auto file = PlyFile::parse(every_type_file(false), "every.ply");
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_scalar("w"); }),
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_scalar("w"); }), {"every.ply", "'w'"}));
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { file.write_scalar("w", std::vector<double>(3)); }),
                            {"every.ply", "'w'"}));
-  EXPECT_TRUE(contains_all(
-      message_of<InputError>([&] { file.write_scalar("w", std::vector<double>(3)); }),
-      {"every.ply", "'w'"}));
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_scalar("vi"); }),
-                           {"every.ply", "'vi'", "list"}));
+  EXPECT_TRUE(
+      contains_all(message_of<InputError>([&] { (void)file.read_scalar("vi"); }), {"every.ply", "'vi'", "list"}));
   EXPECT_THROW(file.write_scalar("x", std::vector<double>(2)), std::invalid_argument);
 }
 
@@ -566,6 +577,35 @@ TEST(PlyBuild, RemovingPropertiesAndElements) {
   EXPECT_NE(again.find_element("edge"), nullptr);
 }
 
+// Properties and elements are found by name through an index (a header may have 10^5 of
+// them): after a removal in the middle, every later one must still be found as itself,
+// and a name removed can be added again, at the end.
+TEST(PlyBuild, FindingByNameAfterRemovals) {
+  PlyFile file;
+  for (const char* name : {"vertex", "e1", "e2", "e3"}) file.add_element(name, 1);
+  auto& vertex = *file.find_element("vertex");
+  for (const char* name : {"x", "y", "z", "a", "b"}) vertex.add_property(name, Column(ScalarType::Float32, 1));
+  EXPECT_TRUE(vertex.remove_property("y"));
+  for (const char* name : {"x", "z", "a", "b"}) {
+    ASSERT_NE(vertex.find(name), nullptr) << name;
+    EXPECT_EQ(vertex.find(name)->name(), name);
+  }
+  EXPECT_EQ(vertex.find("y"), nullptr);
+  vertex.add_property("y", Column(ScalarType::Float64, 1));
+  EXPECT_EQ(vertex.find("y")->type(), ScalarType::Float64);
+  EXPECT_EQ(&vertex.properties().back(), vertex.find("y"));
+  EXPECT_TRUE(file.remove_element("e1"));
+  EXPECT_EQ(file.find_element("e2")->name(), "e2");
+  EXPECT_EQ(file.find_element("e3")->name(), "e3");
+  EXPECT_EQ(file.find_element("e1"), nullptr);
+  file.add_element("e1", 7);
+  EXPECT_EQ(file.find_element("e1")->count(), 7u);
+  EXPECT_EQ(&file.elements().back(), file.find_element("e1"));
+  // A copy finds its own properties, not the original's.
+  const PlyFile copy = file;
+  EXPECT_EQ(copy.find_element("vertex")->find("a"), &copy.find_element("vertex")->properties()[2]);
+}
+
 TEST(PlyBuild, ReplacingAColumnsTypeChangesTheHeader) {
   auto file = PlyFile::parse(every_type_file(false), "every.ply");
   auto& x = file.find_element("vertex")->find("x")->values();
@@ -591,42 +631,56 @@ TEST(PlyErrors, BadTextNamesTheFileAndTheProblem) {
       {"not ply", "PLY\nformat ascii 1.0\nend_header\n", {"scan.ply: ", "missing 'ply' magic"}},
       {"empty", "", {"scan.ply: ", "missing 'ply' magic"}},
       {"no end_header", "ply\nformat ascii 1.0\n" + xyz_header, {"scan.ply: ", "missing end_header"}},
-      {"unknown type", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\n",
+      {"unknown type",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty flaot x\n",
        {"scan.ply: line 4: unknown property type 'flaot'"}},
-      {"unknown list type", "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar integer i\n",
+      {"unknown list type",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar integer i\n",
        {"scan.ply: line 4: unknown property type 'integer'"}},
-      {"float count", "ply\nformat ascii 1.0\nelement vertex 1\nproperty list float int i\n",
+      {"float count",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty list float int i\n",
        {"scan.ply: line 4: ", "'float'", "not an integer type"}},
       {"bad format", "ply\nformat ascii\nend_header\n", {"scan.ply: line 2: bad format line"}},
-      {"bad encoding", "ply\nformat binary_middle_endian 1.0\nend_header\n",
+      {"bad encoding",
+       "ply\nformat binary_middle_endian 1.0\nend_header\n",
        {"scan.ply: line 2: bad format line", "'binary_middle_endian'"}},
-      {"bad version", "ply\nformat ascii 2.0\nend_header\n",
-       {"scan.ply: line 2: bad format line", "'2.0'"}},
+      {"bad version", "ply\nformat ascii 2.0\nend_header\n", {"scan.ply: line 2: bad format line", "'2.0'"}},
       {"no format", "ply\nend_header\n", {"scan.ply: ", "missing format line"}},
       {"two formats", "ply\nformat ascii 1.0\nformat ascii 1.0\n", {"scan.ply: line 3: ", "second format"}},
       {"bad count", "ply\nformat ascii 1.0\nelement vertex -2\n", {"scan.ply: line 3: ", "count '-2'"}},
-      {"property first", "ply\nformat ascii 1.0\nproperty float x\n",
+      {"property first",
+       "ply\nformat ascii 1.0\nproperty float x\n",
        {"scan.ply: line 3: ", "property before any element"}},
-      {"duplicate property", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty int x\n",
+      {"duplicate property",
+       "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty int x\n",
        {"scan.ply: line 5: ", "second property 'x'"}},
-      {"duplicate element", "ply\nformat ascii 1.0\nelement vertex 1\nelement vertex 1\n",
+      {"duplicate element",
+       "ply\nformat ascii 1.0\nelement vertex 1\nelement vertex 1\n",
        {"scan.ply: line 4: ", "second element named 'vertex'"}},
-      {"unknown keyword", "ply\nformat ascii 1.0\nelemnt vertex 1\n",
+      {"unknown keyword",
+       "ply\nformat ascii 1.0\nelemnt vertex 1\n",
        {"scan.ply: line 3: ", "unknown header keyword 'elemnt'"}},
-      {"no vertex", "ply\nformat ascii 1.0\nelement point 0\nproperty float x\nend_header\n",
+      {"no vertex",
+       "ply\nformat ascii 1.0\nelement point 0\nproperty float x\nend_header\n",
        {"scan.ply: ", "no 'vertex' element"}},
-      {"no y", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float z\nend_header\n",
+      {"no y",
+       "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float z\nend_header\n",
        {"scan.ply: ", "element 'vertex' has no property 'y'"}},
-      {"list x", "ply\nformat ascii 1.0\nelement vertex 0\nproperty list uchar float x\n"
-                 "property float y\nproperty float z\nend_header\n",
+      {"list x",
+       "ply\nformat ascii 1.0\nelement vertex 0\nproperty list uchar float x\n"
+       "property float y\nproperty float z\nend_header\n",
        {"scan.ply: ", "'x'", "is a list"}},
-      {"too few rows", "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n",
+      {"too few rows",
+       "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n",
        {"scan.ply: line 8: ", "truncated", "element 'vertex'", "after 1 of 2 rows"}},
-      {"partial row", "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n4 5\n",
+      {"partial row",
+       "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n4 5\n",
        {"scan.ply: line 9: ", "truncated", "after 1 of 2 rows"}},
-      {"too many rows", "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n4 5 6\n7 8 9\n",
+      {"too many rows",
+       "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n4 5 6\n7 8 9\n",
        {"scan.ply: line 10: ", "data after the last element", "'7'"}},
-      {"not a number", "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n4 five 6\n",
+      {"not a number",
+       "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 3\n4 five 6\n",
        {"scan.ply: line 9: 'five' is not a number", "'y'", "'vertex'"}},
       {"not an integer",
        "ply\nformat ascii 1.0\n" + xyz_header + "property uchar red\nend_header\n1 2 3 4\n4 5 6 1.5\n",
@@ -640,7 +694,8 @@ TEST(PlyErrors, BadTextNamesTheFileAndTheProblem) {
       {"uint negative",
        "ply\nformat ascii 1.0\n" + xyz_header + "property uint u\nend_header\n1 2 3 -1\n4 5 6 1\n",
        {"scan.ply: line 9: '-1' is not an integer"}},
-      {"float range", "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 1e39\n4 5 6\n",
+      {"float range",
+       "ply\nformat ascii 1.0\n" + xyz_header + "end_header\n1 2 1e39\n4 5 6\n",
        {"scan.ply: line 8: '1e39' is out of range for float", "'z'"}},
       {"double range",
        "ply\nformat ascii 1.0\n" + xyz_header + "property double d\nend_header\n1 2 3 1e999\n4 5 6 1\n",
@@ -653,19 +708,32 @@ TEST(PlyErrors, BadTextNamesTheFileAndTheProblem) {
        "ply\nformat ascii 1.0\n" + xyz_header +
            "element face 1\nproperty list uint int v\nend_header\n1 2 3\n4 5 6\n4000000000 1 2\n",
        {"scan.ply: line 12: list count 4000000000 is more than the rest of the file holds"}},
-      {"absurd row count", "ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\n"
-                           "property float y\nproperty float z\nend_header\n1 2 3\n",
+      {"absurd row count",
+       "ply\nformat ascii 1.0\nelement vertex 1000000000000\nproperty float x\n"
+       "property float y\nproperty float z\nend_header\n1 2 3\n",
        {"scan.ply: ", "truncated", "1000000000000 rows"}},
   };
   for (const auto& bad : cases) {
     SCOPED_TRACE(bad.name);
-    const auto message =
-        message_of<InputError>([&] { (void)PlyFile::parse(to_bytes(bad.text), "scan.ply"); });
+    const auto message = message_of<InputError>([&] { (void)PlyFile::parse(to_bytes(bad.text), "scan.ply"); });
     for (const auto piece : bad.pieces) {
       EXPECT_NE(message.find(piece), std::string::npos) << "'" << piece << "' not in: " << message;
     }
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   }
+}
+
+// The counts cannot tell a last ASCII value cut short ("0.5" to "0.") from a complete one,
+// so a complete file ends with a line break (or other white space) after its last value.
+TEST(PlyErrors, AsciiDataMustEndWithALineBreak) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  EXPECT_EQ(message_of<InputError>([&] { (void)PlyFile::parse(to_bytes(header + "0 0 0\n1 2 0."), "cut.ply"); }),
+            "cut.ply: line 9: the last value does not end with a line break: the file may have been cut short "
+            "(a complete file ends with one)");
+  EXPECT_EQ(PlyFile::parse(to_bytes(header + "0 0 0\n1 2 0.5 "), "c.ply").point_count(), 2u);
+  EXPECT_EQ(PlyFile::parse(to_bytes(header + "0 0 0\n1 2 0.5\r\n"), "c.ply").point_count(), 2u);
 }
 
 TEST(PlyErrors, TruncatedBinarySaysHowManyBytesAreMissing) {
@@ -680,8 +748,9 @@ TEST(PlyErrors, TruncatedBinarySaysHowManyBytesAreMissing) {
 }
 
 TEST(PlyErrors, BinaryCountMismatchesAreCaught) {
-  const std::string header = "ply\nformat binary_big_endian 1.0\nelement vertex 1\n"
-                             "property float x\nproperty float y\nproperty float z\n";
+  const std::string header =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 1\n"
+      "property float x\nproperty float y\nproperty float z\n";
   {
     // One spare float after the last element: the counts are wrong.
     ByteBuilder b(true);
@@ -716,8 +785,9 @@ TEST(PlyErrors, BinaryCountMismatchesAreCaught) {
   {
     // A row count whose byte size overflows 64 bits.
     ByteBuilder b(true);
-    b.text("ply\nformat binary_big_endian 1.0\nelement vertex 18446744073709551615\n"
-           "property double x\nproperty double y\nproperty double z\nend_header\n");
+    b.text(
+        "ply\nformat binary_big_endian 1.0\nelement vertex 18446744073709551615\n"
+        "property double x\nproperty double y\nproperty double z\nend_header\n");
     EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)PlyFile::parse(b.bytes(), "scan.ply"); }),
                              {"scan.ply: truncated: element 'vertex'", "more bytes than any file holds"}));
   }
@@ -771,8 +841,7 @@ TEST(PlyScale, HundredThousandPointsParseQuickly) {
   ascii.set_encoding(PlyEncoding::Ascii);
   const auto text_start = std::chrono::steady_clock::now();
   const auto again = PlyFile::parse(ascii.serialize(), "cloud.ply");
-  const auto text_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - text_start).count();
+  const auto text_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - text_start).count();
   EXPECT_EQ(again.read_scalar("red"), file.read_scalar("red"));
   EXPECT_LT(text_seconds, 5.0);
 }
@@ -804,8 +873,7 @@ TEST(PlyMesh, PolygonsAreTheFaceIndexList) {
   EXPECT_EQ(file.read_face_scalar("quality"), (std::vector<double>{0.5, 0.25}));
   EXPECT_EQ(message_of<InputError>([&] { (void)file.read_face_scalar("vertex_indices"); }),
             "mesh.ply: face attribute 'vertex_indices' is a list, not a scalar");
-  EXPECT_EQ(message_of<InputError>([&] { (void)file.read_face_scalar("blue"); }),
-            "mesh.ply: no face attribute 'blue'");
+  EXPECT_EQ(message_of<InputError>([&] { (void)file.read_face_scalar("blue"); }), "mesh.ply: no face attribute 'blue'");
   // The faces go back out with the file.
   EXPECT_EQ(PlyFile::parse(file.serialize(), "again.ply").polygons().indices, polygons.indices);
 }
@@ -813,9 +881,10 @@ TEST(PlyMesh, PolygonsAreTheFaceIndexList) {
 // The other spelling, an unsigned index type, binary big-endian.
 TEST(PlyMesh, VertexIndexSpellingInBinary) {
   ByteBuilder b(/*big_endian=*/true);
-  b.text("ply\nformat binary_big_endian 1.0\nelement vertex 3\n"
-         "property double x\nproperty double y\nproperty double z\n"
-         "element face 1\nproperty list uchar uint vertex_index\nend_header\n");
+  b.text(
+      "ply\nformat binary_big_endian 1.0\nelement vertex 3\n"
+      "property double x\nproperty double y\nproperty double z\n"
+      "element face 1\nproperty list uchar uint vertex_index\nend_header\n");
   for (int k = 0; k < 9; ++k) b.put(static_cast<double>(k));
   b.put(std::uint8_t{3}).put(std::uint32_t{2}).put(std::uint32_t{0}).put(std::uint32_t{1});
   const auto file = PlyFile::parse(b.bytes(), "tri.ply");
@@ -831,8 +900,8 @@ TEST(PlyMesh, PointCloudHasNoFaces) {
   // A face list under another name is kept as data, but is no index list (nor checked).
   EXPECT_EQ(file.polygons().size(), 0u);
   EXPECT_TRUE(file.face_attributes().empty());
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_face_scalar("red"); }),
-                           {"cloud.ply: ", "'red'"}));
+  EXPECT_TRUE(
+      contains_all(message_of<InputError>([&] { (void)file.read_face_scalar("red"); }), {"cloud.ply: ", "'red'"}));
   EXPECT_TRUE(file.indexed_normals().xyz.empty());
 }
 
@@ -840,8 +909,11 @@ TEST(PlyMesh, FaceIndexOutOfRangeNamesTheFaceAndTheIndex) {
   const auto error_with = [](const std::string& list_type, const std::string& faces) {
     const std::string text =
         "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-        "element face 2\nproperty list uchar " + list_type + " vertex_indices\nend_header\n"
-        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n" + faces;
+        "element face 2\nproperty list uchar " +
+        list_type +
+        " vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n1 1 0\n0 1 0\n" +
+        faces;
     return message_of<InputError>([&] { (void)PlyFile::parse(to_bytes(text), "mesh.ply"); });
   };
   // 4 is one past the last of the 4 vertices.
@@ -849,7 +921,8 @@ TEST(PlyMesh, FaceIndexOutOfRangeNamesTheFaceAndTheIndex) {
   EXPECT_EQ(error_with("int", "3 0 -1 2\n3 0 2 3\n"), "mesh.ply: face 0 refers to vertex -1; the file has 4 vertices");
   EXPECT_EQ(error_with("uint", "3 0 1 2\n4 0 1 2 4000000000\n"),
             "mesh.ply: face 1 refers to vertex 4000000000; the file has 4 vertices");
-  EXPECT_EQ(error_with("float", "3 0 1 2\n3 0 1.5 2\n"), "mesh.ply: face 1 refers to vertex 1.5; the file has 4 vertices");
+  EXPECT_EQ(error_with("float", "3 0 1 2\n3 0 1.5 2\n"),
+            "mesh.ply: face 1 refers to vertex 1.5; the file has 4 vertices");
   // The last index that fits is fine.
   EXPECT_EQ(PlyFile::parse(to_bytes("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
                                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"

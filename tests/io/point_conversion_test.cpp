@@ -25,8 +25,7 @@ using limits = std::numeric_limits<T>;
 // columns of any type, and one list attribute that PointFile cannot read as scalars.
 class ColumnsFile final : public PointFile {
  public:
-  explicit ColumnsFile(std::vector<std::pair<std::string, Column>> columns)
-      : columns_(std::move(columns)) {}
+  explicit ColumnsFile(std::vector<std::pair<std::string, Column>> columns) : columns_(std::move(columns)) {}
 
   FileFormat format() const override { return FileFormat::Vdb; }
   std::size_t point_count() const override { return columns_.front().second.size(); }
@@ -53,8 +52,7 @@ class ColumnsFile final : public PointFile {
 };
 
 template <class T>
-void expect_same_column(const PlyElement& vertex, const std::string& name,
-                        const std::vector<T>& expected) {
+void expect_same_column(const PlyElement& vertex, const std::string& name, const std::vector<T>& expected) {
   const PlyProperty* property = vertex.find(name);
   ASSERT_NE(property, nullptr) << name;
   ASSERT_EQ(property->type(), scalar_type_of<T>()) << name;
@@ -68,11 +66,9 @@ void expect_same_column(const PlyElement& vertex, const std::string& name,
 // -0.0, a float denormal, 0.1 (not a float), the largest uint32 (not an int32).
 const std::vector<std::int8_t> kInt8 = {limits<std::int8_t>::min(), -1, limits<std::int8_t>::max()};
 const std::vector<std::uint8_t> kUInt8 = {0, 128, 255};
-const std::vector<std::int16_t> kInt16 = {limits<std::int16_t>::min(), 0,
-                                          limits<std::int16_t>::max()};
+const std::vector<std::int16_t> kInt16 = {limits<std::int16_t>::min(), 0, limits<std::int16_t>::max()};
 const std::vector<std::uint16_t> kUInt16 = {0, 40000, 65535};
-const std::vector<std::int32_t> kInt32 = {limits<std::int32_t>::min(), 7,
-                                          limits<std::int32_t>::max()};
+const std::vector<std::int32_t> kInt32 = {limits<std::int32_t>::min(), 7, limits<std::int32_t>::max()};
 const std::vector<std::uint32_t> kUInt32 = {0, 3000000000u, limits<std::uint32_t>::max()};
 const std::vector<float> kFloat = {-0.0f, limits<float>::denorm_min(), limits<float>::max()};
 const std::vector<double> kDouble = {0.1, -limits<double>::max(), 1e-310};
@@ -151,8 +147,7 @@ TEST(XyzFromPoints, RoundTripsThroughPly) {
   const std::string text = "0.1 -2 3e-300 0 0 1\n1e+300 0.30000000000000004 -0 1 0 0\n";
   const XyzFile source = XyzFile::parse(to_bytes(text), "normals.xyz");
   const PlyFile ply = ply_from_points(source);
-  for (const auto& attribute : ply.attributes())
-    EXPECT_EQ(attribute.type, ScalarType::Float64) << attribute.name;
+  for (const auto& attribute : ply.attributes()) EXPECT_EQ(attribute.type, ScalarType::Float64) << attribute.name;
   EXPECT_TRUE(attributes_lost_in(ply, FileFormat::Xyz).empty());
   const XyzFile back = xyz_from_points(ply);
   EXPECT_TRUE(back.has_normals());
@@ -172,8 +167,7 @@ TEST(XyzFromPoints, KeepsPositionsAndWholeNormalsOnly) {
   const XyzFile xyz = xyz_from_points(no_nz);
   EXPECT_FALSE(xyz.has_normals());
   EXPECT_EQ(xyz.read_scalar("x"), Column(kFloat).to_doubles());
-  EXPECT_EQ(attributes_lost_in(no_nz, FileFormat::Xyz),
-            (std::vector<std::string>{"nx", "ny", "red", "indices"}));
+  EXPECT_EQ(attributes_lost_in(no_nz, FileFormat::Xyz), (std::vector<std::string>{"nx", "ny", "red", "indices"}));
 
   const ColumnsFile with_normals({{"x", Column(kFloat)},
                                   {"y", Column(kFloat)},
@@ -188,8 +182,7 @@ TEST(XyzFromPoints, KeepsPositionsAndWholeNormalsOnly) {
 }
 
 TEST(AttributesLostIn, OnlyPlyAndXyzAreTargets) {
-  EXPECT_THROW((void)attributes_lost_in(every_type_columns(), FileFormat::Vdb),
-               std::invalid_argument);
+  EXPECT_THROW((void)attributes_lost_in(every_type_columns(), FileFormat::Vdb), std::invalid_argument);
 }
 
 }  // namespace

@@ -102,8 +102,7 @@ TEST(Vec3, MissingAttributeChangesNothing) {
                            {"small.ply", "'w'"}));
   EXPECT_EQ(file.read_scalar("x"), (std::vector<double>{1, 4}));
   EXPECT_THROW(write_vec3(file, {"x", "y", "z"}, std::vector<double>(5)), std::invalid_argument);
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)read_vec3(file, {"a", "y", "z"}); }),
-                           {"'a'"}));
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)read_vec3(file, {"a", "y", "z"}); }), {"'a'"}));
 }
 
 // The batch-by-batch calls agree with the whole-file ones, in PLY (every scalar type
@@ -111,7 +110,8 @@ TEST(Vec3, MissingAttributeChangesNothing) {
 TEST(PointFileRanges, AgreeWithTheWholeFileCalls) {
   std::vector<std::unique_ptr<PointFile>> files;
   files.push_back(std::make_unique<PlyFile>(PlyFile::parse(to_bytes(small_ply), "small.ply")));
-  files.push_back(std::make_unique<XyzFile>(XyzFile::parse(to_bytes("1 2 3 0 0 1\n4 5 6 0 1 0\n7 8 9 1 0 0\n"), "s.xyz")));
+  files.push_back(
+      std::make_unique<XyzFile>(XyzFile::parse(to_bytes("1 2 3 0 0 1\n4 5 6 0 1 0\n7 8 9 1 0 0\n"), "s.xyz")));
   for (auto& file : files) {
     const std::size_t n = file->point_count();
     const std::vector<double> whole = read_vec3(*file, {"x", "y", "z"});
@@ -141,8 +141,9 @@ TEST(PointFileSave, LeavesNoTemporaryFiles) {
   std::size_t entries = 0;
   for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(folder)) ++entries;
   EXPECT_EQ(entries, 2u);
-  // A folder that does not exist: IoError, nothing written.
-  EXPECT_THROW(file->save(folder / "no" / "out.ply"), IoError);
+  // A folder that does not exist: the path the user gave is wrong (InputError, exit 2),
+  // not a fault that retrying could mend; nothing written.
+  EXPECT_THROW(file->save(folder / "no" / "out.ply"), InputError);
 }
 
 }  // namespace

@@ -7,9 +7,9 @@ namespace {
 
 TEST(ScalarType, ParsesBothSpellings) {
   // The short PLY names and the sized aliases name the same eight types.
-  const std::pair<const char*, const char*> pairs[] = {
-      {"char", "int8"},   {"uchar", "uint8"}, {"short", "int16"},  {"ushort", "uint16"},
-      {"int", "int32"},   {"uint", "uint32"}, {"float", "float32"}, {"double", "float64"}};
+  const std::pair<const char*, const char*> pairs[] = {{"char", "int8"},     {"uchar", "uint8"},   {"short", "int16"},
+                                                       {"ushort", "uint16"}, {"int", "int32"},     {"uint", "uint32"},
+                                                       {"float", "float32"}, {"double", "float64"}};
   for (const auto& [short_name, sized_name] : pairs) {
     const auto type = parse_scalar_type(short_name);
     ASSERT_TRUE(type.has_value()) << short_name;

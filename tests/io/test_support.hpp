@@ -54,14 +54,12 @@ class ByteBuilder {
 template <class T>
 bool same_bits(T a, T b) {
   using Bits = std::conditional_t<sizeof(T) == 1, std::uint8_t,
-               std::conditional_t<sizeof(T) == 2, std::uint16_t,
-               std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
+                                  std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                                                     std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
   return std::bit_cast<Bits>(a) == std::bit_cast<Bits>(b);
 }
 
-inline std::vector<std::byte> to_bytes(std::string_view text) {
-  return ByteBuilder().text(text).bytes();
-}
+inline std::vector<std::byte> to_bytes(std::string_view text) { return ByteBuilder().text(text).bytes(); }
 
 inline std::string to_text(const std::vector<std::byte>& bytes) {
   return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
@@ -122,8 +120,7 @@ inline ::testing::AssertionResult contains_all(const std::string& message,
 // and checks the text formats' promise (io/obj.hpp, io/off.hpp): an untouched file
 // serializes, and saves, byte for byte. Returns the loaded file for further checks.
 template <class File>
-File load_and_expect_saved_unchanged(const std::string& folder, const std::string& name,
-                                     const std::string& text) {
+File load_and_expect_saved_unchanged(const std::string& folder, const std::string& name, const std::string& text) {
   const auto path = scratch_folder(folder) / name;
   write_file(path, to_bytes(text));
   File file = File::load(path);

@@ -11,6 +11,7 @@
 
 #include "io/test_support.hpp"
 #include "util/error.hpp"
+#include "util/seeded_random.hpp"
 
 namespace probedeform::io {
 namespace {
@@ -26,7 +27,7 @@ TEST(Xyz, ReadsPositions) {
                                             "  # indented comment\n"
                                             "\t-1.5e3\t+4  .25\r\n"
                                             "   \n"
-                                            "7 8 9"),  // no final line break
+                                            "7 8 9\n"),
                                    "points.xyz");
   EXPECT_EQ(file.point_count(), 3u);
   EXPECT_FALSE(file.has_normals());
@@ -49,15 +50,29 @@ TEST(Xyz, ReadsNormals) {
   EXPECT_EQ(file.describe(), "xyz with normals");
 }
 
-TEST(Xyz, EmptyFileHasNoPoints) {
-  const auto file = XyzFile::parse(to_bytes("# nothing\n\n"), "empty.xyz");
-  EXPECT_EQ(file.point_count(), 0u);
-  EXPECT_EQ(file.serialize(), "");
+// Without counts, an empty file (or one of comments) is more likely a failed write or a
+// cut than a cloud of none.
+TEST(Xyz, AFileWithoutPointsIsAnError) {
+  for (const char* text : {"", "# nothing\n\n", "\n"}) {
+    EXPECT_EQ(message_of<InputError>([&] { (void)XyzFile::parse(to_bytes(text), "empty.xyz"); }),
+              "empty.xyz: no points: an XYZ file holds a line x y z [nx ny nz] per point");
+  }
+}
+
+// A last line cut short still reads ("1.25" to "1.2"), so a complete file ends with a line
+// break; a last line of blanks or a comment needs none.
+TEST(Xyz, TheLastLineMustEndWithALineBreak) {
+  EXPECT_EQ(message_of<InputError>([&] { (void)XyzFile::parse(to_bytes("0 0 0\n1 2 3.5"), "cut.xyz"); }),
+            "cut.xyz: line 2: the last line does not end with a line break: the file may have been cut "
+            "short (a complete file ends with one)");
+  EXPECT_EQ(XyzFile::parse(to_bytes("0 0 0\n1 2 3\n# end"), "c.xyz").point_count(), 2u);
+  EXPECT_EQ(XyzFile::parse(to_bytes("0 0 0\n1 2 3\n  \t"), "c.xyz").point_count(), 2u);
+  EXPECT_EQ(XyzFile::parse(to_bytes("0 0 0\r\n"), "c.xyz").point_count(), 1u);
 }
 
 TEST(Xyz, RoundTripsExactly) {
   // Seeded random doubles over many magnitudes, plus the awkward ones, bit for bit.
-  std::mt19937_64 random(12345);
+  SeededRandom random(12345);
   std::vector<double> positions;
   std::vector<double> normals;
   for (int i = 0; i < 300; ++i) {
@@ -69,9 +84,12 @@ TEST(Xyz, RoundTripsExactly) {
     positions.push_back(value);
     normals.push_back(std::uniform_real_distribution<double>(-1, 1)(random));
   }
-  const std::vector<double> awkward{-0.0, std::numeric_limits<double>::denorm_min(),
+  const std::vector<double> awkward{-0.0,
+                                    std::numeric_limits<double>::denorm_min(),
                                     std::numeric_limits<double>::max(),
-                                    std::numeric_limits<double>::lowest(), 0.1, 1.0 / 3.0};
+                                    std::numeric_limits<double>::lowest(),
+                                    0.1,
+                                    1.0 / 3.0};
   positions.insert(positions.end(), awkward.begin(), awkward.end());
   normals.insert(normals.end(), awkward.begin(), awkward.end());
 
@@ -85,8 +103,7 @@ TEST(Xyz, RoundTripsExactly) {
     const auto read = again.read_scalar(name);
     const auto& source = k < 3 ? positions : normals;
     for (std::size_t i = 0; i < read.size(); ++i) {
-      EXPECT_TRUE(test_support::same_bits(read[i], source[3 * i + k % 3]))
-          << name << "[" << i << "]";
+      EXPECT_TRUE(test_support::same_bits(read[i], source[3 * i + k % 3])) << name << "[" << i << "]";
     }
   }
 }
@@ -101,11 +118,9 @@ TEST(Xyz, WriteScalarAndErrorsNameTheAttribute) {
   file.write_scalar("y", std::vector<double>{-1.0, -2.0});
   EXPECT_EQ(file.read_scalar("y"), (std::vector<double>{-1.0, -2.0}));
   // Without normals there is no nx.
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_scalar("nx"); }),
-                           {"(new xyz)", "'nx'"}));
-  EXPECT_TRUE(contains_all(
-      message_of<InputError>([&] { file.write_scalar("red", std::vector<double>(2)); }),
-      {"'red'"}));
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)file.read_scalar("nx"); }), {"(new xyz)", "'nx'"}));
+  EXPECT_TRUE(
+      contains_all(message_of<InputError>([&] { file.write_scalar("red", std::vector<double>(2)); }), {"'red'"}));
   EXPECT_THROW(file.write_scalar("x", std::vector<double>(3)), std::invalid_argument);
   EXPECT_THROW(XyzFile(std::vector<double>(4)), std::invalid_argument);
   EXPECT_THROW(XyzFile(std::vector<double>(3), std::vector<double>(6)), std::invalid_argument);
@@ -137,8 +152,7 @@ TEST(Xyz, BadLinesNameTheFileAndLine) {
   };
   for (const auto& bad : cases) {
     SCOPED_TRACE(bad.text);
-    const auto message =
-        message_of<InputError>([&] { (void)XyzFile::parse(to_bytes(bad.text), "scan.xyz"); });
+    const auto message = message_of<InputError>([&] { (void)XyzFile::parse(to_bytes(bad.text), "scan.xyz"); });
     for (const auto piece : bad.pieces) {
       EXPECT_TRUE(contains_all(message, {piece}));
     }

@@ -145,13 +145,12 @@ TEST_P(EveryMode, SparseEqualsDenseWithZerosElsewhere) {
       dense_stretch[indices[j]] = stretch[j];
       dense_translation[indices[j]] = translation[j];
     }
-    const Affine sparse =
-        blend(GetParam(), rig.probes, indices, {rotation, stretch, translation});
-    const Affine dense =
-        blend(GetParam(), rig.probes, {dense_rotation, dense_stretch, dense_translation});
+    const Affine sparse = blend(GetParam(), rig.probes, indices, {rotation, stretch, translation});
+    const Affine dense = blend(GetParam(), rig.probes, {dense_rotation, dense_stretch, dense_translation});
     EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset)
         << blend_mode_name(GetParam()) << " trial " << trial << "\n"
-        << sparse.matrix() << "\n" << dense.matrix();
+        << sparse.matrix() << "\n"
+        << dense.matrix();
   }
 }
 
@@ -160,8 +159,8 @@ TEST_P(EveryMode, SparseOverNoneOrEveryProbe) {
   RandomGeometry random(600 + static_cast<unsigned>(GetParam()));
   const RandomRig rig = random_rig(random, GetParam(), 6);
   const std::vector<double> zeros(rig.probes.size(), 0.0);
-  const Affine none = blend(GetParam(), rig.probes, std::span<const std::uint32_t>{},
-                            {std::span<const double>{}, {}, {}});
+  const Affine none =
+      blend(GetParam(), rig.probes, std::span<const std::uint32_t>{}, {std::span<const double>{}, {}, {}});
   const Affine dense_zero = blend_with(GetParam(), rig.probes, zeros);
   EXPECT_TRUE(none.linear == dense_zero.linear && none.offset == dense_zero.offset);
   EXPECT_TRUE(none.linear == Mat3::Identity() && none.offset == Vec3::Zero());
@@ -172,12 +171,12 @@ TEST_P(EveryMode, SparseOverNoneOrEveryProbe) {
   EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllModes, EveryMode, ::testing::ValuesIn(all_blend_modes()),
-                         [](const auto& param_info) {
-                           std::string name(blend_mode_name(param_info.param));
-                           for (char& c : name) if (c == '-') c = '_';
-                           return name;
-                         });
+INSTANTIATE_TEST_SUITE_P(AllModes, EveryMode, ::testing::ValuesIn(all_blend_modes()), [](const auto& param_info) {
+  std::string name(blend_mode_name(param_info.param));
+  for (char& c : name)
+    if (c == '-') c = '_';
+  return name;
+});
 
 TEST(BlendModeNames, RoundTrip) {
   for (BlendMode mode : all_blend_modes()) EXPECT_EQ(parse_blend_mode(blend_mode_name(mode)), mode);
@@ -258,8 +257,9 @@ TEST(Blend, LieOriginEqualsLieForProbesAtTheOrigin) {
   // With the probes' displacements blended linearly in both, only the centre terms differ;
   // at c = 0 they vanish.
   const std::vector<double> w = random_weights(random, 3);
-  EXPECT_LT(relative_error(blend_with(BlendMode::Lie, lie, w).matrix(),
-                           blend_with(BlendMode::LieOrigin, origin, w).matrix()), 1e-12);
+  EXPECT_LT(
+      relative_error(blend_with(BlendMode::Lie, lie, w).matrix(), blend_with(BlendMode::LieOrigin, origin, w).matrix()),
+      1e-12);
 }
 
 // quat and dq put every q_i in the hemisphere of the first probe of nonzero weight. Here that
@@ -274,8 +274,7 @@ TEST(Blend, SparseTakesTheFirstWeightedProbeAsTheSignReference) {
     for (std::size_t i = 0; i < degrees.size(); ++i) {
       const Vec3 omega = Vec3::UnitX() * degrees[i] * kPi / 180.0;
       const Vec3 t(0.1 * static_cast<double>(i), 0.2, -0.3);
-      const ProbeParameters p =
-          parametrise(Mat4::Identity(), make_affine(exp_so3(omega), t), omega);
+      const ProbeParameters p = parametrise(Mat4::Identity(), make_affine(exp_so3(omega), t), omega);
       probes.push_back(prepare_blend_probe(mode, p, "p"));
     }
     ASSERT_LT(dot(probes[4].rotation, probes[3].rotation), 0.0);
@@ -286,8 +285,7 @@ TEST(Blend, SparseTakesTheFirstWeightedProbeAsTheSignReference) {
     const std::vector<double> dense_w = {0.0, 0.0, 0.0, 0.4, 0.5, 0.0};
     const Affine sparse = blend(mode, probes, indices, {w, w, w});
     const Affine dense = blend_with(mode, probes, dense_w);
-    EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset)
-        << blend_mode_name(mode);
+    EXPECT_TRUE(sparse.linear == dense.linear && sparse.offset == dense.offset) << blend_mode_name(mode);
     // And the reference matters: with probe 1 weighted (the first, a tiny weight) the
     // result moves by far more than that weight could.
     const std::vector<double> w1 = {1e-9, 0.4, 0.5};

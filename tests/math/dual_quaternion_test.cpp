@@ -2,6 +2,7 @@
 // the quaternion helpers. Rotations are checked against Eigen's own quaternion-to-matrix
 // conversion and points are moved explicitly, R x + t.
 #include "math/dual_quaternion.hpp"
+#include "util/seeded_random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,19 +15,18 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-Quaternion random_rotation(std::mt19937& rng) {
+Quaternion random_rotation(SeededRandom& rng) {
   std::normal_distribution<double> gauss;
   return Quaternion(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
 }
 
-Vec3 random_vector(std::mt19937& rng, double scale) {
+Vec3 random_vector(SeededRandom& rng, double scale) {
   std::normal_distribution<double> gauss;
   return scale * Vec3(gauss(rng), gauss(rng), gauss(rng));
 }
 
 // The motion moves random points as x -> R x + t.
-void expect_moves_points_like(const Affine& motion, const Mat3& r, const Vec3& t,
-                              std::mt19937& rng) {
+void expect_moves_points_like(const Affine& motion, const Mat3& r, const Vec3& t, SeededRandom& rng) {
   for (int i = 0; i < 10; ++i) {
     const Vec3 x = random_vector(rng, 5.0);
     EXPECT_LT((motion.apply(x) - (r * x + t)).norm(), 1e-13 * (1.0 + x.norm() + t.norm()));
@@ -50,7 +50,7 @@ TEST(DualQuaternion, EncodesRotationThenTranslation) {
 
 TEST(DualQuaternion, ReproducesRandomMotions) {
   // make_dual_quat then rigid_motion is the motion (R, t) itself, on random points.
-  std::mt19937 rng(1);
+  SeededRandom rng(1);
   for (int trial = 0; trial < 50; ++trial) {
     const Quaternion q = random_rotation(rng);
     const Vec3 t = random_vector(rng, 10.0);
@@ -64,19 +64,18 @@ TEST(DualQuaternion, ReproducesRandomMotions) {
 
 TEST(DualQuaternion, AntipodalQuaternionIsTheSameMotion) {
   // q and -q are the same rotation, and (-q, ½ t (-q)) = -(q, ½ t q) the same motion.
-  std::mt19937 rng(2);
+  SeededRandom rng(2);
   for (int trial = 0; trial < 20; ++trial) {
     const Quaternion q = random_rotation(rng);
     const Vec3 t = random_vector(rng, 10.0);
     const Quaternion minus_q(-q.coeffs());
-    expect_moves_points_like(rigid_motion(make_dual_quat(minus_q, t)), q.toRotationMatrix(), t,
-                             rng);
+    expect_moves_points_like(rigid_motion(make_dual_quat(minus_q, t)), q.toRotationMatrix(), t, rng);
   }
 }
 
 TEST(DualQuaternion, BlendWithWeightsOneZeroIsTheFirst) {
   // Every blend mode reproduces probe k when w = e_k (math.md).
-  std::mt19937 rng(3);
+  SeededRandom rng(3);
   for (int trial = 0; trial < 20; ++trial) {
     const Quaternion q1 = random_rotation(rng);
     const Vec3 t1 = random_vector(rng, 10.0);
@@ -92,7 +91,7 @@ TEST(DualQuaternion, BlendWithWeightsOneZeroIsTheFirst) {
 TEST(DualQuaternion, NormalisesByTheRealPart) {
   // A blend with total weight c != 1 is c times a unit dual quaternion when the motions
   // agree: rigid_motion divides c out.
-  std::mt19937 rng(4);
+  SeededRandom rng(4);
   const Quaternion q = random_rotation(rng);
   const Vec3 t = random_vector(rng, 10.0);
   DualQuaternion sum{Quaternion(0, 0, 0, 0), Quaternion(0, 0, 0, 0)};
@@ -103,7 +102,7 @@ TEST(DualQuaternion, NormalisesByTheRealPart) {
 TEST(DualQuaternion, EqualRotationsAverageTheTranslations) {
   // With a common rotation q, Σ w_i (q, ½ t_i q) = (q, ½ t̄ q) for Σ w = 1: DLB then
   // translates by the weighted mean.
-  std::mt19937 rng(5);
+  SeededRandom rng(5);
   const Quaternion q = random_rotation(rng);
   const Vec3 t1 = random_vector(rng, 10.0);
   const Vec3 t2 = random_vector(rng, 10.0);
@@ -131,7 +130,7 @@ TEST(DualQuaternion, CoaxialRotationsBlendToTheMeanAngle) {
 TEST(DualQuaternion, BlendIsAlwaysRigid) {
   // Kavan's point: any blend, however mixed, normalises to a rotation plus a translation,
   // and the translation is finite.
-  std::mt19937 rng(6);
+  SeededRandom rng(6);
   std::uniform_real_distribution<double> weight(0.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
     DualQuaternion sum{Quaternion(0, 0, 0, 0), Quaternion(0, 0, 0, 0)};
@@ -152,7 +151,7 @@ TEST(DualQuaternion, BlendIsAlwaysRigid) {
 TEST(DualQuaternion, CancellingBlendIsIdentity) {
   // a - a: the real part is exactly 0, so no rotation is defined; the header promises the
   // identity rather than NaN.
-  std::mt19937 rng(7);
+  SeededRandom rng(7);
   const DualQuaternion a = make_dual_quat(random_rotation(rng), random_vector(rng, 1.0));
   DualQuaternion sum = a;
   add_scaled(sum, -1.0, a);
@@ -163,7 +162,7 @@ TEST(DualQuaternion, CancellingBlendIsIdentity) {
 
 TEST(Quaternion, Helpers) {
   // dot is the 4-vector dot product: 1 with itself, -1 with its antipode.
-  std::mt19937 rng(8);
+  SeededRandom rng(8);
   const Quaternion q = random_rotation(rng);
   EXPECT_NEAR(dot(q, q), 1.0, 1e-15);
   EXPECT_NEAR(dot(q, Quaternion(-q.coeffs())), -1.0, 1e-15);

@@ -34,13 +34,13 @@ Sym3 with_eigenvalues(RandomGeometry& random, const Vec3& d) {
 // end, a confluent spread (below kConfluentSpread), a triple (Y = qI), zero, large.
 std::vector<Sym3> hard_matrices(RandomGeometry& random) {
   std::vector<Sym3> all;
-  for (const Vec3& d : {Vec3(0.3, -0.2, 0.9), Vec3(0.5, 0.5, -1.0), Vec3(2.0, -0.7, -0.7),
-                        Vec3(0.4, 0.4 + 1e-7, 0.4 - 3e-7), Vec3(0.4, 0.4 + 1e-9, -0.3),
-                        Vec3(6.0, -5.0, 0.1), Vec3(1e-10, -1e-10, 0.0)}) {
+  for (const Vec3& d :
+       {Vec3(0.3, -0.2, 0.9), Vec3(0.5, 0.5, -1.0), Vec3(2.0, -0.7, -0.7), Vec3(0.4, 0.4 + 1e-7, 0.4 - 3e-7),
+        Vec3(0.4, 0.4 + 1e-9, -0.3), Vec3(6.0, -5.0, 0.1), Vec3(1e-10, -1e-10, 0.0)}) {
     all.push_back(with_eigenvalues(random, d));
   }
   all.push_back({0.7, 0.7, 0.7, 0.0, 0.0, 0.0});  // a triple, exactly
-  all.push_back({});                             // zero
+  all.push_back({});                              // zero
   all.push_back({-0.0, 0.0, -0.0, 0.0, -0.0, 0.0});
   return all;
 }
@@ -48,8 +48,7 @@ std::vector<Sym3> hard_matrices(RandomGeometry& random) {
 // Rotation vectors around the small-angle switch, at π, past 2π.
 std::vector<Vec3> hard_rotations(RandomGeometry& random) {
   std::vector<Vec3> all = {Vec3::Zero(), Vec3(1e-9, 0, 0)};
-  for (const double angle : {0.5 * kSmallAngle, kSmallAngle, 2.0 * kSmallAngle, 1.0,
-                             std::numbers::pi, 7.0, 40.0}) {
+  for (const double angle : {0.5 * kSmallAngle, kSmallAngle, 2.0 * kSmallAngle, 1.0, std::numbers::pi, 7.0, 40.0}) {
     all.push_back(angle * random.unit_vector());
   }
   return all;
@@ -66,7 +65,14 @@ Lanes lanes_of(const std::vector<Item>& items, std::size_t first, Get get) {
 }
 
 TEST(Lanes, ClampAndSelectsMatchTheScalarForms) {
-  const std::vector<double> values = {-2.0, -1.0, -0.5, 0.0, -0.0, 0.5, 1.0, 3.0,
+  const std::vector<double> values = {-2.0,
+                                      -1.0,
+                                      -0.5,
+                                      0.0,
+                                      -0.0,
+                                      0.5,
+                                      1.0,
+                                      3.0,
                                       std::numeric_limits<double>::quiet_NaN(),
                                       std::numeric_limits<double>::infinity()};
   for (std::size_t first = 0; first < values.size(); ++first) {
@@ -119,8 +125,7 @@ TEST(Lanes, ComposeLieAgreesWithTheScalarFormToTheLastBit) {
   }
   const auto component = [](int k) { return [k](const Vec3& v) { return v[k]; }; };
   for (std::size_t first = 0; first < omegas.size() * ys.size(); ++first) {
-    const std::array<Lanes, 3> omega = {lanes_of(omegas, first, component(0)),
-                                        lanes_of(omegas, first, component(1)),
+    const std::array<Lanes, 3> omega = {lanes_of(omegas, first, component(0)), lanes_of(omegas, first, component(1)),
                                         lanes_of(omegas, first, component(2))};
     const std::size_t y_first = first / omegas.size();
     const Sym3Of<Lanes> y{lanes_of(ys, y_first, [](const Sym3& s) { return s.xx; }),
@@ -129,18 +134,16 @@ TEST(Lanes, ComposeLieAgreesWithTheScalarFormToTheLastBit) {
                           lanes_of(ys, y_first, [](const Sym3& s) { return s.xy; }),
                           lanes_of(ys, y_first, [](const Sym3& s) { return s.xz; }),
                           lanes_of(ys, y_first, [](const Sym3& s) { return s.yz; })};
-    const std::array<Lanes, 3> c = {lanes_of(centres, first, component(0)),
-                                    lanes_of(centres, first, component(1)),
+    const std::array<Lanes, 3> c = {lanes_of(centres, first, component(0)), lanes_of(centres, first, component(1)),
                                     lanes_of(centres, first, component(2))};
     const std::array<Lanes, 3> t = {lanes_of(displacements, first, component(0)),
                                     lanes_of(displacements, first, component(1)),
                                     lanes_of(displacements, first, component(2))};
     const AffineOf<Lanes> block = compose_lie<Lanes>(omega, y, c, t);
     for (std::size_t k = 0; k < kLanes; ++k) {
-      const Affine one = compose_lie(omegas[(first + k) % omegas.size()],
-                                     ys[(y_first + k) % ys.size()],
-                                     centres[(first + k) % centres.size()],
-                                     displacements[(first + k) % displacements.size()]);
+      const Affine one =
+          compose_lie(omegas[(first + k) % omegas.size()], ys[(y_first + k) % ys.size()],
+                      centres[(first + k) % centres.size()], displacements[(first + k) % displacements.size()]);
       bool same = true;
       for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
@@ -148,8 +151,7 @@ TEST(Lanes, ComposeLieAgreesWithTheScalarFormToTheLastBit) {
         }
         same = same && same_bits(lane(block.offset[i], k), one.offset(i));
       }
-      EXPECT_TRUE(same) << "rotation " << (first + k) % omegas.size() << ", stretch "
-                        << (y_first + k) % ys.size();
+      EXPECT_TRUE(same) << "rotation " << (first + k) % omegas.size() << ", stretch " << (y_first + k) % ys.size();
     }
   }
 }

@@ -2,6 +2,7 @@
 // MatrixFunctions module (Schur–Parlett), an independent implementation, plus closed forms
 // where the answer is known exactly.
 #include "math/matrix_function.hpp"
+#include "util/seeded_random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,7 +24,7 @@ using Square = Eigen::Matrix<double, N, N>;
 
 // A Gaussian random matrix scaled to Frobenius norm `norm`.
 template <int N>
-Square<N> random_matrix(std::mt19937& rng, double norm) {
+Square<N> random_matrix(SeededRandom& rng, double norm) {
   std::normal_distribution<double> gauss;
   Square<N> m;
   for (int i = 0; i < N; ++i) {
@@ -32,7 +33,7 @@ Square<N> random_matrix(std::mt19937& rng, double norm) {
   return m * (norm / m.norm());
 }
 
-Vec3 random_unit(std::mt19937& rng) {
+Vec3 random_unit(SeededRandom& rng) {
   std::normal_distribution<double> gauss;
   return Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
 }
@@ -59,8 +60,7 @@ bool has_eigenvalue_on_negative_axis(const Square<N>& m, double* margin) {
   for (int i = 0; i < N; ++i) {
     const std::complex<double> lambda = solver.eigenvalues()(i);
     if (lambda.imag() == 0.0 && lambda.real() <= 0.0) on_axis = true;
-    const double distance =
-        lambda.real() <= 0.0 ? std::abs(lambda.imag()) : std::abs(lambda);
+    const double distance = lambda.real() <= 0.0 ? std::abs(lambda.imag()) : std::abs(lambda);
     *margin = std::min(*margin, distance / m.norm());
   }
   return on_axis;
@@ -96,7 +96,7 @@ TEST(ExpMatrix, NilpotentSeriesTerminates) {
 
 TEST(ExpMatrix, SkewIsRodriguesRotation) {
   // exp([θn]x) is the rotation by θ about n, for angles far past 2π as well.
-  std::mt19937 rng(11);
+  SeededRandom rng(11);
   for (double angle : {1e-9, 0.3, 3.0, 7.0, 100.0}) {
     const Vec3 n = random_unit(rng);
     const Mat3 expected = Eigen::AngleAxisd(angle, n).toRotationMatrix();
@@ -106,16 +106,14 @@ TEST(ExpMatrix, SkewIsRodriguesRotation) {
 
 TEST(ExpMatrix, SymmetricMatchesEigendecomposition) {
   // exp(V Λ Vᵀ) = V e^Λ Vᵀ: an independent, well-conditioned reference for large norms.
-  std::mt19937 rng(12);
+  SeededRandom rng(12);
   for (double norm : {0.01, 1.0, 10.0, 100.0, 300.0}) {
     const Mat3 g = random_matrix<3>(rng, norm);
     const Mat3 s = 0.5 * (g + g.transpose());
     const Eigen::SelfAdjointEigenSolver<Mat3> eig(s);
-    const Mat3 expected = eig.eigenvectors() *
-                          eig.eigenvalues().array().exp().matrix().asDiagonal() *
-                          eig.eigenvectors().transpose();
-    EXPECT_LT(relative_error<3>(exp_matrix(s), expected), 1e-13 * std::max(1.0, norm / 10.0))
-        << norm;
+    const Mat3 expected =
+        eig.eigenvectors() * eig.eigenvalues().array().exp().matrix().asDiagonal() * eig.eigenvectors().transpose();
+    EXPECT_LT(relative_error<3>(exp_matrix(s), expected), 1e-13 * std::max(1.0, norm / 10.0)) << norm;
   }
 }
 
@@ -125,14 +123,13 @@ void expect_exp_matches_matrix_functions(unsigned seed) {
   // top of its range (degree 3 up to 1-norm 0.015, 5 to 0.25, 7 to 0.95, 9 to 2.1, 13
   // beyond) and up to eight squarings. exp's relative condition number grows like ||M||,
   // so the tolerance does too.
-  std::mt19937 rng(seed);
+  SeededRandom rng(seed);
   for (double norm : {1e-6, 1e-2, 0.05, 0.1, 0.2, 0.5, 0.9, 1.5, 2.0, 5.0, 20.0, 100.0, 300.0}) {
     for (int trial = 0; trial < 50; ++trial) {
       const Square<N> m = random_matrix<N>(rng, norm);
       const Square<N> reference = m.exp();
-      EXPECT_LT(relative_error<N>(exp_matrix(m), reference), 2e-14 * std::max(1.0, norm))
-          << "norm " << norm << "\n"
-          << m;
+      EXPECT_LT(relative_error<N>(exp_matrix(m), reference), 2e-14 * std::max(1.0, norm)) << "norm " << norm << "\n"
+                                                                                          << m;
     }
   }
 }
@@ -142,7 +139,7 @@ TEST(ExpMatrix, MatchesMatrixFunctions4x4) { expect_exp_matches_matrix_functions
 
 TEST(ExpMatrix, GroupProperties) {
   // exp(A) exp(-A) = I and exp(2A) = exp(A)²: A commutes with itself.
-  std::mt19937 rng(13);
+  SeededRandom rng(13);
   for (int trial = 0; trial < 20; ++trial) {
     const Mat4 a = random_matrix<4>(rng, 2.0);
     const Mat4 e = exp_matrix(a);
@@ -154,7 +151,7 @@ TEST(ExpMatrix, GroupProperties) {
 TEST(ExpMatrix, HomogeneousStaysAffineExactly) {
   // A log4 blend is [[X, y], [0, 0]]; its exp must have last row exactly (0 0 0 1) so the
   // result is an affine map bit for bit.
-  std::mt19937 rng(14);
+  SeededRandom rng(14);
   for (int trial = 0; trial < 20; ++trial) {
     Mat4 m = random_matrix<4>(rng, 3.0);
     m.row(3).setZero();
@@ -201,8 +198,7 @@ TEST(LogMatrix, JordanBlockClosedForm) {
     n(0, 1) = 1.0;
     n(1, 2) = 1.0;
     const Mat3 j = lambda * Mat3::Identity() + n;
-    const Mat3 expected =
-        std::log(lambda) * Mat3::Identity() + n / lambda - n * n / (2.0 * lambda * lambda);
+    const Mat3 expected = std::log(lambda) * Mat3::Identity() + n / lambda - n * n / (2.0 * lambda * lambda);
     const auto log = log_matrix(j);
     ASSERT_TRUE(log);
     EXPECT_LT(relative_error<3>(*log, expected), 1e-14) << lambda;
@@ -212,7 +208,7 @@ TEST(LogMatrix, JordanBlockClosedForm) {
 TEST(LogMatrix, SimilarJordanBlocks4x4) {
   // P J P^-1 with J two 2x2 Jordan blocks [[λ,1],[0,λ]]: log commutes with similarity, so
   // the answer is P log(J) P^-1 with log of each block known in closed form.
-  std::mt19937 rng(21);
+  SeededRandom rng(21);
   for (int trial = 0; trial < 10; ++trial) {
     const Mat4 p = Mat4::Identity() + random_matrix<4>(rng, 0.5);
     Mat4 j = Mat4::Zero();
@@ -235,13 +231,13 @@ TEST(LogMatrix, RotationIsSkewOfAngleAxis) {
   // log R = [θn]x for θ < π. The stored R carries rounding of 1e-16 absolute, which the
   // log reproduces, so the comparison is absolute; near π the log's condition number grows
   // like θ / sin θ (21 at 3, 3e8 at π - 1e-8), which sets the tolerances.
-  std::mt19937 rng(22);
+  SeededRandom rng(22);
   struct Case {
     double angle;
     double tolerance;
   };
-  for (const Case c : {Case{0.0, 0.0}, Case{1e-8, 2e-15}, Case{1.0, 4e-15}, Case{3.0, 1e-13},
-                       Case{kPi - 1e-4, 1e-10}, Case{kPi - 1e-8, 1e-6}}) {
+  for (const Case c : {Case{0.0, 0.0}, Case{1e-8, 2e-15}, Case{1.0, 4e-15}, Case{3.0, 1e-13}, Case{kPi - 1e-4, 1e-10},
+                       Case{kPi - 1e-8, 1e-6}}) {
     const Vec3 n = random_unit(rng);
     const Mat3 r = Eigen::AngleAxisd(c.angle, n).toRotationMatrix();
     const auto log = log_matrix(r);
@@ -258,7 +254,7 @@ TEST(LogMatrix, NearIdentityKeepsRelativeAccuracy) {
   // M = I + E with ||E|| down to 1e-12 (a probe that barely moves): M - I is exact in
   // floating point, so the log must match the series E - E²/2 + E³/3 ... to relative
   // rounding. A Schur-based log would lose all but four digits at 1e-12.
-  std::mt19937 rng(23);
+  SeededRandom rng(23);
   for (double size : {1e-12, 1e-8, 1e-4, 0.1, 0.3}) {
     const Mat3 m = Mat3::Identity() + random_matrix<3>(rng, size);
     const Mat3 x = m - Mat3::Identity();
@@ -279,7 +275,7 @@ void expect_log_inverts_exp(unsigned seed) {
   // For ||X||_2 < π every eigenvalue of X has |Im| < π, so X is exp(X)'s principal log:
   // log_matrix(exp(X)) must give X back (up to the rounding in the stored exp(X), ε/||X||
   // relative), and agree with the reference.
-  std::mt19937 rng(seed);
+  SeededRandom rng(seed);
   for (double norm : {1e-3, 0.1, 0.5, 1.0, 2.0, 3.0}) {
     for (int trial = 0; trial < 50; ++trial) {
       const Square<N> x = random_matrix<N>(rng, norm);  // ||X||_2 <= ||X||_F
@@ -287,8 +283,7 @@ void expect_log_inverts_exp(unsigned seed) {
       const auto log = log_matrix(m);
       ASSERT_TRUE(log) << x;
       EXPECT_LT(relative_error<N>(*log, x), 1e-15 * std::max(1.0, 10.0 / norm)) << x;
-      EXPECT_LT(relative_error<N>(*log, Square<N>(m.log())), 1e-13 * std::max(1.0, 0.1 / norm))
-          << x;
+      EXPECT_LT(relative_error<N>(*log, Square<N>(m.log())), 1e-13 * std::max(1.0, 0.1 / norm)) << x;
       EXPECT_LT(relative_error<N>(exp_matrix(*log), m), 1e-14) << x;
     }
   }
@@ -303,7 +298,7 @@ void expect_log_matches_matrix_functions(unsigned seed) {
   // must agree with the real eigenvalues; where it does, the log must agree with the
   // reference and round-trip. Samples whose log is large (an eigenvalue close to the
   // negative axis or to 0: the log is ill-conditioned there) are compared loosely.
-  std::mt19937 rng(seed);
+  SeededRandom rng(seed);
   int with_log = 0;
   int without_log = 0;
   for (int trial = 0; trial < 2000; ++trial) {
@@ -334,7 +329,7 @@ TEST(LogMatrix, MatchesMatrixFunctions4x4) { expect_log_matches_matrix_functions
 TEST(LogMatrix, HomogeneousAffine) {
   // log4 takes logs of probe transforms [[L, t], [0, 1]]: the log's last row is exactly 0,
   // it matches the reference, and exp brings the transform back.
-  std::mt19937 rng(24);
+  SeededRandom rng(24);
   for (int trial = 0; trial < 50; ++trial) {
     const Mat3 linear = random_matrix<3>(rng, 2.5).exp();
     const Vec3 t = 10.0 * random_matrix<3>(rng, 1.0).col(0);
@@ -354,7 +349,7 @@ TEST(LogMatrix, NoPrincipalLogOnTheNegativeAxis) {
   // eigenvalues ±iπ, on the branch cut, so there is no *principal* log.
   EXPECT_FALSE(log_matrix(Mat3(Vec3(-1.0, -1.0, 1.0).asDiagonal())));
   // A half turn about a random axis, with rounding in every entry.
-  std::mt19937 rng(25);
+  SeededRandom rng(25);
   const Mat3 half_turn = Eigen::AngleAxisd(kPi, random_unit(rng)).toRotationMatrix();
   EXPECT_FALSE(log_matrix(half_turn));
   EXPECT_FALSE(log_matrix(make_affine(half_turn, Vec3(1.0, 2.0, 3.0))));
@@ -378,7 +373,7 @@ TEST(LogMatrix, NoLogForSingularMatrices) {
   // ε ||M|| κ, κ = 1/|y·x| its condition number (x, y the unit right and left null
   // vectors). The noise is caught for κ up to ~64; beyond that a numerically singular M is
   // indistinguishable from one with a tiny eigenvalue, so those samples are skipped.
-  std::mt19937 rng(26);
+  SeededRandom rng(26);
   int tested = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const Eigen::Matrix<double, 3, 2> left = random_matrix<3>(rng, 2.0).leftCols<2>();

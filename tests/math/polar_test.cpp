@@ -2,6 +2,7 @@
 // definite, R S = A), exact cases, and agreement with an SVD-based computation
 // (A = U Σ Vᵀ gives R = U Vᵀ, S = V Σ Vᵀ), which shares no code with Newton's iteration.
 #include "math/polar.hpp"
+#include "util/seeded_random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@
 namespace probedeform {
 namespace {
 
-Mat3 random_matrix(std::mt19937& rng) {
+Mat3 random_matrix(SeededRandom& rng) {
   std::normal_distribution<double> gauss;
   Mat3 m;
   for (int i = 0; i < 3; ++i) {
@@ -23,16 +24,14 @@ Mat3 random_matrix(std::mt19937& rng) {
   return m;
 }
 
-Mat3 random_rotation(std::mt19937& rng) {
+Mat3 random_rotation(SeededRandom& rng) {
   std::normal_distribution<double> gauss;
   // A normalised Gaussian 4-vector is a uniformly random unit quaternion.
-  return Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng))
-      .normalized()
-      .toRotationMatrix();
+  return Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized().toRotationMatrix();
 }
 
 // Q diag(σ) Pᵀ with random rotations Q, P: a matrix of chosen singular values and det > 0.
-Mat3 with_singular_values(std::mt19937& rng, const Vec3& sigma) {
+Mat3 with_singular_values(SeededRandom& rng, const Vec3& sigma) {
   return random_rotation(rng) * sigma.asDiagonal() * random_rotation(rng).transpose();
 }
 
@@ -57,7 +56,7 @@ void expect_polar_properties(const Mat3& a, const PolarDecomposition& p) {
 
 TEST(PolarDecompose, RotationIsItsOwnRotation) {
   // A = R: S = I, and R = A to rounding (one Newton step, R^-T = R).
-  std::mt19937 rng(1);
+  SeededRandom rng(1);
   for (int trial = 0; trial < 20; ++trial) {
     const Mat3 a = random_rotation(rng);
     const PolarDecomposition p = polar_decompose(a);
@@ -75,11 +74,10 @@ TEST(PolarDecompose, IdentityIsExact) {
 
 TEST(PolarDecompose, SymmetricPositiveDefiniteIsPureStretch) {
   // A = S (SPD): R = I, S = A, even with a condition number of 1e6.
-  std::mt19937 rng(2);
+  SeededRandom rng(2);
   for (double condition : {1.0, 10.0, 1e6}) {
     const Mat3 q = random_rotation(rng);
-    const Mat3 a = q * Vec3(2.0, 2.0 / std::sqrt(condition), 2.0 / condition).asDiagonal() *
-                   q.transpose();
+    const Mat3 a = q * Vec3(2.0, 2.0 / std::sqrt(condition), 2.0 / condition).asDiagonal() * q.transpose();
     const PolarDecomposition p = polar_decompose(a);
     EXPECT_LT((p.rotation - Mat3::Identity()).norm(), 1e-15 * condition) << condition;
     EXPECT_LT((p.stretch - a).norm(), 1e-15 * a.norm() * condition) << condition;
@@ -88,7 +86,7 @@ TEST(PolarDecompose, SymmetricPositiveDefiniteIsPureStretch) {
 
 TEST(PolarDecompose, ScaledRotation) {
   // A = c R: S = c I. Determinant scaling finds c in one step.
-  std::mt19937 rng(3);
+  SeededRandom rng(3);
   const Mat3 r = random_rotation(rng);
   const PolarDecomposition p = polar_decompose(Mat3(3.5 * r));
   EXPECT_LT((p.rotation - r).norm(), 4e-15);
@@ -97,7 +95,7 @@ TEST(PolarDecompose, ScaledRotation) {
 
 TEST(PolarDecompose, RandomMatricesMatchSvd) {
   // Gaussian matrices with det > 0 (a column flipped where needed).
-  std::mt19937 rng(4);
+  SeededRandom rng(4);
   for (int trial = 0; trial < 200; ++trial) {
     Mat3 a = random_matrix(rng);
     if (a.determinant() < 0.0) a.col(0) = -a.col(0);
@@ -115,7 +113,7 @@ TEST(PolarDecompose, RandomMatricesMatchSvd) {
 TEST(PolarDecompose, IllConditionedMatchesSvd) {
   // Condition number 1e6 (a probe squashed flat along one axis): scaling keeps Newton
   // quick and the factors are still right to ~κ ε.
-  std::mt19937 rng(5);
+  SeededRandom rng(5);
   for (int trial = 0; trial < 50; ++trial) {
     const Mat3 a = with_singular_values(rng, Vec3(1.0, 1e-3, 1e-6));
     const PolarDecomposition p = polar_decompose(a);
@@ -130,7 +128,7 @@ TEST(PolarDecompose, IllConditionedMatchesSvd) {
 TEST(PolarDecompose, NegativeDeterminantGivesReflection) {
   // det A < 0 (rejected upstream, but defined here): R is A's orthogonal polar factor with
   // det -1, and S is still positive definite: the SVD's U Vᵀ and V Σ Vᵀ.
-  std::mt19937 rng(6);
+  SeededRandom rng(6);
   for (int trial = 0; trial < 20; ++trial) {
     Mat3 a = random_matrix(rng);
     if (a.determinant() > 0.0) a.col(1) = -a.col(1);
@@ -147,7 +145,7 @@ TEST(PolarDecompose, NegativeDeterminantGivesReflection) {
 TEST(PolarDecompose, SingularGivesRotationAndSemidefiniteStretch) {
   // Rank 2 (a probe flattened to a plane) and rank 0: not unique, but R is a rotation,
   // S is positive semi-definite and R S = A still holds.
-  std::mt19937 rng(7);
+  SeededRandom rng(7);
   for (const Vec3& sigma : {Vec3(2.0, 0.5, 0.0), Vec3(1.0, 0.0, 0.0), Vec3(0.0, 0.0, 0.0)}) {
     const Mat3 a = with_singular_values(rng, sigma);
     const PolarDecomposition p = polar_decompose(a);
@@ -162,7 +160,7 @@ TEST(PolarDecompose, SingularGivesRotationAndSemidefiniteStretch) {
 TEST(PolarDecompose, TinyAndHugeScales) {
   // Scale invariance: polar(c A) = (R, c S) for c > 0. det(1e-100 A) ~ 1e-300, which a
   // fixed threshold on det would call singular; 1e-110 A's det underflows to 0 outright.
-  std::mt19937 rng(8);
+  SeededRandom rng(8);
   Mat3 a = random_matrix(rng);
   if (a.determinant() < 0.0) a.col(0) = -a.col(0);
   const PolarDecomposition reference = polar_decompose(a);

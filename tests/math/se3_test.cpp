@@ -2,6 +2,7 @@
 // exponential of the 4x4 twist [[ [ω]x, u ], [0, 0]] (Eigen's MatrixFunctions); for log,
 // V(ω) read off that exponential and inverted numerically, and round trips.
 #include "math/se3.hpp"
+#include "util/seeded_random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,12 +19,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-Vec3 random_unit(std::mt19937& rng) {
+Vec3 random_unit(SeededRandom& rng) {
   std::normal_distribution<double> gauss;
   return Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
 }
 
-Vec3 random_vector(std::mt19937& rng, double scale) {
+Vec3 random_vector(SeededRandom& rng, double scale) {
   std::normal_distribution<double> gauss;
   return scale * Vec3(gauss(rng), gauss(rng), gauss(rng));
 }
@@ -73,9 +74,8 @@ TEST(ExpSe3, PureTranslationAndPureScrew) {
 TEST(ExpSe3, MatchesMatrixExponentialOfTwist) {
   // exp_se3 is the matrix exponential of the twist, at every angle: below and across the
   // series threshold (0.1), at π, at 2π (V singular) and past it.
-  std::mt19937 rng(1);
-  for (double angle : {0.0, 1e-9, 1e-4, 0.0999999, 0.1, 0.1000001, 1.0, kPi, 3 * kPi / 2,
-                       2.0 * kPi, 9.0}) {
+  SeededRandom rng(1);
+  for (double angle : {0.0, 1e-9, 1e-4, 0.0999999, 0.1, 0.1000001, 1.0, kPi, 3 * kPi / 2, 2.0 * kPi, 9.0}) {
     for (int trial = 0; trial < 5; ++trial) {
       const Twist xi{angle * random_unit(rng), random_vector(rng, 3.0)};
       const Mat4 reference = twist_matrix(xi).exp();
@@ -105,7 +105,7 @@ TEST(LogSe3, InvertsV) {
   // u = V(ω)^-1 t with V from the reference exponential and an LU solve, for angles across
   // (0, 2π) and past it. V^-1 has norm θ / (2 |sin(θ/2)|) (20 at θ = 6), which scales the
   // tolerance.
-  std::mt19937 rng(2);
+  SeededRandom rng(2);
   for (double angle : {1e-6, 0.05, 0.0999999, 0.1000001, 0.5, 2.0, kPi, 4.0, 6.0, 7.0, 11.0}) {
     const double inverse_norm = std::max(1.0, angle / (2.0 * std::abs(std::sin(0.5 * angle))));
     for (int trial = 0; trial < 5; ++trial) {
@@ -114,8 +114,7 @@ TEST(LogSe3, InvertsV) {
       const auto xi = log_se3(omega, t);
       ASSERT_TRUE(xi) << angle;
       const Vec3 reference = v_by_matrix_exp(omega).partialPivLu().solve(t);
-      EXPECT_LT((xi->u - reference).norm(), 2e-15 * (1.0 + angle) * inverse_norm * t.norm())
-          << angle;
+      EXPECT_LT((xi->u - reference).norm(), 2e-15 * (1.0 + angle) * inverse_norm * t.norm()) << angle;
     }
   }
 }
@@ -123,7 +122,7 @@ TEST(LogSe3, InvertsV) {
 TEST(LogSe3, RoundTripReproducesTheMotion) {
   // exp_se3(log_se3(ω, t)) = (exp_so3(ω), t) for random ω with |ω| < π (principal), and at
   // |ω| = 3π/2 (a branch rigs keep for continuity).
-  std::mt19937 rng(3);
+  SeededRandom rng(3);
   std::uniform_real_distribution<double> angle(0.0, kPi);
   for (int trial = 0; trial < 100; ++trial) {
     const double theta = trial < 90 ? angle(rng) : 1.5 * kPi;
@@ -154,7 +153,7 @@ TEST(LogSe3, BranchesGiveDifferentScrewsForTheSameMotion) {
 TEST(LogSe3, FullTurnWithAxialTranslation) {
   // At θ = 2π (and 4π) V = n nᵀ: t along n has the least-norm log u = t, and the motion
   // comes back.
-  std::mt19937 rng(4);
+  SeededRandom rng(4);
   for (double turns : {1.0, 2.0}) {
     const Vec3 n = random_unit(rng);
     const Vec3 omega = 2.0 * kPi * turns * n;
@@ -181,7 +180,7 @@ TEST(LogSe3, FullTurnWithSidewaysTranslationHasNoLog) {
 TEST(LogSe3, NearFullTurnUsesTheClosedForm) {
   // θ = 2π ± 1e-4: V is invertible but with in-plane gain 2|sin(θ/2)|/θ ≈ 1.6e-5, so u is
   // large; the round trip still reproduces t.
-  std::mt19937 rng(5);
+  SeededRandom rng(5);
   for (double offset : {-1e-4, 1e-4}) {
     const Vec3 omega = (2.0 * kPi + offset) * random_unit(rng);
     const Vec3 t = random_vector(rng, 1.0);

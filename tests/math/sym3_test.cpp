@@ -21,9 +21,15 @@ Mat3 with_eigenvalues(RandomGeometry& random, const Vec3& d) {
 // The eigenvalue sets where the closed form could break: distinct, a repeated pair (either
 // end), near-repeated, a triple, zero, large.
 std::vector<Vec3> hard_spectra() {
-  return {Vec3(0.3, -0.2, 0.9),  Vec3(0.5, 0.5, -1.0),     Vec3(2.0, -0.7, -0.7),
-          Vec3(0.4, 0.4 + 1e-9, -0.3), Vec3(0.4, 0.4 + 1e-6, 0.4 - 1e-6), Vec3(0.7, 0.7, 0.7),
-          Vec3::Zero(),          Vec3(1e-10, -1e-10, 0.0), Vec3(6.0, -5.0, 0.1),
+  return {Vec3(0.3, -0.2, 0.9),
+          Vec3(0.5, 0.5, -1.0),
+          Vec3(2.0, -0.7, -0.7),
+          Vec3(0.4, 0.4 + 1e-9, -0.3),
+          Vec3(0.4, 0.4 + 1e-6, 0.4 - 1e-6),
+          Vec3(0.7, 0.7, 0.7),
+          Vec3::Zero(),
+          Vec3(1e-10, -1e-10, 0.0),
+          Vec3(6.0, -5.0, 0.1),
           Vec3(0.1, 0.1 + 1e-13, 0.1 - 1e-13)};
 }
 

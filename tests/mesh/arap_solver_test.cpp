@@ -101,8 +101,8 @@ TEST(ArapSolver, AllProbesMovedByOneRigidMotionMoveTheMeshRigidly) {
 TEST(ArapSolver, TheEnergyNeverRisesFromOneIterationToTheNext) {
   const TriangleMesh plate = testing::grid_mesh(24, 6, 4.0);
   for (double degrees : {45.0, 120.0, 300.0}) {
-    ProbeSpec fixed = probe_at(make_affine(Mat3::Identity(), Vec3(0, 0.5, 0)),
-                               make_affine(Mat3::Identity(), Vec3(0, 0.5, 0)), 0.8);
+    ProbeSpec fixed =
+        probe_at(make_affine(Mat3::Identity(), Vec3(0, 0.5, 0)), make_affine(Mat3::Identity(), Vec3(0, 0.5, 0)), 0.8);
     ProbeSpec turning;
     turning.rest = make_affine(Mat3::Identity(), Vec3(4, 0.5, 0));
     turning.pose.rotate = AxisAngle{Vec3::UnitY(), degrees};
@@ -194,15 +194,15 @@ TEST(ArapSolver, BrokenMeshesGiveFiniteOutputAndCountTheirDefects) {
       if (copy_of[v] != UINT32_MAX) v = copy_of[v];
     }
   }
-  mesh.triangles.push_back({0, 0, 1});                       // repeated index
+  mesh.triangles.push_back({0, 0, 1});  // repeated index
   mesh.vertices.push_back({2, 0, 0});
   mesh.triangles.push_back({0, 1, static_cast<std::uint32_t>(mesh.vertices.size() - 1)});  // collinear
   mesh.vertices.push_back({0.5, 0.5, 1});
   mesh.triangles.push_back({6, 7, static_cast<std::uint32_t>(mesh.vertices.size() - 1)});  // a fin on 6-7
-  mesh.vertices.push_back({9, 9, 9});                        // in no face
+  mesh.vertices.push_back({9, 9, 9});                                                      // in no face
   const auto far = static_cast<std::uint32_t>(mesh.vertices.size());
   for (const Vec3& v : {Vec3(20, 0, 0), Vec3(21, 0, 0), Vec3(20, 1, 0)}) mesh.vertices.push_back(v);
-  mesh.triangles.push_back({far, far + 1, far + 2});         // a component of its own
+  mesh.triangles.push_back({far, far + 1, far + 2});  // a component of its own
 
   const Mat4 rest = make_affine(Mat3::Identity(), Vec3(0, 0, 0));
   const Mat4 turn = make_affine(Eigen::AngleAxisd(1.0, Vec3::UnitX()).toRotationMatrix(), Vec3(0, 0.2, 0));

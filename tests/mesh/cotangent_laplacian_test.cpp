@@ -6,8 +6,8 @@
 #include <map>
 #include <utility>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "mesh/mesh_test_support.hpp"
 #include "support/random_rig.hpp"
@@ -79,9 +79,7 @@ TEST(CotangentLaplacian, UnitSquareByHand) {
   const SparseMatrix laplacian = cotangent_laplacian(square);
   EXPECT_LT((dense(laplacian) - expected).cwiseAbs().maxCoeff(), 1e-15);
   // The clamped matrix is the same: no edge weight is negative.
-  EXPECT_LT((dense(cotangent_laplacian(square, {.clamp_negative_weights = true})) - expected)
-                .cwiseAbs()
-                .maxCoeff(),
+  EXPECT_LT((dense(cotangent_laplacian(square, {.clamp_negative_weights = true})) - expected).cwiseAbs().maxCoeff(),
             1e-15);
 }
 
@@ -208,8 +206,7 @@ TEST(CotangentLaplacian, InvariantUnderSimilarity) {
   const Mat3 rotation = random.rotation();
   for (Vec3& v : mesh.vertices) v = 37.0 * (rotation * v) + Vec3(-5.0, 2.0, 100.0);
   const SparseMatrix after = cotangent_laplacian(mesh);
-  EXPECT_LT((dense(after) - dense(before)).cwiseAbs().maxCoeff(),
-            1e-11 * before.coeffs().cwiseAbs().maxCoeff());
+  EXPECT_LT((dense(after) - dense(before)).cwiseAbs().maxCoeff(), 1e-11 * before.coeffs().cwiseAbs().maxCoeff());
 }
 
 // A zero-area face (collinear corners, a repeated index, a NaN corner) adds nothing, and

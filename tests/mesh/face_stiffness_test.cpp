@@ -36,7 +36,8 @@ TEST(FaceStiffness, StrainIsZeroForRigidMotionsAndLogScaleForAScale) {
 TEST(FaceStiffness, FacesThatStretchInTheExamplesBecomeSoft) {
   const TriangleMesh plate = testing::grid_mesh(8, 2, 1.0);
   std::vector<Vec3> example;
-  for (const Vec3& v : plate.vertices) example.emplace_back(v.x() <= 0.5 ? v.x() : 0.5 + 2.0 * (v.x() - 0.5), v.y(), v.z());
+  for (const Vec3& v : plate.vertices)
+    example.emplace_back(v.x() <= 0.5 ? v.x() : 0.5 + 2.0 * (v.x() - 0.5), v.y(), v.z());
   const std::vector<std::vector<Vec3>> examples = {plate.vertices, example};
   const std::vector<double> stiffness = learn_stiffness(plate, examples);
   for (std::size_t f = 0; f < plate.triangles.size(); ++f) {

@@ -6,8 +6,8 @@
 #include <limits>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 #include "mesh/cotangent_laplacian.hpp"
 #include "mesh/mesh_test_support.hpp"
@@ -46,11 +46,9 @@ std::size_t nearest_vertex(const TriangleMesh& mesh, const Vec3& x) {
 }
 
 // Probes just above given vertices: their anchors are those vertices.
-std::vector<Vec3> probes_above(const TriangleMesh& mesh,
-                               std::initializer_list<std::size_t> vertices) {
+std::vector<Vec3> probes_above(const TriangleMesh& mesh, std::initializer_list<std::size_t> vertices) {
   std::vector<Vec3> centres;
-  for (const std::size_t v : vertices)
-    centres.push_back(mesh.vertices[v] + Vec3(0.01, -0.005, 0.1));
+  for (const std::size_t v : vertices) centres.push_back(mesh.vertices[v] + Vec3(0.01, -0.005, 0.1));
   return centres;
 }
 
@@ -58,8 +56,7 @@ TriangleMesh jittered_grid(int n, unsigned seed) {
   TriangleMesh mesh = grid_mesh(n, n, 1.0);
   RandomGeometry random(seed);
   const double jitter = 0.2 / n;
-  for (Vec3& v : mesh.vertices)
-    v += Vec3(random.uniform(-jitter, jitter), random.uniform(-jitter, jitter), 0.0);
+  for (Vec3& v : mesh.vertices) v += Vec3(random.uniform(-jitter, jitter), random.uniform(-jitter, jitter), 0.0);
   return mesh;
 }
 
@@ -67,8 +64,7 @@ TriangleMesh jittered_grid(int n, unsigned seed) {
 TriangleMesh disjoint_union(TriangleMesh a, const TriangleMesh& b) {
   const auto offset = static_cast<std::uint32_t>(a.vertices.size());
   a.vertices.insert(a.vertices.end(), b.vertices.begin(), b.vertices.end());
-  for (const Triangle& t : b.triangles)
-    a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  for (const Triangle& t : b.triangles) a.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   return a;
 }
 
@@ -125,8 +121,7 @@ TEST(HarmonicWeights, ExactAtAnchorsHarmonicBetween) {
     for (Eigen::Index v = 0; v < n; ++v) field[v] = w.at(static_cast<std::size_t>(v))[i];
     const Eigen::VectorXd residual = laplacian * field;
     for (Eigen::Index v = 0; v < n; ++v) {
-      if (std::find(anchors.begin(), anchors.end(), static_cast<std::size_t>(v)) != anchors.end())
-        continue;
+      if (std::find(anchors.begin(), anchors.end(), static_cast<std::size_t>(v)) != anchors.end()) continue;
       EXPECT_NEAR(residual[v], 0.0, 1e-12) << "probe " << i << " vertex " << v;
       // The strong maximum principle: the free vertices are connected and see both a 1
       // and a 0, so no free weight reaches either.
@@ -150,15 +145,13 @@ TEST(HarmonicWeights, MatchesADenseSolveOfTheReducedSystem) {
   const auto n = static_cast<Eigen::Index>(mesh.vertices.size());
   std::vector<Eigen::Index> free;
   for (Eigen::Index v = 0; v < n; ++v) {
-    if (std::find(anchors.begin(), anchors.end(), static_cast<std::size_t>(v)) == anchors.end())
-      free.push_back(v);
+    if (std::find(anchors.begin(), anchors.end(), static_cast<std::size_t>(v)) == anchors.end()) free.push_back(v);
   }
   const auto nf = static_cast<Eigen::Index>(free.size());
   Eigen::MatrixXd lff(nf, nf), rhs(nf, 3);
   for (Eigen::Index r = 0; r < nf; ++r) {
     for (Eigen::Index c = 0; c < nf; ++c) lff(r, c) = laplacian(free[r], free[c]);
-    for (Eigen::Index i = 0; i < 3; ++i)
-      rhs(r, i) = -laplacian(free[r], static_cast<Eigen::Index>(anchors[i]));
+    for (Eigen::Index i = 0; i < 3; ++i) rhs(r, i) = -laplacian(free[r], static_cast<Eigen::Index>(anchors[i]));
   }
   const Eigen::MatrixXd reference = lff.fullPivLu().solve(rhs);
   for (Eigen::Index r = 0; r < nf; ++r) {
@@ -195,8 +188,7 @@ TEST(HarmonicWeights, ZeroProbesGiveNoWeights) {
 
 // One probe takes everything, even an unanchored component and an isolated vertex.
 TEST(HarmonicWeights, OneProbeIsOneEverywhere) {
-  TriangleMesh mesh =
-      disjoint_union(grid_mesh(3, 3, 1.0), translated(grid_mesh(2, 2, 1.0), {5, 0, 0}));
+  TriangleMesh mesh = disjoint_union(grid_mesh(3, 3, 1.0), translated(grid_mesh(2, 2, 1.0), {5, 0, 0}));
   mesh.vertices.push_back({9, 9, 9});
   const std::vector<Vec3> centres = {{0.5, 0.5, 0.2}};
   const HarmonicWeights w = harmonic_weights(mesh, centres);

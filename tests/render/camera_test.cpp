@@ -68,6 +68,25 @@ TEST(Projection, AKnownCamera) {
   EXPECT_FALSE(projection.project(Vec3(0, -11, 0)));
 }
 
+// jacobian() against central differences of project() at points off the axis (where the
+// perspective term matters) of a camera looking down at a slant; nothing behind the eye.
+TEST(Projection, TheJacobianIsTheDerivativeOfTheProjection) {
+  const Camera camera{Vec3(2, -6, 3), Vec3(0.5, 0, -0.5), Vec3::UnitZ(), 40.0};
+  const Projection projection(camera, 160, 120);
+  for (const Vec3& p : {Vec3(1.3, 2.0, -0.7), Vec3(-2, 1, 1.5), Vec3(0.5, 0, -0.5)}) {
+    const Eigen::Matrix<double, 2, 3> j = projection.jacobian(p);
+    constexpr double h = 1e-5;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 step = h * Vec3::Unit(k);
+      const auto plus = projection.project(p + step), minus = projection.project(p - step);
+      ASSERT_TRUE(plus && minus);
+      EXPECT_NEAR(j(0, k), (plus->x - minus->x) / (2 * h), 1e-5 * j.norm()) << k;
+      EXPECT_NEAR(j(1, k), (plus->y - minus->y) / (2 * h), 1e-5 * j.norm()) << k;
+    }
+  }
+  EXPECT_TRUE(projection.jacobian(Vec3(4, -10, 6)).isZero());
+}
+
 // The eight corners of a lopsided box in a wide and in a tall picture: all in front of the
 // eye and inside the frame, with some margin, and the box is not lost in the middle.
 TEST(FrameBox, ShowsAllEightCornersInsideTheFrame) {
@@ -81,8 +100,7 @@ TEST(FrameBox, ShowsAllEightCornersInsideTheFrame) {
     const Projection projection(camera, width, height);
     double min_x = width, max_x = 0, min_y = height, max_y = 0;
     for (int k = 0; k < 8; ++k) {
-      const Vec3 corner((k & 1) ? high.x() : low.x(), (k & 2) ? high.y() : low.y(),
-                        (k & 4) ? high.z() : low.z());
+      const Vec3 corner((k & 1) ? high.x() : low.x(), (k & 2) ? high.y() : low.y(), (k & 4) ? high.z() : low.z());
       const auto pixel = projection.project(corner);
       ASSERT_TRUE(pixel);
       min_x = std::min(min_x, pixel->x), max_x = std::max(max_x, pixel->x);

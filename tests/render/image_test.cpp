@@ -77,8 +77,7 @@ TEST(Png, WriteThenReadGivesTheSamePixelsAndTheEncodedBytes) {
   write_png(image, path);
   EXPECT_TRUE(same_pixels(read_png(path), image));
   std::ifstream stream(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(stream)),
-                          std::istreambuf_iterator<char>());
+  const std::string bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
   const std::vector<std::byte> encoded = encode_png(image);
   ASSERT_EQ(bytes.size(), encoded.size());
   EXPECT_EQ(0, std::memcmp(bytes.data(), encoded.data(), bytes.size()));
@@ -100,17 +99,17 @@ TEST(Png, ATruncatedPngIsAnInputError) {
   const std::vector<std::byte> encoded = encode_png(gradient(40, 30));
   const auto path = scratch("truncated.png");
   std::ofstream(path, std::ios::binary)
-      .write(reinterpret_cast<const char*>(encoded.data()),
-             static_cast<std::streamsize>(encoded.size() / 2));
+      .write(reinterpret_cast<const char*>(encoded.data()), static_cast<std::streamsize>(encoded.size() / 2));
   EXPECT_THROW(read_png(path), InputError);
 }
 
-TEST(Png, WritingIntoAMissingFolderIsAnIoErrorNamingThePath) {
+// A missing folder is a wrong path (InputError, exit 2), not a fault of the environment.
+TEST(Png, WritingIntoAMissingFolderIsAnInputErrorNamingThePath) {
   const auto path = scratch("no_such_folder") / "picture.png";
   try {
     write_png(gradient(2, 2), path);
-    FAIL() << "expected IoError";
-  } catch (const IoError& error) {
+    FAIL() << "expected InputError";
+  } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find(path.string()), std::string::npos) << error.what();
   }
 }

@@ -140,12 +140,50 @@ TEST(Rasteriser, ASegmentShowsOnASurfaceButNotBehindIt) {
   EXPECT_EQ(behind.image().at(50, 50), red);
 }
 
+// Σ = diag(1, 9, 0.16) at the origin: the known scene's 5 px per unit make Σ₂ =
+// diag(25, 4) plus the blur, and y (the view axis) does not reach the picture. The pixel
+// centres inside are exactly those with x²/Σ₂ₓₓ + y²/Σ₂ᵧᵧ <= 4. White at opacity ½ over
+// black: 128 inside, the rim (white darkened) half over black.
+TEST(Rasteriser, AGaussianCoversTheEllipseOfItsProjectedCovarianceAtTwoSigma) {
+  Rasteriser r = known_scene();
+  r.gaussian(Vec3::Zero(), Vec3(1.0, 9.0, 0.16).asDiagonal(), white, 0.5);
+  const Image& image = r.image();
+  const double sxx = 25.0 + kGaussianBlur, syy = 4.0 + kGaussianBlur;
+  int inside = 0;
+  for (int y = 0; y < 100; ++y) {
+    for (int x = 0; x < 100; ++x) {
+      const double dx = x + 0.5 - 50, dy = y + 0.5 - 50;
+      const bool in = dx * dx / sxx + dy * dy / syy <= 4.0;
+      inside += in ? 1 : 0;
+      EXPECT_EQ(image.at(x, y) != black, in) << x << ", " << y;
+    }
+  }
+  EXPECT_GT(inside, 100);  // about π · 10 · 4.1
+  EXPECT_EQ(image.at(50, 50), (Rgb{128, 128, 128}));
+  const int rim = static_cast<int>(std::lround(0.5 * std::lround(255 * kGaussianRimShade)));
+  EXPECT_EQ(image.at(59, 50).r, rim);  // the last pixel in along x: centre 9.5 of 10.05 out
+}
+
+// Blended in drawing order over what is there, and hidden behind a nearer surface.
+TEST(Rasteriser, AGaussianBlendsOverWhatIsDrawnAndHidesBehindASurface) {
+  const Mat3 sigma = Vec3(1.0, 1.0, 1.0).asDiagonal();
+  Rasteriser over = known_scene();
+  over.gaussian(Vec3(0, 1, 0), sigma, red, 1.0);
+  over.gaussian(Vec3(0, -1, 0), sigma, blue, 0.5);
+  EXPECT_EQ(over.image().at(50, 50), (Rgb{100, 0, 100}));
+  Rasteriser behind = known_scene();
+  behind.triangle(Vec3(-3, 0, -3), Vec3(6, 0, -3), Vec3(-3, 0, 6), red, red, red);
+  behind.gaussian(Vec3(0, 3, 0), sigma, white, 1.0);
+  EXPECT_EQ(behind.image().at(50, 50), red);
+}
+
 TEST(Rasteriser, TheSameSceneGivesTheSamePixels) {
   const auto draw = [] {
     Rasteriser r = known_scene();
     r.triangle(Vec3(-3, 1, -3), Vec3(6, -1, -3), Vec3(-3, 0.5, 6), red, white, blue);
     r.splat(Vec3(1, -1, 1), 4.5, white);
     r.segment(Vec3(-5, 0, -5), Vec3(5, 0, 5), 1.5, blue);
+    r.gaussian(Vec3(-1, -2, 0.5), Mat3{{0.5, 0.2, 0.1}, {0.2, 0.3, 0.0}, {0.1, 0.0, 0.2}}, red, 0.7);
     return encode_png(r.image());
   };
   EXPECT_EQ(draw(), draw());

@@ -22,23 +22,20 @@ constexpr double tolerance = 1e-12;
 Rig parse(const std::string& text) { return parse_rig(text, "test.json"); }
 
 // ω of the only probe of `rig` at `frame`.
-Vec3 omega_at(const Rig& rig, double frame) {
-  return evaluate_rig(rig, frame).at(0).parameters.omega;
-}
+Vec3 omega_at(const Rig& rig, double frame) { return evaluate_rig(rig, frame).at(0).parameters.omega; }
 
 // A row-major matrix literal for a rotation of `degrees` about z, for keys that state no
 // angle: the matrix of 370 degrees is the matrix of 10.
 std::string z_rotation_matrix(double degrees) {
   const double c = std::cos(degrees * pi / 180), s = std::sin(degrees * pi / 180);
   char text[256];
-  std::snprintf(text, sizeof text, "[%.17g,%.17g,0,0, %.17g,%.17g,0,0, 0,0,1,0, 0,0,0,1]", c, -s,
-                s, c);
+  std::snprintf(text, sizeof text, "[%.17g,%.17g,0,0, %.17g,%.17g,0,0, 0,0,1,0, 0,0,0,1]", c, -s, s, c);
   return text;
 }
 
 void expect_near(const Vec3& actual, const Vec3& expected, double tol = tolerance) {
-  EXPECT_LT((actual - expected).norm(), tol) << "actual " << actual.transpose() << ", expected "
-                                             << expected.transpose();
+  EXPECT_LT((actual - expected).norm(), tol)
+      << "actual " << actual.transpose() << ", expected " << expected.transpose();
 }
 
 void expect_same_parameters(const ProbeParameters& a, const ProbeParameters& b, double tol) {
@@ -125,8 +122,10 @@ TEST(EvaluateRig, KeyedTurnPassesThroughEveryRevolution) {
 TEST(EvaluateRig, UnstatedKeyContinuesFromThePreviousKey) {
   const Rig rig = parse(R"({"probes": [{"keys": [
       {"frame": 1, "pose": {"rotate": {"axis": [0, 0, 1], "degrees": 350}}},
-      {"frame": 2, "pose": {"matrix": )" + z_rotation_matrix(370) + R"(}},
-      {"frame": 3, "pose": {"matrix": )" + z_rotation_matrix(400) + "}}]}]}");
+      {"frame": 2, "pose": {"matrix": )" +
+                        z_rotation_matrix(370) + R"(}},
+      {"frame": 3, "pose": {"matrix": )" +
+                        z_rotation_matrix(400) + "}}]}]}");
   const auto keys = key_parameters(rig.probes[0]);
   ASSERT_EQ(keys.size(), 3u);
   expect_near(keys[1].omega, Vec3(0, 0, 370 * pi / 180), 1e-12);
@@ -138,8 +137,10 @@ TEST(EvaluateRig, UnstatedKeyContinuesFromThePreviousKey) {
 // The first key has no previous key: without a stated angle it takes the principal log.
 TEST(EvaluateRig, FirstUnstatedKeyIsPrincipal) {
   const Rig rig = parse(R"({"probes": [{"keys": [
-      {"frame": 1, "pose": {"matrix": )" + z_rotation_matrix(370) + R"(}},
-      {"frame": 2, "pose": {"matrix": )" + z_rotation_matrix(380) + "}}]}]}");
+      {"frame": 1, "pose": {"matrix": )" +
+                        z_rotation_matrix(370) + R"(}},
+      {"frame": 2, "pose": {"matrix": )" +
+                        z_rotation_matrix(380) + "}}]}]}");
   expect_near(omega_at(rig, 1), Vec3(0, 0, 10 * pi / 180), 1e-12);
   expect_near(omega_at(rig, 2), Vec3(0, 0, 20 * pi / 180), 1e-12);
 }
@@ -199,7 +200,8 @@ TEST(EvaluateRig, EveryBlendModeHoldsEqualKeysAndHitsKeys) {
   for (const BlendMode mode : all_blend_modes()) {
     const std::string name(blend_mode_name(mode));
     const Rig rig = parse(R"({"blend": ")" + name + R"(", "probes": [{"rest": {"position": [0, 1, 0]},
-        "keys": [{"frame": 1, "pose": )" + pose + R"(}, {"frame": 2, "pose": )" + pose + R"(},
+        "keys": [{"frame": 1, "pose": )" +
+                          pose + R"(}, {"frame": 2, "pose": )" + pose + R"(},
                  {"frame": 3, "pose": {"translate": [0, 0, 1]}}]}]})");
     const auto keys = key_parameters(rig.probes[0]);
     const ProbeSpec& spec = rig.probes[0];
@@ -224,8 +226,10 @@ TEST(EvaluateRig, EveryBlendModeHoldsEqualKeysAndHitsKeys) {
 TEST(EvaluateRig, NoHiddenState) {
   const Rig rig = parse(R"({"probes": [
       {"keys": [{"frame": 1, "pose": {"rotate": {"axis": [0, 0, 1], "degrees": 350}}},
-                {"frame": 5, "pose": {"matrix": )" + z_rotation_matrix(370) + R"(}},
-                {"frame": 9, "pose": {"matrix": )" + z_rotation_matrix(200) + R"(}}]},
+                {"frame": 5, "pose": {"matrix": )" +
+                        z_rotation_matrix(370) + R"(}},
+                {"frame": 9, "pose": {"matrix": )" +
+                        z_rotation_matrix(200) + R"(}}]},
       {"pose": {"rotate": {"axis": [0, 1, 0], "degrees": 720}}}]})");
   const auto fresh = evaluate_rig(rig, 6.5);
   for (const double other : {9.0, 1.0, 3.0, 100.0, -4.0}) evaluate_rig(rig, other);
@@ -238,9 +242,11 @@ TEST(EvaluateRig, NoHiddenState) {
   }
   // And the same rig parsed again (another process) agrees too.
   const Rig again = parse(R"({"probes": [
-      {"keys": [{"frame": 9, "pose": {"matrix": )" + z_rotation_matrix(200) + R"(}},
+      {"keys": [{"frame": 9, "pose": {"matrix": )" +
+                          z_rotation_matrix(200) + R"(}},
                 {"frame": 1, "pose": {"rotate": {"axis": [0, 0, 1], "degrees": 350}}},
-                {"frame": 5, "pose": {"matrix": )" + z_rotation_matrix(370) + R"(}}]},
+                {"frame": 5, "pose": {"matrix": )" +
+                          z_rotation_matrix(370) + R"(}}]},
       {"pose": {"rotate": {"axis": [0, 1, 0], "degrees": 720}}}]})");
   EXPECT_EQ(evaluate_rig(again, 6.5)[0].parameters.omega, fresh[0].parameters.omega);
   // The 200-degree key continues from 370: 200 is 170 away, 560 is 190 away.

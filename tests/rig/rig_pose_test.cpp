@@ -17,8 +17,8 @@ constexpr double pi = std::numbers::pi;
 // A rest frame that is neither at the origin nor aligned with the world, so that "along
 // the rest axes" and "about the centre" are visible in the result.
 Mat4 tilted_rest() {
-  const Mat3 axes = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix() *
-                    Vec3(1.0, 0.5, 2.0).asDiagonal();
+  const Mat3 axes =
+      Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix() * Vec3(1.0, 0.5, 2.0).asDiagonal();
   return make_affine(axes, Vec3(1, 2, 3));
 }
 
@@ -42,9 +42,7 @@ TEST(PoseFrame, ScaleRotateTranslateMatchesHandBuiltMatrix) {
 // in x doubles the world-y column, and leaves world x alone.
 TEST(PoseFrame, ScaleIsAlongTheRestAxes) {
   Mat3 axes;
-  axes << 0, -1, 0,
-          1, 0, 0,
-          0, 0, 1;
+  axes << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   PoseSpec pose;
   pose.scale = Vec3(2, 1, 1);
   const Mat4 posed = pose_frame(make_affine(axes, Vec3::Zero()), pose);
@@ -97,8 +95,7 @@ TEST(FrameDefect, ClassifiesFrames) {
   nan(0, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(frame_defect(nan), FrameDefect::NotFinite);
   // Entries of 1e200 are finite, but det = 1e600 is not.
-  EXPECT_EQ(frame_defect(make_affine(1e200 * Mat3::Identity(), Vec3::Zero())),
-            FrameDefect::NotFinite);
+  EXPECT_EQ(frame_defect(make_affine(1e200 * Mat3::Identity(), Vec3::Zero())), FrameDefect::NotFinite);
 }
 
 // The singular test is relative to the axes' lengths: a uniformly tiny frame is fine, a
@@ -116,7 +113,7 @@ TEST(FrameDefect, SingularIsRelative) {
 }
 
 // A = M M0^-1 is judged by its singular values (its stretches), not its entries: a big
-// rotation-free translation is fine, a stretch of 1e101 or 1e-101 is out of range, and
+// rotation-free translation is fine, a stretch of 1e16 or 1e-16 is out of range, and
 // stretches 1e13 apart are ill-conditioned, even though each frame alone is valid.
 TEST(TransformDefect, ClassifiesTransforms) {
   const Mat4 rest = tilted_rest();
@@ -128,12 +125,9 @@ TEST(TransformDefect, ClassifiesTransforms) {
   };
   EXPECT_FALSE(transform_defect(rest, rest).has_value());
   EXPECT_FALSE(transform_defect(rest, posed(Vec3(1e6, 1e-6, 1), Vec3(1e90, 0, 0))).has_value());
-  EXPECT_EQ(transform_defect(rest, posed(Vec3(1e101, 1e101, 1e101), Vec3::Zero())),
-            TransformDefect::OutOfRange);
-  EXPECT_EQ(transform_defect(rest, posed(Vec3(1e-101, 1e-101, 1e-101), Vec3::Zero())),
-            TransformDefect::OutOfRange);
-  EXPECT_EQ(transform_defect(rest, posed(Vec3(1e13, 1, 1), Vec3::Zero())),
-            TransformDefect::IllConditioned);
+  EXPECT_EQ(transform_defect(rest, posed(Vec3(1e16, 1e16, 1e16), Vec3::Zero())), TransformDefect::OutOfRange);
+  EXPECT_EQ(transform_defect(rest, posed(Vec3(1e-16, 1e-16, 1e-16), Vec3::Zero())), TransformDefect::OutOfRange);
+  EXPECT_EQ(transform_defect(rest, posed(Vec3(1e13, 1, 1), Vec3::Zero())), TransformDefect::IllConditioned);
   // t = T(M) - T(M0) overflows although both centres are finite.
   const Mat4 far_rest = make_affine(Mat3::Identity(), Vec3(-1.5e308, 0, 0));
   const Mat4 far_pose = make_affine(Mat3::Identity(), Vec3(1.5e308, 0, 0));

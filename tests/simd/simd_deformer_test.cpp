@@ -12,17 +12,21 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "support/exact_values.hpp"
 #include "support/random_rig.hpp"
 
 namespace probedeform {
 namespace {
 
 using simd::Isa;
+using testing::first_bit_difference;
 using testing::RandomGeometry;
 
 // Largest position deviation from the reference, relative to the cloud's bounding-box
@@ -117,8 +121,8 @@ TEST_P(SimdDeformerTest, EveryFalloffAndNormalisation) {
   for (Falloff falloff : {Falloff::Inverse, Falloff::Cutoff, Falloff::Curve}) {
     for (double power : {2.0, 3.0, 1.5}) {
       if (falloff == Falloff::Curve && power != 2.0) continue;
-      for (Normalisation normalisation : {Normalisation::Linear, Normalisation::Cap, Normalisation::None,
-                                          Normalisation::Softmax}) {
+      for (Normalisation normalisation :
+           {Normalisation::Linear, Normalisation::Cap, Normalisation::None, Normalisation::Softmax}) {
         DeformFrame frame = random_lie_frame(random, 6);
         WeightSettings settings{falloff, power, normalisation, curve};
         if (falloff != Falloff::Inverse) {
@@ -208,7 +212,24 @@ TEST_P(SimdDeformerTest, NoProbesIsTheIdentity) {
   EXPECT_EQ(moved, rest);
 }
 
-// Vectors follow J, normals J^-T renormalised, in place, as the reference's.
+// n normals in random directions, of lengths in [0.05, 20].
+std::vector<double> random_normals(RandomGeometry& random, std::size_t n) {
+  std::vector<double> xyz(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 v = random.unit_vector() * random.uniform(0.05, 20.0);
+    for (int k = 0; k < 3; ++k) xyz[3 * i + static_cast<std::size_t>(k)] = v[k];
+  }
+  return xyz;
+}
+
+// Each output normal has its input's length, to float precision.
+void expect_lengths_kept(std::span<const double> actual, std::span<const double> input) {
+  for (std::size_t i = 0; i < input.size() / 3; ++i) {
+    EXPECT_NEAR(at(actual, i).norm(), at(input, i).norm(), 1e-6 * at(input, i).norm()) << "normal " << i;
+  }
+}
+
+// Vectors follow J, normals J^-T scaled back to their length, in place, as the reference's.
 TEST_P(SimdDeformerTest, VectorsAndNormals) {
   RandomGeometry random(8);
   const DeformFrame frame = random_lie_frame(random, 8);
@@ -216,7 +237,7 @@ TEST_P(SimdDeformerTest, VectorsAndNormals) {
   const std::vector<double> rest = random_points(random, n);
   std::vector<double> velocity(3 * n);
   for (double& v : velocity) v = random.uniform(-3.0, 3.0);
-  const std::vector<double> normal = random.unit_vectors(n);
+  const std::vector<double> normal = random_normals(random, n);
   std::vector<double> v_expected = velocity, n_expected = normal, v_actual = velocity, n_actual = normal;
   std::vector<double> expected(3 * n), actual(3 * n);
   deform_points(frame, {rest, expected, {}, {v_expected}, {n_expected}});
@@ -224,7 +245,84 @@ TEST_P(SimdDeformerTest, VectorsAndNormals) {
   EXPECT_LT(largest_deviation(actual, expected, diagonal(rest)), kTolerance);
   EXPECT_LT(largest_relative(v_actual, v_expected), kTolerance);
   EXPECT_LT(largest_relative(n_actual, n_expected), kTolerance);
-  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(at(n_actual, i).norm(), 1.0, 1e-6);
+  expect_lengths_kept(n_actual, normal);
+}
+
+// A rig of `probes` probes of random frames, each in its rest pose, cutoff weights: a point
+// within some probe's reach gets exactly the identity by the blend, one beyond all of them by
+// its weights of 0.
+DeformFrame still_lie_frame(RandomGeometry& random, int probes) {
+  DeformFrame frame;
+  frame.blend = BlendMode::Lie;
+  frame.weights.rotation = frame.weights.stretch =
+      frame.weights.translation = {Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
+  for (int i = 0; i < probes; ++i) {
+    const Mat4 rest = random.frame(1.5);
+    const ProbeParameters p = parametrise(rest, rest);
+    frame.probes.push_back(prepare_blend_probe(BlendMode::Lie, p, "p"));
+    frame.weight_probes.push_back({p.centre, random.uniform(0.5, 2.0), random.uniform(0.5, 1.5)});
+  }
+  return frame;
+}
+
+// A still rig gives every input back bit for bit, by brute force and with the grid, in whole
+// blocks and a partial one: doubles that no float holds, -0.0 in positions, vectors and
+// normals, normals of any length and zero. The float results equal the float-rounded inputs,
+// so the doubles come back (a renormalised normal moved by an ulp, and x + 0 turned -0.0
+// into +0.0).
+TEST_P(SimdDeformerTest, StillRigGivesEveryValueBackBitForBit) {
+  RandomGeometry random(26);
+  const DeformFrame frame = still_lie_frame(random, 8);
+  const std::size_t n = 5001;
+  const std::vector<double> rest = testing::exact_test_points(random, n, 3.0);
+  const std::vector<double> vectors = testing::exact_test_vectors(random, n);
+  const std::vector<double> normals = testing::exact_test_normals(random, n);
+  for (const detail::ProbeSearch search : {detail::ProbeSearch::BruteForce, detail::ProbeSearch::Grid}) {
+    std::vector<double> out(3 * n), v = vectors, nn = normals;
+    simd::SimdDeformer(GetParam(), search).deform_points(frame, {rest, out, {}, {v}, {nn}});
+    const std::string what = name_of(GetParam()) + (search == detail::ProbeSearch::Grid ? ", grid" : ", brute force");
+    EXPECT_EQ(first_bit_difference(out, rest), std::nullopt) << what << ": positions";
+    EXPECT_EQ(first_bit_difference(v, vectors), std::nullopt) << what << ": vectors";
+    EXPECT_EQ(first_bit_difference(nn, normals), std::nullopt) << what << ": normals";
+  }
+}
+
+// One probe weighs every point alone (inverse weights, linear normalisation), so J is the
+// probe's Â = L(M) L(M0)^-1, turning and stretching: each normal goes to (Â^-1)^T n scaled to
+// |n|, to float precision (Eigen's inverse in double, in the test), and a zero normal stays
+// zero, bit for bit.
+TEST_P(SimdDeformerTest, NormalsKeepTheirLengthUnderATurnAndStretch) {
+  RandomGeometry random(27);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Mat4 rest = random.frame(1.5);
+    const Mat4 pose = random.pose_of(rest, 2.5);
+    const Mat3 inverse_transpose = (linear_part(pose) * linear_part(rest).inverse()).inverse().transpose();
+    DeformFrame frame;
+    frame.blend = BlendMode::Lie;
+    const ProbeParameters p = parametrise(rest, pose);
+    frame.probes.push_back(prepare_blend_probe(BlendMode::Lie, p, "p"));
+    frame.weight_probes.push_back({p.centre, 1.0, 1.0});
+    const std::size_t n = 603;
+    const std::vector<double> rest_points = random_points(random, n);
+    const std::vector<double> normals = testing::exact_test_normals(random, n);
+    std::vector<double> out(3 * n), nn = normals;
+    simd::SimdDeformer(GetParam()).deform_points(frame, {rest_points, out, {}, {}, {nn}});
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 input = at(normals, i);
+      const std::string what =
+          name_of(GetParam()) + ", trial " + std::to_string(trial) + ", normal " + std::to_string(i);
+      if (input.norm() == 0.0) {
+        EXPECT_EQ(first_bit_difference(std::span(nn).subspan(3 * i, 3), std::span(normals).subspan(3 * i, 3)),
+                  std::nullopt)
+            << what;
+        continue;
+      }
+      const Vec3 direction = inverse_transpose * input;
+      const Vec3 expected = direction * (input.norm() / direction.norm());
+      EXPECT_LT((at(nn, i) - expected).norm(), kTolerance * input.norm()) << what;
+      EXPECT_NEAR(at(nn, i).norm(), input.norm(), 1e-6 * input.norm()) << what;
+    }
+  }
 }
 
 // --velocity-from-motion: (x'(f + ½) - x'(f - ½)) · fps added to v. The difference of two
@@ -264,8 +362,8 @@ TEST_P(SimdDeformerTest, AxisStretchesWhoseResiduesUnderflowMatchTheReference) {
     frame.probes.push_back(prepare_blend_probe(BlendMode::Lie, p, "p"));
     frame.weight_probes.push_back({p.centre, 3.0, 1.0});
   }
-  frame.weights.rotation = frame.weights.stretch = frame.weights.translation = {Falloff::Cutoff, 2.0,
-                                                                                 Normalisation::Linear, {}};
+  frame.weights.rotation = frame.weights.stretch =
+      frame.weights.translation = {Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
   EXPECT_LT(position_deviation(frame, random_points(random, 4001)), kTolerance) << name_of(GetParam());
 
   volatile float tiny = std::numeric_limits<float>::min(), quarter = 0.25f;
@@ -329,8 +427,9 @@ TEST_P(SimdDeformerTest, GridMatchesTheReference) {
       if (falloff == Falloff::Curve && power != 2.0) continue;
       for (Normalisation normalisation : {Normalisation::Linear, Normalisation::Cap, Normalisation::None}) {
         DeformFrame frame = lattice;
-        const WeightSettings settings{falloff, power, normalisation, falloff == Falloff::Curve ? kGridCurve
-                                                                         : std::vector<std::pair<double, double>>{}};
+        const WeightSettings settings{
+            falloff, power, normalisation,
+            falloff == Falloff::Curve ? kGridCurve : std::vector<std::pair<double, double>>{}};
         frame.weights.rotation = frame.weights.stretch = frame.weights.translation = settings;
         EXPECT_LT(position_deviation(frame, rest), kTolerance)
             << name_of(GetParam()) << " " << falloff_name(falloff) << " p=" << power << " "
@@ -358,7 +457,7 @@ TEST_P(SimdDeformerTest, GridSeparateRampsMaskVectorsNormals) {
   std::vector<double> mask(n), vectors(3 * n);
   for (double& m : mask) m = random.uniform(-0.3, 1.3);
   for (double& v : vectors) v = random.uniform(-3.0, 3.0);
-  const std::vector<double> normals = random.unit_vectors(n);
+  const std::vector<double> normals = random_normals(random, n);
   std::vector<double> v_expected = vectors, n_expected = normals, v_actual = vectors, n_actual = normals;
   std::vector<double> expected(3 * n), actual(3 * n);
   deform_points(frame, {rest, expected, mask, {v_expected}, {n_expected}});
@@ -366,7 +465,7 @@ TEST_P(SimdDeformerTest, GridSeparateRampsMaskVectorsNormals) {
   EXPECT_LT(largest_deviation(actual, expected, std::max(diagonal(rest), diagonal(expected))), kTolerance);
   EXPECT_LT(largest_relative(v_actual, v_expected), kTolerance);
   EXPECT_LT(largest_relative(n_actual, n_expected), kTolerance);
-  for (std::size_t i = 0; i < n; ++i) EXPECT_NEAR(at(n_actual, i).norm(), 1.0, 1e-6);
+  expect_lengths_kept(n_actual, normals);
 }
 
 // Points outside every sphere of reach (inside the grid's box and far outside it) keep their
@@ -374,8 +473,8 @@ TEST_P(SimdDeformerTest, GridSeparateRampsMaskVectorsNormals) {
 TEST_P(SimdDeformerTest, GridPointsOutOfReachAreUnchanged) {
   RandomGeometry random(23);
   DeformFrame frame = lattice_lie_frame(random, kLatticeSide);
-  frame.weights.rotation = frame.weights.stretch = frame.weights.translation = {Falloff::Cutoff, 2.0,
-                                                                               Normalisation::Linear, {}};
+  frame.weights.rotation = frame.weights.stretch =
+      frame.weights.translation = {Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
   // Shrink the probes of the lattice's middle: a hole of no reach around (6, 6, 6).
   for (WeightProbe& p : frame.weight_probes) {
     if ((p.centre - Vec3(6.0, 6.0, 6.0)).norm() < 4.0) p.radius = 0.05;
@@ -405,12 +504,12 @@ TEST_P(SimdDeformerTest, GridPointsOutOfReachAreUnchanged) {
 TEST_P(SimdDeformerTest, ForcedGridAndForcedBruteForce) {
   RandomGeometry random(25);
   DeformFrame small = random_lie_frame(random, 8);
-  small.weights.rotation = small.weights.stretch = small.weights.translation = {Falloff::Cutoff, 2.0,
-                                                                               Normalisation::Linear, {}};
+  small.weights.rotation = small.weights.stretch =
+      small.weights.translation = {Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
   DeformFrame lattice = lattice_lie_frame(random, 6);
   lattice.weights = small.weights;
-  for (const auto& [frame, rest] : {std::pair{&small, random_points(random, 1001)},
-                                    std::pair{&lattice, points_in(random, 1001, -1.0, 6.0)}}) {
+  for (const auto& [frame, rest] :
+       {std::pair{&small, random_points(random, 1001)}, std::pair{&lattice, points_in(random, 1001, -1.0, 6.0)}}) {
     std::vector<double> expected(rest.size());
     deform_points(*frame, {rest, expected, {}, {}, {}});
     const double scale = std::max(diagonal(rest), diagonal(expected));
@@ -418,7 +517,8 @@ TEST_P(SimdDeformerTest, ForcedGridAndForcedBruteForce) {
       std::vector<double> actual(rest.size());
       simd::SimdDeformer(GetParam(), search).deform_points(*frame, {rest, actual, {}, {}, {}});
       EXPECT_LT(largest_deviation(actual, expected, scale), kTolerance)
-          << name_of(GetParam()) << " probes=" << frame->probes.size() << " grid=" << (search == detail::ProbeSearch::Grid);
+          << name_of(GetParam()) << " probes=" << frame->probes.size()
+          << " grid=" << (search == detail::ProbeSearch::Grid);
     }
   }
 }
@@ -432,8 +532,8 @@ TEST_P(SimdDeformerTest, ForcedGridAndForcedBruteForce) {
 TEST_P(SimdDeformerTest, GridFramesMatchAFreshDeformer) {
   RandomGeometry random(26);
   DeformFrame frame = lattice_lie_frame(random, kLatticeSide);
-  frame.weights.rotation = frame.weights.stretch = frame.weights.translation = {Falloff::Cutoff, 2.0,
-                                                                               Normalisation::Linear, {}};
+  frame.weights.rotation = frame.weights.stretch =
+      frame.weights.translation = {Falloff::Cutoff, 2.0, Normalisation::Linear, {}};
   DeformFrame moved = frame;
   for (WeightProbe& p : moved.weight_probes) p.centre += Vec3(0.05, 0.0, -0.03);
   const std::vector<double> a = points_in(random, 6000, -1.0, kLatticeSide);
@@ -443,8 +543,8 @@ TEST_P(SimdDeformerTest, GridFramesMatchAFreshDeformer) {
   for (double& x : nudged) x += 1e-9;
   const simd::SimdDeformer kept(GetParam());
   const std::array<std::pair<const DeformFrame*, const std::vector<double>*>, 6> calls = {
-      std::pair{&frame, &a},           std::pair{&frame, &a},     std::pair{&frame, &swapped},
-      std::pair{&moved, &swapped},     std::pair{&moved, &nudged}, std::pair{&frame, &a}};
+      std::pair{&frame, &a},       std::pair{&frame, &a},      std::pair{&frame, &swapped},
+      std::pair{&moved, &swapped}, std::pair{&moved, &nudged}, std::pair{&frame, &a}};
   for (std::size_t f = 0; f < calls.size(); ++f) {
     const auto& [rig, rest] = calls[f];
     std::vector<double> expected(rest->size()), actual(rest->size());
@@ -463,8 +563,8 @@ TEST_P(SimdDeformerTest, GridMotionVelocity) {
     RandomGeometry same(24);
     DeformFrame after = lattice_lie_frame(same, kLatticeSide);
     for (DeformFrame* frame : {&before, &after}) {
-      frame->weights.rotation = frame->weights.stretch = frame->weights.translation = {Falloff::Curve, 2.0,
-                                                                                       Normalisation::Linear, kGridCurve};
+      frame->weights.rotation = frame->weights.stretch =
+          frame->weights.translation = {Falloff::Curve, 2.0, Normalisation::Linear, kGridCurve};
     }
     for (BlendProbe& p : after.probes) p.parameters.displacement += Vec3(0.01, -0.02, 0.005);
     if (spheres_move) {
@@ -483,8 +583,9 @@ TEST_P(SimdDeformerTest, GridMotionVelocity) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(SupportedIsas, SimdDeformerTest, ::testing::ValuesIn(simd::detail::supported_isas().begin(),
-                                                                              simd::detail::supported_isas().end()),
+INSTANTIATE_TEST_SUITE_P(SupportedIsas, SimdDeformerTest,
+                         ::testing::ValuesIn(simd::detail::supported_isas().begin(),
+                                             simd::detail::supported_isas().end()),
                          [](const ::testing::TestParamInfo<Isa>& param) { return name_of(param.param); });
 
 // Baseline runs everywhere; the best is what the description names.

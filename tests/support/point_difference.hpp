@@ -10,9 +10,7 @@
 
 namespace probedeform::testing {
 
-inline Vec3 at(const std::vector<double>& xyz, std::size_t i) {
-  return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
-}
+inline Vec3 at(const std::vector<double>& xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 
 // |a - b| / max(1, |b|); 0 where both are the same non-finite value (weights of 1/d^p
 // unnormalised can overflow exp(Ȳ), and then both paths must give the same inf or NaN).

@@ -23,7 +23,7 @@ TEST(FlushDenormals, FlushesWithinItsScopeAndRestoresAfter) {
   {
     const FlushDenormals flush;
 #if defined(__x86_64__) || defined(_M_X64)
-    EXPECT_EQ(product(tiny, 0.25f), 0.0f);  // flush to zero
+    EXPECT_EQ(product(tiny, 0.25f), 0.0f);     // flush to zero
     EXPECT_EQ(product(denormal, 4.0f), 0.0f);  // denormals are zero
 #endif
     EXPECT_EQ(product(tiny, 2.0f), 2.0f * tiny);  // normal numbers untouched

@@ -33,9 +33,7 @@ using vdb::Vec3i;
 
 void initialize() { vdb::initialize(); }  // idempotent: OpenVDB guards it itself
 
-bool starts_with(std::string_view text, std::string_view prefix) {
-  return text.substr(0, prefix.size()) == prefix;
-}
+bool starts_with(std::string_view text, std::string_view prefix) { return text.substr(0, prefix.size()) == prefix; }
 
 // ---------------------------------------------------------------------------------------
 // Seeded values without state: every value of the zoo is a pure function of (seed, what,
@@ -94,9 +92,9 @@ std::vector<std::size_t> permutation(std::size_t n, std::uint64_t seed, std::str
 template <class... T>
 struct TypeList {};
 // Every value type OpenVDB registers for point attributes, but the strings and groups.
-using ValueTypes = TypeList<bool, std::int8_t, std::int16_t, std::int32_t, std::int64_t, float,
-                            double, Vec3f, Vec3d, Vec3i, vdb::math::Quats, vdb::math::Quatd,
-                            vdb::math::Mat3s, vdb::math::Mat3d, vdb::math::Mat4s, vdb::math::Mat4d>;
+using ValueTypes = TypeList<bool, std::int8_t, std::int16_t, std::int32_t, std::int64_t, float, double, Vec3f, Vec3d,
+                            Vec3i, vdb::math::Quats, vdb::math::Quatd, vdb::math::Mat3s, vdb::math::Mat3d,
+                            vdb::math::Mat4s, vdb::math::Mat4d>;
 
 // Calls f(T{}) for the value type spelled `name` ("vec3s"); false if it is none of them.
 template <class F, class... T>
@@ -137,13 +135,11 @@ NumberReader number_reader(const pts::AttributeArray& array, const std::string& 
       },
       ValueTypes{});
   if (!known)
-    throw std::runtime_error("vdb fixture: attribute '" + name +
-                             "' has a type it cannot read: " + array.type().first);
+    throw std::runtime_error("vdb fixture: attribute '" + name + "' has a type it cannot read: " + array.type().first);
   return reader;
 }
 
-std::map<std::string, std::string> metadata_text(const vdb::MetaMap& metadata,
-                                                 std::string_view skipped_prefix) {
+std::map<std::string, std::string> metadata_text(const vdb::MetaMap& metadata, std::string_view skipped_prefix) {
   std::map<std::string, std::string> text;
   for (auto it = metadata.beginMeta(); it != metadata.endMeta(); ++it) {
     if (!skipped_prefix.empty() && starts_with(it->first, skipped_prefix)) continue;
@@ -178,13 +174,11 @@ void extract_points(const pts::PointDataGrid& grid, GridContent& content) {
   for (const auto& [name, pos] : descriptor.map()) {
     content.attribute_order[pos] = name;
     const auto& array = first->constAttributeArray(pos);
-    content.attributes[name] =
-        AttributeLayout{descriptor.type(pos).first, descriptor.type(pos).second, array.stride(),
-                        array.isHidden(),           array.isTransient(),         0};
+    content.attributes[name] = AttributeLayout{descriptor.type(pos).first, descriptor.type(pos).second, array.stride(),
+                                               array.isHidden(),           array.isTransient(),         0};
   }
   for (const auto& [key, text] : metadata_text(descriptor.getMetadata(), {})) {
-    if (starts_with(key, kDefaultPrefix))
-      content.defaults[key.substr(kDefaultPrefix.size())] = text;
+    if (starts_with(key, kDefaultPrefix)) content.defaults[key.substr(kDefaultPrefix.size())] = text;
   }
   for (const auto& entry : descriptor.groupMap()) content.groups.push_back(entry.first);
 
@@ -196,8 +190,7 @@ void extract_points(const pts::PointDataGrid& grid, GridContent& content) {
       if (leaf->constAttributeArray(pos).isUniform()) ++content.attributes[name].uniform_leaves;
     }
     const pts::AttributeHandle<Vec3f> positions(leaf->constAttributeArray("P"));
-    const pts::AttributeArray* ids =
-        id_pos == pts::AttributeSet::INVALID_POS ? nullptr : set.getConst(id_pos);
+    const pts::AttributeArray* ids = id_pos == pts::AttributeSet::INVALID_POS ? nullptr : set.getConst(id_pos);
 
     std::vector<std::pair<std::string, NumberReader>> numbers;
     std::vector<std::pair<std::string, std::shared_ptr<pts::StringAttributeHandle>>> strings;
@@ -205,15 +198,13 @@ void extract_points(const pts::PointDataGrid& grid, GridContent& content) {
       const auto& array = leaf->constAttributeArray(pos);
       if (name == "P" || pts::isGroup(array)) continue;
       if (pts::isString(array)) {
-        strings.emplace_back(
-            name, std::make_shared<pts::StringAttributeHandle>(array, descriptor.getMetadata()));
+        strings.emplace_back(name, std::make_shared<pts::StringAttributeHandle>(array, descriptor.getMetadata()));
       } else {
         numbers.emplace_back(name, number_reader(array, name));
       }
     }
     std::vector<std::pair<std::string, pts::GroupHandle>> groups;
-    for (const std::string& group : content.groups)
-      groups.emplace_back(group, leaf->groupHandle(group));
+    for (const std::string& group : content.groups) groups.emplace_back(group, leaf->groupHandle(group));
 
     for (auto it = leaf->beginIndexAll(); it; ++it) {
       const Index i = *it;
@@ -235,8 +226,7 @@ void extract_points(const pts::PointDataGrid& grid, GridContent& content) {
       }
       const std::int64_t key = id_of(ids, i, content.order.size());
       if (!content.points.emplace(key, std::move(point)).second) {
-        throw std::runtime_error("vdb fixture: grid '" + content.name + "' has id " +
-                                 std::to_string(key) + " twice");
+        throw std::runtime_error("vdb fixture: grid '" + content.name + "' has id " + std::to_string(key) + " twice");
       }
       content.order.push_back(key);
     }
@@ -281,8 +271,7 @@ using SourceOfId = std::map<std::int64_t, std::size_t>;
 
 // The index, in the arrays the grid was made from, of each point of `leaf` (through its id:
 // bucketing reorders the points).
-std::vector<std::size_t> sources_in(const pts::PointDataTree::LeafNodeType& leaf,
-                                    const SourceOfId& source_of) {
+std::vector<std::size_t> sources_in(const pts::PointDataTree::LeafNodeType& leaf, const SourceOfId& source_of) {
   const pts::AttributeHandle<std::int32_t> ids(leaf.constAttributeArray("id"));
   std::vector<std::size_t> sources(ids.size());
   for (Index i = 0; i < ids.size(); ++i) sources[i] = source_of.at(ids.get(i));
@@ -292,12 +281,10 @@ std::vector<std::size_t> sources_in(const pts::PointDataTree::LeafNodeType& leaf
 // Appends attribute `name`, T stored with Codec, `stride` values per point, and sets every
 // point's k-th value to value_of(source, k).
 template <class T, class Codec = pts::NullCodec, class ValueOf>
-void add_attribute(pts::PointDataTree& tree, const SourceOfId& source_of, const std::string& name,
-                   Index stride, ValueOf value_of,
-                   const vdb::TypedMetadata<T>* default_value = nullptr) {
+void add_attribute(pts::PointDataTree& tree, const SourceOfId& source_of, const std::string& name, Index stride,
+                   ValueOf value_of, const vdb::TypedMetadata<T>* default_value = nullptr) {
   const T uniform = default_value != nullptr ? default_value->value() : vdb::zeroVal<T>();
-  pts::appendAttribute<T, Codec>(tree, name, uniform, stride, /*constantStride=*/true,
-                                 default_value);
+  pts::appendAttribute<T, Codec>(tree, name, uniform, stride, /*constantStride=*/true, default_value);
   for (auto leaf = tree.beginLeaf(); leaf; ++leaf) {
     const std::vector<std::size_t> sources = sources_in(*leaf, source_of);
     pts::AttributeWriteHandle<T> handle(leaf->attributeArray(name));
@@ -307,9 +294,8 @@ void add_attribute(pts::PointDataTree& tree, const SourceOfId& source_of, const 
   }
 }
 
-void add_string_attribute(pts::PointDataTree& tree, const SourceOfId& source_of,
-                          const std::string& name, std::span<const std::string_view> values,
-                          const Draw& draw) {
+void add_string_attribute(pts::PointDataTree& tree, const SourceOfId& source_of, const std::string& name,
+                          std::span<const std::string_view> values, const Draw& draw) {
   pts::appendAttribute<vdb::Name>(tree, name);
   // The strings live in the descriptor's metadata, shared by every leaf: insert them first
   // ("" is implicit: index 0).
@@ -328,15 +314,14 @@ void add_string_attribute(pts::PointDataTree& tree, const SourceOfId& source_of,
 }
 
 // Appends group `name` with each point a member with probability `fraction`.
-void add_group(pts::PointDataTree& tree, const SourceOfId& source_of, const std::string& name,
-               double fraction, std::uint64_t seed) {
+void add_group(pts::PointDataTree& tree, const SourceOfId& source_of, const std::string& name, double fraction,
+               std::uint64_t seed) {
   pts::appendGroup(tree, name);
   const Draw draw(seed, "group " + name);
   for (auto leaf = tree.beginLeaf(); leaf; ++leaf) {
     const std::vector<std::size_t> sources = sources_in(*leaf, source_of);
     pts::GroupWriteHandle handle = leaf->groupWriteHandle(name);
-    for (Index i = 0; i < sources.size(); ++i)
-      handle.set(i, draw.uniform(sources[i], 0, 0, 1) < fraction);
+    for (Index i = 0; i < sources.size(); ++i) handle.set(i, draw.uniform(sources[i], 0, 0, 1) < fraction);
   }
 }
 
@@ -361,17 +346,14 @@ NewPointGrid make_point_grid(const std::string& name, const std::vector<Vec3d>& 
                              const std::vector<std::int32_t>& ids, std::string_view codec,
                              vdb::math::Transform::Ptr transform) {
   const pts::PointAttributeVector<Vec3d> positions(world);
-  const auto index =
-      vdb::tools::createPointIndexGrid<vdb::tools::PointIndexGrid>(positions, *transform);
+  const auto index = vdb::tools::createPointIndexGrid<vdb::tools::PointIndexGrid>(positions, *transform);
   NewPointGrid made;
   visit_position_codec(codec, [&](auto codec_tag) {
-    made.grid = pts::createPointDataGrid<decltype(codec_tag), pts::PointDataGrid>(*index, positions,
-                                                                                  *transform);
+    made.grid = pts::createPointDataGrid<decltype(codec_tag), pts::PointDataGrid>(*index, positions, *transform);
   });
   made.grid->setName(name);
   pts::appendAttribute<std::int32_t>(made.grid->tree(), "id");
-  pts::populateAttribute(made.grid->tree(), index->tree(), "id",
-                         pts::PointAttributeVector<std::int32_t>(ids));
+  pts::populateAttribute(made.grid->tree(), index->tree(), "id", pts::PointAttributeVector<std::int32_t>(ids));
   for (std::size_t s = 0; s < ids.size(); ++s) made.source_of[ids[s]] = s;
   return made;
 }
@@ -415,9 +397,8 @@ pts::PointDataGrid::Ptr make_zoo_points(const ZooOptions& options, Zoo& zoo) {
     zoo.requested[ids[s]] = {world[s][0], world[s][1], world[s][2]};
   }
 
-  NewPointGrid made =
-      make_point_grid("points", world, ids, options.position_codec,
-                      vdb::math::Transform::createLinearTransform(options.voxel_size));
+  NewPointGrid made = make_point_grid("points", world, ids, options.position_codec,
+                                      vdb::math::Transform::createLinearTransform(options.voxel_size));
   auto& tree = made.grid->tree();
   const SourceOfId& source_of = made.source_of;
   const std::uint64_t seed = options.seed;
@@ -426,57 +407,46 @@ pts::PointDataGrid::Ptr make_zoo_points(const ZooOptions& options, Zoo& zoo) {
   add_attribute<Vec3f>(tree, source_of, "v", 1, [d = draw("v")](std::size_t s, Index) {
     return Vec3f(d.uniformf(s, 0, -3, 3), d.uniformf(s, 1, -3, 3), d.uniformf(s, 2, -3, 3));
   });
-  add_attribute<Vec3f, pts::UnitVecCodec>(
-      tree, source_of, "N", 1, [d = draw("N")](std::size_t s, Index) { return unit_vector(d, s); });
+  add_attribute<Vec3f, pts::UnitVecCodec>(tree, source_of, "N", 1,
+                                          [d = draw("N")](std::size_t s, Index) { return unit_vector(d, s); });
   add_attribute<Vec3f, pts::FixedPointCodec<false, pts::UnitRange>>(
       tree, source_of, "Cd", 1, [d = draw("Cd")](std::size_t s, Index) {
         return Vec3f(d.uniformf(s, 0, 0, 1), d.uniformf(s, 1, 0, 1), d.uniformf(s, 2, 0, 1));
       });
   const vdb::TypedMetadata<float> pscale_default(kPscaleDefault);
   add_attribute<float, pts::TruncateCodec>(
-      tree, source_of, "pscale", 1,
-      [d = draw("pscale")](std::size_t s, Index) { return d.uniformf(s, 0, 0.01, 0.2); },
+      tree, source_of, "pscale", 1, [d = draw("pscale")](std::size_t s, Index) { return d.uniformf(s, 0, 0.01, 0.2); },
       &pscale_default);
   pts::appendAttribute<float>(tree, "density", kUniformDensity);  // collapsed: one value per leaf
-  add_attribute<double>(tree, source_of, "mass", 1, [d = draw("mass")](std::size_t s, Index) {
-    return d.uniform(s, 0, 0.5, 2.0);
-  });
-  add_attribute<std::int8_t>(tree, source_of, "i8", 1, [d = draw("i8")](std::size_t s, Index) {
-    return d.integer<std::int8_t>(s);
-  });
-  add_attribute<std::int16_t>(tree, source_of, "i16", 1, [d = draw("i16")](std::size_t s, Index) {
-    return d.integer<std::int16_t>(s);
-  });
+  add_attribute<double>(tree, source_of, "mass", 1,
+                        [d = draw("mass")](std::size_t s, Index) { return d.uniform(s, 0, 0.5, 2.0); });
+  add_attribute<std::int8_t>(tree, source_of, "i8", 1,
+                             [d = draw("i8")](std::size_t s, Index) { return d.integer<std::int8_t>(s); });
+  add_attribute<std::int16_t>(tree, source_of, "i16", 1,
+                              [d = draw("i16")](std::size_t s, Index) { return d.integer<std::int16_t>(s); });
   // Beyond 2^53, so that a round trip through double would show.
-  add_attribute<std::int64_t>(tree, source_of, "big", 1, [d = draw("big")](std::size_t s, Index) {
-    return d.integer<std::int64_t>(s);
-  });
+  add_attribute<std::int64_t>(tree, source_of, "big", 1,
+                              [d = draw("big")](std::size_t s, Index) { return d.integer<std::int64_t>(s); });
   add_attribute<bool>(tree, source_of, "alive", 1,
                       [d = draw("alive")](std::size_t s, Index) { return d.bits(s) % 2 == 1; });
   add_attribute<Vec3d>(tree, source_of, "vd", 1, [d = draw("vd")](std::size_t s, Index) {
-    return Vec3d(d.uniform(s, 0, -1e3, 1e3), d.uniform(s, 1, -1e3, 1e3),
-                 d.uniform(s, 2, -1e3, 1e3));
+    return Vec3d(d.uniform(s, 0, -1e3, 1e3), d.uniform(s, 1, -1e3, 1e3), d.uniform(s, 2, -1e3, 1e3));
   });
   add_attribute<Vec3i>(tree, source_of, "vi", 1, [d = draw("vi")](std::size_t s, Index) {
-    return Vec3i(d.integer<std::int32_t>(s, 0), d.integer<std::int32_t>(s, 1),
-                 d.integer<std::int32_t>(s, 2));
+    return Vec3i(d.integer<std::int32_t>(s, 0), d.integer<std::int32_t>(s, 1), d.integer<std::int32_t>(s, 2));
   });
-  add_attribute<vdb::math::Quats>(
-      tree, source_of, "orient", 1, [d = draw("orient")](std::size_t s, Index) {
-        vdb::math::Quats q(d.uniformf(s, 0, -1, 1), d.uniformf(s, 1, -1, 1),
-                           d.uniformf(s, 2, -1, 1), d.uniformf(s, 3, 0.1, 1));
-        return q.unit();
-      });
-  add_attribute<vdb::math::Mat4s>(tree, source_of, "xform", 1,
-                                  [d = draw("xform")](std::size_t s, Index) {
-                                    vdb::math::Mat4s m;
-                                    for (unsigned e = 0; e < 16; ++e)
-                                      m.asPointer()[e] = d.uniformf(s, e, -2, 2);
-                                    return m;
-                                  });
-  add_attribute<float>(
-      tree, source_of, "weights3", 3,
-      [d = draw("weights3")](std::size_t s, Index k) { return d.uniformf(s, k, 0, 1); });
+  add_attribute<vdb::math::Quats>(tree, source_of, "orient", 1, [d = draw("orient")](std::size_t s, Index) {
+    vdb::math::Quats q(d.uniformf(s, 0, -1, 1), d.uniformf(s, 1, -1, 1), d.uniformf(s, 2, -1, 1),
+                       d.uniformf(s, 3, 0.1, 1));
+    return q.unit();
+  });
+  add_attribute<vdb::math::Mat4s>(tree, source_of, "xform", 1, [d = draw("xform")](std::size_t s, Index) {
+    vdb::math::Mat4s m;
+    for (unsigned e = 0; e < 16; ++e) m.asPointer()[e] = d.uniformf(s, e, -2, 2);
+    return m;
+  });
+  add_attribute<float>(tree, source_of, "weights3", 3,
+                       [d = draw("weights3")](std::size_t s, Index k) { return d.uniformf(s, k, 0, 1); });
   add_string_attribute(tree, source_of, "name", kZooNames, draw("name"));
   // Nine groups need two group arrays (eight bits each); each a different share of points.
   for (std::size_t g = 0; g < kZooGroups.size(); ++g) {
@@ -494,8 +464,7 @@ const Vec3d kMoreTranslation(0.05, 0.1, -0.07);
 constexpr double kHotFraction = 0.3;
 
 pts::PointDataGrid::Ptr make_more_points(const ZooOptions& options, Zoo& zoo) {
-  const std::vector<Vec3d> world =
-      box_points(kMoreCount, kMoreCentre, kMoreHalfSize, Draw(options.seed, "more P"));
+  const std::vector<Vec3d> world = box_points(kMoreCount, kMoreCentre, kMoreHalfSize, Draw(options.seed, "more P"));
   const std::vector<std::size_t> shuffled = permutation(kMoreCount, options.seed, "more id");
   std::vector<std::int32_t> ids(kMoreCount);
   for (std::size_t s = 0; s < kMoreCount; ++s) {
@@ -506,14 +475,12 @@ pts::PointDataGrid::Ptr make_more_points(const ZooOptions& options, Zoo& zoo) {
   transform->postTranslate(kMoreTranslation);
   NewPointGrid made = make_point_grid("more", world, ids, "null", transform);
   auto& tree = made.grid->tree();
-  add_attribute<Vec3f>(
-      tree, made.source_of, "v", 1, [d = Draw(options.seed, "more v")](std::size_t s, Index) {
-        return Vec3f(d.uniformf(s, 0, -1, 1), d.uniformf(s, 1, -1, 1), d.uniformf(s, 2, -1, 1));
-      });
-  add_attribute<float>(tree, made.source_of, "temperature", 1,
-                       [d = Draw(options.seed, "temperature")](std::size_t s, Index) {
-                         return d.uniformf(s, 0, 250, 400);
-                       });
+  add_attribute<Vec3f>(tree, made.source_of, "v", 1, [d = Draw(options.seed, "more v")](std::size_t s, Index) {
+    return Vec3f(d.uniformf(s, 0, -1, 1), d.uniformf(s, 1, -1, 1), d.uniformf(s, 2, -1, 1));
+  });
+  add_attribute<float>(
+      tree, made.source_of, "temperature", 1,
+      [d = Draw(options.seed, "temperature")](std::size_t s, Index) { return d.uniformf(s, 0, 250, 400); });
   add_group(tree, made.source_of, "hot", kHotFraction, options.seed);
   return made.grid;
 }
@@ -540,8 +507,7 @@ vdb::MetaMap zoo_file_metadata() {
   return metadata;
 }
 
-void write_file(const std::filesystem::path& path, const vdb::GridCPtrVec& grids,
-                const vdb::MetaMap& metadata) {
+void write_file(const std::filesystem::path& path, const vdb::GridCPtrVec& grids, const vdb::MetaMap& metadata) {
   vdb::io::File file(path.string());
   file.write(grids, metadata);
   file.close();
@@ -591,8 +557,7 @@ class Report {
     lines_.push_back(line.str());
   }
   std::vector<std::string> finish() {
-    if (left_out_ > 0)
-      lines_.push_back("... and " + std::to_string(left_out_) + " more differences");
+    if (left_out_ > 0) lines_.push_back("... and " + std::to_string(left_out_) + " more differences");
     return std::move(lines_);
   }
 
@@ -642,14 +607,12 @@ bool same(const Number& a, const Number& b) {
 }
 bool same(const std::vector<Number>& a, const std::vector<Number>& b) {
   return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(),
-                    [](const Number& x, const Number& y) { return same(x, y); });
+         std::equal(a.begin(), a.end(), b.begin(), [](const Number& x, const Number& y) { return same(x, y); });
 }
 
 // Reports keys missing from or added to `actual`, and values that differ (by `equal`).
 template <class Map, class Equal>
-void compare_maps(Report& report, const std::string& what, const Map& expected, const Map& actual,
-                  Equal equal) {
+void compare_maps(Report& report, const std::string& what, const Map& expected, const Map& actual, Equal equal) {
   for (const auto& [key, value] : expected) {
     const auto found = actual.find(key);
     if (found == actual.end()) {
@@ -669,14 +632,12 @@ void compare_maps(Report& report, const std::string& what, const Map& expected, 
 
 template <class T>
 void compare_value(Report& report, const std::string& what, const T& expected, const T& actual) {
-  if (!(expected == actual))
-    report.add(what, ": expected ", text(expected), ", got ", text(actual));
+  if (!(expected == actual)) report.add(what, ": expected ", text(expected), ", got ", text(actual));
 }
 
 // The largest error a stored position may have, in world units per axis.
 std::array<double, 3> position_tolerance(const GridContent& actual, const Allowance& allowance) {
-  constexpr double kOffsetRounding =
-      0x1p-23;  // voxels: a double offset rounded to float (2^-25), with room
+  constexpr double kOffsetRounding = 0x1p-23;  // voxels: a double offset rounded to float (2^-25), with room
   const auto p = actual.attributes.find("P");
   const double quantum = p == actual.attributes.end() ? 0.0 : position_quantum(p->second.codec);
   std::array<double, 3> tolerance{};
@@ -686,9 +647,8 @@ std::array<double, 3> position_tolerance(const GridContent& actual, const Allowa
   return tolerance;
 }
 
-void compare_point(Report& report, const std::string& where, const PointContent& expected,
-                   const PointContent& actual, const std::array<double, 3>& tolerance,
-                   const Allowance& allowance) {
+void compare_point(Report& report, const std::string& where, const PointContent& expected, const PointContent& actual,
+                   const std::array<double, 3>& tolerance, const Allowance& allowance) {
   if (allowance.position_quanta == 0.0) {
     compare_value(report, where + " world position", expected.world, actual.world);
     compare_value(report, where + " voxel", expected.voxel, actual.voxel);
@@ -696,23 +656,21 @@ void compare_point(Report& report, const std::string& where, const PointContent&
     for (int a = 0; a < 3; ++a) {
       const double error = std::abs(actual.world[a] - expected.world[a]);
       if (!(error <= tolerance[a])) {
-        report.add(where, " world[", a, "]: expected ", expected.world[a], ", got ",
-                   actual.world[a], " (error ", error, " > ", tolerance[a], ")");
+        report.add(where, " world[", a, "]: expected ", expected.world[a], ", got ", actual.world[a], " (error ", error,
+                   " > ", tolerance[a], ")");
       }
     }
   }
   if (!actual.in_own_voxel) {
     report.add(where, ": outside its voxel, offset ", text(actual.offset));
   }
-  compare_maps(
-      report, where + " attribute", expected.values, actual.values,
-      [](const std::vector<Number>& a, const std::vector<Number>& b) { return same(a, b); });
+  compare_maps(report, where + " attribute", expected.values, actual.values,
+               [](const std::vector<Number>& a, const std::vector<Number>& b) { return same(a, b); });
   compare_maps(report, where + " string", expected.strings, actual.strings);
   compare_value(report, where + " groups", expected.groups, actual.groups);
 }
 
-void compare_grid(Report& report, const GridContent& expected, const GridContent& actual,
-                  const Allowance& allowance) {
+void compare_grid(Report& report, const GridContent& expected, const GridContent& actual, const Allowance& allowance) {
   const std::string grid = "grid '" + expected.name + "'";
   compare_value(report, grid + " type", expected.type, actual.type);
   compare_value(report, grid + " transform", expected.index_to_world, actual.index_to_world);
@@ -747,8 +705,7 @@ void compare_grid(Report& report, const GridContent& expected, const GridContent
     }
   }
   for (const auto& entry : actual.points) {
-    if (!expected.points.count(entry.first))
-      report.add(grid, " point id ", entry.first, ": not expected");
+    if (!expected.points.count(entry.first)) report.add(grid, " point id ", entry.first, ": not expected");
   }
 }
 
@@ -762,8 +719,8 @@ double as_double(const Number& number) {
 
 std::ostream& operator<<(std::ostream& out, const AttributeLayout& layout) {
   return out << "(" << layout.type << ", " << layout.codec << ", stride " << layout.stride
-             << (layout.hidden ? ", hidden" : "") << (layout.transient ? ", transient" : "")
-             << ", uniform in " << layout.uniform_leaves << " leaves)";
+             << (layout.hidden ? ", hidden" : "") << (layout.transient ? ", transient" : "") << ", uniform in "
+             << layout.uniform_leaves << " leaves)";
 }
 
 const GridContent& VdbContent::grid(std::string_view name) const {
@@ -795,16 +752,14 @@ double position_quantum(std::string_view codec) {
   throw std::invalid_argument("vdb fixture: unknown position codec '" + std::string(codec) + "'");
 }
 
-std::vector<std::string> differences(const VdbContent& expected, const VdbContent& actual,
-                                     const Allowance& allowance) {
+std::vector<std::string> differences(const VdbContent& expected, const VdbContent& actual, const Allowance& allowance) {
   Report report;
   compare_maps(report, "file metadata", expected.metadata, actual.metadata);
   std::vector<std::string> expected_names, actual_names;
   for (const auto& g : expected.grids) expected_names.push_back(g.name);
   for (const auto& g : actual.grids) actual_names.push_back(g.name);
   if (expected_names != actual_names) {
-    report.add("grids: expected ", text(expected_names), " in file order, got ",
-               text(actual_names));
+    report.add("grids: expected ", text(expected_names), " in file order, got ", text(actual_names));
   }
   for (const GridContent& grid : expected.grids) {
     const auto found = std::find_if(actual.grids.begin(), actual.grids.end(),
@@ -833,9 +788,8 @@ UnregisteredAttribute write_unregistered_attribute_file(const std::filesystem::p
   std::vector<std::int32_t> ids(kCount);
   std::iota(ids.begin(), ids.end(), 0);
   const ScopedRegistration registration;
-  NewPointGrid grid =
-      make_point_grid(made.grid, box_points(kCount, Vec3d(1.0), 1.0, Draw(1, "studio P")), ids,
-                      "fxpt16", vdb::math::Transform::createLinearTransform(0.1));
+  NewPointGrid grid = make_point_grid(made.grid, box_points(kCount, Vec3d(1.0), 1.0, Draw(1, "studio P")), ids,
+                                      "fxpt16", vdb::math::Transform::createLinearTransform(0.1));
   add_attribute<float, StudioCodec>(grid.grid->tree(), grid.source_of, made.attribute, 1,
                                     [](std::size_t s, Index) { return static_cast<float>(s); });
   write_file(path, {grid.grid}, vdb::MetaMap());
@@ -845,8 +799,7 @@ UnregisteredAttribute write_unregistered_attribute_file(const std::filesystem::p
 double computed_voxel_size(std::span<const double> xyz, unsigned points_per_voxel) {
   initialize();
   std::vector<Vec3d> positions(xyz.size() / 3);
-  for (std::size_t i = 0; i < positions.size(); ++i)
-    positions[i] = Vec3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  for (std::size_t i = 0; i < positions.size(); ++i) positions[i] = Vec3d(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
   return pts::computeVoxelSize(pts::PointAttributeVector<Vec3d>(positions), points_per_voxel);
 }
 

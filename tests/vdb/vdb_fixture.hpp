@@ -154,8 +154,8 @@ struct ZooOptions {
   bool volume = true;
 };
 
-inline constexpr std::array<std::string_view, 9> kZooGroups = {
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta", "iota"};
+inline constexpr std::array<std::string_view, 9> kZooGroups = {"alpha", "beta", "gamma", "delta", "epsilon",
+                                                               "zeta",  "eta",  "theta", "iota"};
 inline constexpr std::size_t kMoreCount = 400;
 inline constexpr double kMoreVoxelSize = 0.25;
 inline constexpr std::int64_t kMoreFirstId = 1'000'000;

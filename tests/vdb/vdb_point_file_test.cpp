@@ -2,6 +2,7 @@
 // what load() shows, what save() keeps, how writing positions moves points, from_points,
 // and the errors. Points are matched by their `id`: any move re-orders them.
 #include "vdb/vdb_point_file.hpp"
+#include "util/seeded_random.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -72,8 +73,7 @@ fx::VdbContent save_and_read(const io::PointFile& file, const fs::path& path) {
   return fx::read_vdb_points(path);
 }
 
-::testing::AssertionResult same_content(const fx::VdbContent& expected,
-                                        const fx::VdbContent& actual,
+::testing::AssertionResult same_content(const fx::VdbContent& expected, const fx::VdbContent& actual,
                                         const fx::Allowance& allowance = {}) {
   const std::vector<std::string> lines = fx::differences(expected, actual, allowance);
   if (lines.empty()) return ::testing::AssertionSuccess();
@@ -125,8 +125,7 @@ std::map<std::int64_t, Located> locate(const fx::VdbContent& content) {
 }
 
 std::vector<fx::Number> float_numbers(const Vec3& v) {  // a vec3s as the fixture reads it
-  return {static_cast<double>(static_cast<float>(v[0])),
-          static_cast<double>(static_cast<float>(v[1])),
+  return {static_cast<double>(static_cast<float>(v[0])), static_cast<double>(static_cast<float>(v[1])),
           static_cast<double>(static_cast<float>(v[2]))};
 }
 
@@ -187,19 +186,22 @@ std::vector<ExpectedScalar> expected_scalars(const fx::VdbContent& content) {
     for (const std::string& name : grid.attribute_order) {
       const fx::AttributeLayout& layout = grid.attributes.at(name);
       if (layout.codec == "grp" || layout.codec == "str") continue;
-      const auto facts =
-          std::find_if(kValueTypes.begin(), kValueTypes.end(),
-                       [&](const ValueTypeFacts& f) { return f.type == layout.type; });
+      const auto facts = std::find_if(kValueTypes.begin(), kValueTypes.end(),
+                                      [&](const ValueTypeFacts& f) { return f.type == layout.type; });
       if (facts == kValueTypes.end()) throw std::logic_error("no facts for type " + layout.type);
       const auto kind = name == "P" ? ExpectedScalar::Kind::Position : ExpectedScalar::Kind::Value;
       for (unsigned s = 0; s < layout.stride; ++s) {
-        // A strided array's values are NAME[s], a multi-element value's elements NAME[e]
-        // (a 3-vector's NAME_x ...), a strided multi-element value's NAME[s][e].
-        const std::string base = layout.stride > 1 ? name + "[" + std::to_string(s) + "]" : name;
+        // A strided array's values are NAME_s; a 3-vector's elements NAME_x NAME_y NAME_z
+        // (v and N: vx, nx, ...), a quaternion's NAME_x .. NAME_w, a matrix's NAME_00 ..
+        // row by row; a strided multi-element value's NAME_s_x, NAME_s_00, ...
+        const std::string base = layout.stride > 1 ? name + "_" + std::to_string(s) : name;
         for (unsigned e = 0; e < facts->elements; ++e) {
-          const std::string scalar = facts->elements == 3  ? component_names(base)[e]
-                                     : facts->elements > 1 ? base + "[" + std::to_string(e) + "]"
-                                                           : base;
+          const unsigned side = facts->elements == 16 ? 4 : 3;
+          const std::string scalar = facts->elements == 3   ? component_names(base)[e]
+                                     : facts->elements == 4 ? base + "_" + "xyzw"[e]
+                                     : facts->elements > 4
+                                         ? base + "_" + std::to_string(e / side) + std::to_string(e % side)
+                                         : base;
           add({scalar, facts->element_type, kind, name, s * facts->elements + e});
         }
       }
@@ -292,8 +294,7 @@ fx::VdbContent apply_move(io::PointFile& file, const fx::VdbContent& before, con
 
 // The file's positions (read in memory, in its current order) are within a quantum of
 // `expected`'s, by id.
-::testing::AssertionResult positions_match(const io::PointFile& file,
-                                           const fx::VdbContent& expected) {
+::testing::AssertionResult positions_match(const io::PointFile& file, const fx::VdbContent& expected) {
   const auto where = locate(expected);
   const std::vector<std::int64_t> ids = ids_of(file);
   const std::vector<double> xyz = file.read_vec3(kPositionNames);
@@ -304,8 +305,7 @@ fx::VdbContent apply_move(io::PointFile& file, const fx::VdbContent& before, con
     for (int a = 0; a < 3; ++a) {
       const double error = std::abs(xyz[3 * i + a] - point.point->world[a]);
       checks.expect(error <= (quantum + 0x1p-23) * point.grid->voxel_size[a],
-                    "id " + std::to_string(ids[i]) + " axis " + std::to_string(a) + ": error " +
-                        std::to_string(error));
+                    "id " + std::to_string(ids[i]) + " axis " + std::to_string(a) + ": error " + std::to_string(error));
     }
   }
   return checks.result();
@@ -350,8 +350,7 @@ TEST_P(CodecZoo, FixtureReadsBackWhatItWrote) {
   EXPECT_EQ(points.groups.size(), 9u);
   EXPECT_EQ(points.attributes.count("__group"), 1u);
   EXPECT_EQ(points.attributes.at("weights3").stride, 3u);
-  EXPECT_EQ(points.attributes.at("name"),
-            (fx::AttributeLayout{"uint32", "str", 1, false, false, 0}));
+  EXPECT_EQ(points.attributes.at("name"), (fx::AttributeLayout{"uint32", "str", 1, false, false, 0}));
   EXPECT_EQ(points.defaults.count("pscale"), 1u);
   EXPECT_EQ(read.grid("density_volume").voxels.size(), fx::kVolumeVoxels);
   EXPECT_EQ(read.metadata.at("project"), "probedeform codec zoo");
@@ -373,8 +372,7 @@ TEST_P(SaveUnchanged, KeepsEveryValueTypeCodecGroupStringAndGrid) {
   const fx::VdbContent saved = save_and_read(*loaded.file, loaded.folder / "saved.vdb");
   EXPECT_TRUE(same_content(loaded.zoo.content, saved));
   // And our own output loads again.
-  EXPECT_EQ(VdbPointFile::load(loaded.folder / "saved.vdb")->point_count(),
-            loaded.file->point_count());
+  EXPECT_EQ(VdbPointFile::load(loaded.folder / "saved.vdb")->point_count(), loaded.file->point_count());
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryPositionCodec, SaveUnchanged, ::testing::ValuesIn(kPositionCodecs));
@@ -396,13 +394,11 @@ TEST(VdbPointFileAttributes, NamesAndTypesFollowVdbNames) {
     EXPECT_TRUE(actual.emplace(info.name, info.type).second) << "twice: " << info.name;
   }
   std::map<std::string, ScalarType> expected;
-  for (const ExpectedScalar& scalar : expected_scalars(loaded.zoo.content))
-    expected[scalar.name] = scalar.type;
+  for (const ExpectedScalar& scalar : expected_scalars(loaded.zoo.content)) expected[scalar.name] = scalar.type;
   EXPECT_EQ(actual, expected);
   // Spot checks of the spellings, by hand.
-  for (const std::string name :
-       {"vx", "nz", "Cd_y", "vd_z", "vi_x", "orient[3]", "xform[15]", "weights3[2]", "group:alpha",
-        "group:iota", "group:hot", "temperature", "big", "alive"}) {
+  for (const std::string name : {"vx", "nz", "Cd_y", "vd_z", "vi_x", "orient_w", "xform_33", "weights3_2",
+                                 "group:alpha", "group:iota", "group:hot", "temperature", "big", "alive"}) {
     EXPECT_EQ(actual.count(name), 1u) << name;
   }
   EXPECT_EQ(actual.count("name"), 0u) << "strings have no scalar";
@@ -416,8 +412,7 @@ TEST(VdbPointFileAttributes, ReadScalarGivesTheDecodedValuesInFileOrder) {
 
   // File order, then leaf order, then index order (openvdb::points::pointOffsets).
   std::vector<std::int64_t> file_order;
-  for (const auto& grid : content.grids)
-    file_order.insert(file_order.end(), grid.order.begin(), grid.order.end());
+  for (const auto& grid : content.grids) file_order.insert(file_order.end(), grid.order.begin(), grid.order.end());
   EXPECT_EQ(ids, file_order);
 
   const auto where = locate(content);
@@ -428,18 +423,16 @@ TEST(VdbPointFileAttributes, ReadScalarGivesTheDecodedValuesInFileOrder) {
     for (std::size_t i = 0; i < ids.size(); ++i) {
       const double expected = expected_value(scalar, where.at(ids[i]));
       const bool ok = scalar.kind == ExpectedScalar::Kind::Position
-                          ? std::abs(values[i] - expected) <=
-                                kPositionReadRelative * std::max(1.0, std::abs(expected))
+                          ? std::abs(values[i] - expected) <= kPositionReadRelative * std::max(1.0, std::abs(expected))
                           : values[i] == expected;
-      checks.expect(ok, scalar.name + " of id " + std::to_string(ids[i]) + ": expected " +
-                            std::to_string(expected) + ", got " + std::to_string(values[i]));
+      checks.expect(ok, scalar.name + " of id " + std::to_string(ids[i]) + ": expected " + std::to_string(expected) +
+                            ", got " + std::to_string(values[i]));
     }
     EXPECT_TRUE(checks.result()) << scalar.name;
   }
 
   // read_vec3 interleaves the same values.
-  for (const auto& names :
-       {kPositionNames, kVelocityNames, std::array<std::string, 3>{"Cd_x", "Cd_y", "Cd_z"}}) {
+  for (const auto& names : {kPositionNames, kVelocityNames, std::array<std::string, 3>{"Cd_x", "Cd_y", "Cd_z"}}) {
     const std::vector<double> xyz = loaded.file->read_vec3(names);
     ASSERT_EQ(xyz.size(), 3 * ids.size());
     for (int a = 0; a < 3; ++a) {
@@ -453,16 +446,13 @@ TEST(VdbPointFileAttributes, ReadScalarGivesTheDecodedValuesInFileOrder) {
 
 TEST(VdbPointFileAttributes, AbsentAttributesAndWrongSizesAreRefused) {
   const LoadedZoo loaded = load_zoo({.second_grid = false, .volume = false});
-  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)loaded.file->read_scalar("nope"); }),
-                           {"'nope'"}));
+  EXPECT_TRUE(contains_all(message_of<InputError>([&] { (void)loaded.file->read_scalar("nope"); }), {"'nope'"}));
   EXPECT_TRUE(contains_all(message_of<InputError>([&] {
-                             loaded.file->write_scalar(
-                                 "nope", std::vector<double>(loaded.file->point_count()));
+                             loaded.file->write_scalar("nope", std::vector<double>(loaded.file->point_count()));
                            }),
                            {"'nope'"}));
   EXPECT_THROW(loaded.file->write_scalar("mass", std::vector<double>(3)), std::invalid_argument);
-  EXPECT_THROW(loaded.file->write_vec3(kPositionNames, std::vector<double>(3)),
-               std::invalid_argument);
+  EXPECT_THROW(loaded.file->write_vec3(kPositionNames, std::vector<double>(3)), std::invalid_argument);
 }
 
 TEST(VdbPointFileAttributes, GridsSummariseEveryGrid) {
@@ -475,8 +465,8 @@ TEST(VdbPointFileAttributes, GridsSummariseEveryGrid) {
   // The rest by name, so that an order problem is one failure.
   for (const fx::GridContent& grid : loaded.zoo.content.grids) {
     SCOPED_TRACE(grid.name);
-    const auto found = std::find_if(grids.begin(), grids.end(),
-                                    [&](const GridSummary& g) { return g.name == grid.name; });
+    const auto found =
+        std::find_if(grids.begin(), grids.end(), [&](const GridSummary& g) { return g.name == grid.name; });
     ASSERT_NE(found, grids.end());
     const GridSummary& summary = *found;
     EXPECT_EQ(summary.type, grid.type);
@@ -496,20 +486,19 @@ TEST(VdbPointFileAttributes, GridsSummariseEveryGrid) {
       for (const std::string& name : grid.attribute_order) {
         const fx::AttributeLayout& layout = grid.attributes.at(name);
         if (layout.codec == "grp") continue;
-        expected.push_back({name, layout.codec == "str" ? "string" : layout.type, layout.codec,
-                            layout.stride, layout.uniform_leaves == grid.leaf_count});
+        expected.push_back({name, layout.codec == "str" ? "string" : layout.type, layout.codec, layout.stride,
+                            layout.uniform_leaves == grid.leaf_count});
       }
       ASSERT_EQ(summary.attributes.size(), expected.size());
       for (std::size_t a = 0; a < expected.size(); ++a) {
         const AttributeSummary& got = summary.attributes[a];
-        EXPECT_EQ(std::tie(got.name, got.type, got.codec, got.stride, got.uniform),
-                  std::tie(expected[a].name, expected[a].type, expected[a].codec,
-                           expected[a].stride, expected[a].uniform));
+        EXPECT_EQ(
+            std::tie(got.name, got.type, got.codec, got.stride, got.uniform),
+            std::tie(expected[a].name, expected[a].type, expected[a].codec, expected[a].stride, expected[a].uniform));
       }
       // The points' exact bounding box.
       for (int a = 0; a < 3; ++a) {
-        double low = std::numeric_limits<double>::max(),
-               high = std::numeric_limits<double>::lowest();
+        double low = std::numeric_limits<double>::max(), high = std::numeric_limits<double>::lowest();
         for (const auto& entry : grid.points) {
           low = std::min(low, entry.second.world[a]);
           high = std::max(high, entry.second.world[a]);
@@ -522,8 +511,7 @@ TEST(VdbPointFileAttributes, GridsSummariseEveryGrid) {
       // theirs (whether it is of centres or of the voxels' extent is the reader's choice).
       const double voxel = grid.voxel_size[0];
       for (int a = 0; a < 3; ++a) {
-        double low = std::numeric_limits<double>::max(),
-               high = std::numeric_limits<double>::lowest();
+        double low = std::numeric_limits<double>::max(), high = std::numeric_limits<double>::lowest();
         for (const auto& entry : grid.voxels) {
           // Row-vector convention: world = ijk * M, translation in the last row.
           double centre = grid.index_to_world[12 + a];
@@ -577,8 +565,7 @@ TEST_P(Deform, MovedPointsKeepEveryOtherValue) {
   EXPECT_TRUE(same_content(expected, saved, {.position_quanta = 1.0, .rebucketed = true}));
   // movePoints expands uniform arrays; compactAttributes makes them uniform again.
   const fx::GridContent& points = saved.grid("points");
-  EXPECT_EQ(points.attributes.at("density").uniform_leaves, points.leaf_count)
-      << "uniform density was expanded";
+  EXPECT_EQ(points.attributes.at("density").uniform_leaves, points.leaf_count) << "uniform density was expanded";
   if (move.name == "far") {
     EXPECT_NE(points.leaf_count, loaded.zoo.content.grid("points").leaf_count) << "no new leaves";
   }
@@ -587,9 +574,7 @@ TEST_P(Deform, MovedPointsKeepEveryOtherValue) {
 INSTANTIATE_TEST_SUITE_P(EveryPositionCodec, Deform,
                          ::testing::Combine(::testing::ValuesIn(kPositionCodecs),
                                             ::testing::Values(kFarMove, kNearMove)),
-                         [](const auto& test) {
-                           return std::get<0>(test.param) + "_" + std::get<1>(test.param).name;
-                         });
+                         [](const auto& test) { return std::get<0>(test.param) + "_" + std::get<1>(test.param).name; });
 
 TEST(VdbPointFileWrite, VectorsAloneDoNotMovePoints) {
   const LoadedZoo loaded = load_zoo();
@@ -651,8 +636,8 @@ TEST_P(SetPositionCodec, ReencodesPInEveryPointGridAndKeepsTheRest) {
   for (fx::GridContent& grid : expected.grids) {
     if (grid.is_points) grid.attributes.at("P").codec = target;
   }
-  EXPECT_TRUE(same_content(expected, save_and_read(*loaded.file, loaded.folder / "recoded.vdb"),
-                           {.position_quanta = 1.0}));
+  EXPECT_TRUE(
+      same_content(expected, save_and_read(*loaded.file, loaded.folder / "recoded.vdb"), {.position_quanta = 1.0}));
 
   // The next write of positions keeps the new codec.
   const fx::VdbContent moved = apply_move(*loaded.file, expected, kNearMove);
@@ -666,8 +651,7 @@ TEST_P(SetPositionCodec, ReencodesPInEveryPointGridAndKeepsTheRest) {
   EXPECT_TRUE(positions_match(*loaded.file, moved));
 }
 
-INSTANTIATE_TEST_SUITE_P(EveryPositionCodec, SetPositionCodec,
-                         ::testing::ValuesIn(kPositionCodecs));
+INSTANTIATE_TEST_SUITE_P(EveryPositionCodec, SetPositionCodec, ::testing::ValuesIn(kPositionCodecs));
 
 // Batches: [begin, begin + count) of the whole-file calls, across the boundary between the
 // two point grids too.
@@ -682,11 +666,10 @@ TEST(VdbPointFileRanges, AgreeWithTheWholeFileCalls) {
   struct Range {
     std::size_t begin, count;
   };
-  const std::vector<Range> ranges = {
-      {0, 1000}, {boundary - 100, 200}, {file.point_count() - 50, 50}};
+  const std::vector<Range> ranges = {{0, 1000}, {boundary - 100, 200}, {file.point_count() - 50, 50}};
   for (const Range& r : ranges) {
     SCOPED_TRACE(std::to_string(r.begin) + " + " + std::to_string(r.count));
-    for (const std::string name : {"x", "mass", "temperature", "group:hot", "orient[3]"}) {
+    for (const std::string name : {"x", "mass", "temperature", "group:hot", "orient_w"}) {
       const std::vector<double> whole = file.read_scalar(name);
       std::vector<double> part(r.count);
       file.read_scalar_range(name, r.begin, part);
@@ -700,8 +683,7 @@ TEST(VdbPointFileRanges, AgreeWithTheWholeFileCalls) {
     }
   }
   std::vector<double> past_the_end(2);
-  EXPECT_THROW(file.read_scalar_range("mass", file.point_count() - 1, past_the_end),
-               std::out_of_range);
+  EXPECT_THROW(file.read_scalar_range("mass", file.point_count() - 1, past_the_end), std::out_of_range);
 
   // Writing a range across the grids changes that range only, and only where the
   // attribute exists ("more" has no mass).
@@ -717,8 +699,7 @@ TEST(VdbPointFileRanges, AgreeWithTheWholeFileCalls) {
   std::fill(v.begin() + 3 * r.begin, v.begin() + 3 * (r.begin + r.count), -0.5);
   EXPECT_EQ(file.read_scalar("mass"), expected_mass);
   EXPECT_EQ(file.read_vec3(kVelocityNames), v);
-  EXPECT_THROW(file.write_scalar_range("mass", file.point_count() - 1, past_the_end),
-               std::out_of_range);
+  EXPECT_THROW(file.write_scalar_range("mass", file.point_count() - 1, past_the_end), std::out_of_range);
 }
 
 TEST(VdbPointFileCopy, CloneAndCopyAreDeep) {
@@ -735,8 +716,7 @@ TEST(VdbPointFileCopy, CloneAndCopyAreDeep) {
     EXPECT_NE(changed->read_vec3(kPositionNames), positions);
   }
   EXPECT_EQ(loaded.file->read_vec3(kPositionNames), positions);
-  EXPECT_TRUE(same_content(loaded.zoo.content,
-                           save_and_read(*loaded.file, loaded.folder / "original.vdb")));
+  EXPECT_TRUE(same_content(loaded.zoo.content, save_and_read(*loaded.file, loaded.folder / "original.vdb")));
 }
 
 // ---------------------------------------------------------------------------------------
@@ -759,8 +739,7 @@ void add_column(io::PlyElement& vertex, const std::string& name, const std::vect
   vertex.add_property(name, io::Column(values));
 }
 
-void add_vector(io::PlyElement& vertex, const std::array<std::string, 3>& names,
-                const std::vector<float>& xyz) {
+void add_vector(io::PlyElement& vertex, const std::array<std::string, 3>& names, const std::vector<float>& xyz) {
   for (int a = 0; a < 3; ++a) {
     std::vector<float> column(xyz.size() / 3);
     for (std::size_t i = 0; i < column.size(); ++i) column[i] = xyz[3 * i + a];
@@ -770,7 +749,7 @@ void add_vector(io::PlyElement& vertex, const std::array<std::string, 3>& names,
 
 Scan make_scan() {
   Scan scan;
-  std::mt19937_64 random(2024);
+  SeededRandom random(2024);
   auto uniform = [&](double lo, double hi) {
     return static_cast<float>(std::uniform_real_distribution<>(lo, hi)(random));
   };
@@ -815,15 +794,12 @@ TEST(VdbFromPoints, BuildsOnePointGridWithTypesGroupsAndTheGivenVoxelSize) {
   std::map<std::string, ScalarType> names;
   for (const io::AttributeInfo& info : file->attributes()) names[info.name] = info.type;
   const std::map<std::string, ScalarType> expected_names = {
-      {"x", ScalarType::Float32},       {"y", ScalarType::Float32},
-      {"z", ScalarType::Float32},       {"vx", ScalarType::Float32},
-      {"vy", ScalarType::Float32},      {"vz", ScalarType::Float32},
-      {"nx", ScalarType::Float32},      {"ny", ScalarType::Float32},
-      {"nz", ScalarType::Float32},      {"Cd_x", ScalarType::Float32},
-      {"Cd_y", ScalarType::Float32},    {"Cd_z", ScalarType::Float32},
-      {"id", ScalarType::Int32},        {"mask", ScalarType::Int16},
-      {"count", ScalarType::Int32},     {"weight", ScalarType::Float64},
-      {"group:left", ScalarType::UInt8}};
+      {"x", ScalarType::Float32},      {"y", ScalarType::Float32},       {"z", ScalarType::Float32},
+      {"vx", ScalarType::Float32},     {"vy", ScalarType::Float32},      {"vz", ScalarType::Float32},
+      {"nx", ScalarType::Float32},     {"ny", ScalarType::Float32},      {"nz", ScalarType::Float32},
+      {"Cd_x", ScalarType::Float32},   {"Cd_y", ScalarType::Float32},    {"Cd_z", ScalarType::Float32},
+      {"id", ScalarType::Int32},       {"mask", ScalarType::Int16},      {"count", ScalarType::Int32},
+      {"weight", ScalarType::Float64}, {"group:left", ScalarType::UInt8}};
   EXPECT_EQ(names, expected_names);
 
   const fx::VdbContent content = save_and_read(*file, test_folder() / "scan.vdb");
@@ -834,8 +810,7 @@ TEST(VdbFromPoints, BuildsOnePointGridWithTypesGroupsAndTheGivenVoxelSize) {
   EXPECT_EQ(grid.voxel_size, (Vec3{kVoxel, kVoxel, kVoxel}));
   auto layout = [&](const std::string& name) {
     const auto found = grid.attributes.find(name);
-    return found == grid.attributes.end() ? std::string("missing")
-                                          : found->second.type + "/" + found->second.codec;
+    return found == grid.attributes.end() ? std::string("missing") : found->second.type + "/" + found->second.codec;
   };
   EXPECT_EQ(layout("P"), "vec3s/fxpt16");
   EXPECT_EQ(layout("v"), "vec3s/null");
@@ -857,8 +832,7 @@ TEST(VdbFromPoints, BuildsOnePointGridWithTypesGroupsAndTheGivenVoxelSize) {
     if (found == grid.points.end()) continue;
     const fx::PointContent& point = found->second;
     for (int a = 0; a < 3; ++a)
-      checks.expect(std::abs(point.world[a] - scan.xyz[3 * i + a]) <= tolerance,
-                    what + " position");
+      checks.expect(std::abs(point.world[a] - scan.xyz[3 * i + a]) <= tolerance, what + " position");
     checks.expect(point.in_own_voxel, what + " outside its voxel");
     const auto vec = [&](const std::vector<float>& xyz) {
       return float_numbers({xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]});
@@ -866,12 +840,9 @@ TEST(VdbFromPoints, BuildsOnePointGridWithTypesGroupsAndTheGivenVoxelSize) {
     checks.expect(point.values.at("v") == vec(scan.v), what + " v");
     checks.expect(point.values.at("N") == vec(scan.n), what + " N");
     checks.expect(point.values.at("Cd") == vec(scan.cd), what + " Cd");
-    checks.expect(point.values.at("mask") == std::vector<fx::Number>{std::int64_t{scan.mask[i]}},
-                  what + " mask");
-    checks.expect(point.values.at("count") == std::vector<fx::Number>{std::int64_t{scan.count[i]}},
-                  what + " count");
-    checks.expect(point.values.at("weight") == std::vector<fx::Number>{scan.weight[i]},
-                  what + " weight");
+    checks.expect(point.values.at("mask") == std::vector<fx::Number>{std::int64_t{scan.mask[i]}}, what + " mask");
+    checks.expect(point.values.at("count") == std::vector<fx::Number>{std::int64_t{scan.count[i]}}, what + " count");
+    checks.expect(point.values.at("weight") == std::vector<fx::Number>{scan.weight[i]}, what + " weight");
     checks.expect(point.groups.count("left") == scan.left[i], what + " group left");
   }
   EXPECT_TRUE(checks.result());
@@ -882,8 +853,7 @@ TEST(VdbFromPoints, ChoosesTheVoxelSizeLikeOpenVdbAndTheCodecAsked) {
   const std::vector<double> xyz(scan.xyz.begin(), scan.xyz.end());
   constexpr unsigned kPointsPerVoxel = 8;
   for (const std::string& codec : kPositionCodecs) {
-    const auto file =
-        VdbPointFile::from_points(scan.ply, "scan.ply", std::nullopt, codec_named(codec));
+    const auto file = VdbPointFile::from_points(scan.ply, "scan.ply", std::nullopt, codec_named(codec));
     const fx::VdbContent content = save_and_read(*file, test_folder() / (codec + ".vdb"));
     const fx::GridContent& grid = content.grids.at(0);
     EXPECT_NEAR(grid.voxel_size[0], fx::computed_voxel_size(xyz, kPointsPerVoxel), 1e-6) << codec;
@@ -895,18 +865,15 @@ TEST(VdbFromPoints, RefusesListsAndBadVoxelSizes) {
   Scan scan = make_scan();
   for (const double voxel : {0.0, -0.1, std::nan(""), std::numeric_limits<double>::infinity()}) {
     EXPECT_TRUE(contains_all(message_of<InputError>([&] {
-                               (void)VdbPointFile::from_points(scan.ply, "scan.ply", voxel,
-                                                               PositionCodec::Fixed16);
+                               (void)VdbPointFile::from_points(scan.ply, "scan.ply", voxel, PositionCodec::Fixed16);
                              }),
                              {"scan.ply"}))
         << voxel;
   }
-  scan.ply.find_element("vertex")->add_list_property(
-      "neighbours", ScalarType::UInt8, 2,
-      io::Column(std::vector<std::int32_t>(2 * kScanPoints, 1)));
+  scan.ply.find_element("vertex")->add_list_property("neighbours", ScalarType::UInt8, 2,
+                                                     io::Column(std::vector<std::int32_t>(2 * kScanPoints, 1)));
   EXPECT_TRUE(contains_all(message_of<InputError>([&] {
-                             (void)VdbPointFile::from_points(scan.ply, "scan.ply", 0.1,
-                                                             PositionCodec::Fixed16);
+                             (void)VdbPointFile::from_points(scan.ply, "scan.ply", 0.1, PositionCodec::Fixed16);
                            }),
                            {"scan.ply", "neighbours"}));
 }
@@ -935,8 +902,7 @@ TEST(VdbPointFileEmpty, AGridWithoutPointsHasPositionsAndSurvivesAMove) {
 
 TEST(VdbPointFileErrors, NotAVdbFileIsAnInputErrorNamingThePath) {
   const fs::path folder = test_folder();
-  const fs::path text = folder / "notes.vdb", empty = folder / "empty.vdb",
-                 truncated = folder / "truncated.vdb";
+  const fs::path text = folder / "notes.vdb", empty = folder / "empty.vdb", truncated = folder / "truncated.vdb";
   io::test_support::write_file(text, io::test_support::to_bytes("this is not a vdb file\n"));
   io::test_support::write_file(empty, {});
   // A real file cut in half: the header and the first grid's metadata are there.
@@ -947,8 +913,7 @@ TEST(VdbPointFileErrors, NotAVdbFileIsAnInputErrorNamingThePath) {
   for (const fs::path& path : {text, empty, truncated}) {
     EXPECT_TRUE(contains_all(message_of<InputError>([&] {
                                const auto file = VdbPointFile::load(path);
-                               (void)file->read_scalar(
-                                   "mass");  // a delayed load fails here, if not before
+                               (void)file->read_scalar("mass");  // a delayed load fails here, if not before
                              }),
                              {path.string() + ": "}));
   }
@@ -964,16 +929,13 @@ TEST(VdbPointFileErrors, MissingFileIsAnIoError) {
 // before we can see it, so the message names the grid and the type, not the attribute.
 TEST(VdbPointFileErrors, UnregisteredAttributeTypeNamesTheGridAndType) {
   const fs::path folder = test_folder();
-  const fx::UnregisteredAttribute made =
-      fx::write_unregistered_attribute_file(folder / "studio.vdb");
-  const std::string message =
-      message_of<InputError>([&] { (void)VdbPointFile::load(folder / "studio.vdb"); });
-  EXPECT_TRUE(contains_all(message, {(folder / "studio.vdb").string() + ": ", "grid '" + made.grid + "'",
-                                     made.type + "_" + made.codec}));
+  const fx::UnregisteredAttribute made = fx::write_unregistered_attribute_file(folder / "studio.vdb");
+  const std::string message = message_of<InputError>([&] { (void)VdbPointFile::load(folder / "studio.vdb"); });
+  EXPECT_TRUE(contains_all(
+      message, {(folder / "studio.vdb").string() + ": ", "grid '" + made.grid + "'", made.type + "_" + made.codec}));
   // OpenVDB is still usable afterwards.
   fx::write_codec_zoo(folder / "zoo.vdb");
-  EXPECT_EQ(VdbPointFile::load(folder / "zoo.vdb")->point_count(),
-            fx::ZooOptions{}.point_count + fx::kMoreCount);
+  EXPECT_EQ(VdbPointFile::load(folder / "zoo.vdb")->point_count(), fx::ZooOptions{}.point_count + fx::kMoreCount);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -989,12 +951,11 @@ TEST(VdbPointFileTools, VdbPrintReadsOurFiles) {
       ->save(loaded.folder / "scan.vdb");
   for (const std::string name : {"moved.vdb", "scan.vdb"}) {
     const fs::path log = loaded.folder / (name + ".txt");
-    const std::string command = vdb_print.string() + " -l '" + (loaded.folder / name).string() +
-                                "' >'" + log.string() + "' 2>&1";
+    const std::string command =
+        vdb_print.string() + " -l '" + (loaded.folder / name).string() + "' >'" + log.string() + "' 2>&1";
     const int status = std::system(command.c_str());
     const std::vector<std::byte> output = io::test_support::read_file(log);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << name << ":\n"
-                                                               << io::test_support::to_text(output);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << name << ":\n" << io::test_support::to_text(output);
     EXPECT_NE(io::test_support::to_text(output).find("points"), std::string::npos) << name;
   }
 }

@@ -9,9 +9,7 @@
 namespace probedeform {
 namespace {
 
-std::vector<WeightProbe> two_probes() {
-  return {{Vec3(0, 0, 0), 1.0, 1.0}, {Vec3(4, 0, 0), 2.0, 1.0}};
-}
+std::vector<WeightProbe> two_probes() { return {{Vec3(0, 0, 0), 1.0, 1.0}, {Vec3(4, 0, 0), 2.0, 1.0}}; }
 
 std::vector<double> weights_at(const WeightSettings& settings, const Vec3& x, double scale = 1.0) {
   const auto probes = two_probes();

@@ -1,6 +1,7 @@
 // The probe grid (src/weights/probe_grid.cpp): conservative candidate lists, ascending,
 // against brute force on seeded random rigs; and how far each weight ramp reaches.
 #include "weights/probe_grid.hpp"
+#include "util/seeded_random.hpp"
 
 #include <gtest/gtest.h>
 
@@ -85,8 +86,7 @@ TEST(ReachFactor, ConfigTakesTheLargestComponent) {
   EXPECT_EQ(reach_factor(equal), 1.0);
 }
 
-std::vector<WeightProbe> random_probes(std::mt19937& engine, std::size_t n, double spread,
-                                       double r_lo, double r_hi) {
+std::vector<WeightProbe> random_probes(SeededRandom& engine, std::size_t n, double spread, double r_lo, double r_hi) {
   std::uniform_real_distribution<double> position(-spread, spread), radius(r_lo, r_hi);
   std::vector<WeightProbe> probes(n);
   for (WeightProbe& p : probes) {
@@ -97,8 +97,7 @@ std::vector<WeightProbe> random_probes(std::mt19937& engine, std::size_t n, doub
 }
 
 // candidates(x) holds every probe that reaches x, ascending, without repeats.
-void expect_conservative(const ProbeGrid& grid, std::span<const WeightProbe> probes, double factor,
-                         const Vec3& x) {
+void expect_conservative(const ProbeGrid& grid, std::span<const WeightProbe> probes, double factor, const Vec3& x) {
   const auto candidates = grid.candidates(x);
   ASSERT_TRUE(std::is_sorted(candidates.begin(), candidates.end()));
   ASSERT_TRUE(std::adjacent_find(candidates.begin(), candidates.end()) == candidates.end());
@@ -112,7 +111,7 @@ void expect_conservative(const ProbeGrid& grid, std::span<const WeightProbe> pro
 }
 
 TEST(ProbeGrid, CandidatesHoldEveryProbeInReach) {
-  std::mt19937 engine(7);
+  SeededRandom engine(7);
   for (const double cell_per_reach : {kCellPerReach, kShaderCellPerReach}) {
     for (const double factor : {1.0, 0.5, 2.5}) {
       for (const std::size_t n : {1u, 5u, 60u, 700u}) {
@@ -120,8 +119,7 @@ TEST(ProbeGrid, CandidatesHoldEveryProbeInReach) {
         const ProbeGrid grid(probes, factor, cell_per_reach);
         std::uniform_real_distribution<double> position(-6.0, 6.0);
         for (int k = 0; k < 400; ++k) {
-          expect_conservative(grid, probes, factor,
-                              Vec3(position(engine), position(engine), position(engine)));
+          expect_conservative(grid, probes, factor, Vec3(position(engine), position(engine), position(engine)));
         }
       }
     }
@@ -131,7 +129,7 @@ TEST(ProbeGrid, CandidatesHoldEveryProbeInReach) {
 // Points just inside a sphere's reach (1 - 1e-12 of it), in random directions: the cases a
 // grid that rounds a cell boundary the wrong way would miss.
 TEST(ProbeGrid, CandidatesHoldPointsAtTheEdgeOfReach) {
-  std::mt19937 engine(11);
+  SeededRandom engine(11);
   const auto probes = random_probes(engine, 300, 3.0, 0.1, 1.0);
   const double factor = 1.0;
   for (const double cell_per_reach : {kCellPerReach, kShaderCellPerReach}) {
@@ -158,7 +156,7 @@ TEST(ProbeGrid, CandidatesHoldPointsAtTheEdgeOfReach) {
 
 // A point lies in floor((x - origin) / cell_size) per axis and its list is that cell's.
 TEST(ProbeGrid, FlatFormMatchesCandidates) {
-  std::mt19937 engine(3);
+  SeededRandom engine(3);
   const auto probes = random_probes(engine, 200, 5.0, 0.3, 1.0);
   const ProbeGrid grid(probes, 1.0);
   const auto dims = grid.dims();
@@ -173,11 +171,11 @@ TEST(ProbeGrid, FlatFormMatchesCandidates) {
   for (int k = 0; k < 200; ++k) {
     const Vec3 x(position(engine), position(engine), position(engine));
     const Vec3 t = (x - grid.origin()) * grid.inverse_cell_size();
-    const auto cell = static_cast<std::size_t>(std::floor(t.x())) +
-                      dims[0] * (static_cast<std::size_t>(std::floor(t.y())) +
-                                 dims[1] * static_cast<std::size_t>(std::floor(t.z())));
-    const auto expected = grid.indices().subspan(
-        grid.cell_start()[cell], grid.cell_start()[cell + 1] - grid.cell_start()[cell]);
+    const auto cell =
+        static_cast<std::size_t>(std::floor(t.x())) +
+        dims[0] * (static_cast<std::size_t>(std::floor(t.y())) + dims[1] * static_cast<std::size_t>(std::floor(t.z())));
+    const auto expected =
+        grid.indices().subspan(grid.cell_start()[cell], grid.cell_start()[cell + 1] - grid.cell_start()[cell]);
     const auto actual = grid.candidates(x);
     EXPECT_TRUE(std::equal(actual.begin(), actual.end(), expected.begin(), expected.end()));
   }
@@ -188,8 +186,7 @@ TEST(ProbeGrid, FlatFormMatchesCandidates) {
 TEST(ProbeGrid, EmptyOutsideTheBox) {
   const std::vector<WeightProbe> probes = {{Vec3(0, 0, 0), 1.0, 1.0}, {Vec3(3, 0, 0), 0.5, 1.0}};
   const ProbeGrid grid(probes, 1.0);
-  const Vec3 far_corner =
-      grid.origin() + grid.cell_size() * Vec3(grid.dims()[0], grid.dims()[1], grid.dims()[2]);
+  const Vec3 far_corner = grid.origin() + grid.cell_size() * Vec3(grid.dims()[0], grid.dims()[1], grid.dims()[2]);
   EXPECT_LE(grid.origin().x(), -1.0);
   EXPECT_GE(far_corner.x(), 3.5);
   EXPECT_TRUE(grid.candidates(grid.origin() - Vec3(1e-9, 0, 0)).empty());
@@ -217,7 +214,7 @@ TEST(ProbeGrid, ZeroRadiusAndZeroFactor) {
   const ProbeGrid grid(probes, 1.0);
   EXPECT_GT(grid.cell_size(), 0.0);
   EXPECT_TRUE(grid.candidates(Vec3(5, 2, 3)).empty());
-  std::mt19937 engine(5);
+  SeededRandom engine(5);
   const auto more = random_probes(engine, 50, 2.0, 0.5, 1.0);
   const ProbeGrid zero(more, 0.0);
   EXPECT_GT(zero.cell_size(), 0.0);
@@ -225,8 +222,7 @@ TEST(ProbeGrid, ZeroRadiusAndZeroFactor) {
 }
 
 TEST(ProbeGrid, RefusesNonFiniteProbes) {
-  std::vector<WeightProbe> probes = {{Vec3(0, 0, 0), 1.0, 1.0},
-                                     {Vec3(0, std::nan(""), 0), 1.0, 1.0}};
+  std::vector<WeightProbe> probes = {{Vec3(0, 0, 0), 1.0, 1.0}, {Vec3(0, std::nan(""), 0), 1.0, 1.0}};
   EXPECT_THROW(ProbeGrid(probes, 1.0), InputError);
   probes[1].centre = Vec3(0, 0, 0);
   probes[1].radius = std::numeric_limits<double>::infinity();
@@ -238,7 +234,7 @@ TEST(ProbeGrid, RefusesNonFiniteProbes) {
 // One probe a million radii away: the cell grows to keep the grid within its cap, the lists
 // stay correct (longer), nothing overflows.
 TEST(ProbeGrid, HugeSpreadStaysWithinTheCap) {
-  std::mt19937 engine(9);
+  SeededRandom engine(9);
   auto probes = random_probes(engine, 100, 2.0, 0.5, 1.0);
   probes.push_back({Vec3(1e6, -1e6, 3e5), 1.0, 1.0});
   probes.push_back({Vec3(-1e300, 0, 0), 1.0, 1.0});
@@ -246,8 +242,7 @@ TEST(ProbeGrid, HugeSpreadStaysWithinTheCap) {
   EXPECT_LE(grid.cell_start().size() - 1, std::max<std::size_t>(4096, 64 * probes.size()));  // the cap
   std::uniform_real_distribution<double> position(-3.0, 3.0);
   for (int k = 0; k < 200; ++k) {
-    expect_conservative(grid, probes, 1.0,
-                        Vec3(position(engine), position(engine), position(engine)));
+    expect_conservative(grid, probes, 1.0, Vec3(position(engine), position(engine), position(engine)));
   }
   expect_conservative(grid, probes, 1.0, Vec3(1e6, -1e6, 3e5));
   expect_conservative(grid, probes, 1.0, Vec3(-1e300, 0, 0));
@@ -257,23 +252,20 @@ TEST(ProbeGrid, HugeSpreadStaysWithinTheCap) {
 // are a few times that, not thousands, and the build is cheap (the deformer builds one per
 // frame; a loose bound here, as this machine may be shared).
 TEST(ProbeGrid, ManyProbesGiveShortLists) {
-  std::mt19937 engine(13);
+  SeededRandom engine(13);
   std::uniform_real_distribution<double> jitter(-0.5, 0.5);
   std::vector<WeightProbe> probes;
-  const double radius =
-      std::cbrt(8.0 * 3.0 / (4.0 * std::numbers::pi));  // 8 lattice cells per sphere
+  const double radius = std::cbrt(8.0 * 3.0 / (4.0 * std::numbers::pi));  // 8 lattice cells per sphere
   for (int z = 0; z < 22; ++z) {
     for (int y = 0; y < 22; ++y) {
       for (int x = 0; x < 22; ++x) {
-        probes.push_back(
-            {Vec3(x + jitter(engine), y + jitter(engine), z + jitter(engine)), radius, 1.0});
+        probes.push_back({Vec3(x + jitter(engine), y + jitter(engine), z + jitter(engine)), radius, 1.0});
       }
     }
   }
   const auto start = std::chrono::steady_clock::now();
   const ProbeGrid grid(probes, 1.0);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_LT(seconds, 0.25);
   std::uniform_real_distribution<double> position(3.0, 18.0);
   std::size_t total = 0;
@@ -311,10 +303,11 @@ TEST(ProbeGrid, ShaderCellsCoarsenOnlyForHugeRigs) {
 // Grids are equal where their cells and lists are: built from the same spheres, whatever the
 // strengths; not where a sphere moved, grew, or the reach factor changed.
 TEST(ProbeGrid, EqualWhereTheSpheresAreTheSame) {
-  std::mt19937 engine(31);
+  SeededRandom engine(31);
   std::uniform_real_distribution<double> coordinate(-4.0, 4.0), radius(0.5, 1.5);
   std::vector<WeightProbe> probes(200);
-  for (WeightProbe& p : probes) p = {Vec3(coordinate(engine), coordinate(engine), coordinate(engine)), radius(engine), 1.0};
+  for (WeightProbe& p : probes)
+    p = {Vec3(coordinate(engine), coordinate(engine), coordinate(engine)), radius(engine), 1.0};
   const ProbeGrid grid(probes, 1.0);
   std::vector<WeightProbe> stronger = probes;
   for (WeightProbe& p : stronger) p.strength = 2.5;

@@ -72,8 +72,7 @@ TEST(WeightSettings, EqualityComparesEveryField) {
 TEST(WeightSettings, ComponentsEqualSeesEachComponent) {
   for (int component = 0; component < 3; ++component) {
     WeightConfig config;
-    WeightSettings& changed =
-        component == 0 ? config.rotation : component == 1 ? config.stretch : config.translation;
+    WeightSettings& changed = component == 0 ? config.rotation : component == 1 ? config.stretch : config.translation;
     changed.power = 4.0;
     EXPECT_FALSE(config.components_equal()) << component;
   }
