@@ -25,17 +25,17 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <CLI/CLI.hpp>
 
+#include "bench_program.hpp"
 #include "deform/deform_frame.hpp"
 #include "math/blend.hpp"
 #include "mesh/arap_solver.hpp"
 #include "mesh/sparse_cholesky.hpp"
-#include "bench_program.hpp"
 #include "mesh_subdivision.hpp"
 #include "rig/rig.hpp"
 #include "weights/point_weights.hpp"
@@ -43,12 +43,11 @@
 namespace probedeform::bench {
 namespace {
 
-constexpr int kDefaultFrames = 5;       // odd, so that the median is one frame's time
-constexpr int kRefinedIterations = 5;   // the frame5_s column
+constexpr int kDefaultFrames = 5;      // odd, so that the median is one frame's time
+constexpr int kRefinedIterations = 5;  // the frame5_s column
 // Faces per TBB task for the targets: a blend costs ~0.1-1 µs, so this is well above the
 // scheduling cost and still splits 200k+ faces over dozens of cores.
 constexpr std::size_t kGrainFaces = 4096;
-
 
 // Each face's probe weights at its centroid (math.md "Mesh-based deformer": distance
 // weights at the face), per component, face-major: F x probes. Static data, computed once
@@ -77,21 +76,21 @@ FaceWeights face_weights(const DeformFrame& frame, const mesh::TriangleMesh& mes
     w.stretch.resize(size);
     w.translation.resize(size);
   }
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), kGrainFaces),
-                    [&](const tbb::blocked_range<std::size_t>& range) {
-    std::vector<double> distances(w.probes);
-    auto row = [&](std::vector<double>& values, std::size_t f) {
-      return std::span(values).subspan(f * w.probes, w.probes);
-    };
-    for (std::size_t f = range.begin(); f < range.end(); ++f) {
-      const Vec3 x = mesh::centroid(mesh, mesh.triangles[f]);
-      point_weights(config.rotation, frame.weight_probes, x, config.envelope, distances, row(w.rotation, f));
-      if (w.shared) continue;
-      point_weights(config.stretch, frame.weight_probes, x, config.envelope, distances, row(w.stretch, f));
-      point_weights(config.translation, frame.weight_probes, x, config.envelope, distances,
-                    row(w.translation, f));
-    }
-  });
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), kGrainFaces),
+      [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<double> distances(w.probes);
+        auto row = [&](std::vector<double>& values, std::size_t f) {
+          return std::span(values).subspan(f * w.probes, w.probes);
+        };
+        for (std::size_t f = range.begin(); f < range.end(); ++f) {
+          const Vec3 x = mesh::centroid(mesh, mesh.triangles[f]);
+          point_weights(config.rotation, frame.weight_probes, x, config.envelope, distances, row(w.rotation, f));
+          if (w.shared) continue;
+          point_weights(config.stretch, frame.weight_probes, x, config.envelope, distances, row(w.stretch, f));
+          point_weights(config.translation, frame.weight_probes, x, config.envelope, distances, row(w.translation, f));
+        }
+      });
   return w;
 }
 
@@ -99,10 +98,10 @@ FaceWeights face_weights(const DeformFrame& frame, const mesh::TriangleMesh& mes
 void face_targets(const DeformFrame& frame, const FaceWeights& weights, std::span<Mat3> out) {
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, out.size(), kGrainFaces),
                     [&](const tbb::blocked_range<std::size_t>& range) {
-    for (std::size_t f = range.begin(); f < range.end(); ++f) {
-      out[f] = blend(frame.blend, frame.probes, weights.at(f)).linear;
-    }
-  });
+                      for (std::size_t f = range.begin(); f < range.end(); ++f) {
+                        out[f] = blend(frame.blend, frame.probes, weights.at(f)).linear;
+                      }
+                    });
 }
 
 // A_i per probe, in rig order: x -> Â x + T(A).
@@ -189,8 +188,8 @@ Row bench_mesh(const BenchMesh& bench, const Rig& rig, std::span<const double> f
 void write_csv(std::FILE* out, std::span<const Row> rows) {
   std::fprintf(out, "mesh,vertices,faces,factor_s,targets_s,frame1_s,frame5_s,weights_s\n");
   for (const Row& r : rows) {
-    std::fprintf(out, "%s,%zu,%zu,%.6f,%.6f,%.6f,%.6f,%.6f\n", r.mesh.c_str(), r.vertices, r.faces,
-                 r.factor_s, r.targets_s, r.frame1_s, r.frame5_s, r.weights_s);
+    std::fprintf(out, "%s,%zu,%zu,%.6f,%.6f,%.6f,%.6f,%.6f\n", r.mesh.c_str(), r.vertices, r.faces, r.factor_s,
+                 r.targets_s, r.frame1_s, r.frame5_s, r.weights_s);
   }
 }
 
@@ -203,8 +202,7 @@ int run(int argc, char** argv) {
 
   CLI::App app("Times mesh::ArapSolver (factor, face targets, solve) against mesh size");
   inputs.add_to(app);
-  app.add_option("--frames", frame_count, "frames per mesh (the median is reported)")
-      ->check(CLI::PositiveNumber);
+  app.add_option("--frames", frame_count, "frames per mesh (the median is reported)")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "TBB threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
   app.add_flag("--print-backend", print_backend, "print the sparse Cholesky backend and exit");
@@ -222,10 +220,10 @@ int run(int argc, char** argv) {
   const std::vector<double> frames = bench_frames(rig, frame_count);
   const std::vector<BenchMesh> meshes = bench_meshes(inputs.mesh, inputs.vertex_counts);
   std::printf("bench_arap: %s, rig %s, factor: %s, %zu threads, %d frames per mesh (median)\n",
-              inputs.mesh.filename().c_str(), inputs.rig.filename().c_str(),
-              mesh::SparseCholesky::backends().c_str(), parallelism, frame_count);
-  std::printf("\n%-14s %8s %8s %9s %10s %9s %9s %9s %9s %9s %8s\n", "mesh", "vertices", "faces",
-              "unknowns", "nnz(H)", "factor s", "weights s", "targets s", "frame1 s", "frame5 s", "E5/E1");
+              inputs.mesh.filename().c_str(), inputs.rig.filename().c_str(), mesh::SparseCholesky::backends().c_str(),
+              parallelism, frame_count);
+  std::printf("\n%-14s %8s %8s %9s %10s %9s %9s %9s %9s %9s %8s\n", "mesh", "vertices", "faces", "unknowns", "nnz(H)",
+              "factor s", "weights s", "targets s", "frame1 s", "frame5 s", "E5/E1");
   std::fflush(stdout);
   // One untimed run first, as in bench_cgal_arap: the thread pool, the libraries' first
   // calls and the allocator's first pages would otherwise land on the first mesh alone.
@@ -233,9 +231,8 @@ int run(int argc, char** argv) {
   std::vector<Row> rows;
   for (const BenchMesh& bench : meshes) {
     const Row& r = rows.emplace_back(bench_mesh(bench, rig, frames));
-    std::printf("%-14s %8zu %8zu %9zu %10zu %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", r.mesh.c_str(),
-                r.vertices, r.faces, r.unknowns, r.nonzeros, r.factor_s, r.weights_s, r.targets_s,
-                r.frame1_s, r.frame5_s, r.energy_drop);
+    std::printf("%-14s %8zu %8zu %9zu %10zu %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", r.mesh.c_str(), r.vertices, r.faces,
+                r.unknowns, r.nonzeros, r.factor_s, r.weights_s, r.targets_s, r.frame1_s, r.frame5_s, r.energy_drop);
     std::fflush(stdout);
   }
   write_csv_output(csv_path, [&](std::FILE* out) { write_csv(out, rows); });

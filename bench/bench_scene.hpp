@@ -5,7 +5,6 @@
 // same seed and point count give that program's scene.
 #include <cstddef>
 #include <numbers>
-#include <random>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -13,40 +12,13 @@
 #include "deform/deform_frame.hpp"
 #include "math/blend.hpp"
 #include "math/probe.hpp"
+#include "math/random_geometry.hpp"
 #include "math/types.hpp"
 #include "weights/point_weights.hpp"
 
 namespace probedeform::bench {
 
 inline constexpr unsigned kSceneSeed = 2014;  // Kaji & Liu
-
-class SceneRandom {
- public:
-  explicit SceneRandom(unsigned seed) : engine_(seed) {}
-  double uniform(double lo, double hi) {
-    return std::uniform_real_distribution<double>(lo, hi)(engine_);
-  }
-  Vec3 vector(double scale) {
-    return {uniform(-scale, scale), uniform(-scale, scale), uniform(-scale, scale)};
-  }
-  Vec3 unit_vector() {
-    Vec3 v;
-    do v = vector(1.0); while (v.norm() < 0.1 || v.norm() > 1.0);
-    return v.normalized();
-  }
-  Mat3 rotation(double max_angle) {
-    return Eigen::AngleAxisd(uniform(0.0, max_angle), unit_vector()).toRotationMatrix();
-  }
-  // Symmetric positive definite with eigenvalues in [lo, hi].
-  Mat3 stretch(double lo, double hi) {
-    const Mat3 q = rotation(std::numbers::pi);
-    const Vec3 d(uniform(lo, hi), uniform(lo, hi), uniform(lo, hi));
-    return q * d.asDiagonal() * q.transpose();
-  }
-
- private:
-  std::mt19937 engine_;
-};
 
 struct Scene {
   std::vector<ProbeParameters> probes;
@@ -61,19 +33,15 @@ struct Scene {
 // every mode, log3, log4 and se3 included, can represent them) and mild stretches; `points`
 // points in [-3, 3]³; with `attributes`, a mask in [0, 1] and a unit vector and normal per
 // point as well.
-inline Scene make_scene(std::size_t points, int probes, bool attributes,
-                        unsigned seed = kSceneSeed) {
-  SceneRandom random(seed);
+inline Scene make_scene(std::size_t points, int probes, bool attributes, unsigned seed = kSceneSeed) {
+  RandomGeometry random(seed);
   Scene scene;
   for (int i = 0; i < probes; ++i) {
-    const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
-                                  random.vector(2.0));
+    const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6), random.vector(2.0));
     const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
-    const Mat4 pose =
-        make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
+    const Mat4 pose = make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
     scene.probes.push_back(parametrise(rest, pose));
-    scene.weight_probes.push_back(
-        {translation_part(rest), random.uniform(0.5, 2.0), random.uniform(0.5, 1.5)});
+    scene.weight_probes.push_back({translation_part(rest), random.uniform(0.5, 2.0), random.uniform(0.5, 1.5)});
   }
   scene.rest.resize(3 * points);
   for (double& v : scene.rest) v = random.uniform(-3.0, 3.0);

@@ -34,8 +34,8 @@
 #include <CGAL/Surface_mesh_deformation.h>
 #include <CLI/CLI.hpp>
 
-#include "math/probe.hpp"
 #include "bench_program.hpp"
+#include "math/probe.hpp"
 #include "mesh_subdivision.hpp"
 #include "rig/rig.hpp"
 #include "util/error.hpp"
@@ -66,8 +66,7 @@ const ProbeAtFrame& find_probe(std::span<const ProbeAtFrame> probes, const std::
   throw InputError("rig: no probe named '" + name + "'");
 }
 
-Controls control_vertices(const mesh::TriangleMesh& mesh, const ProbeAtFrame& fixed,
-                          const ProbeAtFrame& moved) {
+Controls control_vertices(const mesh::TriangleMesh& mesh, const ProbeAtFrame& fixed, const ProbeAtFrame& moved) {
   Controls controls;
   const Mat4 fixed_map = compose(fixed.parameters), moved_map = compose(moved.parameters);
   for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
@@ -134,8 +133,8 @@ void time_cgal(const mesh::TriangleMesh& mesh, const Controls& controls, int rep
 void write_csv(std::FILE* out, std::span<const Row> rows) {
   std::fprintf(out, "mesh,vertices,faces,cgal_preprocess_s,cgal_iteration_s,cgal_setup_s\n");
   for (const Row& r : rows) {
-    std::fprintf(out, "%s,%zu,%zu,%.6f,%.6f,%.6f\n", r.mesh.c_str(), r.vertices, r.faces, r.preprocess_s,
-                 r.iteration_s, r.setup_s);
+    std::fprintf(out, "%s,%zu,%zu,%.6f,%.6f,%.6f\n", r.mesh.c_str(), r.vertices, r.faces, r.preprocess_s, r.iteration_s,
+                 r.setup_s);
   }
 }
 
@@ -147,8 +146,7 @@ int run(int argc, char** argv) {
 
   CLI::App app("Times CGAL::Surface_mesh_deformation (preprocess, one ARAP iteration) against mesh size");
   inputs.add_to(app);
-  app.add_option("--algorithm", algorithm, "CGAL's ARAP variant")
-      ->check(CLI::IsMember({"original", "sre"}));
+  app.add_option("--algorithm", algorithm, "CGAL's ARAP variant")->check(CLI::IsMember({"original", "sre"}));
   app.add_option("--fixed-probe", fixed_name, "probe whose constraint radius picks the fixed vertices");
   app.add_option("--moved-probe", moved_name, "probe whose constraint radius picks the moved vertices");
   app.add_option("--frame", frame, "rig frame the control vertices are moved to");
@@ -163,11 +161,12 @@ int run(int argc, char** argv) {
   const ProbeAtFrame& moved = find_probe(probes, moved_name);
   const std::vector<BenchMesh> meshes = bench_meshes(inputs.mesh, inputs.vertex_counts);
   const char* tag = algorithm == "sre" ? "SRE_ARAP" : "ORIGINAL_ARAP";
-  std::printf("bench_cgal_arap: %s, rig %s frame %g, CGAL %s, %s, Eigen SparseLU (COLAMD), 1 thread, "
-              "median of %d iterations\n",
-              inputs.mesh.filename().c_str(), inputs.rig.filename().c_str(), frame, CGAL_VERSION_STR, tag, repeats);
-  std::printf("\n%-14s %8s %8s %7s %7s %9s %12s %11s\n", "mesh", "vertices", "faces", "fixed", "moved",
-              "setup s", "preprocess s", "iteration s");
+  std::printf(
+      "bench_cgal_arap: %s, rig %s frame %g, CGAL %s, %s, Eigen SparseLU (COLAMD), 1 thread, "
+      "median of %d iterations\n",
+      inputs.mesh.filename().c_str(), inputs.rig.filename().c_str(), frame, CGAL_VERSION_STR, tag, repeats);
+  std::printf("\n%-14s %8s %8s %7s %7s %9s %12s %11s\n", "mesh", "vertices", "faces", "fixed", "moved", "setup s",
+              "preprocess s", "iteration s");
   std::fflush(stdout);
   // One untimed run first, as in bench_arap: the first calls and pages of the process
   // would otherwise land on the first mesh alone.
@@ -179,15 +178,15 @@ int run(int argc, char** argv) {
   std::vector<Row> rows;
   for (const BenchMesh& bench : meshes) {
     const Controls controls = control_vertices(bench.mesh, fixed, moved);
-    Row& r = rows.emplace_back(Row{bench.name, bench.mesh.vertices.size(), bench.mesh.triangles.size(),
-                                   controls.fixed, controls.moved});
+    Row& r = rows.emplace_back(
+        Row{bench.name, bench.mesh.vertices.size(), bench.mesh.triangles.size(), controls.fixed, controls.moved});
     if (algorithm == "sre") {
       time_cgal<CGAL::SRE_ARAP>(bench.mesh, controls, repeats, r);
     } else {
       time_cgal<CGAL::ORIGINAL_ARAP>(bench.mesh, controls, repeats, r);
     }
-    std::printf("%-14s %8zu %8zu %7zu %7zu %9.4f %12.4f %11.4f\n", r.mesh.c_str(), r.vertices, r.faces,
-                r.fixed, r.moved, r.setup_s, r.preprocess_s, r.iteration_s);
+    std::printf("%-14s %8zu %8zu %7zu %7zu %9.4f %12.4f %11.4f\n", r.mesh.c_str(), r.vertices, r.faces, r.fixed,
+                r.moved, r.setup_s, r.preprocess_s, r.iteration_s);
     std::fflush(stdout);
   }
   write_csv_output(csv_path, [&](std::FILE* out) { write_csv(out, rows); });

@@ -47,8 +47,7 @@ double process_cpu_seconds() {
 }
 
 void deform(benchmark::State& state, BlendMode mode, int threads, bool every_feature) {
-  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const DeformFrame frame = bench::make_frame(scene(), mode);
   const bench::Scene& s = scene();
   std::vector<double> out(3 * kPoints);
@@ -90,7 +89,7 @@ void register_benchmarks() {
       const std::string name = "deform_points/" + label + "/threads:" + std::to_string(threads);
       benchmark::RegisterBenchmark(name.c_str(), deform, mode, threads, every_feature)
           ->Unit(benchmark::kMillisecond)
-          ->UseRealTime()  // the TBB workers' time, not only this thread's
+          ->UseRealTime()                        // the TBB workers' time, not only this thread's
           ->ComputeStatistics("max", largest)    // items_per_second: the best run
           ->ComputeStatistics("min", smallest);  // real_time: the best run
     };

@@ -1,7 +1,7 @@
 // Throughput of the vertex deformer on a Vulkan device (gpu::GpuDeformer, the default
 // device: lavapipe here) beside the CPU backend (deform_points, every core TBB is given) in
 // the same run: 10M points, 8 probes, every blend mode, in points per second
-// (items_per_second, wall clock). Issue 3, "Performance".
+// (items_per_second, wall clock).
 //
 //   cmake --build build-perf --target bench_gpu_deform
 //   LP_NUM_THREADS=2 build-perf/bench/bench_gpu_deform --benchmark_min_time=2
@@ -11,12 +11,13 @@
 // LP_NUM_THREADS=2 gives lavapipe the two cores the CPU backend uses. On a shared machine
 // read the `_max` rows of items_per_second: other work only ever slows a run down.
 //
-// Aims (issue 3): gpu/lie at least 3x cpu/lie; gpu/lie at most 2x the time of gpu/linear;
+// Aims: gpu/lie at least 3x cpu/lie; gpu/lie at most 2x the time of gpu/linear;
 // gpu/lie's dispatch alone at least 75M points/s (a plain GLSL shader of the same math, 8
 // probes, on lavapipe with two threads), against about 230M for the same math as native
 // AVX-512 C++. A summary of the three is printed on stderr after the run.
 //
-// Counters of the gpu/ rows, from GpuTimings, per iteration: upload_seconds (convert and
+// After the rows, on stderr: the default device's start-up (instance, device, pipelines),
+// which no row times. Counters of the gpu/ rows, from GpuTimings, per iteration: upload_seconds (convert and
 // copy into mapped memory), dispatch_seconds (the shader, timestamp queries),
 // download_seconds (copy back and convert), chunks; dispatch_points_per_second is the
 // shader alone. Chunks overlap, so the phases sum to more than the wall time. Every row:
@@ -25,33 +26,33 @@
 // the first dispatch of a pipeline compiles it (40-210 ms on lavapipe).
 //
 // Names: gpu/<mode>, cpu/<mode>; gpu/lie+all and cpu/lie+all add a mask, one vector and one
-// normal attribute. gpu/<mode>/probes:<M> (issue 6): the first kProbeRowPoints points with
+// normal attribute. gpu/<mode>/probes:<M>: the first kProbeRowPoints points with
 // M = 1, 8, 64, 512 probes (the first M of the same seeded draw), for the dispatch's cost
 // against the probe count: read dispatch_points_per_second.
 //
-// gpu/grid/... (issue 6, item 3: many probes), cutoff weights (power 2, linear), lie and
+// gpu/grid/... (many probes), cutoff weights (power 2, linear), lie and
 // linear, the scene's first P points (P = 1M, 10M; in [-3, 3]³):
 //   gpu/grid/<mode>/probes:8/points:P      the scene's 8 probes, radius 12: every probe
 //                                          reaches every point (straight-line passes);
 //   gpu/grid/<mode>/probes:10648/points:P  22³ probes on a jittered lattice over the box,
 //                                          radius for about 8 in reach: the probe grid;
 //   gpu/grid/<mode>/probes:10648/brute     the same rig with every probe visited
-//                                          (GpuOptions::probe_grid = false), on 20k points;
+//                                          (GpuTuning::probe_grid = false), on 20k points;
 //   gpu/grid/<mode>/probes:10648/points:1000000/storage  the grid read from the storage
 //                                          buffer instead of the texel views
-//                                          (GpuOptions::texel_records = false);
+//                                          (GpuTuning::texel_records = false);
 //   gpu/grid/<mode>/probes:10648/points:1000000/memory_order  the points sent in memory
-//                                          order, not grid order (GpuOptions::grid_order
+//                                          order, not grid order (GpuTuning::grid_order
 //                                          = false);
 //   gpu/grid/<mode>/probes:8/points:1000000/looped  the 8 probes visited in the shader's loop,
 //                                          read as texels as the grid's candidates are, not
-//                                          as straight-line code (GpuOptions::straight_line
+//                                          as straight-line code (GpuTuning::straight_line
 //                                          = false): what any loop costs, grid or not.
 // Counters: dispatch_points_per_second, points_per_cpu_second (the process's CPU time, the
 // steadier figure on a shared machine), weights_seconds (host: records and grid per
 // iteration), texel_chunks (chunks whose grid was read as texels), in_reach and candidates
-// (mean probes reaching a point and mean cell list, over 10k points). The summary prints each 10648-probe row's rate over the 8-probe row's (the
-// aim: at least 0.5). Memory: the scene is about 0.8 GB (positions, mask, vector, normal),
+// (mean probes reaching a point and mean cell list, over 10k points). The summary prints each 10648-probe row's rate
+// over the 8-probe row's (the aim: at least 0.5). Memory: the scene is about 0.8 GB (positions, mask, vector, normal),
 // each row adds 240 MB of output (and 480 MB of attribute copies for lie+all).
 #include <algorithm>
 #include <array>
@@ -75,6 +76,7 @@
 #include "deform/vertex_deformer.hpp"
 #include "google_benchmark_main.hpp"
 #include "gpu/gpu_deformer.hpp"
+#include "gpu/gpu_tuning.hpp"
 #include "math/blend.hpp"
 #include "weights/probe_grid.hpp"
 
@@ -93,7 +95,7 @@ constexpr std::size_t kWarmUpPoints = 65'536;
 constexpr std::array<int, 4> kProbeCounts = {1, 8, 64, 512};
 constexpr std::size_t kProbeRowPoints = 100'000;
 
-// The aims of issue 3 that the summary checks.
+// The Vulkan backend's aims, which the summary checks.
 constexpr double kAimSpeedUpOverCpu = 3.0;            // gpu/lie against cpu/lie
 constexpr double kAimLieCostOverLinear = 2.0;         // time of gpu/lie over gpu/linear
 constexpr double kAimDispatchPointsPerSecond = 75e6;  // plain GLSL shader, lavapipe, 2 threads
@@ -183,8 +185,8 @@ PointBuffers first_points(const PointBuffers& points, std::size_t n) {
 // One benchmark loop around `deform` (which deforms all kPoints once): attributes refreshed
 // outside the timing, the wall and CPU time of the deforms themselves summed.
 template <class Deform>
-void run_loop(benchmark::State& state, bool every_feature, RowBuffers& buffers,
-              double& wall_seconds, double& cpu_seconds, Deform deform) {
+void run_loop(benchmark::State& state, bool every_feature, RowBuffers& buffers, double& wall_seconds,
+              double& cpu_seconds, Deform deform) {
   for (auto _ : state) {
     if (every_feature) {
       state.PauseTiming();
@@ -201,8 +203,7 @@ void run_loop(benchmark::State& state, bool every_feature, RowBuffers& buffers,
   }
 }
 
-void report_rates(benchmark::State& state, const std::string& name, double wall_seconds,
-                  double cpu_seconds) {
+void report_rates(benchmark::State& state, const std::string& name, double wall_seconds, double cpu_seconds) {
   const double points = static_cast<double>(state.iterations()) * static_cast<double>(kPoints);
   state.SetItemsProcessed(static_cast<std::int64_t>(points));
   state.counters["points_per_cpu_second"] = points / cpu_seconds;
@@ -259,8 +260,7 @@ void gpu_probes(benchmark::State& state, BlendMode mode, int probe_count) {
     benchmark::ClobberMemory();
   }
   const double iterations = static_cast<double>(state.iterations());
-  state.SetItemsProcessed(static_cast<std::int64_t>(iterations) *
-                          static_cast<std::int64_t>(kProbeRowPoints));
+  state.SetItemsProcessed(static_cast<std::int64_t>(iterations) * static_cast<std::int64_t>(kProbeRowPoints));
   const gpu::GpuTimings& t = deformer.timings();
   state.counters["dispatch_seconds"] = t.dispatch / iterations;
   if (t.dispatch > 0.0) {
@@ -273,8 +273,7 @@ void cpu_deform(benchmark::State& state, std::string name, BlendMode mode, bool 
   const DeformFrame frame = bench::make_frame(scene(), mode);
   RowBuffers buffers(every_feature);
   double wall_seconds = 0.0, cpu_seconds = 0.0;
-  run_loop(state, every_feature, buffers, wall_seconds, cpu_seconds,
-           [&] { deform_points(frame, buffers.points); });
+  run_loop(state, every_feature, buffers, wall_seconds, cpu_seconds, [&] { deform_points(frame, buffers.points); });
   report_rates(state, name, wall_seconds, cpu_seconds);
   state.counters["threads"] = tbb::this_task_arena::max_concurrency();
 }
@@ -309,7 +308,7 @@ DeformFrame all_in_reach_frame(BlendMode mode) {
 // 22³ probes on a lattice over [-3, 3]³, jittered by up to 0.3 spacings, posed as the
 // scene's probes are, radii about the one whose sphere holds kInReach lattice cells.
 DeformFrame lattice_frame(BlendMode mode) {
-  bench::SceneRandom random(bench::kSceneSeed + 6);
+  RandomGeometry random(bench::kSceneSeed + 6);
   const double spacing = 6.0 / kLatticePerAxis;
   const double radius = spacing * std::cbrt(3.0 * kInReach / (4.0 * std::numbers::pi));
   DeformFrame frame;
@@ -318,8 +317,8 @@ DeformFrame lattice_frame(BlendMode mode) {
   for (int iz = 0; iz < kLatticePerAxis; ++iz) {
     for (int iy = 0; iy < kLatticePerAxis; ++iy) {
       for (int ix = 0; ix < kLatticePerAxis; ++ix) {
-        const Vec3 centre = (Vec3(ix, iy, iz).array() + 0.5).matrix() * spacing - Vec3::Constant(3.0) +
-                            random.vector(0.3 * spacing);
+        const Vec3 centre =
+            (Vec3(ix, iy, iz).array() + 0.5).matrix() * spacing - Vec3::Constant(3.0) + random.vector(0.3 * spacing);
         const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6), centre);
         const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
         const Mat4 pose = make_affine(change * linear_part(rest), centre + random.vector(0.5));
@@ -347,10 +346,10 @@ std::pair<double, double> reach_statistics(const DeformFrame& frame) {
   return {reached / kReachSample, candidates / kReachSample};
 }
 
-// Which deformer a grid row runs on: the default one (device()), or one with an option
-// turned off: every probe visited (GpuOptions::probe_grid), the grid read from the storage
-// buffer (texel_records), the points in memory order (grid_order), a small rig in the loop
-// (straight_line).
+// Which deformer a grid row runs on: the default one (device()), or one with a switch of
+// gpu/gpu_tuning.hpp turned off: every probe visited (probe_grid), the grid read from the
+// storage buffer (texel_records), the points in memory order (grid_order), a small rig in
+// the loop (straight_line).
 enum class GridDevice { Default, Brute, Storage, MemoryOrder, Looped };
 
 // The four variants' deformers, made on first use; reset in main().
@@ -363,12 +362,12 @@ gpu::Result<gpu::GpuDeformer>& grid_device(GridDevice which) {
   if (which == GridDevice::Default) return device();
   auto& holder = variant_device_holders()[static_cast<std::size_t>(which) - 1];
   if (!holder) {
-    gpu::GpuOptions options;
-    options.probe_grid = which != GridDevice::Brute;
-    options.texel_records = which != GridDevice::Storage;
-    options.grid_order = which != GridDevice::MemoryOrder;
-    options.straight_line = which != GridDevice::Looped;
-    holder.emplace(gpu::GpuDeformer::create(options));
+    gpu::detail::GpuTuning tuning;
+    tuning.probe_grid = which != GridDevice::Brute;
+    tuning.texel_records = which != GridDevice::Storage;
+    tuning.grid_order = which != GridDevice::MemoryOrder;
+    tuning.straight_line = which != GridDevice::Looped;
+    holder.emplace(gpu::detail::create_tuned({}, tuning));
   }
   return *holder;
 }
@@ -464,7 +463,7 @@ void print_grid_summary() {
         const auto many = best_rate(grid_row_name(mode, lattice_probes_label() + "/" + count) + suffix);
         if (!few || !many) continue;
         if (!header) {
-          std::fprintf(stderr, "\nAim of issue 6, item 3 (best of this run; cutoff weights):\n");
+          std::fprintf(stderr, "\nMany probes against 8 (best of this run; cutoff weights):\n");
           header = true;
         }
         std::fprintf(stderr, "  %-8s %9zu points%-9s: 8 probes %7.2fM/s, %s %7.2fM/s: %5.2fx (aim >= 0.5)\n",
@@ -483,7 +482,8 @@ void print_grid_summary() {
     const std::string few_row = grid_row_name(mode, "probes:8/points:1000000");
     const auto straight = best_rate(few_row + " dispatch"), looped = best_rate(few_row + "/looped dispatch");
     if (straight && looped && grid) {
-      std::fprintf(stderr, "  %-8s 8 probes in the loop %7.2fM/s dispatch, %5.2fx the straight-line passes' time; "
+      std::fprintf(stderr,
+                   "  %-8s 8 probes in the loop %7.2fM/s dispatch, %5.2fx the straight-line passes' time; "
                    "the grid's %s %5.2fx the loop's rate\n",
                    std::string(blend_mode_name(mode)).c_str(), *looped / 1e6, *straight / *looped,
                    lattice_probes_label().c_str(), *grid / *looped);
@@ -497,20 +497,18 @@ void print_grid_summary() {
   }
 }
 
-
 void register_benchmarks() {
   using Function = void (*)(benchmark::State&, std::string, BlendMode, bool);
-  const auto add = [](const std::string& backend, Function function, const std::string& label,
-                      BlendMode mode, bool every_feature) {
+  const auto add = [](const std::string& backend, Function function, const std::string& label, BlendMode mode,
+                      bool every_feature) {
     const std::string name = backend + "/" + label;
     benchmark::RegisterBenchmark(name.c_str(), function, name, mode, every_feature)
         ->Unit(benchmark::kMillisecond)
-        ->UseRealTime()                      // the device's and TBB's threads, not only this one's
-        ->ComputeStatistics("max", largest)  // items_per_second: the best run
+        ->UseRealTime()                        // the device's and TBB's threads, not only this one's
+        ->ComputeStatistics("max", largest)    // items_per_second: the best run
         ->ComputeStatistics("min", smallest);  // real_time: the best run
   };
-  for (const auto& [backend, function] :
-       {std::pair<std::string, Function>{"gpu", gpu_deform}, {"cpu", cpu_deform}}) {
+  for (const auto& [backend, function] : {std::pair<std::string, Function>{"gpu", gpu_deform}, {"cpu", cpu_deform}}) {
     for (const BlendMode mode : all_blend_modes()) {
       add(backend, function, std::string(blend_mode_name(mode)), mode, false);
     }
@@ -519,22 +517,40 @@ void register_benchmarks() {
   register_grid_benchmarks();
   for (const BlendMode mode : all_blend_modes()) {
     for (const int m : kProbeCounts) {
-      const std::string name =
-          "gpu/" + std::string(blend_mode_name(mode)) + "/probes:" + std::to_string(m);
-      benchmark::RegisterBenchmark(name.c_str(), gpu_probes, mode, m)
-          ->Unit(benchmark::kMillisecond)
-          ->UseRealTime();
+      const std::string name = "gpu/" + std::string(blend_mode_name(mode)) + "/probes:" + std::to_string(m);
+      benchmark::RegisterBenchmark(name.c_str(), gpu_probes, mode, m)->Unit(benchmark::kMillisecond)->UseRealTime();
     }
+  }
+}
+
+// The default device's start-up, once for the run and in no row: the instance, the device,
+// and every pipeline its rows took (compiled, or from the pipeline cache on disk).
+void print_startup() {
+  auto& holder = device_holder();
+  if (!holder || !*holder) return;
+  const gpu::GpuStartup startup = holder->value().startup();
+  std::fprintf(stderr,
+               "\nStart-up of the default device: %.3f s: instance %.3f s, device %.3f s (pipeline cache read "
+               "%.4f s), %zu pipelines %.3f s",
+               startup.total(), startup.instance, startup.device, startup.pipeline_cache, startup.pipelines_created,
+               startup.pipelines);
+  if (startup.feedback) std::fprintf(stderr, ", %zu from the cache", startup.pipeline_cache_hits);
+  if (startup.cache.file) {
+    std::fprintf(stderr, "\n  pipeline cache %s: %s\n", startup.cache.file->string().c_str(),
+                 startup.cache.loaded             ? "loaded"
+                 : startup.cache.rejected.empty() ? "none yet"
+                                                  : "ignored (rejected)");
+  } else {
+    std::fprintf(stderr, "\n  no pipeline cache folder (PROBEDEFORM_CACHE_DIR, XDG_CACHE_HOME, HOME unset)\n");
   }
 }
 
 // The aims against the best rates of this run, on stderr (stdout may be JSON).
 void print_summary() {
-  std::fprintf(stderr, "\nAims of issue 3 (best of this run, %zu points, %d probes):\n", kPoints,
-               kProbes);
+  std::fprintf(stderr, "\nAims of the Vulkan backend (best of this run, %zu points, %d probes):\n", kPoints, kProbes);
   if (const auto on_gpu = best_rate("gpu/lie"), on_cpu = best_rate("cpu/lie"); on_gpu && on_cpu) {
-    std::fprintf(stderr, "  gpu/lie over cpu/lie:         %5.2fx  (aim >= %.0fx)\n",
-                 *on_gpu / *on_cpu, kAimSpeedUpOverCpu);
+    std::fprintf(stderr, "  gpu/lie over cpu/lie:         %5.2fx  (aim >= %.0fx)\n", *on_gpu / *on_cpu,
+                 kAimSpeedUpOverCpu);
   }
   if (const auto lie = best_rate("gpu/lie"), linear = best_rate("gpu/linear"); lie && linear) {
     std::fprintf(stderr, "  gpu/lie time over gpu/linear: %5.2fx  (aim <= %.0fx)\n", *linear / *lie,
@@ -553,9 +569,9 @@ void print_summary() {
 }  // namespace probedeform
 
 int main(int argc, char** argv) {
-  const int status =
-      probedeform::bench::run_google_benchmarks(argc, argv, probedeform::register_benchmarks);
+  const int status = probedeform::bench::run_google_benchmarks(argc, argv, probedeform::register_benchmarks);
   if (status != 0) return status;
+  probedeform::print_startup();
   probedeform::print_summary();
   probedeform::print_grid_summary();
   for (auto& holder : probedeform::variant_device_holders()) holder.reset();  // before the Vulkan driver unloads

@@ -1,5 +1,5 @@
-// make_vdb_cache: the inputs of the end-to-end VDB benchmark (issue 4,
-// bench/vdb_cache_bench.sh), seeded, the same on every run.
+// make_vdb_cache: the inputs of the end-to-end VDB benchmark
+// (bench/vdb_cache_bench.sh), seeded, the same on every run.
 //
 //   build/bench/make_vdb_cache [--points N] [--out DIR]
 //
@@ -21,17 +21,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointAttribute.h>
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointCount.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "bench_program.hpp"
 #include "bench_scene.hpp"
@@ -43,8 +42,8 @@ namespace {
 constexpr std::size_t kDefaultPoints = 10'000'000;
 constexpr int kProbeCount = 8;
 constexpr int kBlobCount = 5;
-constexpr double kBoxHalfWidth = 3.0;     // points lie in [-3, 3]³
-constexpr double kBlobCentreRange = 2.0;  // blob centres and probes in [-2, 2]³
+constexpr double kBoxHalfWidth = 3.0;         // points lie in [-3, 3]³
+constexpr double kBlobCentreRange = 2.0;      // blob centres and probes in [-2, 2]³
 constexpr std::uint32_t kPointsPerVoxel = 8;  // Houdini's and vdb_tool's default
 // The rig's weights: inverse falloff s r / d^p, every probe of radius and strength 1.
 constexpr double kWeightPower = 2.0;
@@ -58,7 +57,7 @@ struct Cloud {
 // Points drawn from kBlobCount Gaussian blobs of different sizes, each with its own drift
 // velocity and colour; every point also gets a little velocity noise (so `v` is not
 // uniform per blob) and is clamped into the box.
-Cloud make_cloud(std::size_t points, SceneRandom& random, std::mt19937& engine) {
+Cloud make_cloud(std::size_t points, RandomGeometry& random) {
   struct Blob {
     Vec3 centre, drift;
     double sigma;
@@ -72,8 +71,7 @@ Cloud make_cloud(std::size_t points, SceneRandom& random, std::mt19937& engine) 
                                 static_cast<float>(random.uniform(0, 1)));
     blobs.push_back({centre, drift, sigma, colour});
   }
-  std::uniform_int_distribution<int> pick(0, kBlobCount - 1);
-  std::normal_distribution<double> gaussian(0.0, 1.0);
+  SeededRandom& draws = random.engine();
   constexpr double kVelocityNoise = 0.1;
   Cloud cloud;
   cloud.positions.resize(points);
@@ -81,12 +79,12 @@ Cloud make_cloud(std::size_t points, SceneRandom& random, std::mt19937& engine) 
   cloud.colours.resize(points);
   cloud.ids.resize(points);
   for (std::size_t i = 0; i < points; ++i) {
-    const Blob& blob = blobs[static_cast<std::size_t>(pick(engine))];
+    const Blob& blob = blobs[static_cast<std::size_t>(draws.uniform() * kBlobCount)];
     openvdb::Vec3f p, v;
     for (int k = 0; k < 3; ++k) {
-      const double x = blob.centre[k] + blob.sigma * gaussian(engine);
+      const double x = blob.centre[k] + blob.sigma * draws.normal();
       p[k] = static_cast<float>(std::clamp(x, -kBoxHalfWidth, kBoxHalfWidth));
-      v[k] = static_cast<float>(blob.drift[k] + kVelocityNoise * gaussian(engine));
+      v[k] = static_cast<float>(blob.drift[k] + kVelocityNoise * draws.normal());
     }
     cloud.positions[i] = p;
     cloud.velocities[i] = v;
@@ -96,15 +94,15 @@ Cloud make_cloud(std::size_t points, SceneRandom& random, std::mt19937& engine) 
   return cloud;
 }
 
-// §6 of shared/docs/openvdb-points.md: bucket once, then every attribute in that order.
+// OpenVDB's own recipe for a point grid from flat arrays: bucket once, then every attribute in that order.
 void write_cache(const Cloud& cloud, const std::filesystem::path& path) {
   namespace points = openvdb::points;
   const points::PointAttributeVector<openvdb::Vec3f> positions(cloud.positions);
   const float voxel_size = points::computeVoxelSize(positions, kPointsPerVoxel);
   const auto transform = openvdb::math::Transform::createLinearTransform(voxel_size);
   const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positions, *transform);
-  auto grid = points::createPointDataGrid<points::FixedPointCodec<false>, points::PointDataGrid>(
-      *index, positions, *transform);
+  auto grid =
+      points::createPointDataGrid<points::FixedPointCodec<false>, points::PointDataGrid>(*index, positions, *transform);
   auto& tree = grid->tree();
   points::appendAttribute<openvdb::Vec3f>(tree, "v");
   points::populateAttribute(tree, index->tree(), "v", points::PointAttributeVector<openvdb::Vec3f>(cloud.velocities));
@@ -125,7 +123,7 @@ struct Probe {
 
 // Rest frames at random places over the blobs with random axes; each pose turns the frame
 // by up to 0.6 rad, scales it by 0.85-1.2 along random axes, and moves it by up to 0.3.
-std::vector<Probe> make_probes(SceneRandom& random) {
+std::vector<Probe> make_probes(RandomGeometry& random) {
   constexpr double kMaxTurn = 0.6, kMinScale = 0.85, kMaxScale = 1.2, kMaxMove = 0.3;
   std::vector<Probe> probes;
   for (int i = 0; i < kProbeCount; ++i) {
@@ -177,8 +175,8 @@ std::string vec3f_literal(const Vec3& v) {
 // The AX kernel. AX has no arrays, so the probes are unrolled. Each transform is blended
 // element-wise as columns (Σ w_i a_ij for column j of Â_i, Σ w_i b_i for its offset
 // b_i = T(A_i)): vector × scalar, not AX's matrix × scalar, which it compiles to a matrix
-// product (shared/docs/openvdb-points.md §5.3). With weights summing to 1, x' = Ā x + b̄ is
-// math.md's linear blend x + Σ w_i (A_i x - x), and v' = Ā v is the deformer's J v.
+// product (with a warning). With weights summing to 1, x' = Ā x + b̄ is
+// docs/math.md's linear blend x + Σ w_i (A_i x - x), and v' = Ā v is the deformer's J v.
 void write_ax(const std::vector<Probe>& probes, const std::filesystem::path& path) {
   std::ofstream ax(path);
   ax << "// Generated by bench/make_vdb_cache for rig.json: inverse weights w_i = r_i / d_i^2,\n"
@@ -199,8 +197,8 @@ void write_ax(const std::vector<Probe>& probes, const std::filesystem::path& pat
     const Mat4 a = probe_transform(probes[i].rest, probes[i].pose);
     ax << "// probe p" << i << "\n"
        << "vec3f c" << i << " = " << vec3f_literal(translation_part(probes[i].rest)) << ";\n"
-       << "w = " << float_literal(kProbeRadius) << " / max(lengthsq(x - c" << i << "), "
-       << float_literal(floor_d2) << ");\n"
+       << "w = " << float_literal(kProbeRadius) << " / max(lengthsq(x - c" << i << "), " << float_literal(floor_d2)
+       << ");\n"
        << "total += w;\n";
     for (int j = 0; j < 3; ++j) {
       ax << "a" << j << " += w * " << vec3f_literal(a.block<3, 1>(0, j)) << ";\n";
@@ -226,14 +224,11 @@ int run(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   std::filesystem::create_directories(out);
   openvdb::initialize();
-  // The rig and the blobs come from the benchmarks' SceneRandom; the per-point draws need
-  // Gaussians, which it does not offer, so they take an engine of their own.
-  SceneRandom random(kSceneSeed);
-  std::mt19937 engine(kSceneSeed);
+  RandomGeometry random(kSceneSeed);
   const std::vector<Probe> probes = make_probes(random);
   write_rig(probes, out / "rig.json");
   write_ax(probes, out / "linear_blend.ax");
-  write_cache(make_cloud(points, random, engine), out / "cache.vdb");
+  write_cache(make_cloud(points, random), out / "cache.vdb");
   return 0;
 }
 

@@ -1,5 +1,5 @@
 // Nanoseconds per call of every public function of src/math, the per-point weights of each
-// falloff, and the CPU deformer end to end per blend mode (issue 6, item 1).
+// falloff, and the CPU deformer end to end per blend mode.
 //
 //   cmake --build build-perf --target bench_math
 //   build-perf/bench/bench_math                       (about 25 s on 2 cores)
@@ -20,7 +20,7 @@
 //   deform_points/<mode>/probes:<M>: kDeformPoints points end to end (weights, blend,
 //     writing), every core TBB is given, in points per wall-clock second (items_per_second);
 //   many_probes/<mode>/<brute|grid>/probes:<M>, many_probes/grid_build/probes:<M>: the
-//     probe grid (issue 6, item 3), cutoff weights, about 8 probes reaching each point
+//     probe grid, cutoff weights, about 8 probes reaching each point
 //     (see register_many_probes).
 //
 // Inputs are seeded (bench/bench_scene.hpp): probes posed by turns of up to 1.5 rad and mild
@@ -82,17 +82,17 @@ constexpr std::size_t kDeformPoints = 100'000;
 
 // The seeded inputs of the one-call rows, kInputs of each.
 struct MathInputs {
-  std::vector<Vec3> omegas;        // rotation vectors, angles in [0, 3] rad
-  std::vector<Vec3> omega_nears;   // omega plus one full turn about its axis
-  std::vector<Mat3> rotations;     // exp_so3(omega)
-  std::vector<Vec3> translations;  // in [-2, 2]³
-  std::vector<Twist> twists;       // (omega, u in [-1, 1]³)
-  std::vector<Mat3> symmetrics;    // S - I, S SPD with eigenvalues in [0.6, 1.6]
-  std::vector<Mat3> stretches;     // SPD, eigenvalues in [0.6, 1.6]
-  std::vector<Mat3> generals3;     // [ω]x + Y, |ω| <= 1.5: a log Â as log3 exponentiates
-  std::vector<Mat4> generals4;     // the same with a translation column, last row 0
-  std::vector<Mat3> linears;       // Â = R S, turns up to 1.5 rad: what polar and log3 see
-  std::vector<Mat4> affines;       // A = [Â, t]
+  std::vector<Vec3> omegas;                   // rotation vectors, angles in [0, 3] rad
+  std::vector<Vec3> omega_nears;              // omega plus one full turn about its axis
+  std::vector<Mat3> rotations;                // exp_so3(omega)
+  std::vector<Vec3> translations;             // in [-2, 2]³
+  std::vector<Twist> twists;                  // (omega, u in [-1, 1]³)
+  std::vector<Mat3> symmetrics;               // S - I, S SPD with eigenvalues in [0.6, 1.6]
+  std::vector<Mat3> stretches;                // SPD, eigenvalues in [0.6, 1.6]
+  std::vector<Mat3> generals3;                // [ω]x + Y, |ω| <= 1.5: a log Â as log3 exponentiates
+  std::vector<Mat4> generals4;                // the same with a translation column, last row 0
+  std::vector<Mat3> linears;                  // Â = R S, turns up to 1.5 rad: what polar and log3 see
+  std::vector<Mat4> affines;                  // A = [Â, t]
   std::vector<std::pair<Mat4, Mat4>> frames;  // (rest, pose), as bench_scene.hpp poses them
   std::vector<ProbeParameters> parameters;    // parametrise(rest, pose)
   std::vector<Vec3> parameter_nears;          // their ω plus one full turn about its axis
@@ -101,7 +101,7 @@ struct MathInputs {
 };
 
 MathInputs make_math_inputs() {
-  bench::SceneRandom random(bench::kSceneSeed);
+  RandomGeometry random(bench::kSceneSeed);
   MathInputs in;
   for (std::size_t i = 0; i < kInputs; ++i) {
     const Vec3 axis = random.unit_vector();
@@ -113,19 +113,16 @@ MathInputs make_math_inputs() {
     in.twists.push_back({omega, random.vector(1.0)});
     in.symmetrics.push_back(random.stretch(0.6, 1.6) - Mat3::Identity());
     in.stretches.push_back(random.stretch(0.6, 1.6));
-    in.generals3.push_back(skew(random.uniform(0.0, 1.5) * random.unit_vector()) +
-                           in.symmetrics.back());
+    in.generals3.push_back(skew(random.uniform(0.0, 1.5) * random.unit_vector()) + in.symmetrics.back());
     Mat4 general4 = Mat4::Zero();
     general4.topLeftCorner<3, 3>() = in.generals3.back();
     general4.topRightCorner<3, 1>() = random.vector(1.0);
     in.generals4.push_back(general4);
     in.linears.push_back(random.rotation(1.5) * random.stretch(0.6, 1.6));
     in.affines.push_back(make_affine(in.linears.back(), random.vector(2.0)));
-    const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
-                                  random.vector(2.0));
+    const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6), random.vector(2.0));
     const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
-    const Mat4 pose =
-        make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
+    const Mat4 pose = make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
     in.frames.emplace_back(rest, pose);
     in.parameters.push_back(parametrise(rest, pose));
     const Vec3 principal = in.parameters.back().omega;
@@ -144,29 +141,27 @@ const MathInputs& inputs() {
 // A one-call row: f(input) for each input of `values` in turn, its result kept.
 template <class Input, class F>
 void add_call(const std::string& name, const std::vector<Input>& values, F f) {
-  benchmark::RegisterBenchmark(name.c_str(),
-                               [&values, f](benchmark::State& state) {
-                                 std::size_t i = 0;
-                                 for (auto _ : state) {
-                                   auto result = f(values[i]);
-                                   benchmark::DoNotOptimize(result);
-                                   if (++i == values.size()) i = 0;
-                                 }
-                               });
+  benchmark::RegisterBenchmark(name.c_str(), [&values, f](benchmark::State& state) {
+    std::size_t i = 0;
+    for (auto _ : state) {
+      auto result = f(values[i]);
+      benchmark::DoNotOptimize(result);
+      if (++i == values.size()) i = 0;
+    }
+  });
 }
 
 // The same with two inputs of the same index.
 template <class A, class B, class F>
 void add_call2(const std::string& name, const std::vector<A>& a, const std::vector<B>& b, F f) {
-  benchmark::RegisterBenchmark(name.c_str(),
-                               [&a, &b, f](benchmark::State& state) {
-                                 std::size_t i = 0;
-                                 for (auto _ : state) {
-                                   auto result = f(a[i], b[i]);
-                                   benchmark::DoNotOptimize(result);
-                                   if (++i == a.size()) i = 0;
-                                 }
-                               });
+  benchmark::RegisterBenchmark(name.c_str(), [&a, &b, f](benchmark::State& state) {
+    std::size_t i = 0;
+    for (auto _ : state) {
+      auto result = f(a[i], b[i]);
+      benchmark::DoNotOptimize(result);
+      if (++i == a.size()) i = 0;
+    }
+  });
 }
 
 void register_math_functions() {
@@ -179,29 +174,22 @@ void register_math_functions() {
             [](const Mat3& r, const Vec3& near) { return log_so3_near(r, near); });
 
   add_call("se3/exp_se3", in.twists, [](const Twist& xi) { return exp_se3(xi); });
-  add_call2("se3/log_se3", in.omegas, in.translations,
-            [](const Vec3& w, const Vec3& t) { return log_se3(w, t); });
+  add_call2("se3/log_se3", in.omegas, in.translations, [](const Vec3& w, const Vec3& t) { return log_se3(w, t); });
 
   add_call("sym3/eigenvalues_sym", in.symmetrics, [](const Mat3& y) { return eigenvalues_sym(y); });
   add_call("sym3/exp_sym", in.symmetrics, [](const Mat3& y) { return exp_sym(y); });
   add_call("sym3/log_sym", in.stretches, [](const Mat3& s) { return log_sym(s); });
 
-  add_call("matrix_function/exp_matrix/3x3", in.generals3,
-           [](const Mat3& m) { return exp_matrix(m); });
-  add_call("matrix_function/exp_matrix/4x4", in.generals4,
-           [](const Mat4& m) { return exp_matrix(m); });
-  add_call("matrix_function/log_matrix/3x3", in.linears,
-           [](const Mat3& m) { return log_matrix(m); });
-  add_call("matrix_function/log_matrix/4x4", in.affines,
-           [](const Mat4& m) { return log_matrix(m); });
+  add_call("matrix_function/exp_matrix/3x3", in.generals3, [](const Mat3& m) { return exp_matrix(m); });
+  add_call("matrix_function/exp_matrix/4x4", in.generals4, [](const Mat4& m) { return exp_matrix(m); });
+  add_call("matrix_function/log_matrix/3x3", in.linears, [](const Mat3& m) { return log_matrix(m); });
+  add_call("matrix_function/log_matrix/4x4", in.affines, [](const Mat4& m) { return log_matrix(m); });
 
   add_call("polar/polar_decompose", in.linears, [](const Mat3& a) { return polar_decompose(a); });
 
   using Frames = std::pair<Mat4, Mat4>;
-  add_call("probe/probe_transform", in.frames,
-           [](const Frames& f) { return probe_transform(f.first, f.second); });
-  add_call("probe/parametrise", in.frames,
-           [](const Frames& f) { return parametrise(f.first, f.second); });
+  add_call("probe/probe_transform", in.frames, [](const Frames& f) { return probe_transform(f.first, f.second); });
+  add_call("probe/parametrise", in.frames, [](const Frames& f) { return parametrise(f.first, f.second); });
   // A stated branch, the principal ω plus a full turn (what a rig's 720° keys give).
   add_call2("probe/parametrise/near", in.frames, in.parameter_nears,
             [](const Frames& f, const Vec3& near) { return parametrise(f.first, f.second, near); });
@@ -214,8 +202,7 @@ void register_math_functions() {
               DualQuaternion sum = a;
               return add_scaled(sum, 0.25, b);
             });
-  add_call("dual_quaternion/rigid_motion", in.motions,
-           [](const DualQuaternion& q) { return rigid_motion(q); });
+  add_call("dual_quaternion/rigid_motion", in.motions, [](const DualQuaternion& q) { return rigid_motion(q); });
   add_call2("dual_quaternion/dot", in.quaternions, in.quaternions,
             [](const Quaternion& a, const Quaternion& b) { return dot(a, b); });
   add_call2("dual_quaternion/add_scaled/quaternion", in.quaternions, in.quaternions,
@@ -236,7 +223,7 @@ void register_math_functions() {
 
 // kWeightPoints random points in [-3, 3]³, drawn after the scene's probes.
 std::vector<Vec3> weight_points(unsigned seed) {
-  bench::SceneRandom random(seed);
+  RandomGeometry random(seed);
   std::vector<Vec3> points;
   for (std::size_t i = 0; i < kWeightPoints; ++i) points.push_back(random.vector(3.0));
   return points;
@@ -244,14 +231,12 @@ std::vector<Vec3> weight_points(unsigned seed) {
 
 // The rig's default weights (inverse, power 2, linear) of `probes` at each point, one
 // vector of probes.size() after another.
-std::vector<double> default_weights(const std::vector<WeightProbe>& probes,
-                                    const std::vector<Vec3>& points) {
+std::vector<double> default_weights(const std::vector<WeightProbe>& probes, const std::vector<Vec3>& points) {
   const WeightSettings settings;
   const std::size_t n = probes.size();
   std::vector<double> scratch(n), weights(n * points.size());
   for (std::size_t k = 0; k < points.size(); ++k) {
-    point_weights(settings, probes, points[k], 1.0, scratch,
-                  std::span<double>(weights).subspan(k * n, n));
+    point_weights(settings, probes, points[k], 1.0, scratch, std::span<double>(weights).subspan(k * n, n));
   }
   return weights;
 }
@@ -260,8 +245,7 @@ void time_blend(benchmark::State& state, BlendMode mode, int probe_count) {
   const bench::Scene scene = bench::make_scene(0, probe_count, false);
   std::vector<BlendProbe> probes;
   for (const ProbeParameters& p : scene.probes) probes.push_back(prepare_blend_probe(mode, p, "p"));
-  const std::vector<double> weights =
-      default_weights(scene.weight_probes, weight_points(bench::kSceneSeed + 1));
+  const std::vector<double> weights = default_weights(scene.weight_probes, weight_points(bench::kSceneSeed + 1));
   const auto n = static_cast<std::size_t>(probe_count);
   std::size_t k = 0;
   for (auto _ : state) {
@@ -298,8 +282,7 @@ void time_deform_points(benchmark::State& state, BlendMode mode, int probe_count
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>(kDeformPoints));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kDeformPoints));
 }
 
 std::string probes_suffix(int probe_count) { return "/probes:" + std::to_string(probe_count); }
@@ -313,15 +296,13 @@ void register_probe_counts() {
   }
   for (const Falloff falloff : {Falloff::Inverse, Falloff::Cutoff, Falloff::Curve}) {
     for (const int m : kProbeCounts) {
-      const std::string name = "point_weights/" + std::string(falloff_name(falloff)) +
-                               probes_suffix(m);
+      const std::string name = "point_weights/" + std::string(falloff_name(falloff)) + probes_suffix(m);
       benchmark::RegisterBenchmark(name.c_str(), time_point_weights, falloff, m);
     }
   }
   for (const BlendMode mode : all_blend_modes()) {
     for (const int m : kProbeCounts) {
-      const std::string name =
-          "deform_points/" + std::string(blend_mode_name(mode)) + probes_suffix(m);
+      const std::string name = "deform_points/" + std::string(blend_mode_name(mode)) + probes_suffix(m);
       benchmark::RegisterBenchmark(name.c_str(), time_deform_points, mode, m)
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();  // the TBB workers' time, not only this thread's
@@ -329,7 +310,7 @@ void register_probe_counts() {
   }
 }
 
-// ---- Many probes (issue 6, item 3): brute force against the probe grid.
+// ---- Many probes: brute force against the probe grid.
 
 // A rig of `probe_count` probes whose spheres each reach about kProbesInReach of the
 // points: a jittered lattice of unit spacing, radius so that a sphere holds
@@ -345,24 +326,21 @@ struct ManyProbeScene {
 };
 
 ManyProbeScene make_many_probe_scene(BlendMode mode, int probe_count, std::size_t points) {
-  bench::SceneRandom random(bench::kSceneSeed);
+  RandomGeometry random(bench::kSceneSeed);
   ManyProbeScene scene;
   scene.frame.blend = mode;
   WeightSettings cutoff;
   cutoff.falloff = Falloff::Cutoff;
-  scene.frame.weights.rotation = scene.frame.weights.stretch = scene.frame.weights.translation =
-      cutoff;
+  scene.frame.weights.rotation = scene.frame.weights.stretch = scene.frame.weights.translation = cutoff;
   const int side = std::max(2, static_cast<int>(std::ceil(std::cbrt(probe_count))));
   const bool all_reach = probe_count <= 8;
-  const double radius =
-      all_reach ? 10.0 : std::cbrt(kProbesInReach * 3.0 / (4.0 * std::numbers::pi));
+  const double radius = all_reach ? 10.0 : std::cbrt(kProbesInReach * 3.0 / (4.0 * std::numbers::pi));
   for (int i = 0; i < probe_count; ++i) {
     const Vec3 cell(i % side, (i / side) % side, i / (side * side));
     const Vec3 centre = all_reach ? cell : Vec3(cell + random.vector(0.5));
     const Mat4 rest = make_affine(random.rotation(std::numbers::pi), centre);
-    const Mat4 pose = make_affine(random.rotation(1.5) * random.stretch(0.8, 1.25) *
-                                      linear_part(rest),
-                                  centre + random.vector(0.5));
+    const Mat4 pose =
+        make_affine(random.rotation(1.5) * random.stretch(0.8, 1.25) * linear_part(rest), centre + random.vector(0.5));
     const ProbeParameters p = parametrise(rest, pose);
     scene.frame.probes.push_back(prepare_blend_probe(mode, p, "p"));
     scene.frame.weight_probes.push_back({centre, radius, 1.0});
@@ -374,8 +352,8 @@ ManyProbeScene make_many_probe_scene(BlendMode mode, int probe_count, std::size_
   return scene;
 }
 
-void time_many_probes(benchmark::State& state, BlendMode mode, int probe_count,
-                      detail::ProbeSearch search, std::size_t points) {
+void time_many_probes(benchmark::State& state, BlendMode mode, int probe_count, detail::ProbeSearch search,
+                      std::size_t points) {
   const ManyProbeScene scene = make_many_probe_scene(mode, probe_count, points);
   std::vector<double> out(3 * points);
   const PointBuffers buffers{scene.rest, out, {}, {}, {}};
@@ -384,8 +362,7 @@ void time_many_probes(benchmark::State& state, BlendMode mode, int probe_count,
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
-                          static_cast<std::int64_t>(points));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(points));
   // How many probes reach a point (the scene's promise), and how many the grid lists.
   const ProbeGrid grid(scene.frame.weight_probes, 1.0);
   double reach = 0.0, listed = 0.0;
@@ -437,8 +414,8 @@ void register_many_probes() {
         const bool brute = search == detail::ProbeSearch::BruteForce;
         if (brute && m > 10'000) continue;
         const std::size_t points = brute && m >= 10'000 ? kManyProbePoints / 10 : kManyProbePoints;
-        const std::string name = "many_probes/" + std::string(blend_mode_name(mode)) +
-                                 (brute ? "/brute" : "/grid") + probes_suffix(m);
+        const std::string name =
+            "many_probes/" + std::string(blend_mode_name(mode)) + (brute ? "/brute" : "/grid") + probes_suffix(m);
         benchmark::RegisterBenchmark(name.c_str(), time_many_probes, mode, m, search, points)
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
@@ -448,24 +425,22 @@ void register_many_probes() {
   // The headline comparison again on 1M points: denser points make a block's points closer
   // together, so a block sees fewer probes beyond the ones in reach.
   for (const BlendMode mode : {BlendMode::Lie, BlendMode::Linear}) {
-    for (const auto& [m, search] : {std::pair{8, detail::ProbeSearch::BruteForce},
-                                    std::pair{10'000, detail::ProbeSearch::Grid}}) {
-      const std::string name = "many_probes/" + std::string(blend_mode_name(mode)) +
-                               (m == 8 ? "/brute" : "/grid") + probes_suffix(m) +
-                               "/points:1000000";
-      benchmark::RegisterBenchmark(name.c_str(), time_many_probes, mode, m, search,
-                                   std::size_t{1'000'000})
+    for (const auto& [m, search] :
+         {std::pair{8, detail::ProbeSearch::BruteForce}, std::pair{10'000, detail::ProbeSearch::Grid}}) {
+      const std::string name = "many_probes/" + std::string(blend_mode_name(mode)) + (m == 8 ? "/brute" : "/grid") +
+                               probes_suffix(m) + "/points:1000000";
+      benchmark::RegisterBenchmark(name.c_str(), time_many_probes, mode, m, search, std::size_t{1'000'000})
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();
     }
   }
   for (const int m : {1'000, 10'000, 100'000}) {
-    benchmark::RegisterBenchmark(("many_probes/grid_build" + probes_suffix(m)).c_str(),
-                                 time_grid_build, m, kCellPerReach)
+    benchmark::RegisterBenchmark(("many_probes/grid_build" + probes_suffix(m)).c_str(), time_grid_build, m,
+                                 kCellPerReach)
         ->Unit(benchmark::kMicrosecond);
     const double shader_cell = shader_cell_per_reach(static_cast<std::size_t>(m));
-    benchmark::RegisterBenchmark(("many_probes/grid_build/shader" + probes_suffix(m)).c_str(),
-                                 time_grid_build, m, shader_cell)
+    benchmark::RegisterBenchmark(("many_probes/grid_build/shader" + probes_suffix(m)).c_str(), time_grid_build, m,
+                                 shader_cell)
         ->Unit(benchmark::kMicrosecond);
   }
 }
@@ -529,9 +504,8 @@ ClosedFormInputs<T> closed_form_inputs() {
   const auto entry = [&in](int r, int c) {
     return [&in, r, c](std::size_t i) { return in.parameters[i].log_stretch(r, c); };
   };
-  const std::vector<T> xx = number(entry(0, 0)), yy = number(entry(1, 1)),
-                       zz = number(entry(2, 2)), xy = number(entry(0, 1)),
-                       xz = number(entry(0, 2)), yz = number(entry(1, 2));
+  const std::vector<T> xx = number(entry(0, 0)), yy = number(entry(1, 1)), zz = number(entry(2, 2)),
+                       xy = number(entry(0, 1)), xz = number(entry(0, 2)), yz = number(entry(1, 2));
   for (std::size_t i = 0; i < count; ++i) {
     result.log_stretches.push_back({xx[i], yy[i], zz[i], xy[i], xz[i], yz[i]});
   }
@@ -561,8 +535,7 @@ void time_closed_form(benchmark::State& state, int kernel) {
         break;
       }
       default: {
-        auto map = detail::compose_lie(in.omegas[i], in.log_stretches[i], in.centres[i],
-                                       in.displacements[i]);
+        auto map = detail::compose_lie(in.omegas[i], in.log_stretches[i], in.centres[i], in.displacements[i]);
         benchmark::DoNotOptimize(map);
         break;
       }
@@ -574,8 +547,7 @@ void time_closed_form(benchmark::State& state, int kernel) {
 }
 
 void register_closed_forms() {
-  const std::array<std::string, 4> kernels = {"exp_so3_closed_form", "eigenvalues_sym3",
-                                              "exp_sym3", "compose_lie"};
+  const std::array<std::string, 4> kernels = {"exp_so3_closed_form", "eigenvalues_sym3", "exp_sym3", "compose_lie"};
   for (int k = 0; k < 4; ++k) {
     const std::string name = "lanes/" + kernels[static_cast<std::size_t>(k)];
     benchmark::RegisterBenchmark((name + "/double").c_str(), time_closed_form<double>, k);

@@ -6,10 +6,10 @@
 //
 // Uniform subdivision of order n splits every edge into n equal segments and every
 // triangle into n² (the 1-to-4 midpoint subdivision is n = 2; k midpoint steps are
-// n = 2^k: the same vertices and triangles, numbered differently). A single step of any order lets the benchmark land near
-// 10k, 25k, ... vertices, where midpoint steps alone jump by 4x (tentacle.ply: 1938,
-// 7746, 30978, 123906, 495618 vertices). The new vertices lie on the flat faces, so the
-// refined mesh has the coarse one's shape; only the solve's size changes.
+// n = 2^k: the same vertices and triangles, numbered differently). A single step of any order lets the benchmark land
+// near 10k, 25k, ... vertices, where midpoint steps alone jump by 4x (tentacle.ply: 1938, 7746, 30978, 123906, 495618
+// vertices). The new vertices lie on the flat faces, so the refined mesh has the coarse one's shape; only the solve's
+// size changes.
 //
 // BenchMeshOptions are the options both programs take to choose them (--mesh, --rig,
 // --vertices), with the same defaults: the bundled files under PROBEDEFORM_SOURCE_DIR
@@ -87,8 +87,7 @@ inline std::size_t edge_count(const mesh::TriangleMesh& mesh) {
 // Vertices after uniform subdivision of order n: V + E (n - 1) + F (n - 1)(n - 2) / 2.
 inline std::size_t subdivided_vertex_count(const mesh::TriangleMesh& mesh, int n) {
   const auto m = static_cast<std::size_t>(n);
-  return mesh.vertices.size() + detail::edge_count(mesh) * (m - 1) +
-         mesh.triangles.size() * (m - 1) * (m - 2) / 2;
+  return mesh.vertices.size() + detail::edge_count(mesh) * (m - 1) + mesh.triangles.size() * (m - 1) * (m - 2) / 2;
 }
 
 // Uniform subdivision of order n >= 1 (n = 1: a copy). Edges shared by two triangles
@@ -123,12 +122,18 @@ inline mesh::TriangleMesh subdivide_uniform(const mesh::TriangleMesh& mesh, int 
     for (std::uint32_t i = 0; i <= steps; ++i) {
       for (std::uint32_t j = 0; i + j <= steps; ++j) {
         std::uint32_t& v = at(i, j);
-        if (i == 0 && j == 0) v = a;
-        else if (i == steps) v = b;
-        else if (j == steps) v = c;
-        else if (j == 0) v = on_edge(a, b, i);
-        else if (i == 0) v = on_edge(a, c, j);
-        else if (i + j == steps) v = on_edge(b, c, j);
+        if (i == 0 && j == 0)
+          v = a;
+        else if (i == steps)
+          v = b;
+        else if (j == steps)
+          v = c;
+        else if (j == 0)
+          v = on_edge(a, b, i);
+        else if (i == 0)
+          v = on_edge(a, c, j);
+        else if (i + j == steps)
+          v = on_edge(b, c, j);
         else {
           v = static_cast<std::uint32_t>(out.vertices.size());
           const double u = static_cast<double>(i) / n, w = static_cast<double>(j) / n;
@@ -155,8 +160,7 @@ struct BenchMesh {
 
 // For each vertex count asked for, the lowest subdivision order that reaches it; counts
 // that give the same order give one mesh. In increasing order of size.
-inline std::vector<BenchMesh> bench_meshes(const std::filesystem::path& path,
-                                           std::vector<std::size_t> vertex_counts) {
+inline std::vector<BenchMesh> bench_meshes(const std::filesystem::path& path, std::vector<std::size_t> vertex_counts) {
   const mesh::TriangleMesh base = load_ply_mesh(path);
   std::vector<int> orders;
   for (const std::size_t count : vertex_counts) {

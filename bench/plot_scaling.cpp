@@ -1,4 +1,4 @@
-// The scaling study's picture (issue 6, item 4): bench/results/scaling.csv, written by
+// The scaling study's picture: bench/results/scaling.csv, written by
 // bench/scaling_study.sh, drawn as two log-log panels by our own code (render::Image, its
 // PNG writer and stb_easy_font's text), so that it needs no plotting package:
 //
@@ -31,9 +31,9 @@ using probedeform::render::Image;
 using probedeform::render::Rgb;
 using probedeform::render::text_width;
 
-constexpr int kPanelWidth = 720, kPanelHeight = 520;  // the plot, its axes and labels; the legend below
+constexpr int kPanelWidth = 720, kPanelHeight = 520;             // the plot, its axes and labels; the legend below
 constexpr int kLeft = 80, kRight = 40, kTop = 48, kBottom = 64;  // plot area margins, pixels
-constexpr int kFooter = 28;                                       // the machine line under both panels
+constexpr int kFooter = 28;                                      // the machine line under both panels
 constexpr Rgb kWhite{255, 255, 255}, kBlack{0, 0, 0}, kGrid{225, 225, 225}, kAxisText{60, 60, 60};
 
 struct Row {
@@ -173,7 +173,8 @@ void draw_panel(Image& image, int origin_x, const std::string& title, const std:
   }
   const auto [x_lo, x_hi] = decades(xs);
   const auto [y_lo, y_hi] = decades(ys);
-  const int left = origin_x + kLeft, right = origin_x + kPanelWidth - kRight, top = kTop, bottom = kPanelHeight - kBottom;
+  const int left = origin_x + kLeft, right = origin_x + kPanelWidth - kRight, top = kTop,
+            bottom = kPanelHeight - kBottom;
   const auto px = [&](double x) { return left + (std::log10(x) - x_lo) / (x_hi - x_lo) * (right - left); };
   const auto py = [&](double y) { return bottom - (std::log10(y) - y_lo) / (y_hi - y_lo) * (bottom - top); };
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The scaling study (issue 6, items 4 and 5): `probedeform bench --json` against the points
+# The scaling study: `probedeform bench --json` against the points
 # and against the probes, for every backend this machine has, with the limits and the
 # OpenVDB AX peer in the same run; one CSV and one picture.
 #

@@ -1,5 +1,5 @@
 // The native float backend (simd/simd_deformer.hpp) beside the CPU double reference and
-// beside the two limits of the machine (issue 6, item 5): 10M points, 8 probes, lie blend,
+// beside the two limits of the machine: 10M points, 8 probes, lie blend,
 // inverse weights (power 2, linear normalisation), on 1 and 2 threads (tbb::global_control),
 // in points per second (items_per_second).
 //
@@ -24,9 +24,9 @@
 #include <map>
 #include <numbers>
 #include <span>
-#include <utility>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -69,10 +69,9 @@ struct FixedMap {
   float t[3] = {0.1f, -0.2f, 0.3f};
 };
 
-
 // x -> A x + t, double in, float arithmetic, double out (the deform_points convention).
 PROBEDEFORM_CPU_CLONES void affine_double(const FixedMap& m, const double* __restrict in, double* __restrict out,
-                             std::size_t count) {
+                                          std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     const float x = static_cast<float>(in[3 * i]), y = static_cast<float>(in[3 * i + 1]),
                 z = static_cast<float>(in[3 * i + 2]);
@@ -83,7 +82,7 @@ PROBEDEFORM_CPU_CLONES void affine_double(const FixedMap& m, const double* __res
 }
 
 PROBEDEFORM_CPU_CLONES void affine_float3(const FixedMap& m, const float* __restrict in, float* __restrict out,
-                             std::size_t count) {
+                                          std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) {
     const float x = in[3 * i], y = in[3 * i + 1], z = in[3 * i + 2];
     out[3 * i] = m.a[0] * x + m.a[1] * y + m.a[2] * z + m.t[0];
@@ -100,8 +99,7 @@ PROBEDEFORM_CPU_CLONES void copy_float3(const float* __restrict in, float* __res
 
 template <class Body>
 void run_parallel(benchmark::State& state, int threads, double bytes_per_point, Body body) {
-  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   body(0, kPoints);  // warm-up: pages in the output
   for (auto _ : state) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kPoints, kGrain),
@@ -142,8 +140,7 @@ void roofline_copy(benchmark::State& state, int threads) {
 
 // The deformers: the lie blend of the whole cloud per iteration.
 void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer* deformer) {
-  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
-                                  static_cast<std::size_t>(threads));
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   const DeformFrame& frame = lie_frame();
   std::vector<double> out(3 * kPoints);
   const PointBuffers buffers{scene().rest, out, {}, {}, {}};
@@ -159,7 +156,7 @@ void deform_with(benchmark::State& state, int threads, const simd::SimdDeformer*
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(kPoints));
 }
 
-// --- many probes, bounded reach (issue item 3): lie, cutoff (power 2, linear), 1M points ---
+// --- many probes, bounded reach: lie, cutoff (power 2, linear), 1M points ---
 //  - reach/probes:8: 8 probes whose spheres hold every point (brute force: under the grid's
 //    32 probes);
 //  - reach/probes:16: 16 such probes, as many as reach a 16-point block at 10,000 probes: the
@@ -231,7 +228,7 @@ const ReachScene& few_probes_scene() {
 const ReachScene& underflow_probes_scene() {
   static const ReachScene s = [] {
     ReachScene scene = all_in_reach_scene(8);
-    bench::SceneRandom random(bench::kSceneSeed);
+    RandomGeometry random(bench::kSceneSeed);
     bench::Scene base;
     for (const WeightProbe& w : scene.frame.weight_probes) {
       const Vec3 c = w.centre;
@@ -249,31 +246,31 @@ const ReachScene& underflow_probes_scene() {
 }
 
 ReachScene make_lattice_scene(int nx, int ny, int nz, std::size_t points) {
-    ReachScene scene;
-    bench::SceneRandom random(bench::kSceneSeed);
-    bench::Scene base;
-    for (int i = 0; i < nx; ++i) {
-      for (int j = 0; j < ny; ++j) {
-        for (int k = 0; k < nz; ++k) {
-          const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
-                                        Vec3(i, j, k) + random.vector(0.3));
-          const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
-          const Mat4 pose = make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
-          base.probes.push_back(parametrise(rest, pose));
-          base.weight_probes.push_back({translation_part(rest), random.uniform(1.1, 1.4), random.uniform(0.5, 1.5)});
-        }
+  ReachScene scene;
+  RandomGeometry random(bench::kSceneSeed);
+  bench::Scene base;
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < ny; ++j) {
+      for (int k = 0; k < nz; ++k) {
+        const Mat4 rest = make_affine(random.rotation(std::numbers::pi) * random.stretch(0.6, 1.6),
+                                      Vec3(i, j, k) + random.vector(0.3));
+        const Mat3 change = random.rotation(1.5) * random.stretch(0.7, 1.4);
+        const Mat4 pose = make_affine(change * linear_part(rest), translation_part(rest) + random.vector(0.5));
+        base.probes.push_back(parametrise(rest, pose));
+        base.weight_probes.push_back({translation_part(rest), random.uniform(1.1, 1.4), random.uniform(0.5, 1.5)});
       }
     }
-    scene.frame = bench::make_frame(base, BlendMode::Lie);
-    scene.frame.weights = cutoff_weights();
-    scene.rest.resize(3 * points);
-    for (std::size_t i = 0; i < points; ++i) {
-      scene.rest[3 * i] = random.uniform(0.0, nx - 1.0);
-      scene.rest[3 * i + 1] = random.uniform(0.0, ny - 1.0);
-      scene.rest[3 * i + 2] = random.uniform(0.0, nz - 1.0);
-    }
-    scene.in_reach = average_in_reach(scene);
-    return scene;
+  }
+  scene.frame = bench::make_frame(base, BlendMode::Lie);
+  scene.frame.weights = cutoff_weights();
+  scene.rest.resize(3 * points);
+  for (std::size_t i = 0; i < points; ++i) {
+    scene.rest[3 * i] = random.uniform(0.0, nx - 1.0);
+    scene.rest[3 * i + 1] = random.uniform(0.0, ny - 1.0);
+    scene.rest[3 * i + 2] = random.uniform(0.0, nz - 1.0);
+  }
+  scene.in_reach = average_in_reach(scene);
+  return scene;
 }
 
 const ReachScene& lattice_scene() {
@@ -390,7 +387,8 @@ void deform_reach(benchmark::State& state, const ReachScene* (*scene_of)(), cons
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(scene.rest.size() / 3));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(scene.rest.size() / 3));
   state.counters["in_reach"] = scene.in_reach;
   state.counters["probes"] = static_cast<double>(scene.frame.probes.size());
   if (scene.frame.probes.size() >= 10000) {
@@ -473,7 +471,7 @@ template <class... Args>
 void add(const std::string& name, Args&&... args) {
   benchmark::RegisterBenchmark(name.c_str(), std::forward<Args>(args)...)
       ->Unit(benchmark::kMillisecond)
-      ->UseRealTime()  // the TBB workers' time, not only this thread's
+      ->UseRealTime()                        // the TBB workers' time, not only this thread's
       ->ComputeStatistics("max", largest)    // items_per_second: the best run
       ->ComputeStatistics("min", smallest);  // real_time: the best run
 }
@@ -485,9 +483,10 @@ void register_benchmarks() {
   const simd::SimdDeformer& best = deformers.back();
   const std::string prefix = "reach/simd/" + std::string(simd::isa_name(best.isa())) + "/threads:1";
   static std::vector<simd::SimdDeformer> searches = {{best.isa(), detail::ProbeSearch::Grid},
-                                                      {best.isa(), detail::ProbeSearch::BruteForce}};
-  for (const auto& [name, scene] : {std::pair{"/probes:32", &small_lattice<2>}, std::pair{"/probes:64", &small_lattice<4>},
-                                    std::pair{"/probes:96", &small_lattice<6>}, std::pair{"/probes:128", &small_lattice<8>}}) {
+                                                     {best.isa(), detail::ProbeSearch::BruteForce}};
+  for (const auto& [name, scene] :
+       {std::pair{"/probes:32", &small_lattice<2>}, std::pair{"/probes:64", &small_lattice<4>},
+        std::pair{"/probes:96", &small_lattice<6>}, std::pair{"/probes:128", &small_lattice<8>}}) {
     for (std::size_t k = 0; k < searches.size(); ++k) {
       benchmark::RegisterBenchmark((prefix + name + (k == 0 ? "/grid" : "/brute") + "/cpu").c_str(), deform_reach,
                                    scene, &searches[k], false)
@@ -499,8 +498,8 @@ void register_benchmarks() {
   for (const bool real : {true, false}) {
     for (const auto& [name, scene, changing] :
          {std::tuple{"/probes:8", &few_probes, false}, std::tuple{"/probes:8/underflow", &underflow_probes, false},
-          std::tuple{"/probes:16", &block_reach_probes, false},
-          std::tuple{"/probes:10000/grid", &lattice, false}, std::tuple{"/probes:10000/grid/changing", &lattice, true},
+          std::tuple{"/probes:16", &block_reach_probes, false}, std::tuple{"/probes:10000/grid", &lattice, false},
+          std::tuple{"/probes:10000/grid/changing", &lattice, true},
           std::tuple{"/probes:10000/grid/coherent", &coherent_lattice, false},
           std::tuple{"/probes:10000/grid/coherent/changing", &coherent_lattice, true},
           std::tuple{"/probes:10000/grid/points:10000000", &dense_lattice, false}}) {
@@ -520,9 +519,11 @@ void register_benchmarks() {
         ->ComputeStatistics("max", largest)
         ->ComputeStatistics("min", smallest);
   }
-  for (const auto& [points, scene] : {std::pair{"", &lattice_scene}, std::pair{"/points:10000000", &dense_lattice_scene}}) {
-    for (const auto& [name, buffers] : {std::pair{"/fresh", OrderBuffers::Fresh}, std::pair{"/reused", OrderBuffers::Reused},
-                                        std::pair{"/same_points", OrderBuffers::SamePoints}}) {
+  for (const auto& [points, scene] :
+       {std::pair{"", &lattice_scene}, std::pair{"/points:10000000", &dense_lattice_scene}}) {
+    for (const auto& [name, buffers] :
+         {std::pair{"/fresh", OrderBuffers::Fresh}, std::pair{"/reused", OrderBuffers::Reused},
+          std::pair{"/same_points", OrderBuffers::SamePoints}}) {
       benchmark::RegisterBenchmark((std::string("reach/grid_order/threads:1") + points + name).c_str(), grid_order,
                                    scene, buffers)
           ->Unit(benchmark::kMillisecond)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The end-to-end VDB benchmark (issue 4): `probedeform deform` on a point cache with P
-# (fxpt16), v, id and Cd, 8 probes, split into read / deform / move / write, beside
+# The end-to-end VDB benchmark: `probedeform deform` on a point cache with P
+# (fxpt16), v, id and Cd, 8 probes, split into read / deform / move / write (on the default
+# backend, and on vulkan and cpu), beside
 # OpenVDB AX (`vdb_ax --opt O3`) running the same weights and a plain linear blend on the
 # same file, in the same session.
 #
@@ -9,12 +10,14 @@
 # Needs `cmake --build BUILD --target probedeform make_vdb_cache`. The cache, the rig and
 # the AX program are generated once per point count into BUILD/bench/vdb_cache/POINTS/
 # (bench/make_vdb_cache.cpp). Every configuration runs kRepeats times and the fastest run
-# (wall clock) is kept: other tenants of a shared machine only ever slow a run down.
+# (wall clock) is kept: other tenants of a shared machine only ever slow a run down. The
+# default backend and AX run in turn, kPairedRounds times, and each round's ratio is printed.
 # Prints a table and writes it as CSV to bench/results/vdb_cache.csv (or $VDB_CACHE_CSV); finally compares the
 # AX output with ours in linear mode (`probedeform compare`, points matched by id).
 set -euo pipefail
 
 readonly kRepeats=2
+readonly kPairedRounds=3  # default backend, then AX, this many times
 readonly kLavapipeThreads=2  # lavapipe's worker threads: one per core of the 2-core build machine
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -40,7 +43,7 @@ fi
 cache=$scratch/cache.vdb
 
 echo "vdb_cache_bench: machine: $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p' | head -1)"
-echo "vdb_cache_bench: cache: $cache ($(du -h "$cache" | cut -f1)), $kRepeats runs each, fastest kept"
+echo "vdb_cache_bench: cache: $cache ($(du -h "$cache" | cut -f1)), $kRepeats runs each ($kPairedRounds for lie-default and AX, in turn), fastest kept"
 
 # One timed run: `run_timed LOG COMMAND...` runs COMMAND under /usr/bin/time -v with its
 # stderr (and time's report) in LOG; prints "WALL_SECONDS PEAK_KIB".
@@ -97,45 +100,62 @@ keep_fastest() {
   fi
 }
 
-# `bench_ours NAME BACKEND BLEND`: kRepeats deforms; the output of the last one is kept as
-# NAME.vdb.
-bench_ours() {
-  local name=$1 backend=$2 blend=$3 r log seconds kib
-  for ((r = 1; r <= kRepeats; ++r)); do
-    log=$scratch/$name.$r.log
-    rm -f "$scratch/$name.vdb"
-    read -r seconds kib < <(run_timed "$log" "$probedeform" deform "$scratch/rig.json" "$cache" \
-                              -o "$scratch/$name.vdb" --backend "$backend" --blend "$blend" --stats) ||
-      exit 1  # run_timed said why
-    echo "  $name run $r: $seconds s ($(sed -n 's/^probedeform: deformed //p' "$log"))"
-    keep_fastest "$name" "$seconds" "$kib" "$(stage_seconds "$log")"
-  done
-  runs+=("$name")
+# `run_ours NAME BACKEND BLEND R`: one deform (run R), kept if it is NAME's fastest; its
+# output is NAME.vdb. BACKEND "default" passes no --backend (auto: a GPU if there is one,
+# else simd). Sets last_seconds.
+run_ours() {
+  local name=$1 backend=$2 blend=$3 r=$4 log seconds kib
+  local choice=(--backend "$backend")
+  [[ $backend == default ]] && choice=()
+  log=$scratch/$name.$r.log
+  rm -f "$scratch/$name.vdb"
+  read -r seconds kib < <(run_timed "$log" "$probedeform" deform "$scratch/rig.json" "$cache" \
+                            -o "$scratch/$name.vdb" "${choice[@]}" --blend "$blend" --stats) ||
+    exit 1  # run_timed said why
+  echo "  $name run $r: $seconds s ($(sed -n 's/^probedeform: deformed //p' "$log"))"
+  keep_fastest "$name" "$seconds" "$kib" "$(stage_seconds "$log")"
+  last_seconds=$seconds
+}
+
+# `run_ax R`: one vdb_ax run, kept if it is AX's fastest; sets last_seconds.
+run_ax() {
+  local r=$1 log=$scratch/ax.$1.log seconds kib
+  rm -f "$scratch/ax.vdb"
+  # Debian's vdb_ax 10.0.1 aborts on a delay-loaded cache of 200k points and more
+  # (AttributeArray.h:779: Assertion `validData()' failed, in execute): read it whole.
+  read -r seconds kib < <(OPENVDB_DISABLE_DELAYED_LOAD=1 run_timed "$log" vdb_ax -v --opt O3 -i "$cache" \
+                            -f "$scratch/linear_blend.ax" -o "$scratch/ax.vdb") || exit 1
+  echo "  ax run $r: $seconds s"
+  keep_fastest ax "$seconds" "$kib" "$(ax_stage_seconds "$log" "$log.out")"
+  last_seconds=$seconds
 }
 
 export LP_NUM_THREADS=$kLavapipeThreads
-bench_ours lie-vulkan vulkan lie
-bench_ours lie-cpu cpu lie
-bench_ours linear-vulkan vulkan linear
-bench_ours linear-cpu cpu linear
-
 have_ax=0
 if command -v vdb_ax >/dev/null; then
   have_ax=1
-  for ((r = 1; r <= kRepeats; ++r)); do
-    log=$scratch/ax.$r.log
-    rm -f "$scratch/ax.vdb"
-    # Debian's vdb_ax 10.0.1 aborts on a delay-loaded cache of 200k points and more
-    # (AttributeArray.h:779: Assertion `validData()' failed, in execute): read it whole.
-    read -r seconds kib < <(OPENVDB_DISABLE_DELAYED_LOAD=1 run_timed "$log" vdb_ax -v --opt O3 -i "$cache" \
-                              -f "$scratch/linear_blend.ax" -o "$scratch/ax.vdb") || exit 1
-    echo "  ax run $r: $seconds s"
-    keep_fastest ax "$seconds" "$kib" "$(ax_stage_seconds "$log" "$log.out")"
-  done
-  runs+=(ax)
 else
   echo "vdb_cache_bench: vdb_ax not installed (apt-get install libopenvdb-ax-tools): AX skipped"
 fi
+
+# The default backend and AX back to back, kPairedRounds times: on a shared machine the
+# load changes from minute to minute, so each round's ratio is the fair one.
+ratios=()
+for ((r = 1; r <= kPairedRounds; ++r)); do
+  run_ours lie-default default lie "$r"
+  ours=$last_seconds
+  if ((have_ax)); then
+    run_ax "$r"
+    ratios+=("$(awk -v a="$ours" -v b="$last_seconds" 'BEGIN { printf "%.2f", a / b }')")
+  fi
+done
+runs+=(lie-default)
+for config in "lie-vulkan vulkan lie" "lie-cpu cpu lie" "linear-vulkan vulkan linear" "linear-cpu cpu linear"; do
+  read -r name backend blend <<<"$config"
+  for ((r = 1; r <= kRepeats; ++r)); do run_ours "$name" "$backend" "$blend" "$r"; done
+  runs+=("$name")
+done
+((have_ax)) && runs+=(ax)
 
 # The table, and the same rows as CSV. "vs AX" is AX's seconds over the run's: above 1, the
 # run is that many times faster than AX.
@@ -157,6 +177,8 @@ fi
 echo "vdb_cache_bench: wrote $csv"
 
 if ((have_ax)); then
+  echo "vdb_cache_bench: lie-default's seconds over AX's, round by round: ${ratios[*]}" \
+       "(range $(printf '%s\n' "${ratios[@]}" | sort -n | head -1)-$(printf '%s\n' "${ratios[@]}" | sort -n | tail -1))"
   echo "vdb_cache_bench: AX against linear-cpu (same weights and blend, float vs double):"
   "$probedeform" compare "$scratch/linear-cpu.vdb" "$scratch/ax.vdb" || true
 fi
