@@ -7,6 +7,8 @@
 //   tentacle.ply   a tapered, curved tube, its tip at z = 3             (Figure 2)
 //   particles.ply  100k points with v, id and a colour                  (Figure 3)
 //   sphere.xyz     2000 points of a sphere with normals (text)
+//   splats.ply     3072 Gaussian splats on an upright torus, SH degree 3 (3DGS layout)
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -182,6 +184,101 @@ void write_sphere_xyz(const std::filesystem::path& path) {
   }
 }
 
+// A rotation matrix (columns) as a unit quaternion w x y z with w >= 0 (Shepperd: from the
+// largest of the four squared components, so that no division is by a small number).
+std::array<double, 4> quaternion_of(const std::array<std::array<double, 3>, 3>& columns) {
+  const auto m = [&](int r, int c) { return columns[c][r]; };
+  const double trace = m(0, 0) + m(1, 1) + m(2, 2);
+  std::array<double, 4> q{};
+  if (trace >= m(0, 0) && trace >= m(1, 1) && trace >= m(2, 2)) {
+    const double w = 0.5 * std::sqrt(1.0 + trace);
+    q = {w, (m(2, 1) - m(1, 2)) / (4 * w), (m(0, 2) - m(2, 0)) / (4 * w), (m(1, 0) - m(0, 1)) / (4 * w)};
+  } else if (m(0, 0) >= m(1, 1) && m(0, 0) >= m(2, 2)) {
+    const double x = 0.5 * std::sqrt(1.0 + m(0, 0) - m(1, 1) - m(2, 2));
+    q = {(m(2, 1) - m(1, 2)) / (4 * x), x, (m(0, 1) + m(1, 0)) / (4 * x), (m(0, 2) + m(2, 0)) / (4 * x)};
+  } else if (m(1, 1) >= m(2, 2)) {
+    const double y = 0.5 * std::sqrt(1.0 - m(0, 0) + m(1, 1) - m(2, 2));
+    q = {(m(0, 2) - m(2, 0)) / (4 * y), (m(0, 1) + m(1, 0)) / (4 * y), y, (m(1, 2) + m(2, 1)) / (4 * y)};
+  } else {
+    const double z = 0.5 * std::sqrt(1.0 - m(0, 0) - m(1, 1) + m(2, 2));
+    q = {(m(1, 0) - m(0, 1)) / (4 * z), (m(0, 2) + m(2, 0)) / (4 * z), (m(1, 2) + m(2, 1)) / (4 * z), z};
+  }
+  if (q[0] < 0.0) {
+    for (double& c : q) c = -c;
+  }
+  return q;
+}
+
+PlyFile make_splats() {
+  // 64 x 48 splats on a torus standing in the xz plane (ring radius 1 around the y axis,
+  // tube radius 0.35), facing a camera on -y: each a flat ellipse tangent to the surface,
+  // long along the ring, short around the tube, thin along the normal, on a staggered grid
+  // with a little jitter. Colour (f_dc): a rainbow around the ring, darker bands around the
+  // tube. View-dependent colour (f_rest, degree 3): brighter seen along the normal (band
+  // 1), and a small seeded pattern in bands 2 and 3. Zero normals, as 3DGS writes them.
+  constexpr int ring = 64, tube = 48;
+  constexpr std::size_t n = ring * tube;
+  constexpr double kRing = 1.0, kTube = 0.35;
+  constexpr double kSh0 = 0.28209479177387814;  // Y_0^0: colour = kSh0 f_dc + 0.5
+  constexpr double kSh1 = 0.4886025119029199;   // band 1's constant
+  constexpr int kRest = 15;                     // coefficients per channel, degree 3
+  std::mt19937 random(11);
+  std::vector<std::vector<float>> columns(62, std::vector<float>(n));
+  std::vector<std::string> names = {"x", "y", "z", "nx", "ny", "nz", "f_dc_0", "f_dc_1", "f_dc_2"};
+  for (int k = 0; k < 3 * kRest; ++k) names.push_back("f_rest_" + std::to_string(k));
+  for (const char* name : {"opacity", "scale_0", "scale_1", "scale_2", "rot_0", "rot_1", "rot_2", "rot_3"}) {
+    names.push_back(name);
+  }
+  const auto set = [&](const std::string& name, std::size_t i, double value) {
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      if (names[c] == name) columns[c][i] = static_cast<float>(value);
+    }
+  };
+  for (int j = 0; j < tube; ++j) {
+    for (int i = 0; i < ring; ++i) {
+      const std::size_t s = static_cast<std::size_t>(j) * ring + i;
+      const double a = 2.0 * kPi * (i + 0.5 * (j % 2) + 0.3 * (unit(random) - 0.5)) / ring;
+      const double b = 2.0 * kPi * (j + 0.3 * (unit(random) - 0.5)) / tube;
+      const std::array<double, 3> radial = {std::cos(a), 0.0, std::sin(a)};
+      const std::array<double, 3> along_ring = {-std::sin(a), 0.0, std::cos(a)};
+      std::array<double, 3> normal{}, around_tube{};
+      for (int k = 0; k < 3; ++k) {
+        normal[k] = std::cos(b) * radial[k] + std::sin(b) * (k == 1 ? 1.0 : 0.0);
+        around_tube[k] = -std::sin(b) * radial[k] + std::cos(b) * (k == 1 ? 1.0 : 0.0);
+      }
+      const double ring_radius = kRing + kTube * std::cos(b);
+      set("x", s, kRing * radial[0] + kTube * normal[0]);
+      set("y", s, kTube * normal[1]);
+      set("z", s, kRing * radial[2] + kTube * normal[2]);
+      // Axes: around the tube, along the ring, the normal (a right-handed frame).
+      const auto q = quaternion_of({around_tube, along_ring, normal});
+      for (int k = 0; k < 4; ++k) set("rot_" + std::to_string(k), s, q[k]);
+      set("scale_0", s, std::log(0.75 * kPi * kTube / tube));
+      set("scale_1", s, std::log(0.75 * kPi * ring_radius / ring));
+      set("scale_2", s, std::log(0.004));
+      set("opacity", s, std::log(0.9 / 0.1) - 1.5 * unit(random));  // sigmoid: 0.66 to 0.9
+      const double band = (j / 4) % 2 == 0 ? 1.0 : 0.7;
+      for (int c = 0; c < 3; ++c) {
+        const double colour = band * (0.5 + 0.45 * std::cos(a - 2.0 * kPi * c / 3.0));
+        set("f_dc_" + std::to_string(c), s, (colour - 0.5) / kSh0);
+        // Band 1 (-C1 y, C1 z, -C1 x): -0.15 (d . n), d the unit direction from the eye to
+        // the splat, so that a splat facing the eye is brighter. Bands 2 and 3: small noise.
+        const auto rest = [&](int k) -> float& { return columns[9 + c * kRest + k][s]; };
+        const double gain = 0.15 / kSh1;
+        rest(0) = static_cast<float>(gain * normal[1]);
+        rest(1) = static_cast<float>(-gain * normal[2]);
+        rest(2) = static_cast<float>(gain * normal[0]);
+        for (int k = 3; k < kRest; ++k) rest(k) = static_cast<float>(0.04 * (unit(random) - 0.5));
+      }
+    }
+  }
+  PlyFile ply(PlyEncoding::BinaryLittleEndian);
+  ply.add_comment("probedeform asset: Gaussian splats on a torus, SH degree 3");
+  auto& vertex = ply.add_element("vertex", n);
+  for (std::size_t c = 0; c < names.size(); ++c) vertex.add_property(names[c], Column(columns[c]));
+  return ply;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -195,6 +292,7 @@ int main(int argc, char** argv) {
   to_ply(make_tentacle(), "tentacle, tapered curved tube (Figure 2)").save(dir / "tentacle.ply");
   make_particles().save(dir / "particles.ply");
   write_sphere_xyz(dir / "sphere.xyz");
+  make_splats().save(dir / "splats.ply");
   std::printf("assets written to %s\n", dir.string().c_str());
   return 0;
 }
