@@ -1,8 +1,9 @@
-// Faults of the environment, injected into real runs of the command line: a full disk, a
+// Faults injected into real runs of the command line: a full disk, a
 // read-only folder, writes in place, planted symbolic links, two writers at once, signals
-// in the middle of a write, a killed run's leftovers, a full standard output. Each asserts
-// the exit status, one line on stderr, the destination untouched or complete, and no
-// temporary file left: a fault loses nothing and leaves nothing behind.
+// in the middle of a write, a killed run's leftovers, a full standard output, a corrupt frame
+// in the middle of a sequence. Each asserts the exit status, one line on stderr, the
+// destination untouched or complete, and no temporary file left: a fault loses nothing and
+// leaves nothing behind.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -194,6 +195,39 @@ TEST(FaultInjection, ASequenceOnAFullDiskKeepsTheFramesBefore) {
   EXPECT_EQ(read_file(disk_dir / "out.0002.ply"), clean);
   EXPECT_FALSE(fs::exists(disk_dir / "out.0003.ply"));
   EXPECT_TRUE(temporaries(disk_dir).empty());
+}
+
+// A frame whose header reads but whose body proves corrupt (a word where a number belongs,
+// past what the header check reads): the run stops there with exit 2 naming that input,
+// the frames before it are complete (the bytes of a clean run of each), and the message
+// says which were written.
+TEST(FaultInjection, ACorruptFrameMidSequenceKeepsTheFramesBefore) {
+  const fs::path dir = scratch("fault_corrupt_frame");
+  write_text(dir / "rig.json", kRig);
+  const auto ascii_ply = [](std::size_t n, std::size_t bad) {
+    std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
+                       "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+    for (std::size_t i = 0; i < n; ++i) text += i == bad ? "0.5 pear 0.25\n" : std::to_string(0.01 * i) + " 0.5 0.25\n";
+    return text;
+  };
+  const std::size_t n = 3000, none = n;
+  for (int frame = 1; frame <= 5; ++frame) {
+    char name[32];
+    std::snprintf(name, sizeof name, "in.%04d.ply", frame);
+    write_text(dir / name, ascii_ply(n, frame == 3 ? n - 10 : none));
+  }
+  const std::string clean = clean_output(dir, (dir / "in.0001.ply").string(), "clean.ply");
+  const fs::path out_dir = dir / "out";
+  fs::create_directories(out_dir);
+  const RunResult r = run("deform " + (dir / "rig.json").string() + " " + (dir / "in.####.ply").string() + " -o " +
+                              (out_dir / "out.####.ply").string() + " --frames 1-5 --backend cpu --quiet",
+                          dir);
+  expect_one_line(r, 2, (dir / "in.0003.ply").string(), "frames 1-2 were written, frames 3-5 not");
+  EXPECT_EQ(read_file(out_dir / "out.0001.ply"), clean);  // every frame's input holds the same points
+  EXPECT_EQ(read_file(out_dir / "out.0002.ply"), clean);
+  for (const char* absent : {"out.0003.ply", "out.0004.ply", "out.0005.ply"})
+    EXPECT_FALSE(fs::exists(out_dir / absent));
+  EXPECT_TRUE(temporaries(out_dir).empty());
 }
 
 // A read-only folder: exit 3 (the environment refused), the old file untouched.
