@@ -1,6 +1,7 @@
 #include "mesh/mesh_deformer.hpp"
 
 #include <numeric>
+#include <stdexcept>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -27,7 +28,24 @@ MeshDeformer::MeshDeformer(TriangleMesh rest, const Rig& rig, std::span<const do
                            MeshDeformSettings settings)
     : rest_(std::move(rest)), settings_(std::move(settings)), repair_(repair_mesh(rest_)) {
   if (settings_.iterations < 1) throw InputError("--iterations: expected a whole number >= 1");
-  weights_ = mesh_weights(rest_, repair_, make_mesh_deform_frame(rig, 1.0), vertex_mask);
+  if (settings_.vertex_weights.empty()) {
+    weights_ = mesh_weights(rest_, repair_, make_mesh_deform_frame(rig, 1.0), vertex_mask);
+  } else {
+    const std::size_t p = rig.probes.size();
+    if (settings_.vertex_weights.size() != rest_.vertices.size() * p) {
+      throw std::invalid_argument("MeshDeformer: vertex_weights must hold one weight per vertex and probe");
+    }
+    weights_.vertices.probe_count = weights_.triangles.probe_count = p;
+    weights_.vertices.rotation = settings_.vertex_weights;
+    weights_.triangles.rotation.resize(rest_.triangles.size() * p);
+    for (std::size_t f = 0; f < rest_.triangles.size(); ++f) {
+      for (std::size_t i = 0; i < p; ++i) {
+        double sum = 0.0;
+        for (const std::uint32_t v : rest_.triangles[f]) sum += settings_.vertex_weights[v * p + i];
+        weights_.triangles.rotation[f * p + i] = sum / 3.0;
+      }
+    }
+  }
   if (settings_.arap) {
     solver_.emplace(rest_, ArapSetup{settings_.face_stiffness, constraint_probes(rig), settings_.constraint_weight});
   }
@@ -49,7 +67,10 @@ void MeshDeformer::deform_vertices(const DeformFrame& frame, std::span<const std
                     });
 }
 
-void MeshDeformer::deform(const DeformFrame& frame, MeshFrame& out) {
+void MeshDeformer::deform(const DeformFrame& frame, MeshFrame& out) { deform(frame, out, settings_.iterations); }
+
+void MeshDeformer::deform(const DeformFrame& frame, MeshFrame& out, int iterations) {
+  if (iterations < 1) throw InputError("iterations: expected a whole number >= 1");
   const std::size_t v_count = rest_.vertices.size();
   out.positions.resize(v_count);
   out.vertex_linear.resize(v_count);
@@ -67,8 +88,7 @@ void MeshDeformer::deform(const DeformFrame& frame, MeshFrame& out) {
                     });
   probe_maps_.clear();
   for (const BlendProbe& probe : frame.probes) probe_maps_.push_back({probe.linear, probe.offset});
-  solver_->solve(targets_, probe_maps_, settings_.iterations, out.positions,
-                 settings_.report_energies ? &out.energies : nullptr);
+  solver_->solve(targets_, probe_maps_, iterations, out.positions, settings_.report_energies ? &out.energies : nullptr);
   // Vertices outside the solve follow the probes alone.
   deform_vertices(frame, solver_->unsolved_vertices(), out);
   // Elsewhere a vertex's linear map is the area-weighted mean of its triangles' B̂.

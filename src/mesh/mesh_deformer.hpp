@@ -21,6 +21,9 @@ struct MeshDeformSettings {
   double constraint_weight = 1.0;      // κ
   std::vector<double> face_stiffness;  // α per triangle, or empty (all 1)
   bool report_energies = false;        // fill MeshFrame::energies (one more pass per iteration)
+  // Weights given per vertex instead of the rig's: V rows of one weight per probe (rig order),
+  // used as they are for every blend component; a triangle takes the mean of its vertices'.
+  std::vector<double> vertex_weights;
 };
 
 // One frame's result, caller-owned and reused from frame to frame.
@@ -41,6 +44,8 @@ class MeshDeformer {
 
   // Deforms the rest mesh with `frame` (made by make_mesh_deform_frame from the same rig).
   void deform(const DeformFrame& frame, MeshFrame& out);
+  // The same with `iterations` (>= 1) of the solve instead of the settings'.
+  void deform(const DeformFrame& frame, MeshFrame& out, int iterations);
 
   const TriangleMesh& rest() const { return rest_; }
   const MeshRepair& repair() const { return repair_; }
