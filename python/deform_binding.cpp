@@ -21,6 +21,7 @@
 #include "pipeline/backend.hpp"
 #include "points_binding.hpp"
 #include "rig/rig.hpp"
+#include "typed_arrays.hpp"
 #include "util/error.hpp"
 
 namespace py = pybind11;
@@ -48,31 +49,21 @@ struct CarriedAttribute {
   std::vector<double> values;
 };
 
-// attributes={name: (array, "vector" | "normal")}: each (N, 3).
-std::vector<CarriedAttribute> carried_of(const py::dict& attributes, std::size_t n) {
+// The vectors and normals of `attributes` (N, 3 each), which follow the backend with the positions.
+std::vector<CarriedAttribute> carried_of(const std::vector<ArrayAttribute>& attributes, std::size_t n) {
   std::vector<CarriedAttribute> carried;
-  for (const auto& [key, value] : attributes) {
+  for (const ArrayAttribute& given : attributes) {
+    if (given.type != AttributeType::Vector && given.type != AttributeType::Normal) continue;
     CarriedAttribute a;
-    a.name = py::str(key);
-    const std::string what = "attributes: " + a.name;
-    if (!py::isinstance<py::tuple>(value) || py::len(value) != 2) {
-      throw InputError(what + ": expected (array, 'vector' or 'normal')");
+    a.name = given.name;
+    a.normal = given.type == AttributeType::Normal;
+    if (given.array.ndim() != 2 || given.array.shape(1) != 3) {
+      throw InputError("attributes: " + a.name + ": expected shape (" + std::to_string(n) + ", 3), got " +
+                       shape_of(given.array));
     }
-    const py::tuple pair = value.cast<py::tuple>();
-    const std::string type = py::str(pair[1]);
-    if (type != "vector" && type != "normal") {
-      throw InputError(what + ": expected type vector or normal, got '" + type +
-                       "' (quaternions, matrices and splats follow on a loaded file)");
-    }
-    a.normal = type == "normal";
-    const py::array array = py::array::ensure(pair[0]);
-    if (!array || array.ndim() != 2 || std::size_t(array.shape(0)) != n || array.shape(1) != 3) {
-      throw InputError(what + ": expected shape (" + std::to_string(n) + ", 3)" +
-                       (array ? ", got " + shape_of(array) : std::string()));
-    }
-    a.is_float = array.dtype().is(py::dtype::of<float>());
-    const DoubleArray values = DoubleArray::ensure(array);
-    if (!values) throw InputError(what + ": expected a numeric array");
+    a.is_float = given.array.dtype().kind() == 'f' && given.array.itemsize() == 4;
+    const DoubleArray values = DoubleArray::ensure(given.array);
+    if (!values) throw InputError("attributes: " + a.name + ": expected a numeric array");
     a.values.assign(values.data(), values.data() + 3 * n);
     carried.push_back(std::move(a));
   }
@@ -119,8 +110,9 @@ class Deformer {
   // attributes given deformed.
   py::object deform_array(const py::array& input, double frame, bool jacobian, const std::optional<py::array>& mask,
                           const std::optional<py::array>& out, const std::optional<py::dict>& attributes) {
-    const bool is_double = input.dtype().is(py::dtype::of<double>());
-    if (!is_double && !input.dtype().is(py::dtype::of<float>())) {
+    // Any byte order: a non-native one ('>f8' on x86) is converted, as a strided array is.
+    const bool is_double = input.dtype().kind() == 'f' && input.itemsize() == 8;
+    if (!is_double && !(input.dtype().kind() == 'f' && input.itemsize() == 4)) {
       throw InputError("points: expected a float32 or float64 array, got " + std::string(py::str(input.dtype())));
     }
     if (input.ndim() != 2 || input.shape(1) != 3) {
@@ -130,7 +122,7 @@ class Deformer {
     // Contiguous float64 is read where it lies; anything else once into doubles.
     DoubleArray rest_copy;
     const double* rest = nullptr;
-    if (is_double && (input.flags() & py::array::c_style)) {
+    if (is_double && (input.flags() & py::array::c_style) && input.dtype().attr("isnative").cast<bool>()) {
       rest = static_cast<const double*>(input.data());
     } else {
       rest_copy = DoubleArray::ensure(input);
@@ -143,7 +135,7 @@ class Deformer {
         throw InputError("mask: expected shape (" + std::to_string(n) + ",), got " + shape_of(*mask));
       }
     }
-    if (out) check_out(*out, input, is_double, rest, n);
+    if (out) check_out(*out, is_double, rest, n);
     py::array_t<double> out_double;
     std::vector<double> scratch;
     double* deformed = nullptr;
@@ -159,7 +151,9 @@ class Deformer {
     if (jacobian) maps = py::array_t<double>({py::ssize_t(n), py::ssize_t(3), py::ssize_t(3)});
     double* maps_data = jacobian ? maps.mutable_data() : nullptr;
 
-    std::vector<CarriedAttribute> carried = attributes ? carried_of(*attributes, n) : std::vector<CarriedAttribute>{};
+    const std::vector<ArrayAttribute> given =
+        attributes ? array_attributes(*attributes, rig_, n, options_.splats) : std::vector<ArrayAttribute>{};
+    std::vector<CarriedAttribute> carried = carried_of(given, n);
 
     const DeformFrame deform_frame = frame_of(rig_, frame);
     run(deform_frame, std::span(rest, 3 * n), std::span(deformed, 3 * n),
@@ -178,6 +172,23 @@ class Deformer {
     }
     py::dict moved;
     for (const CarriedAttribute& a : carried) moved[py::str(a.name)] = array_of_values(a.values, a.is_float);
+    // Points, quaternions, matrices and splats as the file deformer moves them, with the J the
+    // command line takes on this backend (simd's float kernel, else the reference); `none`
+    // returned as given (a copy, in native byte order).
+    if (std::any_of(given.begin(), given.end(), follows_in_file)) {
+      const std::string file_backend = backend_->simd() ? "simd" : "cpu";
+      const py::dict typed = deform_file_attributes(given, rig_, std::span(rest, 3 * n),
+                                                    mask ? std::span(mask_values.data(), n) : std::span<const double>(),
+                                                    frame, file_backend, notes_);
+      for (const auto& [name, value] : typed) moved[name] = value;
+    }
+    for (const ArrayAttribute& a : given) {
+      if (!moved.contains(py::str(a.name)))
+        moved[py::str(a.name)] = a.array.attr("astype")(a.array.dtype().attr("newbyteorder")("="));
+    }
+    py::dict ordered;  // in the order given
+    for (const ArrayAttribute& a : given) ordered[py::str(a.name)] = moved[py::str(a.name)];
+    moved = ordered;
     if (jacobian && attributes) return py::make_tuple(result, maps, moved);
     if (jacobian) return py::make_tuple(result, maps);
     if (attributes) return py::make_tuple(result, moved);
@@ -259,14 +270,14 @@ class Deformer {
     }
   }
 
-  // `out` must be a writeable C-contiguous (N, 3) array of the input's type, apart from it.
-  static void check_out(const py::array& out, const py::array& input, bool is_double, const double* rest,
-                        std::size_t n) {
-    const bool same_type = out.dtype().is(input.dtype());
+  // `out` must be a writeable C-contiguous (N, 3) native array of the input's type, apart from it.
+  static void check_out(const py::array& out, bool is_double, const double* rest, std::size_t n) {
+    const py::dtype type = is_double ? py::dtype::of<double>() : py::dtype::of<float>();
+    const bool same_type = out.dtype().is(type);
     if (!same_type || out.ndim() != 2 || std::size_t(out.shape(0)) != n || out.shape(1) != 3 ||
         !(out.flags() & py::array::c_style) || !out.writeable()) {
       throw InputError("out: expected a writeable C-contiguous (" + std::to_string(n) + ", 3) " +
-                       std::string(py::str(input.dtype())) + " array, got " + shape_of(out) + " " +
+                       std::string(is_double ? "float64" : "float32") + " array, got " + shape_of(out) + " " +
                        std::string(py::str(out.dtype())));
     }
     const char* begin = static_cast<const char*>(out.data());
@@ -326,85 +337,26 @@ constexpr const char* kDeformDoc =
     "  the tuple (deformed, J), J (N, 3, 3) float64, the blended linear map at each point.\n"
     "  mask: (N,) weights in [0, 1] of each point's deformation. out: a writeable C-contiguous\n"
     "  (N, 3) array of the input's type, apart from it, written and returned (no allocation).\n"
-    "  attributes={name: (array, 'vector' | 'normal')}, each (N, 3): deformed beside the points\n"
-    "  (J v, and J^-T n scaled to |n|), returned as a dict after the positions (and J).\n"
+    "  attributes={name: array or (array, 'TYPE')}: deformed beside the points as the command\n"
+    "  line deforms a file's attributes, returned as a dict (in the order given, each in its own\n"
+    "  shape and dtype) after the positions (and J). TYPE: point, vector, normal, quaternion\n"
+    "  (x y z w), quaternion-wxyz, matrix ((N, 3, 3), (N, 4, 4) or flat) or none; a bare array\n"
+    "  takes the rig's \"attributes\" type, else Houdini's by name (v up accel force: vector, N:\n"
+    "  normal, orient: quaternion, transform: matrix, anything else none: returned unchanged).\n"
+    "  scale (N, 3) and rot (N, 4), with f_rest (N, 3K), are a Gaussian splat's shape and colour\n"
+    "  (3DGS), deformed as `probedeform deform` does splats.ply unless splats=False.\n"
     "points: a Points (probedeform.load): returns a deformed copy, every attribute following the\n"
     "  deformation as `probedeform deform` does (vectors, attributes, splats, velocity_from_motion,\n"
     "  write_jacobian as its --vector, --attribute, --splats, --velocity-from-motion, --write-jacobian).\n"
     "The GIL is released while the backend runs; Ctrl-C stops it between batches of a million\n"
-    "points. Raises InputError (a point deformed to a non-finite position, a bad array), \n"
+    "points. Arrays in any byte order or memory order are converted (a native C-contiguous float64\n"
+    "array is read in place). Raises InputError (a point deformed to a non-finite position, a bad\n"
+    "array, an attribute whose shape does not fit its type), \n"
     "UnsupportedError (an explicit vulkan without a device, harmonic weights).";
 
 }  // namespace
 
 void bind_deform(py::module_& m) {
-  py::class_<api::Rig>(m, "Rig", py::dynamic_attr(),
-                       "A rig file (docs/rig.md), read and checked: probes, their poses or keys, weights.")
-      .def_static(
-          "load",
-          [](const std::string& path) {
-            py::object rig = py::cast(api::load_rig(path));
-            rig.attr("_text") = py::none();  // to_dict reads the file
-            return rig;
-          },
-          py::arg("path"),
-          "Reads and checks a rig file. Raises InputError naming the file and key for a malformed rig,\n"
-          "IoError for a missing one.")
-      .def_static(
-          "from_dict",
-          [](const py::dict& rig, const std::string& name) {
-            const std::string text = py::str(py::module_::import("json").attr("dumps")(rig));
-            py::object made =
-                py::cast(api::Rig(std::make_shared<const api::Rig::Impl>(api::Rig::Impl{parse_rig(text, name), name})));
-            made.attr("_text") = text;
-            return made;
-          },
-          py::arg("rig"), py::arg("name") = "rig",
-          "A rig from the dict its JSON file would hold (docs/rig.md), checked as a file is; messages\n"
-          "name it `name` (\"rig: probes[0].radius: ...\").")
-      .def(
-          "to_dict",
-          [](const py::object& self) {
-            py::object text = py::none();
-            if (py::hasattr(self, "_text")) text = self.attr("_text");
-            if (text.is_none()) {
-              const std::string& path = self.cast<const api::Rig&>().path();
-              text = py::module_::import("pathlib").attr("Path")(path).attr("read_text")();
-            }
-            return py::module_::import("json").attr("loads")(text);
-          },
-          "The rig as written: the file's JSON (or the dict it was made from) as a dict, for a script to\n"
-          "change and pass to Rig.from_dict.")
-      .def("__len__", &api::Rig::probe_count, "The number of probes.")
-      .def_property_readonly("probe_count", &api::Rig::probe_count, "The number of probes.")
-      .def_property_readonly("fps", &api::Rig::fps, "Frames per second (velocities).")
-      .def_property_readonly("path", &api::Rig::path, "The file it was read from.")
-      .def_property_readonly(
-          "probes",
-          [](const api::Rig& rig) {
-            std::vector<std::string> names;
-            for (const ProbeSpec& probe : rig.impl().rig.probes) names.push_back(probe.name);
-            return names;
-          },
-          "The probes' names, in file order.")
-      .def_property_readonly(
-          "frames",
-          [](const api::Rig& rig) -> std::optional<std::pair<double, double>> {
-            std::optional<std::pair<double, double>> range;
-            for (const ProbeSpec& probe : rig.impl().rig.probes) {
-              for (const Key& key : probe.keys) {
-                if (!range) range.emplace(key.frame, key.frame);
-                range->first = std::min(range->first, key.frame);
-                range->second = std::max(range->second, key.frame);
-              }
-            }
-            return range;
-          },
-          "(first, last) key frame of the rig, or None where no probe has keys (a still pose).")
-      .def("__repr__", [](const api::Rig& rig) {
-        return "<probedeform.Rig " + rig.path() + ": " + std::to_string(rig.probe_count()) + " probes>";
-      });
-
   py::class_<Deformer>(m, "Deformer",
                        "One rig on one backend, for any number of arrays, files and frames (the backend is chosen\n"
                        "once: cheaper than probedeform.deform per call on a GPU).")

@@ -31,6 +31,7 @@ PYBIND11_MODULE(probedeform, m) {
       "The environment refused a valid request (full disk, quota); it may succeed later.";
 
   probedeform::python::bind_points(m);
+  probedeform::python::bind_rig(m);
   probedeform::python::bind_deform(m);
   probedeform::python::bind_mesh(m);
   probedeform::python::bind_compare(m);

@@ -1,35 +1,19 @@
 """pytest for the Python module probedeform (docs/python.md), run by ctest (python_module)
 with PYTHONPATH at build/python and PROBEDEFORM_BUILD at the build folder, from the
 repository root: python3 -m pytest -q python/tests"""
-import os
-import subprocess
 import threading
 import tracemalloc
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import probedeform as pd
+from cli_support import BUILD, CLI, ROOT, cli, cli_deform  # noqa: F401
 
-ROOT = Path(__file__).resolve().parents[2]
-BUILD = Path(os.environ.get("PROBEDEFORM_BUILD", ROOT / "build"))
-CLI = BUILD / "src" / "probedeform"
 TENTACLE = ROOT / "assets" / "tentacle.ply"
 TENTACLE_RIG = ROOT / "assets" / "rigs" / "tentacle_swirl.json"
 PARTICLES = ROOT / "assets" / "particles.ply"
 PARTICLES_RIG = ROOT / "assets" / "rigs" / "particles_six.json"
-
-
-def cli(*args):
-    """Runs the command line; returns (status, stderr)."""
-    done = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True)
-    return done.returncode, done.stderr
-
-
-def cli_deform(rig, source, output, frame, backend):
-    status, err = cli("deform", rig, source, "-o", output, "--frame", frame, "--backend", backend, "--quiet")
-    assert status == 0, err
 
 
 @pytest.mark.parametrize("backend", ["cpu", "simd", "vulkan"])
@@ -210,7 +194,7 @@ def test_deform_runs_beside_other_threads():
 
 def test_rig_and_devices():
     rig = pd.Rig.load(str(TENTACLE_RIG))
-    assert rig.probes == ["base", "tip"] and len(rig) == 2
+    assert rig.probes.names() == ["base", "tip"] and len(rig) == 2 and len(rig.probes) == 2
     assert rig.frames == (1.0, 48.0) and rig.fps == 24.0
     for device in pd.devices():
         assert set(device) == {"index", "name", "type", "api_version", "driver", "usable", "reason"}
@@ -300,8 +284,11 @@ def test_array_attributes_vectors_equal_cli_and_normals_follow_j(tmp_path):
     turned *= (np.linalg.norm(n, axis=1) / np.linalg.norm(turned, axis=1))[:, None]
     np.testing.assert_allclose(moved["n"], turned, atol=1e-9)
     np.testing.assert_allclose(moved["v"], np.einsum("pij,pj->pi", jac, n), atol=1e-9)
-    with pytest.raises(pd.InputError, match=r"^attributes: q: expected type vector or normal, got 'quaternion'"):
+    with pytest.raises(pd.InputError, match=r"^attributes: q: a quaternion takes 4 components a point, got shape "
+                       r"\(500, 3\)$"):
         pd.deform(rig, p, attributes={"q": (n, "quaternion")})
+    with pytest.raises(pd.InputError, match=r"^attributes: q: unknown type 'quat' \(expected point, vector, "):
+        pd.deform(rig, p, attributes={"q": (n, "quat")})
     with pytest.raises(pd.InputError, match=r"^attributes: n: expected shape \(500, 3\), got \(2, 3\)$"):
         pd.deform(rig, p, attributes={"n": (n[:2], "normal")})
 
