@@ -87,26 +87,30 @@ std::vector<double> doubles_of(const py::array& values, std::size_t count, std::
 }
 
 template <typename T>
-io::Column column_of(const py::array& values) {
+io::Column typed_column(const py::array& values) {
   const auto typed = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(values);
   return io::Column(std::vector<T>(typed.data(), typed.data() + typed.size()));
 }
+
+}  // namespace
 
 // A column of the array's own type; InputError naming it for a type no file holds.
 io::Column column_of(const py::array& values, const std::string& what) {
   const char kind = values.dtype().kind();
   const std::size_t size = std::size_t(values.itemsize());
-  if (kind == 'f' && size == 4) return column_of<float>(values);
-  if (kind == 'f' && size == 8) return column_of<double>(values);
-  if (kind == 'i' && size == 1) return column_of<std::int8_t>(values);
-  if (kind == 'u' && size == 1) return column_of<std::uint8_t>(values);
-  if (kind == 'i' && size == 2) return column_of<std::int16_t>(values);
-  if (kind == 'u' && size == 2) return column_of<std::uint16_t>(values);
-  if (kind == 'i' && size == 4) return column_of<std::int32_t>(values);
-  if (kind == 'u' && size == 4) return column_of<std::uint32_t>(values);
+  if (kind == 'f' && size == 4) return typed_column<float>(values);
+  if (kind == 'f' && size == 8) return typed_column<double>(values);
+  if (kind == 'i' && size == 1) return typed_column<std::int8_t>(values);
+  if (kind == 'u' && size == 1) return typed_column<std::uint8_t>(values);
+  if (kind == 'i' && size == 2) return typed_column<std::int16_t>(values);
+  if (kind == 'u' && size == 2) return typed_column<std::uint16_t>(values);
+  if (kind == 'i' && size == 4) return typed_column<std::int32_t>(values);
+  if (kind == 'u' && size == 4) return typed_column<std::uint32_t>(values);
   throw InputError(what + ": expected int8, uint8, int16, uint16, int32, uint32, float32 or float64, got " +
                    std::string(py::str(values.dtype())));
 }
+
+namespace {
 
 // A binary PLY in memory from {"positions": (N, 3), name: (N,) ...} and triangles.
 api::Points points_from_dict(const py::dict& values, const std::optional<py::array>& faces, const std::string& name) {

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "io/column.hpp"
 #include "io/scalar_type.hpp"
 #include "probedeform/probedeform.hpp"
 
@@ -15,6 +16,9 @@ std::string shape_of(const pybind11::array& a);
 std::string dtype_name(io::ScalarType type);
 // x y z of every point, (N, 3), in the type of x.
 pybind11::array positions_of(const api::Points& points);
+// A file's column of the array's own type (any byte order, any strides); InputError naming
+// `what` for a type no file holds.
+io::Column column_of(const pybind11::array& values, const std::string& what);
 // An independent copy of a loaded file.
 api::Points clone_points(const api::Points& points);
 
