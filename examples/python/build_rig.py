@@ -3,11 +3,11 @@ line's `render` (the probes' axes at rest and posed).
 
     PYTHONPATH=build/python build/python/python3 examples/python/build_rig.py assets/tentacle.ply out/python_rig
 
-writes out/python_rig/rig.json, deformed.ply and deformed.png. The rig is the dict its JSON
-file holds (docs/rig.md): a probe at the base, still, and one at the tip turning a full
-circle about the longest side over 24 frames.
+writes out/python_rig/rig.json, deformed.ply and deformed.png. The rig is built probe by
+probe (probedeform.Probe, rig.probes): a probe at the base, still, and one at the tip, keyed
+to turn a full circle about the longest side over 24 frames. Each edit is checked by the
+library's rig parser, as a file would be.
 """
-import json
 import subprocess
 import sys
 from pathlib import Path
@@ -28,18 +28,14 @@ base, tip = centre.copy(), centre.copy()
 base[axis], tip[axis] = low[axis], high[axis]
 turn_axis = [1.0 if k == axis else 0.0 for k in range(3)]
 
-rig = pd.Rig.from_dict({
-    "version": 1,
-    "blend": "lie",
-    "weights": {"mode": "inverse", "power": 2},
-    "probes": [
-        {"name": "base", "radius": size / 2, "rest": {"position": base.tolist()}},
-        {"name": "tip", "radius": size / 2, "rest": {"position": tip.tolist()},
-         "keys": [{"frame": 1, "pose": {"rotate": {"axis": turn_axis, "degrees": 0}}},
-                  {"frame": 24, "pose": {"rotate": {"axis": turn_axis, "degrees": 360}}}]},
-    ],
-}, name="built rig")
-(folder / "rig.json").write_text(json.dumps(rig.to_dict(), indent=2))
+# A rig needs one probe to begin with; the rest of it is added and edited in place.
+rig = pd.Rig.from_dict({"blend": "lie", "weights": {"mode": "inverse", "power": 2},
+                        "probes": [{"name": "base", "rest": {"position": base.tolist()}}]}, name="built rig")
+rig.probes["base"].radius = size / 2
+tip_probe = rig.probes.append(pd.Probe(name="tip", radius=size / 2, rest={"position": tip.tolist()}))
+tip_probe.set_key(1, {"rotate": {"axis": turn_axis, "degrees": 0}})
+tip_probe.set_key(24, {"rotate": {"axis": turn_axis, "degrees": 360}})
+rig.save(str(folder / "rig.json"))
 
 mesh["positions"] = pd.deform(rig, mesh["positions"], 6.0)  # a quarter turn
 pd.save(str(folder / "deformed.ply"), mesh)
