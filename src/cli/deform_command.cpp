@@ -96,10 +96,14 @@ Backend vulkan_for_check(const DeformOptions& options) {
   throw InputError(message);
 }
 
-// The check line of the log, and the report's.
-CheckResult check_result(double largest_deviation, const Backend& backend, const Backend& second) {
+// The check line of the log, and the report's: the positions, then every deformed attribute.
+CheckResult check_result(double largest_deviation, const Backend& backend, const Backend& second,
+                         const AttributeCheck& attributes) {
   const Backend& checked = backend.is_cpu() ? second : backend;
-  return {largest_deviation <= kCheckTolerance, largest_deviation, kCheckTolerance, checked.description()};
+  CheckResult result{largest_deviation <= kCheckTolerance, largest_deviation, kCheckTolerance, checked.description(),
+                     attributes.deviations()};
+  for (const AttributeDeviation& a : result.attributes) result.passed = result.passed && a.deviation <= kCheckTolerance;
+  return result;
 }
 
 std::string check_line(const CheckResult& check) {
@@ -108,7 +112,19 @@ std::string check_line(const CheckResult& check) {
                 "probedeform: check %s: largest deviation %.3g of the bounding-box diagonal between %s "
                 "and cpu (tolerance %.0e)",
                 check.passed ? "passed" : "FAILED", check.largest_deviation, check.compared.c_str(), check.tolerance);
-  return line;
+  std::string text = line;
+  // The attribute that deviates most (by its own measure), and the point where it does.
+  const AttributeDeviation* worst = nullptr;
+  for (const AttributeDeviation& a : check.attributes) {
+    if (worst == nullptr || a.deviation > worst->deviation || std::isnan(a.deviation)) worst = &a;
+  }
+  if (worst != nullptr) {
+    std::snprintf(line, sizeof line, "; %zu attribute%s, the largest deviation %.3g %s: %s at point %zu",
+                  check.attributes.size(), check.attributes.size() == 1 ? "" : "s", worst->deviation,
+                  check_measure_unit(worst->measure), worst->attribute.c_str(), worst->point);
+    text += line;
+  }
+  return text;
 }
 
 std::string backend_name(const Backend& backend) {
@@ -135,6 +151,7 @@ int deform_points(const DeformOptions& options, const Rig& rig, const std::vecto
   Progress progress(log, options.progress, jobs.size());
   const auto codec = position_codec_option(options.position_codec, options.output);
   double largest_deviation = 0.0;
+  AttributeCheck attribute_check;  // every frame's
   std::uint64_t decoded_bytes = 0;
   std::future<double> writing;  // seconds the previous frame's save took
   FrameTimes written_times;
@@ -182,6 +199,7 @@ int deform_points(const DeformOptions& options, const Rig& rig, const std::vecto
       if (second) {
         const double largest = deformation.largest_distance, diagonal = deformation.diagonal;
         largest_deviation = std::max(largest_deviation, diagonal > 0.0 ? largest / diagonal : largest);
+        attribute_check.merge(deformation.attributes);
       }
       times.read += deformation.decompress_seconds;  // counted as reading
       times.move = deformation.move_seconds;
@@ -217,7 +235,7 @@ int deform_points(const DeformOptions& options, const Rig& rig, const std::vecto
   }
   progress.finish();
   if (options.stats) log << memory_stats_line(peak_resident_bytes(), decoded_bytes) << '\n';
-  if (second) report.check = check_result(largest_deviation, backend, *second);
+  if (second) report.check = check_result(largest_deviation, backend, *second, attribute_check);
   return report.check && !report.check->passed ? 1 : 0;
 }
 

@@ -58,7 +58,15 @@ std::string summary_json(const RunSummary& summary, const RunReport& report) {
              {"largest_deviation", report.check->largest_deviation},
              {"tolerance", report.check->tolerance},
              {"compared", report.check->compared},
-             {"reference", "cpu"}};
+             {"reference", "cpu"},
+             {"attributes", nlohmann::json::array()}};
+    for (const AttributeDeviation& a : report.check->attributes) {
+      // An infinite deviation (a value not finite in one of the two) is null in JSON.
+      check["attributes"].push_back({{"name", a.attribute},
+                                     {"measure", check_measure_unit(a.measure)},
+                                     {"deviation", a.deviation},
+                                     {"point", a.point}});
+    }
   }
   const nlohmann::json object = {{"frames", summary.frames()},
                                  {"points", summary.points()},

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/attribute_check.hpp"
+
 namespace probedeform {
 
 // What --check found: the largest deviation between `compared` and the cpu reference,
@@ -17,6 +19,9 @@ struct CheckResult {
   double largest_deviation = 0.0;
   double tolerance = 0.0;
   std::string compared;  // the backend's description
+  // Each deformed attribute's worst point against the reference, within `tolerance` too
+  // (pipeline/attribute_check.hpp says each one's measure).
+  std::vector<AttributeDeviation> attributes;
 };
 
 class RunSummary {

@@ -36,9 +36,10 @@ struct Batch {
   TypedBatch typed;  // what follows J and R_J: read only where the plan has any
 };
 
-// The typed attributes are bound only where `typed` (the backend that writes its batch).
+// The typed attributes are bound in place where `in_place` (the backend that writes its
+// batch), copied otherwise (--check's reference).
 void read_batch(io::PointFile& file, const FilePlan& plan, std::span<const double> positions, std::size_t begin,
-                std::size_t count, Batch& batch, bool typed) {
+                std::size_t count, Batch& batch, bool in_place) {
   batch.begin = begin;
   batch.count = count;
   const auto rest = positions.subspan(3 * begin, 3 * count);
@@ -56,7 +57,7 @@ void read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
     batch.normals.resize(3 * count);
     file.read_vec3_range(*plan.normals, begin, batch.normals);
   }
-  if (typed && !plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count);
+  if (!plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count, in_place);
 }
 
 void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
@@ -144,6 +145,29 @@ double largest_distance(std::span<const double> a, std::span<const double> b) {
   return largest;
 }
 
+// --check beyond the positions: the batch's vectors, normals and typed attributes against
+// the reference's (its typed attributes deformed here, by the CPU reference in double, at
+// the reference's positions `deformed`).
+void check_attributes(const Batch& batch, Batch& reference, std::span<const double> deformed, const FilePlan& plan,
+                      const DeformFrame& frame, AttributeCheck& check) {
+  const auto compare = [&](const AttributeTriple& names, std::span<const double> ours, std::span<const double> theirs) {
+    const std::size_t attribute = check.attribute(names[0] + " " + names[1] + " " + names[2], CheckMeasure::Magnitude);
+    for (std::size_t i = 0; i < batch.count; ++i) {
+      check.add(attribute, batch.begin + i, ours.subspan(3 * i, 3), theirs.subspan(3 * i, 3));
+    }
+  };
+  for (std::size_t v = 0; v < plan.vectors.size(); ++v)
+    compare(plan.vectors[v], batch.vectors[v], reference.vectors[v]);
+  if (plan.normals) compare(*plan.normals, batch.normals, reference.normals);
+  if (plan.typed.empty()) return;
+  try {
+    reference.typed.deform(plan.typed, frame, reference.rest, reference.mask, deformed, nullptr);
+  } catch (const NonFinitePointError& error) {
+    throw error.offset_by(reference.begin);
+  }
+  batch.typed.compare(plan.typed, reference.typed, check);
+}
+
 // Normals shared by index (OBJ's vn) follow J^-T at the point each is first used with:
 // deformed as normals of points at those points' rest positions.
 void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span<const double> rest,
@@ -191,8 +215,7 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
     for (std::size_t begin = 0; begin < n; begin += batch_points) {
       const std::size_t count = std::min(batch_points, n - begin);
       read_batch(file, plan, positions, begin, count, batch, true);
-      // Before the in-place vectors and normals change; the typed attributes, which only the
-      // first backend deforms, are left out.
+      // Before the in-place vectors, normals and typed attributes change.
       if (second) read_batch(file, plan, positions, begin, count, reference_batch, false);
       if (prepared.valid()) prepared.get();
       const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
@@ -202,6 +225,7 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
         reference.resize(3 * count);
         deform_batch(reference_batch, reference, plan, maps, fps, *second);
         result.largest_distance = std::max(result.largest_distance, largest_distance(deformed, reference));
+        check_attributes(batch, reference_batch, reference, plan, maps.frame, result.attributes);
       }
       write_batch(file, plan, batch);
       if (advance) advance(count);

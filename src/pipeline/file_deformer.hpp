@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/point_file.hpp"
+#include "pipeline/attribute_check.hpp"
 #include "pipeline/backend.hpp"
 #include "pipeline/file_plan.hpp"
 #include "rig/rig.hpp"
@@ -23,6 +24,7 @@ struct FileDeformation {
   double decompress_seconds = 0.0;  // a VDB file's arrays, where the loader left them compressed
   double move_seconds = 0.0;        // writing the positions back: re-bucketing, in a VDB file
   std::string isolated_warning;     // points left unchanged or computed in double, or empty
+  AttributeCheck attributes;        // with a second backend: each deformed attribute against it
 };
 
 class FileDeformer {
@@ -34,8 +36,9 @@ class FileDeformer {
   FilePlan plan(io::PointFile& file, const std::string& path) const;
 
   // Deforms `file` to the rig at `frame` on `backend`. With `second`, every batch is also
-  // deformed there, and the largest distance between the two is measured (the typed
-  // attributes, which only `backend` deforms, are left out). `advance` is told the points of
+  // deformed there, and the largest distance between the two is measured; every deformed
+  // attribute too (the typed ones deformed by the CPU reference in double, whatever
+  // `second` is). `advance` is told the points of
   // each batch done. Throws InputError naming `path` for a point deformed to a non-finite
   // position, and for the rig's errors at that frame.
   FileDeformation deform(io::PointFile& file, const FilePlan& plan, double frame, const std::string& path,

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <stdexcept>
+#include <utility>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -63,7 +65,8 @@ float to_float(double value) {
 
 }  // namespace
 
-void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count) {
+void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count,
+                      bool in_place) {
   begin_ = begin;
   count_ = count;
   const auto lists = component_lists(plan);
@@ -71,7 +74,7 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
   for (const auto* names : lists) list_starts_.push_back(list_starts_.back() + names->size());
   scalars_.resize(list_starts_.back());
   io::PlyElement* vertex = nullptr;
-  if (auto* ply = dynamic_cast<io::PlyFile*>(&file)) vertex = ply->find_element("vertex");
+  if (auto* ply = dynamic_cast<io::PlyFile*>(&file); ply != nullptr && in_place) vertex = ply->find_element("vertex");
   std::size_t s = 0;
   for (std::size_t l = 0; l < lists.size(); ++l) {
     // --write-jacobian's J is only written.
@@ -259,6 +262,60 @@ void TypedBatch::write(io::PointFile& file, const AttributePlan& plan) const {
     for (const std::string& name : *names) {
       const Scalar& scalar = scalars_[s++];
       if (!scalar.buffer.empty()) file.write_scalar_range(name, begin_, scalar.buffer);
+    }
+  }
+}
+
+void TypedBatch::compare(const AttributePlan& plan, const TypedBatch& reference, AttributeCheck& check) const {
+  if (reference.count_ != count_ || reference.scalars_.size() != scalars_.size()) {
+    throw std::logic_error("TypedBatch::compare: the reference holds other points or attributes");
+  }
+  const auto range_name = [](const std::vector<std::string>& names) {
+    return names.size() == 1 ? names.front() : names.front() + ".." + names.back();
+  };
+  // Lists [first, last) of scalars_, each point's values side by side.
+  struct Measured {
+    std::size_t attribute, first, last;
+  };
+  std::vector<Measured> measured;
+  const auto list = [&](std::size_t l) { return std::pair(list_starts_[l], list_starts_[l + 1]); };
+  for (std::size_t a = 0; a < plan.attributes.size(); ++a) {
+    const TypedAttribute& typed = plan.attributes[a];
+    const bool quaternion = typed.type == AttributeType::QuaternionXyzw || typed.type == AttributeType::QuaternionWxyz;
+    const auto [first, last] = list(a);
+    measured.push_back(
+        {check.attribute(typed.name, quaternion ? CheckMeasure::Angle : CheckMeasure::Magnitude), first, last});
+  }
+  std::size_t l = plan.attributes.size();
+  if (plan.splats) {
+    const std::size_t first = list(l).first, last = list(l + 1).second;  // scale, then rot
+    measured.push_back({check.attribute(range_name(plan.splats->scale) + " " + range_name(plan.splats->rot) +
+                                            " (the splat's covariance)",
+                                        CheckMeasure::Covariance),
+                        first, last});
+    if (!plan.splats->f_rest.empty()) {
+      const auto [f_first, f_last] = list(l + 2);
+      measured.push_back(
+          {check.attribute(range_name(plan.splats->f_rest) + " (spherical harmonics)", CheckMeasure::Magnitude),
+           f_first, f_last});
+    }
+    l += 3;
+  }
+  if (!plan.jacobian.empty()) {
+    const auto [first, last] = list(l);
+    measured.push_back(
+        {check.attribute(range_name(plan.jacobian) + " (--write-jacobian)", CheckMeasure::Magnitude), first, last});
+  }
+  std::vector<double> ours, theirs;
+  for (const Measured& m : measured) {
+    ours.resize(m.last - m.first);
+    theirs.resize(m.last - m.first);
+    for (std::size_t t = 0; t < count_; ++t) {
+      for (std::size_t s = m.first; s < m.last; ++s) {
+        ours[s - m.first] = scalars_[s].at(t);
+        theirs[s - m.first] = reference.scalars_[s].at(t);
+      }
+      check.add(m.attribute, begin_ + t, ours, theirs);
     }
   }
 }

@@ -17,6 +17,7 @@
 
 #include "deform/deform_frame.hpp"
 #include "io/point_file.hpp"
+#include "pipeline/attribute_check.hpp"
 #include "pipeline/attribute_plan.hpp"
 #include "simd/simd_deformer.hpp"
 
@@ -25,8 +26,9 @@ namespace probedeform {
 class TypedBatch {
  public:
   // Points [begin, begin + count) of `file`, which must outlive the batch: a PLY column is
-  // changed in place by deform.
-  void read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count);
+  // changed in place by deform. With `in_place` false every scalar is copied into a buffer
+  // of its own (and write puts it back): --check's reference, which leaves the file alone.
+  void read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count, bool in_place = true);
   // With J and R_J given: `rest`, `deformed`: the batch's positions (3N); `linear_maps`,
   // `rotations`: J and R_J of each point (9N each, row by row).
   void deform(const AttributePlan& plan, std::span<const double> rest, std::span<const double> deformed,
@@ -40,6 +42,12 @@ class TypedBatch {
               std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd = nullptr);
   // The buffered scalars back into the file (the in-place ones are there already).
   void write(io::PointFile& file, const AttributePlan& plan) const;
+  // Every deformed attribute of this batch against `reference` (the same plan and points,
+  // deformed by the CPU reference) into `check` (pipeline/attribute_check.hpp), point
+  // indices counted in the file: quaternions by angle, a splat's scale and rot by its
+  // covariance, the rest (points, vectors, normals, matrices, J, spherical harmonics) by
+  // distance relative to the largest magnitude.
+  void compare(const AttributePlan& plan, const TypedBatch& reference, AttributeCheck& check) const;
 
  private:
   // One scalar of the plan: its batch's values, in the file's float or double column, or
@@ -48,6 +56,7 @@ class TypedBatch {
     float* floats = nullptr;
     double* doubles = nullptr;
     std::vector<double> buffer;
+    double at(std::size_t point) const { return floats != nullptr ? floats[point] : doubles[point]; }
   };
   // The rules for points [first, first + n) of the batch; `maps`, `rotations`: their J and
   // R_J (9n each).
