@@ -39,7 +39,9 @@ MappedFile::MappedFile(const std::filesystem::path& path) {
   if (S_ISREG(info.st_mode)) {
     size_ = static_cast<std::size_t>(info.st_size);
     if (size_ == 0) return;  // mmap refuses empty ranges
-    void* mapping = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, file.fd, 0);
+    // MAP_POPULATE maps every page now, in one call, rather than with one fault per 4 KiB
+    // as the parser reaches it (a 744 MB splat file: 180,000 faults).
+    void* mapping = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, file.fd, 0);
     if (mapping != MAP_FAILED) {
       mapping_ = mapping;
       // The parsers read front to back.

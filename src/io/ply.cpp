@@ -1,9 +1,15 @@
 #include "io/ply.hpp"
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <compare>
+#include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -251,6 +257,76 @@ std::size_t saturating_product(std::size_t a, std::size_t b) {
   fail(source, what + detail);
 }
 
+// An empty column of `type` with room for `count` values, its memory advised to be
+// transparent huge pages before it is first touched: filling it faults once per 2 MiB
+// instead of once per 4 KiB (a 3M-splat file's 62 float columns faulted 180,000 times).
+Column reserved_column(ScalarType type, std::size_t count) {
+  constexpr std::size_t kHugePage = std::size_t{2} << 20;
+  return visit_scalar_type(type, [&](auto tag) {
+    using T = decltype(tag);
+    std::vector<T> values;
+    values.reserve(count);
+    const std::size_t bytes = count * sizeof(T);
+    if (bytes >= 2 * kHugePage) {
+      // The whole pages inside the allocation (advice only: where THP is off, 4 KiB pages).
+      const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+      const auto begin = (reinterpret_cast<std::uintptr_t>(values.data()) + page - 1) / page * page;
+      const auto end = (reinterpret_cast<std::uintptr_t>(values.data()) + bytes) / page * page;
+      if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+    }
+    return Column(std::move(values));
+  });
+}
+
+// One column of binary rows: the values `stride` bytes apart from `at`, in the file's byte
+// order (swapped where Swap). A random-access iterator, so that a reserved column appends
+// them (std::vector::insert) without first writing zeros over its memory.
+template <class T, bool Swap>
+struct StridedValues {
+  using iterator_category = std::random_access_iterator_tag;
+  using value_type = T;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const T*;
+  using reference = T;
+
+  const std::byte* at = nullptr;
+  std::size_t stride = 0;
+
+  T operator*() const { return load_scalar<T>(at, Swap); }
+  T operator[](difference_type n) const { return *(*this + n); }
+  StridedValues& operator++() {
+    at += stride;
+    return *this;
+  }
+  StridedValues operator++(int) {
+    StridedValues before = *this;
+    at += stride;
+    return before;
+  }
+  StridedValues& operator--() {
+    at -= stride;
+    return *this;
+  }
+  StridedValues operator--(int) {
+    StridedValues before = *this;
+    at -= stride;
+    return before;
+  }
+  StridedValues& operator+=(difference_type n) {
+    at += n * static_cast<difference_type>(stride);
+    return *this;
+  }
+  StridedValues& operator-=(difference_type n) { return *this += -n; }
+  friend StridedValues operator+(StridedValues i, difference_type n) { return i += n; }
+  friend StridedValues operator+(difference_type n, StridedValues i) { return i += n; }
+  friend StridedValues operator-(StridedValues i, difference_type n) { return i -= n; }
+  friend difference_type operator-(const StridedValues& a, const StridedValues& b) {
+    return (a.at - b.at) / static_cast<difference_type>(a.stride);
+  }
+  friend bool operator==(const StridedValues& a, const StridedValues& b) { return a.at == b.at; }
+  friend auto operator<=>(const StridedValues& a, const StridedValues& b) { return a.at <=> b.at; }
+};
+
 class BinaryReader {
  public:
   BinaryReader(std::span<const std::byte> data, bool swap, std::string_view source)
@@ -283,7 +359,7 @@ class BinaryReader {
     const std::byte* rows = data_.data() + position_;
     std::vector<Column> columns;
     columns.reserve(header.properties.size());
-    for (const auto& property : header.properties) columns.emplace_back(property.type, count);
+    for (const auto& property : header.properties) columns.push_back(reserved_column(property.type, count));
     const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
     for (std::size_t first = 0; first < count; first += block_rows) {
       const std::size_t last = std::min(count, first + block_rows);
@@ -292,16 +368,17 @@ class BinaryReader {
         columns[p].visit([&](auto& values) {
           using T = typename std::remove_reference_t<decltype(values)>::value_type;
           const std::byte* source = rows + offset;
-          // The byte order is decided once per column, so the loop is a plain strided copy.
-          const auto gather = [&](auto swap) {
-            for (std::size_t row = first; row < last; ++row) {
-              values[row] = load_scalar<T>(source + row * row_size, swap());
-            }
+          // The byte order is decided once per column, so the loop is a plain strided copy,
+          // appended to the column's reserved room.
+          const auto gather = [&](auto swapped) {
+            using Values = StridedValues<T, decltype(swapped)::value>;
+            values.insert(values.end(), Values{source + first * row_size, row_size},
+                          Values{source + last * row_size, row_size});
           };
           if (swap_) {
-            gather([] { return true; });
+            gather(std::true_type{});
           } else {
-            gather([] { return false; });
+            gather(std::false_type{});
           }
         });
         offset += scalar_size(header.properties[p].type);
