@@ -1,5 +1,6 @@
 #include "gpu/compute_device.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <optional>
 #include <vector>
@@ -65,20 +66,74 @@ ComputeDevice::~ComputeDevice() {
 }
 
 std::uint32_t ComputeDevice::memory_type(std::uint32_t type_bits, HostAccess access) const {
+  if (access == HostAccess::None) {
+    // Device-local memory the host cannot map first (the VRAM heap, not the BAR window).
+    std::uint32_t fallback = ~0u;
+    for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+      if ((type_bits & (1u << i)) == 0 || !device_local(i)) continue;
+      if (!host_visible(i)) return i;
+      if (fallback == ~0u) fallback = i;
+    }
+    return fallback != ~0u ? fallback : host_fallback_type(type_bits);
+  }
   constexpr VkMemoryPropertyFlags required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-  const VkMemoryPropertyFlags preferred =
-      access == HostAccess::Write ? VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT : VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
   std::uint32_t fallback = ~0u;
   for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
     const VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
     if ((type_bits & (1u << i)) == 0 || (flags & required) != required) continue;
-    if ((flags & preferred) == preferred) return i;
+    const bool local = (flags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT) != 0;
+    const bool cached = (flags & VK_MEMORY_PROPERTY_HOST_CACHED_BIT) != 0;
+    const bool best = access == HostAccess::Write ? local : access == HostAccess::ReadWrite ? cached : !local;
+    if (best) return i;
     if (fallback == ~0u) fallback = i;
   }
   if (fallback == ~0u) {
     throw VulkanError("Vulkan: " + name_ + " has no host-visible, host-coherent memory for buffers");
   }
   return fallback;
+}
+
+std::uint32_t ComputeDevice::host_fallback_type(std::uint32_t type_bits) const {
+  constexpr VkMemoryPropertyFlags required = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+  std::uint32_t best = ~0u;
+  int best_score = -1;
+  for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+    const VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
+    if ((type_bits & (1u << i)) == 0 || (flags & required) != required) continue;
+    const int score = (device_local(i) ? 0 : 2) + ((flags & VK_MEMORY_PROPERTY_HOST_CACHED_BIT) != 0 ? 1 : 0);
+    if (score > best_score) best = i, best_score = score;
+  }
+  if (best == ~0u) {
+    throw VulkanError("Vulkan: " + name_ + " has no host-visible, host-coherent memory for buffers");
+  }
+  return best;
+}
+
+bool ComputeDevice::device_local(std::uint32_t type) const {
+  return (memory_.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT) != 0;
+}
+
+bool ComputeDevice::host_visible(std::uint32_t type) const {
+  return (memory_.memoryTypes[type].propertyFlags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) != 0;
+}
+
+bool ComputeDevice::unified_memory() const {
+  constexpr VkMemoryPropertyFlags all = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                        VK_MEMORY_PROPERTY_HOST_COHERENT_BIT | VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+  for (std::uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
+    if ((memory_.memoryTypes[i].propertyFlags & all) == all) return true;
+  }
+  return false;
+}
+
+std::uint64_t ComputeDevice::device_local_bytes() const {
+  std::uint64_t largest = 0;
+  for (std::uint32_t h = 0; h < memory_.memoryHeapCount; ++h) {
+    if ((memory_.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0) {
+      largest = std::max<std::uint64_t>(largest, memory_.memoryHeaps[h].size);
+    }
+  }
+  return largest;
 }
 
 }  // namespace probedeform::gpu

@@ -1,5 +1,6 @@
 #pragma once
-// A logical device with one compute queue, and the memory types the deformer maps.
+// A logical device with one compute queue, and the memory types the deformer's buffers take
+// by role (HostAccess).
 #include <cstdint>
 #include <string>
 
@@ -13,6 +14,8 @@ namespace probedeform::gpu {
 enum class HostAccess {
   Write,      // host writes, device reads: device-local if the host can map it (lavapipe, ReBAR)
   ReadWrite,  // host reads back what the device wrote: host-cached, so reads are not uncached
+  None,       // the device's alone: DEVICE_LOCAL, reached by the host through vkCmdCopyBuffer only
+  Stage,      // host writes, the device copies from it: host memory, not the BAR window
 };
 
 class ComputeDevice {
@@ -33,8 +36,22 @@ class ComputeDevice {
   // Whether VK_EXT_pipeline_creation_feedback is on: pipelines say if the cache held them.
   bool creation_feedback() const { return creation_feedback_; }
 
-  // A host-visible, host-coherent memory type allowed by `type_bits`, the best for `access`.
+  // A memory type allowed by `type_bits`, the best for `access`: host-visible and
+  // host-coherent but for HostAccess::None, which takes device-local memory.
   std::uint32_t memory_type(std::uint32_t type_bits, HostAccess access) const;
+  // Where a buffer goes when the memory_type's heap has no room (OUT_OF_DEVICE_MEMORY):
+  // host-visible, host-coherent memory, host-cached where there is such, outside the device's
+  // heaps where there is such.
+  std::uint32_t host_fallback_type(std::uint32_t type_bits) const;
+  bool device_local(std::uint32_t type) const;
+  bool host_visible(std::uint32_t type) const;
+  // Whether the device's own memory is the host's: a memory type at once DEVICE_LOCAL,
+  // HOST_VISIBLE, HOST_COHERENT and HOST_CACHED (lavapipe, integrated GPUs), so that the shader
+  // may read and write mapped buffers in place (zero-copy). A discrete GPU has none: its buffers
+  // live in VRAM and travel through host-memory staging buffers.
+  bool unified_memory() const;
+  // The size of the largest device-local heap (bytes).
+  std::uint64_t device_local_bytes() const;
 
  private:
   VkPhysicalDevice physical_ = VK_NULL_HANDLE;

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <iostream>
 #include <limits>
 #include <optional>
 #include <string>
@@ -44,10 +46,15 @@ constexpr std::size_t kSlots = 3;
 // 256 measured about 25% faster than 64, and 1024 no faster than 256.
 constexpr std::uint32_t kPreferredWorkgroupSize = 256;
 
-// Points per chunk unless asked otherwise: 2M points is 24 MB of positions per buffer, so a
-// dispatch's 55-75 µs overhead on lavapipe is nothing, three slots stay under ~200 MB with
-// a few attributes, and the first chunk's upload is short before the device starts.
-constexpr std::size_t kDefaultChunkPoints = std::size_t{1} << 21;
+// Points per chunk unless asked otherwise: as many as a quarter of the device-local heap
+// holds in kSlots slots of positions, deformed positions and mask (kChunkBytesPerPoint a
+// point), at most kMaxChunkPoints and at least kMinChunkPoints. A frame of up to that many
+// points is one chunk: one submit and one wait, and an H100's 32M points are about 0.25 ms of
+// its work, against a submit's tens of µs. The buffers grow to the chunks deformed, so a
+// small cloud takes little memory however large the chunk may be.
+constexpr std::size_t kMaxChunkPoints = std::size_t{1} << 26;
+constexpr std::size_t kMinChunkPoints = std::size_t{1} << 21;
+constexpr std::size_t kChunkBytesPerPoint = 7 * sizeof(float);
 
 // Points per TBB task in the host's conversions.
 constexpr std::size_t kConvertGrain = std::size_t{1} << 15;
@@ -95,11 +102,50 @@ void check_curves(const DeformFrame& frame) {
   }
 }
 
+// What a buffer holds for the shader: read only (rest, mask), written only (deformed), or
+// read and written in place (vectors, normals).
+enum class Role { Input, Output, InOut };
+
+// PROBEDEFORM_GPU_FORCE_STAGING=1: buffers in device-local memory and copies through
+// host-memory staging, as on a discrete GPU, even where the device's memory is the host's
+// (docs/gpu.md): for tests and measurements on lavapipe.
+bool staging_forced_by_environment() {
+  const char* value = std::getenv("PROBEDEFORM_GPU_FORCE_STAGING");
+  return value != nullptr && std::string(value) == "1";
+}
+
 }  // namespace
+
+// A buffer the shader binds, and where the host cannot map it (device-local memory of a
+// discrete GPU, or staging forced) the host-memory buffer that vkCmdCopyBuffer fills it from
+// and empties it into. The host reads and writes host() only.
+struct RoleBuffer {
+  MappedBuffer device;
+  MappedBuffer staging;  // empty where `device` is mapped
+
+  bool staged() const { return !device.mapped(); }
+  std::span<float> host() const { return staged() ? staging.floats() : device.floats(); }
+};
+
+// The input a slot's rest and mask buffers hold, from the call that uploaded them; a later
+// call of the same arrays, chunk and origin takes them as they are where the caller kept
+// its input (GpuDeformer::keep_input).
+struct KeptInput {
+  const double* rest = nullptr;
+  const double* mask = nullptr;
+  std::size_t rest_size = 0, mask_size = 0, first = 0, count = 0;
+  std::array<double, 3> origin{};
+  bool valid = false;
+
+  bool operator==(const KeptInput&) const = default;
+};
 
 // One chunk's buffers and the commands that blend it.
 struct Slot {
-  MappedBuffer rest, deformed, mask, vectors, normals, frame;
+  RoleBuffer rest, deformed, mask, vectors, normals;
+  MappedBuffer frame;                // the probe records (and grid), written by the host every chunk
+  bool descriptors_written = false;  // for these buffers
+  KeptInput kept;
   // `frame` as texels (kBindingRecordTexels, kBindingGridTexels), remade with it
   // (Impl::set_frame_buffer).
   VkBufferView record_view = VK_NULL_HANDLE, grid_view = VK_NULL_HANDLE;
@@ -131,6 +177,9 @@ class GpuDeformer::Impl {
   const std::string& name() const { return device_.name(); }
   std::size_t chunk_points() const { return chunk_points_; }
   std::size_t validation_messages() const { return instance_.validation_messages(); }
+  bool staged() const { return staged_; }
+  std::size_t host_fallbacks() const { return memory_events_.fallbacks; }
+  bool keep_input = false;
   GpuTimings timings;
   GpuStartup startup() const;
   double instance_seconds = 0.0;  // GpuStartup::instance
@@ -138,17 +187,19 @@ class GpuDeformer::Impl {
 
  private:
   std::size_t chunk_for(const PointBuffers& points) const;
-  void prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points,
-               std::size_t chunk);
+  void prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points);
+  bool grow(RoleBuffer& buffer, std::size_t floats, Role role);
+  void note_fallbacks();
   void set_frame_buffer(Slot& slot, std::size_t floats);
   void destroy_frame_views(Slot& slot);
   bool texel_records_fit(std::size_t frame_floats) const;
   SpecialisationKey pipeline_key(const DeformFrame& frame, const ProbeGrid* grid, bool has_mask, std::size_t vectors,
                                  std::size_t normals) const;
   std::size_t frame_floats(const DeformFrame& frame, const ProbeGrid* grid) const;
-  void upload_points(Slot& slot, const PointBuffers& points);
+  void upload_points(Slot& slot, const PointBuffers& points, bool rest_and_mask);
   void set_probes(Slot& slot, const DeformFrame& frame, const std::shared_ptr<const ProbeGrid>& grid);
-  void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points);
+  void dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame, const PointBuffers& points,
+                bool rest_and_mask);
   void finish(std::size_t index, const PointBuffers& points, SharedCensus& census);
   void download_points(Slot& slot, const PointBuffers& points, SharedCensus& census);
   PointBuffers stage(const PointBuffers& points);
@@ -165,6 +216,15 @@ class GpuDeformer::Impl {
   std::size_t chunk_points_;
   std::uint32_t workgroup_size_;
   detail::GpuTuning tuning_;
+  // Device-local buffers and staging copies (a discrete GPU, or forced), or mapped buffers
+  // the shader reads and writes in place (the device's memory is the host's).
+  bool staged_ = false;
+  MemoryEvents memory_events_;
+  bool fallback_said_ = false;
+  std::ostream* log_;
+  // The call's device time, from its first chunk's first timestamp to its last's last.
+  std::optional<std::uint64_t> call_first_tick_;
+  std::uint64_t call_last_offset_ = 0;
   PointGridOrder grid_order_buffers_;                  // filled again every call: no fresh memory a frame
   std::vector<HugePageVector<double>> staged_arrays_;  // stage()'s, kept likewise
   KeptProbeGrid kept_grid_;                            // the last call's grid, while the spheres stay
@@ -175,15 +235,23 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
     : instance_(std::move(instance)),
       device_(candidate),
       pipelines_(device_, options.cache_folder ? options.cache_folder : pipeline_cache_folder()),
-      tuning_(tuning) {
+      tuning_(tuning),
+      log_(options.log != nullptr ? options.log : &std::cerr) {
+  staged_ = !device_.unified_memory() || tuning.force_staging || staging_forced_by_environment();
+  memory_events_.fail_device_local = tuning.fail_device_local;
   const std::size_t chunk_points = options.chunk_points;
   const VkPhysicalDeviceLimits& limits = device_.limits();
-  // A chunk's positions fit one binding, and its workgroups one dispatch.
+  // A chunk's positions fit one binding, and its workgroups one dispatch of rows of
+  // maxComputeWorkGroupCount[0] groups (the shader numbers its points across the rows).
   const std::size_t by_range = limits.maxStorageBufferRange / (3 * sizeof(float));
   workgroup_size_ =
       std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations});
-  const std::size_t by_groups = std::size_t{limits.maxComputeWorkGroupCount[0]} * workgroup_size_;
-  chunk_points_ = std::min({chunk_points == 0 ? kDefaultChunkPoints : chunk_points, by_range, by_groups});
+  const std::size_t by_groups =
+      std::size_t{limits.maxComputeWorkGroupCount[0]} * limits.maxComputeWorkGroupCount[1] * workgroup_size_;
+  const std::size_t by_memory = device_.device_local_bytes() / 4 / (kSlots * kChunkBytesPerPoint);
+  const std::size_t by_device = std::clamp(by_memory, kMinChunkPoints, kMaxChunkPoints);
+  chunk_points_ = std::min({chunk_points == 0 ? by_device : chunk_points, by_range, by_groups,
+                            std::size_t{std::numeric_limits<std::uint32_t>::max()}});
   const VkDevice device = device_.handle();
 
   const std::array<VkDescriptorPoolSize, 2> sizes = {
@@ -211,11 +279,7 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
   }
 
   for (Slot& slot : slots_) {
-    slot.rest = MappedBuffer(device_, 3 * chunk_points_, HostAccess::Write);
-    slot.deformed = MappedBuffer(device_, 3 * chunk_points_, HostAccess::ReadWrite);
-    slot.mask = MappedBuffer(device_, 1, HostAccess::Write);
-    slot.vectors = MappedBuffer(device_, 1, HostAccess::ReadWrite);
-    slot.normals = MappedBuffer(device_, 1, HostAccess::ReadWrite);
+    // The point buffers grow to the chunks deformed (prepare).
     set_frame_buffer(slot, kProbeFloats);
 
     const VkDescriptorSetLayout layout = pipelines_.set_layout();
@@ -252,6 +316,41 @@ GpuDeformer::Impl::~Impl() {
   for (Slot& slot : slots_) slot = Slot{};  // buffers before the device
 }
 
+// Makes `buffer` hold at least `floats` floats for the shader, in the memory of `role`:
+// where the device's memory is the host's, one mapped buffer (read-only inputs preferring
+// device-local memory, outputs host-cached memory); else one in device-local memory and a
+// staging buffer in host memory (host-cached for what comes back). True where the buffer the
+// shader binds changed.
+bool GpuDeformer::Impl::grow(RoleBuffer& buffer, std::size_t floats, Role role) {
+  bool changed = false;
+  if (buffer.device.size() < floats) {
+    const HostAccess access = staged_               ? HostAccess::None
+                              : role == Role::Input ? HostAccess::Write
+                                                    : HostAccess::ReadWrite;
+    buffer.device = MappedBuffer();  // first: the old and the new need not fit side by side
+    changed = true;
+    buffer.device = MappedBuffer(device_, floats, access, 0, &memory_events_);
+  }
+  if (!buffer.staged()) {
+    buffer.staging = MappedBuffer();
+  } else if (buffer.staging.size() < floats) {
+    buffer.staging = MappedBuffer();
+    buffer.staging = MappedBuffer(device_, floats, role == Role::Input ? HostAccess::Stage : HostAccess::ReadWrite, 0,
+                                  &memory_events_);
+  }
+  note_fallbacks();
+  return changed;
+}
+
+// The first buffer that had to go to host memory is said once, on the deformer's log.
+void GpuDeformer::Impl::note_fallbacks() {
+  if (memory_events_.fallbacks == 0 || fallback_said_) return;
+  fallback_said_ = true;
+  *log_ << "probedeform: warning: " << device_.name()
+        << ": device memory ran short (VK_ERROR_OUT_OF_DEVICE_MEMORY); buffers go to host memory, which the device "
+           "reads across the bus (slower)\n";
+}
+
 // The chunk size for these buffers: every attribute array of a chunk fits one binding.
 std::size_t GpuDeformer::Impl::chunk_for(const PointBuffers& points) const {
   const std::size_t arrays = std::max({std::size_t{1}, points.vectors.size(), points.normals.size()});
@@ -276,6 +375,8 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
   assert(points.deformed.size() == 3 * n);
   assert(points.mask.empty() || points.mask.size() == n);
   const std::size_t chunk = chunk_for(points);
+  call_first_tick_.reset();
+  call_last_offset_ = 0;
   try {
     check_curves(frame);
     // The probe grid, once for every chunk of this call (each gets it relative to its origin).
@@ -303,10 +404,30 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
       Slot& slot = slots_[index % kSlots];
       if (slot.in_flight) finish(index % kSlots, arrays, census);
       slot.chunk = {first, std::min(chunk, n - first), origin, order};
-      prepare(slot, frame, grid_or_null, arrays, chunk);
-      upload_points(slot, arrays);
+      prepare(slot, frame, grid_or_null, arrays);
+      // The rest positions and mask the slot holds from an earlier call, where the caller
+      // keeps its input and this chunk is the same part of the same arrays at the same origin.
+      KeptInput input;
+      if (order == nullptr) {
+        input = {arrays.rest.data(),
+                 arrays.mask.data(),
+                 arrays.rest.size(),
+                 arrays.mask.size(),
+                 slot.chunk.first,
+                 slot.chunk.count,
+                 {origin.x(), origin.y(), origin.z()},
+                 true};
+      }
+      const bool rest_and_mask = !(keep_input && input.valid && slot.kept == input);
+      slot.kept = keep_input ? input : KeptInput{};
+      upload_points(slot, arrays, rest_and_mask);
       set_probes(slot, frame, grid);
-      dispatch(index % kSlots, pipeline, frame, arrays);
+      dispatch(index % kSlots, pipeline, frame, arrays, rest_and_mask);
+      if (rest_and_mask) {
+        ++timings.rest_uploads;
+      } else {
+        ++timings.rest_kept;
+      }
       ++timings.chunks;
       if (grid) ++timings.grid_chunks;
       if (key[kSpecTexelRecords] != 0) ++timings.texel_chunks;
@@ -317,8 +438,10 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
       if (slots_[oldest].in_flight) finish(oldest, arrays, census);
     }
     if (sorted) unstage(visited, points);
+    timings.dispatch += static_cast<double>(call_last_offset_) * device_.limits().timestampPeriod * 1e-9;
   } catch (...) {
     abandon_in_flight();
+    for (Slot& slot : slots_) slot.kept = {};  // what an abandoned chunk's upload left is unknown
     throw;
   }
   timings.points += n;
@@ -359,23 +482,34 @@ void GpuDeformer::Impl::unstage(const PointBuffers& visited, const PointBuffers&
   timings.download += seconds_since(start);
 }
 
-// Buffers large enough for a chunk of `chunk` points of these attributes, bound to the
-// slot's descriptor set.
-void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid, const PointBuffers& points,
-                                std::size_t chunk) {
-  const auto grow = [&](MappedBuffer& buffer, std::size_t floats, HostAccess access) {
-    if (buffer.size() < floats) buffer = MappedBuffer(device_, floats, access);
-  };
-  grow(slot.mask, points.mask.empty() ? 1 : chunk, HostAccess::Write);
-  grow(slot.vectors, 3 * chunk * points.vectors.size(), HostAccess::ReadWrite);
-  grow(slot.normals, 3 * chunk * points.normals.size(), HostAccess::ReadWrite);
+// Buffers large enough for the slot's chunk of these attributes, bound to the slot's
+// descriptor set: written again only where a buffer changed.
+void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const ProbeGrid* grid,
+                                const PointBuffers& points) {
+  const std::size_t count = slot.chunk.count;
+  bool changed = !slot.descriptors_written;
+  slot.descriptors_written = false;  // until written below
+  // Bitwise or: every buffer grows, whichever changed.
+  if (grow(slot.rest, 3 * count, Role::Input) | grow(slot.mask, points.mask.empty() ? 1 : count, Role::Input)) {
+    slot.kept = {};
+    changed = true;
+  }
+  changed = grow(slot.deformed, 3 * count, Role::Output) || changed;
+  changed = grow(slot.vectors, 3 * count * points.vectors.size(), Role::InOut) || changed;
+  changed = grow(slot.normals, 3 * count * points.normals.size(), Role::InOut) || changed;
   const std::size_t floats = frame_floats(frame, grid);
   if (slot.frame.size() < floats || slot.record_view == VK_NULL_HANDLE || slot.grid_view == VK_NULL_HANDLE) {
     set_frame_buffer(slot, std::max(floats, slot.frame.size()));
+    changed = true;
+  }
+  if (!changed) {
+    slot.descriptors_written = true;
+    return;
   }
 
-  const std::array<const MappedBuffer*, kBindingStorageCount> buffers = {&slot.rest,    &slot.deformed, &slot.mask,
-                                                                         &slot.vectors, &slot.normals,  &slot.frame};
+  const std::array<VkBuffer, kBindingStorageCount> buffers = {
+      slot.rest.device.handle(),    slot.deformed.device.handle(), slot.mask.device.handle(),
+      slot.vectors.device.handle(), slot.normals.device.handle(),  slot.frame.handle()};
   std::array<VkDescriptorBufferInfo, kBindingStorageCount> infos{};
   std::array<VkWriteDescriptorSet, kBindingCount> writes{};
   for (uint b = 0; b < kBindingCount; ++b) {
@@ -384,7 +518,7 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
     writes[b].dstBinding = b;
     writes[b].descriptorCount = 1;
     if (b < kBindingStorageCount) {
-      infos[b] = {buffers[b]->handle(), 0, VK_WHOLE_SIZE};
+      infos[b] = {buffers[b], 0, VK_WHOLE_SIZE};
       writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       writes[b].pBufferInfo = &infos[b];
     } else {
@@ -393,6 +527,8 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
     }
   }
   vkUpdateDescriptorSets(device_.handle(), kBindingCount, writes.data(), 0, nullptr);
+  slot.descriptors_written = true;
+  ++timings.descriptor_writes;
 }
 
 // A frame buffer of `floats` floats for the slot, and its two texel views (the shader's
@@ -401,7 +537,8 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
 // texel_records_fit). Called when no command of the slot is in flight; should it throw, the
 // slot is left without views, which prepare() remakes.
 void GpuDeformer::Impl::set_frame_buffer(Slot& slot, std::size_t floats) {
-  MappedBuffer buffer(device_, floats, HostAccess::Write, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+  MappedBuffer buffer(device_, floats, HostAccess::Write, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, &memory_events_);
+  note_fallbacks();
   destroy_frame_views(slot);  // before their buffer
   slot.frame = std::move(buffer);
   slot.written_grid.reset();
@@ -458,25 +595,30 @@ bool GpuDeformer::Impl::texel_records_fit(std::size_t frame_floats) const {
 }
 
 // Positions relative to the chunk's origin, then rounded to float: the rounding error is
-// relative to the chunk's extent, not to its distance from the world origin.
-void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points) {
+// relative to the chunk's extent, not to its distance from the world origin. Into the
+// buffers' host side (mapped device memory, or the staging that dispatch copies from); the
+// rest positions and mask only where `rest_and_mask` (else the device holds them already).
+void GpuDeformer::Impl::upload_points(Slot& slot, const PointBuffers& points, bool rest_and_mask) {
+  if (!rest_and_mask && points.vectors.empty() && points.normals.empty()) return;
   const Clock::time_point start = Clock::now();
   const Chunk& chunk = slot.chunk;
-  const std::span<float> rest = slot.rest.floats();
-  const std::span<float> mask = slot.mask.floats();
-  const std::span<float> vectors = slot.vectors.floats();
-  const std::span<float> normals = slot.normals.floats();
+  const std::span<float> rest = slot.rest.host();
+  const std::span<float> mask = slot.mask.host();
+  const std::span<float> vectors = slot.vectors.host();
+  const std::span<float> normals = slot.normals.host();
   parallel_points(chunk.count, [&](std::size_t i) {
     const std::size_t p = chunk.point(i);
-    const double* x = points.rest.data() + 3 * p;
-    const double* m = points.mask.empty() ? nullptr : points.mask.data() + p;
-    // A point left alone goes up as the origin, with mask 0: finite work in its own lane,
-    // whose results download_points does not take.
-    const bool special = float_special(x, m);
-    for (int k = 0; k < 3; ++k) {
-      rest[3 * i + k] = special ? 0.0f : static_cast<float>(x[k] - chunk.origin(k));
+    if (rest_and_mask) {
+      const double* x = points.rest.data() + 3 * p;
+      const double* m = points.mask.empty() ? nullptr : points.mask.data() + p;
+      // A point left alone goes up as the origin, with mask 0: finite work in its own lane,
+      // whose results download_points does not take.
+      const bool special = float_special(x, m);
+      for (int k = 0; k < 3; ++k) {
+        rest[3 * i + k] = special ? 0.0f : static_cast<float>(x[k] - chunk.origin(k));
+      }
+      if (m != nullptr) mask[i] = special ? 0.0f : static_cast<float>(*m);
     }
-    if (m != nullptr) mask[i] = special ? 0.0f : static_cast<float>(*m);
     for (std::size_t a = 0; a < points.vectors.size(); ++a) {
       for (int k = 0; k < 3; ++k)
         vectors[3 * (a * chunk.count + i) + k] = static_cast<float>(points.vectors[a][3 * p + k]);
@@ -509,46 +651,94 @@ void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame, const s
   timings.weights += seconds_since(start);
 }
 
+// Records and submits the slot's chunk: the copies from staging (the rest positions and
+// mask only where `rest_and_mask`), the dispatch between two timestamps, the copies back to
+// staging, then a barrier that makes it all visible to the host after the fence.
 void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame,
-                                 const PointBuffers& points) {
+                                 const PointBuffers& points, bool rest_and_mask) {
   Slot& slot = slots_[index];
+  const std::size_t count = slot.chunk.count;
+  const std::size_t vector_floats = 3 * count * points.vectors.size();
+  const std::size_t normal_floats = 3 * count * points.normals.size();
   const auto query = static_cast<std::uint32_t>(2 * index);
   const DeformPush push =
-      make_push(frame, slot.chunk.origin, static_cast<std::uint32_t>(slot.chunk.count),
+      make_push(frame, slot.chunk.origin, static_cast<std::uint32_t>(count),
                 static_cast<std::uint32_t>(points.vectors.size()), static_cast<std::uint32_t>(points.normals.size()));
-  check(vkResetCommandBuffer(slot.commands, 0), "vkResetCommandBuffer");
+  const VkCommandBuffer commands = slot.commands;
+  check(vkResetCommandBuffer(commands, 0), "vkResetCommandBuffer");
   VkCommandBufferBeginInfo begin{};
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
   begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vkBeginCommandBuffer(slot.commands, &begin), "vkBeginCommandBuffer");
-  if (timestamps_ != VK_NULL_HANDLE) {
-    vkCmdResetQueryPool(slot.commands, timestamps_, query, 2);
-    vkCmdWriteTimestamp(slot.commands, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, timestamps_, query);
+  check(vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+  if (timestamps_ != VK_NULL_HANDLE) vkCmdResetQueryPool(commands, timestamps_, query, 2);
+  const auto barrier = [&](VkPipelineStageFlags from, VkAccessFlags written, VkPipelineStageFlags to,
+                           VkAccessFlags accessed) {
+    VkMemoryBarrier memory{};
+    memory.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+    memory.srcAccessMask = written;
+    memory.dstAccessMask = accessed;
+    vkCmdPipelineBarrier(commands, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
+  };
+  // Where the host cannot reach the buffer the shader binds: a copy between it and staging.
+  const auto copy = [&](const RoleBuffer& buffer, std::size_t floats, bool up) {
+    if (!buffer.staged() || floats == 0) return false;
+    const VkBufferCopy region{0, 0, floats * sizeof(float)};
+    if (up) {
+      vkCmdCopyBuffer(commands, buffer.staging.handle(), buffer.device.handle(), 1, &region);
+    } else {
+      vkCmdCopyBuffer(commands, buffer.device.handle(), buffer.staging.handle(), 1, &region);
+    }
+    return true;
+  };
+  bool copied_in = false;
+  if (rest_and_mask) {
+    copied_in = copy(slot.rest, 3 * count, true) || copied_in;
+    copied_in = copy(slot.mask, points.mask.empty() ? 0 : count, true) || copied_in;
   }
-  vkCmdBindPipeline(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
-  vkCmdBindDescriptorSets(slot.commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_.layout(), 0, 1, &slot.set, 0,
-                          nullptr);
-  vkCmdPushConstants(slot.commands, pipelines_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-  const auto groups = static_cast<std::uint32_t>((slot.chunk.count + workgroup_size_ - 1) / workgroup_size_);
-  vkCmdDispatch(slot.commands, groups, 1, 1);
-  if (timestamps_ != VK_NULL_HANDLE) {
-    vkCmdWriteTimestamp(slot.commands, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps_, query + 1);
+  copied_in = copy(slot.vectors, vector_floats, true) || copied_in;
+  copied_in = copy(slot.normals, normal_floats, true) || copied_in;
+  if (copied_in) {
+    barrier(VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+            VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
   }
-  // The shader's writes, visible to the host's reads after the fence.
-  VkMemoryBarrier barrier{};
-  barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-  barrier.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-  barrier.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-  vkCmdPipelineBarrier(slot.commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &barrier,
-                       0, nullptr, 0, nullptr);
-  check(vkEndCommandBuffer(slot.commands), "vkEndCommandBuffer");
+  // The shader's time alone: from the end of the copies in to the end of the dispatch.
+  if (timestamps_ != VK_NULL_HANDLE) {
+    vkCmdWriteTimestamp(commands, copied_in ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+                        timestamps_, query);
+  }
+  vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+  vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipelines_.layout(), 0, 1, &slot.set, 0, nullptr);
+  vkCmdPushConstants(commands, pipelines_.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+  // Rows of at most maxComputeWorkGroupCount[0] groups; the shader numbers the points across
+  // them (gl_GlobalInvocationID.y rows of gl_NumWorkGroups.x groups).
+  const std::size_t groups = (count + workgroup_size_ - 1) / workgroup_size_;
+  const std::size_t row = std::min<std::size_t>(groups, device_.limits().maxComputeWorkGroupCount[0]);
+  vkCmdDispatch(commands, static_cast<std::uint32_t>(row), static_cast<std::uint32_t>((groups + row - 1) / row), 1);
+  if (timestamps_ != VK_NULL_HANDLE) {
+    vkCmdWriteTimestamp(commands, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, timestamps_, query + 1);
+  }
+  const bool copies_out = slot.deformed.staged() || (slot.vectors.staged() && vector_floats > 0) ||
+                          (slot.normals.staged() && normal_floats > 0);
+  if (copies_out) {
+    barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+            VK_ACCESS_TRANSFER_READ_BIT);
+    copy(slot.deformed, 3 * count, false);
+    copy(slot.vectors, vector_floats, false);
+    copy(slot.normals, normal_floats, false);
+  }
+  // The shader's writes and the copies', visible to the host's reads after the fence.
+  barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+          VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+          VK_ACCESS_HOST_READ_BIT);
+  check(vkEndCommandBuffer(commands), "vkEndCommandBuffer");
 
   VkSubmitInfo submit{};
   submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   submit.commandBufferCount = 1;
-  submit.pCommandBuffers = &slot.commands;
+  submit.pCommandBuffers = &commands;
   check(vkQueueSubmit(device_.queue(), 1, &submit, slot.fence), "vkQueueSubmit");
   slot.in_flight = true;
+  ++timings.submits;
 }
 
 // Waits for the slot's chunk, adds its device time and downloads it.
@@ -563,10 +753,14 @@ void GpuDeformer::Impl::finish(std::size_t index, const PointBuffers& points, Sh
     check(vkGetQueryPoolResults(device, timestamps_, static_cast<std::uint32_t>(2 * index), 2, sizeof(ticks),
                                 ticks.data(), sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT),
           "vkGetQueryPoolResults");
+    // The call's device time runs from its first chunk's start (chunks start in the order
+    // submitted, and finish in that order here) to the latest end; not a sum of the chunks,
+    // which overlap.
     const std::uint32_t bits = device_.timestamp_bits();
     const std::uint64_t mask = bits >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
-    const std::uint64_t elapsed = ((ticks[1] & mask) - (ticks[0] & mask)) & mask;
-    timings.dispatch += static_cast<double>(elapsed) * device_.limits().timestampPeriod * 1e-9;
+    if (!call_first_tick_) call_first_tick_ = ticks[0] & mask;
+    const std::uint64_t offset = ((ticks[1] & mask) - *call_first_tick_) & mask;
+    call_last_offset_ = std::max(call_last_offset_, offset);
   }
   download_points(slot, points, census);
 }
@@ -574,10 +768,12 @@ void GpuDeformer::Impl::finish(std::size_t index, const PointBuffers& points, Sh
 void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points, SharedCensus& census) {
   const Clock::time_point start = Clock::now();
   const Chunk& chunk = slot.chunk;
-  const std::span<const float> rest = slot.rest.floats();
-  const std::span<const float> deformed = slot.deformed.floats();
-  const std::span<const float> vectors = slot.vectors.floats();
-  const std::span<const float> normals = slot.normals.floats();
+  // The host side only (mapped host-cached memory, or the staging the copies filled): no
+  // read of device-local memory. A rest position is compared as upload_points rounded it,
+  // from the caller's doubles, not read back.
+  const std::span<const float> deformed = slot.deformed.host();
+  const std::span<const float> vectors = slot.vectors.host();
+  const std::span<const float> normals = slot.normals.host();
   // A value the shader left as it was keeps its input double, so that points beyond every
   // probe's reach (and a still rig) come out bit for bit, as on the CPU.
   const auto keep_or_take = [](double& value, float uploaded, float result) {
@@ -595,7 +791,8 @@ void GpuDeformer::Impl::download_points(Slot& slot, const PointBuffers& points, 
     for (int k = 0; k < 3; ++k) {
       const float moved = deformed[3 * i + k];
       finite = finite && std::isfinite(moved);
-      points.deformed[3 * p + k] = moved == rest[3 * i + k] ? x[k] : chunk.origin(k) + static_cast<double>(moved);
+      const auto uploaded = static_cast<float>(x[k] - chunk.origin(k));
+      points.deformed[3 * p + k] = moved == uploaded ? x[k] : chunk.origin(k) + static_cast<double>(moved);
     }
     if (!finite) census.non_finite.fetch_add(1, std::memory_order_relaxed);
     for (std::size_t a = 0; a < points.vectors.size(); ++a) {
@@ -715,6 +912,10 @@ IsolatedPoints GpuDeformer::add_motion_velocity(const DeformFrame& before, const
     (void)add_velocity_increments(*impl_, before, after, fps, rest, mask, zeroed);
   });
 }
+
+void GpuDeformer::keep_input(bool keep) { impl_->keep_input = keep; }
+bool GpuDeformer::staged() const { return impl_->staged(); }
+std::size_t GpuDeformer::host_fallbacks() const { return impl_->host_fallbacks(); }
 
 const GpuTimings& GpuDeformer::timings() const { return impl_->timings; }
 void GpuDeformer::reset_timings() { impl_->timings = {}; }

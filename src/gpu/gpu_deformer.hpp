@@ -3,12 +3,31 @@
 // signature, as deform_points / add_motion_velocity of deform/vertex_deformer.hpp, done by
 // the compute shader shaders/deform_points.comp in float32.
 //
-// Points stream through the device in chunks that fit its storage-buffer limits: for each
-// chunk, upload_points (double -> float, relative to the chunk's first point, into mapped
-// memory), set_probes (the frame's probe records, relative to the same origin, prepared in
-// double), dispatch, download_points (float -> double, plus the origin). Several chunks are
-// in flight at once, so the host converts one chunk while the device blends another, and
-// device memory is bounded whatever the point count.
+// Points stream through the device in chunks sized from its limits and memory (up to 64M
+// points: a frame of that many is one chunk, one submit and one wait): for each chunk,
+// upload_points (double -> float, relative to the rig's origin), set_probes (the frame's
+// probe records, relative to the same origin, prepared in double), dispatch, download_points
+// (float -> double, plus the origin). Several chunks are in flight at once, so the host
+// converts one chunk while the device blends another, and device memory is bounded whatever
+// the point count.
+//
+// Memory by role (gpu/compute_device.hpp, gpu/mapped_buffer.hpp). Where the device's memory
+// is the host's (lavapipe, integrated GPUs: a memory type device-local, host-visible and
+// host-cached at once) the shader reads and writes mapped buffers in place (zero-copy).
+// Elsewhere (a discrete GPU; or PROBEDEFORM_GPU_FORCE_STAGING=1, docs/gpu.md) the points'
+// buffers live in device-local memory, filled from and emptied into host-memory staging
+// buffers (host-cached for what comes back) by vkCmdCopyBuffer in the chunk's own command
+// buffer, and only the probe records are written by the host into mapped memory (the BAR
+// window where there is one). A buffer whose memory runs short (OUT_OF_DEVICE_MEMORY) goes to
+// host memory, which the shader then reads in place; the first such is said once on the log
+// (GpuOptions::log). The host never reads device-local memory: download_points reads the
+// staging or the mapped host-cached buffer, and compares with the rest positions rounded
+// again from the caller's doubles.
+//
+// A sequence: with keep_input(true), a call that deforms the same arrays (the same data
+// pointers and sizes) at the same origin as the call before finds their rest positions and
+// mask on the device and sends only the frame's records (and vectors and normals, which the
+// shader overwrites in place); GpuTimings::rest_uploads and rest_kept count the chunks.
 //
 // Many probes: where the weights reach a bounded distance (cutoff, curve ending at
 // 0, no softmax) and the rig has more probes than the shader runs as straight-line code, a
@@ -42,6 +61,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <ostream>
 #include <span>
 #include <string>
 
@@ -60,6 +80,8 @@ struct GpuOptions {
   // The folder of the pipeline cache; none: the environment's (gpu/pipeline_cache.hpp:
   // PROBEDEFORM_CACHE_DIR, XDG_CACHE_HOME, HOME), and no cache on disk without them.
   std::optional<std::filesystem::path> cache_folder;
+  // Where the one warning that device memory ran short goes; none: std::cerr.
+  std::ostream* log = nullptr;
 };
 
 // Seconds spent in each phase, summed over all calls since the last reset. With chunks
@@ -73,8 +95,12 @@ struct GpuTimings {
   double wall = 0.0;      // the calls themselves, end to end
   std::size_t points = 0;
   std::size_t chunks = 0;
-  std::size_t grid_chunks = 0;   // of `chunks`, those whose shader visited a probe grid's candidates
-  std::size_t texel_chunks = 0;  // of `chunks`, those whose loop read records (and grid) as texels
+  std::size_t grid_chunks = 0;        // of `chunks`, those whose shader visited a probe grid's candidates
+  std::size_t texel_chunks = 0;       // of `chunks`, those whose loop read records (and grid) as texels
+  std::size_t submits = 0;            // vkQueueSubmit calls: one a chunk
+  std::size_t descriptor_writes = 0;  // vkUpdateDescriptorSets calls: one a new buffer set
+  std::size_t rest_uploads = 0;       // of `chunks`, those whose rest positions (and mask) went to the device
+  std::size_t rest_kept = 0;          // of `chunks`, those that found them there from the call before (keep_input)
 };
 
 // What it took to get ready, once per deformer (reset_timings leaves it): the instance,
@@ -128,6 +154,17 @@ class GpuDeformer {
   IsolatedPoints add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,
                                      std::span<const double> rest, std::span<const double> mask,
                                      std::span<double> velocity);
+
+  // true: a call of the same input arrays as the call before (same data pointers and sizes,
+  // the same rig origin) takes their rest positions and mask as the device holds them from
+  // that call, so the caller must not have changed their values in between. false (the
+  // default): every call sends them.
+  void keep_input(bool keep);
+  // Whether the points' buffers are device-local with staging copies (a discrete GPU, or
+  // forced), not mapped memory the shader reads in place.
+  bool staged() const;
+  // Buffers placed in host memory because device memory ran short.
+  std::size_t host_fallbacks() const;
 
   const GpuTimings& timings() const;
   void reset_timings();

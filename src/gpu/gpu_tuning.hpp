@@ -17,6 +17,12 @@ struct GpuTuning {
   // false: a rig small enough for straight-line code is visited in the shader's loop, and
   // every loop reads the texel views (what a loop costs, grid or not).
   bool straight_line = true;
+  // true: device-local buffers and staging copies even where the device's memory is the
+  // host's (as PROBEDEFORM_GPU_FORCE_STAGING=1), the path a discrete GPU takes.
+  bool force_staging = false;
+  // true: every allocation from device-local memory fails as if the heap were full, so
+  // that each buffer falls back to host memory (MemoryEvents::fail_device_local).
+  bool fail_device_local = false;
 };
 
 // As GpuDeformer::create, with `tuning`.

@@ -47,6 +47,9 @@ IsolatedPoints GpuDeformer::add_motion_velocity(const DeformFrame&, const Deform
                                                 std::span<const double>, std::span<double>) {
   unreachable();
 }
+void GpuDeformer::keep_input(bool) { unreachable(); }
+bool GpuDeformer::staged() const { unreachable(); }
+std::size_t GpuDeformer::host_fallbacks() const { unreachable(); }
 const GpuTimings& GpuDeformer::timings() const { unreachable(); }
 void GpuDeformer::reset_timings() { unreachable(); }
 GpuStartup GpuDeformer::startup() const { unreachable(); }

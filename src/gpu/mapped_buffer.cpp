@@ -7,12 +7,14 @@
 
 namespace probedeform::gpu {
 
-MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access, VkBufferUsageFlags usage)
+MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, HostAccess access, VkBufferUsageFlags usage,
+                           MemoryEvents* events)
     : device_(device.handle()), floats_(std::max<std::size_t>(floats, 1)) {
   VkBufferCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
   info.size = floats_ * sizeof(float);
-  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | usage;
+  info.usage =
+      VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
   check(vkCreateBuffer(device_, &info, nullptr, &buffer_), "vkCreateBuffer");
   VkMemoryRequirements requirements;
@@ -20,13 +22,29 @@ MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, Host
   VkMemoryAllocateInfo allocate{};
   allocate.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
   allocate.allocationSize = requirements.size;
-  allocate.memoryTypeIndex = device.memory_type(requirements.memoryTypeBits, access);
   try {
-    check(vkAllocateMemory(device_, &allocate, nullptr, &memory_), "vkAllocateMemory");
+    allocate.memoryTypeIndex = device.memory_type(requirements.memoryTypeBits, access);
+    bool map = access != HostAccess::None;
+    const bool local = device.device_local(allocate.memoryTypeIndex);
+    VkResult result = events != nullptr && events->fail_device_local && local
+                          ? VK_ERROR_OUT_OF_DEVICE_MEMORY
+                          : vkAllocateMemory(device_, &allocate, nullptr, &memory_);
+    if (result == VK_ERROR_OUT_OF_DEVICE_MEMORY && local) {
+      // Device memory (VRAM or the BAR window) has no room: host memory, which the shader
+      // reaches across the bus, and which the host maps.
+      memory_ = VK_NULL_HANDLE;
+      allocate.memoryTypeIndex = device.host_fallback_type(requirements.memoryTypeBits);
+      result = vkAllocateMemory(device_, &allocate, nullptr, &memory_);
+      map = true;
+      if (result == VK_SUCCESS && events != nullptr) ++events->fallbacks;
+    }
+    check(result, "vkAllocateMemory");
     check(vkBindBufferMemory(device_, buffer_, memory_, 0), "vkBindBufferMemory");
-    void* data = nullptr;
-    check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &data), "vkMapMemory");
-    data_ = static_cast<float*>(data);
+    if (map && device.host_visible(allocate.memoryTypeIndex)) {
+      void* data = nullptr;
+      check(vkMapMemory(device_, memory_, 0, VK_WHOLE_SIZE, 0, &data), "vkMapMemory");
+      data_ = static_cast<float*>(data);
+    }
   } catch (...) {
     release();
     throw;
