@@ -349,12 +349,14 @@ std::pair<double, double> reach_statistics(const DeformFrame& frame) {
 // Which deformer a grid row runs on: the default one (device()), or one with a switch of
 // gpu/gpu_tuning.hpp turned off: every probe visited (probe_grid), the grid read from the
 // storage buffer (texel_records), the points in memory order (grid_order), a small rig in
-// the loop (straight_line).
-enum class GridDevice { Default, Brute, Storage, MemoryOrder, Looped };
+// the loop (straight_line); or the device-local buffers and staging copies of a discrete GPU
+// (force_staging), sending the rest positions every call (Staged) or once (Kept,
+// GpuDeformer::keep_input).
+enum class GridDevice { Default, Brute, Storage, MemoryOrder, Looped, Staged, Kept };
 
-// The four variants' deformers, made on first use; reset in main().
-std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 4>& variant_device_holders() {
-  static std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 4> devices;
+// The variants' deformers, made on first use; reset in main().
+std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 6>& variant_device_holders() {
+  static std::array<std::optional<gpu::Result<gpu::GpuDeformer>>, 6> devices;
   return devices;
 }
 
@@ -367,7 +369,9 @@ gpu::Result<gpu::GpuDeformer>& grid_device(GridDevice which) {
     tuning.texel_records = which != GridDevice::Storage;
     tuning.grid_order = which != GridDevice::MemoryOrder;
     tuning.straight_line = which != GridDevice::Looped;
+    tuning.force_staging = which == GridDevice::Staged || which == GridDevice::Kept;
     holder.emplace(gpu::detail::create_tuned({}, tuning));
+    if (*holder && which == GridDevice::Kept) holder->value().keep_input(true);
   }
   return *holder;
 }
@@ -408,6 +412,8 @@ void gpu_grid(benchmark::State& state, std::string name, BlendMode mode, bool la
   state.counters["weights_seconds"] = t.weights / iterations;
   state.counters["grid_chunks"] = static_cast<double>(t.grid_chunks) / iterations;
   state.counters["texel_chunks"] = static_cast<double>(t.texel_chunks) / iterations;
+  state.counters["submits"] = static_cast<double>(t.submits) / iterations;
+  state.counters["rest_uploads"] = static_cast<double>(t.rest_uploads) / iterations;
   if (t.dispatch > 0.0) {
     const double dispatch_rate = static_cast<double>(t.points) / t.dispatch;
     state.counters["dispatch_points_per_second"] = dispatch_rate;
@@ -449,6 +455,9 @@ void register_grid_benchmarks() {
     add(million + "/memory_order", true, GridDevice::MemoryOrder, kGridRowPoints[0]);
     add("probes:8/points:" + std::to_string(kGridRowPoints[0]) + "/looped", false, GridDevice::Looped,
         kGridRowPoints[0]);
+    add("probes:8/points:" + std::to_string(kGridRowPoints[0]) + "/staged", false, GridDevice::Staged,
+        kGridRowPoints[0]);
+    add("probes:8/points:" + std::to_string(kGridRowPoints[0]) + "/kept", false, GridDevice::Kept, kGridRowPoints[0]);
     add(lattice_probes_label() + "/brute", true, GridDevice::Brute, kBrutePoints);
   }
 }
