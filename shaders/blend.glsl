@@ -143,9 +143,12 @@ void scale_blend_sums(inout BlendSums s, float f_rotation, float f_stretch, floa
 }
 
 // c̄ = Σ |w| c / Σ |w| (blended_centre). With all weights 0 the C++ takes the world origin,
-// -o here: it still matters when only the translation weights vanish.
+// -o here: it still matters when only the translation weights vanish. A Σ |w| below the
+// smallest normal float counts as 0 (it is 0 where denormals are flushed, as on lavapipe),
+// so that its reciprocal stays finite.
 vec3 blended_centre(BlendSums s, vec3 origin) {
-  return s.centre_weight > 0.0 ? s.centre * (1.0 / s.centre_weight) : -origin;
+  const bool weighed = s.centre_weight >= kFloatMinNormal;
+  return weighed ? s.centre * (1.0 / (weighed ? s.centre_weight : 1.0)) : -origin;
 }
 
 // S̄ = I + Σ w (S_i - I) of quat and dq (blended_stretch).

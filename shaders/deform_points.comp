@@ -46,7 +46,9 @@ layout(constant_id = kSpecProbeGrid) const bool kProbeGrid = false;
 layout(constant_id = kSpecTexelRecords) const bool kTexelRecords = false;
 
 layout(std430, set = 0, binding = kBindingRest) restrict readonly buffer RestBuffer { float rest[]; };
-layout(std430, set = 0, binding = kBindingDeformed) restrict writeonly buffer DeformedBuffer { float deformed[]; };
+// The deformed positions as their bits: a NaN position (a broken precondition, a blend out
+// of float's range) is written from integer bits, which no assumption about floats touches.
+layout(std430, set = 0, binding = kBindingDeformed) restrict writeonly buffer DeformedBuffer { uint deformed[]; };
 layout(std430, set = 0, binding = kBindingMask) restrict readonly buffer MaskBuffer { float mask[]; };
 layout(std430, set = 0, binding = kBindingVectors) restrict buffer VectorBuffer { float vectors[]; };
 layout(std430, set = 0, binding = kBindingNormals) restrict buffer NormalBuffer { float normals[]; };
@@ -184,7 +186,9 @@ ProbeRange probes_to_visit(vec3 x) {
                            frame[grid + kGridOrigin + 2u]);
   const uvec3 dims = uvec3(grid_uint(kGridDims), grid_uint(kGridDims + 1u), grid_uint(kGridDims + 2u));
   g_grid_indices = grid + grid_uint(kGridIndices);
-  // Floor in float; a NaN coordinate fails both comparisons, so it is outside too.
+  // Floor in float. x is finite (the host sends a point with a non-finite coordinate as
+  // the origin and keeps its input, deform/point_isolation.hpp) and within 2^60 of the
+  // origin, so the cell is a finite float, and `inside` is a plain range test.
   const vec3 cell = floor((x - origin) * frame[grid + kGridInverseCellSize]);
   const bool inside = all(greaterThanEqual(cell, vec3(0.0))) && all(lessThan(cell, vec3(dims)));
   const uvec3 c = inside ? uvec3(cell) : uvec3(0u);
@@ -206,6 +210,9 @@ const bool kSinglePass =
                           kNormalisationTranslation != kNormalisationSoftmax));
 float g_total_rotation, g_total_stretch, g_total_translation;
 
+// The bits of a quiet NaN (deform_points writes them, never a NaN float).
+const uint kQuietNanBits = 0x7fc00000u;
+
 void single_pass_probe(uint p) {
   const WeightProbe probe = load_weight_probe(p);
   const RawWeights raw = raw_weights(probe);
@@ -226,10 +233,11 @@ void single_pass_probe(uint p) {
 }
 
 // What a ramp's raw weights are multiplied by: 1/Σw (linear, where Σw > 0; cap, where
-// Σw > 1) times the point's scale (normalise_weights, then point_weights' scale).
+// Σw > 1) times the point's scale (normalise_weights, then point_weights' scale). A Σw
+// below the smallest normal float counts as 0, as in ramp_normaliser (weights.glsl).
 float single_pass_factor(Ramp ramp, float total, float scale) {
   if (kComponentsEqual) total = g_total_rotation;
-  if (ramp.normalisation == kNormalisationLinear && total > 0.0) return scale / total;
+  if (ramp.normalisation == kNormalisationLinear && total >= kFloatMinNormal) return scale / total;
   if (ramp.normalisation == kNormalisationCap && total > 1.0) return scale / total;
   return scale;
 }
@@ -251,11 +259,13 @@ bool curve_too_long(Ramp ramp) {
 // det's sign matters. Scale 0 where cof n is 0 (J of rank 1 or 0), so a zero normal stays
 // zero; 1 where cof n is n (J the identity), so that the host gets the input back: the two
 // squared lengths, or a division of 2.5 ulp (Vulkan's bound), need not give exactly 1.
+// |cof n|² below the smallest normal float counts as 0 (the quotient then divides by 1).
 vec3 transform_normal(mat3 j, vec3 n) {
   const vec3 c0 = cross(j[1], j[2]), c1 = cross(j[2], j[0]), c2 = cross(j[0], j[1]);
   const vec3 result = n.x * c0 + n.y * c1 + n.z * c2;
   const float length2 = dot(result, result);
-  const float ratio = all(equal(result, n)) ? 1.0 : (length2 > 0.0 ? sqrt(dot(n, n) / length2) : 0.0);
+  const bool zero = length2 < kFloatMinNormal;
+  const float ratio = all(equal(result, n)) ? 1.0 : (zero ? 0.0 : sqrt(dot(n, n) / (zero ? 1.0 : length2)));
   return result * (dot(j[0], c0) < 0.0 ? -ratio : ratio);
 }
 
@@ -315,13 +325,15 @@ void main() {
 
   // apply_map: the position, then each vector and normal attribute (attribute after
   // attribute, 3N floats each). A broken precondition (probe_count is not kUnrolledProbes,
-  // a curve too long) shows as NaN positions, not as a quietly wrong deformation.
-  bool broken = kUnrolled != 0u && push.probe_count != kUnrolled;
+  // a curve too long) shows as NaN positions, not as a quietly wrong deformation; so does a
+  // blend that left float's range (g_out_of_range, scalar.glsl), which the host reports as
+  // a non-finite result. The NaN is the bits of a quiet NaN, stored as they are.
+  bool broken = g_out_of_range || (kUnrolled != 0u && push.probe_count != kUnrolled);
   broken = broken || curve_too_long(g_ramp_rotation);
   if (!kComponentsEqual) {
     broken = broken || curve_too_long(g_ramp_stretch) || curve_too_long(g_ramp_translation);
   }
-  const vec3 y = broken ? vec3(uintBitsToFloat(0x7fc00000u)) : map.linear * x + map.offset;
+  const uvec3 y = broken ? uvec3(kQuietNanBits) : floatBitsToUint(map.linear * x + map.offset);
   if (in_range) {
     deformed[3u * i] = y.x;
     deformed[3u * i + 1u] = y.y;

@@ -26,8 +26,9 @@ void exp_se3(vec3 omega, vec3 u, out mat3 rotation, out vec3 translation) {
   // A is Rodrigues' b; B from sin θ = 2 sin h cos h.
   const float big_a = small ? 0.5 - theta2 * (1.0 / 24.0 - theta2 * (1.0 / 720.0 - theta2 * (1.0 / 40320.0)))
                             : b;
+  // The closed form's divisor is 1 where the series serves (no 0/0 at θ = 0).
   const float big_b = small ? 1.0 / 6.0 - theta2 * (1.0 / 120.0 - theta2 * (1.0 / 5040.0 - theta2 * (1.0 / 362880.0)))
-                            : (theta - 2.0 * sin_half * cos_half) / (theta2 * theta);
+                            : (theta - 2.0 * sin_half * cos_half) / (small ? 1.0 : theta2 * theta);
   const vec3 w_u = cross(omega, u);
   translation = u + big_a * w_u + big_b * cross(omega, w_u);
 }

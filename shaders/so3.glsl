@@ -17,10 +17,11 @@ void rodrigues_coefficients(float theta2, out float a, out float b, out float si
                             out float cos_half) {
   const bool small = theta2 < kSmallAngle2;
   // sqrt and a division rather than inversesqrt: θ/2 feeds the sincos, where an error of
-  // a few ULP of θ (several turns) shows in R; at θ = 0 the quotient is discarded (series).
+  // a few ULP of θ (several turns) shows in R; below kSmallAngle2 the quotient is discarded
+  // (series), and it divides by 1 there, so that θ = 0 makes no 0/0.
   const float theta = sqrt(theta2);
   sin_cos(0.5 * theta, sin_half, cos_half);
-  const float sin_half_over_theta = sin_half / theta;
+  const float sin_half_over_theta = sin_half / (small ? 1.0 : theta);
   a = small ? 1.0 - theta2 * kRodriguesA2 : 2.0 * cos_half * sin_half_over_theta;
   b = small ? 0.5 - theta2 * kRodriguesB2 : 2.0 * sin_half_over_theta * sin_half_over_theta;
 }

@@ -33,22 +33,25 @@ mat3 to_mat3(Sym3 s) {
 
 // Smith (1961): the eigenvalues of B = (Y - qI)/p, q = tr(Y)/3, p² = tr((Y - qI)²)/6, are
 // 2 cos(φ + 2πk/3) with cos 3φ = r = det(B)/2 and φ = acos(r)/3 in [0, π/3]. p = 0 (and
-// r = 0, which keeps acos quiet) when Y = qI.
+// r = 0, which keeps acos quiet) when Y = qI, or so nearly that p² is below the smallest
+// normal float (a spread of 1e-19: a device that flushes denormals, as lavapipe, sees 0
+// there; 1/p would overflow on one that does not), and the inversesqrt then takes 1.
 void smith_reduction(Sym3 y, out float q, out float p, out float r) {
   q = (y.diagonal.x + y.diagonal.y + y.diagonal.z) * (1.0 / 3.0);
   const vec3 b_diagonal = y.diagonal - q;
   const vec3 o = y.off_diagonal;
   const float p2 = dot(b_diagonal, b_diagonal) + 2.0 * dot(o, o);
-  const float p_raw = sqrt(p2 * (1.0 / 6.0));
+  const float p2_sixth = p2 * (1.0 / 6.0);
+  const bool scalar = p2_sixth < kFloatMinNormal;
+  const float p_raw = sqrt(p2_sixth);
   // 1/p for B's six entries from inversesqrt, beside the sqrt rather than after it (this
   // chain is the kernel's critical path): its ULP or two in B is of the size of the
   // rounding in r itself, and the exp above forgives what it does at a repeated pair.
-  const float inverse_p = inversesqrt(p2 * (1.0 / 6.0));
+  const float inverse_p = inversesqrt(scalar ? 1.0 : p2_sixth);
   const float xx = b_diagonal.x * inverse_p, yy = b_diagonal.y * inverse_p,
               zz = b_diagonal.z * inverse_p;
   const float xy = o.x * inverse_p, xz = o.y * inverse_p, yz = o.z * inverse_p;
   const float det = xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
-  const bool scalar = p2 == 0.0;
   p = scalar ? 0.0 : p_raw;
   r = scalar ? 0.0 : clamp(0.5 * det, -1.0, 1.0);
 }
@@ -78,21 +81,28 @@ vec3 eigenvalues_sym(Sym3 y) {
 // exact to rounding for every gap, 0 included. e^λ1 from e^λ2 saves an exp; it overflows
 // early only for a spread beyond 88, far past any stretch (e^88 = 1.6e38). Below a spread of
 // kConfluentSpread (float_maths.h, where its bound is derived) f[λ1,λ2,λ3] is e^mean / 2.
+// A gap below the smallest normal float takes the confluent value e^λ2 (expm1(h)/h = 1 to
+// rounding there); each reciprocal divides by 1 where its quotient is not taken, so no
+// 1/0 is formed. Where e^λ1 would leave float's range (λ1 >= 88.72, or the exp or expm1
+// of λ2 or h1 say so), g_out_of_range is set.
 vec3 exp_divided_differences(vec3 l) {
   const float h1 = l.x - l.y;
   const float h2 = l.y - l.z;
   const float spread = l.x - l.z;
   const float mean = (l.x + l.y + l.z) * (1.0 / 3.0);
+  const bool gap1 = h1 >= kFloatMinNormal, gap2 = h2 >= kFloatMinNormal;
+  const bool confluent = spread < kConfluentSpread;
   // The reciprocals first, beside the exponentials, so that no division waits on them.
-  const float inverse_h1 = 1.0 / h1, inverse_h2 = 1.0 / h2, inverse_spread = 1.0 / spread;
+  const float inverse_h1 = 1.0 / (gap1 ? h1 : 1.0), inverse_h2 = 1.0 / (gap2 ? h2 : 1.0),
+              inverse_spread = 1.0 / (confluent ? 1.0 : spread);
   const float exp_l2 = exp_accurate(l.y);
   const float expm1_h1 = expm1(h1);
   const float expm1_h2 = expm1(-h2);
+  g_out_of_range = g_out_of_range || l.x >= kExpFiniteMax;
   const float f1 = exp_l2 + exp_l2 * expm1_h1;
-  const float d1 = h1 == 0.0 ? exp_l2 : exp_l2 * (expm1_h1 * inverse_h1);
-  const float d23 = h2 == 0.0 ? exp_l2 : exp_l2 * (-expm1_h2 * inverse_h2);
-  const float d2 = spread < kConfluentSpread ? 0.5 * (exp_l2 + exp_l2 * (mean - l.y))
-                                             : (d1 - d23) * inverse_spread;
+  const float d1 = gap1 ? exp_l2 * (expm1_h1 * inverse_h1) : exp_l2;
+  const float d23 = gap2 ? exp_l2 * (-expm1_h2 * inverse_h2) : exp_l2;
+  const float d2 = confluent ? 0.5 * (exp_l2 + exp_l2 * (mean - l.y)) : (d1 - d23) * inverse_spread;
   return vec3(f1, d1, d2);
 }
 

@@ -54,12 +54,15 @@ WeightProbe load_weight_probe(uint p) {
 // unrolling those, see deform_points.comp), at indices clamped to the curve: a segment past
 // its end repeats the last point, where u > u_lo fails or f is f_last already, so it changes
 // nothing. Longer curves are a precondition failure (deform_points.comp makes them NaN).
+// The lerp is taken only where u_lo < u < u_hi; elsewhere (a repeated u, the repeated last
+// point) its divisor is 1, so no 0/0 is ever computed (see "No Inf, no NaN" in scalar.glsl).
 #define PROBEDEFORM_CURVE_SEGMENT(J)                                          \
   {                                                                           \
     const uint at = offset + 2u * min((J), last);                             \
     const float u_hi = frame[at];                                             \
     const float f_hi = frame[at + 1u];                                        \
-    const float s = (u - u_lo) / (u_hi - u_lo);                               \
+    const float width = u_hi - u_lo;                                          \
+    const float s = (u - u_lo) / (width > 0.0 ? width : 1.0);                 \
     f = u > u_lo ? (u >= u_hi ? f_hi : f_lo + s * (f_hi - f_lo)) : f;         \
     u_lo = u_hi;                                                              \
     f_lo = f_hi;                                                              \
@@ -89,28 +92,45 @@ float falloff_weight(Ramp ramp, WeightProbe p, float d2) {
   if (ramp.falloff == kFalloffInverse) {
     // d^-p from d² without a square root in the default p = 2. Capped, so that the floored
     // distance of an on-centre point keeps a finite weight at any power (1e24 s/r at p = 2;
-    // d^-p would overflow float from p = 4): the sums of the single pass stay finite.
-    const float inverse = square ? p.strength_radius / d2
-                                 : p.strength_radius * pow_accurate(d2, -0.5 * ramp.power);
+    // d^-p would overflow float from p = 4): the sums of the single pass stay finite. A
+    // magnitude of 2^126 or more is capped before it is formed, so that no quotient or
+    // product overflows to +inf on the way (kFloatMinNormal = 2^-126): at p = 2 by flooring
+    // d² at |s r| 2^-126, where the quotient is ±2^126; the cap takes both alike.
+    const float magnitude = abs(p.strength_radius) * kFloatMinNormal;
+    float inverse;
+    if (square) {
+      inverse = p.strength_radius / max(d2, magnitude);
+    } else {
+      bool huge;
+      const float power = pow_accurate(d2, -0.5 * ramp.power, huge);
+      const bool capped = huge || magnitude * power >= 1.0;
+      inverse = capped ? sign(p.strength_radius) * kMaxInverseWeight : p.strength_radius * power;
+    }
     return clamp(inverse, -kMaxInverseWeight, kMaxInverseWeight);
   }
   if (ramp.falloff == kFalloffCutoff) {
     const float d = sqrt(d2);
-    // Floored so that pow_accurate sees a normal x; d >= r is discarded anyway.
+    // Floored so that pow_accurate sees a normal x; d >= r is discarded anyway. x^p <= 1,
+    // but the reduction of pow_accurate breaks down beyond p = 256 (its exp leaves the
+    // range): such a weight is out of range, as the infinity it stood for was.
     const float x = max((p.radius - d) / p.radius, kFloatMinNormal);
-    return d < p.radius ? p.strength * (square ? x * x : pow_accurate(x, ramp.power)) : 0.0;
+    bool huge = false;
+    const float power = square ? x * x : pow_accurate(x, ramp.power, huge);
+    g_out_of_range = g_out_of_range || (d < p.radius && huge);
+    return d < p.radius ? p.strength * power : 0.0;
   }
   return p.strength * evaluate_curve(ramp.curve_offset, ramp.curve_count, sqrt(d2) / p.radius);
 }
 
 // Pass 1's sums of one ramp.
 struct RampSums {
-  float total;    // linear, cap: Σ w; softmax: Σ exp(w - largest)
-  float largest;  // softmax: max w so far
-  uint hit;       // inverse: the first probe with d < 1e-12 r, or 0xffffffff
+  float total;       // linear, cap: Σ w; softmax: Σ exp(w - largest)
+  float largest;     // softmax: max w so far, where has_largest
+  bool has_largest;  // softmax: a probe was added (no -inf to start the maximum from)
+  uint hit;          // inverse: the first probe with d < 1e-12 r, or 0xffffffff
 };
 
-RampSums ramp_sums_init() { return RampSums(0.0, uintBitsToFloat(0xff800000u), 0xffffffffu); }
+RampSums ramp_sums_init() { return RampSums(0.0, 0.0, false, 0xffffffffu); }
 
 // The squared distance floored at the on-centre threshold, and whether it was below it
 // (then probe i takes the weight alone, if it is the first such probe).
@@ -125,12 +145,14 @@ void ramp_sums_add(inout RampSums s, Ramp ramp, float raw, bool on_centre, uint 
   if (ramp.normalisation == kNormalisationLinear || ramp.normalisation == kNormalisationCap) {
     s.total += raw;
   } else if (ramp.normalisation == kNormalisationSoftmax) {
-    // Online softmax: Σ exp(w - max) rescaled whenever the maximum moves, one exp a probe.
-    // The first probe meets largest = -inf: e = 0 (or 1e-38), total = 1.
-    const float e = exp_accurate(-abs(raw - s.largest));
-    const bool larger = raw > s.largest;
+    // Online softmax: Σ exp(w - max) rescaled whenever the maximum moves, one exp a probe
+    // (its argument <= 0). The first probe sets the maximum by the flag: total = 0·e + 1 = 1
+    // for any finite e, so the sums are those of a start at -inf, without an infinity.
+    const float e = exp_nonpositive(-abs(raw - s.largest));
+    const bool larger = !s.has_largest || raw > s.largest;
     s.total = larger ? s.total * e + 1.0 : s.total + e;
-    s.largest = max(s.largest, raw);
+    s.largest = larger ? raw : s.largest;
+    s.has_largest = true;
   }
 }
 
@@ -146,10 +168,14 @@ struct RampNormaliser {
 
 RampNormaliser ramp_normaliser(Ramp ramp, RampSums s, float scale) {
   float divisor = 1.0;  // none
-  if (ramp.normalisation == kNormalisationLinear) divisor = s.total > 0.0 ? s.total : 1.0;
+  // Linear: Σw of at least the smallest normal float, so that scale / Σw stays finite on a
+  // device that keeps denormals (one that flushes them, like lavapipe, sees 0 there
+  // anyway). Softmax: total >= 1 once a probe was added; with none (a point outside the
+  // grid) nothing is normalised, and the divisor 1 keeps the unused factor finite.
+  if (ramp.normalisation == kNormalisationLinear) divisor = s.total >= kFloatMinNormal ? s.total : 1.0;
   if (ramp.normalisation == kNormalisationCap) divisor = s.total > 1.0 ? s.total : 1.0;
-  if (ramp.normalisation == kNormalisationSoftmax) divisor = s.total;
-  // At a hit, every other weight is 0; total may be inf or NaN then, hence the select.
+  if (ramp.normalisation == kNormalisationSoftmax) divisor = s.has_largest ? s.total : 1.0;
+  // At a hit, the hit probe takes the scale and every other weight is 0 (ramp_weight).
   const float factor = s.hit != 0xffffffffu ? 0.0 : scale / divisor;
   return RampNormaliser(factor, s.largest, s.hit, scale);
 }
@@ -157,7 +183,7 @@ RampNormaliser ramp_normaliser(Ramp ramp, RampSums s, float scale) {
 // Probe i's final weight.
 float ramp_weight(Ramp ramp, RampNormaliser n, float raw, uint i) {
   const float normalised = ramp.normalisation == kNormalisationSoftmax
-                               ? exp_accurate(raw - n.largest) * n.factor
+                               ? exp_nonpositive(raw - n.largest) * n.factor
                                : raw * n.factor;
   return (ramp.falloff == kFalloffInverse && i == n.hit) ? n.scale : normalised;
 }
