@@ -28,6 +28,7 @@
 
 #include "deform/deform_frame.hpp"
 #include "deform/vertex_deformer.hpp"
+#include "gpu/device_list.hpp"
 #include "gpu/gpu_tuning.hpp"
 #include "gpu/probe_grid_buffer.hpp"
 #include "io/point_file.hpp"
@@ -425,6 +426,15 @@ void expect_same_bits(const Deformed& actual, const Deformed& expected, const st
   EXPECT_EQ(actual.normals, expected.normals) << what;
 }
 
+// Whether `deformer` runs on a CPU device (VK_PHYSICAL_DEVICE_TYPE_CPU: lavapipe): the
+// device list names each device's type, the deformer its device's name.
+bool runs_on_cpu_device(const gpu::GpuDeformer& deformer) {
+  for (const gpu::DeviceReport& device : gpu::list_devices().devices) {
+    if (device.usable && device.name == deformer.device_name()) return device.type == "CPU";
+  }
+  return false;
+}
+
 struct Deviation {
   double value = 0.0;  // the largest |actual - expected| / scale
   std::size_t point = 0;
@@ -473,6 +483,24 @@ double expect_close(const Deformed& actual, const Deformed& expected, const Clou
     largest_parity_deviation() = std::max(largest_parity_deviation(), p.value);
   }
   return p.value;
+}
+
+// The same work through two pipelines (other specialisation constants: the grid against
+// the brute-force loop, texel views against the storage buffer, the loop against
+// straight-line passes). Vulkan promises invariance only within one pipeline: a GPU's
+// compiler may contract a * b + c into one fma in one pipeline and not in the other (NVIDIA's
+// do), or order a sum otherwise, each a float32 rounding (6e-8 relative) that the blend
+// carries to the points as another chunking's origin does: so kRounding of the diagonal
+// (vectors and normals of their longest input) on such a device. On a CPU device (lavapipe)
+// both pipelines compile to the same arithmetic, and the result must agree to the bit.
+void expect_same_across_pipelines(const gpu::GpuDeformer& deformer, const Deformed& actual, const Deformed& expected,
+                                  const Cloud& cloud, const std::string& what) {
+  if (runs_on_cpu_device(deformer)) {
+    expect_same_bits(actual, expected, what);
+    return;
+  }
+  expect_close(actual, expected, cloud, bounding_box_diagonal(cloud.rest), kRounding,
+               what + " (within rounding: not a CPU device)");
 }
 
 // GPU against CPU on one frame, within kTolerance of the cloud's diagonal; returns the
@@ -1095,7 +1123,8 @@ TEST_F(GpuDeformerTest, ProbeGridMatchesCpuFarFromTheOrigin) {
 }
 
 // The grid only skips probes of weight 0, and adding 0 changes no float: the grid's result
-// is the brute-force loop's over every probe (GpuTuning::probe_grid = false) to the bit.
+// is the brute-force loop's over every probe (GpuTuning::probe_grid = false) to the bit on
+// a CPU device, within rounding elsewhere (another pipeline: expect_same_across_pipelines).
 TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
   auto& created = brute_force_deformer();
   ASSERT_TRUE(created) << created.reason();
@@ -1117,7 +1146,7 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
       const Deformed grid = deform_on_gpu(deformer(), frame, cloud);
       EXPECT_EQ(deformer().timings().grid_chunks, deformer().timings().chunks);
       const std::string what = describe(frame) + ", grid against every probe";
-      expect_same_bits(grid, everything, what);
+      expect_same_across_pipelines(deformer(), grid, everything, cloud, what);
     }
   }
 }
@@ -1125,7 +1154,8 @@ TEST_F(GpuDeformerTest, ProbeGridGivesTheBruteForceLoopsResult) {
 // The grid's loop reads the records and lists through texel views of the frame buffer
 // (kSpecTexelRecords) where they fit the device's maxTexelBufferElements (lavapipe: 128M):
 // the same floats as the storage buffer's (GpuTuning::texel_records = false), so the same
-// result to the bit, in modes that read records as vec3, vec4 and strided rows.
+// result (expect_same_across_pipelines: to the bit on a CPU device), in modes that read
+// records as vec3, vec4 and strided rows.
 TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorageBuffer) {
   gpu::detail::GpuTuning tuning;
   tuning.texel_records = false;
@@ -1149,7 +1179,7 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
     const Deformed read_as_texels = deform_on_gpu(deformer(), frame, cloud);
     EXPECT_EQ(deformer().timings().texel_chunks, deformer().timings().chunks);
     const std::string what = describe(frame) + ", texel views against the storage buffer";
-    expect_same_bits(read_as_texels, read_as_floats, what);
+    expect_same_across_pipelines(deformer(), read_as_texels, read_as_floats, cloud, what);
   }
   EXPECT_EQ(storage.validation_messages(), 0u);
 }
@@ -1157,8 +1187,8 @@ TEST_F(GpuDeformerTest, ProbeGridReadsTheSameThroughTexelViewsAsThroughTheStorag
 // A rig small enough for straight-line passes, visited in the shader's loop instead
 // (GpuTuning::straight_line = false, the bench's .../looped rows): the loop visits the same
 // probes in the same order and reads the same floats (through the texel views), so the
-// result is the same to the bit, for the single pass and for softmax's two passes, with a
-// mask, vectors and normals.
+// result is the same (expect_same_across_pipelines: to the bit on a CPU device), for the
+// single pass and for softmax's two passes, with a mask, vectors and normals.
 TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
   gpu::detail::GpuTuning tuning;
   tuning.straight_line = false;
@@ -1180,7 +1210,7 @@ TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
     const Deformed straight = deform_on_gpu(deformer(), frame, cloud);
     EXPECT_EQ(deformer().timings().texel_chunks, 0u);
     const std::string what = describe(frame) + ", the loop against straight-line passes";
-    expect_same_bits(in_loop, straight, what);
+    expect_same_across_pipelines(deformer(), in_loop, straight, cloud, what);
     EXPECT_NE(in_loop.positions, cloud.rest) << what << ": nothing moved";
   }
   EXPECT_EQ(looped.validation_messages(), 0u);
