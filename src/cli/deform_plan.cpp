@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "cli/frame_parts.hpp"
 #include "io/ply.hpp"
 #include "pipeline/converted_file.hpp"
 #include "pipeline/frame_pattern.hpp"
@@ -52,20 +53,31 @@ std::vector<FrameJob> plan_frames(const DeformOptions& options) {
   if (frames.size() > 1 && !output.is_sequence()) {
     throw InputError("-o: " + options.output + ": a frame range needs a frame token (#### or $F4) in the output path");
   }
+  if (input.has_part() != output.has_part()) {
+    throw InputError("-o: " + options.output +
+                     (input.has_part() ? ": the input's frames are split into parts ('*'), "
+                                         "so the output needs a '*' where the part goes"
+                                       : ": '*' stands for the part of a split input frame, "
+                                         "and the input has none"));
+  }
+  const std::vector<std::string> parts =
+      input.has_part() ? common_parts(input, frames) : std::vector<std::string>{std::string()};
   std::vector<FrameJob> jobs;
   for (double f : frames) {
-    jobs.push_back({f, input.path_for(f), output.path_for(f)});
-    if (!std::filesystem::exists(jobs.back().input)) {
-      throw IoError(jobs.back().input + ": cannot open: No such file or directory");
-    }
-    // A wrong output path is said before any work, not when the first frame is written.
-    const std::filesystem::path destination(jobs.back().output);
-    std::error_code error;
-    if (std::filesystem::is_directory(destination, error))
-      throw InputError("-o: " + destination.string() + ": is a folder");
-    const std::filesystem::path folder = destination.has_parent_path() ? destination.parent_path() : ".";
-    if (!std::filesystem::is_directory(folder, error)) {
-      throw InputError("-o: " + destination.string() + ": no folder " + folder.string());
+    for (const std::string& part : parts) {
+      jobs.push_back({f, input.path_for(f, part), output.path_for(f, part), part});
+      if (!std::filesystem::exists(jobs.back().input)) {
+        throw IoError(jobs.back().input + ": cannot open: No such file or directory");
+      }
+      // A wrong output path is said before any work, not when the first frame is written.
+      const std::filesystem::path destination(jobs.back().output);
+      std::error_code error;
+      if (std::filesystem::is_directory(destination, error))
+        throw InputError("-o: " + destination.string() + ": is a folder");
+      const std::filesystem::path folder = destination.has_parent_path() ? destination.parent_path() : ".";
+      if (!std::filesystem::is_directory(folder, error)) {
+        throw InputError("-o: " + destination.string() + ": no folder " + folder.string());
+      }
     }
   }
   return jobs;

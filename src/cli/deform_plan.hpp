@@ -14,16 +14,20 @@ namespace probedeform {
 // The rig, with --blend and --weights applied. Throws InputError naming the option.
 Rig load_rig_with_overrides(const DeformOptions& options);
 
-// One frame to deform: the rig's frame, its input and its output path.
+// One frame to deform: the rig's frame, its input and its output path, and which part of
+// the frame they are where frames are split into parts (cli/frame_parts.hpp; else empty).
 struct FrameJob {
   double frame;
   std::string input;
   std::string output;
+  std::string part = {};
 };
 
 // --frame / --frames and the paths' frame tokens (pipeline/frame_pattern.hpp): one job per
-// frame, in the range's order. Throws InputError for a bad range, a malformed token, or a
-// range without a token in the output; IoError for a missing input frame.
+// frame, in the range's order; with a '*' in the paths, one per part of each frame, the
+// frame's parts in order. Throws InputError for a bad range, a malformed token, a range
+// without a token in the output, a '*' in one path only, or frames with different parts;
+// IoError for a missing input frame.
 std::vector<FrameJob> plan_frames(const DeformOptions& options);
 
 // Reads the header of every job's input (and, where the header says how long the file must

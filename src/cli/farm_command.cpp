@@ -2,6 +2,8 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -9,6 +11,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "cli/frame_parts.hpp"
 #include "pipeline/frame_pattern.hpp"
 #include "util/atomic_file.hpp"
 #include "util/error.hpp"
@@ -24,6 +27,35 @@ std::string quoted(const std::string& text) {
   std::string word = "'";
   for (const char c : text) word += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return word + "'";
+}
+
+// `text` as one argument of an #SBATCH line. sbatch reads those lines itself, not a shell: it
+// splits them at blanks, strips quotes (single or double), takes a backslash as an escape and
+// an unquoted '#' as the start of a comment. Plain text is written as it is.
+std::string sbatch_word(const std::string& text) {
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || std::strchr("/._-+=:,@%", c) != nullptr;
+  });
+  if (plain) return text;
+  std::string word = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') word += '\\';
+    word += c;
+  }
+  return word + "\"";
+}
+
+// A folder in sbatch's --output: '%' starts one of its file name patterns (%A, %a, %j), so a
+// '%' of the path itself is written "%%".
+std::string sbatch_folder(const fs::path& folder) {
+  std::string text;
+  for (const char c : folder.string()) text += c == '%' ? std::string("%%") : std::string(1, c);
+  return text + "/";
+}
+
+// An #SBATCH line of `option` with `value`.
+std::string sbatch_line(const std::string& option, const std::string& value) {
+  return "#SBATCH " + sbatch_word(option + "=" + value) + "\n";
 }
 
 // Paths go into #SBATCH lines and shell words; a line break would end either.
@@ -50,25 +82,28 @@ FarmPaths farm_paths(const FarmOptions& options) {
 
 std::string resources(const FarmOptions& options) {
   std::string lines;
-  if (options.partition) lines += "#SBATCH --partition=" + *options.partition + "\n";
-  if (options.time) lines += "#SBATCH --time=" + *options.time + "\n";
+  if (options.partition) lines += sbatch_line("--partition", *options.partition);
+  if (options.time) lines += sbatch_line("--time", *options.time);
   return lines;
 }
 
-std::string array_script(const FarmOptions& options, const FarmPaths& paths, const std::string& exe,
-                         std::size_t frames) {
+// `jobs`: the frames, or the parts of split frames, that the chunks divide.
+std::string array_script(const FarmOptions& options, const FarmPaths& paths, const std::string& exe, std::size_t jobs) {
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# Written by `probedeform farm slurm`: task I (0 to " << options.tasks - 1 << ") deforms chunk I of "
-    << options.tasks << " of frames " << options.frames << " (" << frames << " frames).\n"
+    << options.tasks << " of frames " << options.frames << " (" << jobs
+    << (FramePattern(options.input).has_part() ? " frame parts" : " frames") << ").\n"
     << "# Exit status of a task: 0 done; 2 bad input (retrying will not help); 3 a fault of the\n"
-    << "# environment (retry: submit this script again; frames already complete are skipped).\n"
+    << "# environment (retry: submit this script again; frames already complete are skipped);\n"
+    << "# 143 cancelled by SIGTERM (scancel, a time limit): its manifest says which frames, and a\n"
+    << "# resubmission redoes them.\n"
     << "#SBATCH --job-name=probedeform\n"
     << "#SBATCH --array=0-" << options.tasks - 1 << "\n"
-    << "#SBATCH --chdir=" << fs::current_path().string() << "\n"
-    << "#SBATCH --output=" << (paths.logs / "task-%A_%a.out").string() << "\n";
+    << sbatch_line("--chdir", fs::current_path().string())
+    << sbatch_line("--output", sbatch_folder(paths.logs) + "task-%A_%a.out");
   if (options.cpus) s << "#SBATCH --cpus-per-task=" << *options.cpus << "\n";
-  if (options.mem) s << "#SBATCH --mem=" << *options.mem << "\n";
+  if (options.mem) s << sbatch_line("--mem", *options.mem);
   s << resources(options);
   s << "exec " << quoted(exe) << " deform " << quoted(options.rig) << ' ' << quoted(options.input) << " -o "
     << quoted(options.output) << " --frames " << quoted(options.frames);
@@ -85,9 +120,9 @@ std::string check_script(const FarmOptions& options, const FarmPaths& paths, con
     << "# joins their manifests and checks that frames " << options.frames << " are all on disk as recorded\n"
     << "# (exit 2 naming the first frame that is not).\n"
     << "#SBATCH --job-name=probedeform-check\n"
-    << "#SBATCH --chdir=" << fs::current_path().string() << "\n"
-    << "#SBATCH --output=" << (paths.logs / "check-%j.out").string() << "\n"
-    << resources(options) << "shopt -s nullglob\n"
+    << sbatch_line("--chdir", fs::current_path().string())
+    << sbatch_line("--output", sbatch_folder(paths.logs) + "check-%j.out") << resources(options)
+    << "shopt -s nullglob\n"
     << quoted(exe) << " manifest merge " << quoted(paths.merged.string()) << ' '
     << quoted((paths.manifests / "task-").string()) << "*.json || exit\n"
     << "exec " << quoted(exe) << " manifest check " << quoted(paths.merged.string()) << " --frames "
@@ -159,10 +194,19 @@ int run_farm(const FarmOptions& options, std::ostream& out, std::ostream& log) {
   if (!output.is_sequence()) throw InputError("-o: " + options.output + ": a farm job needs a sequence (#### or $F4)");
   std::error_code error;
   if (!fs::is_regular_file(options.rig, error)) throw IoError(options.rig + ": cannot open: no such file");
-  for (const int frame : frames) {
-    const std::string path = input.path_for(frame);
-    if (!fs::exists(path, error))
-      throw IoError(path + ": cannot open: no such file (frame " + std::to_string(frame) + ")");
+  if (input.has_part() != output.has_part()) {
+    throw InputError("-o: " + options.output + ": '*' (the part of a split frame) must be in both INPUT and -o");
+  }
+  // A split frame is one job a part (cli/frame_parts.hpp), and every frame must have the same parts.
+  std::size_t jobs = frames.size();
+  if (input.has_part()) {
+    jobs *= common_parts(input, std::vector<double>(frames.begin(), frames.end())).size();
+  } else {
+    for (const int frame : frames) {
+      const std::string path = input.path_for(frame);
+      if (!fs::exists(path, error))
+        throw IoError(path + ": cannot open: no such file (frame " + std::to_string(frame) + ")");
+    }
   }
   const fs::path output_dir = fs::path(options.output).parent_path();
   if (!output_dir.empty() && !fs::is_directory(output_dir, error)) {
@@ -174,16 +218,16 @@ int run_farm(const FarmOptions& options, std::ostream& out, std::ostream& log) {
     fs::create_directories(dir, error);
     if (error) throw_system_error(dir.string(), "cannot create the folder", error.value());
   }
-  write_file_atomically(paths.array_script,
-                        [&](std::ostream& s) { s << array_script(options, paths, exe, frames.size()); });
+  write_file_atomically(paths.array_script, [&](std::ostream& s) { s << array_script(options, paths, exe, jobs); });
   write_file_atomically(paths.check_script, [&](std::ostream& s) { s << check_script(options, paths, exe); });
-  if (options.tasks > frames.size()) {
-    log << "probedeform: note: " << options.tasks << " tasks for " << frames.size()
-        << " frames: " << options.tasks - frames.size() << " of them have none\n";
+  const char* units = input.has_part() ? " frame parts" : " frames";
+  if (options.tasks > jobs) {
+    log << "probedeform: note: " << options.tasks << " tasks for " << jobs << units << ": " << options.tasks - jobs
+        << " of them have none\n";
   }
   if (!options.submit) {
-    out << "probedeform: wrote " << paths.array_script.string() << " (" << options.tasks << " tasks, " << frames.size()
-        << " frames) and " << paths.check_script.string() << "; submit them with\n"
+    out << "probedeform: wrote " << paths.array_script.string() << " (" << options.tasks << " tasks, " << jobs << units
+        << ") and " << paths.check_script.string() << "; submit them with\n"
         << "  jid=$(sbatch --parsable " << quoted(paths.array_script.string())
         << ") && sbatch --dependency=afterany:$jid " << quoted(paths.check_script.string()) << '\n';
     return 0;

@@ -2,11 +2,14 @@
 // What one farm task of `deform` does (docs/farm.md): its chunk of the frame list
 // (--chunk I/N, --chunk-size K), less the frames already complete (--skip-existing), and the
 // manifest of what it writes (--manifest), a record saved as each frame reaches the disk.
+// A frame split into parts (cli/frame_parts.hpp) is one job per part: chunks cut the list of
+// parts, and each part is skipped, recorded and checked on its own.
 #include <cstdint>
 #include <map>
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/deform_command.hpp"
@@ -30,7 +33,7 @@ class FarmTask {
   // the task before anything is written; the bad frame is recorded as the task's failure.
   void check_headers();
 
-  // The frame's deformation starts now.
+  // The frame's deformation starts now (until it is written, a signal records it as cancelled).
   void frame_started(const FrameJob& job);
   // The frame is on disk: recorded, with its input's point count and attribute names.
   void frame_written(const FrameJob& job, std::uint64_t points, std::vector<std::string> attributes, double seconds,
@@ -41,7 +44,7 @@ class FarmTask {
  private:
   std::vector<FrameJob> jobs_;
   std::optional<TaskManifest> manifest_;
-  std::map<double, std::string> started_;
+  std::map<std::pair<double, std::string>, std::string> started_;  // (frame, part): when it started
 };
 
 }  // namespace probedeform

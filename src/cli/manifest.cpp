@@ -20,6 +20,7 @@
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
+#include "cli/frame_parts.hpp"
 #include "pipeline/frame_pattern.hpp"
 #include "pipeline/point_files.hpp"
 #include "util/atomic_file.hpp"
@@ -50,19 +51,41 @@ json to_json(const FrameRecord& record) {
   json input = to_json(record.input);
   input["points"] = record.points;
   input["attributes"] = record.attributes;
-  return {{"frame", record.frame},
-          {"input", input},
-          {"output", to_json(record.output)},
-          {"seconds", record.seconds},
-          {"backend", record.backend},
-          {"machine", record.machine},
-          {"started", record.started},
-          {"finished", record.finished}};
+  json j = {{"frame", record.frame},
+            {"input", input},
+            {"output", to_json(record.output)},
+            {"seconds", record.seconds},
+            {"backend", record.backend},
+            {"machine", record.machine},
+            {"started", record.started},
+            {"finished", record.finished}};
+  if (!record.part.empty()) j["part"] = record.part;
+  return j;
 }
 
 json to_json(const FrameFailure& failure) {
-  return {{"frame", failure.frame},     {"input", failure.input},     {"status", failure.status},
-          {"message", failure.message}, {"machine", failure.machine}, {"time", failure.time}};
+  json j = {{"frame", failure.frame},     {"input", failure.input},     {"status", failure.status},
+            {"message", failure.message}, {"machine", failure.machine}, {"time", failure.time}};
+  if (!failure.part.empty()) j["part"] = failure.part;
+  return j;
+}
+
+// Records and failures in frame order, a frame's parts in natural order.
+template <typename A, typename B>
+bool unit_less(const A& a, const B& b) {
+  return a.frame != b.frame ? a.frame < b.frame : natural_less(a.part, b.part);
+}
+
+template <typename T>
+void insert_in_order(std::vector<T>& list, T item) {
+  std::erase_if(list, [&](const T& other) { return other.frame == item.frame && other.part == item.part; });
+  const auto at = std::upper_bound(list.begin(), list.end(), item, unit_less<T, T>);
+  list.insert(at, std::move(item));
+}
+
+// "frame 7", or "frame 7 part 2" for a part of a split frame.
+std::string unit_text(double frame, const std::string& part) {
+  return "frame " + frame_text(frame) + (part.empty() ? "" : " part " + part);
 }
 
 FileRecord file_from_json(const json& j) {
@@ -72,6 +95,7 @@ FileRecord file_from_json(const json& j) {
 FrameRecord frame_from_json(const json& j) {
   FrameRecord record;
   record.frame = j.at("frame").get<double>();
+  record.part = j.value("part", std::string());
   record.input = file_from_json(j.at("input"));
   record.points = j.at("input").at("points").get<std::uint64_t>();
   record.attributes = j.at("input").at("attributes").get<std::vector<std::string>>();
@@ -86,7 +110,8 @@ FrameRecord frame_from_json(const json& j) {
 
 FrameFailure failure_from_json(const json& j) {
   return {j.at("frame").get<double>(),        j.at("input").get<std::string>(),   j.at("status").get<int>(),
-          j.at("message").get<std::string>(), j.at("machine").get<std::string>(), j.at("time").get<std::string>()};
+          j.at("message").get<std::string>(), j.at("machine").get<std::string>(), j.at("time").get<std::string>(),
+          j.value("part", std::string())};
 }
 
 // What is wrong with one recorded frame on disk, or nothing.
@@ -180,8 +205,10 @@ Manifest load_manifest(const std::filesystem::path& path) {
     Manifest manifest;
     if (j.contains("sequence")) {
       const json& s = j.at("sequence");
-      manifest.sequence = ManifestSequence{s.at("first").get<int>(), s.at("last").get<int>(), s.at("step").get<int>(),
-                                           s.at("input").get<std::string>(), s.at("output").get<std::string>()};
+      manifest.sequence =
+          ManifestSequence{s.at("first").get<int>(),          s.at("last").get<int>(),
+                           s.at("step").get<int>(),           s.at("input").get<std::string>(),
+                           s.at("output").get<std::string>(), s.value("parts", std::vector<std::string>())};
     }
     for (const json& f : j.at("frames")) manifest.frames.push_back(frame_from_json(f));
     for (const json& f : j.at("failures")) manifest.failures.push_back(failure_from_json(f));
@@ -192,38 +219,35 @@ Manifest load_manifest(const std::filesystem::path& path) {
 }
 
 void save_manifest(const std::filesystem::path& path, const Manifest& manifest) {
+  const std::string text = manifest_text(manifest);
+  write_file_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
+std::string manifest_text(const Manifest& manifest) {
   json j = {{"probedeform_manifest", kManifestVersion}};
   if (manifest.sequence) {
     const ManifestSequence& s = *manifest.sequence;
     j["sequence"] = {{"first", s.first}, {"last", s.last}, {"step", s.step}, {"input", s.input}, {"output", s.output}};
+    if (!s.parts.empty()) j["sequence"]["parts"] = s.parts;
   }
   j["frames"] = json::array();
   for (const FrameRecord& record : manifest.frames) j["frames"].push_back(to_json(record));
   j["failures"] = json::array();
   for (const FrameFailure& failure : manifest.failures) j["failures"].push_back(to_json(failure));
-  write_file_atomically(path, [&](std::ostream& out) { out << j.dump(1) << '\n'; });
+  return j.dump(1) + '\n';
 }
 
 void add_frame(Manifest& manifest, FrameRecord record) {
-  const double frame = record.frame;
-  std::erase_if(manifest.failures, [&](const FrameFailure& f) { return f.frame == frame; });
-  std::erase_if(manifest.frames, [&](const FrameRecord& r) { return r.frame == frame; });
-  const auto at = std::upper_bound(manifest.frames.begin(), manifest.frames.end(), frame,
-                                   [](double f, const FrameRecord& r) { return f < r.frame; });
-  manifest.frames.insert(at, std::move(record));
+  std::erase_if(manifest.failures,
+                [&](const FrameFailure& f) { return f.frame == record.frame && f.part == record.part; });
+  insert_in_order(manifest.frames, std::move(record));
 }
 
-void add_failure(Manifest& manifest, FrameFailure failure) {
-  const double frame = failure.frame;
-  std::erase_if(manifest.failures, [&](const FrameFailure& f) { return f.frame == frame; });
-  const auto at = std::upper_bound(manifest.failures.begin(), manifest.failures.end(), frame,
-                                   [](double f, const FrameFailure& r) { return f < r.frame; });
-  manifest.failures.insert(at, std::move(failure));
-}
+void add_failure(Manifest& manifest, FrameFailure failure) { insert_in_order(manifest.failures, std::move(failure)); }
 
-const FrameRecord* find_frame(const Manifest& manifest, double frame) {
+const FrameRecord* find_frame(const Manifest& manifest, double frame, const std::string& part) {
   for (const FrameRecord& record : manifest.frames) {
-    if (record.frame == frame) return &record;
+    if (record.frame == frame && record.part == part) return &record;
   }
   return nullptr;
 }
@@ -233,57 +257,95 @@ Manifest merge_manifests(const std::vector<Manifest>& manifests, const std::vect
   if (manifests.empty()) return merged;
   merged.sequence = manifests.front().sequence;
   for (std::size_t i = 0; i < manifests.size(); ++i) {
-    if (manifests[i].sequence != merged.sequence) {
+    const auto& sequence = manifests[i].sequence;
+    if (sequence != merged.sequence) {
+      if (sequence && merged.sequence && sequence->parts != merged.sequence->parts) {
+        throw InputError(names.at(i) + ": records other parts of the frames than " + names.front() + " (" +
+                         std::to_string(sequence->parts.size()) + " against " +
+                         std::to_string(merged.sequence->parts.size()) +
+                         "): the input's parts changed between its tasks");
+      }
       throw InputError(names.at(i) + ": records another sequence than " + names.front() +
                        " (the manifests of different jobs)");
     }
     for (const FrameRecord& record : manifests[i].frames) {
-      const FrameRecord* earlier = find_frame(merged, record.frame);
+      const FrameRecord* earlier = find_frame(merged, record.frame, record.part);
       // ISO 8601 timestamps of one length order as text.
       if (!earlier || earlier->finished < record.finished) add_frame(merged, record);
     }
   }
   for (const Manifest& manifest : manifests) {
     for (const FrameFailure& failure : manifest.failures) {
-      if (!find_frame(merged, failure.frame)) add_failure(merged, failure);
+      if (!find_frame(merged, failure.frame, failure.part)) add_failure(merged, failure);
     }
   }
   return merged;
 }
 
 std::optional<std::string> check_manifest(const Manifest& manifest, const std::optional<std::vector<int>>& frames) {
-  std::vector<double> wanted;
+  struct Unit {
+    double frame;
+    std::string part;
+  };
+  std::vector<Unit> wanted;
+  std::vector<double> wanted_frames;
   if (frames) {
-    wanted.assign(frames->begin(), frames->end());
+    wanted_frames.assign(frames->begin(), frames->end());
   } else if (manifest.sequence) {
     const ManifestSequence& s = *manifest.sequence;
-    for (int f : FrameRange{s.first, s.last, s.step}.frames()) wanted.push_back(f);
-  } else {
-    for (const FrameRecord& record : manifest.frames) wanted.push_back(record.frame);
-    for (const FrameFailure& failure : manifest.failures) wanted.push_back(failure.frame);
+    for (int f : FrameRange{s.first, s.last, s.step}.frames()) wanted_frames.push_back(f);
   }
+  if (manifest.sequence || frames) {
+    // A split frame is whole when every part the job's sequence names is (without a
+    // sequence, the parts recorded of it).
+    for (const double frame : wanted_frames) {
+      std::vector<std::string> parts;
+      if (manifest.sequence) parts = manifest.sequence->parts;
+      if (!manifest.sequence) {
+        for (const FrameRecord& r : manifest.frames) {
+          if (r.frame == frame) parts.push_back(r.part);
+        }
+        for (const FrameFailure& f : manifest.failures) {
+          if (f.frame == frame && !find_frame(manifest, f.frame, f.part)) parts.push_back(f.part);
+        }
+      }
+      if (parts.empty()) parts.emplace_back();
+      for (std::string& part : parts) wanted.push_back({frame, std::move(part)});
+    }
+  } else {
+    for (const FrameRecord& record : manifest.frames) wanted.push_back({record.frame, record.part});
+    for (const FrameFailure& failure : manifest.failures) wanted.push_back({failure.frame, failure.part});
+  }
+  const bool split = std::any_of(wanted.begin(), wanted.end(), [](const Unit& u) { return !u.part.empty(); });
   std::optional<std::string> first;
   std::size_t others = 0;
-  for (const double frame : wanted) {
+  for (const Unit& unit : wanted) {
     std::optional<std::string> problem;
-    if (const FrameRecord* record = find_frame(manifest, frame)) {
+    if (const FrameRecord* record = find_frame(manifest, unit.frame, unit.part)) {
       problem = frame_problem(*record);
     } else {
-      const auto failure = std::find_if(manifest.failures.begin(), manifest.failures.end(),
-                                        [&](const FrameFailure& f) { return f.frame == frame; });
-      problem = failure == manifest.failures.end() ? std::string("not recorded: no task wrote it")
-                                                   : "failed on " + failure->machine + " (exit " +
-                                                         std::to_string(failure->status) + "): " + failure->message;
+      const auto failure = std::find_if(manifest.failures.begin(), manifest.failures.end(), [&](const FrameFailure& f) {
+        return f.frame == unit.frame && f.part == unit.part;
+      });
+      if (failure == manifest.failures.end()) {
+        problem = "not recorded: no task wrote it";
+      } else {
+        // 128 + a signal: the task was stopped (scancel, a time limit) while at this frame.
+        problem = std::string(failure->status > 128 ? "cancelled on " : "failed on ") + failure->machine + " (exit " +
+                  std::to_string(failure->status) + "): " + failure->message;
+      }
     }
     if (!problem) continue;
     if (first) {
       ++others;
     } else {
-      first = "frame " + frame_text(frame) + ": " + *problem;
+      first = unit_text(unit.frame, unit.part) + ": " + *problem;
     }
   }
   if (first && others > 0) {
-    *first += "; " + std::to_string(others) + (others == 1 ? " other frame" : " other frames") + " incomplete too";
+    const char* what =
+        split ? (others == 1 ? " other part" : " other parts") : (others == 1 ? " other frame" : " other frames");
+    *first += "; " + std::to_string(others) + what + " incomplete too";
   }
   return first;
 }

@@ -27,8 +27,9 @@ int run_manifest(const ManifestOptions& options, std::ostream& out) {
     for (const std::string& input : options.inputs) manifests.push_back(load_manifest(input));
     const Manifest merged = merge_manifests(manifests, options.inputs);
     save_manifest(options.output, merged);
-    out << "probedeform: " << options.output << ": " << merged.frames.size() << " frames from " << manifests.size()
-        << (manifests.size() == 1 ? " manifest" : " manifests") << '\n';
+    const bool split = merged.sequence && !merged.sequence->parts.empty();
+    out << "probedeform: " << options.output << ": " << merged.frames.size() << (split ? " frame parts" : " frames")
+        << " from " << manifests.size() << (manifests.size() == 1 ? " manifest" : " manifests") << '\n';
     return 0;
   }
   const Manifest manifest = load_manifest(options.manifest);
@@ -40,15 +41,19 @@ int run_manifest(const ManifestOptions& options, std::ostream& out) {
   if (const std::optional<std::string> problem = check_manifest(manifest, frames)) {
     throw InputError(options.manifest + ": " + *problem);
   }
-  std::size_t count = 0;
+  std::size_t count = 0, parts = 0;  // frames, and the records of them (one a part)
   std::uint64_t points = 0;
+  std::optional<double> last_frame;
   for (const FrameRecord& record : manifest.frames) {
     if (frames && std::find(frames->begin(), frames->end(), record.frame) == frames->end()) continue;
-    ++count;
+    if (last_frame != record.frame) ++count;
+    last_frame = record.frame;
+    ++parts;
     points += record.points;
   }
-  out << "probedeform: " << options.manifest << ": complete: " << count << (count == 1 ? " frame" : " frames") << ", "
-      << points << " points, every output as recorded\n";
+  out << "probedeform: " << options.manifest << ": complete: " << count << (count == 1 ? " frame" : " frames");
+  if (parts != count) out << " (" << parts << " parts)";
+  out << ", " << points << " points, every output as recorded\n";
   return 0;
 }
 

@@ -14,10 +14,13 @@ TaskManifest::TaskManifest(std::filesystem::path path, std::optional<ManifestSeq
     if (previous.sequence == sequence) manifest_ = std::move(previous);
   }
   manifest_.sequence = std::move(sequence);
+  on_signal_ = std::make_unique<ManifestOnSignal>(path_);
+  prepare_for_signals();
 }
 
-const FrameRecord* TaskManifest::complete_record(double frame, const std::string& output) const {
-  const FrameRecord* record = find_frame(manifest_, frame);
+const FrameRecord* TaskManifest::complete_record(double frame, const std::string& output,
+                                                 const std::string& part) const {
+  const FrameRecord* record = find_frame(manifest_, frame, part);
   if (!record || record->output.path != output) return nullptr;
   std::error_code error;
   const auto bytes = std::filesystem::file_size(output, error);
@@ -29,18 +32,56 @@ const FrameRecord* TaskManifest::complete_record(double frame, const std::string
   }
 }
 
+namespace {
+
+// What a signal stopping the task says of the frame it was working on.
+std::string cancelled_message(int index) {
+  static constexpr const char* kWhy[kRecordedSignals] = {"scancel, a time limit or pre-emption", "an interrupt",
+                                                         "a hang-up"};
+  return std::string("cancelled by ") + recorded_signal_name(index) + " (" + kWhy[index] +
+         ") while being deformed; its output is not recorded, and --skip-existing redoes it";
+}
+
+}  // namespace
+
+void TaskManifest::started(double frame, const std::string& part, const std::string& input) {
+  std::erase_if(in_progress_, [&](const FrameFailure& f) { return f.frame == frame && f.part == part; });
+  in_progress_.push_back(FrameFailure{frame, input, 0, {}, machine_name(), utc_timestamp(), part});
+  prepare_for_signals();
+}
+
 void TaskManifest::record(FrameRecord record) {
   record.input = record_file(record.input.path);
   record.output = record_file(record.output.path);
   record.machine = machine_name();
   record.finished = utc_timestamp();
+  std::erase_if(in_progress_, [&](const FrameFailure& f) { return f.frame == record.frame && f.part == record.part; });
   add_frame(manifest_, std::move(record));
+  // Prepared first: a signal between the two finds the frame recorded either way.
+  prepare_for_signals();
   save();
 }
 
-void TaskManifest::record_failure(double frame, const std::string& input, int status, const std::string& message) {
-  add_failure(manifest_, FrameFailure{frame, input, status, message, machine_name(), utc_timestamp()});
+void TaskManifest::record_failure(double frame, const std::string& part, const std::string& input, int status,
+                                  const std::string& message) {
+  std::erase_if(in_progress_, [&](const FrameFailure& f) { return f.frame == frame && f.part == part; });
+  add_failure(manifest_, FrameFailure{frame, input, status, message, machine_name(), utc_timestamp(), part});
+  prepare_for_signals();
   save();
+}
+
+void TaskManifest::prepare_for_signals() {
+  std::array<std::string, kRecordedSignals> texts;
+  for (int i = 0; i < kRecordedSignals; ++i) {
+    Manifest stopped = manifest_;
+    for (FrameFailure failure : in_progress_) {
+      failure.status = 128 + recorded_signal_number(i);
+      failure.message = cancelled_message(i);
+      add_failure(stopped, std::move(failure));
+    }
+    texts[static_cast<std::size_t>(i)] = manifest_text(stopped);
+  }
+  on_signal_->prepare(std::move(texts));
 }
 
 void TaskManifest::save() const { save_manifest(path_, manifest_); }

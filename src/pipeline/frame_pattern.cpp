@@ -41,6 +41,14 @@ FramePattern::FramePattern(std::string path) : path_(std::move(path)) {
   std::size_t i = 0;
   while (i < path_.size()) {
     const char c = path_[i];
+    if (c == '*' && i >= name_begin) {
+      if (has_part())
+        bad_token(path_, "*", "appears twice in the file name: one '*' stands for the part of a split frame");
+      flush_text();
+      pieces_.push_back({Kind::Part, {}, 1});
+      ++i;
+      continue;
+    }
     if (c == '#' && i >= name_begin) {
       std::size_t end = i;
       while (end < path_.size() && path_[end] == '#') ++end;
@@ -91,18 +99,25 @@ FramePattern::FramePattern(std::string path) : path_(std::move(path)) {
 }
 
 bool FramePattern::is_sequence() const {
-  return std::any_of(pieces_.begin(), pieces_.end(), [](const Piece& p) { return p.kind != Kind::Text; });
+  return std::any_of(pieces_.begin(), pieces_.end(),
+                     [](const Piece& p) { return p.kind == Kind::Frame || p.kind == Kind::FloatFrame; });
+}
+
+bool FramePattern::has_part() const {
+  return std::any_of(pieces_.begin(), pieces_.end(), [](const Piece& p) { return p.kind == Kind::Part; });
 }
 
 bool FramePattern::needs_whole_frames() const {
   return std::any_of(pieces_.begin(), pieces_.end(), [](const Piece& p) { return p.kind == Kind::Frame; });
 }
 
-std::string FramePattern::path_for(double frame) const {
+std::string FramePattern::path_for(double frame, const std::string& part) const {
   std::string path;
   for (const Piece& piece : pieces_) {
     if (piece.kind == Kind::Text) {
       path += piece.text;
+    } else if (piece.kind == Kind::Part) {
+      path += part;
     } else if (piece.kind == Kind::FloatFrame) {
       char text[32];
       std::snprintf(text, sizeof text, "%.15g", frame == 0.0 ? 0.0 : frame);  // no "-0"
