@@ -1,13 +1,18 @@
 #pragma once
 // Running the executable as a user would, for the command-line tests.
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -63,6 +68,22 @@ inline bool have_vulkan(const fs::path& dir) {
     if (device["usable"].get<bool>()) return true;
   }
   return false;
+}
+
+// Starts `arguments` (the program's path first) with stderr to /dev/null, without waiting:
+// its process id, or -1 (a test failure) where it could not start. Never kill(-1, ...) on it.
+inline pid_t spawn_quiet(const std::vector<std::string>& arguments) {
+  std::vector<char*> argv;
+  for (const std::string& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  const int failed = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  EXPECT_EQ(failed, 0) << std::strerror(failed);
+  return failed == 0 ? pid : -1;
 }
 
 // One line on stderr, in the contract's form, naming `subject`.
