@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The farm on a real Slurm: a one-node cluster on this machine (slurm_cluster.sh), and on it
-#  1. 24 frames in 4 array tasks, one task cancelled mid-run: the check job names a frame of
-#     it, and what is on disk is whole (no partial or temporary file);
+#  1. 24 frames in 4 array tasks, one task cancelled mid-run: its manifest records the frame it
+#     was working on as cancelled (exit 143, SIGTERM), the check job names that frame, and what
+#     is on disk is whole (no partial or temporary file);
 #  2. the same job submitted again: it ends complete, byte for byte the frames of one local
 #     `deform --frames`, and only the frames that were missing were computed again (the
 #     manifests keep the others' timestamps);
@@ -10,7 +11,8 @@
 #   bash tests/slurm/run_slurm_tests.sh [BUILD_DIR]      (as root; ctest test slurm_farm)
 #
 # Exit status 0 passed, 1 failed, 77 skipped (not root, no packages, a daemon that did not
-# start: said on stderr). About a minute.
+# start: said on stderr). About a minute. It runs in a folder whose name has a blank, so that
+# the job scripts' quoting (--chdir, --output, the command lines) meets the real sbatch.
 set -uo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 build="$(cd "${1:-$root/build}" && pwd)"
@@ -19,7 +21,7 @@ exe="$build/src/probedeform"
 
 source "$root/tests/slurm/slurm_cluster.sh"
 slurm_cluster_start || { echo "run_slurm_tests.sh: SKIPPED: no Slurm cluster could be started" >&2; exit 77; }
-work="$(mktemp -d /tmp/probedeform-farm-test.XXXXXX)"
+work="$(mktemp -d '/tmp/probedeform farm test.XXXXXX')"
 trap 'slurm_cluster_stop; rm -rf "$work"' EXIT
 cd "$work"
 
@@ -109,7 +111,10 @@ else
   fail "task 2: $(job_state "${array}_2") with $recorded_before of 6 frames recorded (it was to be cancelled mid-run)"
 fi
 expect_completed "$array" 0 1 3
-expect_check_names "$check" "farm/farm/logs/check-$check.out" 'frame 1[3-8]: ' "after the cancel"
+expect_check_names "$check" "farm/farm/logs/check-$check.out" 'frame 1[3-8]: cancelled on .*\(exit 143\): cancelled by SIGTERM' "after the cancel"
+cancelled="$(grep -c '"status": 143' "$manifest2")"
+((cancelled >= 1)) && pass "task 2's manifest records $cancelled frame(s) as cancelled" ||
+  fail "task 2's manifest records no cancelled frame: $(cat "$manifest2")"
 leftovers="$(find farm -name '.*probedeform-*')"
 [[ -z "$leftovers" ]] && pass "no temporary file left" || fail "temporary files left: $leftovers"
 partial=0
