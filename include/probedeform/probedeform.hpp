@@ -49,6 +49,9 @@ class PROBEDEFORM_API Rig {
 // Throws InputError naming the file and the key for a malformed rig, IoError for a
 // missing one.
 PROBEDEFORM_API Rig load_rig(const std::string& path);
+// A rig from JSON text, read and checked as load_rig reads a file; `source` names it in
+// messages and is its path(). Throws InputError naming `source` and the key.
+PROBEDEFORM_API Rig parse_rig(const std::string& json_text, const std::string& source);
 
 // A point file in memory, with every attribute it was read with.
 class PROBEDEFORM_API Points {
@@ -80,6 +83,9 @@ class PROBEDEFORM_API Points {
 
 // Reads any point format by its extension (case-insensitive): .ply, .xyz, .obj, .off, .vdb.
 PROBEDEFORM_API Points load_points(const std::string& path);
+// Points at `xyz` (x y z interleaved, 3 values a point) and nothing else, as an .xyz file
+// named `name` would hold them. InputError naming `name` where the size is not 3 a point.
+PROBEDEFORM_API Points make_points(const std::vector<double>& xyz, const std::string& name);
 // Writes `points` in the format of `path`'s extension, replacing the file whole or not at
 // all. The format read keeps every byte it can; another one is a conversion: to .ply,
 // .xyz or .vdb (OBJ and OFF are written only from OBJ and OFF). InputError naming `path`
