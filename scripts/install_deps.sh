@@ -23,7 +23,23 @@ packages=(
   libxxhash-dev slurm-wlm munge
   # The Python module (python/, docs/python.md) and its tests.
   python3-dev python3-numpy pybind11-dev python3-pytest
+  # The browser probe editor (edit): its HTTP server, and the browser its test drives.
+  libcpp-httplib-dev chromium
 )
+# The editor's page takes three.js from npm (web/package-lock.json): node and npm where the
+# machine has none of its own.
+command -v npm > /dev/null || packages+=(nodejs npm)
+
+# three.js and puppeteer-core into web/node_modules; without npm's registry the build leaves
+# the editor out (PROBEDEFORM_WITH_EDITOR=OFF) and its tests say so.
+web="$(cd "$(dirname "$0")/../web" && pwd)"
+web_packages() {
+  if [ ! -d "$web/node_modules/three" ] && command -v npm > /dev/null; then
+    (cd "$web" && timeout 300 npm ci --no-audit --no-fund --loglevel=error) ||
+      echo "install_deps.sh: npm ci in web/ failed: the editor will be left out" >&2
+  fi
+}
+trap web_packages EXIT
 
 missing=()
 for package in "${packages[@]}"; do

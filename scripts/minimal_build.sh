@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The smallest configuration CI builds, the core on Eigen and TBB: no Vulkan (auto takes
 # simd; --backend vulkan is one error), no OpenVDB (a .vdb file is one error naming it), no
-# pictures (render is one error) and no CHOLMOD (the mesh deformer on Eigen's
-# SimplicialLDLT). Only the command line, in a build folder of its own, then a PLY deformed
-# with auto and each missing part's one line.
+# pictures (render is one error), no editor (edit is one error) and no CHOLMOD (the mesh
+# deformer on Eigen's SimplicialLDLT). Only the command line, in a build folder of its own,
+# then a PLY deformed with auto and each missing part's one line.
 #
 #   bash scripts/minimal_build.sh [BUILD_DIR]     (default: build/minimal)
 set -euo pipefail
@@ -13,7 +13,7 @@ dir="${1:-build/minimal}"
 # refused, and -O0 compiles in about half the time of -O3 on CI's two cores.
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-O0 \
   -DPROBEDEFORM_WITH_VULKAN=OFF -DPROBEDEFORM_WITH_OPENVDB=OFF -DPROBEDEFORM_WITH_RENDER=OFF \
-  -DPROBEDEFORM_WITH_CHOLMOD=OFF \
+  -DPROBEDEFORM_WITH_CHOLMOD=OFF -DPROBEDEFORM_WITH_EDITOR=OFF \
   -DPROBEDEFORM_BUILD_TESTS=OFF -DPROBEDEFORM_BUILD_BENCH=OFF > /dev/null
 cmake --build "$dir" --target probedeform
 exe="$dir/src/probedeform"
@@ -43,4 +43,6 @@ refused "\"$exe\" render assets/tentacle.ply -o \"$scratch/tentacle.png\"" \
 [ ! -e "$scratch/tentacle.png" ]
 refused "\"$exe\" deform assets/rigs/tentacle_swirl.json assets/tentacle.ply -o \"$scratch/gpu.ply\" --backend vulkan" \
   "probedeform: error: --backend vulkan: this build has no Vulkan support (PROBEDEFORM_WITH_VULKAN=OFF)"
-echo "minimal build: $exe deforms PLY, and refuses Vulkan, .vdb and render in one line each"
+refused "\"$exe\" edit assets/rigs/tentacle_swirl.json assets/tentacle.ply" \
+  "probedeform: error: assets/rigs/tentacle_swirl.json: this build has no editor (PROBEDEFORM_WITH_EDITOR=OFF)"
+echo "minimal build: $exe deforms PLY, and refuses Vulkan, .vdb, render and edit in one line each"

@@ -113,10 +113,14 @@ else()
   set(render_command_sources ${CMAKE_CURRENT_SOURCE_DIR}/cli/render/unavailable.cpp)
 endif()
 list(APPEND cli_sources ${render_command_sources})
+# The browser probe editor (edit), where cpp-httplib and three.js are found.
+include(${PROJECT_SOURCE_DIR}/cmake/probedeform_editor.cmake)
+list(APPEND cli_sources ${probedeform_editor_sources})
 add_library(probedeform_cli STATIC ${cli_sources})
 target_include_directories(probedeform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(probedeform_cli PUBLIC probedeform_core probedeform_pipeline $<TARGET_NAME_IF_EXISTS:probedeform_render>
   PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11 probedeform_warnings)
+target_link_libraries(probedeform_cli PRIVATE ${probedeform_editor_libraries})
 # `bench` names the build type beside its timings.
 set_property(SOURCE cli/bench/machine.cpp APPEND PROPERTY COMPILE_DEFINITIONS PROBEDEFORM_BUILD_TYPE="$<CONFIG>")
 

@@ -80,3 +80,22 @@ add_test(NAME slurm_farm
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_slurm_tests.sh ${PROJECT_BINARY_DIR}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm_farm PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
+# The browser probe editor, where it is built: the server's checks (tests/edit/), and the page
+# in headless chromium (web/test/editor_test.mjs; skipped, 77, without chromium or puppeteer).
+if(PROBEDEFORM_WITH_EDITOR)
+  probedeform_tests(edit "probedeform_cli;PkgConfig::CPP_HTTPLIB")
+  add_dependencies(probedeform_edit_tests probedeform)
+  find_program(NODE_EXECUTABLE node)
+  if(NODE_EXECUTABLE)
+    add_test(NAME editor_browser
+      COMMAND ${NODE_EXECUTABLE} ${PROJECT_SOURCE_DIR}/web/test/editor_test.mjs $<TARGET_FILE:probedeform>
+        ${PROJECT_SOURCE_DIR}/assets ${CMAKE_CURRENT_BINARY_DIR}/tmp/editor_browser
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/web)
+    set_tests_properties(editor_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  endif()
+else()
+  add_test(NAME editor_browser COMMAND sh -c
+    "echo 'SKIPPED: this build has no editor (PROBEDEFORM_WITH_EDITOR=OFF: no cpp-httplib, or no three.js in web/node_modules)'; exit 77")
+  set_tests_properties(editor_browser PROPERTIES SKIP_RETURN_CODE 77)
+endif()

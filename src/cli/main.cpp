@@ -18,6 +18,7 @@
 #include "cli/convert_command.hpp"
 #include "cli/deform_command.hpp"
 #include "cli/devices_command.hpp"
+#include "cli/edit/command.hpp"
 #include "cli/farm_command.hpp"
 #include "cli/info_command.hpp"
 #include "cli/manifest_command.hpp"
@@ -225,6 +226,19 @@ int main(int argc, char** argv) {
   render_command->add_option("--point-size", render_options.point_size,
                              "Splat radius in pixels (default: a few pixels, smaller for many points)");
 
+  EditOptions edit_options;
+  auto* edit_command = app.add_subcommand(
+      "edit",
+      "Place probes by hand in a browser: serves a page on 127.0.0.1 only (a random token in its URL, which every "
+      "request must carry; only its own embedded files; bodies up to 16 MiB) that edits RIG over INPUT's points "
+      "with a live preview, and saves to RIG alone");
+  edit_command->add_option("rig", edit_options.rig, "Rig file (JSON, docs/rig.md), read and written by save")
+      ->required();
+  edit_command->add_option("input", edit_options.input, "Input points or mesh (.ply, .xyz, .vdb, .obj, .off)")
+      ->required();
+  edit_command->add_option("--port", edit_options.port, "Port on 127.0.0.1 (default: any free one)");
+  edit_command->add_flag("--open", edit_options.open, "Open the page in the desktop's browser (xdg-open)");
+
   ManifestOptions manifest_options;
   auto* manifest_command = add_manifest_command(app, manifest_options);
   FarmOptions farm_options;
@@ -256,6 +270,7 @@ int main(int argc, char** argv) {
     if (*devices_command) return checked_stdout(run_devices(devices_json, std::cout));
     if (*manifest_command) return checked_stdout(run_manifest(manifest_options, std::cout));
     if (*farm_command) return checked_stdout(run_farm(farm_options, std::cout, std::cerr));
+    if (*edit_command) return run_edit(edit_options, std::cerr);
   } catch (const probedeform::EnvironmentError& e) {
     return report_error(e.what(), kEnvironmentFault);
   } catch (const probedeform::Error& e) {

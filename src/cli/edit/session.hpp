@@ -1,0 +1,54 @@
+#pragma once
+// What the editor's page works on, without the HTTP around it (src/cli/edit/server.hpp): the
+// rig as read, a preview subset of the input's points, and the operations the page asks for
+// with the rig it is editing (JSON text, checked as `deform` reads a rig file each time).
+#include <cstddef>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace probedeform::edit {
+
+// The preview's largest subset: what a browser draws and the server deforms at interactive rates.
+inline constexpr std::size_t kPreviewBudget = 2'000'000;
+
+// The indices, ascending, of at most `budget` of `count` points: all of them when they fit,
+// else the range cut into `budget` equal strata and one point drawn in each (a fixed seed: the
+// same subset every run), so that a cache written in spatial order stays covered everywhere.
+std::vector<std::size_t> stratified_subset(std::size_t count, std::size_t budget);
+
+class Session {
+ public:
+  // Reads RIG (checked) and INPUT (any point format); throws probedeform::Error naming either.
+  Session(std::string rig_path, std::string input_path, std::size_t budget = kPreviewBudget);
+
+  const std::string& rig_path() const { return rig_path_; }
+  const std::string& input_path() const { return input_path_; }
+  const std::string& rig_text() const { return rig_text_; }  // the file as read
+  std::size_t input_points() const { return input_points_; }
+  const std::vector<std::size_t>& subset() const { return subset_; }
+  // x y z of each subset point, as floats (what the page draws at rest).
+  std::vector<float> rest_positions() const;
+
+  // The subset deformed by the rig `rig_json` at `frame`, x y z a point, on the simd backend
+  // through the library's facade (what `probedeform deform --backend simd` writes for them).
+  // Throws probedeform::Error for a rig that deform would refuse.
+  std::vector<float> preview(const std::string& rig_json, double frame) const;
+  // Probe `probe`'s weight at each subset point (the rotation component's, with the envelope).
+  std::vector<float> weights(const std::string& rig_json, double frame, std::size_t probe) const;
+  // Each probe's rest and posed frame at `frame`, as JSON:
+  // [{"name": N, "rest": [16 numbers, row-major], "posed": [16]}, ...].
+  std::string probe_frames(const std::string& rig_json, double frame) const;
+  // Checks `rig_json` as `deform` reads a rig, then writes it over the rig file, whole or
+  // not at all (util/atomic_file.hpp). Nothing else is ever written.
+  void save(const std::string& rig_json);
+
+ private:
+  std::string rig_path_, input_path_, rig_text_;
+  std::size_t input_points_ = 0;
+  std::vector<std::size_t> subset_;
+  std::vector<double> rest_;  // 3 per subset point
+  std::mutex save_mutex_;
+};
+
+}  // namespace probedeform::edit
