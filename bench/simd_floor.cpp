@@ -13,8 +13,9 @@
 // leaves out what the backend owes its contract: doubles in and out, the local origin, the
 // inverse falloff's on-centre rule and cap, the mask, the points it must leave alone. The backend:
 // SimdDeformer::deform_points on the interleaved doubles, as the command line calls it. Each is timed best of N runs
-// (default 5, the two alternating); prints both rates in points/s, their ratio and the largest difference of the two
-// results.
+// (default 5, the two alternating); prints both rates in points/s, their ratio, the median of the N ratios of a
+// floor pass and the simd pass right after it (what a machine whose load changes from second to second moves least),
+// and the largest difference of the two results.
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -250,10 +251,16 @@ int run(int runs) {
   // Best of `runs` each, the two alternating, so that a machine whose load drifts (other jobs)
   // weighs on both alike.
   double floor_s = 1e300, simd_s = 1e300;
+  std::vector<double> paired;  // floor time / simd time, pass by pass: the simd rate over the floor's
   for (int r = 0; r < runs; ++r) {
-    floor_s = std::min(floor_s, seconds(floor_pass));
-    simd_s = std::min(simd_s, seconds(simd_pass));
+    const double f = seconds(floor_pass), s = seconds(simd_pass);
+    floor_s = std::min(floor_s, f);
+    simd_s = std::min(simd_s, s);
+    paired.push_back(f / s);
   }
+  std::sort(paired.begin(), paired.end());
+  const std::size_t half = paired.size() / 2;
+  const double median = paired.size() % 2 == 1 ? paired[half] : 0.5 * (paired[half - 1] + paired[half]);
 
   double largest = 0.0;  // the two results' largest difference, relative to the cloud's diagonal (6√3)
   for (std::size_t i = 0; i < kPoints; ++i) {
@@ -266,7 +273,7 @@ int run(int runs) {
   std::printf("floor (native float, structure of arrays): %.1fM points/s (%.1f ms)\n", floor_rate * 1e-6,
               floor_s * 1e3);
   std::printf("%s: %.1fM points/s (%.1f ms)\n", deformer.description().c_str(), simd_rate * 1e-6, simd_s * 1e3);
-  std::printf("simd / floor: %.2fx\n", simd_rate / floor_rate);
+  std::printf("simd / floor: %.2fx (median of the %d paired runs %.2fx)\n", simd_rate / floor_rate, runs, median);
   std::printf("largest difference of the results: %.3g of the diagonal\n", largest / (6.0 * std::sqrt(3.0)));
   return 0;
 }

@@ -110,6 +110,8 @@ struct KernelSettings {
     kernel.probes = frame.probes.size();
     kernel.components_equal = config.components_equal();
     kernel.envelope = static_cast<float>(config.envelope);
+    kernel.signed_weights = std::any_of(frame.weight_probes.begin(), frame.weight_probes.end(),
+                                        [](const WeightProbe& w) { return !(w.strength >= 0.0); });
     for (std::size_t r = 0; r < 3; ++r) {
       const WeightSettings& s = *ramps[r];
       KernelRamp& k = kernel.ramps[r];

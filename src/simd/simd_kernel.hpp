@@ -50,6 +50,7 @@ struct KernelFrame {
   std::size_t probes = 0;
   KernelRamp ramps[3];  // rotation, stretch, translation
   bool components_equal = true;
+  bool signed_weights = true;  // false: every probe's strength is >= 0, and so every weight
   float envelope = 1.0f;
   // The grid path: per slice of lanes, the probes whose reach2 no lane is inside are left
   // out (their weights are exactly 0 there), the others copied into the scratch's records.

@@ -12,15 +12,18 @@
 // native width (16 with AVX-512, 8 with AVX2, 4 with SSE2), so that the arithmetic, the
 // compares and selects (c ? a : b, lane by lane) and the bit tricks of scalar.glsl, all
 // plain C++ on V, compile to one instruction each; sqrt is a loop over the lanes that GCC
-// turns into sqrtps (-fno-math-errno). A block of kBlock points is blended kW lanes at a
-// time. Loads and stores of the interleaved double points are plain loops over fixed-size
-// float arrays, auto-vectorised (cvtpd2ps and permutes for the stride of 3).
+// turns into sqrtps (-fno-math-errno), min and max are minps and maxps. A block of kBlock
+// points is blended kW lanes at a time. Loads and stores of the interleaved double points are
+// plain loops over fixed-size float arrays, auto-vectorised (cvtpd2ps and permutes for the
+// stride of 3); with AVX-512, where a block is one vector, the positions' by explicit
+// permutes, and with nothing but positions to write, the lanes stay in registers from the
+// load to the store (deform_range).
 #ifndef PROBEDEFORM_SIMD_ISA
 #error "define PROBEDEFORM_SIMD_ISA (baseline, avx2 or avx512) before including simd_kernel.inc"
 #endif
 
 #if defined(__SSE2__)
-#include <immintrin.h>  // movemask and test-mask: no out-of-line copies (always inline)
+#include <immintrin.h>  // movemask, test-mask, min, max: no out-of-line copies (always inline)
 #endif
 
 #include <bit>
@@ -55,13 +58,37 @@ using VI = std::int32_t __attribute__((vector_size(4 * kW), may_alias));
 
 using namespace ::probedeform::float_maths;
 
-PD_INLINE V splat(float a) { return V{} + a; }
+// a - 0 is a for every a (0 + a would turn -0 into +0, an add at each broadcast).
+PD_INLINE V splat(float a) { return a - V{}; }
 PD_INLINE VI splat_int(std::int32_t a) { return VI{} + a; }
 PD_INLINE V as_float(VI a) { return __builtin_bit_cast(V, a); }
 PD_INLINE VI as_int(V a) { return __builtin_bit_cast(VI, a); }
 PD_INLINE V select(VI c, V a, V b) { return c ? a : b; }
-PD_INLINE V vmin(V a, V b) { return a < b ? a : b; }
-PD_INLINE V vmax(V a, V b) { return a > b ? a : b; }
+// a < b ? a : b and a > b ? a : b, as minps and maxps define them (the second operand where
+// either is NaN, or both are zeros): one instruction, where GCC made some a compare and a
+// blend. (The builtins, not _mm512_min_ps, whose undefined pass-through GCC 12 warns of.)
+PD_INLINE V vmin(V a, V b) {
+#if defined(__AVX512F__)
+  return __builtin_ia32_minps512_mask(a, b, a, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION);
+#elif defined(__AVX2__)
+  return __builtin_ia32_minps256(a, b);
+#elif defined(__SSE2__)
+  return __builtin_ia32_minps(a, b);
+#else
+  return a < b ? a : b;
+#endif
+}
+PD_INLINE V vmax(V a, V b) {
+#if defined(__AVX512F__)
+  return __builtin_ia32_maxps512_mask(a, b, a, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION);
+#elif defined(__AVX2__)
+  return __builtin_ia32_maxps256(a, b);
+#elif defined(__SSE2__)
+  return __builtin_ia32_maxps(a, b);
+#else
+  return a > b ? a : b;
+#endif
+}
 PD_INLINE V clamp(V x, float lo, float hi) { return vmin(vmax(x, splat(lo)), splat(hi)); }
 PD_INLINE V vabs(V a) { return as_float(as_int(a) & 0x7fffffff); }
 PD_INLINE V load(const float* p) { return *reinterpret_cast<const V*>(p); }
@@ -77,6 +104,12 @@ PD_INLINE V vsqrt(V x) {
 PD_INLINE V round_nearest(V x) {
   const V magic = splat(12582912.0f);
   return select(vabs(x) < splat(4194304.0f), (x + magic) - magic, x);
+}
+
+// The same for |x| < 2^22 known (no test): exp's reduction, whose argument is clamped first.
+PD_INLINE V round_nearest_small(V x) {
+  const V magic = splat(12582912.0f);
+  return (x + magic) - magic;
 }
 
 PD_INLINE VI to_int(V x) { return __builtin_convertvector(x, VI); }
@@ -122,7 +155,7 @@ PD_INLINE V acos_accurate(V x) {
 // x = k ln 2 + r, |r| <= ln2/2: returns expm1(r) and 2^k (exactly; +inf from y > 88.38).
 PD_INLINE V expm1_reduced(V x, V& two_k) {
   const V y = clamp(x, kExpArgumentMin, kExpArgumentMax);
-  const V k = round_nearest(y * kInverseLn2);
+  const V k = round_nearest_small(y * kInverseLn2);  // |y| <= 88.8: |k| <= 129
   V r = y - k * kLn2Hi;
   r = r - k * kLn2Lo;
   two_k = as_float((to_int(k) + 127) << 23);
@@ -168,6 +201,22 @@ PD_INLINE V pow_accurate(V x, float p) {
   return exp_accurate(z * kLn2) * as_float((n1 + 127) << 23) * as_float((n2 + 127) << 23);
 }
 
+// Whether any lane of a compare's result is set: one sign-bit mask (an OR-fold by halves
+// took eight shuffles and ORs, in the reach filter's loop over every candidate).
+PD_INLINE bool any_lane(VI m) {
+#if defined(__AVX512F__)
+  return _mm512_test_epi32_mask(reinterpret_cast<__m512i>(m), reinterpret_cast<__m512i>(m)) != 0;
+#elif defined(__AVX2__)
+  return _mm256_movemask_ps(reinterpret_cast<__m256>(m)) != 0;
+#elif defined(__SSE2__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(m)) != 0;
+#else
+  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1);
+  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2);
+  return m[0] != 0;
+#endif
+}
+
 // --- weights.glsl --------------------------------------------------------------------
 
 // f(u) of a curve, segment by segment: the lerp of the segment whose upper end is the first
@@ -196,40 +245,55 @@ PD_INLINE V squared_distance(const Block& b, const ProbeRecord& p) {
   return dx * dx + dy * dy + dz * dz;
 }
 
+// Probe p's falloff weight at the lanes (falloff_weights, before any normalisation); for the
+// inverse falloff, `on` marks the lanes on its centre. Square: the power is 2 (no pow).
+template <int Falloff, bool Square, bool Signed = true>
+PD_INLINE V raw_weight(const KernelRamp& ramp, const Block& b, const ProbeRecord& p, VI& on) {
+  const V d2 = squared_distance(b, p);
+  if constexpr (Falloff == kInverse) {
+    on = d2 < p.on_centre;
+    const V floored = vmax(d2, splat(p.on_centre));
+    const V raw = Square ? p.strength_radius / floored : p.strength_radius * pow_accurate(floored, -0.5f * ramp.power);
+    // Signed false: s r >= 0 over a positive floor, so raw >= 0 and only the cap can apply.
+    return Signed ? clamp(raw, -kMaxInverseWeight, kMaxInverseWeight) : vmin(raw, splat(kMaxInverseWeight));
+  } else if constexpr (Falloff == kCutoff) {
+    const V d = vsqrt(d2);
+    const VI inside = d < p.radius;
+    // Lanes out of reach (half of them with the grid's kept probes) square 1, not the floor:
+    // the floor's square underflows, and an underflowing multiply took a quarter of the
+    // kernel's time on Zen 5 (perf). The same weights, bit for bit. (weights.glsl keeps the
+    // floor: the same change measured no faster on lavapipe, 1M and 10M points.)
+    const V x = select(inside, vmax((p.radius - d) / p.radius, splat(kFloatMinNormal)), splat(1.0f));
+    return select(inside, p.strength * (Square ? x * x : pow_accurate(x, ramp.power)), splat(0.0f));
+  } else {
+    return p.strength * evaluate_curve(ramp, vsqrt(d2) / p.radius);
+  }
+}
+
+// What normalise_weights divides a ramp's weights by, given their sum.
+PD_INLINE V weight_divisor(const KernelRamp& ramp, V total) {
+  if (ramp.normalisation == kLinear) return select(total > 0.0f, total, splat(1.0f));
+  if (ramp.normalisation == kCap) return select(total > 1.0f, total, splat(1.0f));
+  if (ramp.normalisation == kSoftmax) return total;
+  return splat(1.0f);  // none
+}
+
 // One ramp's final weights, probe i's in w[i · kW ...] (falloff_weights, then
 // normalise_weights, then the scale; the inverse falloff's on-centre rule).
-template <int Falloff, class Probes>
+template <int Falloff, bool Square, class Probes>
 PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, Probes probes, std::size_t n, float* w) {
   V total = splat(0.0f);
-  V largest = splat(-__builtin_inff());
   VI hit = splat_int(-1);  // the first on-centre probe, or -1
   for (std::size_t i = 0; i < n; ++i) {
-    const ProbeRecord& p = probes[i];
-    const V d2 = squared_distance(b, p);
-    V raw;
-    if constexpr (Falloff == kInverse) {
-      const VI on = d2 < p.on_centre;
-      hit = ((hit < 0) & on) ? splat_int(static_cast<std::int32_t>(i)) : hit;
-      const V floored = vmax(d2, splat(p.on_centre));
-      raw = ramp.square ? p.strength_radius / floored : p.strength_radius * pow_accurate(floored, -0.5f * ramp.power);
-      raw = clamp(raw, -kMaxInverseWeight, kMaxInverseWeight);
-    } else if constexpr (Falloff == kCutoff) {
-      const V d = vsqrt(d2);
-      const VI inside = d < p.radius;
-      // Lanes out of reach (half of them with the grid's kept probes) square 1, not the floor:
-      // the floor's square underflows, and an underflowing multiply took a quarter of the
-      // kernel's time on Zen 5 (perf). The same weights, bit for bit. (weights.glsl keeps the
-      // floor: the same change measured no faster on lavapipe, 1M and 10M points.)
-      const V x = select(inside, vmax((p.radius - d) / p.radius, splat(kFloatMinNormal)), splat(1.0f));
-      raw = select(inside, p.strength * (ramp.square ? x * x : pow_accurate(x, ramp.power)), splat(0.0f));
-    } else {
-      raw = p.strength * evaluate_curve(ramp, vsqrt(d2) / p.radius);
-    }
+    VI on = splat_int(0);
+    const V raw = raw_weight<Falloff, Square>(ramp, b, probes[i], on);
+    if constexpr (Falloff == kInverse) hit = ((hit < 0) & on) ? splat_int(static_cast<std::int32_t>(i)) : hit;
     store(w + i * kW, raw);
     total += raw;
-    largest = vmax(largest, raw);
   }
-  if (ramp.normalisation == kSoftmax) {
+  if (ramp.normalisation == kSoftmax) {  // the running max only here: exp(w - max)
+    V largest = splat(-__builtin_inff());
+    for (std::size_t i = 0; i < n; ++i) largest = vmax(largest, load(w + i * kW));
     total = splat(0.0f);
     for (std::size_t i = 0; i < n; ++i) {
       const V e = exp_accurate(load(w + i * kW) - largest);
@@ -237,11 +301,7 @@ PD_INLINE void ramp_weights_of(const KernelRamp& ramp, const Block& b, Probes pr
       total += e;
     }
   }
-  V divisor = splat(1.0f);  // none
-  if (ramp.normalisation == kLinear) divisor = select(total > 0.0f, total, divisor);
-  if (ramp.normalisation == kCap) divisor = select(total > 1.0f, total, divisor);
-  if (ramp.normalisation == kSoftmax) divisor = total;
-  const V factor = b.scale / divisor;
+  const V factor = b.scale / weight_divisor(ramp, total);
   if constexpr (Falloff == kInverse) {
     // At a hit the probe takes the weight alone, unnormalised (total may be inf or NaN).
     const VI any_hit = hit >= 0;
@@ -259,14 +319,13 @@ template <class Probes>
 PD_INLINE void ramp_weights(const KernelRamp& ramp, const Block& b, Probes probes, std::size_t n, float* w) {
   switch (ramp.falloff) {
     case kInverse:
-      ramp_weights_of<kInverse>(ramp, b, probes, n, w);
-      return;
+      if (ramp.square) return ramp_weights_of<kInverse, true>(ramp, b, probes, n, w);
+      return ramp_weights_of<kInverse, false>(ramp, b, probes, n, w);
     case kCutoff:
-      ramp_weights_of<kCutoff>(ramp, b, probes, n, w);
-      return;
+      if (ramp.square) return ramp_weights_of<kCutoff, true>(ramp, b, probes, n, w);
+      return ramp_weights_of<kCutoff, false>(ramp, b, probes, n, w);
     default:
-      ramp_weights_of<kCurve>(ramp, b, probes, n, w);
-      return;
+      return ramp_weights_of<kCurve, false>(ramp, b, probes, n, w);
   }
 }
 
@@ -354,13 +413,35 @@ struct Maps {
   alignas(64) float j[9][kBlock];  // row-major J
   alignas(64) float offset[3][kBlock];
   alignas(64) float r[9][kBlock];  // row-major R_J = exp([ω̄]x), for simd_jacobian_kernel.inc
+  // x' - x = (J - I) x + offset, the float part of a point's new position (store_positions)
+  alignas(64) float displacement[3][kBlock];
 };
 
-// The weights of every component, the sums of blend(), the closed forms: math.md "lie",
-//   x' = exp([ω̄]x) exp(Ȳ) (x - c̄) + c̄ + t̄.
+// What blend_slice writes of Maps: the displacements only (points with nothing else to
+// carry), or J and the offset as well (vectors, normals, velocity), or R_J as well.
+enum BlendOutput : int { kDisplacements = 0, kMaps = 1, kMapsAndRotations = 2 };
+
+// The sums of blend(): Σ w ω, Σ w Y, Σ w t, and Σ |w| c with Σ |w| (c̄'s weights).
+struct Sums {
+  V omega[3], y[6], t[3], c[3];
+  V c_weight;
+};
+
+// Signed: wt may be negative (the sum of |wt| is then c̄'s own); else c_weight is the
+// caller's (the sum of the weights itself).
+template <bool Signed = true>
+PD_INLINE void add_probe(const ProbeRecord& p, V wr, V ws, V wt, Sums& s) {
+  const V wa = Signed ? vabs(wt) : wt;
+  for (int k = 0; k < 3; ++k) s.omega[k] += wr * p.omega[k];
+  for (int k = 0; k < 6; ++k) s.y[k] += ws * p.log_stretch[k];
+  for (int k = 0; k < 3; ++k) s.t[k] += wt * p.displacement[k];
+  for (int k = 0; k < 3; ++k) s.c[k] += wa * p.blend_centre[k];
+  if constexpr (Signed) s.c_weight += wa;
+}
+
+// The sums over the normalised weights of each component, from the weights in scratch.
 template <class Probes>
-PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b, const float* origin_f,
-                           float* scratch, Maps& maps, std::size_t at) {
+PD_INLINE void weighted_sums(const KernelFrame& frame, Probes probes, const Block& b, float* scratch, Sums& s) {
   const std::size_t n = frame.probes;
   float* w_rotation = scratch;
   float* w_stretch = scratch;
@@ -372,40 +453,150 @@ PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block&
     ramp_weights(frame.ramps[1], b, probes, n, w_stretch);
     ramp_weights(frame.ramps[2], b, probes, n, w_translation);
   }
-  V omega[3] = {splat(0.0f), splat(0.0f), splat(0.0f)};
-  V y[6] = {splat(0.0f), splat(0.0f), splat(0.0f), splat(0.0f), splat(0.0f), splat(0.0f)};
-  V t[3] = {splat(0.0f), splat(0.0f), splat(0.0f)};
-  V c[3] = {splat(0.0f), splat(0.0f), splat(0.0f)};
-  V c_weight = splat(0.0f);
   for (std::size_t i = 0; i < n; ++i) {
-    const ProbeRecord& p = probes[i];
-    const V wr = load(w_rotation + i * kW);
-    const V ws = load(w_stretch + i * kW);
-    const V wt = load(w_translation + i * kW);
-    const V wa = vabs(wt);
-    for (int k = 0; k < 3; ++k) omega[k] += wr * p.omega[k];
-    for (int k = 0; k < 6; ++k) y[k] += ws * p.log_stretch[k];
-    for (int k = 0; k < 3; ++k) t[k] += wt * p.displacement[k];
-    for (int k = 0; k < 3; ++k) c[k] += wa * p.blend_centre[k];
-    c_weight += wa;
+    add_probe(probes[i], load(w_rotation + i * kW), load(w_stretch + i * kW), load(w_translation + i * kW), s);
+  }
+}
+
+// Where the folded sums stay out: a sum of |w| above this (a lane within about 1e-6 r of a
+// centre, by the inverse falloff) could overflow Σ |w| c, which the normalised weights never
+// reach.
+constexpr float kFoldedWeightLimit = 1e12f;
+
+// One probe's falloff weight added to the folded sums (folded_sums).
+template <int Falloff, bool Square, bool Signed, class Probes>
+PD_INLINE void add_folded(const KernelRamp& ramp, const ProbeRecord& p, const Block& b, V& total, VI& on_any, Sums& s) {
+  VI on = splat_int(0);
+  const V raw = raw_weight<Falloff, Square, Signed>(ramp, b, p, on);
+  on_any |= on;
+  total += raw;
+  add_probe<Signed>(p, raw, raw, raw, s);
+}
+
+// Probes first .. first + N - 1, unrolled.
+template <std::size_t N, int Falloff, bool Square, bool Signed, class Probes>
+PD_INLINE void add_folded_run(const KernelRamp& ramp, Probes probes, std::size_t first, const Block& b, V& total,
+                              VI& on_any, Sums& s) {
+#pragma GCC unroll 8
+  for (std::size_t k = 0; k < N; ++k) {
+    add_folded<Falloff, Square, Signed, Probes>(ramp, probes[first + k], b, total, on_any, s);
+  }
+}
+
+// One ramp for every component, not softmax, a falloff of inverse or cutoff: the sums over
+// the falloff weights as they come, in registers, their normalisation and scale applied once
+// to the sums (Σ (w / W) ω = (Σ w ω) / W; c̄'s quotient cancels it); no weight is stored.
+// False, with nothing to keep, at a lane on a centre (the on-centre rule) or past
+// kFoldedWeightLimit: weighted_sums then serves the slice.
+// Signed: some strength is negative; else every weight is >= 0, its own absolute value.
+// Straight-line code lets the probes' divisions and sums overlap: runs of 8 probes unrolled
+// (at 8 probes the whole kernel 1.06x the rate of the rolled loop, perf samples against the
+// floor, Zen 5), then one at a time; with Count (1 to 8) known at compile time, as
+// try_folded_sums dispatches the default falloff's counts, one run of all (1.12x). The order
+// of the sums is the probes' either way.
+template <int Falloff, bool Square, bool Signed, std::size_t Count = 0, class Probes>
+PD_INLINE bool folded_sums(const KernelRamp& ramp, Probes probes, std::size_t n, const Block& b, Sums& s) {
+  V total = splat(0.0f);
+  VI on_any = splat_int(0);
+  if constexpr (Count > 0) {
+    add_folded_run<Count, Falloff, Square, Signed>(ramp, probes, 0, b, total, on_any, s);
+  } else {
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) add_folded_run<8, Falloff, Square, Signed>(ramp, probes, i, b, total, on_any, s);
+    for (; i < n; ++i) add_folded<Falloff, Square, Signed, Probes>(ramp, probes[i], b, total, on_any, s);
+  }
+  if constexpr (!Signed) s.c_weight = total;
+  if (any_lane(on_any | (s.c_weight > kFoldedWeightLimit))) return false;
+  // Linear with every weight >= 0: the scale times 1 / Σ w, the reciprocal that c̄ takes too
+  // (one division for both).
+  const V factor = !Signed && ramp.normalisation == kLinear
+                       ? b.scale * select(total > 0.0f, 1.0f / s.c_weight, splat(1.0f))
+                       : b.scale / weight_divisor(ramp, total);
+  for (V& v : s.omega) v *= factor;
+  for (V& v : s.y) v *= factor;
+  for (V& v : s.t) v *= factor;
+  return true;
+}
+
+template <class Probes>
+PD_INLINE bool try_folded_sums(const KernelFrame& frame, Probes probes, const Block& b, Sums& s) {
+  const KernelRamp& ramp = frame.ramps[0];
+  if (!frame.components_equal || ramp.normalisation == kSoftmax) return false;
+  const std::size_t n = frame.probes;
+  if (ramp.falloff == kInverse && ramp.square) {  // the default
+    if (frame.signed_weights) return folded_sums<kInverse, true, true>(ramp, probes, n, b, s);
+    if constexpr (__is_same(Probes, const ProbeRecord*)) {  // the inverse falloff never takes the grid
+      switch (n) {
+        case 1:
+          return folded_sums<kInverse, true, false, 1>(ramp, probes, n, b, s);
+        case 2:
+          return folded_sums<kInverse, true, false, 2>(ramp, probes, n, b, s);
+        case 3:
+          return folded_sums<kInverse, true, false, 3>(ramp, probes, n, b, s);
+        case 4:
+          return folded_sums<kInverse, true, false, 4>(ramp, probes, n, b, s);
+        case 5:
+          return folded_sums<kInverse, true, false, 5>(ramp, probes, n, b, s);
+        case 6:
+          return folded_sums<kInverse, true, false, 6>(ramp, probes, n, b, s);
+        case 7:
+          return folded_sums<kInverse, true, false, 7>(ramp, probes, n, b, s);
+        case 8:
+          return folded_sums<kInverse, true, false, 8>(ramp, probes, n, b, s);
+        default:
+          break;
+      }
+    }
+    return folded_sums<kInverse, true, false>(ramp, probes, n, b, s);
+  }
+  if (ramp.falloff == kInverse) return folded_sums<kInverse, false, true>(ramp, probes, n, b, s);
+  if (ramp.falloff == kCutoff && ramp.square) return folded_sums<kCutoff, true, true>(ramp, probes, n, b, s);
+  if (ramp.falloff == kCutoff) return folded_sums<kCutoff, false, true>(ramp, probes, n, b, s);
+  return false;
+}
+
+// The weights of every component, the sums of blend(), the closed forms: math.md "lie",
+//   x' = exp([ω̄]x) exp(Ȳ) (x - c̄) + c̄ + t̄,
+// as the displacement x' - x = (R S - I) v + t̄, v = x - c̄, R = exp([ω̄]x), S = exp(Ȳ): for
+// the displacements only, (R (S v) - v) + t̄, 21 multiplies and adds, without J; with the maps,
+// J = R S, offset = c̄ + t̄ - J c̄ and (J - I) x + offset. Either is exactly 0 where R and S are
+// exactly I and t̄ is 0 (a still rig, a point out of every probe's reach or masked off).
+template <class Probes>
+PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b, const float* origin_f,
+                           float* scratch, BlendOutput output, Maps& maps, std::size_t at, V (&d)[3]) {
+  Sums s{};
+  if (!try_folded_sums(frame, probes, b, s)) {
+    s = Sums{};
+    weighted_sums(frame, probes, b, scratch, s);
   }
   // c̄ = Σ |w| c / Σ |w|; with no translation weight the world origin, -o here.
-  const VI has_centre = c_weight > 0.0f;
-  const V inverse_weight = 1.0f / c_weight;
-  for (int k = 0; k < 3; ++k) c[k] = select(has_centre, c[k] * inverse_weight, splat(-origin_f[k]));
+  const VI has_centre = s.c_weight > 0.0f;
+  const V inverse_weight = 1.0f / s.c_weight;
+  V c[3];
+  for (int k = 0; k < 3; ++k) c[k] = select(has_centre, s.c[k] * inverse_weight, splat(-origin_f[k]));
 
   V r[3][3];
-  exp_so3(omega[0], omega[1], omega[2], r);
-  const Sym3 s = exp_sym({y[0], y[1], y[2], y[3], y[4], y[5]});
+  exp_so3(s.omega[0], s.omega[1], s.omega[2], r);
+  const Sym3 y = exp_sym({s.y[0], s.y[1], s.y[2], s.y[3], s.y[4], s.y[5]});
+  const V x[3] = {b.x, b.y, b.z};
+  if (output == kDisplacements) {
+    const V v[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
+    const V sv[3] = {y.xx * v[0] + y.xy * v[1] + y.xz * v[2], y.xy * v[0] + y.yy * v[1] + y.yz * v[2],
+                     y.xz * v[0] + y.yz * v[1] + y.zz * v[2]};
+    for (int i = 0; i < 3; ++i) d[i] = (r[i][0] * sv[0] + r[i][1] * sv[1] + r[i][2] * sv[2] - v[i]) + s.t[i];
+    return;
+  }
   for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) store(maps.r[3 * i + k] + at, r[i][k]);
-    const V j0 = r[i][0] * s.xx + r[i][1] * s.xy + r[i][2] * s.xz;
-    const V j1 = r[i][0] * s.xy + r[i][1] * s.yy + r[i][2] * s.yz;
-    const V j2 = r[i][0] * s.xz + r[i][1] * s.yz + r[i][2] * s.zz;
-    store(maps.j[3 * i] + at, j0);
-    store(maps.j[3 * i + 1] + at, j1);
-    store(maps.j[3 * i + 2] + at, j2);
-    store(maps.offset[i] + at, (c[i] + t[i]) - (j0 * c[0] + j1 * c[1] + j2 * c[2]));
+    if (output == kMapsAndRotations) {
+      for (int k = 0; k < 3; ++k) store(maps.r[3 * i + k] + at, r[i][k]);
+    }
+    V j[3] = {r[i][0] * y.xx + r[i][1] * y.xy + r[i][2] * y.xz, r[i][0] * y.xy + r[i][1] * y.yy + r[i][2] * y.yz,
+              r[i][0] * y.xz + r[i][1] * y.yz + r[i][2] * y.zz};
+    const V offset = (c[i] + s.t[i]) - (j[0] * c[0] + j[1] * c[1] + j[2] * c[2]);
+    for (int k = 0; k < 3; ++k) store(maps.j[3 * i + k] + at, j[k]);
+    store(maps.offset[i] + at, offset);
+    j[i] -= 1.0f;
+    d[i] = j[0] * x[0] + j[1] * x[1] + j[2] * x[2] + offset;
   }
 }
 
@@ -455,6 +646,48 @@ __attribute__((noinline, cold)) void mark_special(const double* rest, const doub
   }
 }
 
+#if defined(__AVX512F__)
+// A whole block's x y z, interleaved as they lie in memory, by vectors of 8 doubles and 16
+// floats, and between the two layouts by two-register permutes (6 each way), where GCC's
+// own loops took a scalar insert or extract a value. The same values: a double difference
+// rounded once, a float widened.
+using D8 = double __attribute__((vector_size(64)));
+using U8 = std::uint64_t __attribute__((vector_size(64)));
+using F8 = float __attribute__((vector_size(32)));
+static_assert(kW == 16 && kBlock == 16);
+
+// The six 8-double vectors of a block begin at components 0, 2, 1, 0, 2, 1 of x y z.
+PD_INLINE int first_component(int j) { return (8 * j) % 3; }
+
+// (x - o) of the 16 points into x, y, z; whether a coordinate passes kLimitCarry's test.
+PD_INLINE bool load_whole_block(const double* p, const double* o, V& x, V& y, V& z) {
+  const D8 pattern[3] = {D8{o[0], o[1], o[2], o[0], o[1], o[2], o[0], o[1]},
+                         D8{o[1], o[2], o[0], o[1], o[2], o[0], o[1], o[2]},
+                         D8{o[2], o[0], o[1], o[2], o[0], o[1], o[2], o[0]}};
+  V f[3];
+  U8 carries = U8{} + 0;
+  for (int k = 0; k < 3; ++k) {
+    D8 a, b;
+    __builtin_memcpy(&a, p + 16 * k, sizeof(a));
+    __builtin_memcpy(&b, p + 16 * k + 8, sizeof(b));
+    carries |= (reinterpret_cast<U8>(a) & kExponentField) + kLimitCarry;
+    carries |= (reinterpret_cast<U8>(b) & kExponentField) + kLimitCarry;
+    const F8 fa = __builtin_convertvector(a - pattern[first_component(2 * k)], F8);
+    const F8 fb = __builtin_convertvector(b - pattern[first_component(2 * k + 1)], F8);
+    f[k] = __builtin_shufflevector(fa, fb, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  }
+  // Floats 16 k .. 16 k + 15 of the 48 in f[k]: x at 3 l, y at 3 l + 1, z at 3 l + 2.
+  const V x01 = __builtin_shufflevector(f[0], f[1], 0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0);
+  x = __builtin_shufflevector(x01, f[2], 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 17, 20, 23, 26, 29);
+  const V y01 = __builtin_shufflevector(f[0], f[1], 1, 4, 7, 10, 13, 16, 19, 22, 25, 28, 31, 0, 0, 0, 0, 0);
+  y = __builtin_shufflevector(y01, f[2], 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30);
+  const V z01 = __builtin_shufflevector(f[0], f[1], 2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0);
+  z = __builtin_shufflevector(z01, f[2], 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31);
+  const U8 sign = U8{} + (std::uint64_t{1} << 63);
+  return _mm512_test_epi64_mask(reinterpret_cast<__m512i>(carries), reinterpret_cast<__m512i>(sign)) != 0;
+}
+#endif
+
 // Points first .. first + count - 1 relative to the origin; a short block repeats its last
 // point, so every lane computes something finite.
 PD_INLINE void load_block(const double* rest, const double* mask, float envelope, std::size_t first, std::size_t count,
@@ -462,12 +695,20 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
   bool beyond = false;
   if (count == kBlock) {
     const double* p = rest + 3 * first;
+#if defined(__AVX512F__)
+    V x, y, z;
+    beyond = load_whole_block(p, o, x, y, z);
+    store(in.x, x);
+    store(in.y, y);
+    store(in.z, z);
+#else
     for (int l = 0; l < kB; ++l) {
       in.x[l] = static_cast<float>(p[3 * l] - o[0]);
       in.y[l] = static_cast<float>(p[3 * l + 1] - o[1]);
       in.z[l] = static_cast<float>(p[3 * l + 2] - o[2]);
     }
     beyond = any_carries(p, 3 * kBlock, kLimitCarry);
+#endif
   } else {
     for (std::size_t l = 0; l < kBlock; ++l) {
       const std::size_t i = first + (l < count ? l : count - 1);
@@ -492,22 +733,6 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
   if (beyond || nan_mask) mark_special(rest, mask, first, count, in);
 }
 
-// Whether any lane of a compare's result is set: one sign-bit mask (an OR-fold by halves
-// took eight shuffles and ORs, in the reach filter's loop over every candidate).
-PD_INLINE bool any_lane(VI m) {
-#if defined(__AVX512F__)
-  return _mm512_test_epi32_mask(reinterpret_cast<__m512i>(m), reinterpret_cast<__m512i>(m)) != 0;
-#elif defined(__AVX2__)
-  return _mm256_movemask_ps(reinterpret_cast<__m256>(m)) != 0;
-#elif defined(__SSE2__)
-  return _mm_movemask_ps(reinterpret_cast<__m128>(m)) != 0;
-#else
-  m |= __builtin_shufflevector(m, m, 2, 3, 0, 1);
-  m |= __builtin_shufflevector(m, m, 1, 0, 3, 2);
-  return m[0] != 0;
-#endif
-}
-
 // The probes kept by the reach filter, read through their indices.
 struct KeptProbes {
   const ProbeRecord* probes;
@@ -529,19 +754,26 @@ PD_INLINE std::size_t keep_in_reach(const ProbeRecord* probes, std::size_t n, co
   return count;
 }
 
+PD_INLINE BlendOutput blend_output(const KernelPoints& points) {
+  if (points.linear_maps != nullptr) return kMapsAndRotations;
+  return points.vector_count + points.normal_count > 0 ? kMaps : kDisplacements;
+}
+
 // The blended maps of a whole block, one native vector of lanes at a time.
 PD_INLINE void blend_block(const KernelFrame& frame, const ProbeRecord* probes, const BlockInput& in,
-                           const float* origin_f, float* scratch, Maps& maps) {
+                           const float* origin_f, float* scratch, BlendOutput output, Maps& maps) {
   for (std::size_t at = 0; at < kBlock; at += kW) {
     const Block b{load(in.x + at), load(in.y + at), load(in.z + at), load(in.scale + at)};
+    V d[3];
     if (frame.reach_filter) {
       auto* kept = reinterpret_cast<std::uint32_t*>(scratch + 3 * frame.probes * kBlock);
       KernelFrame kept_frame = frame;
       kept_frame.probes = keep_in_reach(probes, frame.probes, b, kept);
-      blend_slice(kept_frame, KeptProbes{probes, kept}, b, origin_f, scratch, maps, at);
+      blend_slice(kept_frame, KeptProbes{probes, kept}, b, origin_f, scratch, output, maps, at, d);
     } else {
-      blend_slice(frame, probes, b, origin_f, scratch, maps, at);
+      blend_slice(frame, probes, b, origin_f, scratch, output, maps, at, d);
     }
+    for (int k = 0; k < 3; ++k) store(maps.displacement[k] + at, d[k]);
   }
 }
 
@@ -558,19 +790,49 @@ PD_INLINE void blend_block(const KernelFrame& frame, const ProbeRecord* probes, 
 // (control flow), and the deform took 30% longer.
 PD_INLINE double negated(float displacement) { return static_cast<double>(0.0f - displacement); }
 
-// x' = x + ((J - I)(x - o) + offset) for every lane into out (3 · kBlock doubles): the float
-// part is the displacement, so the rounding is relative to how far a point moves, and a
-// point whose map is the identity (of a still rig, or beyond every probe's reach) keeps its
-// input bits. Whether a displacement is not finite (the rest position of a point the kernel
-// blends is finite, and below 2^60: the sum is finite exactly where the displacement is),
-// tested in the same loop, on the values in registers.
-PD_INLINE bool store_positions(const Maps& m, const BlockInput& in, const double* rest, double* out) {
+// x' = x + d for every lane into out (3 · kBlock doubles), d = maps.displacement (x' - x
+// in float, relative to the origin): the float part is the displacement, so the rounding is
+// relative to how far a point moves, and a point whose map is the identity (of a still rig,
+// or beyond every probe's reach) keeps its input bits. Whether a displacement is not finite
+// (the rest position of a point the kernel blends is finite, and below 2^60: the sum is
+// finite exactly where the displacement is), tested on the values in registers.
+#if defined(__AVX512F__)
+// The three vectors of lanes interleaved into x y z order by two-register permutes, then
+// widened 8 at a time (GCC's loop did it by 24 double permutes and extracts).
+PD_INLINE bool store_positions(const V (&d)[3], const double* rest, double* out) {
+  const V dx = 0.0f - d[0], dy = 0.0f - d[1], dz = 0.0f - d[2];  // negated, as in negated()
+  const VI carried = ((as_int(dx) & 0x7f800000) + 0x00800000) | ((as_int(dy) & 0x7f800000) + 0x00800000) |
+                     ((as_int(dz) & 0x7f800000) + 0x00800000);
+  // Floats 16 k .. 16 k + 15 of the 48 (x y z a point) in f[k].
+  const V xy0 = __builtin_shufflevector(dx, dy, 0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5);
+  const V xy1 = __builtin_shufflevector(dx, dy, 21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26);
+  const V xy2 = __builtin_shufflevector(dx, dy, 0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0);
+  const V f[3] = {__builtin_shufflevector(xy0, dz, 0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15),
+                  __builtin_shufflevector(xy1, dz, 0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15),
+                  __builtin_shufflevector(xy2, dz, 26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31)};
+  for (int k = 0; k < 3; ++k) {
+    const F8 lo = __builtin_shufflevector(f[k], f[k], 0, 1, 2, 3, 4, 5, 6, 7);
+    const F8 hi = __builtin_shufflevector(f[k], f[k], 8, 9, 10, 11, 12, 13, 14, 15);
+    D8 a, b;
+    __builtin_memcpy(&a, rest + 16 * k, sizeof(a));
+    __builtin_memcpy(&b, rest + 16 * k + 8, sizeof(b));
+    // One vcvtps2pd each (__builtin_convertvector took two halves and an insert).
+    a -= reinterpret_cast<D8>(_mm512_cvtps_pd(reinterpret_cast<__m256>(lo)));
+    b -= reinterpret_cast<D8>(_mm512_cvtps_pd(reinterpret_cast<__m256>(hi)));
+    __builtin_memcpy(out + 16 * k, &a, sizeof(a));
+    __builtin_memcpy(out + 16 * k + 8, &b, sizeof(b));
+  }
+  return any_lane(carried < 0);
+}
+PD_INLINE bool store_positions(const Maps& m, const double* rest, double* out) {
+  const V d[3] = {load(m.displacement[0]), load(m.displacement[1]), load(m.displacement[2])};
+  return store_positions(d, rest, out);
+}
+#else
+PD_INLINE bool store_positions(const Maps& m, const double* rest, double* out) {
   std::uint32_t non_finite = 0;
   for (std::size_t l = 0; l < kBlock; ++l) {
-    const float x = in.x[l], y = in.y[l], z = in.z[l];
-    const float dx = (m.j[0][l] - 1.0f) * x + m.j[1][l] * y + m.j[2][l] * z + m.offset[0][l];
-    const float dy = m.j[3][l] * x + (m.j[4][l] - 1.0f) * y + m.j[5][l] * z + m.offset[1][l];
-    const float dz = m.j[6][l] * x + m.j[7][l] * y + (m.j[8][l] - 1.0f) * z + m.offset[2][l];
+    const float dx = m.displacement[0][l], dy = m.displacement[1][l], dz = m.displacement[2][l];
     non_finite |= float_carried(dx) | float_carried(dy) | float_carried(dz);
     out[3 * l] = rest[3 * l] - negated(dx);
     out[3 * l + 1] = rest[3 * l + 1] - negated(dy);
@@ -578,6 +840,7 @@ PD_INLINE bool store_positions(const Maps& m, const BlockInput& in, const double
   }
   return (non_finite >> 31) != 0;
 }
+#endif
 
 // `first ? a : b` by bit masks. The vectoriser keeps these loops vectorised only so: it turns
 // a ?: into control flow (the loop then stays scalar) where it may move work into an arm (a
@@ -705,7 +968,7 @@ struct PaddedPoints {
 PD_INLINE void store_block_positions(const Maps& maps, const BlockInput& in, const double* rest, std::size_t count,
                                      double* out, KernelCensus& census) {
   if (count == kBlock && in.special == 0) {
-    census.non_finite += store_positions(maps, in, rest, out) ? 1 : 0;
+    census.non_finite += store_positions(maps, rest, out) ? 1 : 0;
     return;
   }
   alignas(64) double padded[3 * kBlock], moved[3 * kBlock];
@@ -713,7 +976,7 @@ PD_INLINE void store_block_positions(const Maps& maps, const BlockInput& in, con
     const std::size_t from = l < count ? l : count - 1;
     for (std::size_t k = 0; k < 3; ++k) padded[3 * l + k] = rest[3 * from + k];
   }
-  census.non_finite += store_positions(maps, in, padded, moved) ? 1 : 0;
+  census.non_finite += store_positions(maps, padded, moved) ? 1 : 0;
   census.special += static_cast<std::size_t>(__builtin_popcount(in.special));
   for (std::size_t l = 0; l < count; ++l) {
     const double* from = (in.special >> l & 1u) != 0 ? rest : moved;
@@ -753,10 +1016,30 @@ void deform_range(const KernelFrame& frame, const ProbeRecord* probes, const Ker
   origin_floats(origin, origin_f);
   BlockInput in;
   Maps maps;
+  const BlendOutput output = blend_output(points);
+#if defined(__AVX512F__)
+  // Whole blocks of points with nothing but positions, no mask and no filter: one vector of
+  // lanes a block, kept in registers from the load to the store (through BlockInput and
+  // Maps, each vector's store and reload took a tenth of the time: perf, Zen 5). The same
+  // arithmetic as the path below, bit for bit.
+  const bool direct = points.mask == nullptr && output == kDisplacements && !frame.reach_filter;
+#endif
   for (std::size_t first = begin; first < end; first += kBlock) {
     const std::size_t count = end - first < kBlock ? end - first : kBlock;
+#if defined(__AVX512F__)
+    if (direct && count == kBlock) {
+      const double* p = points.rest + 3 * first;
+      V x, y, z;
+      if (!load_whole_block(p, origin, x, y, z)) {  // else a point to leave alone: below
+        V d[3];
+        blend_slice(frame, probes, Block{x, y, z, splat(frame.envelope)}, origin_f, scratch, output, maps, 0, d);
+        census.non_finite += store_positions(d, p, points.deformed + 3 * first) ? 1 : 0;
+        continue;
+      }
+    }
+#endif
     load_block(points.rest, points.mask, frame.envelope, first, count, origin, in);
-    blend_block(frame, probes, in, origin_f, scratch, maps);
+    blend_block(frame, probes, in, origin_f, scratch, output, maps);
     store_block_positions(maps, in, points.rest + 3 * first, count, points.deformed + 3 * first, census);
     for (std::size_t a = 0; a < points.vector_count; ++a)
       transform_block_vectors(maps, in, count, points.vectors[a] + 3 * first);
@@ -809,8 +1092,8 @@ void velocity_range(const KernelFrame& before, const ProbeRecord* probes_before,
     const std::size_t count = end - first < kBlock ? end - first : kBlock;
     load_block(rest, mask, before.envelope, first, count, origin, in_before);
     load_block(rest, mask, after.envelope, first, count, origin, in_after);
-    blend_block(before, probes_before, in_before, origin_f, scratch, maps_before);
-    blend_block(after, probes_after, in_after, origin_f, scratch, maps_after);
+    blend_block(before, probes_before, in_before, origin_f, scratch, kMaps, maps_before);
+    blend_block(after, probes_after, in_after, origin_f, scratch, kMaps, maps_after);
     add_block_velocity(maps_before, maps_after, in_before, fps, count, velocity + 3 * first, census);
   }
 }
@@ -861,7 +1144,7 @@ void deform_block(const KernelFrame& frame, const ProbeRecord* probes, const Ker
   BlockInput in;
   Maps maps;
   load_block(g.rest, mask, frame.envelope, 0, count, origin, in);
-  blend_block(frame, probes, in, origin_f, scratch, maps);
+  blend_block(frame, probes, in, origin_f, scratch, blend_output(points), maps);
   store_block_positions(maps, in, g.rest, count, g.out, census);
   scatter_xyz(g.out, indices, count, points.deformed);
   for (std::size_t a = 0; a < points.vector_count; ++a) {
@@ -891,8 +1174,8 @@ void velocity_block(const KernelFrame& before, const ProbeRecord* probes_before,
   Maps maps_before, maps_after;
   load_block(g.rest, local_mask, before.envelope, 0, count, origin, in_before);
   load_block(g.rest, local_mask, after.envelope, 0, count, origin, in_after);
-  blend_block(before, probes_before, in_before, origin_f, scratch, maps_before);
-  blend_block(after, probes_after, in_after, origin_f, scratch, maps_after);
+  blend_block(before, probes_before, in_before, origin_f, scratch, kMaps, maps_before);
+  blend_block(after, probes_after, in_after, origin_f, scratch, kMaps, maps_after);
   gather_xyz(velocity, indices, count, g.out);
   add_block_velocity(maps_before, maps_after, in_before, fps, count, g.out, census);
   scatter_xyz(g.out, indices, count, velocity);
