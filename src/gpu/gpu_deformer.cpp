@@ -46,12 +46,16 @@ constexpr std::size_t kSlots = 3;
 // 256 measured about 25% faster than 64, and 1024 no faster than 256.
 constexpr std::uint32_t kPreferredWorkgroupSize = 256;
 
-// Points per chunk unless asked otherwise: as many as a quarter of the device-local heap
-// holds in kSlots slots of positions, deformed positions and mask (kChunkBytesPerPoint a
-// point), at most kMaxChunkPoints and at least kMinChunkPoints. A frame of up to that many
-// points is one chunk: one submit and one wait, and an H100's 32M points are about 0.25 ms of
-// its work, against a submit's tens of µs. The buffers grow to the chunks deformed, so a
-// small cloud takes little memory however large the chunk may be.
+// Points per chunk unless asked otherwise. A device with memory of its own: as many as a
+// quarter of its device-local heap holds in kSlots slots of positions, deformed positions
+// and mask (kChunkBytesPerPoint a point), at most kMaxChunkPoints and at least
+// kMinChunkPoints. A frame of up to that many points is one chunk: one submit and one wait,
+// and an H100's 32M points are about 0.25 ms of its work, against a submit's tens of µs. The
+// buffers grow to the chunks deformed, so a small cloud takes little memory however large
+// the chunk may be. A device whose memory is the host's (lavapipe, integrated GPUs):
+// kMinChunkPoints, 24 MB of positions a buffer, so that a dispatch's 55-75 µs overhead on
+// lavapipe is nothing, the host's memory holds three slots of ~200 MB beside the caller's
+// arrays, and the host converts one chunk while the device blends another.
 constexpr std::size_t kMaxChunkPoints = std::size_t{1} << 26;
 constexpr std::size_t kMinChunkPoints = std::size_t{1} << 21;
 constexpr std::size_t kChunkBytesPerPoint = 7 * sizeof(float);
@@ -249,7 +253,8 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
   const std::size_t by_groups =
       std::size_t{limits.maxComputeWorkGroupCount[0]} * limits.maxComputeWorkGroupCount[1] * workgroup_size_;
   const std::size_t by_memory = device_.device_local_bytes() / 4 / (kSlots * kChunkBytesPerPoint);
-  const std::size_t by_device = std::clamp(by_memory, kMinChunkPoints, kMaxChunkPoints);
+  const std::size_t by_device =
+      device_.unified_memory() ? kMinChunkPoints : std::clamp(by_memory, kMinChunkPoints, kMaxChunkPoints);
   chunk_points_ = std::min({chunk_points == 0 ? by_device : chunk_points, by_range, by_groups,
                             std::size_t{std::numeric_limits<std::uint32_t>::max()}});
   const VkDevice device = device_.handle();

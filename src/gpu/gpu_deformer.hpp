@@ -3,8 +3,9 @@
 // signature, as deform_points / add_motion_velocity of deform/vertex_deformer.hpp, done by
 // the compute shader shaders/deform_points.comp in float32.
 //
-// Points stream through the device in chunks sized from its limits and memory (up to 64M
-// points: a frame of that many is one chunk, one submit and one wait): for each chunk,
+// Points stream through the device in chunks sized from its limits and memory (a discrete
+// GPU: up to 64M points, so that a frame is one chunk, one submit and one wait; a device whose
+// memory is the host's: 2M): for each chunk,
 // upload_points (double -> float, relative to the rig's origin), set_probes (the frame's
 // probe records, relative to the same origin, prepared in double), dispatch, download_points
 // (float -> double, plus the origin). Several chunks are in flight at once, so the host

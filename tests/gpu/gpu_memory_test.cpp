@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 #include <sstream>
@@ -160,8 +161,13 @@ class GpuMemoryTest : public ::testing::Test {
 
   gpu::GpuDeformer& zero_copy() { return shared().zero_copy->value(); }
   gpu::GpuDeformer& staged() { return shared().staged->value(); }
-  // On a device whose memory is the host's, the default is zero-copy.
-  bool host_memory_device() { return zero_copy().device_name().find("llvmpipe") != std::string::npos; }
+  // On a device whose memory is the host's, the default is zero-copy (unless the
+  // environment forces staging for the whole run: docs/gpu.md).
+  bool host_memory_device() {
+    const char* forced = std::getenv("PROBEDEFORM_GPU_FORCE_STAGING");
+    return zero_copy().device_name().find("llvmpipe") != std::string::npos &&
+           (forced == nullptr || std::string(forced) != "1");
+  }
 };
 
 TEST_F(GpuMemoryTest, StagingCopiesGiveTheZeroCopyBits) {
