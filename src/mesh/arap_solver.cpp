@@ -259,10 +259,16 @@ void ArapSolver::State::factor_h() {
   if (unknowns() == 0) return;  // no usable face: nothing to solve
   h = face_part;                // every unknown is in a face, so the diagonal is stored already
   for (const ConstraintTerm& term : constraints) coefficient(h, term.vertex, term.vertex) += term.weight;
-  factor.reset();
+  // The constraints only add to the diagonal, which is stored: a refactor keeps the
+  // pattern, so the ordering and symbolic analysis of the first factor are reused.
   try {
-    factor.emplace(h);
+    if (factor) {
+      factor->refactor(h);
+    } else {
+      factor.emplace(h);
+    }
   } catch (const std::runtime_error&) {
+    factor.reset();
     throw InputError("the mesh deformer's system could not be factored (not positive definite)");
   }
   ++factor_count;

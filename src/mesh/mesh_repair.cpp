@@ -54,11 +54,15 @@ std::uint32_t find_root(std::vector<std::uint32_t>& parent, std::uint32_t v) {
   return v;
 }
 
+// Edges as one 64-bit key each (lower index in the high half), sorted.
 std::size_t count_non_manifold_edges(const std::vector<Triangle>& triangles) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  std::vector<std::uint64_t> edges;
   edges.reserve(3 * triangles.size());
   for (const Triangle& t : triangles) {
-    for (int k = 0; k < 3; ++k) edges.emplace_back(std::minmax(t[k], t[(k + 1) % 3]));
+    for (int k = 0; k < 3; ++k) {
+      const auto [a, b] = std::minmax(t[k], t[(k + 1) % 3]);
+      edges.push_back((std::uint64_t{a} << 32) | b);
+    }
   }
   std::sort(edges.begin(), edges.end());
   std::size_t count = 0;

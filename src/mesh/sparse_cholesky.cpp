@@ -80,64 +80,100 @@ void use_huge_pages_for_cholmod() {
 }  // namespace
 #endif
 
-// Below this many unknowns Eigen's simplicial LDL^T factors a mesh's matrix faster than
-// CHOLMOD's supernodal LL^T (whose dense blocks are too small to pay for themselves):
-// measured on the subdivided tentacle, 17k: 0.027 s against 0.077 s; 70k: 0.16 s
-// against 0.27 s; 234k: 1.25 s against 0.99 s.
-constexpr Eigen::Index kSupernodalFrom = 120'000;
+// CHOLMOD factors a mesh's matrix faster than Eigen's SimplicialLDLT at every size we
+// measured, with the same AMD ordering: by the same LDL^T up to about 300k unknowns
+// (CPU seconds on Debian's CGAL meshes: armadillo, 26k, 0.038 against 0.046;
+// refined_elephant, 44k, 0.083 against 0.105; its Loop subdivision, 178k, 0.74 against
+// 1.16), where its supernodal LL^T was no faster (0.76-0.99 s at 178k with OpenBLAS) and
+// slower below (0.075 s at 26k). From there on, where the dense blocks pay for
+// themselves, the supernodal one.
+constexpr Eigen::Index kSupernodalFrom = 300'000;
 
 struct SparseCholesky::Factor {
-  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> simplicial;
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower> eigen;
 #ifdef PROBEDEFORM_HAVE_CHOLMOD
+  Eigen::CholmodSimplicialLDLT<SparseMatrix, Eigen::Lower> simplicial;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> supernodal;
 #endif
-  bool uses_supernodal = false;
+  enum class Kind { Eigen, Simplicial, Supernodal } kind = Kind::Eigen;
+  Eigen::Index rows = 0;
+
+  // Numeric factorisation of `matrix` over the symbolic analysis done already.
+  bool factorize(const SparseMatrix& matrix) {
+    switch (kind) {
+#ifdef PROBEDEFORM_HAVE_CHOLMOD
+      case Kind::Simplicial:
+        simplicial.factorize(matrix);
+        return simplicial.info() == Eigen::Success;
+      case Kind::Supernodal:
+        supernodal.factorize(matrix);
+        return supernodal.info() == Eigen::Success;
+#endif
+      default:
+        eigen.factorize(matrix);
+        return eigen.info() == Eigen::Success;
+    }
+  }
 };
 
 SparseCholesky::SparseCholesky(const SparseMatrix& matrix) : factor_(std::make_unique<Factor>()) {
-  bool success = false;
+  Factor& f = *factor_;
+  f.rows = matrix.rows();
 #ifdef PROBEDEFORM_HAVE_CHOLMOD
-  factor_->uses_supernodal = matrix.rows() >= kSupernodalFrom;
-  if (factor_->uses_supernodal) {
-    use_huge_pages_for_cholmod();
-    factor_->supernodal.compute(matrix);
-    success = factor_->supernodal.info() == Eigen::Success;
+  use_huge_pages_for_cholmod();
+  f.kind = matrix.rows() >= kSupernodalFrom ? Factor::Kind::Supernodal : Factor::Kind::Simplicial;
+  if (f.kind == Factor::Kind::Supernodal) {
+    f.supernodal.analyzePattern(matrix);
+  } else {
+    f.simplicial.analyzePattern(matrix);
   }
+#else
+  f.eigen.analyzePattern(matrix);
 #endif
-  if (!factor_->uses_supernodal) {
-    factor_->simplicial.compute(matrix);
-    success = factor_->simplicial.info() == Eigen::Success;
-  }
-  if (!success) throw std::runtime_error("the sparse system is not positive definite");
+  if (!f.factorize(matrix)) throw std::runtime_error("the sparse system is not positive definite");
 }
 
 SparseCholesky::~SparseCholesky() = default;
 SparseCholesky::SparseCholesky(SparseCholesky&&) noexcept = default;
 SparseCholesky& SparseCholesky::operator=(SparseCholesky&&) noexcept = default;
 
-Eigen::Index SparseCholesky::size() const { return factor_->simplicial.rows(); }
+void SparseCholesky::refactor(const SparseMatrix& matrix) {
+  if (matrix.rows() != factor_->rows || matrix.cols() != factor_->rows) {
+    throw std::invalid_argument("SparseCholesky::refactor: the matrix has another size");
+  }
+  if (!factor_->factorize(matrix)) throw std::runtime_error("the sparse system is not positive definite");
+}
+
+Eigen::Index SparseCholesky::size() const { return factor_->rows; }
 
 void SparseCholesky::solve_in_place(Eigen::MatrixXd& b) const {
+  switch (factor_->kind) {
 #ifdef PROBEDEFORM_HAVE_CHOLMOD
-  if (factor_->uses_supernodal) {
-    b = factor_->supernodal.solve(b);
-    return;
-  }
+    case Factor::Kind::Simplicial:
+      b = factor_->simplicial.solve(b);
+      return;
+    case Factor::Kind::Supernodal:
+      b = factor_->supernodal.solve(b);
+      return;
 #endif
-  b = factor_->simplicial.solve(b);
+    default:
+      b = factor_->eigen.solve(b);
+  }
 }
 
 std::string_view SparseCholesky::backend_name(Eigen::Index unknowns) {
 #ifdef PROBEDEFORM_HAVE_CHOLMOD
-  if (unknowns >= kSupernodalFrom) return "cholmod supernodal";
-#endif
+  return unknowns >= kSupernodalFrom ? "cholmod supernodal" : "cholmod simplicial ldlt";
+#else
   (void)unknowns;
   return "eigen simplicial ldlt";
+#endif
 }
 
 std::string SparseCholesky::backends() {
 #ifdef PROBEDEFORM_HAVE_CHOLMOD
-  return "eigen simplicial ldlt below " + std::to_string(kSupernodalFrom) + " unknowns, cholmod supernodal from there";
+  return "cholmod simplicial ldlt below " + std::to_string(kSupernodalFrom) +
+         " unknowns, cholmod supernodal from there";
 #else
   return "eigen simplicial ldlt";
 #endif

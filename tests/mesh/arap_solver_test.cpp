@@ -172,6 +172,13 @@ TEST(ArapSolver, FramesReuseTheFactorAndNewConstraintsRefactor) {
   probes[0].centre.x() = 0.1;
   EXPECT_TRUE(solver.update_probes(probes));
   EXPECT_EQ(solver.factor_count(), 3u);
+  // The refactor keeps the first factor's ordering and analysis: it solves as a solver
+  // built for these probes does.
+  solver.solve(targets, maps, 2, out);
+  ArapSolver fresh(plate, {{}, probes, 1.0});
+  std::vector<Vec3> expected(plate.vertices.size());
+  fresh.solve(targets, maps, 2, expected);
+  for (std::size_t v = 0; v < out.size(); ++v) EXPECT_LT((out[v] - expected[v]).norm(), 1e-10) << "vertex " << v;
 }
 
 // A sphere and a plate glued together badly: planted zero-area faces (a repeated index, a
