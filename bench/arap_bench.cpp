@@ -216,13 +216,13 @@ int run(int argc, char** argv) {
       threads > 0 ? static_cast<std::size_t>(threads) : static_cast<std::size_t>(tbb::info::default_concurrency());
   const tbb::global_control control(tbb::global_control::max_allowed_parallelism, parallelism);
 
-  const Rig rig = load_rig(inputs.rig);
+  const Rig rig = inputs.load();
   const std::vector<double> frames = bench_frames(rig, frame_count);
-  const std::vector<BenchMesh> meshes = bench_meshes(inputs.mesh, inputs.vertex_counts);
+  const std::vector<BenchMesh> meshes = inputs.meshes();
   std::printf("bench_arap: %s, rig %s, factor: %s, %zu threads, %d frames per mesh (median)\n",
-              inputs.mesh.filename().c_str(), inputs.rig.filename().c_str(), mesh::SparseCholesky::backends().c_str(),
+              inputs.mesh.filename().c_str(), inputs.rig_name().c_str(), mesh::SparseCholesky::backends().c_str(),
               parallelism, frame_count);
-  std::printf("\n%-14s %8s %8s %9s %10s %9s %9s %9s %9s %9s %8s\n", "mesh", "vertices", "faces", "unknowns", "nnz(H)",
+  std::printf("\n%-22s %8s %8s %9s %10s %9s %9s %9s %9s %9s %8s\n", "mesh", "vertices", "faces", "unknowns", "nnz(H)",
               "factor s", "weights s", "targets s", "frame1 s", "frame5 s", "E5/E1");
   std::fflush(stdout);
   // One untimed run first, as in bench_cgal_arap: the thread pool, the libraries' first
@@ -231,7 +231,7 @@ int run(int argc, char** argv) {
   std::vector<Row> rows;
   for (const BenchMesh& bench : meshes) {
     const Row& r = rows.emplace_back(bench_mesh(bench, rig, frames));
-    std::printf("%-14s %8zu %8zu %9zu %10zu %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", r.mesh.c_str(), r.vertices, r.faces,
+    std::printf("%-22s %8zu %8zu %9zu %10zu %9.4f %9.4f %9.4f %9.4f %9.4f %8.3f\n", r.mesh.c_str(), r.vertices, r.faces,
                 r.unknowns, r.nonzeros, r.factor_s, r.weights_s, r.targets_s, r.frame1_s, r.frame5_s, r.energy_drop);
     std::fflush(stdout);
   }

@@ -155,17 +155,17 @@ int run(int argc, char** argv) {
   app.add_option("--csv", csv_path, "write the CSV here instead of stdout");
   CLI11_PARSE(app, argc, argv);
 
-  const Rig rig = load_rig(inputs.rig);
+  const Rig rig = inputs.load();
   const std::vector<ProbeAtFrame> probes = evaluate_rig(rig, frame);
   const ProbeAtFrame& fixed = find_probe(probes, fixed_name);
   const ProbeAtFrame& moved = find_probe(probes, moved_name);
-  const std::vector<BenchMesh> meshes = bench_meshes(inputs.mesh, inputs.vertex_counts);
+  const std::vector<BenchMesh> meshes = inputs.meshes();
   const char* tag = algorithm == "sre" ? "SRE_ARAP" : "ORIGINAL_ARAP";
   std::printf(
       "bench_cgal_arap: %s, rig %s frame %g, CGAL %s, %s, Eigen SparseLU (COLAMD), 1 thread, "
       "median of %d iterations\n",
-      inputs.mesh.filename().c_str(), inputs.rig.filename().c_str(), frame, CGAL_VERSION_STR, tag, repeats);
-  std::printf("\n%-14s %8s %8s %7s %7s %9s %12s %11s\n", "mesh", "vertices", "faces", "fixed", "moved", "setup s",
+      inputs.mesh.filename().c_str(), inputs.rig_name().c_str(), frame, CGAL_VERSION_STR, tag, repeats);
+  std::printf("\n%-22s %8s %8s %7s %7s %9s %12s %11s\n", "mesh", "vertices", "faces", "fixed", "moved", "setup s",
               "preprocess s", "iteration s");
   std::fflush(stdout);
   // One untimed run first, as in bench_arap: the first calls and pages of the process
@@ -185,7 +185,7 @@ int run(int argc, char** argv) {
     } else {
       time_cgal<CGAL::ORIGINAL_ARAP>(bench.mesh, controls, repeats, r);
     }
-    std::printf("%-14s %8zu %8zu %7zu %7zu %9.4f %12.4f %11.4f\n", r.mesh.c_str(), r.vertices, r.faces, r.fixed,
+    std::printf("%-22s %8zu %8zu %7zu %7zu %9.4f %12.4f %11.4f\n", r.mesh.c_str(), r.vertices, r.faces, r.fixed,
                 r.moved, r.setup_s, r.preprocess_s, r.iteration_s);
     std::fflush(stdout);
   }
