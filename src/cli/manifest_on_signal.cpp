@@ -17,7 +17,6 @@ namespace probedeform {
 namespace {
 
 constexpr int kSignals[kRecordedSignals] = {SIGTERM, SIGINT, SIGHUP};
-constexpr const char* kNames[kRecordedSignals] = {"SIGTERM", "SIGINT", "SIGHUP"};
 
 struct Prepared {
   std::array<std::string, kRecordedSignals> texts;
@@ -67,7 +66,6 @@ void record_and_go_on(int signal) {
 
 }  // namespace
 
-const char* recorded_signal_name(int index) { return kNames[index]; }
 int recorded_signal_number(int index) { return kSignals[index]; }
 
 ManifestOnSignal::ManifestOnSignal(const std::filesystem::path& manifest) {

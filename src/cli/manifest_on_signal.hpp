@@ -18,8 +18,7 @@ namespace probedeform {
 
 // The signals a task records, in the order of prepare()'s texts.
 inline constexpr int kRecordedSignals = 3;
-// "SIGTERM", "SIGINT", "SIGHUP", and their numbers.
-const char* recorded_signal_name(int index);
+// SIGTERM, SIGINT and SIGHUP's numbers.
 int recorded_signal_number(int index);
 
 class ManifestOnSignal {
@@ -31,7 +30,7 @@ class ManifestOnSignal {
   ManifestOnSignal(const ManifestOnSignal&) = delete;
   ManifestOnSignal& operator=(const ManifestOnSignal&) = delete;
 
-  // What the manifest must read after each signal (index as recorded_signal_name), from now on.
+  // What the manifest must read after each signal (index as recorded_signal_number), from now on.
   void prepare(std::array<std::string, kRecordedSignals> texts);
 };
 

@@ -1,5 +1,6 @@
 #include "cli/task_manifest.hpp"
 
+#include <string>
 #include <system_error>
 
 #include "util/error.hpp"
@@ -34,12 +35,26 @@ const FrameRecord* TaskManifest::complete_record(double frame, const std::string
 
 namespace {
 
-// What a signal stopping the task says of the frame it was working on.
-std::string cancelled_message(int index) {
-  static constexpr const char* kWhy[kRecordedSignals] = {"scancel, a time limit or pre-emption", "an interrupt",
-                                                         "a hang-up"};
-  return std::string("cancelled by ") + recorded_signal_name(index) + " (" + kWhy[index] +
-         ") while being deformed; its output is not recorded, and --skip-existing redoes it";
+// What a signal stopping the task says of the frame it was working on. The three are of one
+// length, so that prepare_for_signals serialises the manifest once, with stand-ins as long,
+// and writes each signal's into a copy.
+constexpr const char* kCancelled[kRecordedSignals] = {
+    "cancelled by SIGTERM (scancel, a time limit, pre-emption, kill)",
+    "cancelled by SIGINT (an interrupt, as Ctrl-C or kill -INT send)",
+    "cancelled by SIGHUP (a hang-up: its terminal or session closed)"};
+constexpr std::size_t kCancelledLength = std::char_traits<char>::length(kCancelled[0]);
+static_assert(std::char_traits<char>::length(kCancelled[1]) == kCancelledLength &&
+              std::char_traits<char>::length(kCancelled[2]) == kCancelledLength);
+constexpr const char* kCancelledTail =
+    " while being deformed; its output is not recorded, and --skip-existing redoes it";
+// The status's stand-in: three digits, as 128 + each recorded signal (143, 130, 129).
+constexpr int kStatusMark = 999;
+
+// Writes `with` over every occurrence of `mark` in `text` (of the same length).
+void overwrite_all(std::string& text, const std::string& mark, const std::string& with) {
+  for (std::size_t at = text.find(mark); at != std::string::npos; at = text.find(mark, at + mark.size())) {
+    text.replace(at, with.size(), with);
+  }
 }
 
 }  // namespace
@@ -71,15 +86,27 @@ void TaskManifest::record_failure(double frame, const std::string& part, const s
 }
 
 void TaskManifest::prepare_for_signals() {
-  std::array<std::string, kRecordedSignals> texts;
-  for (int i = 0; i < kRecordedSignals; ++i) {
+  const std::string message_mark(kCancelledLength, '@');
+  std::string text;
+  if (in_progress_.empty()) {
+    text = manifest_text(manifest_);
+  } else {
     Manifest stopped = manifest_;
     for (FrameFailure failure : in_progress_) {
-      failure.status = 128 + recorded_signal_number(i);
-      failure.message = cancelled_message(i);
+      failure.status = kStatusMark;
+      failure.message = message_mark + kCancelledTail;
       add_failure(stopped, std::move(failure));
     }
-    texts[static_cast<std::size_t>(i)] = manifest_text(stopped);
+    text = manifest_text(stopped);
+  }
+  std::array<std::string, kRecordedSignals> texts;
+  for (int i = 0; i < kRecordedSignals; ++i) {
+    std::string& signal_text = texts[static_cast<std::size_t>(i)] = text;
+    if (in_progress_.empty()) continue;
+    // The stand-ins as the manifest's own dump writes them: `"status": 999`.
+    overwrite_all(signal_text, "\"status\": " + std::to_string(kStatusMark),
+                  "\"status\": " + std::to_string(128 + recorded_signal_number(i)));
+    overwrite_all(signal_text, message_mark, kCancelled[i]);
   }
   on_signal_->prepare(std::move(texts));
 }
