@@ -6,7 +6,6 @@
 // leaves nothing behind.
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,8 +21,6 @@
 #include "support/small_file_system.hpp"
 #include "util/atomic_file.hpp"
 #include "util/seeded_random.hpp"
-
-extern char** environ;
 
 namespace probedeform::testing {
 namespace {
@@ -207,7 +204,8 @@ TEST(FaultInjection, ACorruptFrameMidSequenceKeepsTheFramesBefore) {
   const auto ascii_ply = [](std::size_t n, std::size_t bad) {
     std::string text = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
                        "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-    for (std::size_t i = 0; i < n; ++i) text += i == bad ? "0.5 pear 0.25\n" : std::to_string(0.01 * i) + " 0.5 0.25\n";
+    for (std::size_t i = 0; i < n; ++i)
+      text += i == bad ? "0.5 pear 0.25\n" : std::to_string(0.01 * static_cast<double>(i)) + " 0.5 0.25\n";
     return text;
   };
   const std::size_t n = 3000, none = n;
@@ -286,20 +284,6 @@ TEST(FaultInjection, TwoWritersAtOnceLeaveOneWholeFile) {
   }
 }
 
-pid_t spawn(const std::vector<std::string>& arguments) {
-  std::vector<char*> argv;
-  for (const std::string& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int failed = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  EXPECT_EQ(failed, 0) << std::strerror(failed);
-  return failed == 0 ? pid : -1;
-}
-
 // Polls `dir` until one of our temporary files appears there (the child is mid-write) or
 // the child has exited; true in the first case.
 bool wait_for_temporary(const fs::path& dir, pid_t child) {
@@ -335,8 +319,8 @@ TEST(FaultInjection, SignalsMidWriteLeaveNothingPartial) {
     const int signal = signals[trial % 3];
     const fs::path output = dir / "out.ply";
     fs::remove(output);
-    const pid_t child = spawn({PROBEDEFORM_EXE, "deform", (dir / "rig.json").string(), (dir / "big.ply").string(), "-o",
-                               output.string(), "--backend", "cpu", "--quiet"});
+    const pid_t child = spawn_quiet({PROBEDEFORM_EXE, "deform", (dir / "rig.json").string(), (dir / "big.ply").string(),
+                                     "-o", output.string(), "--backend", "cpu", "--quiet"});
     ASSERT_GT(child, 0);  // never kill(-1, ...): that signals every process of the user
     if (trial % 2 == 0) {
       std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(moment(random)));
@@ -369,8 +353,8 @@ TEST(FaultInjection, AKilledRunsTemporaryIsRemovedByTheNextRun) {
   write_text(dir / "rig.json", kRig);
   write_points_ply(dir / "big.ply", 600000);
   const fs::path output = dir / "out.ply";
-  const pid_t child = spawn({PROBEDEFORM_EXE, "deform", (dir / "rig.json").string(), (dir / "big.ply").string(), "-o",
-                             output.string(), "--backend", "cpu", "--quiet"});
+  const pid_t child = spawn_quiet({PROBEDEFORM_EXE, "deform", (dir / "rig.json").string(), (dir / "big.ply").string(),
+                                   "-o", output.string(), "--backend", "cpu", "--quiet"});
   ASSERT_GT(child, 0);  // never kill(-1, ...): that signals every process of the user
   const bool mid_write = wait_for_temporary(dir, child);
   ::kill(child, SIGKILL);
