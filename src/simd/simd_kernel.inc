@@ -557,10 +557,10 @@ PD_INLINE bool try_folded_sums(const KernelFrame& frame, Probes probes, const Bl
 
 // The weights of every component, the sums of blend(), the closed forms: math.md "lie",
 //   x' = exp([ω̄]x) exp(Ȳ) (x - c̄) + c̄ + t̄,
-// as the displacement x' - x = (R S - I) v + t̄, v = x - c̄, R = exp([ω̄]x), S = exp(Ȳ): for
-// the displacements only, (R (S v) - v) + t̄, 21 multiplies and adds, without J; with the maps,
-// J = R S, offset = c̄ + t̄ - J c̄ and (J - I) x + offset. Either is exactly 0 where R and S are
-// exactly I and t̄ is 0 (a still rig, a point out of every probe's reach or masked off).
+// as the displacement x' - x = (R (S v) - v) + t̄, v = x - c̄, R = exp([ω̄]x), S = exp(Ȳ): 21
+// multiplies and adds, without J, and exactly 0 where R and S are exactly I and t̄ is 0 (a
+// still rig, a point out of every probe's reach or masked off); with the maps, also
+// J = R S and offset = c̄ + t̄ - J c̄.
 template <class Probes>
 PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b, const float* origin_f,
                            float* scratch, BlendOutput output, Maps& maps, std::size_t at, V (&d)[3]) {
@@ -578,25 +578,22 @@ PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block&
   V r[3][3];
   exp_so3(s.omega[0], s.omega[1], s.omega[2], r);
   const Sym3 y = exp_sym({s.y[0], s.y[1], s.y[2], s.y[3], s.y[4], s.y[5]});
-  const V x[3] = {b.x, b.y, b.z};
-  if (output == kDisplacements) {
-    const V v[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
-    const V sv[3] = {y.xx * v[0] + y.xy * v[1] + y.xz * v[2], y.xy * v[0] + y.yy * v[1] + y.yz * v[2],
-                     y.xz * v[0] + y.yz * v[1] + y.zz * v[2]};
-    for (int i = 0; i < 3; ++i) d[i] = (r[i][0] * sv[0] + r[i][1] * sv[1] + r[i][2] * sv[2] - v[i]) + s.t[i];
-    return;
-  }
+  // The displacement by one expression whatever else is asked for, so that a point's bits
+  // do not depend on whether J, R_J, vectors or normals are wanted beside it.
+  const V v[3] = {b.x - c[0], b.y - c[1], b.z - c[2]};
+  const V sv[3] = {y.xx * v[0] + y.xy * v[1] + y.xz * v[2], y.xy * v[0] + y.yy * v[1] + y.yz * v[2],
+                   y.xz * v[0] + y.yz * v[1] + y.zz * v[2]};
+  for (int i = 0; i < 3; ++i) d[i] = (r[i][0] * sv[0] + r[i][1] * sv[1] + r[i][2] * sv[2] - v[i]) + s.t[i];
+  if (output == kDisplacements) return;
   for (int i = 0; i < 3; ++i) {
     if (output == kMapsAndRotations) {
       for (int k = 0; k < 3; ++k) store(maps.r[3 * i + k] + at, r[i][k]);
     }
-    V j[3] = {r[i][0] * y.xx + r[i][1] * y.xy + r[i][2] * y.xz, r[i][0] * y.xy + r[i][1] * y.yy + r[i][2] * y.yz,
-              r[i][0] * y.xz + r[i][1] * y.yz + r[i][2] * y.zz};
+    const V j[3] = {r[i][0] * y.xx + r[i][1] * y.xy + r[i][2] * y.xz, r[i][0] * y.xy + r[i][1] * y.yy + r[i][2] * y.yz,
+                    r[i][0] * y.xz + r[i][1] * y.yz + r[i][2] * y.zz};
     const V offset = (c[i] + s.t[i]) - (j[0] * c[0] + j[1] * c[1] + j[2] * c[2]);
     for (int k = 0; k < 3; ++k) store(maps.j[3 * i + k] + at, j[k]);
     store(maps.offset[i] + at, offset);
-    j[i] -= 1.0f;
-    d[i] = j[0] * x[0] + j[1] * x[1] + j[2] * x[2] + offset;
   }
 }
 
