@@ -30,12 +30,16 @@
 #include "math/blend.hpp"
 #include "math/probe.hpp"
 #include "simd/simd_deformer.hpp"
+#include "support/point_difference.hpp"
 #include "support/random_rig.hpp"
 #include "weights/weight_settings.hpp"
 
 namespace probedeform {
 namespace {
 
+using testing::at;
+using testing::bounding_box_diagonal;
+using testing::longest;
 using testing::RandomGeometry;
 
 // Every position within 1e-5 of the rest cloud's bounding-box diagonal of the other
@@ -104,8 +108,6 @@ struct Deformed {
   std::vector<std::vector<double>> normals;
 };
 
-Vec3 at(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
-
 // n points uniform in offset + [-3, 3]³.
 std::vector<double> random_points(RandomGeometry& random, std::size_t n, const Vec3& offset = Vec3::Zero()) {
   std::vector<double> xyz(3 * n);
@@ -145,21 +147,6 @@ PointBuffers buffers_for(const Cloud& cloud, Deformed& out) {
   for (auto& v : out.vectors) buffers.vectors.emplace_back(v);
   for (auto& n : out.normals) buffers.normals.emplace_back(n);
   return buffers;
-}
-
-double bounding_box_diagonal(std::span<const double> xyz) {
-  Vec3 lo = at(xyz, 0), hi = lo;
-  for (std::size_t i = 1; 3 * i < xyz.size(); ++i) {
-    lo = lo.cwiseMin(at(xyz, i));
-    hi = hi.cwiseMax(at(xyz, i));
-  }
-  return (hi - lo).norm();
-}
-
-double longest(std::span<const double> xyz) {
-  double length = 0.0;
-  for (std::size_t i = 0; 3 * i < xyz.size(); ++i) length = std::max(length, at(xyz, i).norm());
-  return length;
 }
 
 // The largest |a_i - b_i| / scale over points i: infinite where either is not finite.

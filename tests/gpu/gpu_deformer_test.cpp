@@ -37,12 +37,17 @@
 #include "rig/rig.hpp"
 #include "support/assets_folder.hpp"
 #include "support/exact_values.hpp"
+#include "support/point_difference.hpp"
 #include "support/random_rig.hpp"
 #include "weights/probe_grid.hpp"
 #include "weights/weight_settings.hpp"
 
 namespace probedeform {
 namespace {
+
+using testing::at;
+using testing::bounding_box_diagonal;
+using testing::longest;
 
 using testing::first_bit_difference;
 using testing::RandomGeometry;
@@ -253,8 +258,6 @@ struct Cloud {
   std::vector<std::vector<double>> normals;  // 3N each
 };
 
-Vec3 at(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
-
 void set(std::span<double> xyz, std::size_t i, const Vec3& v) {
   for (int k = 0; k < 3; ++k) xyz[3 * i + k] = v[k];
 }
@@ -288,22 +291,6 @@ std::vector<double> random_mask(RandomGeometry& random, std::size_t n) {
   for (double& m : mask) m = random.uniform(-0.2, 1.2);
   for (std::size_t i = 0; i < n; i += 10) mask[i] = (i / 10) % 2 == 0 ? 0.0 : 1.0;
   return mask;
-}
-
-double bounding_box_diagonal(std::span<const double> xyz) {
-  if (xyz.empty()) return 0.0;
-  Vec3 lo = at(xyz, 0), hi = lo;
-  for (std::size_t i = 1; 3 * i < xyz.size(); ++i) {
-    lo = lo.cwiseMin(at(xyz, i));
-    hi = hi.cwiseMax(at(xyz, i));
-  }
-  return (hi - lo).norm();
-}
-
-double longest(std::span<const double> xyz) {
-  double length = 0.0;
-  for (std::size_t i = 0; 3 * i < xyz.size(); ++i) length = std::max(length, at(xyz, i).norm());
-  return length;
 }
 
 // ---------------------------------------------------------------------------------------
