@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,8 @@ class PROBEDEFORM_API Rig {
   std::size_t probe_count() const;
   double fps() const;
   const std::string& path() const;
+  // The point attribute whose values scale the weights (weights.mask), where the rig names one.
+  std::optional<std::string> mask_attribute() const;
 
   struct Impl;
   explicit Rig(std::shared_ptr<const Impl> impl);
@@ -119,6 +122,21 @@ class PROBEDEFORM_API Deformer {
   // InputError naming the file for an attribute the options name and it lacks, or a point
   // deformed to a non-finite position; `points` is then partly deformed.
   void deform(Points& points, double frame);
+
+  // Deforms with `rig` from now on, on the same backend with what it keeps from call to call
+  // (a program that edits a rig: after each edit). Throws as the constructor does for a rig
+  // it refuses.
+  void set_rig(const Rig& rig);
+  // Positions alone, in the caller's buffers, for points deformed again and again (an
+  // editor's preview): `rest` (x y z interleaved) deformed to the rig at `frame` into
+  // `deformed` (as many values, not aliasing `rest`), each point's weights scaled by its
+  // `mask` value (one a point, clamped to [0, 1]; empty: none), as deform(points, frame)
+  // moves a file's points at `rest` whose attribute the rig's weights.mask names holds
+  // `mask`, to the same bits. Nothing else is read or written, nothing noted. Throws
+  // InputError where the sizes do not match, for the rig's errors at `frame`, and for a
+  // point deformed to a non-finite position ("point 17: ...", its index in `rest`).
+  void deform_positions(std::span<const double> rest, std::span<const double> mask, double frame,
+                        std::span<double> deformed);
 
   // What runs the deformation: "vulkan (NAME)", "simd (avx2, 8 threads)" or "cpu".
   std::string backend() const;

@@ -44,10 +44,12 @@ struct Deformer::Impl {
   FileDeformer file_deformer;
   std::vector<std::string> notes;
   bool planned = false;  // the plan's notes are said for the first file only
+  std::string rig_path;  // what messages about the rig's probes name
 
   Impl(const Rig& rig, const DeformerOptions& options)
       : backend(Backend::choose(backend_request(options), log)),
-        file_deformer(rig.impl().rig, rig.path(), file_options(options)) {
+        file_deformer(rig.impl().rig, rig.path(), file_options(options)),
+        rig_path(rig.path()) {
     take_log();
   }
 
@@ -88,6 +90,35 @@ void Deformer::deform(Points& points, double frame) {
     impl.take_log();
     throw;
   }
+}
+
+void Deformer::set_rig(const Rig& rig) {
+  check_point_rig(rig);
+  Impl& impl = *impl_;
+  impl.file_deformer = FileDeformer(rig.impl().rig, rig.path(), impl.file_deformer.options());
+  impl.rig_path = rig.path();
+}
+
+void Deformer::deform_positions(std::span<const double> rest, std::span<const double> mask, double frame,
+                                std::span<double> deformed) {
+  const std::size_t n = rest.size() / 3;
+  if (rest.size() % 3 != 0 || deformed.size() != rest.size() || (!mask.empty() && mask.size() != n)) {
+    throw InputError("deform_positions: " + std::to_string(rest.size()) + " rest coordinates, " +
+                     std::to_string(deformed.size()) + " deformed, " + std::to_string(mask.size()) +
+                     " mask values: expected 3N, 3N and N or none");
+  }
+  Impl& impl = *impl_;
+  const DeformFrame deform_frame = [&] {
+    try {
+      return make_deform_frame(impl.file_deformer.rig(), frame);
+    } catch (const InputError& error) {
+      throw InputError(impl.rig_path + ": " + error.what());  // as deform names the rig
+    }
+  }();
+  impl.backend.prepare(deform_frame, !mask.empty(), 0, 0);
+  impl.backend.deform_points(deform_frame, PointBuffers{rest, deformed, mask, {}, {}});
+  impl.take_log();
+  (void)impl.backend.take_isolated_points();  // nothing noted: the caller calls again and again
 }
 
 std::string Deformer::backend() const { return impl_->backend.description(); }
