@@ -55,7 +55,7 @@ done
 # the page sends them; prints each one's seconds, and fails unless each answer is 200 with
 # BYTES bytes.
 post() {
-  local api=$1 bytes=$2 count=$3 args=() line code size seconds
+  local api=$1 bytes=$2 count=$3 args=() code size seconds
   for _ in $(seq "$count"); do args+=(-o /dev/null "$url$api"); done
   curl -s -w '%{http_code} %{size_download} %{time_total}\n' -H 'Content-Type: text/plain' \
     --data-binary @"$rig" "${args[@]}" | while read -r code size seconds; do
@@ -78,7 +78,7 @@ measure() {
   end=$(date +%s.%N)
   ticks=$(($(server_ticks) - ticks))
   [[ $(wc -l <<<"$times") == "$requests" ]] || die "$api: fewer answers than requests"
-  echo "editor_preview_bench: $api: seconds:" $times
+  echo "editor_preview_bench: $api: seconds: $(tr "\n" " " <<<"$times")"
   sort -g <<<"$times" | awk -v n="$requests" -v wall="$(echo "$end - $start" | bc -l)" -v api="$api" \
     -v cpu="$(echo "$ticks / $(getconf CLK_TCK) / $requests" | bc -l)" \
     '{ t[NR] = $1 } END { m = (n % 2) ? t[(n + 1) / 2] : (t[n / 2] + t[n / 2 + 1]) / 2;

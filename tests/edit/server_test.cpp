@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <thread>
 
@@ -22,14 +23,23 @@
 namespace probedeform::testing {
 namespace {
 
-// A server on a free port of 127.0.0.1 over a copy of the tentacle's rig, 500 of its points.
+// A server on a free port of 127.0.0.1 over a copy of the tentacle's rig, 500 of its points
+// (start() puts another input in its place).
 class EditServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir = scratch(::testing::UnitTest::GetInstance()->current_test_info()->name());
     rig = dir / "rig.json";
     fs::copy_file(asset("rigs/tentacle_swirl.json"), rig);
-    session = std::make_unique<edit::Session>(rig.string(), asset("tentacle.ply"), 500);
+    start(asset("tentacle.ply"), 500);
+  }
+  // The server, the session and the client over `input` (at most `budget` points shown).
+  void start(const std::string& input, std::size_t budget) {
+    if (server) {
+      TearDown();
+      server.reset();  // before the session it serves
+    }
+    session = std::make_unique<edit::Session>(rig.string(), input, budget);
     server = std::make_unique<edit::Server>(*session, 0, log);
     thread = std::thread([this] { server->run(); });
     client = std::make_unique<httplib::Client>("127.0.0.1", server->port());
@@ -56,6 +66,17 @@ class EditServerTest : public ::testing::Test {
   int post(const std::string& api, const std::string& body) {
     const auto result = client->Post(prefix + "api/" + api, body, "text/plain");
     return result ? result->status : -1;
+  }
+  // An answer of 200 as floats (or uint32s).
+  template <typename T>
+  std::vector<T> values(const httplib::Result& answer) {
+    EXPECT_TRUE(answer);
+    if (!answer) return {};
+    EXPECT_EQ(answer->status, 200) << answer->body;
+    EXPECT_EQ(answer->body.size() % sizeof(T), 0u);
+    std::vector<T> out(answer->body.size() / sizeof(T));
+    std::memcpy(out.data(), answer->body.data(), out.size() * sizeof(T));
+    return out;
   }
 
   fs::path dir, rig;
@@ -195,6 +216,106 @@ TEST_F(EditServerTest, PreviewIsWhatDeformWritesForTheSubset) {
   }
   EXPECT_LT(largest, 1e-5);  // float rounding of points within a few units of the origin
   EXPECT_GT(moved, 0.1);     // the swirl moves the tip at frame 12: the preview is no copy of the rest
+}
+
+// A binary PLY of float x y z mask, the tentacle's box sampled on a lattice, the mask running
+// from below 0 to above 1 (clamped by the deformer) along the points.
+fs::path write_masked_ply(const fs::path& path, std::size_t n) {
+  std::string text = "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(n) +
+                     "\nproperty float x\nproperty float y\nproperty float z\nproperty float mask\nend_header\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    const float point[4] = {-0.6f + 0.2f * float(i % 7), -0.4f + 0.2f * float((i / 7) % 5), 3.5f * float(i) / float(n),
+                            -0.25f + 1.5f * float(i) / float(n)};
+    text.append(reinterpret_cast<const char*>(point), sizeof point);
+  }
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+// The x y z of each vertex of a binary PLY of 4 floats a vertex (what deform writes for it).
+std::vector<float> ply_positions(const fs::path& path) {
+  const std::string text = read_file(path);
+  const std::size_t body = text.find("end_header\n") + 11;
+  std::vector<float> all((text.size() - body) / sizeof(float)), xyz;
+  std::memcpy(all.data(), text.data() + body, all.size() * sizeof(float));
+  for (std::size_t i = 0; i + 3 < all.size(); i += 4) xyz.insert(xyz.end(), {all[i], all[i + 1], all[i + 2]});
+  return xyz;
+}
+
+TEST_F(EditServerTest, PreviewScalesTheWeightsByTheMaskAsDeformDoes) {
+  constexpr std::size_t kPoints = 700, kShown = 200;  // a subset: the mask is read at its indices
+  const fs::path input = write_masked_ply(dir / "masked.ply", kPoints);
+  nlohmann::json masked = nlohmann::json::parse(read_file(rig));
+  masked["weights"]["mask"] = "mask";
+  const std::string unmasked_text = read_file(rig), masked_text = masked.dump(2);
+  std::ofstream(rig) << masked_text;
+  start(input.string(), kShown);
+  const std::vector<float> preview =
+      values<float>(client->Post(prefix + "api/preview?frame=12", masked_text, "text/plain"));
+  ASSERT_EQ(preview.size(), 3 * kShown);
+
+  const fs::path out = dir / "deformed.ply";
+  const RunResult r = run(
+      "deform " + rig.string() + " " + input.string() + " -o " + out.string() + " --frame 12 --backend simd --quiet",
+      dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<float> deformed = ply_positions(out);
+  ASSERT_EQ(deformed.size(), 3 * kPoints);
+  const auto& subset = session->subset();
+  for (std::size_t i = 0; i < kShown; ++i) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      // The same float kernel on the same doubles, each rounded to float once: the same bits.
+      ASSERT_EQ(preview[3 * i + c], deformed[3 * subset[i] + c]) << "point " << subset[i] << " coordinate " << c;
+    }
+  }
+  // The mask matters: without it the points whose mask is below 1 land elsewhere.
+  const std::vector<float> unmasked =
+      values<float>(client->Post(prefix + "api/preview?frame=12", unmasked_text, "text/plain"));
+  ASSERT_EQ(unmasked.size(), preview.size());
+  double largest = 0.0;
+  for (std::size_t k = 0; k < preview.size(); ++k)
+    largest = std::max(largest, std::abs(double(preview[k]) - unmasked[k]));
+  EXPECT_GT(largest, 0.1);
+  // The weights view is masked too: a point whose mask is 0 or below weighs nothing.
+  const std::vector<float> weights =
+      values<float>(client->Post(prefix + "api/weights?frame=12&probe=1", masked_text, "text/plain"));
+  ASSERT_EQ(weights.size(), kShown);
+  EXPECT_EQ(weights[0], 0.0f);
+  EXPECT_GT(weights[kShown - 1], 0.0f);
+  // A mask the input lacks: refused as deform refuses it.
+  masked["weights"]["mask"] = "nonesuch";
+  const auto refused = client->Post(prefix + "api/preview?frame=12", masked.dump(), "text/plain");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(refused->status, 400);
+  EXPECT_NE(refused->body.find("masked.ply: the rig's weights.mask names attribute 'nonesuch'"), std::string::npos)
+      << refused->body;
+}
+
+TEST_F(EditServerTest, FacesAreTheMeshsTrianglesWhereEveryVertexIsShown) {
+  // The tentacle is a mesh, but 500 of its 1938 vertices are shown: no faces.
+  const auto decimated = client->Get(prefix + "api/faces");
+  ASSERT_TRUE(decimated);
+  EXPECT_EQ(decimated->status, 200);
+  EXPECT_EQ(decimated->body.size(), 0u);
+  // A quad and a triangle: the quad fanned from its first corner.
+  const fs::path obj = dir / "mesh.obj";
+  std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 1\nf 1 2 3 4\nf 2 5 3\n";
+  start(obj.string(), edit::kPreviewBudget);
+  EXPECT_EQ(values<std::uint32_t>(client->Get(prefix + "api/faces")),
+            (std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3, 1, 4, 2}));
+  // As every request: not without the token, and only by GET.
+  std::string wrong = server->token();
+  wrong[0] = wrong[0] == 'a' ? 'b' : 'a';
+  EXPECT_EQ(client->Get("/" + wrong + "/api/faces")->status, 403);
+  EXPECT_EQ(client->Get("/api/faces")->status, 403);
+  EXPECT_EQ(post("faces", ""), 404);
+  // A point cloud has none.
+  start(asset("sphere.xyz"), edit::kPreviewBudget);
+  const auto cloud = client->Get(prefix + "api/faces");
+  ASSERT_TRUE(cloud);
+  EXPECT_EQ(cloud->status, 200);
+  EXPECT_EQ(cloud->body.size(), 0u);
+  EXPECT_GT(session->subset().size(), 0u);
 }
 
 TEST(StratifiedSubset, AllPointsWhenTheyFitElseOnePerStratum) {

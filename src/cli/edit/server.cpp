@@ -30,8 +30,10 @@ bool same_secret(std::string_view a, std::string_view b) {
   return difference == 0;
 }
 
-std::string bytes_of(const std::vector<float>& values) {
-  return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+// Little-endian on every machine this builds for (x86-64, arm64), as the page reads them.
+template <typename T>
+std::string bytes_of(const std::vector<T>& values) {
+  return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
 }
 
 // A query parameter as a finite number; InputError naming it otherwise.
@@ -134,18 +136,20 @@ struct Server::State {
     } else if (get && api == "points") {
       response.set_content(bytes_of(session.rest_positions()), "application/octet-stream");
     } else if (get && api == "subset") {
-      std::vector<std::uint32_t> indices(session.subset().begin(), session.subset().end());
-      response.set_content(std::string(reinterpret_cast<const char*>(indices.data()), 4 * indices.size()),
-                           "application/octet-stream");
+      const std::vector<std::uint32_t> indices(session.subset().begin(), session.subset().end());
+      response.set_content(bytes_of(indices), "application/octet-stream");
+    } else if (get && api == "faces") {
+      response.set_content(bytes_of(session.triangles()), "application/octet-stream");
     } else if (post && api == "preview") {
-      response.set_content(bytes_of(session.preview(request.body, frame)), "application/octet-stream");
+      response.body = session.preview(request.body, frame);  // moved, not copied: 12 bytes a point
+      response.set_header("Content-Type", "application/octet-stream");
     } else if (post && api == "weights") {
       const double probe = number_parameter(request, "probe", 0.0);
       if (probe < 0 || probe != static_cast<double>(static_cast<std::size_t>(probe))) {
         throw InputError("probe: expected an index");
       }
-      response.set_content(bytes_of(session.weights(request.body, frame, static_cast<std::size_t>(probe))),
-                           "application/octet-stream");
+      response.body = session.weights(request.body, frame, static_cast<std::size_t>(probe));
+      response.set_header("Content-Type", "application/octet-stream");
     } else if (post && api == "frames") {
       response.set_content(session.probe_frames(request.body, frame), "application/json");
     } else if (post && api == "save") {

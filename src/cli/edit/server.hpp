@@ -16,6 +16,8 @@
 //   GET  scene                      {"rig": TEXT, "rig_path", "input", "points", "shown"}
 //   GET  points                     the subset at rest, Float32 x y z (little-endian)
 //   GET  subset                     the subset's indices in the input, Uint32
+//   GET  faces                      the input's triangles, 3 Uint32 indices into the subset
+//                                   each, where it is a mesh shown whole; else empty
 //   POST preview?frame=F            the subset deformed, Float32 x y z
 //   POST weights?frame=F&probe=I    probe I's weight at each subset point, Float32
 //   POST frames?frame=F             each probe's rest and posed frame, JSON

@@ -1,15 +1,20 @@
 #include "cli/edit/session.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <random>
 #include <sstream>
 #include <utility>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <nlohmann/json.hpp>
 
+#include "api/handles.hpp"
 #include "deform/deform_frame.hpp"
+#include "deform/non_finite_point.hpp"
 #include "math/probe.hpp"
 #include "probedeform/probedeform.hpp"
 #include "rig/rig.hpp"
@@ -27,7 +32,33 @@ std::string read_text(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
+// Points a chunk of the weights' loop: enough to outweigh a task's cost at 2 probes.
+constexpr std::size_t kWeightChunk = 16384;
+
 std::vector<float> to_floats(const std::vector<double>& values) { return {values.begin(), values.end()}; }
+
+// One float32 value into `bytes` at value `i`, in the machine's order (little-endian on every
+// machine this builds for, x86-64 and arm64).
+void put_float(std::string& bytes, std::size_t i, double value) {
+  const float f = static_cast<float>(value);
+  std::memcpy(bytes.data() + sizeof(float) * i, &f, sizeof f);
+}
+
+bool has_attribute(const api::Points& points, const std::string& name) {
+  const std::vector<std::string> names = points.attribute_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The polygons fanned into triangles (corner 0, k - 1, k), as the mesh deformer takes them.
+std::vector<std::uint32_t> fanned_triangles(const io::Polygons& polygons) {
+  std::vector<std::uint32_t> triangles;
+  for (std::size_t p = 0; p < polygons.size(); ++p) {
+    const std::uint32_t* corner = polygons.indices.data() + polygons.offsets[p];
+    for (std::size_t k = 2; k < polygons.corners(p); ++k)
+      triangles.insert(triangles.end(), {corner[0], corner[k - 1], corner[k]});
+  }
+  return triangles;
+}
 
 nlohmann::json row_major(const Mat4& m) {
   nlohmann::json out = nlohmann::json::array();
@@ -60,7 +91,7 @@ std::vector<std::size_t> stratified_subset(std::size_t count, std::size_t budget
 Session::Session(std::string rig_path, std::string input_path, std::size_t budget)
     : rig_path_(std::move(rig_path)), input_path_(std::move(input_path)) {
   rig_text_ = read_text(rig_path_);
-  (void)api::parse_rig(rig_text_, rig_path_);
+  const api::Rig rig = api::parse_rig(rig_text_, rig_path_);
   const api::Points points = api::load_points(input_path_);
   input_points_ = points.point_count();
   subset_ = stratified_subset(input_points_, budget);
@@ -70,34 +101,76 @@ Session::Session(std::string rig_path, std::string input_path, std::size_t budge
     std::copy_n(all.begin() + static_cast<std::ptrdiff_t>(3 * subset_[i]), 3,
                 rest_.begin() + static_cast<std::ptrdiff_t>(3 * i));
   }
+  deformed_.resize(rest_.size());
+  // The rig's mask now, while the points are read (another one is read when a rig names it).
+  if (const auto mask = rig.mask_attribute(); mask && has_attribute(points, *mask)) keep_mask(points, *mask);
+  if (subset_.size() == input_points_) triangles_ = fanned_triangles(points.impl().file->polygons());
 }
 
 std::vector<float> Session::rest_positions() const { return to_floats(rest_); }
 
-std::vector<float> Session::preview(const std::string& rig_json, double frame) const {
-  const api::Rig rig = api::parse_rig(rig_json, rig_path_);
-  api::DeformerOptions options;
-  options.backend = "simd";
-  api::Deformer deformer(rig, options);
-  api::Points points = api::make_points(rest_, input_path_);
-  deformer.deform(points, frame);
-  return to_floats(points.positions());
+void Session::keep_mask(const api::Points& all, const std::string& name) {
+  if (!has_attribute(all, name)) {
+    throw InputError(input_path_ + ": the rig's weights.mask names attribute '" + name +
+                     "', which this file does not have");
+  }
+  const std::vector<double> values = all.attribute(name);
+  std::vector<double>& kept = masks_[name];
+  kept.resize(subset_.size());
+  for (std::size_t i = 0; i < subset_.size(); ++i) kept[i] = values[subset_[i]];
 }
 
-std::vector<float> Session::weights(const std::string& rig_json, double frame, std::size_t probe) const {
-  const Rig rig = parse_rig(rig_json, rig_path_);
+const std::vector<double>& Session::mask_values(const api::Rig& rig) {
+  static const std::vector<double> none;
+  const std::optional<std::string> name = rig.mask_attribute();
+  if (!name) return none;
+  if (!masks_.contains(*name)) keep_mask(api::load_points(input_path_), *name);
+  return masks_.at(*name);
+}
+
+std::string Session::preview(const std::string& rig_json, double frame) {
+  const api::Rig rig = api::parse_rig(rig_json, rig_path_);
+  const std::lock_guard lock(mutex_);
+  if (deformer_) {
+    deformer_->set_rig(rig);
+  } else {  // made by the first request: a rig the deformer refuses still opens the editor
+    api::DeformerOptions options;
+    options.backend = "simd";
+    deformer_ = std::make_unique<api::Deformer>(rig, options);
+  }
+  try {
+    deformer_->deform_positions(rest_, mask_values(rig), frame, deformed_);
+  } catch (const NonFinitePointError& error) {  // named as deform names it: by its index in INPUT
+    throw InputError(input_path_ + ": " +
+                     NonFinitePointError(subset_[error.point()], error.result(), error.probe()).what());
+  }
+  std::string bytes(sizeof(float) * deformed_.size(), '\0');
+  for (std::size_t i = 0; i < deformed_.size(); ++i) put_float(bytes, i, deformed_[i]);
+  return bytes;
+}
+
+std::string Session::weights(const std::string& rig_json, double frame, std::size_t probe) {
+  const api::Rig parsed = api::parse_rig(rig_json, rig_path_);
+  const Rig& rig = parsed.impl().rig;
   if (probe >= rig.probes.size()) {
     throw InputError("probe " + std::to_string(probe) + ": the rig has " + std::to_string(rig.probes.size()));
   }
   const DeformFrame deform_frame = make_deform_frame(rig, frame);
+  const std::lock_guard lock(mutex_);
+  const std::vector<double>& mask = mask_values(parsed);
   const std::size_t n = subset_.size(), count = deform_frame.weight_probes.size();
-  std::vector<double> scratch(count), weights(count);
-  std::vector<float> values(n);
-  for (std::size_t v = 0; v < n; ++v) {
-    const Vec3 x(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
-    point_weights(rig.weights.rotation, deform_frame.weight_probes, x, rig.weights.envelope, scratch, weights);
-    values[v] = static_cast<float>(weights[probe]);
-  }
+  std::string values(sizeof(float) * n, '\0');
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, n, kWeightChunk), [&](const tbb::blocked_range<std::size_t>& range) {
+        std::vector<double> scratch(count), weights(count);
+        for (std::size_t v = range.begin(); v < range.end(); ++v) {
+          const Vec3 x(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
+          // The mask and envelope as the deformer scales each weight (deform/vertex_deformer.cpp).
+          const double scale = (mask.empty() ? 1.0 : std::clamp(mask[v], 0.0, 1.0)) * rig.weights.envelope;
+          point_weights(rig.weights.rotation, deform_frame.weight_probes, x, scale, scratch, weights);
+          put_float(values, v, weights[probe]);
+        }
+      });
   return values;
 }
 

@@ -3,9 +3,15 @@
 // rig as read, a preview subset of the input's points, and the operations the page asks for
 // with the rig it is editing (JSON text, checked as `deform` reads a rig file each time).
 #include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "probedeform/probedeform.hpp"
 
 namespace probedeform::edit {
 
@@ -29,13 +35,20 @@ class Session {
   const std::vector<std::size_t>& subset() const { return subset_; }
   // x y z of each subset point, as floats (what the page draws at rest).
   std::vector<float> rest_positions() const;
+  // The input's faces fanned into triangles, 3 indices into the subset each: where the input
+  // is a mesh (OBJ, OFF, PLY with faces) and the subset holds every point; else empty.
+  const std::vector<std::uint32_t>& triangles() const { return triangles_; }
 
-  // The subset deformed by the rig `rig_json` at `frame`, x y z a point, on the simd backend
-  // through the library's facade (what `probedeform deform --backend simd` writes for them).
+  // The subset deformed by the rig `rig_json` at `frame`, x y z a point as float32 bytes
+  // (little-endian, as the page reads them), on the simd backend
+  // through the library's facade: what `probedeform deform --backend simd` writes for them,
+  // bit for bit, a weights.mask's attribute read from INPUT. One Deformer serves every call
+  // (Deformer::set_rig, deform_positions into kept buffers); calls take turns.
   // Throws probedeform::Error for a rig that deform would refuse.
-  std::vector<float> preview(const std::string& rig_json, double frame) const;
-  // Probe `probe`'s weight at each subset point (the rotation component's, with the envelope).
-  std::vector<float> weights(const std::string& rig_json, double frame, std::size_t probe) const;
+  std::string preview(const std::string& rig_json, double frame);
+  // Probe `probe`'s weight at each subset point (the rotation component's, with the mask and
+  // the envelope), as float32 bytes likewise.
+  std::string weights(const std::string& rig_json, double frame, std::size_t probe);
   // Each probe's rest and posed frame at `frame`, as JSON:
   // [{"name": N, "rest": [16 numbers, row-major], "posed": [16]}, ...].
   std::string probe_frames(const std::string& rig_json, double frame) const;
@@ -44,10 +57,22 @@ class Session {
   void save(const std::string& rig_json);
 
  private:
+  // The subset's values of the attribute `rig` masks its weights with (none: empty), read
+  // from INPUT the first time a name is asked for. Precondition: mutex_ held.
+  const std::vector<double>& mask_values(const api::Rig& rig);
+  // The subset's values of `all`'s attribute `name`, into masks_; InputError naming INPUT
+  // where it has none.
+  void keep_mask(const api::Points& all, const std::string& name);
+
   std::string rig_path_, input_path_, rig_text_;
   std::size_t input_points_ = 0;
   std::vector<std::size_t> subset_;
   std::vector<double> rest_;  // 3 per subset point
+  std::vector<std::uint32_t> triangles_;
+  std::mutex mutex_;  // one preview or weights call at a time: they share what follows
+  std::unique_ptr<api::Deformer> deformer_;
+  std::vector<double> deformed_;                      // 3 per subset point
+  std::map<std::string, std::vector<double>> masks_;  // by attribute name, 1 per subset point
   std::mutex save_mutex_;
 };
 
