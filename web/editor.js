@@ -19,10 +19,27 @@ async function request(path, body) {
 const floats = async (response) => new Float32Array(await response.arrayBuffer());
 const rounded = (x) => Number(x.toPrecision(12));
 
+// The input's triangles as indices into the preview's points, or none: api/faces is empty
+// where the input is not a whole mesh, and a server without it answers 404. An answer that
+// is not whole triangles of the points is not drawn, and `problem` says why.
+async function triangles(count) {
+  const none = (problem) => ({ indices: new Uint32Array(0), problem });
+  const response = await fetch('api/faces');
+  if (response.status === 404) return none('');
+  if (!response.ok) return none(`api/faces: ${response.status} ${await response.text()}`);
+  const bytes = await response.arrayBuffer();
+  const indices = new Uint32Array(bytes, 0, Math.floor(bytes.byteLength / 4));
+  if (bytes.byteLength % 12 !== 0 || indices.some((i) => i >= count)) {
+    return none(`api/faces: ${bytes.byteLength} bytes are not triangles of the ${count.toLocaleString()} points`);
+  }
+  return { indices, problem: '' };
+}
+
 // ---- state -------------------------------------------------------------------------
 const scene = await (await request('scene')).json();
 let rig = JSON.parse(scene.rig);
 const rest = await floats(await request('points'));
+const { indices: faces, problem: facesProblem } = await triangles(rest.length / 3);
 let deformed = rest.slice();
 let frames = [];  // the server's [{name, rest, posed}] at the current frame
 let frame = 1;
@@ -34,6 +51,7 @@ $('subset').textContent = scene.shown === scene.points
   ? `${scene.points.toLocaleString()} points (all of them)`
   : `showing ${scene.shown.toLocaleString()} of ${scene.points.toLocaleString()} points ` +
     `(a stratified subset, preview budget 2,000,000)`;
+if (facesProblem) $('subset').textContent += `; no surface: ${facesProblem}`;
 document.title = `probedeform edit ${scene.rig_path}`;
 
 // ---- three.js scene ------------------------------------------------------------------
@@ -47,8 +65,12 @@ const camera = new THREE.PerspectiveCamera(40, 1, 0.001, 1e6);
 camera.up.set(0, 0, 1);
 const orbit = new OrbitControls(camera, renderer.domElement);
 
+// The preview's points, and where the input is a mesh the same positions and colours as a
+// shaded surface, its normals computed again from each preview it shows. Neither is culled: the
+// deformed shape may leave the bounds of the rest shape.
 const geometry = new THREE.BufferGeometry();
-geometry.setAttribute('position', new THREE.BufferAttribute(deformed, 3));
+const positions = new THREE.BufferAttribute(deformed.slice(), 3);
+geometry.setAttribute('position', positions);
 const colours = new Float32Array(rest.length).fill(0.8);
 geometry.setAttribute('color', new THREE.BufferAttribute(colours, 3));
 geometry.computeBoundingSphere();
@@ -56,7 +78,38 @@ const { center, radius: sceneRadius } = geometry.boundingSphere;
 const cloud = new THREE.Points(geometry, new THREE.PointsMaterial({
   size: Math.max(1, 3 - Math.log10(Math.max(1, scene.shown)) / 3), sizeAttenuation: false, vertexColors: true,
 }));
+cloud.frustumCulled = false;
 world.add(cloud);
+const surfaceGeometry = new THREE.BufferGeometry();
+surfaceGeometry.setAttribute('position', positions);
+surfaceGeometry.setAttribute('color', geometry.attributes.color);
+surfaceGeometry.setIndex(new THREE.BufferAttribute(faces, 1));
+const surface = new THREE.Mesh(surfaceGeometry, new THREE.MeshStandardMaterial({
+  vertexColors: true, roughness: 0.75, metalness: 0, side: THREE.DoubleSide,
+}));
+surface.frustumCulled = false;
+world.add(surface);
+// Light for the surface (the points are unlit): a sky above the scene's z and a lamp at the camera.
+world.add(new THREE.HemisphereLight(0xffffff, 0x303640, 1.0));
+const lamp = new THREE.DirectionalLight(0xffffff, 1.5);
+lamp.position.set(0.3, 0.5, 0);
+lamp.target.position.set(0, 0, -1);
+camera.add(lamp, lamp.target);
+world.add(camera);
+function showSurface(shown) {
+  surface.visible = shown && faces.length > 0;
+  cloud.visible = !surface.visible;
+  if (surface.visible) surfaceGeometry.computeVertexNormals();
+}
+$('display-row').hidden = faces.length === 0;
+showSurface(faces.length > 0);
+
+// A preview's positions into both (the normals while the surface is shown).
+function showPositions() {
+  positions.array.set(deformed);
+  positions.needsUpdate = true;
+  if (surface.visible) surfaceGeometry.computeVertexNormals();
+}
 camera.position.copy(center).add(new THREE.Vector3(1.6, -3.4, 1.4).multiplyScalar(sceneRadius));
 orbit.target.copy(center);
 orbit.update();
@@ -199,7 +252,7 @@ function deleteKey(probe, f) {
   return true;
 }
 
-// What the gizmo does on every move (and the test's rotate, which takes the same path).
+// What the gizmo does on every move.
 function onHandleMoved() {
   const probe = rig.probes[selected];
   const pose = handlePose();
@@ -232,7 +285,7 @@ async function pump() {
         colour.startsWith('weight:') ? request(`weights?frame=${f}&probe=${colour.slice(7)}`, body).then(floats) : null,
       ]);
       deformed = positions;
-      geometry.setAttribute('position', new THREE.BufferAttribute(deformed, 3));
+      showPositions();
       frames = probeFrames;
       paint(colour, weights);
       drawProbes();
@@ -352,6 +405,7 @@ $('weights').addEventListener('change', (e) => {
   requestPreview();
 });
 $('mode').addEventListener('change', (e) => gizmo.setMode(e.target.value));
+$('display').addEventListener('change', (e) => showSurface(e.target.value === 'mesh'));
 $('colour').addEventListener('change', requestPreview);
 $('frame').addEventListener('input', (e) => {
   frame = Number(e.target.value);
@@ -390,23 +444,45 @@ requestPreview();
 await idle();
 placeHandle();
 
-// What the browser test drives: the same paths as the controls.
+// What the browser test drives (the same paths as the controls) and reads.
 window.editor = {
   idle,
   rig: () => JSON.parse(JSON.stringify(rig)),
   preview: () => Array.from(deformed),
+  // What is drawn: points or the surface, its triangles, positions and normals.
+  surface: () => ({
+    shown: surface.visible ? 'mesh' : 'points', triangles: faces.length / 3,
+    positions: Array.from(positions.array), normals: Array.from(surfaceGeometry.attributes.normal?.array ?? []),
+  }),
   select(i) { $('probe').value = i; $('probe').dispatchEvent(new Event('change')); },
   setFrame(f) { $('frame').value = f; $('frame').dispatchEvent(new Event('input')); },
-  // As a drag of the rotate gizmo by `degrees` about world `axis`: the handle where the
-  // probe is drawn at this frame, turned, the gizmo's objectChange, then the drag's end.
-  rotateSelected(axis, degrees) {
-    placeHandle();
-    handle.quaternion.premultiply(new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(...axis).normalize(),
-      degrees * Math.PI / 180));
-    onHandleMoved();
-    commit();
-  },
   save,
-  gizmo, camera, handle,
+  // Read-only geometry for the test's mouse drags, in the page's CSS pixels: where a world
+  // point is drawn, the ray under a pixel (as the gizmo casts it), and the gizmo as drawn
+  // (its centre, the radius of its rotate rings: the picker's torus of 0.5 at its scale;
+  // the camera's position and direction; the ring under the pointer, whether it drags).
+  screenPointOf(xyz) {
+    camera.updateMatrixWorld();
+    const rect = renderer.domElement.getBoundingClientRect();
+    const p = new THREE.Vector3(...xyz).project(camera);
+    return [rect.left + ((p.x + 1) / 2) * rect.width, rect.top + ((1 - p.y) / 2) * rect.height];
+  },
+  rayAt(x, y) {
+    camera.updateMatrixWorld();
+    const rect = renderer.domElement.getBoundingClientRect();
+    const caster = new THREE.Raycaster();
+    caster.setFromCamera(new THREE.Vector2(((x - rect.left) / rect.width) * 2 - 1,
+      -((y - rect.top) / rect.height) * 2 + 1), camera);
+    return { origin: caster.ray.origin.toArray(), direction: caster.ray.direction.toArray() };
+  },
+  gizmoGeometry() {
+    const ring = gizmo._gizmo.picker.rotate.getObjectByName('Y');
+    return {
+      centre: handle.getWorldPosition(new THREE.Vector3()).toArray(), ringRadius: 0.5 * ring.scale.x,
+      camera: camera.getWorldPosition(new THREE.Vector3()).toArray(),
+      forward: camera.getWorldDirection(new THREE.Vector3()).toArray(), mode: gizmo.mode, axis: gizmo.axis,
+      dragging: gizmo.dragging,
+    };
+  },
 };
 document.body.dataset.ready = 'true';
