@@ -8,9 +8,11 @@
 #include <cmath>
 #include <compare>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <iterator>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -18,6 +20,7 @@
 #include <utility>
 
 #include "io/byte_order.hpp"
+#include "io/index_range.hpp"
 #include "io/mapped_file.hpp"
 #include "io/message.hpp"
 #include "io/text_number.hpp"
@@ -25,6 +28,44 @@
 #include "util/error.hpp"
 
 namespace probedeform::io {
+
+namespace detail {
+
+// An element's rows of fixed size: count * row_size bytes in the machine's byte order,
+// never zero-filled by us (the kernel's fresh pages are all the filling they get). Large
+// buffers are advised to be transparent huge pages: one fault per 2 MiB.
+struct PlyRows {
+  PlyRows(std::size_t rows, std::size_t size) : count(rows), row_size(size), bytes(rows * size) {
+    constexpr std::size_t kHugePage = std::size_t{2} << 20;
+    if (bytes == 0) return;
+    if (bytes < kHugePage) {
+      memory = static_cast<std::byte*>(std::malloc(bytes));
+    } else {
+      const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+      memory = static_cast<std::byte*>(std::aligned_alloc(kHugePage, rounded));
+      if (memory != nullptr) ::madvise(memory, rounded, MADV_HUGEPAGE);
+    }
+    if (memory == nullptr) throw std::bad_alloc();
+  }
+  PlyRows(const PlyRows& other) : PlyRows(other.count, other.row_size) {
+    if (bytes != 0) std::memcpy(memory, other.memory, bytes);
+  }
+  PlyRows& operator=(const PlyRows&) = delete;
+  ~PlyRows() { std::free(memory); }
+
+  std::byte* data() const { return memory; }
+  std::span<const std::byte> all() const { return {memory, bytes}; }
+
+  const std::size_t count;
+  const std::size_t row_size;
+  const std::size_t bytes;
+  std::mutex gathering;  // the first values() of a property in these rows
+
+ private:
+  std::byte* memory = nullptr;
+};
+
+}  // namespace detail
 
 namespace {
 
@@ -347,8 +388,9 @@ class BinaryReader {
   std::size_t left() const { return data_.size() - position_; }
 
  private:
-  // Rows of equal size: the whole element is checked once, then each column is gathered
-  // with a stride, in its own type, a block of rows at a time (kBlockBytes).
+  // Rows of equal size: the whole element is checked once, then copied as it is (one
+  // memcpy in the machine's byte order, value by value where the file's differs) into rows
+  // of its own, where every property stays until its column is asked for.
   void read_fixed(const HeaderElement& header, PlyElement& element) {
     std::size_t row_size = 0;
     for (const auto& property : header.properties) row_size += scalar_size(property.type);
@@ -356,37 +398,27 @@ class BinaryReader {
     const std::size_t needed = saturating_product(count, row_size);
     if (needed > left()) fail_truncated(source_, header.name, needed, left());
 
-    const std::byte* rows = data_.data() + position_;
-    std::vector<Column> columns;
-    columns.reserve(header.properties.size());
-    for (const auto& property : header.properties) columns.push_back(reserved_column(property.type, count));
-    const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
-    for (std::size_t first = 0; first < count; first += block_rows) {
-      const std::size_t last = std::min(count, first + block_rows);
+    const std::byte* source = data_.data() + position_;
+    auto rows = std::make_shared<detail::PlyRows>(count, row_size);
+    if (!swap_) {
+      if (needed != 0) std::memcpy(rows->data(), source, needed);
+    } else {
       std::size_t offset = 0;
-      for (std::size_t p = 0; p < columns.size(); ++p) {
-        columns[p].visit([&](auto& values) {
-          using T = typename std::remove_reference_t<decltype(values)>::value_type;
-          const std::byte* source = rows + offset;
-          // The byte order is decided once per column, so the loop is a plain strided copy,
-          // appended to the column's reserved room.
-          const auto gather = [&](auto swapped) {
-            using Values = StridedValues<T, decltype(swapped)::value>;
-            values.insert(values.end(), Values{source + first * row_size, row_size},
-                          Values{source + last * row_size, row_size});
-          };
-          if (swap_) {
-            gather(std::true_type{});
-          } else {
-            gather(std::false_type{});
+      for (const auto& property : header.properties) {
+        visit_scalar_type(property.type, [&](auto tag) {
+          using T = decltype(tag);
+          for (std::size_t row = 0; row < count; ++row) {
+            const std::size_t at = row * row_size + offset;
+            store_scalar(rows->data() + at, load_scalar<T>(source + at, true), false);
           }
         });
-        offset += scalar_size(header.properties[p].type);
+        offset += scalar_size(property.type);
       }
     }
-    for (std::size_t p = 0; p < columns.size(); ++p) {
-      element.add_property(header.properties[p].name, std::move(columns[p]));
-    }
+    std::vector<std::pair<std::string, ScalarType>> properties;
+    properties.reserve(header.properties.size());
+    for (const auto& property : header.properties) properties.emplace_back(property.name, property.type);
+    element.add_rows(std::move(rows), properties);
     position_ += needed;
   }
 
@@ -662,6 +694,7 @@ class TextReader {
 void check_consistent(const PlyFile& file) {
   for (const auto& element : file.elements()) {
     for (const auto& property : element.properties()) {
+      if (property.in_rows()) continue;  // a row of the element each
       const std::size_t expected = property.is_list() ? property.offsets().back() : element.count();
       if (property.values().size() != expected) {
         throw std::logic_error(file.source_name() + ": property '" + property.name() + "' of element '" +
@@ -679,11 +712,49 @@ const std::string& written_header(const std::string& canonical, const std::strin
   return !original.empty() && canonical == original_canonical ? original : canonical;
 }
 
+// Whether an element's properties are still its rows' in their order (each property's
+// own place in the rows, every byte of a row covered): then the rows are the data as
+// written, but for the properties gathered since (values()), which go over them.
+bool rows_are_layout(const PlyElement& element) {
+  const auto& rows = element.rows();
+  if (rows == nullptr) return false;
+  std::size_t offset = 0;
+  for (const auto& property : element.properties()) {
+    if (property.rows() != rows || property.row_offset() != offset) return false;
+    offset += scalar_size(property.type());
+  }
+  return offset == rows->row_size;
+}
+
+bool all_in_rows(const PlyElement& element) {
+  return std::all_of(element.properties().begin(), element.properties().end(),
+                     [](const auto& property) { return property.in_rows(); });
+}
+
 // Rows [first, last) of an element without lists, each `row_size` bytes, into `target`.
 void scatter_rows(const PlyElement& element, bool swap, std::size_t row_size, std::size_t first, std::size_t last,
                   std::byte* target) {
+  // Rows as written, in the machine's byte order: copied whole, the gathered columns over them.
+  const bool copy_rows = !swap && rows_are_layout(element);
+  if (copy_rows) std::memcpy(target, element.rows()->data() + first * row_size, (last - first) * row_size);
   std::size_t offset = 0;
   for (const auto& property : element.properties()) {
+    const std::size_t size = scalar_size(property.type());
+    if (property.in_rows()) {
+      if (!copy_rows) {
+        const detail::PlyRows& rows = *property.rows();
+        const std::byte* source = rows.data() + property.row_offset();
+        visit_scalar_type(property.type(), [&](auto tag) {
+          using T = decltype(tag);
+          for (std::size_t row = first; row < last; ++row) {
+            store_scalar(target + offset + (row - first) * row_size,
+                         load_scalar<T>(source + row * rows.row_size, false), swap);
+          }
+        });
+      }
+      offset += size;
+      continue;
+    }
     property.values().visit([&](const auto& values) {
       const auto scatter = [&](auto swapped) {
         for (std::size_t row = first; row < last; ++row) {
@@ -696,7 +767,7 @@ void scatter_rows(const PlyElement& element, bool swap, std::size_t row_size, st
         scatter([] { return false; });
       }
     });
-    offset += scalar_size(property.type());
+    offset += size;
   }
 }
 
@@ -872,6 +943,16 @@ auto& vertex_scalar(File& file, std::string_view name) {
   return *property;
 }
 
+// Calls f(T{}, address of row `begin`'s value, stride in bytes) for a scalar property in
+// its rows (const or not), after checking that rows [begin, begin + count) exist.
+template <class Property, class F>
+void for_rows_range(Property& property, std::size_t begin, std::size_t count, F&& f) {
+  const detail::PlyRows& rows = *property.rows();
+  check_index_range(begin, count, rows.count, "PlyFile: points");
+  std::byte* at = rows.data() + begin * rows.row_size + property.row_offset();
+  visit_scalar_type(property.type(), [&](auto tag) { f(tag, at, rows.row_size); });
+}
+
 // The face element's index list ("vertex_indices", or "vertex_index"), or null.
 const PlyProperty* face_index_list(const PlyFile& file) {
   const auto* face = file.find_element("face");
@@ -964,10 +1045,140 @@ PlyProperty::PlyProperty(std::string name, ScalarType count_type, std::vector<st
   }
 }
 
+PlyProperty::PlyProperty(std::string name, ScalarType type, std::shared_ptr<detail::PlyRows> rows, std::size_t offset)
+    : name_(std::move(name)), values_(type, 0), rows_(std::move(rows)), row_offset_(offset), in_rows_(true) {
+  if (!is_valid_name(name_)) throw std::invalid_argument("PLY property name '" + name_ + "'");
+  if (rows_ == nullptr || offset + scalar_size(type) > rows_->row_size) {
+    throw std::invalid_argument("PLY property '" + name_ + "': outside its rows");
+  }
+}
+
+PlyProperty::PlyProperty(const PlyProperty& other)
+    : name_(other.name_),
+      values_(other.values_),
+      is_list_(other.is_list_),
+      count_type_(other.count_type_),
+      offsets_(other.offsets_),
+      rows_(other.rows_),
+      row_offset_(other.row_offset_),
+      in_rows_(other.in_rows()) {}
+
+PlyProperty& PlyProperty::operator=(const PlyProperty& other) {
+  if (this == &other) return *this;
+  name_ = other.name_;
+  values_ = other.values_;
+  is_list_ = other.is_list_;
+  count_type_ = other.count_type_;
+  offsets_ = other.offsets_;
+  rows_ = other.rows_;
+  row_offset_ = other.row_offset_;
+  in_rows_.store(other.in_rows(), std::memory_order_release);
+  return *this;
+}
+
+PlyProperty::PlyProperty(PlyProperty&& other) noexcept
+    : name_(std::move(other.name_)),
+      values_(std::move(other.values_)),
+      is_list_(other.is_list_),
+      count_type_(other.count_type_),
+      offsets_(std::move(other.offsets_)),
+      rows_(std::move(other.rows_)),
+      row_offset_(other.row_offset_),
+      in_rows_(other.in_rows()) {}
+
+PlyProperty& PlyProperty::operator=(PlyProperty&& other) noexcept {
+  name_ = std::move(other.name_);
+  values_ = std::move(other.values_);
+  is_list_ = other.is_list_;
+  count_type_ = other.count_type_;
+  offsets_ = std::move(other.offsets_);
+  rows_ = std::move(other.rows_);
+  row_offset_ = other.row_offset_;
+  in_rows_.store(other.in_rows(), std::memory_order_release);
+  return *this;
+}
+
+void PlyProperty::gather() const {
+  const std::lock_guard lock(rows_->gathering);
+  if (!in_rows()) return;  // another thread was first
+  const detail::PlyRows& rows = *rows_;
+  Column column = reserved_column(values_.type(), rows.count);
+  column.visit([&](auto& values) {
+    using T = typename std::remove_reference_t<decltype(values)>::value_type;
+    using Values = StridedValues<T, false>;
+    const std::byte* first = rows.data() + row_offset_;
+    values.insert(values.end(), Values{first, rows.row_size},
+                  Values{first + rows.count * rows.row_size, rows.row_size});
+  });
+  values_ = std::move(column);
+  in_rows_.store(false, std::memory_order_release);
+}
+
+const Column& PlyProperty::values() const {
+  if (in_rows()) gather();
+  return values_;
+}
+
+Column& PlyProperty::values() {
+  if (in_rows()) gather();
+  return values_;
+}
+
+template <class T>
+StridedSpan<T> PlyProperty::in_place() {
+  if (is_list_ || type() != scalar_type_of<T>()) {
+    throw std::invalid_argument("PLY property '" + name_ + "': in_place of another type than " +
+                                std::string(scalar_type_name(type())) + (is_list_ ? " (a list)" : ""));
+  }
+  if (!in_rows()) return {values_.values<T>().data(), 1};
+  std::byte* first = rows_->data() + row_offset_;
+  const bool aligned = reinterpret_cast<std::uintptr_t>(first) % alignof(T) == 0 && rows_->row_size % sizeof(T) == 0;
+  if (!aligned || rows_->count == 0) return {nullptr, 1};
+  return {reinterpret_cast<T*>(first), rows_->row_size / sizeof(T)};
+}
+
+template StridedSpan<std::int8_t> PlyProperty::in_place<std::int8_t>();
+template StridedSpan<std::uint8_t> PlyProperty::in_place<std::uint8_t>();
+template StridedSpan<std::int16_t> PlyProperty::in_place<std::int16_t>();
+template StridedSpan<std::uint16_t> PlyProperty::in_place<std::uint16_t>();
+template StridedSpan<std::int32_t> PlyProperty::in_place<std::int32_t>();
+template StridedSpan<std::uint32_t> PlyProperty::in_place<std::uint32_t>();
+template StridedSpan<float> PlyProperty::in_place<float>();
+template StridedSpan<double> PlyProperty::in_place<double>();
+
 std::size_t PlyProperty::list_size(std::size_t row) const { return offsets_.at(row + 1) - offsets_.at(row); }
 
 PlyElement::PlyElement(std::string name, std::size_t count) : name_(std::move(name)), count_(count) {
   if (!is_valid_name(name_)) throw std::invalid_argument("PLY element name '" + name_ + "'");
+}
+
+PlyElement::PlyElement(const PlyElement& other)
+    : name_(other.name_), count_(other.count_), properties_(other.properties_), positions_(other.positions_) {
+  if (other.rows_ == nullptr) return;
+  rows_ = std::make_shared<detail::PlyRows>(*other.rows_);
+  for (auto& property : properties_) {
+    if (property.rows() == other.rows_) property.rebind_rows(rows_);
+  }
+}
+
+PlyElement& PlyElement::operator=(const PlyElement& other) {
+  if (this != &other) *this = PlyElement(other);
+  return *this;
+}
+
+void PlyElement::add_rows(std::shared_ptr<detail::PlyRows> rows,
+                          std::span<const std::pair<std::string, ScalarType>> properties) {
+  if (rows == nullptr || rows->count != count_ || rows_ != nullptr) {
+    throw std::invalid_argument("PLY element '" + name_ + "': rows of another element");
+  }
+  std::size_t offset = 0;
+  for (const auto& [name, type] : properties) {
+    check_new_name(name);
+    properties_.emplace_back(name, type, rows, offset);
+    positions_.emplace(name, properties_.size() - 1);
+    offset += scalar_size(type);
+  }
+  rows_ = std::move(rows);
 }
 
 const PlyProperty* PlyElement::find(std::string_view property) const {
@@ -1193,25 +1404,38 @@ std::vector<AttributeInfo> PlyFile::attributes() const {
 }
 
 std::vector<double> PlyFile::read_scalar(std::string_view name) const {
-  return vertex_scalar(*this, name).values().to_doubles();
+  std::vector<double> out(point_count());
+  read_scalar_range(name, 0, out);
+  return out;
 }
 
 void PlyFile::read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const {
-  vertex_scalar(*this, name).values().to_doubles(begin, out);
+  const PlyProperty& property = vertex_scalar(*this, name);
+  if (!property.in_rows()) return property.values().to_doubles(begin, out);
+  for_rows_range(property, begin, out.size(), [&](auto tag, const std::byte* at, std::size_t stride) {
+    using T = decltype(tag);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = static_cast<double>(load_scalar<T>(at + i * stride, false));
+  });
 }
 
 void PlyFile::write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) {
-  vertex_scalar(*this, name).values().assign_doubles(begin, values);
+  PlyProperty& property = vertex_scalar(*this, name);
+  if (!property.in_rows()) return property.values().assign_doubles(begin, values);
+  for_rows_range(property, begin, values.size(), [&](auto tag, std::byte* at, std::size_t stride) {
+    using T = decltype(tag);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      store_scalar(at + i * stride, convert_from_double<T>(values[i]), false);
+  });
 }
 
 void PlyFile::write_scalar(std::string_view name, std::span<const double> values) {
-  auto& property = vertex_scalar(*this, name);
+  (void)vertex_scalar(*this, name);
   if (values.size() != point_count()) {
     throw std::invalid_argument(source_name_ + ": write_scalar '" + std::string(name) +
                                 "': " + std::to_string(values.size()) + " values for " + std::to_string(point_count()) +
                                 " points");
   }
-  property.values().assign_doubles(values);
+  write_scalar_range(name, 0, values);
 }
 
 std::vector<std::string> PlyFile::add_float_attribute(const std::string& name, std::size_t components) {
@@ -1259,6 +1483,10 @@ void PlyFile::save(const std::filesystem::path& path) const {
       if (has_lists(element)) {
         write_binary(element, swap, block);
         put(block);
+        continue;
+      }
+      if (!swap && rows_are_layout(element) && all_in_rows(element)) {
+        put(element.rows()->all());  // the rows as read, changed in place: one write
         continue;
       }
       const std::size_t row_size = fixed_row_size(element);

@@ -32,6 +32,13 @@
 //
 // How it is stored. By column: one Column (typed array) per property; a list property is
 // offsets (rows + 1, into the values) plus one Column of all rows' values concatenated.
+// Binary rows of fixed size (no lists) are kept as read instead: one buffer of the
+// element's rows, in the machine's byte order, with each property in place in every row
+// until its Column is asked for (PlyProperty::values(): gathered then, once, and the
+// column is its value from then on). Reading and writing through PointFile, and changing
+// values in place (PlyProperty::in_place), work on the rows without a copy, and an element
+// whose properties are all still in its rows is written from them in one piece: a file
+// read and saved costs a copy each way and nothing per property.
 // The "vertex" element's properties are the PointFile attributes; x, y and z must be
 // scalar properties of it.
 //
@@ -47,6 +54,7 @@
 // counts are wrong either way) and for ASCII data whose last value has no white space
 // after it (a value cut short would still read). Nothing is allocated beyond what the
 // input's size could hold, whatever the header claims.
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -58,6 +66,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "io/column.hpp"
@@ -79,6 +88,20 @@ struct PlyComment {
   bool operator==(const PlyComment&) const = default;
 };
 
+namespace detail {
+struct PlyRows;  // an element's rows of fixed size, as read (ply.cpp)
+}
+
+// A scalar property's values where they lie, to be changed in place: value i is
+// first[i * stride] (stride 1 in a column, the row's size in values in rows). `first` is
+// null where rows do not hold T at addresses aligned for it.
+template <class T>
+struct StridedSpan {
+  T* first = nullptr;
+  std::size_t stride = 1;
+  T& operator[](std::size_t i) const { return first[i * stride]; }
+};
+
 // One property of an element: a scalar column (one value per row) or a list (a variable
 // number of values per row).
 class PlyProperty {
@@ -87,6 +110,13 @@ class PlyProperty {
   PlyProperty(std::string name, Column values);
   // A list property: row r's values are values[offsets[r] .. offsets[r + 1]).
   PlyProperty(std::string name, ScalarType count_type, std::vector<std::uint64_t> offsets, Column values);
+  // A scalar property of `type` at byte `offset` of each of `rows` (the reader's).
+  PlyProperty(std::string name, ScalarType type, std::shared_ptr<detail::PlyRows> rows, std::size_t offset);
+  PlyProperty(const PlyProperty& other);
+  PlyProperty(PlyProperty&& other) noexcept;
+  PlyProperty& operator=(const PlyProperty& other);
+  PlyProperty& operator=(PlyProperty&& other) noexcept;
+  ~PlyProperty() = default;
 
   const std::string& name() const { return name_; }
   // The value type (for lists, the type of each list entry).
@@ -97,27 +127,53 @@ class PlyProperty {
 
   // Scalars: one value per row. Lists: every row's values, concatenated. The values may
   // be changed in place (or replaced by a column of another type for a scalar); the
-  // number of values must stay, which save() and serialize() check.
-  const Column& values() const { return values_; }
-  Column& values() { return values_; }
+  // number of values must stay, which save() and serialize() check. A property still in
+  // its element's rows is gathered into its column by the first call (safe from several
+  // threads at once), which is what counts from then on.
+  const Column& values() const;
+  Column& values();
+  // Whether the values still lie in the element's rows (read from binary rows of fixed
+  // size, values() never asked for).
+  bool in_rows() const { return in_rows_.load(std::memory_order_acquire); }
+  // A scalar's values where they lie (see StridedSpan), without gathering them: in the
+  // rows while in_rows(), else in the column. T must be type() (std::invalid_argument
+  // otherwise, and for a list).
+  template <class T>
+  StridedSpan<T> in_place();
 
   // Lists: rows + 1 non-decreasing offsets into values(), the first 0. Empty for scalars.
   std::span<const std::uint64_t> offsets() const { return offsets_; }
   // Lists: the number of values in `row`.
   std::size_t list_size(std::size_t row) const;
 
+  // The rows the values lie in while in_rows() (null for a property made as a column) and
+  // the property's byte offset in each row: the writer's and PlyElement's.
+  const std::shared_ptr<detail::PlyRows>& rows() const { return rows_; }
+  std::size_t row_offset() const { return row_offset_; }
+  void rebind_rows(std::shared_ptr<detail::PlyRows> rows) { rows_ = std::move(rows); }
+
  private:
+  void gather() const;
+
   std::string name_;
-  Column values_;
+  mutable Column values_;  // empty, of the property's type, while in_rows()
   bool is_list_ = false;
   ScalarType count_type_ = ScalarType::UInt8;
   std::vector<std::uint64_t> offsets_;
+  std::shared_ptr<detail::PlyRows> rows_;
+  std::size_t row_offset_ = 0;
+  mutable std::atomic<bool> in_rows_{false};
 };
 
 // A named set of rows with the same properties ("vertex", "face", "edge", "camera", ...).
 class PlyElement {
  public:
   PlyElement(std::string name, std::size_t count);
+  // A copy has rows of its own.
+  PlyElement(const PlyElement& other);
+  PlyElement& operator=(const PlyElement& other);
+  PlyElement(PlyElement&&) = default;
+  PlyElement& operator=(PlyElement&&) = default;
 
   const std::string& name() const { return name_; }
   std::size_t count() const { return count_; }
@@ -140,6 +196,12 @@ class PlyElement {
   // Removes a property; false if there is none of that name.
   bool remove_property(std::string_view property);
 
+  // The reader's: the element's rows of fixed size, as read, with one property in them
+  // for each of `properties` (name and type, in row order).
+  void add_rows(std::shared_ptr<detail::PlyRows> rows, std::span<const std::pair<std::string, ScalarType>> properties);
+  // The rows as read, or null (the writer's).
+  const std::shared_ptr<detail::PlyRows>& rows() const { return rows_; }
+
  private:
   void check_new_name(const std::string& name) const;
 
@@ -149,6 +211,7 @@ class PlyElement {
   // The position of each property by name, so that adding and finding stay O(log n) in
   // an element of many properties.
   std::map<std::string, std::size_t, std::less<>> positions_;
+  std::shared_ptr<detail::PlyRows> rows_;
 };
 
 class PlyFile final : public PointFile {
