@@ -83,11 +83,17 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
       Scalar& scalar = scalars_[s++];
       scalar.floats = nullptr;
       scalar.doubles = nullptr;
+      scalar.stride = 1;
       io::PlyProperty* property = vertex == nullptr ? nullptr : vertex->find(name);
       if (property != nullptr && !property->is_list()) {
-        io::Column& column = property->values();
-        if (column.type() == io::ScalarType::Float32) scalar.floats = column.values<float>().data() + begin;
-        if (column.type() == io::ScalarType::Float64) scalar.doubles = column.values<double>().data() + begin;
+        // Where the values lie: in the file's rows as read, or in the property's column.
+        const auto bind = [&](auto*& first, auto view) {
+          if (view.first == nullptr) return;
+          first = view.first + begin * view.stride;
+          scalar.stride = view.stride;
+        };
+        if (property->type() == io::ScalarType::Float32) bind(scalar.floats, property->in_place<float>());
+        if (property->type() == io::ScalarType::Float64) bind(scalar.doubles, property->in_place<double>());
       }
       if (scalar.floats != nullptr || scalar.doubles != nullptr) {
         scalar.buffer = {};
@@ -114,18 +120,20 @@ void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std:
   const auto width = [&](std::size_t l) { return list_starts_[l + 1] - list_starts_[l]; };
   const auto in_tile = [&](std::size_t l) { return l < typed.size() || (jacobian && l + 1 == lists); };
   const auto load = [&](const Scalar& scalar, std::size_t from, std::size_t m, double* to, std::size_t stride) {
+    const std::size_t step = scalar.stride;
     if (scalar.floats != nullptr) {
-      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.floats[from + t];
+      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.floats[(from + t) * step];
     } else {
-      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.doubles[from + t];
+      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.doubles[(from + t) * step];
     }
   };
   const auto store = [&](const Scalar& scalar, std::size_t from, std::size_t m, const double* values,
                          std::size_t stride) {
+    const std::size_t step = scalar.stride;
     if (scalar.floats != nullptr) {
-      for (std::size_t t = 0; t < m; ++t) scalar.floats[from + t] = to_float(values[stride * t]);
+      for (std::size_t t = 0; t < m; ++t) scalar.floats[(from + t) * step] = to_float(values[stride * t]);
     } else {
-      for (std::size_t t = 0; t < m; ++t) scalar.doubles[from + t] = values[stride * t];
+      for (std::size_t t = 0; t < m; ++t) scalar.doubles[(from + t) * step] = values[stride * t];
     }
   };
 

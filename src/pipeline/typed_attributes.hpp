@@ -7,10 +7,11 @@
 // deformer's), computed in double and stored in the file's own type. A point whose rest
 // position is not finite keeps every value.
 //
-// A PLY file's float and double columns are changed where they lie; any other scalar (a
-// VDB attribute, an integer column) goes through a buffer of doubles, read_scalar_range
-// before and write_scalar_range after. Either way a value is rounded to its type once, as
-// write_scalar_range rounds it, so both give the same bits.
+// A PLY file's float and double values are changed where they lie (its rows as read, or
+// its columns); any other scalar (a VDB attribute, an integer column) goes through a
+// buffer of doubles, read_scalar_range before and write_scalar_range after. Either way a
+// value is rounded to its type once, as write_scalar_range rounds it, so both give the
+// same bits.
 #include <cstddef>
 #include <span>
 #include <vector>
@@ -50,13 +51,14 @@ class TypedBatch {
   void compare(const AttributePlan& plan, const TypedBatch& reference, AttributeCheck& check) const;
 
  private:
-  // One scalar of the plan: its batch's values, in the file's float or double column, or
-  // in `buffer` (the buffered doubles).
+  // One scalar of the plan: its batch's values, in the file's float or double column or
+  // rows (point i at floats[i * stride]), or in `buffer` (the buffered doubles).
   struct Scalar {
     float* floats = nullptr;
     double* doubles = nullptr;
+    std::size_t stride = 1;
     std::vector<double> buffer;
-    double at(std::size_t point) const { return floats != nullptr ? floats[point] : doubles[point]; }
+    double at(std::size_t point) const { return floats != nullptr ? floats[point * stride] : doubles[point * stride]; }
   };
   // The rules for points [first, first + n) of the batch; `maps`, `rotations`: their J and
   // R_J (9n each).
