@@ -13,6 +13,7 @@
 //   splat/deform_splat_shape/<double|float>: scale and rot through Σ' = J Σ Jᵀ;
 //   splat/deform_splat_block/<L>_splats/degree:<K>: both for a block of L splats in double,
 //     vectorised across them (math/splat_block.hpp), gathering the block included;
+//   splat/deform_splat_block_float/<L>_splats/degree:<K>: the same in float (SplatBlockFloat);
 //   attribute/<rule>: one point's attribute.
 // Inputs are seeded: rotations of any angle, J = turn · stretch (eigenvalues 0.5 to 2),
 // splats with log scales in [-6, 0] and unnormalised rot; each row cycles through kInputs of
@@ -166,6 +167,28 @@ void register_attribute_rules() {
         for (std::size_t k = 0; k < 3; ++k)
           block.log_scale[k][l] = in.splats[s].log_scale(static_cast<Eigen::Index>(k));
         for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = in.splats[s].rotation(static_cast<Eigen::Index>(k));
+        for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = in.f_rest[s][c];
+      }
+      deform_splat_block(block, degree);
+      benchmark::DoNotOptimize(block);
+    });
+  }
+  // The same in float (SplatBlockFloat, the simd backend's), kSplatFloatLanes splats a block.
+  for (int degree = 1; degree <= 3; ++degree) {
+    const std::string name = "splat/deform_splat_block_float/" + std::to_string(kSplatFloatLanes) + "_splats/degree:";
+    add_row(name + std::to_string(degree), [&in, degree](std::size_t i) {
+      SplatBlockFloat block;
+      for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
+        const std::size_t s = (i + l * 31) % kInputs;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) {
+            block.linear[static_cast<std::size_t>(3 * r + c)][l] = static_cast<float>(in.linears[s](r, c));
+            block.rotation[static_cast<std::size_t>(3 * r + c)][l] = static_cast<float>(in.rotations[s](r, c));
+          }
+        }
+        for (std::size_t k = 0; k < 3; ++k) block.log_scale[k][l] = in.splats_float[s].log_scale[k];
+        const auto& q = in.splats_float[s].rotation;
+        block.rot[0][l] = q.w, block.rot[1][l] = q.x, block.rot[2][l] = q.y, block.rot[3][l] = q.z;
         for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = in.f_rest[s][c];
       }
       deform_splat_block(block, degree);

@@ -21,7 +21,23 @@ endfunction()
 
 probedeform_library(util DEPENDS Threads::Threads TBB::tbb)
 target_include_directories(probedeform_util PUBLIC ${PROJECT_SOURCE_DIR}/include)  # probedeform/error.hpp
-probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen)
+# The float splat kernel (math/splat_block_float_kernel.inc, the simd backend's splat rules),
+# compiled once per instruction set like the simd kernel below: fused where the target has
+# FMA (it agrees with the double rules to rounding, not bit for bit). Off x86, only the
+# baseline's.
+set(splat_float_flags -O3 -fno-math-errno -ffp-contract=fast -Wno-psabi)
+set_source_files_properties(math/splat_block_float_baseline.cpp PROPERTIES COMPILE_OPTIONS "${splat_float_flags}")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen)
+  set_property(SOURCE math/splat_block_float.cpp APPEND PROPERTY COMPILE_DEFINITIONS PROBEDEFORM_SPLAT_X86=1)
+  set_source_files_properties(math/splat_block_float_avx2.cpp PROPERTIES
+    COMPILE_OPTIONS "${splat_float_flags};-mavx2;-mfma")
+  set_source_files_properties(math/splat_block_float_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "${splat_float_flags};-mavx2;-mfma;-mavx512f;-mavx512vl;-mavx512dq;-mavx512bw")
+else()
+  probedeform_library(math DEPENDS probedeform_util Eigen3::Eigen
+    EXCLUDE math/splat_block_float_avx2.cpp math/splat_block_float_avx512.cpp)
+endif()
 # The splat rules on a block of lanes (math/splat_block.cpp: AVX-512, AVX2 and baseline entry
 # points, chosen at run time): never contracted into fused multiply-adds, so that every
 # instruction set rounds as the scalar rules do; sqrt vectorises without errno; its generic

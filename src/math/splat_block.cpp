@@ -11,6 +11,7 @@
 
 #include "math/sh_rotation.hpp"
 #include "math/splat_covariance.hpp"
+#include "math/splat_lanes.hpp"
 
 // Compiled with -ffp-contract=off (no a * b + c fused where the instruction set has FMA, so
 // every instruction set rounds as the scalar rules do), -fno-math-errno (sqrt vectorises) and
@@ -21,141 +22,24 @@ namespace probedeform {
 
 namespace {
 
-#define PD_INLINE inline __attribute__((always_inline))
-
-// The block's lanes as kSplatLanes / W vectors of the instruction set's width W (8 doubles
-// with AVX-512, 4 with AVX2, 2 with SSE2): each operation is that many independent vector
-// instructions, which hides the latency of the divisions and square roots in the Jacobi
-// sweeps' chain (one vector of 8 lanes ran at 180 ns a splat, latency bound). Compares give
-// all ones where true, in integer lanes of the same width.
-template <class T, std::size_t W>
-struct Lanes {
-  using Native __attribute__((vector_size(sizeof(T) * W))) = T;
-  static constexpr std::size_t kParts = kSplatLanes / W;
-  Native part[kParts];
-};
+using namespace detail::lanes;  // NOLINT(google-build-using-namespace): the lanes' operators
 
 template <std::size_t W>
-using D = Lanes<double, W>;
+using D = Lanes<double, W, kSplatLanes>;
 template <std::size_t W>
-using I = Lanes<std::int64_t, W>;
-
-template <class T, std::size_t W, class F>
-PD_INLINE Lanes<T, W> each(F f) {
-  Lanes<T, W> r;
-  for (std::size_t k = 0; k < Lanes<T, W>::kParts; ++k) r.part[k] = f(k);
-  return r;
-}
-
-template <class T, std::size_t W>
-PD_INLINE Lanes<T, W> broadcast(T x) {
-  return each<T, W>([&](std::size_t) { return typename Lanes<T, W>::Native{} + x; });
-}
-
-#define PD_LANES_OPERATOR(op)                                                       \
-  template <class T, std::size_t W>                                                 \
-  PD_INLINE auto operator op(const Lanes<T, W>& a, const Lanes<T, W>& b) {          \
-    using R = Lanes<std::remove_cvref_t<decltype((a.part[0] op b.part[0])[0])>, W>; \
-    R r;                                                                            \
-    for (std::size_t k = 0; k < R::kParts; ++k) r.part[k] = a.part[k] op b.part[k]; \
-    return r;                                                                       \
-  }                                                                                 \
-  template <class T, std::size_t W>                                                 \
-  PD_INLINE auto operator op(const Lanes<T, W>& a, std::type_identity_t<T> b) {     \
-    return a op broadcast<T, W>(b);                                                 \
-  }                                                                                 \
-  template <class T, std::size_t W>                                                 \
-  PD_INLINE auto operator op(std::type_identity_t<T> a, const Lanes<T, W>& b) {     \
-    return broadcast<T, W>(a) op b;                                                 \
-  }
-PD_LANES_OPERATOR(+)
-PD_LANES_OPERATOR(-)
-PD_LANES_OPERATOR(*)
-PD_LANES_OPERATOR(/)
-PD_LANES_OPERATOR(&)
-PD_LANES_OPERATOR(|)
-PD_LANES_OPERATOR(<<)
-PD_LANES_OPERATOR(>>)
-PD_LANES_OPERATOR(<)
-PD_LANES_OPERATOR(>)
-PD_LANES_OPERATOR(<=)
-PD_LANES_OPERATOR(>=)
-PD_LANES_OPERATOR(==)
-#undef PD_LANES_OPERATOR
-
-template <class T, std::size_t W>
-PD_INLINE Lanes<T, W> operator-(const Lanes<T, W>& a) {
-  return each<T, W>([&](std::size_t k) { return -a.part[k]; });
-}
-
+using I = Lanes<std::int64_t, W, kSplatLanes>;
 template <std::size_t W>
-PD_INLINE I<W> operator~(const I<W>& a) {
-  return each<std::int64_t, W>([&](std::size_t k) { return ~a.part[k]; });
-}
-
-template <class T, std::size_t W>
-PD_INLINE Lanes<T, W>& operator*=(Lanes<T, W>& a, const Lanes<T, W>& b) {
-  return a = a * b;
-}
-
-template <std::size_t W>
-PD_INLINE I<W>& operator|=(I<W>& a, const I<W>& b) {
-  return a = a | b;
-}
-
-template <std::size_t W>
-PD_INLINE I<W>& operator&=(I<W>& a, const I<W>& b) {
-  return a = a & b;
-}
-
-// m ? a : b, lane by lane.
-template <class T, std::size_t W>
-PD_INLINE Lanes<T, W> select(const I<W>& m, const Lanes<T, W>& a, const Lanes<T, W>& b) {
-  return each<T, W>([&](std::size_t k) { return m.part[k] ? a.part[k] : b.part[k]; });
-}
-
-template <std::size_t W>
-PD_INLINE D<W> load(const SplatBlock::Lanes& lanes) {
-  D<W> v;
-  std::memcpy(&v, lanes.data(), sizeof v);
-  return v;
-}
-
-template <std::size_t W>
-PD_INLINE void store(SplatBlock::Lanes& lanes, const D<W>& v) {
-  std::memcpy(lanes.data(), &v, sizeof v);
-}
-
-template <class T, std::size_t W>
-PD_INLINE T lane(const Lanes<T, W>& a, std::size_t l) {
-  return a.part[l / W][l % W];
-}
-
-template <std::size_t W>
-PD_INLINE bool any(const I<W>& m) {
-  std::int64_t bits = 0;
-  for (std::size_t l = 0; l < kSplatLanes; ++l) bits |= lane(m, l);
-  return bits != 0;
-}
-
-// f on every lane: sqrt and fabs become vector instructions; exp and log stay the library's
-// own calls, the results the scalar rules get.
-template <std::size_t W, class F>
-PD_INLINE D<W> map(D<W> x, F f) {
-  for (auto& p : x.part) {
-    for (std::size_t l = 0; l < W; ++l) p[l] = f(p[l]);
-  }
-  return x;
-}
+using ShD = ShLanes<D<W>>;
 
 template <std::size_t W>
 PD_INLINE D<W> vsqrt(const D<W>& x) {
-  return map(x, [](double v) { return std::sqrt(v); });
+  return sqrt_lanes(x);
 }
 template <std::size_t W>
 PD_INLINE D<W> vabs(const D<W>& x) {
-  return map(x, [](double v) { return std::fabs(v); });
+  return abs_lanes(x);
 }
+// exp and log stay the library's own calls, the results the scalar rules get.
 template <std::size_t W>
 PD_INLINE D<W> vexp(const D<W>& x) {
   return map(x, [](double v) { return std::exp(v); });
@@ -170,32 +54,6 @@ PD_INLINE I<W> finite(const D<W>& x) {
   return vabs(x) <= std::numeric_limits<double>::max();
 }
 
-// The lanes' value of column `index` (0, 1 or 2) of a row.
-template <std::size_t W>
-PD_INLINE D<W> pick(const I<W>& index, const D<W>& c0, const D<W>& c1, const D<W>& c2) {
-  return select(index == 0, c0, select(index == 1, c1, c2));
-}
-
-// The number type of the harmonics' templates (sh_fit_band, apply_band) over the lanes.
-template <std::size_t W>
-struct ShLanes {
-  D<W> v;
-  ShLanes() = default;
-  explicit ShLanes(double x) : v(broadcast<double, W>(x)) {}
-  static ShLanes of(const D<W>& x) {
-    ShLanes lanes;
-    lanes.v = x;
-    return lanes;
-  }
-  friend ShLanes operator+(const ShLanes& a, const ShLanes& b) { return of(a.v + b.v); }
-  friend ShLanes operator-(const ShLanes& a, const ShLanes& b) { return of(a.v - b.v); }
-  friend ShLanes operator*(const ShLanes& a, const ShLanes& b) { return of(a.v * b.v); }
-  ShLanes& operator+=(const ShLanes& b) {
-    v = v + b.v;
-    return *this;
-  }
-};
-
 // deform_splat_shape's arithmetic on the lanes `vector` (J not the identity, every input
 // finite); lanes whose factor or axes would take its rare branches join `scalar`.
 template <std::size_t W>
@@ -203,18 +61,18 @@ PD_INLINE void deform_shapes(SplatBlock& block, const I<W>& vector, I<W>& scalar
   using V = D<W>;
   V j[3][3];
   for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) j[i][k] = load<W>(block.linear[static_cast<std::size_t>(3 * i + k)]);
+    for (int k = 0; k < 3; ++k) j[i][k] = load<D<W>>(block.linear[static_cast<std::size_t>(3 * i + k)]);
   }
-  const V s0 = load<W>(block.log_scale[0]), s1 = load<W>(block.log_scale[1]), s2 = load<W>(block.log_scale[2]);
-  const V qw = load<W>(block.rot[0]), qx = load<W>(block.rot[1]), qy = load<W>(block.rot[2]),
-          qz = load<W>(block.rot[3]);
+  const V s0 = load<D<W>>(block.log_scale[0]), s1 = load<D<W>>(block.log_scale[1]), s2 = load<D<W>>(block.log_scale[2]);
+  const V qw = load<D<W>>(block.rot[0]), qx = load<D<W>>(block.rot[1]), qy = load<D<W>>(block.rot[2]),
+          qz = load<D<W>>(block.rot[3]);
 
   // σ relative to the largest (std::max's order: a < b ? b : a).
   const V m12 = select(s1 < s2, s2, s1);
   const V unit = select(s0 < m12, m12, s0);
   // rotation_of(q).
   const V n2 = qw * qw + qx * qx + qy * qy + qz * qz;
-  const V sq = select(n2 > 0.0, 2.0 / n2, broadcast<double, W>(0.0));
+  const V sq = select(n2 > 0.0, 2.0 / n2, broadcast<D<W>>(0.0));
   const V xx = sq * qx * qx, yy = sq * qy * qy, zz = sq * qz * qz;
   const V xy = sq * qx * qy, xz = sq * qx * qz, yz = sq * qy * qz;
   const V wx = sq * qw * qx, wy = sq * qw * qy, wz = sq * qw * qz;
@@ -228,7 +86,7 @@ PD_INLINE void deform_shapes(SplatBlock& block, const I<W>& vector, I<W>& scalar
 
   // splat_shape_from_factor: A scaled by 2^-e, e = frexp's exponent of its largest entry. A
   // lane whose 2^-e is not a normal double (or whose A is 0 or not finite) is the scalar's.
-  V largest = broadcast<double, W>(0.0);
+  V largest = broadcast<D<W>>(0.0);
   for (auto& row : a) {
     for (V& entry : row) {
       const V magnitude = vabs(entry);
@@ -244,11 +102,11 @@ PD_INLINE void deform_shapes(SplatBlock& block, const I<W>& vector, I<W>& scalar
   const I<W> inverse_bits = (1023 - exponent) << 52;  // 2^-exponent
   V inverse;
   std::memcpy(&inverse, &inverse_bits, sizeof inverse);
-  inverse = select(active, inverse, broadcast<double, W>(1.0));
+  inverse = select(active, inverse, broadcast<D<W>>(1.0));
   for (auto& row : a) {
     for (V& entry : row) entry *= inverse;
   }
-  const V log_unit = unit + each<double, W>([&](std::size_t k) {
+  const V log_unit = unit + each<D<W>>([&](std::size_t k) {
                               return __builtin_convertvector(exponent.part[k], typename V::Native);
                             }) * std::numbers::ln2;
 
@@ -258,9 +116,9 @@ PD_INLINE void deform_shapes(SplatBlock& block, const I<W>& vector, I<W>& scalar
   const double large_zeta = 1.0 / std::sqrt(eps);
   const auto dot = [&](int p, int q) { return a[0][p] * a[0][q] + a[1][p] * a[1][q] + a[2][p] * a[2][q]; };
   constexpr int kPairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
-  const V one = broadcast<double, W>(1.0);
+  const V one = broadcast<D<W>>(1.0);
   for (int sweep = 0; sweep < detail::kSplatJacobiSweeps; ++sweep) {
-    I<W> rotated = broadcast<std::int64_t, W>(0);
+    I<W> rotated = broadcast<I<W>>(0);
     for (const auto& pair : kPairs) {
       const int p = pair[0], q = pair[1];
       const V alpha = dot(p, p), beta = dot(q, q), gamma = dot(p, q);
@@ -284,8 +142,7 @@ PD_INLINE void deform_shapes(SplatBlock& block, const I<W>& vector, I<W>& scalar
   const V sigma[3] = {vsqrt(dot(0, 0)), vsqrt(dot(1, 1)), vsqrt(dot(2, 2))};
   // Axes by decreasing σ (the scalar's comparisons), the second re-orthogonalised against
   // the first, the third their cross product with det R' = +1.
-  const I<W> zero = broadcast<std::int64_t, W>(0), one_index = broadcast<std::int64_t, W>(1),
-             two = broadcast<std::int64_t, W>(2);
+  const I<W> zero = broadcast<I<W>>(0), one_index = broadcast<I<W>>(1), two = broadcast<I<W>>(2);
   const I<W> first_two = sigma[1] > sigma[0];
   const I<W> i0 = select(sigma[2] > select(first_two, sigma[1], sigma[0]), two, select(first_two, one_index, zero));
   const I<W> next = select(i0 == 2, zero, i0 + 1);
@@ -343,12 +200,12 @@ PD_INLINE void deform_shapes(SplatBlock& block, const I<W>& vector, I<W>& scalar
 // rotate_splat_sh's arithmetic on the lanes `vector` whose R_J is not the identity.
 template <std::size_t W>
 PD_INLINE void rotate_harmonics(SplatBlock& block, int degree, const I<W>& vector) {
-  using S = ShLanes<W>;
+  using S = ShD<W>;
   detail::Mat3Of<S> r;
-  I<W> identity = broadcast<std::int64_t, W>(-1);
+  I<W> identity = broadcast<I<W>>(-1);
   for (int i = 0; i < 3; ++i) {
     for (int k = 0; k < 3; ++k) {
-      r[i][k] = S::of(load<W>(block.rotation[static_cast<std::size_t>(3 * i + k)]));
+      r[i][k] = S::of(load<D<W>>(block.rotation[static_cast<std::size_t>(3 * i + k)]));
       identity &= r[i][k].v == (i == k ? 1.0 : 0.0);
     }
   }
@@ -367,10 +224,10 @@ PD_INLINE void rotate_harmonics(SplatBlock& block, int degree, const I<W>& vecto
   }
   const std::size_t count = 3 * sh_rest_count(degree);
   std::array<S, 45> coefficients;
-  for (std::size_t c = 0; c < count; ++c) coefficients[c] = S::of(load<W>(block.f_rest[c]));
+  for (std::size_t c = 0; c < count; ++c) coefficients[c] = S::of(load<D<W>>(block.f_rest[c]));
   rotate_sh_channels(d, coefficients.data());
   for (std::size_t c = 0; c < count; ++c) {
-    store(block.f_rest[c], select(turned, coefficients[c].v, load<W>(block.f_rest[c])));
+    store(block.f_rest[c], select(turned, coefficients[c].v, load<D<W>>(block.f_rest[c])));
   }
 }
 
@@ -378,22 +235,20 @@ PD_INLINE void rotate_harmonics(SplatBlock& block, int degree, const I<W>& vecto
 template <std::size_t W>
 PD_INLINE std::uint64_t deform_lanes(SplatBlock& block, int degree) {
   const std::size_t count = 3 * sh_rest_count(degree);
-  I<W> all_finite = broadcast<std::int64_t, W>(-1), identity = broadcast<std::int64_t, W>(-1);
+  I<W> all_finite = broadcast<I<W>>(-1), identity = broadcast<I<W>>(-1);
   for (std::size_t k = 0; k < 9; ++k) {
-    const D<W> jk = load<W>(block.linear[k]);
-    all_finite &= finite(jk) & finite(load<W>(block.rotation[k]));
+    const D<W> jk = load<D<W>>(block.linear[k]);
+    all_finite &= finite(jk) & finite(load<D<W>>(block.rotation[k]));
     identity &= jk == (k % 4 == 0 ? 1.0 : 0.0);
   }
-  for (const auto& lanes : block.log_scale) all_finite &= finite(load<W>(lanes));
-  for (const auto& lanes : block.rot) all_finite &= finite(load<W>(lanes));
-  for (std::size_t c = 0; c < count; ++c) all_finite &= finite(load<W>(block.f_rest[c]));
+  for (const auto& lanes : block.log_scale) all_finite &= finite(load<D<W>>(lanes));
+  for (const auto& lanes : block.rot) all_finite &= finite(load<D<W>>(lanes));
+  for (std::size_t c = 0; c < count; ++c) all_finite &= finite(load<D<W>>(block.f_rest[c]));
   I<W> scalar = ~all_finite;
   // J exactly the identity gives the shape back, bit for bit.
   deform_shapes<W>(block, all_finite & ~identity, scalar);
   if (degree >= 1) rotate_harmonics<W>(block, degree, all_finite & ~scalar);
-  std::uint64_t lanes = 0;
-  for (std::size_t l = 0; l < kSplatLanes; ++l) lanes |= lane(scalar, l) != 0 ? std::uint64_t{1} << l : 0;
-  return lanes;
+  return lane_bits(scalar);
 }
 
 using LanesKernel = std::uint64_t (*)(SplatBlock&, int);
@@ -420,13 +275,6 @@ LanesKernel lanes_kernel(detail::SplatIsa isa) {
 #endif
   static_cast<void>(isa);
   return deform_lanes_baseline;
-}
-
-detail::SplatIsa widest_isa() {
-  for (const detail::SplatIsa isa : {detail::SplatIsa::Avx512, detail::SplatIsa::Avx2}) {
-    if (detail::splat_isa_supported(isa)) return isa;
-  }
-  return detail::SplatIsa::Baseline;
 }
 
 // The scalar rules for lane l.
@@ -463,6 +311,13 @@ bool splat_isa_supported(SplatIsa isa) {
   return isa == SplatIsa::Baseline;
 }
 
+SplatIsa widest_splat_isa() {
+  for (const SplatIsa isa : {SplatIsa::Avx512, SplatIsa::Avx2}) {
+    if (splat_isa_supported(isa)) return isa;
+  }
+  return SplatIsa::Baseline;
+}
+
 void deform_splat_block(SplatBlock& block, int degree, SplatIsa isa) {
   if (degree < 0 || degree > 3) throw std::invalid_argument("deform_splat_block: degree outside 0..3");
   if (!splat_isa_supported(isa)) throw std::invalid_argument("deform_splat_block: instruction set not supported");
@@ -475,7 +330,7 @@ void deform_splat_block(SplatBlock& block, int degree, SplatIsa isa) {
 }  // namespace detail
 
 void deform_splat_block(SplatBlock& block, int degree) {
-  static const detail::SplatIsa isa = widest_isa();
+  static const detail::SplatIsa isa = detail::widest_splat_isa();
   detail::deform_splat_block(block, degree, isa);
 }
 

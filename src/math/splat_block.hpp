@@ -29,13 +29,39 @@ struct SplatBlock {
 // std::invalid_argument.
 void deform_splat_block(SplatBlock& block, int degree);
 
+// The same rules in float (the simd backend's, whose J and R_J are float to begin with),
+// kSplatFloatLanes splats a block, with fused multiply-adds and polynomial exp and log:
+// Σ' and the rotated harmonics agree with the double rules to a few float roundings (tests:
+// covariance and colour within 1e-5 relative), not bit for bit. J exactly the identity gives
+// scale and rot back bit for bit, R_J exactly the identity f_rest; a lane whose input is not
+// finite, whose scales span more than kSplatFloatScaleRange (σ ratios below e^-16, whose
+// squares float's Jacobi could not resolve) or whose factor is singular or beyond float's
+// scaling is deformed by the double rules and rounded to float.
+inline constexpr std::size_t kSplatFloatLanes = 32;
+inline constexpr float kSplatFloatScaleRange = 16.0F;
+
+struct SplatBlockFloat {
+  using Lanes = std::array<float, kSplatFloatLanes>;
+  std::array<Lanes, 9> linear;     // J, row by row
+  std::array<Lanes, 9> rotation;   // R_J, row by row
+  std::array<Lanes, 3> log_scale;  // scale_0..2, in place
+  std::array<Lanes, 4> rot;        // rot_0..3 (w x y z), in place
+  std::array<Lanes, 45> f_rest;    // 3 channels of sh_rest_count(degree) coefficients, in place
+};
+
+void deform_splat_block(SplatBlockFloat& block, int degree);
+
 namespace detail {
 
 // The instruction sets deform_splat_block chooses from (the widest this CPU runs), each
 // callable alone so that tests compare every one this CPU runs with the scalar rules.
 enum class SplatIsa { Baseline, Avx2, Avx512 };
 bool splat_isa_supported(SplatIsa isa);
+SplatIsa widest_splat_isa();  // the widest this CPU runs
 void deform_splat_block(SplatBlock& block, int degree, SplatIsa isa);
+// The float rules' instruction sets: AVX2 with FMA, AVX-512 with F, VL, DQ and BW.
+bool splat_float_isa_supported(SplatIsa isa);
+void deform_splat_block(SplatBlockFloat& block, int degree, SplatIsa isa);
 
 }  // namespace detail
 

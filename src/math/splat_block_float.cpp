@@ -1,0 +1,92 @@
+// The float splat rules' dispatch (math/splat_block.hpp): the widest kernel
+// (math/splat_block_float_kernel.inc) this CPU runs, then the double rules for the lanes it
+// hands back.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+
+#include "math/sh_rotation.hpp"
+#include "math/splat_block.hpp"
+#include "math/splat_block_float_kernel.hpp"
+#include "math/splat_covariance.hpp"
+
+namespace probedeform {
+
+namespace {
+
+using LanesKernel = std::uint64_t (*)(SplatBlockFloat&, int);
+
+LanesKernel lanes_kernel(detail::SplatIsa isa) {
+#if defined(PROBEDEFORM_SPLAT_X86)
+  if (isa == detail::SplatIsa::Avx512) return detail::splat_float_lanes_avx512;
+  if (isa == detail::SplatIsa::Avx2) return detail::splat_float_lanes_avx2;
+#endif
+  static_cast<void>(isa);
+  return detail::splat_float_lanes_baseline;
+}
+
+// The double rules for lane l, rounded to float.
+void deform_lane(SplatBlockFloat& block, int degree, std::size_t l) {
+  Mat3 j, r;
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      j(i, k) = block.linear[static_cast<std::size_t>(3 * i + k)][l];
+      r(i, k) = block.rotation[static_cast<std::size_t>(3 * i + k)][l];
+    }
+  }
+  const SplatShape shape =
+      deform_splat_shape(j, SplatShape{Vec3(block.log_scale[0][l], block.log_scale[1][l], block.log_scale[2][l]),
+                                       Vec4(block.rot[0][l], block.rot[1][l], block.rot[2][l], block.rot[3][l])});
+  for (std::size_t k = 0; k < 3; ++k) {
+    block.log_scale[k][l] = static_cast<float>(shape.log_scale(static_cast<Eigen::Index>(k)));
+  }
+  for (std::size_t k = 0; k < 4; ++k)
+    block.rot[k][l] = static_cast<float>(shape.rotation(static_cast<Eigen::Index>(k)));
+  const std::size_t count = 3 * sh_rest_count(degree);
+  std::array<float, 45> f_rest;
+  for (std::size_t c = 0; c < count; ++c) f_rest[c] = block.f_rest[c][l];
+  rotate_splat_sh(r, std::span(f_rest.data(), count));
+  for (std::size_t c = 0; c < count; ++c) block.f_rest[c][l] = f_rest[c];
+}
+
+}  // namespace
+
+namespace detail {
+
+bool splat_float_isa_supported(SplatIsa isa) {
+#if defined(PROBEDEFORM_SPLAT_X86)
+  __builtin_cpu_init();
+  if (isa == SplatIsa::Avx512) {
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("fma");
+  }
+  if (isa == SplatIsa::Avx2) return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
+  return isa == SplatIsa::Baseline;
+}
+
+void deform_splat_block(SplatBlockFloat& block, int degree, SplatIsa isa) {
+  if (degree < 0 || degree > 3) throw std::invalid_argument("deform_splat_block: degree outside 0..3");
+  if (!splat_float_isa_supported(isa)) {
+    throw std::invalid_argument("deform_splat_block: instruction set not supported");
+  }
+  const std::uint64_t scalar = lanes_kernel(isa)(block, degree);
+  for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
+    if (scalar & (std::uint64_t{1} << l)) deform_lane(block, degree, l);
+  }
+}
+
+}  // namespace detail
+
+void deform_splat_block(SplatBlockFloat& block, int degree) {
+  static const detail::SplatIsa isa = [] {
+    for (const detail::SplatIsa candidate : {detail::SplatIsa::Avx512, detail::SplatIsa::Avx2}) {
+      if (detail::splat_float_isa_supported(candidate)) return candidate;
+    }
+    return detail::SplatIsa::Baseline;
+  }();
+  detail::deform_splat_block(block, degree, isa);
+}
+
+}  // namespace probedeform
