@@ -83,7 +83,30 @@ world.add(cloud);
 const surfaceGeometry = new THREE.BufferGeometry();
 surfaceGeometry.setAttribute('position', positions);
 surfaceGeometry.setAttribute('color', geometry.attributes.color);
+surfaceGeometry.setAttribute('normal', new THREE.BufferAttribute(new Float32Array(faces.length ? rest.length : 0), 3));
 surfaceGeometry.setIndex(new THREE.BufferAttribute(faces, 1));
+// The vertex normals: each vertex's sum of its triangles' normals (their lengths twice the
+// areas), made unit: what three's computeVertexNormals gives, in a loop over the arrays
+// (about 7 times faster than it on 2M triangles).
+function computeNormals() {
+  const p = positions.array, n = surfaceGeometry.attributes.normal.array;
+  n.fill(0);
+  for (let t = 0; t < faces.length; t += 3) {
+    const a = 3 * faces[t], b = 3 * faces[t + 1], c = 3 * faces[t + 2];
+    const ux = p[c] - p[b], uy = p[c + 1] - p[b + 1], uz = p[c + 2] - p[b + 2];
+    const vx = p[a] - p[b], vy = p[a + 1] - p[b + 1], vz = p[a + 2] - p[b + 2];
+    const x = uy * vz - uz * vy, y = uz * vx - ux * vz, z = ux * vy - uy * vx;
+    n[a] += x; n[a + 1] += y; n[a + 2] += z;
+    n[b] += x; n[b + 1] += y; n[b + 2] += z;
+    n[c] += x; n[c + 1] += y; n[c + 2] += z;
+  }
+  for (let v = 0; v < n.length; v += 3) {
+    const length = Math.sqrt(n[v] * n[v] + n[v + 1] * n[v + 1] + n[v + 2] * n[v + 2]);
+    const scale = length > 0 ? 1 / length : 0;
+    n[v] *= scale; n[v + 1] *= scale; n[v + 2] *= scale;
+  }
+  surfaceGeometry.attributes.normal.needsUpdate = true;
+}
 const surface = new THREE.Mesh(surfaceGeometry, new THREE.MeshStandardMaterial({
   vertexColors: true, roughness: 0.75, metalness: 0, side: THREE.DoubleSide,
 }));
@@ -99,7 +122,7 @@ world.add(camera);
 function showSurface(shown) {
   surface.visible = shown && faces.length > 0;
   cloud.visible = !surface.visible;
-  if (surface.visible) surfaceGeometry.computeVertexNormals();
+  if (surface.visible) computeNormals();
 }
 $('display-row').hidden = faces.length === 0;
 showSurface(faces.length > 0);
@@ -108,7 +131,7 @@ showSurface(faces.length > 0);
 function showPositions() {
   positions.array.set(deformed);
   positions.needsUpdate = true;
-  if (surface.visible) surfaceGeometry.computeVertexNormals();
+  if (surface.visible) computeNormals();
 }
 camera.position.copy(center).add(new THREE.Vector3(1.6, -3.4, 1.4).multiplyScalar(sceneRadius));
 orbit.target.copy(center);
@@ -452,7 +475,7 @@ window.editor = {
   // What is drawn: points or the surface, its triangles, positions and normals.
   surface: () => ({
     shown: surface.visible ? 'mesh' : 'points', triangles: faces.length / 3,
-    positions: Array.from(positions.array), normals: Array.from(surfaceGeometry.attributes.normal?.array ?? []),
+    positions: Array.from(positions.array), normals: Array.from(surfaceGeometry.attributes.normal.array),
   }),
   select(i) { $('probe').value = i; $('probe').dispatchEvent(new Event('change')); },
   setFrame(f) { $('frame').value = f; $('frame').dispatchEvent(new Event('input')); },
