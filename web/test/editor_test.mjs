@@ -144,7 +144,7 @@ try {
   await page.evaluate(() => window.editor.idle());
   await page.click('#save');
   await page.waitForFunction(() => document.getElementById('status').textContent.startsWith('saved'), { timeout: 10000 });
-  check(true, 'the page says it saved');
+  check(await page.$eval('#status', (e) => e.textContent.endsWith('rig.json')), 'the page says it saved the rig');
   await page.evaluate(() => window.editor.idle());
   shots.after = await page.screenshot({ type: 'png' });
   const preview = await page.evaluate(() => window.editor.preview());
