@@ -55,12 +55,16 @@ int run_convert(const ConvertOptions& options, std::ostream& log) {
     throw InputError(options.output + ": cannot hold " + joined(lost) + " of " + options.input +
                      " (--drop-attributes converts without them)");
   }
-  // OpenVDB refuses some names another format allows ("orient[0]"): say which files.
-  const ConversionOptions conversion{options.voxel_size, codec, options.input};
-  const auto output = naming_file(
-      options.output, [&] { return converted_file(*source, target, conversion); },
-      "converting " + options.input + ": ");
-  output->save(options.output);
+  if (source->format() == target && target != FileFormat::Vdb) {
+    source->save(options.output);  // the file as read: no copy to convert it into
+  } else {
+    // OpenVDB refuses some names another format allows ("orient[0]"): say which files.
+    const ConversionOptions conversion{options.voxel_size, codec, options.input};
+    const auto output = naming_file(
+        options.output, [&] { return converted_file(*source, target, conversion); },
+        "converting " + options.input + ": ");
+    output->save(options.output);
+  }
   // After the save, so that a failed run prints its one error line and nothing else.
   if (!lost.empty()) log << "probedeform: warning: " << options.output << ": dropped " << joined(lost) << '\n';
   log << "probedeform: converted " << source->point_count() << " points: " << options.input << " -> " << options.output
