@@ -15,11 +15,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_support.hpp"
+#include "io/ply.hpp"
 #include "util/seeded_random.hpp"
 
 namespace probedeform {
 namespace {
 
+using testing::asset;
 using testing::have_vulkan;
 using testing::read_file;
 using testing::run;
@@ -86,6 +88,37 @@ TEST(StillRig, GivesABinaryDoublePlyWithNormalsBackByteForByteOnEveryBackend) {
       std::size_t differing = 0;
       for (std::size_t i = 0; i < out.size(); ++i) differing += out[i] != input[i] ? 1 : 0;
       EXPECT_EQ(differing, 0u) << backend << ", " << rig << ": bytes that differ";
+    }
+  }
+}
+
+// The bundled 3DGS splat file (62 floats a splat, SH degree 3), in both byte orders: a
+// still rig gives it back byte for byte with its splats deformed (their covariances and
+// colours follow J and R_J, here the identity), and so does a plain read and write
+// (convert). Its rows are read whole and written whole; the deform changes their values
+// in place.
+TEST(StillRig, GivesASplatPlyBackByteForByteInBothByteOrders) {
+  const fs::path dir = scratch("still_rig_splats");
+  write_text(dir / "still.json", R"({"version": 1, "blend": "lie", "probes": [
+      {"radius": 2, "rest": {"position": [-1.5, 0, 0]}},
+      {"radius": 2, "rest": {"position": [1.5, 0.5, 0], "axes": [[0.8, 0.6, 0], [-0.6, 0.8, 0], [0, 0, 1]]}}]})");
+  io::PlyFile big = io::PlyFile::load(asset("splats.ply"));
+  big.set_encoding(io::PlyEncoding::BinaryBigEndian);
+  big.save(dir / "big.ply");
+  for (const fs::path& input : {fs::path(asset("splats.ply")), dir / "big.ply"}) {
+    const std::string bytes = read_file(input);
+    const fs::path copy = dir / "copy.ply";
+    const auto converted = run("convert " + input.string() + " " + copy.string(), dir);
+    ASSERT_EQ(converted.status, 0) << converted.err;
+    EXPECT_TRUE(read_file(copy) == bytes) << input << ": convert";
+    for (const std::string backend : {"cpu", "simd"}) {
+      const fs::path output = dir / ("out_" + backend + ".ply");
+      const auto r = run("deform " + (dir / "still.json").string() + " " + input.string() + " -o " + output.string() +
+                             " --backend " + backend,
+                         dir);
+      ASSERT_EQ(r.status, 0) << backend << ": " << r.err;
+      EXPECT_NE(r.err.find("Gaussian splats, SH degree 3"), std::string::npos) << r.err;  // deformed, not carried
+      EXPECT_TRUE(read_file(output) == bytes) << input << ", " << backend;
     }
   }
 }
