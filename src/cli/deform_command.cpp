@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <future>
+#include <optional>
 
 #include "cli/deform_plan.hpp"
 #include "cli/farm_task.hpp"
@@ -148,6 +149,11 @@ int deform_points(const DeformOptions& options, const Rig& rig, const std::vecto
   // --backend cpu, the Vulkan device with the CPU.
   if (options.check) second = backend.is_cpu() ? vulkan_for_check(options) : Backend::cpu();
   const FileDeformer deformer(rig, options.rig, file_options(options));
+  // A sequence of one input: its rest positions and mask stay on a Vulkan device from frame
+  // to frame (KeptInput), and each frame sends its probe records.
+  std::optional<KeptInput> kept;
+  const auto same_input = [&](const FrameJob& job) { return job.input == jobs.front().input; };
+  if (jobs.size() > 1 && std::all_of(jobs.begin(), jobs.end(), same_input)) kept.emplace();
   Progress progress(log, options.progress, jobs.size());
   const auto codec = position_codec_option(options.position_codec, options.output);
   double largest_deviation = 0.0;
@@ -191,9 +197,9 @@ int deform_points(const DeformOptions& options, const Rig& rig, const std::vecto
       if (i == 0) {
         for (const std::string& note : FileDeformer::notes(plan, backend, job.input)) log << note << '\n';
       }
-      const FileDeformation deformation =
-          deformer.deform(*file, plan, job.frame, job.input, backend, second ? &*second : nullptr,
-                          [&](std::size_t count) { progress.advance(count); });
+      const FileDeformation deformation = deformer.deform(
+          *file, plan, job.frame, job.input, backend, second ? &*second : nullptr,
+          [&](std::size_t count) { progress.advance(count); }, kept ? &*kept : nullptr);
       if (!deformation.isolated_warning.empty())
         log << "probedeform: warning: " << deformation.isolated_warning << '\n';
       if (second) {
@@ -234,7 +240,11 @@ int deform_points(const DeformOptions& options, const Rig& rig, const std::vecto
     rethrow_with_frames_written(error, jobs, frames_written);
   }
   progress.finish();
-  if (options.stats) log << memory_stats_line(peak_resident_bytes(), decoded_bytes) << '\n';
+  if (backend.gpu() != nullptr) report.gpu = backend.gpu()->timings();
+  if (options.stats) {
+    log << memory_stats_line(peak_resident_bytes(), decoded_bytes) << '\n';
+    if (report.gpu) log << gpu_stats_line(*report.gpu) << '\n';
+  }
   if (second) report.check = check_result(largest_deviation, backend, *second, attribute_check);
   return report.check && !report.check->passed ? 1 : 0;
 }

@@ -35,6 +35,16 @@ std::uint64_t peak_resident_bytes() {
   return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
 }
 
+std::string gpu_stats_line(const gpu::GpuTimings& timings) {
+  char line[240];
+  std::snprintf(line, sizeof line,
+                "probedeform: stats: vulkan: rest positions sent with %zu of %zu chunks (%zu found on the device), "
+                "upload %.3f s, dispatch %.3f s, download %.3f s",
+                timings.rest_uploads, timings.chunks, timings.rest_kept, timings.upload, timings.dispatch,
+                timings.download);
+  return line;
+}
+
 std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded) {
   // GiB for caches, MiB below: a small file's attributes would read "0.00 GiB".
   auto size = [](std::uint64_t bytes) {

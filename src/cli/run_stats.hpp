@@ -1,10 +1,12 @@
 #pragma once
 // What `deform --stats` reports: per frame, the seconds spent reading, deforming, moving
 // the points (re-bucketing a VDB; writing positions back for other formats) and writing;
-// at the end, the process's peak memory beside the decoded size of the points' attributes.
+// at the end, the process's peak memory beside the decoded size of the points' attributes,
+// and on the Vulkan backend what went to and from the device.
 #include <cstdint>
 #include <string>
 
+#include "gpu/gpu_deformer.hpp"
 #include "io/point_file.hpp"
 
 namespace probedeform {
@@ -25,5 +27,9 @@ std::uint64_t peak_resident_bytes();
 
 // "probedeform: stats: peak memory 1.52 GiB, 1.90x the decoded attributes (820.3 MiB)"
 std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded);
+
+// "probedeform: stats: vulkan: rest positions sent with 1 of 48 chunks (47 found on the
+// device), upload 0.012 s, dispatch 0.250 s, download 0.160 s": the run's GpuTimings.
+std::string gpu_stats_line(const gpu::GpuTimings& timings);
 
 }  // namespace probedeform

@@ -68,6 +68,12 @@ std::string summary_json(const RunSummary& summary, const RunReport& report) {
                                      {"point", a.point}});
     }
   }
+  nlohmann::json gpu = nullptr;
+  if (report.gpu) {
+    const gpu::GpuTimings& t = *report.gpu;
+    gpu = {{"chunks", t.chunks},         {"rest_uploads", t.rest_uploads}, {"rest_kept", t.rest_kept},
+           {"upload_seconds", t.upload}, {"dispatch_seconds", t.dispatch}, {"download_seconds", t.download}};
+  }
   const nlohmann::json object = {{"frames", summary.frames()},
                                  {"points", summary.points()},
                                  {"seconds", seconds},
@@ -77,7 +83,8 @@ std::string summary_json(const RunSummary& summary, const RunReport& report) {
                                  {"backend_description", report.backend_description},
                                  {"outputs", report.outputs},
                                  {"warnings", report.warnings},
-                                 {"check", check}};
+                                 {"check", check},
+                                 {"gpu", gpu}};
   // A file name need not be UTF-8: replace what is not, rather than fail after the work.
   return object.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "gpu/gpu_deformer.hpp"
 #include "pipeline/attribute_check.hpp"
 
 namespace probedeform {
@@ -49,6 +50,7 @@ struct RunReport {
   std::vector<std::string> outputs;
   std::vector<std::string> warnings;  // each without its "probedeform: warning: "
   std::optional<CheckResult> check;
+  std::optional<gpu::GpuTimings> gpu;  // the Vulkan backend's, over the run
 };
 
 // One JSON object, on one line (docs/cli.md lists its keys).

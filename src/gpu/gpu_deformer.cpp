@@ -184,6 +184,9 @@ class GpuDeformer::Impl {
   bool staged() const { return staged_; }
   std::size_t host_fallbacks() const { return memory_events_.fallbacks; }
   bool keep_input = false;
+  void forget_input() {
+    for (Slot& slot : slots_) slot.kept = {};
+  }
   GpuTimings timings;
   GpuStartup startup() const;
   double instance_seconds = 0.0;  // GpuStartup::instance
@@ -919,6 +922,7 @@ IsolatedPoints GpuDeformer::add_motion_velocity(const DeformFrame& before, const
 }
 
 void GpuDeformer::keep_input(bool keep) { impl_->keep_input = keep; }
+void GpuDeformer::forget_input() { impl_->forget_input(); }
 bool GpuDeformer::staged() const { return impl_->staged(); }
 std::size_t GpuDeformer::host_fallbacks() const { return impl_->host_fallbacks(); }
 

@@ -161,6 +161,9 @@ class GpuDeformer {
   // that call, so the caller must not have changed their values in between. false (the
   // default): every call sends them.
   void keep_input(bool keep);
+  // Forgets the rest positions and mask the device holds from earlier calls: the next call
+  // sends them whatever keep_input says (for a caller whose kept arrays changed in place).
+  void forget_input();
   // Whether the points' buffers are device-local with staging copies (a discrete GPU, or
   // forced), not mapped memory the shader reads in place.
   bool staged() const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <future>
 #include <limits>
 #include <optional>
@@ -32,21 +33,35 @@ double seconds_since(Clock::time_point start) { return std::chrono::duration<dou
 struct Batch {
   std::size_t begin = 0, count = 0;
   HugePageVector<double> rest, mask, normals;
+  HugePageVector<double> mask_read;  // the file's mask, before it is compared with `mask`
   std::vector<HugePageVector<double>> vectors;
   TypedBatch typed;  // what follows J and R_J: read only where the plan has any
 };
 
+bool same_bits(std::span<const double> a, std::span<const double> b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size_bytes()) == 0);
+}
+
 // The typed attributes are bound in place where `in_place` (the backend that writes its
-// batch), copied otherwise (--check's reference).
-void read_batch(io::PointFile& file, const FilePlan& plan, std::span<const double> positions, std::size_t begin,
+// batch), copied otherwise (--check's reference). Returns whether the rest positions and
+// mask are those the batch held already, bit for bit (then left where they are).
+bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const double> positions, std::size_t begin,
                 std::size_t count, Batch& batch, bool in_place) {
   batch.begin = begin;
   batch.count = count;
   const auto rest = positions.subspan(3 * begin, 3 * count);
-  batch.rest.assign(rest.begin(), rest.end());
+  bool same = same_bits(rest, batch.rest);
+  if (!same) batch.rest.assign(rest.begin(), rest.end());
   if (plan.mask) {
-    batch.mask.resize(count);
-    file.read_scalar_range(*plan.mask, begin, batch.mask);
+    batch.mask_read.resize(count);
+    file.read_scalar_range(*plan.mask, begin, batch.mask_read);
+    if (!same_bits(batch.mask_read, batch.mask)) {
+      std::swap(batch.mask, batch.mask_read);
+      same = false;
+    }
+  } else if (!batch.mask.empty()) {
+    batch.mask.clear();
+    same = false;
   }
   batch.vectors.resize(plan.vectors.size());
   for (std::size_t i = 0; i < plan.vectors.size(); ++i) {
@@ -58,6 +73,7 @@ void read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
     file.read_vec3_range(*plan.normals, begin, batch.normals);
   }
   if (!plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count, in_place);
+  return same;
 }
 
 void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
@@ -197,11 +213,33 @@ void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span
   file.write_indexed_normals(normals);
 }
 
+// The Vulkan backend keeps its input on the device for the calls of a kept batch, and for
+// no other (a later call's arrays might take the addresses of freed ones). Where the batch's
+// rest positions or mask changed since the last frame, what the device holds goes first:
+// the same buffers may hold other values now.
+class KeepingInput {
+ public:
+  KeepingInput(Backend& backend, bool keep, bool same_input) : gpu_(keep ? backend.gpu() : nullptr) {
+    if (gpu_ == nullptr) return;
+    if (!same_input) gpu_->forget_input();
+    gpu_->keep_input(true);
+  }
+  KeepingInput(const KeepingInput&) = delete;
+  KeepingInput& operator=(const KeepingInput&) = delete;
+  ~KeepingInput() {
+    if (gpu_ != nullptr) gpu_->keep_input(false);
+  }
+
+ private:
+  gpu::GpuDeformer* gpu_;
+};
+
 // Every point of `file`, batch by batch. `prepared` is the backends' pipeline compile,
-// waited for before the first batch.
+// waited for before the first batch. With `kept` and a Vulkan backend, a file of one batch
+// takes its rest positions and mask buffers from `kept` and leaves them there.
 FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, const FrameMaps& maps, double fps,
                                  Backend& backend, Backend* second, std::future<void>& prepared,
-                                 const std::function<void(std::size_t)>& advance) {
+                                 const std::function<void(std::size_t)>& advance, KeptInput* kept) {
   const std::size_t n = file.point_count();
   HugePageVector<double> positions(3 * n);  // rest, then deformed in place
   file.read_vec3_range(kPositionNames, 0, positions);
@@ -212,14 +250,24 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
   {  // the batch buffers are freed before the move, which needs memory of its own
     HugePageVector<double> reference;
     Batch batch, reference_batch;
+    // The last frame's buffers, lent to the batch and given back after it (a failure leaves
+    // `kept` empty: nothing stale behind).
+    const bool keeps = kept != nullptr && backend.is_vulkan() && n <= batch_points;
+    if (keeps) {
+      std::swap(batch.rest, kept->rest);
+      std::swap(batch.mask, kept->mask);
+    }
     for (std::size_t begin = 0; begin < n; begin += batch_points) {
       const std::size_t count = std::min(batch_points, n - begin);
-      read_batch(file, plan, positions, begin, count, batch, true);
+      const bool same_input = read_batch(file, plan, positions, begin, count, batch, true);
       // Before the in-place vectors, normals and typed attributes change.
       if (second) read_batch(file, plan, positions, begin, count, reference_batch, false);
       if (prepared.valid()) prepared.get();
       const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
-      deform_batch(batch, deformed, plan, maps, fps, backend);
+      {
+        const KeepingInput keeping(backend, keeps, same_input);
+        deform_batch(batch, deformed, plan, maps, fps, backend);
+      }
       deform_typed(batch, deformed, plan, maps.frame, backend);
       if (second) {
         reference.resize(3 * count);
@@ -229,6 +277,10 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
       }
       write_batch(file, plan, batch);
       if (advance) advance(count);
+    }
+    if (keeps) {
+      std::swap(batch.rest, kept->rest);
+      std::swap(batch.mask, kept->mask);
     }
   }
   const auto move_start = Clock::now();
@@ -248,8 +300,8 @@ FilePlan FileDeformer::plan(io::PointFile& file, const std::string& path) const 
 }
 
 FileDeformation FileDeformer::deform(io::PointFile& file, const FilePlan& plan, double frame, const std::string& path,
-                                     Backend& backend, Backend* second,
-                                     const std::function<void(std::size_t)>& advance) const {
+                                     Backend& backend, Backend* second, const std::function<void(std::size_t)>& advance,
+                                     KeptInput* kept) const {
   const FrameMaps maps = maps_of(rig_, frame, options_.velocity_from_motion, rig_path_);
   // The device's pipeline compile (about a second on lavapipe) overlaps reading the points.
   std::future<void> prepared = std::async(std::launch::async, [&] {
@@ -265,7 +317,7 @@ FileDeformation FileDeformer::deform(io::PointFile& file, const FilePlan& plan, 
   }
   FileDeformation result = [&] {
     try {
-      return deform_points_of(file, plan, maps, rig_.fps, backend, second, prepared, advance);
+      return deform_points_of(file, plan, maps, rig_.fps, backend, second, prepared, advance, kept);
     } catch (const NonFinitePointError& error) {
       throw InputError(path + ": " + error.what());
     }

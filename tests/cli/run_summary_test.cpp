@@ -80,8 +80,8 @@ TEST(SummaryJson, HoldsTheReportsKeys) {
   RunSummary summary("deformed");
   summary.add_frame(100);
   summary.add_frame(50);
-  RunReport report{"points",    "simd", "simd (avx2, 2 threads)", {"a.1.ply", "a.2.ply"}, {"a.ply: 1 point ..."},
-                   std::nullopt};
+  RunReport report{"points",     "simd",      "simd (avx2, 2 threads)", {"a.1.ply", "a.2.ply"}, {"a.ply: 1 point ..."},
+                   std::nullopt, std::nullopt};
   auto object = nlohmann::json::parse(summary_json(summary, report));
   EXPECT_EQ(object["frames"], 2);
   EXPECT_EQ(object["points"], 150);
@@ -92,6 +92,7 @@ TEST(SummaryJson, HoldsTheReportsKeys) {
   EXPECT_EQ(object["outputs"], nlohmann::json::array({"a.1.ply", "a.2.ply"}));
   EXPECT_EQ(object["warnings"], nlohmann::json::array({"a.ply: 1 point ..."}));
   EXPECT_TRUE(object["check"].is_null());
+  EXPECT_TRUE(object["gpu"].is_null());  // not the Vulkan backend
   report.check = CheckResult{false, 2e-3, 1e-5, "vulkan (llvmpipe)"};
   object = nlohmann::json::parse(summary_json(summary, report));
   EXPECT_EQ(object["check"]["passed"], false);
@@ -100,6 +101,18 @@ TEST(SummaryJson, HoldsTheReportsKeys) {
   // A file name that is not UTF-8 is replaced, not a reason to fail after the work.
   report.outputs = {std::string("bad\xff.ply")};
   EXPECT_NO_THROW(nlohmann::json::parse(summary_json(summary, report)));
+  // The Vulkan backend's transfers, where it ran.
+  report.gpu = gpu::GpuTimings{};
+  report.gpu->chunks = 48;
+  report.gpu->rest_uploads = 1;
+  report.gpu->rest_kept = 47;
+  report.gpu->upload = 0.25;
+  object = nlohmann::json::parse(summary_json(summary, report));
+  EXPECT_EQ(object["gpu"]["chunks"], 48);
+  EXPECT_EQ(object["gpu"]["rest_uploads"], 1);
+  EXPECT_EQ(object["gpu"]["rest_kept"], 47);
+  EXPECT_EQ(object["gpu"]["upload_seconds"], 0.25);
+  EXPECT_TRUE(object["gpu"].contains("dispatch_seconds") && object["gpu"].contains("download_seconds"));
 }
 
 TEST(WarningLog, PassesEverythingOnAndKeepsTheWarnings) {
