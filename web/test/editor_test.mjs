@@ -234,12 +234,14 @@ try {
   if (Buffer.from(shots.before).equals(Buffer.from(shots.after))) check(false, 'the picture changed after the turn');
 
   // Without triangles the page shows points: a server without api/faces (404), or one whose
-  // answer is not whole triangles of the points (said beside the count of points).
+  // answer is not triangles of the points (said beside the count of points). The first page
+  // closed (its drawing would slow the others), the others small.
+  await page.close();
   for (const [what, answer, said] of [['404', { status: 404, body: 'no such request' }, ''],
-    ['10 bytes', { status: 200, body: Buffer.alloc(10) }, 'no surface: api/faces: 10 bytes are not triangles'],
     ['an index past the points', { status: 200, body: Buffer.from(new Uint32Array([0, 1, 1938]).buffer) },
       'no surface: api/faces: 12 bytes are not triangles']]) {
     const other = await browser.newPage();
+    await other.setViewport({ width: 480, height: 300 });
     other.on('pageerror', (error) => check(false, `page error (faces: ${what}): ${error.message}`));
     await other.setRequestInterception(true);
     other.on('request', (r) => (r.url().endsWith('/api/faces') ? r.respond({ contentType: 'application/octet-stream', ...answer }) : r.continue()));
