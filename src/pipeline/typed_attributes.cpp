@@ -5,6 +5,7 @@
 #include <exception>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -107,11 +108,18 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
 }
 
 void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
-                              std::span<const double> deformed, const double* maps, const double* rotations) {
+                              std::span<const double> deformed, const double* maps, const double* rotations,
+                              bool float_rules) {
   const std::vector<TypedAttribute>& typed = plan.attributes;
   const std::size_t lists = list_starts_.size() - 1;
   const bool jacobian = !plan.jacobian.empty();
-  const std::size_t splat_list = typed.size();  // scale, then rot, then f_rest
+  // The splats in float where asked and every one of their scalars is a float column (a
+  // double one keeps its bits where the block leaves a lane alone only through doubles).
+  bool float_splats = float_rules && plan.splats.has_value();
+  for (std::size_t s = typed.size(); float_splats && s < typed.size() + 3; ++s) {
+    for (std::size_t c = list_starts_[s]; c < list_starts_[s + 1]; ++c)
+      float_splats = float_splats && scalars_[c].floats != nullptr;
+  }
   // The tile of the planned attributes and J: list l's scalars of point t at
   // tile[kTilePoints * list_starts_[l] + k t + c]. The splats' go through a SplatBlock.
   thread_local std::vector<double> tile;
@@ -144,7 +152,7 @@ void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std:
       const std::size_t k = width(l);
       for (std::size_t c = 0; c < k; ++c) load(scalars_[list_starts_[l] + c], base, m, list_tile(l) + c, k);
     }
-    for (std::size_t t = 0; t < m; ++t) {
+    for (std::size_t t = 0; t < m && (jacobian || !typed.empty()); ++t) {
       const std::size_t i = base + t;
       const double* j = maps + 9 * (t0 + t);
       const Vec3 x = vec3_at(rest, i);
@@ -175,35 +183,67 @@ void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std:
     if (!plan.splats) continue;
     // The splats, a block of lanes at a time; a point left unchanged (and a lane past the
     // last point) takes the identity, which gives its values back bit for bit.
-    const std::size_t rest_count = plan.splats->f_rest.size();
-    const Scalar* scale = &scalars_[list_starts_[splat_list]];
-    const Scalar* rot = &scalars_[list_starts_[splat_list + 1]];
-    const Scalar* f_rest = &scalars_[list_starts_[splat_list + 2]];
-    SplatBlock block;
-    for (std::size_t b0 = 0; b0 < m; b0 += kSplatLanes) {
-      const std::size_t lanes = std::min(kSplatLanes, m - b0), from = base + b0;
-      for (std::size_t l = 0; l < kSplatLanes; ++l) {
-        const std::size_t t = b0 + l;
-        const bool moved = l < lanes && vec3_at(rest, base + t).allFinite();
-        for (std::size_t k = 0; k < 9; ++k) {
-          block.linear[k][l] = moved ? maps[9 * (t0 + t) + k] : (k % 4 == 0 ? 1.0 : 0.0);
-          block.rotation[k][l] = moved ? rotations[9 * (t0 + t) + k] : (k % 4 == 0 ? 1.0 : 0.0);
-        }
+    if (float_splats) {
+      SplatBlockFloat block;
+      for (std::size_t b0 = 0; b0 < m; b0 += kSplatFloatLanes) {
+        deform_splats(plan, block, maps + 9 * (t0 + b0), rotations + 9 * (t0 + b0), rest, base + b0,
+                      std::min(kSplatFloatLanes, m - b0));
       }
-      for (std::size_t k = 0; k < 3; ++k) load(scale[k], from, lanes, block.log_scale[k].data(), 1);
-      for (std::size_t k = 0; k < 4; ++k) load(rot[k], from, lanes, block.rot[k].data(), 1);
-      for (std::size_t c = 0; c < rest_count; ++c) load(f_rest[c], from, lanes, block.f_rest[c].data(), 1);
-      for (std::size_t l = lanes; l < kSplatLanes; ++l) {
-        for (auto& values : block.log_scale) values[l] = 0.0;
-        for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1.0 : 0.0;
-        for (std::size_t c = 0; c < rest_count; ++c) block.f_rest[c][l] = 0.0;
+    } else {
+      SplatBlock block;
+      for (std::size_t b0 = 0; b0 < m; b0 += kSplatLanes) {
+        deform_splats(plan, block, maps + 9 * (t0 + b0), rotations + 9 * (t0 + b0), rest, base + b0,
+                      std::min(kSplatLanes, m - b0));
       }
-      deform_splat_block(block, plan.splats->degree);
-      for (std::size_t k = 0; k < 3; ++k) store(scale[k], from, lanes, block.log_scale[k].data(), 1);
-      for (std::size_t k = 0; k < 4; ++k) store(rot[k], from, lanes, block.rot[k].data(), 1);
-      for (std::size_t c = 0; c < rest_count; ++c) store(f_rest[c], from, lanes, block.f_rest[c].data(), 1);
     }
   }
+}
+
+template <class Block>
+void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const double* maps, const double* rotations,
+                               std::span<const double> rest, std::size_t from, std::size_t lanes) {
+  using Number = typename Block::Lanes::value_type;
+  constexpr std::size_t kLanes = std::tuple_size_v<typename Block::Lanes>;
+  const std::size_t splat_list = plan.attributes.size();  // scale, then rot, then f_rest
+  const std::size_t rest_count = plan.splats->f_rest.size();
+  const Scalar* scale = &scalars_[list_starts_[splat_list]];
+  const Scalar* rot = &scalars_[list_starts_[splat_list + 1]];
+  const Scalar* f_rest = &scalars_[list_starts_[splat_list + 2]];
+  const auto load = [&](const Scalar& scalar, Number* to) {
+    const std::size_t step = scalar.stride;  // in the file's rows: a row's values apart
+    if (scalar.floats != nullptr) {
+      for (std::size_t l = 0; l < lanes; ++l) to[l] = scalar.floats[(from + l) * step];
+    } else {
+      for (std::size_t l = 0; l < lanes; ++l) to[l] = static_cast<Number>(scalar.doubles[(from + l) * step]);
+    }
+  };
+  const auto store = [&](const Scalar& scalar, const Number* values) {
+    const std::size_t step = scalar.stride;
+    if (scalar.floats != nullptr) {
+      for (std::size_t l = 0; l < lanes; ++l) scalar.floats[(from + l) * step] = to_float(values[l]);
+    } else {
+      for (std::size_t l = 0; l < lanes; ++l) scalar.doubles[(from + l) * step] = values[l];
+    }
+  };
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    const bool moved = l < lanes && vec3_at(rest, from + l).allFinite();
+    for (std::size_t k = 0; k < 9; ++k) {
+      block.linear[k][l] = moved ? static_cast<Number>(maps[9 * l + k]) : Number(k % 4 == 0 ? 1 : 0);
+      block.rotation[k][l] = moved ? static_cast<Number>(rotations[9 * l + k]) : Number(k % 4 == 0 ? 1 : 0);
+    }
+  }
+  for (std::size_t k = 0; k < 3; ++k) load(scale[k], block.log_scale[k].data());
+  for (std::size_t k = 0; k < 4; ++k) load(rot[k], block.rot[k].data());
+  for (std::size_t c = 0; c < rest_count; ++c) load(f_rest[c], block.f_rest[c].data());
+  for (std::size_t l = lanes; l < kLanes; ++l) {
+    for (auto& values : block.log_scale) values[l] = 0;
+    for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1 : 0;
+    for (std::size_t c = 0; c < rest_count; ++c) block.f_rest[c][l] = 0;
+  }
+  deform_splat_block(block, plan.splats->degree);
+  for (std::size_t k = 0; k < 3; ++k) store(scale[k], block.log_scale[k].data());
+  for (std::size_t k = 0; k < 4; ++k) store(rot[k], block.rot[k].data());
+  for (std::size_t c = 0; c < rest_count; ++c) store(f_rest[c], block.f_rest[c].data());
 }
 
 void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest, std::span<const double> deformed,
@@ -211,7 +251,7 @@ void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest,
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count_, kPiecePoints),
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       deform_range(plan, range.begin(), range.size(), rest, deformed,
-                                   linear_maps.data() + 9 * range.begin(), rotations.data() + 9 * range.begin());
+                                   linear_maps.data() + 9 * range.begin(), rotations.data() + 9 * range.begin(), false);
                     });
 }
 
@@ -222,6 +262,8 @@ void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std
     std::vector<double> positions, linear, rotations;
   };
   tbb::enumerable_thread_specific<Maps> scratch;
+  // The splats' rules in float where the simd backend's float kernel gave J and R_J.
+  const bool float_rules = simd != nullptr && simd::SimdDeformer::blends(frame.blend);
   const std::size_t piece =
       (std::max(kPiecePoints, kPointsPerProbe * frame.probes.size()) + kPiecePoints - 1) / kPiecePoints * kPiecePoints;
   const std::size_t pieces = (count_ + piece - 1) / piece;
@@ -251,11 +293,11 @@ void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std
         return;
       }
       // The rules of a large piece on every core too.
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          deform_range(plan, first + r.begin(), r.size(), rest, deformed,
-                                       maps.linear.data() + 9 * r.begin(), maps.rotations.data() + 9 * r.begin());
-                        });
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, n, kPiecePoints), [&](const tbb::blocked_range<std::size_t>& r) {
+            deform_range(plan, first + r.begin(), r.size(), rest, deformed, maps.linear.data() + 9 * r.begin(),
+                         maps.rotations.data() + 9 * r.begin(), float_rules);
+          });
     });
   });
   for (const std::exception_ptr& error : errors) {

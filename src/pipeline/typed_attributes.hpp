@@ -4,8 +4,10 @@
 // covariances and spherical harmonics. Deformed with each point's J and R_J (from the simd
 // backend's float kernel where it blends the frame's mode, lie; else from the
 // double-precision reference, whichever backend moved the positions; or the mesh
-// deformer's), computed in double and stored in the file's own type. A point whose rest
-// position is not finite keeps every value.
+// deformer's), computed in double and stored in the file's own type; the splats' rules in
+// float (math/splat_block.hpp, SplatBlockFloat) where the simd backend's float kernel gave J
+// and R_J and every splat column is float. A point whose rest position is not finite keeps
+// every value.
 //
 // A PLY file's float and double values are changed where they lie (its rows as read, or
 // its columns); any other scalar (a VDB attribute, an integer column) goes through a
@@ -61,9 +63,15 @@ class TypedBatch {
     double at(std::size_t point) const { return floats != nullptr ? floats[point * stride] : doubles[point * stride]; }
   };
   // The rules for points [first, first + n) of the batch; `maps`, `rotations`: their J and
-  // R_J (9n each).
+  // R_J (9n each). With `float_rules`, the splats' in float (SplatBlockFloat) where all their
+  // scalars are float columns.
   void deform_range(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
-                    std::span<const double> deformed, const double* maps, const double* rotations);
+                    std::span<const double> deformed, const double* maps, const double* rotations, bool float_rules);
+  // The splat rules for `lanes` (at most the block's) points from `from` of the batch, through
+  // `block` (SplatBlock or SplatBlockFloat); `maps`, `rotations`: their J and R_J.
+  template <class Block>
+  void deform_splats(const AttributePlan& plan, Block& block, const double* maps, const double* rotations,
+                     std::span<const double> rest, std::size_t from, std::size_t lanes);
 
   std::size_t begin_ = 0, count_ = 0;
   // Per planned attribute, then the splats' scale, rot and f_rest, then --write-jacobian's J:
