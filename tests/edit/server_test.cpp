@@ -248,11 +248,13 @@ TEST_F(EditServerTest, PreviewScalesTheWeightsByTheMaskAsDeformDoes) {
   nlohmann::json masked = nlohmann::json::parse(read_file(rig));
   masked["weights"]["mask"] = "mask";
   const std::string unmasked_text = read_file(rig), masked_text = masked.dump(2);
-  std::ofstream(rig) << masked_text;
-  start(input.string(), kShown);
+  start(input.string(), kShown);  // the rig file has no mask: the page's rig is the first to name it
   const std::vector<float> preview =
       values<float>(client->Post(prefix + "api/preview?frame=12", masked_text, "text/plain"));
   ASSERT_EQ(preview.size(), 3 * kShown);
+  std::ofstream(rig) << masked_text;
+  start(input.string(), kShown);  // now the rig file's mask, read with the points
+  EXPECT_EQ(values<float>(client->Post(prefix + "api/preview?frame=12", masked_text, "text/plain")), preview);
 
   const fs::path out = dir / "deformed.ply";
   const RunResult r = run(

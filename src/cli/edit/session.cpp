@@ -44,11 +44,6 @@ void put_float(std::string& bytes, std::size_t i, double value) {
   std::memcpy(bytes.data() + sizeof(float) * i, &f, sizeof f);
 }
 
-bool has_attribute(const api::Points& points, const std::string& name) {
-  const std::vector<std::string> names = points.attribute_names();
-  return std::find(names.begin(), names.end(), name) != names.end();
-}
-
 // The polygons fanned into triangles (corner 0, k - 1, k), as the mesh deformer takes them.
 std::vector<std::uint32_t> fanned_triangles(const io::Polygons& polygons) {
   std::vector<std::uint32_t> triangles;
@@ -102,18 +97,19 @@ Session::Session(std::string rig_path, std::string input_path, std::size_t budge
                 rest_.begin() + static_cast<std::ptrdiff_t>(3 * i));
   }
   deformed_.resize(rest_.size());
+  attributes_ = points.attribute_names();
   // The rig's mask now, while the points are read (another one is read when a rig names it).
-  if (const auto mask = rig.mask_attribute(); mask && has_attribute(points, *mask)) keep_mask(points, *mask);
+  if (const auto mask = rig.mask_attribute(); mask && has_attribute(*mask)) keep_mask(points, *mask);
   if (subset_.size() == input_points_) triangles_ = fanned_triangles(points.impl().file->polygons());
 }
 
 std::vector<float> Session::rest_positions() const { return to_floats(rest_); }
 
+bool Session::has_attribute(const std::string& name) const {
+  return std::find(attributes_.begin(), attributes_.end(), name) != attributes_.end();
+}
+
 void Session::keep_mask(const api::Points& all, const std::string& name) {
-  if (!has_attribute(all, name)) {
-    throw InputError(input_path_ + ": the rig's weights.mask names attribute '" + name +
-                     "', which this file does not have");
-  }
   const std::vector<double> values = all.attribute(name);
   std::vector<double>& kept = masks_[name];
   kept.resize(subset_.size());
@@ -124,6 +120,10 @@ const std::vector<double>& Session::mask_values(const api::Rig& rig) {
   static const std::vector<double> none;
   const std::optional<std::string> name = rig.mask_attribute();
   if (!name) return none;
+  if (!has_attribute(*name)) {  // known without reading INPUT again
+    throw InputError(input_path_ + ": the rig's weights.mask names attribute '" + *name +
+                     "', which this file does not have");
+  }
   if (!masks_.contains(*name)) keep_mask(api::load_points(input_path_), *name);
   return masks_.at(*name);
 }

@@ -60,14 +60,16 @@ class Session {
   // The subset's values of the attribute `rig` masks its weights with (none: empty), read
   // from INPUT the first time a name is asked for. Precondition: mutex_ held.
   const std::vector<double>& mask_values(const api::Rig& rig);
-  // The subset's values of `all`'s attribute `name`, into masks_; InputError naming INPUT
-  // where it has none.
+  // Whether INPUT has the per-point attribute `name`.
+  bool has_attribute(const std::string& name) const;
+  // The subset's values of `all`'s attribute `name` (one it has), into masks_.
   void keep_mask(const api::Points& all, const std::string& name);
 
   std::string rig_path_, input_path_, rig_text_;
   std::size_t input_points_ = 0;
   std::vector<std::size_t> subset_;
-  std::vector<double> rest_;  // 3 per subset point
+  std::vector<double> rest_;             // 3 per subset point
+  std::vector<std::string> attributes_;  // INPUT's per-point attributes, in file order
   std::vector<std::uint32_t> triangles_;
   std::mutex mutex_;  // one preview or weights call at a time: they share what follows
   std::unique_ptr<api::Deformer> deformer_;
