@@ -55,6 +55,10 @@ struct KernelFrame {
   // The grid path: per slice of lanes, the probes whose reach2 no lane is inside are left
   // out (their weights are exactly 0 there), the others copied into the scratch's records.
   bool reach_filter = false;
+  // Set by the kernel itself (deform_range, velocity_range), not the caller: every probe's
+  // on-centre weight (s_i r_i over its on_centre floor) exceeds the folded sums' weight limit,
+  // so that they can leave the on-centre test and the cap to that limit's test.
+  bool on_centre_folds = false;
 };
 
 // Caller-owned points (vertex_deformer.hpp's PointBuffers as pointers).

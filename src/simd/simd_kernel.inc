@@ -247,13 +247,17 @@ PD_INLINE V squared_distance(const Block& b, const ProbeRecord& p) {
 
 // Probe p's falloff weight at the lanes (falloff_weights, before any normalisation); for the
 // inverse falloff, `on` marks the lanes on its centre. Square: the power is 2 (no pow).
-template <int Falloff, bool Square, bool Signed = true>
+// Screened false (the folded sums of a frame whose on-centre weights all exceed
+// kFoldedWeightLimit, KernelFrame::on_centre_folds): neither the on-centre test nor the cap,
+// since a lane either would change weighs more than the limit and the folded sums refuse it.
+template <int Falloff, bool Square, bool Signed = true, bool Screened = true>
 PD_INLINE V raw_weight(const KernelRamp& ramp, const Block& b, const ProbeRecord& p, VI& on) {
   const V d2 = squared_distance(b, p);
   if constexpr (Falloff == kInverse) {
-    on = d2 < p.on_centre;
     const V floored = vmax(d2, splat(p.on_centre));
     const V raw = Square ? p.strength_radius / floored : p.strength_radius * pow_accurate(floored, -0.5f * ramp.power);
+    if constexpr (!Screened) return raw;
+    on = d2 < p.on_centre;
     // Signed false: s r >= 0 over a positive floor, so raw >= 0 and only the cap can apply.
     return Signed ? clamp(raw, -kMaxInverseWeight, kMaxInverseWeight) : vmin(raw, splat(kMaxInverseWeight));
   } else if constexpr (Falloff == kCutoff) {
@@ -425,6 +429,7 @@ enum BlendOutput : int { kDisplacements = 0, kMaps = 1, kMapsAndRotations = 2 };
 struct Sums {
   V omega[3], y[6], t[3], c[3];
   V c_weight;
+  V inverse_c_weight;  // 1 / c_weight
 };
 
 // Signed: wt may be negative (the sum of |wt| is then c̄'s own); else c_weight is the
@@ -464,22 +469,22 @@ PD_INLINE void weighted_sums(const KernelFrame& frame, Probes probes, const Bloc
 constexpr float kFoldedWeightLimit = 1e12f;
 
 // One probe's falloff weight added to the folded sums (folded_sums).
-template <int Falloff, bool Square, bool Signed, class Probes>
+template <int Falloff, bool Square, bool Signed, bool Screened, class Probes>
 PD_INLINE void add_folded(const KernelRamp& ramp, const ProbeRecord& p, const Block& b, V& total, VI& on_any, Sums& s) {
   VI on = splat_int(0);
-  const V raw = raw_weight<Falloff, Square, Signed>(ramp, b, p, on);
-  on_any |= on;
+  const V raw = raw_weight<Falloff, Square, Signed, Screened>(ramp, b, p, on);
+  if constexpr (Screened) on_any |= on;
   total += raw;
   add_probe<Signed>(p, raw, raw, raw, s);
 }
 
 // Probes first .. first + N - 1, unrolled.
-template <std::size_t N, int Falloff, bool Square, bool Signed, class Probes>
+template <std::size_t N, int Falloff, bool Square, bool Signed, bool Screened, class Probes>
 PD_INLINE void add_folded_run(const KernelRamp& ramp, Probes probes, std::size_t first, const Block& b, V& total,
                               VI& on_any, Sums& s) {
 #pragma GCC unroll 8
   for (std::size_t k = 0; k < N; ++k) {
-    add_folded<Falloff, Square, Signed, Probes>(ramp, probes[first + k], b, total, on_any, s);
+    add_folded<Falloff, Square, Signed, Screened, Probes>(ramp, probes[first + k], b, total, on_any, s);
   }
 }
 
@@ -493,29 +498,62 @@ PD_INLINE void add_folded_run(const KernelRamp& ramp, Probes probes, std::size_t
 // (at 8 probes the whole kernel 1.06x the rate of the rolled loop, perf samples against the
 // floor, Zen 5), then one at a time; with Count (1 to 8) known at compile time, as
 // try_folded_sums dispatches the default falloff's counts, one run of all (1.12x). The order
-// of the sums is the probes' either way.
-template <int Falloff, bool Square, bool Signed, std::size_t Count = 0, class Probes>
+// of the sums is the probes' either way. Screened: see raw_weight.
+template <int Falloff, bool Square, bool Signed, std::size_t Count = 0, bool Screened = true, class Probes>
 PD_INLINE bool folded_sums(const KernelRamp& ramp, Probes probes, std::size_t n, const Block& b, Sums& s) {
   V total = splat(0.0f);
   VI on_any = splat_int(0);
   if constexpr (Count > 0) {
-    add_folded_run<Count, Falloff, Square, Signed>(ramp, probes, 0, b, total, on_any, s);
+    add_folded_run<Count, Falloff, Square, Signed, Screened>(ramp, probes, 0, b, total, on_any, s);
   } else {
     std::size_t i = 0;
-    for (; i + 8 <= n; i += 8) add_folded_run<8, Falloff, Square, Signed>(ramp, probes, i, b, total, on_any, s);
-    for (; i < n; ++i) add_folded<Falloff, Square, Signed, Probes>(ramp, probes[i], b, total, on_any, s);
+    for (; i + 8 <= n; i += 8)
+      add_folded_run<8, Falloff, Square, Signed, Screened>(ramp, probes, i, b, total, on_any, s);
+    for (; i < n; ++i) add_folded<Falloff, Square, Signed, Screened, Probes>(ramp, probes[i], b, total, on_any, s);
   }
   if constexpr (!Signed) s.c_weight = total;
   if (any_lane(on_any | (s.c_weight > kFoldedWeightLimit))) return false;
   // Linear with every weight >= 0: the scale times 1 / Σ w, the reciprocal that c̄ takes too
-  // (one division for both).
+  // (one division for both: blend_slice reads it from s).
+  s.inverse_c_weight = 1.0f / s.c_weight;
   const V factor = !Signed && ramp.normalisation == kLinear
-                       ? b.scale * select(total > 0.0f, 1.0f / s.c_weight, splat(1.0f))
+                       ? b.scale * select(total > 0.0f, s.inverse_c_weight, splat(1.0f))
                        : b.scale / weight_divisor(ramp, total);
   for (V& v : s.omega) v *= factor;
   for (V& v : s.y) v *= factor;
   for (V& v : s.t) v *= factor;
   return true;
+}
+
+// The default falloff's folded sums (inverse, power 2).
+template <bool Screened, class Probes>
+PD_INLINE bool folded_inverse_sums(const KernelFrame& frame, Probes probes, const Block& b, Sums& s) {
+  const KernelRamp& ramp = frame.ramps[0];
+  const std::size_t n = frame.probes;
+  if (frame.signed_weights) return folded_sums<kInverse, true, true, 0, Screened>(ramp, probes, n, b, s);
+  if constexpr (__is_same(Probes, const ProbeRecord*)) {  // the inverse falloff never takes the grid
+    switch (n) {
+      case 1:
+        return folded_sums<kInverse, true, false, 1, Screened>(ramp, probes, n, b, s);
+      case 2:
+        return folded_sums<kInverse, true, false, 2, Screened>(ramp, probes, n, b, s);
+      case 3:
+        return folded_sums<kInverse, true, false, 3, Screened>(ramp, probes, n, b, s);
+      case 4:
+        return folded_sums<kInverse, true, false, 4, Screened>(ramp, probes, n, b, s);
+      case 5:
+        return folded_sums<kInverse, true, false, 5, Screened>(ramp, probes, n, b, s);
+      case 6:
+        return folded_sums<kInverse, true, false, 6, Screened>(ramp, probes, n, b, s);
+      case 7:
+        return folded_sums<kInverse, true, false, 7, Screened>(ramp, probes, n, b, s);
+      case 8:
+        return folded_sums<kInverse, true, false, 8, Screened>(ramp, probes, n, b, s);
+      default:
+        break;
+    }
+  }
+  return folded_sums<kInverse, true, false, 0, Screened>(ramp, probes, n, b, s);
 }
 
 template <class Probes>
@@ -524,35 +562,24 @@ PD_INLINE bool try_folded_sums(const KernelFrame& frame, Probes probes, const Bl
   if (!frame.components_equal || ramp.normalisation == kSoftmax) return false;
   const std::size_t n = frame.probes;
   if (ramp.falloff == kInverse && ramp.square) {  // the default
-    if (frame.signed_weights) return folded_sums<kInverse, true, true>(ramp, probes, n, b, s);
-    if constexpr (__is_same(Probes, const ProbeRecord*)) {  // the inverse falloff never takes the grid
-      switch (n) {
-        case 1:
-          return folded_sums<kInverse, true, false, 1>(ramp, probes, n, b, s);
-        case 2:
-          return folded_sums<kInverse, true, false, 2>(ramp, probes, n, b, s);
-        case 3:
-          return folded_sums<kInverse, true, false, 3>(ramp, probes, n, b, s);
-        case 4:
-          return folded_sums<kInverse, true, false, 4>(ramp, probes, n, b, s);
-        case 5:
-          return folded_sums<kInverse, true, false, 5>(ramp, probes, n, b, s);
-        case 6:
-          return folded_sums<kInverse, true, false, 6>(ramp, probes, n, b, s);
-        case 7:
-          return folded_sums<kInverse, true, false, 7>(ramp, probes, n, b, s);
-        case 8:
-          return folded_sums<kInverse, true, false, 8>(ramp, probes, n, b, s);
-        default:
-          break;
-      }
-    }
-    return folded_sums<kInverse, true, false>(ramp, probes, n, b, s);
+    if (frame.on_centre_folds) return folded_inverse_sums<false>(frame, probes, b, s);
+    return folded_inverse_sums<true>(frame, probes, b, s);
   }
   if (ramp.falloff == kInverse) return folded_sums<kInverse, false, true>(ramp, probes, n, b, s);
   if (ramp.falloff == kCutoff && ramp.square) return folded_sums<kCutoff, true, true>(ramp, probes, n, b, s);
   if (ramp.falloff == kCutoff) return folded_sums<kCutoff, false, true>(ramp, probes, n, b, s);
   return false;
+}
+
+// The sums by the stored weights (weighted_sums), where the folded sums refuse the slice: out
+// of line, so that in the folded path the sums stay in registers (inlined, with the two paths
+// merging into one Sums, GCC kept copies of them on the stack: 1.0x the folded path's time).
+template <class Probes>
+__attribute__((noinline)) Sums unfolded_sums(const KernelFrame& frame, Probes probes, const Block& b, float* scratch) {
+  Sums s{};
+  weighted_sums(frame, probes, b, scratch, s);
+  s.inverse_c_weight = 1.0f / s.c_weight;
+  return s;
 }
 
 // The weights of every component, the sums of blend(), the closed forms: math.md "lie",
@@ -565,15 +592,11 @@ template <class Probes>
 PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block& b, const float* origin_f,
                            float* scratch, BlendOutput output, Maps& maps, std::size_t at, V (&d)[3]) {
   Sums s{};
-  if (!try_folded_sums(frame, probes, b, s)) {
-    s = Sums{};
-    weighted_sums(frame, probes, b, scratch, s);
-  }
+  if (!try_folded_sums(frame, probes, b, s)) s = unfolded_sums(frame, probes, b, scratch);
   // c̄ = Σ |w| c / Σ |w|; with no translation weight the world origin, -o here.
   const VI has_centre = s.c_weight > 0.0f;
-  const V inverse_weight = 1.0f / s.c_weight;
   V c[3];
-  for (int k = 0; k < 3; ++k) c[k] = select(has_centre, s.c[k] * inverse_weight, splat(-origin_f[k]));
+  for (int k = 0; k < 3; ++k) c[k] = select(has_centre, s.c[k] * s.inverse_c_weight, splat(-origin_f[k]));
 
   V r[3][3];
   exp_so3(s.omega[0], s.omega[1], s.omega[2], r);
@@ -813,9 +836,10 @@ PD_INLINE bool store_positions(const V (&d)[3], const double* rest, double* out)
     D8 a, b;
     __builtin_memcpy(&a, rest + 16 * k, sizeof(a));
     __builtin_memcpy(&b, rest + 16 * k + 8, sizeof(b));
-    // One vcvtps2pd each (__builtin_convertvector took two halves and an insert).
-    a -= reinterpret_cast<D8>(_mm512_cvtps_pd(reinterpret_cast<__m256>(lo)));
-    b -= reinterpret_cast<D8>(_mm512_cvtps_pd(reinterpret_cast<__m256>(hi)));
+    // One vcvtps2pd each (__builtin_convertvector took two halves and an insert); the builtin
+    // with a defined pass-through, as vmin's (GCC 12 warns of _mm512_cvtps_pd's undefined one).
+    a -= __builtin_ia32_cvtps2pd512_mask(lo, D8{}, static_cast<__mmask8>(-1), _MM_FROUND_CUR_DIRECTION);
+    b -= __builtin_ia32_cvtps2pd512_mask(hi, D8{}, static_cast<__mmask8>(-1), _MM_FROUND_CUR_DIRECTION);
     __builtin_memcpy(out + 16 * k, &a, sizeof(a));
     __builtin_memcpy(out + 16 * k + 8, &b, sizeof(b));
   }
@@ -1006,8 +1030,25 @@ PD_INLINE void origin_floats(const double* origin, float (&o)[3]) {
   for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(origin[k]);
 }
 
-void deform_range(const KernelFrame& frame, const ProbeRecord* probes, const KernelPoints& points, std::size_t begin,
+// The frame with on_centre_folds set: whether each probe's weight on its centre (the
+// division raw_weight makes there, in float) is above kFoldedWeightLimit, so that a lane on a
+// centre, or one the cap would change, fails the folded sums' test of Σ |w| whatever its
+// other weights (a sum of terms, each rounded upwards or not, is at least the largest).
+PD_INLINE KernelFrame with_on_centre_folds(const KernelFrame& frame, const ProbeRecord* probes) {
+  KernelFrame f = frame;
+  bool folds = !frame.reach_filter;
+  for (std::size_t i = 0; i < frame.probes; ++i) {
+    const float on_centre_weight = probes[i].strength_radius / probes[i].on_centre;
+    folds = folds && __builtin_fabsf(on_centre_weight) > kFoldedWeightLimit;
+  }
+  static_assert(kMaxInverseWeight > kFoldedWeightLimit);  // the cap changes only weights above the limit
+  f.on_centre_folds = folds;
+  return f;
+}
+
+void deform_range(const KernelFrame& frame_in, const ProbeRecord* probes, const KernelPoints& points, std::size_t begin,
                   std::size_t end, const double* origin, float* scratch_unaligned, KernelCensus& census) {
+  const KernelFrame frame = with_on_centre_folds(frame_in, probes);
   float* scratch = aligned(scratch_unaligned);
   float origin_f[3];
   origin_floats(origin, origin_f);
@@ -1076,10 +1117,12 @@ PD_INLINE void add_block_velocity(const Maps& before, const Maps& after, const B
   lanes.put_back();
 }
 
-void velocity_range(const KernelFrame& before, const ProbeRecord* probes_before, const KernelFrame& after,
+void velocity_range(const KernelFrame& before_in, const ProbeRecord* probes_before, const KernelFrame& after_in,
                     const ProbeRecord* probes_after, double fps, const double* rest, const double* mask,
                     double* velocity, std::size_t begin, std::size_t end, const double* origin,
                     float* scratch_unaligned, KernelCensus& census) {
+  const KernelFrame before = with_on_centre_folds(before_in, probes_before);
+  const KernelFrame after = with_on_centre_folds(after_in, probes_after);
   float* scratch = aligned(scratch_unaligned);
   float origin_f[3];
   origin_floats(origin, origin_f);
