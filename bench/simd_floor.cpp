@@ -3,7 +3,7 @@
 // linear normalisation; bench/bench_scene.hpp): how close the backend comes to what a plain
 // float loop of that blend does on this machine.
 //
-//   build/bench/bench_simd_floor [--runs N]
+//   build/bench/bench_simd_floor [--runs N] [--points N]
 //
 // The floor: points as float structure of arrays (converted before timing), every probe's
 // weight at every point (no reach filter, no grid; the probe count fixed at compile time, so
@@ -15,7 +15,9 @@
 // SimdDeformer::deform_points on the interleaved doubles, as the command line calls it. Each is timed best of N runs
 // (default 5, the two alternating); prints both rates in points/s, their ratio, the median of the N ratios of a
 // floor pass and the simd pass right after it (what a machine whose load changes from second to second moves least),
-// and the largest difference of the two results.
+// and the largest difference of the two results. --points N (default 10M): a cloud of N points, each pass deforming it
+// 10M / N times over (the same 10M point blends), so that a small N shows the rates where the points stay in the
+// caches.
 #include <algorithm>
 #include <bit>
 #include <chrono>
@@ -42,7 +44,7 @@ namespace {
 
 using namespace float_maths;
 
-constexpr std::size_t kPoints = 10'000'000;
+constexpr std::size_t kDefaultPoints = 10'000'000;
 constexpr int kProbes = 8;
 constexpr std::size_t kGrain = 4096;  // points per TBB task, as the backend's chunks
 
@@ -223,29 +225,33 @@ double seconds(Run run) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-int run(int runs) {
-  const bench::Scene scene = bench::make_scene(kPoints, kProbes, /*attributes=*/false);
+int run(int runs, std::size_t points) {
+  const std::size_t repeats = std::max<std::size_t>(1, kDefaultPoints / points);
+  const bench::Scene scene = bench::make_scene(points, kProbes, /*attributes=*/false);
   const DeformFrame frame = bench::make_frame(scene, BlendMode::Lie);
   const FloorProbes probes = floor_probes(scene);
   FloorPoints in, out;
-  for (auto* v : {&in.x, &in.y, &in.z, &out.x, &out.y, &out.z}) v->resize(kPoints);
-  for (std::size_t i = 0; i < kPoints; ++i) {
+  for (auto* v : {&in.x, &in.y, &in.z, &out.x, &out.y, &out.z}) v->resize(points);
+  for (std::size_t i = 0; i < points; ++i) {
     in.x[i] = static_cast<float>(scene.rest[3 * i]);
     in.y[i] = static_cast<float>(scene.rest[3 * i + 1]);
     in.z[i] = static_cast<float>(scene.rest[3 * i + 2]);
   }
   const auto floor_pass = [&] {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kPoints, kGrain),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                        const std::size_t f = r.begin();
-                        blend_range(probes, in.x.data() + f, in.y.data() + f, in.z.data() + f, out.x.data() + f,
-                                    out.y.data() + f, out.z.data() + f, r.size());
-                      });
+    for (std::size_t repeat = 0; repeat < repeats; ++repeat)
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points, kGrain),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          const std::size_t f = r.begin();
+                          blend_range(probes, in.x.data() + f, in.y.data() + f, in.z.data() + f, out.x.data() + f,
+                                      out.y.data() + f, out.z.data() + f, r.size());
+                        });
   };
   const simd::SimdDeformer deformer;
-  std::vector<double> deformed(3 * kPoints);
+  std::vector<double> deformed(3 * points);
   const PointBuffers buffers{scene.rest, deformed, {}, {}, {}};
-  const auto simd_pass = [&] { deformer.deform_points(frame, buffers); };
+  const auto simd_pass = [&] {
+    for (std::size_t repeat = 0; repeat < repeats; ++repeat) deformer.deform_points(frame, buffers);
+  };
   floor_pass();  // warm-up: pages in the outputs
   simd_pass();
   // Best of `runs` each, the two alternating, so that a machine whose load drifts (other jobs)
@@ -263,13 +269,14 @@ int run(int runs) {
   const double median = paired.size() % 2 == 1 ? paired[half] : 0.5 * (paired[half - 1] + paired[half]);
 
   double largest = 0.0;  // the two results' largest difference, relative to the cloud's diagonal (6√3)
-  for (std::size_t i = 0; i < kPoints; ++i) {
+  for (std::size_t i = 0; i < points; ++i) {
     const double d[3] = {out.x[i] - deformed[3 * i], out.y[i] - deformed[3 * i + 1], out.z[i] - deformed[3 * i + 2]};
     largest = std::max(largest, std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]));
   }
-  const double floor_rate = static_cast<double>(kPoints) / floor_s, simd_rate = static_cast<double>(kPoints) / simd_s;
-  std::printf("%zu points, %d probes, lie, inverse p = 2 linear, %d threads, best of %d\n", kPoints, kProbes,
-              tbb::info::default_concurrency(), runs);
+  const double blended = static_cast<double>(points * repeats);
+  const double floor_rate = blended / floor_s, simd_rate = blended / simd_s;
+  std::printf("%zu points (%zu passes over them a run), %d probes, lie, inverse p = 2 linear, %d threads, best of %d\n",
+              points, repeats, kProbes, tbb::info::default_concurrency(), runs);
   std::printf("floor (native float, structure of arrays): %.1fM points/s (%.1f ms)\n", floor_rate * 1e-6,
               floor_s * 1e3);
   std::printf("%s: %.1fM points/s (%.1f ms)\n", deformer.description().c_str(), simd_rate * 1e-6, simd_s * 1e3);
@@ -283,6 +290,21 @@ int run(int runs) {
 
 int main(int argc, char** argv) {
   int runs = 5;
-  if (argc == 3 && std::strcmp(argv[1], "--runs") == 0) runs = std::max(1, std::atoi(argv[2]));
-  return probedeform::run(runs);
+  long points = static_cast<long>(probedeform::kDefaultPoints);
+  for (int a = 1; a < argc; ++a) {
+    const bool has_value = a + 1 < argc;
+    if (has_value && std::strcmp(argv[a], "--runs") == 0) {
+      runs = std::max(1, std::atoi(argv[++a]));
+    } else if (has_value && std::strcmp(argv[a], "--points") == 0) {
+      points = std::atol(argv[++a]);
+      if (points < 1) {
+        std::fprintf(stderr, "bench_simd_floor: --points wants a count of 1 or more\n");
+        return 2;
+      }
+    } else {
+      std::fprintf(stderr, "bench_simd_floor: unknown option %s (--runs N, --points N)\n", argv[a]);
+      return 2;
+    }
+  }
+  return probedeform::run(runs, static_cast<std::size_t>(points));
 }
