@@ -19,6 +19,7 @@
 #include <unordered_set>
 #include <utility>
 
+#include "io/bulk_write.hpp"
 #include "io/byte_order.hpp"
 #include "io/index_range.hpp"
 #include "io/mapped_file.hpp"
@@ -33,36 +34,46 @@ namespace detail {
 
 // An element's rows of fixed size: count * row_size bytes in the machine's byte order,
 // never zero-filled by us (the kernel's fresh pages are all the filling they get). Large
-// buffers are advised to be transparent huge pages: one fault per 2 MiB.
+// buffers are advised to be transparent huge pages (one fault per 2 MiB), and start at the
+// address modulo 4 KiB that their place in the file has where that keeps their values
+// aligned (`alignment`: their largest type's size): written back at that place, they go
+// to the disk directly (io/bulk_write.hpp).
 struct PlyRows {
-  PlyRows(std::size_t rows, std::size_t size) : count(rows), row_size(size), bytes(rows * size) {
+  PlyRows(std::size_t rows, std::size_t size, std::size_t file_offset, std::size_t alignment)
+      : count(rows), row_size(size), bytes(rows * size), file_offset(file_offset), alignment(alignment) {
     constexpr std::size_t kHugePage = std::size_t{2} << 20;
     if (bytes == 0) return;
     if (bytes < kHugePage) {
       memory = static_cast<std::byte*>(std::malloc(bytes));
+      start = memory;
     } else {
-      const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+      const std::size_t phase = file_offset % alignment == 0 ? file_offset % kDirectBlock : 0;
+      const std::size_t rounded = (bytes + phase + kHugePage - 1) / kHugePage * kHugePage;
       memory = static_cast<std::byte*>(std::aligned_alloc(kHugePage, rounded));
       if (memory != nullptr) ::madvise(memory, rounded, MADV_HUGEPAGE);
+      start = memory + phase;
     }
     if (memory == nullptr) throw std::bad_alloc();
   }
-  PlyRows(const PlyRows& other) : PlyRows(other.count, other.row_size) {
-    if (bytes != 0) std::memcpy(memory, other.memory, bytes);
+  PlyRows(const PlyRows& other) : PlyRows(other.count, other.row_size, other.file_offset, other.alignment) {
+    if (bytes != 0) std::memcpy(start, other.start, bytes);
   }
   PlyRows& operator=(const PlyRows&) = delete;
   ~PlyRows() { std::free(memory); }
 
-  std::byte* data() const { return memory; }
-  std::span<const std::byte> all() const { return {memory, bytes}; }
+  std::byte* data() const { return start; }
+  std::span<const std::byte> all() const { return {start, bytes}; }
 
   const std::size_t count;
   const std::size_t row_size;
   const std::size_t bytes;
+  const std::size_t file_offset;  // where the rows were read from
+  const std::size_t alignment;
   std::mutex gathering;  // the first values() of a property in these rows
 
  private:
   std::byte* memory = nullptr;
+  std::byte* start = nullptr;
 };
 
 }  // namespace detail
@@ -370,8 +381,9 @@ struct StridedValues {
 
 class BinaryReader {
  public:
-  BinaryReader(std::span<const std::byte> data, bool swap, std::string_view source)
-      : data_(data), swap_(swap), source_(source) {}
+  // `data`: what follows the header, which is `data_offset` bytes long.
+  BinaryReader(std::span<const std::byte> data, std::size_t data_offset, bool swap, std::string_view source)
+      : data_(data), data_offset_(data_offset), swap_(swap), source_(source) {}
 
   void read_element(const HeaderElement& header, PlyFile& file) {
     auto& element = file.add_element(header.name, header.count);
@@ -392,14 +404,17 @@ class BinaryReader {
   // memcpy in the machine's byte order, value by value where the file's differs) into rows
   // of its own, where every property stays until its column is asked for.
   void read_fixed(const HeaderElement& header, PlyElement& element) {
-    std::size_t row_size = 0;
-    for (const auto& property : header.properties) row_size += scalar_size(property.type);
+    std::size_t row_size = 0, largest = 1;
+    for (const auto& property : header.properties) {
+      row_size += scalar_size(property.type);
+      largest = std::max(largest, scalar_size(property.type));
+    }
     const std::size_t count = header.count;
     const std::size_t needed = saturating_product(count, row_size);
     if (needed > left()) fail_truncated(source_, header.name, needed, left());
 
     const std::byte* source = data_.data() + position_;
-    auto rows = std::make_shared<detail::PlyRows>(count, row_size);
+    auto rows = std::make_shared<detail::PlyRows>(count, row_size, data_offset_ + position_, largest);
     if (!swap_) {
       if (needed != 0) std::memcpy(rows->data(), source, needed);
     } else {
@@ -518,6 +533,7 @@ class BinaryReader {
   }
 
   std::span<const std::byte> data_;
+  std::size_t data_offset_;
   std::size_t position_ = 0;
   bool swap_;
   std::string_view source_;
@@ -1282,7 +1298,7 @@ PlyFile PlyFile::parse(std::span<const std::byte> bytes, std::string_view source
     for (const auto& element : header.elements) reader.read_element(element, file);
     reader.expect_end();
   } else {
-    BinaryReader reader(bytes.subspan(header.size), needs_swap(header.encoding), source_name);
+    BinaryReader reader(bytes.subspan(header.size), header.size, needs_swap(header.encoding), source_name);
     for (const auto& element : header.elements) reader.read_element(element, file);
     if (reader.left() != 0) {
       fail(source_name, std::to_string(reader.left()) +
@@ -1466,39 +1482,41 @@ void PlyFile::save(const std::filesystem::path& path) const {
   }
   // Binary: serialize()'s bytes, streamed. Rows of fixed size go out a block at a time
   // through one buffer, so that a large file is never held twice (a 744 MB copy of fresh
-  // memory took as long to fault in as to write).
+  // memory took as long to fault in as to write); rows as read, changed in place, in one
+  // piece from where they are.
   check_consistent(*this);
   const std::string canonical = canonical_header();
   const std::string& header = written_header(canonical, original_header_, original_canonical_header_);
   const bool swap = needs_swap(encoding_);
-  write_file_atomically(path, [&](std::ostream& out) {
-    const auto put = [&](std::span<const std::byte> bytes) {
-      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    };
-    put(std::as_bytes(std::span(header)));
-    std::vector<std::byte> block;
-    for (const auto& element : elements_) {
-      if (element.properties().empty()) continue;
-      block.clear();
-      if (has_lists(element)) {
-        write_binary(element, swap, block);
-        put(block);
-        continue;
-      }
-      if (!swap && rows_are_layout(element) && all_in_rows(element)) {
-        put(element.rows()->all());  // the rows as read, changed in place: one write
-        continue;
-      }
-      const std::size_t row_size = fixed_row_size(element);
-      const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
-      for (std::size_t first = 0; first < element.count(); first += block_rows) {
-        const std::size_t last = std::min(element.count(), first + block_rows);
-        block.resize((last - first) * row_size);
-        scatter_rows(element, swap, row_size, first, last, block.data());
-        put(block);
-      }
+  AtomicFile file(path);
+  std::ostream& out = file.stream();
+  const auto put = [&](std::span<const std::byte> bytes) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  };
+  put(std::as_bytes(std::span(header)));
+  std::vector<std::byte> block;
+  for (const auto& element : elements_) {
+    if (element.properties().empty()) continue;
+    block.clear();
+    if (has_lists(element)) {
+      write_binary(element, swap, block);
+      put(block);
+      continue;
     }
-  });
+    if (!swap && rows_are_layout(element) && all_in_rows(element)) {
+      write_bulk(file, element.rows()->all(), path.string());
+      continue;
+    }
+    const std::size_t row_size = fixed_row_size(element);
+    const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_size);
+    for (std::size_t first = 0; first < element.count(); first += block_rows) {
+      const std::size_t last = std::min(element.count(), first + block_rows);
+      block.resize((last - first) * row_size);
+      scatter_rows(element, swap, row_size, first, last, block.data());
+      put(block);
+    }
+  }
+  file.commit();
 }
 
 Polygons PlyFile::polygons() const {
