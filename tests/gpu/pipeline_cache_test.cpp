@@ -22,6 +22,7 @@
 #include "io/point_file.hpp"
 #include "rig/rig.hpp"
 #include "support/assets_folder.hpp"
+#include "support/scoped_env.hpp"
 
 namespace probedeform {
 namespace {
@@ -137,31 +138,7 @@ TEST(PipelineCacheFile, TheFileIsNamedAfterTheIdentity) {
   EXPECT_NE(name.filename().string().find("10de-2330-12345678"), std::string::npos) << name;
 }
 
-// Sets an environment variable for one scope, and restores it.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value != nullptr) {
-      setenv(name, value, 1);
-    } else {
-      unsetenv(name);
-    }
-  }
-  ~ScopedEnv() {
-    if (old_) {
-      setenv(name_, old_->c_str(), 1);
-    } else {
-      unsetenv(name_);
-    }
-  }
-  ScopedEnv(const ScopedEnv&) = delete;
-  ScopedEnv& operator=(const ScopedEnv&) = delete;
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
+using testing::ScopedEnv;
 
 TEST(PipelineCacheFolder, TheEnvironmentChoosesIt) {
   const ScopedEnv home("HOME", "/home/u");
