@@ -4,6 +4,7 @@
 #include <cctype>
 #include <string_view>
 
+#include "gpu/queue_families.hpp"
 #include "gpu/vulkan_instance.hpp"
 
 namespace probedeform::gpu {
@@ -45,17 +46,13 @@ std::string version_text(std::uint32_t version) {
          std::to_string(VK_API_VERSION_PATCH(version));
 }
 
-// The first queue family that can run compute shaders: a compute-only family is as good,
-// since the deformer needs nothing else.
+// The queue family that runs the deformer's compute shaders (queue_families.hpp).
 std::optional<std::uint32_t> compute_queue_family(VkPhysicalDevice device) {
   std::uint32_t count = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(device, &count, nullptr);
   std::vector<VkQueueFamilyProperties> families(count);
   vkGetPhysicalDeviceQueueFamilyProperties(device, &count, families.data());
-  for (std::uint32_t i = 0; i < count; ++i) {
-    if ((families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) != 0 && families[i].queueCount > 0) return i;
-  }
-  return std::nullopt;
+  return choose_queue_families(families).compute;
 }
 
 std::string driver_text(VkPhysicalDevice device, std::uint32_t api_version) {
