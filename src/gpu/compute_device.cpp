@@ -1,10 +1,12 @@
 #include "gpu/compute_device.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <optional>
 #include <vector>
 
+#include "gpu/queue_families.hpp"
 #include "gpu/vulkan_error.hpp"
 #include "util/flush_denormals.hpp"
 
@@ -19,13 +21,18 @@ ComputeDevice::ComputeDevice(const DeviceCandidate& candidate)
   std::vector<VkQueueFamilyProperties> families(family_count);
   vkGetPhysicalDeviceQueueFamilyProperties(physical_, &family_count, families.data());
   timestamp_bits_ = families[queue_family_].timestampValidBits;
+  transfer_family_ = choose_queue_families(families).transfer;
+  buffer_families_ = {queue_family_};
+  if (transfer_family_) buffer_families_.push_back(*transfer_family_);
 
   const float priority = 1.0f;
-  VkDeviceQueueCreateInfo queue{};
-  queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-  queue.queueFamilyIndex = queue_family_;
-  queue.queueCount = 1;
-  queue.pQueuePriorities = &priority;
+  std::array<VkDeviceQueueCreateInfo, 2> queues{};
+  for (std::size_t i = 0; i < buffer_families_.size(); ++i) {
+    queues[i].sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+    queues[i].queueFamilyIndex = buffer_families_[i];
+    queues[i].queueCount = 1;
+    queues[i].pQueuePriorities = &priority;
+  }
   std::uint32_t extension_count = 0;
   vkEnumerateDeviceExtensionProperties(physical_, nullptr, &extension_count, nullptr);
   std::vector<VkExtensionProperties> extensions(extension_count);
@@ -38,8 +45,8 @@ ComputeDevice::ComputeDevice(const DeviceCandidate& candidate)
   const char* const feedback = VK_EXT_PIPELINE_CREATION_FEEDBACK_EXTENSION_NAME;
   VkDeviceCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-  info.queueCreateInfoCount = 1;
-  info.pQueueCreateInfos = &queue;
+  info.queueCreateInfoCount = static_cast<std::uint32_t>(buffer_families_.size());
+  info.pQueueCreateInfos = queues.data();
   info.enabledExtensionCount = creation_feedback_ ? 1 : 0;
   info.ppEnabledExtensionNames = creation_feedback_ ? &feedback : nullptr;
   // A CPU device (lavapipe) runs the shaders on threads that vkCreateDevice starts, and a
@@ -56,6 +63,7 @@ ComputeDevice::ComputeDevice(const DeviceCandidate& candidate)
   check(vkCreateDevice(physical_, &info, nullptr, &device_), "vkCreateDevice");
   flush.reset();
   vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+  if (transfer_family_) vkGetDeviceQueue(device_, *transfer_family_, 0, &transfer_queue_);
 }
 
 ComputeDevice::~ComputeDevice() {

@@ -1,8 +1,12 @@
 #pragma once
-// A logical device with one compute queue, and the memory types the deformer's buffers take
-// by role (HostAccess).
+// A logical device with one compute queue (and, where the device has a dedicated transfer
+// family, one transfer queue: queue_families.hpp), and the memory types the deformer's
+// buffers take by role (HostAccess).
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include <vulkan/vulkan.h>
 
@@ -28,6 +32,12 @@ class ComputeDevice {
   VkDevice handle() const { return device_; }
   VkQueue queue() const { return queue_; }
   std::uint32_t queue_family() const { return queue_family_; }
+  // The dedicated transfer family's queue (VK_NULL_HANDLE where there is none).
+  VkQueue transfer_queue() const { return transfer_queue_; }
+  std::optional<std::uint32_t> transfer_family() const { return transfer_family_; }
+  // The families that share every buffer (VK_SHARING_MODE_CONCURRENT where more than one, so
+  // that the transfer queue copies what the compute queue wrote without ownership transfers).
+  std::span<const std::uint32_t> buffer_families() const { return buffer_families_; }
   const VkPhysicalDeviceLimits& limits() const { return properties_.limits; }
   const VkPhysicalDeviceProperties& properties() const { return properties_; }
   const std::string& name() const { return name_; }
@@ -58,6 +68,9 @@ class ComputeDevice {
   VkDevice device_ = VK_NULL_HANDLE;
   VkQueue queue_ = VK_NULL_HANDLE;
   std::uint32_t queue_family_ = 0;
+  VkQueue transfer_queue_ = VK_NULL_HANDLE;
+  std::optional<std::uint32_t> transfer_family_;
+  std::vector<std::uint32_t> buffer_families_;
   std::uint32_t timestamp_bits_ = 0;
   bool creation_feedback_ = false;
   VkPhysicalDeviceProperties properties_{};

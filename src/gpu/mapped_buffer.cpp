@@ -15,7 +15,11 @@ MappedBuffer::MappedBuffer(const ComputeDevice& device, std::size_t floats, Host
   info.size = floats_ * sizeof(float);
   info.usage =
       VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | usage;
-  info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+  // Shared by the compute and the transfer queue where the device has both (ComputeDevice).
+  const std::span<const std::uint32_t> families = device.buffer_families();
+  info.sharingMode = families.size() > 1 ? VK_SHARING_MODE_CONCURRENT : VK_SHARING_MODE_EXCLUSIVE;
+  info.queueFamilyIndexCount = families.size() > 1 ? static_cast<std::uint32_t>(families.size()) : 0;
+  info.pQueueFamilyIndices = families.size() > 1 ? families.data() : nullptr;
   check(vkCreateBuffer(device_, &info, nullptr, &buffer_), "vkCreateBuffer");
   VkMemoryRequirements requirements;
   vkGetBufferMemoryRequirements(device_, buffer_, &requirements);
