@@ -1,10 +1,11 @@
 // What a Vulkan device offers the deformer, and the rates its memory moves at, measured in
 // one run: for each device its heaps and memory types, whether the host sees all of its
 // memory (resizable BAR), the limits that size a compute dispatch; then the one-matrix
-// floor (shaders/transform_points.comp, as gpu::time_transform_floor) with both buffers in
-// device-local memory and with both in host memory, and vkCmdCopyBuffer host -> device,
-// device -> host and device -> device, all timed by the queue's timestamps. The GPU
-// bundle's run.sh (scripts/gpu_bundle.sh) prints it first and reads --summary back.
+// floor (gpu::time_transform_floor, shaders/transform_points.comp) with both buffers in
+// device-local memory, then with both in host memory across the bus (PCIe), and
+// vkCmdCopyBuffer host -> device, device -> host and device -> device, all timed by the
+// queue's timestamps. The GPU bundle's run.sh (scripts/gpu_bundle.sh) prints it first and
+// reads --summary back.
 //
 //   build/bench/gpu_device_report                       (32M points, 256 MiB copies)
 //   build/bench/gpu_device_report --points 1000000 --copy-mib 16 --summary report.txt
@@ -21,18 +22,18 @@
 #include <fstream>
 #include <optional>
 #include <string>
-#include <tuple>
 #include <utility>
 #include <vector>
 
 #include <vulkan/vulkan.h>
 #include <CLI/CLI.hpp>
 
+#include "gpu/command_timer.hpp"
 #include "gpu/compute_device.hpp"
 #include "gpu/device_selection.hpp"
+#include "gpu/transform_floor.hpp"
 #include "gpu/vulkan_error.hpp"
 #include "gpu/vulkan_instance.hpp"
-#include "shaders/transform_points_spv.h"
 
 namespace probedeform {
 namespace {
@@ -42,8 +43,6 @@ using gpu::check;
 constexpr VkDeviceSize kMiB = 1024 * 1024;
 // Without resizable BAR the host sees a window of this much device-local memory.
 constexpr VkDeviceSize kBarWindow = 256 * kMiB;
-constexpr std::uint32_t kPreferredWorkgroupSize = 256;  // as the deformer's
-constexpr VkDeviceSize kFloorBytesPerPoint = 6 * sizeof(float);
 
 std::string gib(VkDeviceSize bytes) {
   char text[32];
@@ -231,222 +230,6 @@ class Buffer {
   void* data_ = nullptr;
 };
 
-// A command buffer, two timestamps around what it records and a fence: `time` submits it
-// `repeats` times after one untimed run and returns the best seconds between the stamps
-// (the host's wall time of submit and wait where the queue has no timestamps).
-class Timer {
- public:
-  explicit Timer(const gpu::ComputeDevice& device) : device_(device) {
-    const VkDevice handle = device.handle();
-    VkCommandPoolCreateInfo pool{};
-    pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool.queueFamilyIndex = device.queue_family();
-    check(vkCreateCommandPool(handle, &pool, nullptr, &pool_), "vkCreateCommandPool");
-    VkCommandBufferAllocateInfo buffer{};
-    buffer.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-    buffer.commandPool = pool_;
-    buffer.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    buffer.commandBufferCount = 1;
-    check(vkAllocateCommandBuffers(handle, &buffer, &commands_), "vkAllocateCommandBuffers");
-    if (device.timestamp_bits() > 0) {
-      VkQueryPoolCreateInfo queries{};
-      queries.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
-      queries.queryType = VK_QUERY_TYPE_TIMESTAMP;
-      queries.queryCount = 2;
-      check(vkCreateQueryPool(handle, &queries, nullptr, &queries_), "vkCreateQueryPool");
-    }
-    VkFenceCreateInfo fence{};
-    fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-    check(vkCreateFence(handle, &fence, nullptr, &fence_), "vkCreateFence");
-  }
-  Timer(const Timer&) = delete;
-  Timer& operator=(const Timer&) = delete;
-  ~Timer() {
-    const VkDevice handle = device_.handle();
-    vkDeviceWaitIdle(handle);
-    if (fence_ != VK_NULL_HANDLE) vkDestroyFence(handle, fence_, nullptr);
-    if (queries_ != VK_NULL_HANDLE) vkDestroyQueryPool(handle, queries_, nullptr);
-    if (pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(handle, pool_, nullptr);
-  }
-
-  template <class Record>
-  double time(int repeats, Record record) {
-    check(vkResetCommandBuffer(commands_, 0), "vkResetCommandBuffer");
-    VkCommandBufferBeginInfo begin{};
-    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-    check(vkBeginCommandBuffer(commands_, &begin), "vkBeginCommandBuffer");
-    if (queries_ != VK_NULL_HANDLE) {
-      vkCmdResetQueryPool(commands_, queries_, 0, 2);
-      vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_, 0);
-    }
-    record(commands_);
-    if (queries_ != VK_NULL_HANDLE) {
-      vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 1);
-    }
-    check(vkEndCommandBuffer(commands_), "vkEndCommandBuffer");
-    const std::uint32_t bits = device_.timestamp_bits();
-    const std::uint64_t mask = bits >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
-    double best = 1e300;
-    for (int r = 0; r <= std::max(1, repeats); ++r) {
-      double seconds = submit_and_wait();
-      if (queries_ != VK_NULL_HANDLE) {
-        std::array<std::uint64_t, 2> ticks{};
-        check(vkGetQueryPoolResults(device_.handle(), queries_, 0, 2, sizeof(ticks), ticks.data(),
-                                    sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
-              "vkGetQueryPoolResults");
-        seconds = static_cast<double>(((ticks[1] & mask) - (ticks[0] & mask)) & mask) *
-                  device_.limits().timestampPeriod * 1e-9;
-      }
-      if (r > 0) best = std::min(best, seconds);
-    }
-    return best;
-  }
-
-  // Records `record` alone and runs it once, untimed.
-  template <class Record>
-  void run_once(Record record) {
-    check(vkResetCommandBuffer(commands_, 0), "vkResetCommandBuffer");
-    VkCommandBufferBeginInfo begin{};
-    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-    check(vkBeginCommandBuffer(commands_, &begin), "vkBeginCommandBuffer");
-    record(commands_);
-    check(vkEndCommandBuffer(commands_), "vkEndCommandBuffer");
-    submit_and_wait();
-  }
-
- private:
-  double submit_and_wait() {
-    VkSubmitInfo submit{};
-    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-    submit.commandBufferCount = 1;
-    submit.pCommandBuffers = &commands_;
-    const auto start = std::chrono::steady_clock::now();
-    check(vkQueueSubmit(device_.queue(), 1, &submit, fence_), "vkQueueSubmit");
-    check(vkWaitForFences(device_.handle(), 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    check(vkResetFences(device_.handle(), 1, &fence_), "vkResetFences");
-    return seconds;
-  }
-
-  const gpu::ComputeDevice& device_;
-  VkCommandPool pool_ = VK_NULL_HANDLE;
-  VkCommandBuffer commands_ = VK_NULL_HANDLE;
-  VkQueryPool queries_ = VK_NULL_HANDLE;
-  VkFence fence_ = VK_NULL_HANDLE;
-};
-
-// transform_points.comp's pipeline and one descriptor set over (rest, deformed).
-class FloorPipeline {
- public:
-  FloorPipeline(const gpu::ComputeDevice& device, std::uint32_t workgroup) : device_(device.handle()) {
-    VkShaderModuleCreateInfo module{};
-    module.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
-    module.codeSize = sizeof(transform_points_spv);
-    module.pCode = transform_points_spv;
-    check(vkCreateShaderModule(device_, &module, nullptr, &module_), "vkCreateShaderModule");
-    std::array<VkDescriptorSetLayoutBinding, 2> bindings{};
-    for (std::uint32_t b = 0; b < bindings.size(); ++b) {
-      bindings[b] = {b, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
-    }
-    VkDescriptorSetLayoutCreateInfo set_layout{};
-    set_layout.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
-    set_layout.bindingCount = static_cast<std::uint32_t>(bindings.size());
-    set_layout.pBindings = bindings.data();
-    check(vkCreateDescriptorSetLayout(device_, &set_layout, nullptr, &set_layout_), "vkCreateDescriptorSetLayout");
-    const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(Push)};
-    VkPipelineLayoutCreateInfo layout{};
-    layout.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
-    layout.setLayoutCount = 1;
-    layout.pSetLayouts = &set_layout_;
-    layout.pushConstantRangeCount = 1;
-    layout.pPushConstantRanges = &push;
-    check(vkCreatePipelineLayout(device_, &layout, nullptr, &layout_), "vkCreatePipelineLayout");
-    const VkSpecializationMapEntry entry{0, 0, sizeof(std::uint32_t)};
-    const VkSpecializationInfo specialisation{1, &entry, sizeof(workgroup), &workgroup};
-    VkComputePipelineCreateInfo pipeline{};
-    pipeline.sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO;
-    pipeline.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-    pipeline.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    pipeline.stage.module = module_;
-    pipeline.stage.pName = "main";
-    pipeline.stage.pSpecializationInfo = &specialisation;
-    pipeline.layout = layout_;
-    check(vkCreateComputePipelines(device_, VK_NULL_HANDLE, 1, &pipeline, nullptr, &pipeline_),
-          "vkCreateComputePipelines");
-    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 2};
-    VkDescriptorPoolCreateInfo pool{};
-    pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
-    pool.maxSets = 1;
-    pool.poolSizeCount = 1;
-    pool.pPoolSizes = &size;
-    check(vkCreateDescriptorPool(device_, &pool, nullptr, &pool_), "vkCreateDescriptorPool");
-    VkDescriptorSetAllocateInfo allocate{};
-    allocate.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
-    allocate.descriptorPool = pool_;
-    allocate.descriptorSetCount = 1;
-    allocate.pSetLayouts = &set_layout_;
-    check(vkAllocateDescriptorSets(device_, &allocate, &set_), "vkAllocateDescriptorSets");
-  }
-  FloorPipeline(const FloorPipeline&) = delete;
-  FloorPipeline& operator=(const FloorPipeline&) = delete;
-  ~FloorPipeline() {
-    vkDeviceWaitIdle(device_);
-    if (pool_ != VK_NULL_HANDLE) vkDestroyDescriptorPool(device_, pool_, nullptr);
-    if (pipeline_ != VK_NULL_HANDLE) vkDestroyPipeline(device_, pipeline_, nullptr);
-    if (layout_ != VK_NULL_HANDLE) vkDestroyPipelineLayout(device_, layout_, nullptr);
-    if (set_layout_ != VK_NULL_HANDLE) vkDestroyDescriptorSetLayout(device_, set_layout_, nullptr);
-    if (module_ != VK_NULL_HANDLE) vkDestroyShaderModule(device_, module_, nullptr);
-  }
-
-  void bind(const Buffer& rest, const Buffer& deformed) {
-    const std::array<VkDescriptorBufferInfo, 2> infos = {
-        {{rest.handle(), 0, VK_WHOLE_SIZE}, {deformed.handle(), 0, VK_WHOLE_SIZE}}};
-    std::array<VkWriteDescriptorSet, 2> writes{};
-    for (std::uint32_t b = 0; b < writes.size(); ++b) {
-      writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
-      writes[b].dstSet = set_;
-      writes[b].dstBinding = b;
-      writes[b].descriptorCount = 1;
-      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      writes[b].pBufferInfo = &infos[b];
-    }
-    vkUpdateDescriptorSets(device_, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
-  }
-
-  void record(VkCommandBuffer commands, std::uint32_t points, std::uint32_t groups) const {
-    // A turn of about 20 degrees about z, a 10% stretch in x and a small shift, as the
-    // library's floor.
-    const Push push{
-        {1.034f, -0.342f, 0.0f, 0.1f, 0.376f, 0.940f, 0.0f, -0.05f, 0.0f, 0.0f, 1.0f, 0.02f}, points, {0, 0, 0}};
-    // The rest, where a copy put it there in an earlier submission, made visible to the shader.
-    VkMemoryBarrier barrier{};
-    barrier.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-    barrier.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    barrier.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-    vkCmdPipelineBarrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &barrier,
-                         0, nullptr, 0, nullptr);
-    vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
-    vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set_, 0, nullptr);
-    vkCmdPushConstants(commands, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-    vkCmdDispatch(commands, groups, 1, 1);
-  }
-
- private:
-  struct Push {
-    std::array<float, 12> rows;
-    std::uint32_t points;
-    std::array<std::uint32_t, 3> padding;
-  };
-  VkDevice device_;
-  VkShaderModule module_ = VK_NULL_HANDLE;
-  VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
-  VkPipelineLayout layout_ = VK_NULL_HANDLE;
-  VkPipeline pipeline_ = VK_NULL_HANDLE;
-  VkDescriptorPool pool_ = VK_NULL_HANDLE;
-  VkDescriptorSet set_ = VK_NULL_HANDLE;
-};
-
 void copy(VkCommandBuffer commands, const Buffer& from, const Buffer& to, VkDeviceSize bytes) {
   const VkBufferCopy region{0, 0, bytes};
   vkCmdCopyBuffer(commands, from.handle(), to.handle(), 1, &region);
@@ -478,66 +261,30 @@ void print_rate(const char* what, double seconds, double bytes, double points, c
   std::printf("  (memory types %s)\n", memory.c_str());
 }
 
-// The floor with both buffers in `placement` (input, output): best seconds of `repeats`.
-double time_floor(const gpu::ComputeDevice& device, const Device& d, std::size_t points, const Placement& in,
-                  const Placement& out, int repeats, std::string& types) {
-  const VkPhysicalDeviceLimits& l = d.properties.limits;
-  const std::uint32_t workgroup =
-      std::min({kPreferredWorkgroupSize, l.maxComputeWorkGroupSize[0], l.maxComputeWorkGroupInvocations});
-  const VkDeviceSize bytes = 3 * sizeof(float) * points;
-  Buffer rest(device, d, bytes, in), deformed(device, d, bytes, out);
-  types = std::to_string(rest.type()) + " -> " + std::to_string(deformed.type());
-  Timer timer(device);
-  // Points in [-1, 1), through a host-visible staging buffer where the rest is not mapped.
-  const auto fill = [&](float* data) {
-    for (std::size_t i = 0; i < 3 * points; ++i) data[i] = static_cast<float>(i % 1024) / 512.0f - 1.0f;
-  };
-  if (rest.data() != nullptr) {
-    fill(static_cast<float*>(rest.data()));
-  } else {
-    Buffer staging(device, d, bytes, kHostUpload);
-    fill(static_cast<float*>(staging.data()));
-    timer.run_once([&](VkCommandBuffer commands) { copy(commands, staging, rest, bytes); });
+// The one-matrix floor of gpu/transform_floor.hpp on `d` in `placement`: its line, and the
+// summary's `key`_points_per_second and `key`_bytes_per_second for the first device.
+void measure_floor(const Device& d, const Options& options, gpu::FloorPlacement placement, const char* key,
+                   Summary& summary, bool first) {
+  const std::string what = std::string("floor, ") + gpu::floor_placement_name(placement);
+  gpu::Result<gpu::FloorTiming> timed =
+      gpu::time_transform_floor(std::to_string(d.candidate.report.index), options.points, options.repeats, placement);
+  if (!timed) {
+    std::printf("device %u: %s:\n  %-36s failed: %s\n", d.candidate.report.index, d.candidate.report.name.c_str(),
+                what.c_str(), timed.reason().c_str());
+    return;
   }
-  FloorPipeline pipeline(device, workgroup);
-  pipeline.bind(rest, deformed);
-  const auto groups = static_cast<std::uint32_t>((points + workgroup - 1) / workgroup);
-  return timer.time(repeats, [&](VkCommandBuffer commands) {
-    pipeline.record(commands, static_cast<std::uint32_t>(points), groups);
-  });
-}
-
-void measure_floors(const Device& d, const Options& options, Summary& summary, bool first) {
-  const VkPhysicalDeviceLimits& l = d.properties.limits;
-  const std::uint32_t workgroup =
-      std::min({kPreferredWorkgroupSize, l.maxComputeWorkGroupSize[0], l.maxComputeWorkGroupInvocations});
-  // One dispatch over one binding: what a binding, an allocation and the group count allow.
-  const std::size_t points = std::max<std::size_t>(
-      1, std::min({options.points, std::size_t{l.maxStorageBufferRange} / (3 * sizeof(float)),
-                   static_cast<std::size_t>(d.maintenance3.maxMemoryAllocationSize / (3 * sizeof(float))),
-                   std::size_t{l.maxComputeWorkGroupCount[0]} * workgroup}));
-  std::printf("device %u: %s: the one-matrix floor, %zu points (%s per buffer), best of %d\n", d.candidate.report.index,
-              d.candidate.report.name.c_str(), points, gib(3 * sizeof(float) * points).c_str(), options.repeats);
-  const gpu::ComputeDevice device(d.candidate);
-  const double bytes = static_cast<double>(kFloorBytesPerPoint) * static_cast<double>(points);
-  const std::array<std::tuple<const char*, const char*, Placement, Placement>, 2> cases = {{
-      {"floor, device-local memory", "floor_device", kDeviceLocal, kDeviceLocal},
-      {"floor, host memory (across the bus)", "floor_host", kHostUpload, kHostDownload},
-  }};
-  for (const auto& [what, key, in, out] : cases) {
-    try {
-      std::string types;
-      const double seconds = time_floor(device, d, points, in, out, options.repeats, types);
-      print_rate(what, seconds, bytes, static_cast<double>(points), types);
-      if (first) {
-        summary.add(std::string(key) + "_points_per_second", static_cast<double>(points) / seconds);
-        summary.add(std::string(key) + "_bytes_per_second", bytes / seconds);
-      }
-    } catch (const gpu::VulkanError& error) {
-      std::printf("  %-36s failed: %s\n", what, error.what());
-    }
+  const gpu::FloorTiming& t = timed.value();
+  std::printf("device %u: %s: %zu points (%s a buffer), best of %d\n", d.candidate.report.index,
+              d.candidate.report.name.c_str(), t.points, gib(3 * sizeof(float) * t.points).c_str(), options.repeats);
+  const auto local = [](bool device_local) { return device_local ? "device-local" : "host"; };
+  print_rate(what.c_str(), t.seconds, t.bytes_per_second * t.seconds, static_cast<double>(t.points),
+             std::to_string(t.rest_type) + " -> " + std::to_string(t.result_type) + ", " + local(t.rest_device_local) +
+                 " -> " + local(t.result_device_local));
+  if (first) {
+    summary.add(std::string(key) + "_points_per_second", t.points_per_second);
+    summary.add(std::string(key) + "_bytes_per_second", t.bytes_per_second);
+    if (placement == gpu::FloorPlacement::DeviceLocal) summary.add("floor_points", static_cast<double>(t.points));
   }
-  if (first) summary.add("floor_points", static_cast<double>(points));
 }
 
 void measure_copies(const Device& d, const Options& options, Summary& summary, bool first) {
@@ -549,7 +296,7 @@ void measure_copies(const Device& d, const Options& options, Summary& summary, b
     try {
       Buffer source(device, d, bytes, from), target(device, d, bytes, to);
       if (source.data() != nullptr) std::memset(source.data(), 0x5a, bytes);
-      Timer timer(device);
+      gpu::CommandTimer timer(device);
       const double seconds =
           timer.time(options.repeats, [&](VkCommandBuffer commands) { copy(commands, source, target, bytes); });
       print_rate(what, seconds, counted * static_cast<double>(bytes), 0,
@@ -603,8 +350,16 @@ int run(const Options& options) {
     const bool cpu = d.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     summary.add("resizable_bar", cpu ? "not applicable" : window > kBarWindow ? "yes" : "no");
   }
-  std::printf("\n== The one-matrix floor (transform_points.comp): device-local memory and host memory\n");
-  for (const Device* d : measured) measure_floors(*d, options, summary, d == measured.front());
+  // The floor of gpu/transform_floor.hpp (transform_points.comp, timestamps around the
+  // dispatch alone): first with both buffers in device-local memory, then in host memory.
+  std::printf("\n== The one-matrix floor on device-local memory\n");
+  for (const Device* d : measured) {
+    measure_floor(*d, options, gpu::FloorPlacement::DeviceLocal, "floor_device", summary, d == measured.front());
+  }
+  std::printf("\n== The one-matrix floor across PCIe (host memory)\n");
+  for (const Device* d : measured) {
+    measure_floor(*d, options, gpu::FloorPlacement::Host, "floor_host", summary, d == measured.front());
+  }
   std::printf("\n== Copies host <-> device\n");
   for (const Device* d : measured) measure_copies(*d, options, summary, d == measured.front());
   std::fflush(stdout);

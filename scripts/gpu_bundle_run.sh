@@ -4,13 +4,15 @@
 # libraries (LD_LIBRARY_PATH, set here), it prints in this order
 #   1. the Vulkan devices (probedeform devices),
 #   2. each device's heaps, memory types and limits, resizable BAR or not,
-#   3. the one-matrix floor on device-local memory and on host memory,
-#   4. copies host -> device, device -> host and device -> device (gpu_device_report),
-#   5. the parity tests (probedeform_gpu_tests: the GPU against the CPU reference),
-#   6. `probedeform bench` rows (lie and linear at 8 probes, lie at 10,000) at 10M and 100M
+#   3. the one-matrix floor (gpu/transform_floor.hpp) with its buffers in device-local memory
+#      (a discrete GPU's VRAM), in GB/s and points/s,
+#   4. the same floor with its buffers in host memory, across PCIe,
+#   5. copies host -> device, device -> host and device -> device (2.-5.: gpu_device_report),
+#   6. the parity tests (probedeform_gpu_tests: the GPU against the CPU reference),
+#   7. `probedeform bench` rows (lie and linear at 8 probes, lie at 10,000) at 10M and 100M
 #      points and bench_gpu_deform's lie / linear / lie+all / grid rows, each dispatch rate
 #      over the floors,
-#   7. one summary line per aim.
+#   8. one summary line per aim.
 #
 #   bash run.sh [--smoke] [--logs DIR]
 #   bash run.sh --unpack DIR      (only the libraries, as a run loads them: into DIR, DIR/glibc)
@@ -158,6 +160,7 @@ json_value() {
 }
 ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b == "" || b + 0 == 0) print "-"; else printf "%.3f", a / b }'; }
 millions() { awk -v a="$1" 'BEGIN { if (a == "") print "-"; else printf "%.1fM", a / 1e6 }'; }
+giga() { awk -v a="$1" 'BEGIN { if (a == "") print "-"; else printf "%.2f", a / 1e9 }'; }
 
 echo "== GPU bundle: $(sed -n 's/^commit=//p' "$here/bundle.txt"), $([[ $smoke -eq 1 ]] && echo smoke || echo full) sizes," \
   "$(uname -m), C library ${glibc_here:-unknown}, driver files ${VK_ICD_FILENAMES:-${VK_DRIVER_FILES:-none set, the loader searches}}"
@@ -168,14 +171,16 @@ step devices 60 probedeform devices
 cat "$logs/devices.log"
 
 echo
-echo "== 2.-4. Heaps and limits, floors, copies (gpu_device_report)"
+echo "== 2.-5. Heaps and limits, the floor on device-local memory, the floor across PCIe, copies (gpu_device_report)"
 step report 120 gpu_device_report --points "$report_points" --copy-mib "$copy_mib" --summary "$logs/report.txt"
 cat "$logs/report.log"
 floor_device=$(report_value floor_device_points_per_second)
 floor_host=$(report_value floor_host_points_per_second)
+floor_device_bytes=$(report_value floor_device_bytes_per_second)
+floor_host_bytes=$(report_value floor_host_bytes_per_second)
 
 echo
-echo "== 5. Parity tests (GPU against the CPU reference, within 1e-5 of the diagonal)"
+echo "== 6. Parity tests (GPU against the CPU reference, within 1e-5 of the diagonal)"
 step parity 180 probedeform_gpu_tests --gtest_filter="$test_filter"
 parity_status=$?
 grep -E '^\[ (deviation|validation)|^\[  (PASSED|FAILED|SKIPPED) |^\[==========\]|Failure$' "$logs/parity.log" | head -40
@@ -184,9 +189,10 @@ largest=$(sed -n 's/^\[ deviation\] largest \([^ ]*\) of the diagonal.*/\1/p' "$
   sort -g | tail -1)
 
 echo
-echo "== 6. Deform rates over the floors (cutoff weights, dispatch = the device's timestamps)"
-echo "   floors: device-local $(millions "$floor_device") points/s, host memory $(millions "$floor_host") points/s"
-printf '   %-44s %10s %10s %10s %11s %10s\n' row deform dispatch /dev-floor /host-floor /lib-floor
+echo "== 7. Deform rates over the floors (cutoff weights, dispatch = the device's timestamps)"
+echo "   floors: device-local $(millions "$floor_device") points/s ($(giga "$floor_device_bytes") GB/s)," \
+  "across PCIe $(millions "$floor_host") points/s ($(giga "$floor_host_bytes") GB/s)"
+printf '   %-44s %10s %10s %10s %11s %10s\n' row deform dispatch /dev-floor /pcie-floor /lib-floor
 declare -A dispatch=()
 # POINTS: probedeform bench's rows at that size.
 bench_rows() {
@@ -231,7 +237,7 @@ gpu_deform_rows
 for points in "${bench_points[@]:1}"; do bench_rows "$points"; done
 
 echo
-echo "== 7. Summary"
+echo "== 8. Summary"
 verdict() { awk -v v="$1" -v aim="$2" 'BEGIN { if (v == "-" || v == "") print "not measured"; else if (v + 0 >= aim) print "met"; else print "missed" }'; }
 for points in "${bench_points[@]}"; do
   lie=${dispatch[bench/lie/probes:8/points:$points]:-}

@@ -22,7 +22,7 @@ class GpuDeformer::Impl {};
 
 DeviceList list_devices() { return DeviceList{{}, kNoVulkan}; }
 
-Result<FloorTiming> time_transform_floor(const std::optional<std::string>&, std::size_t, int) {
+Result<FloorTiming> time_transform_floor(const std::optional<std::string>&, std::size_t, int, FloorPlacement) {
   return Result<FloorTiming>::failure(kNoVulkan);
 }
 

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
+#include <cmath>
 #include <cstdint>
+#include <span>
 
+#include "gpu/command_timer.hpp"
 #include "gpu/compute_device.hpp"
 #include "gpu/device_selection.hpp"
 #include "gpu/mapped_buffer.hpp"
@@ -18,6 +20,14 @@ namespace {
 
 // As the deformer's workgroups (gpu_deformer.cpp), where the device allows.
 constexpr std::uint32_t kPreferredWorkgroupSize = 256;
+// Bytes a point moves: a float3 read and a float3 written.
+constexpr double kBytesPerPoint = 6 * sizeof(float);
+// Points of the result checked against the host's product, spread over the chunk.
+constexpr std::size_t kCheckedPoints = 4096;
+
+// A turn of about 20 degrees about z, a 10% stretch in x and a small shift: the rows of [A | t].
+constexpr std::array<float, 12> kRows = {1.034f, -0.342f, 0.0f, 0.1f, 0.376f, 0.940f,
+                                         0.0f,   -0.05f,  0.0f, 0.0f, 1.0f,   0.02f};
 
 // transform_points.comp's push constants: the rows of [A | t], the point count, padding.
 struct TransformPush {
@@ -26,6 +36,19 @@ struct TransformPush {
   std::array<std::uint32_t, 3> padding;
 };
 static_assert(sizeof(TransformPush) == 64);
+
+// The rest positions: coordinates in [-1, 1).
+float rest_value(std::size_t index) { return static_cast<float>(index % 1024) / 512.0f - 1.0f; }
+
+// The memory roles of the rest and the result buffers.
+struct Roles {
+  HostAccess rest, result;
+};
+
+Roles roles_of(FloorPlacement placement) {
+  return placement == FloorPlacement::DeviceLocal ? Roles{HostAccess::None, HostAccess::None}
+                                                  : Roles{HostAccess::Stage, HostAccess::Stage};
+}
 
 // Every handle of the one call, destroyed in reverse order (the device last, with its
 // buffers destroyed by their own destructors before it).
@@ -36,16 +59,10 @@ struct FloorObjects {
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkPipeline pipeline = VK_NULL_HANDLE;
   VkDescriptorPool pool = VK_NULL_HANDLE;
-  VkCommandPool commands = VK_NULL_HANDLE;
-  VkQueryPool timestamps = VK_NULL_HANDLE;
-  VkFence fence = VK_NULL_HANDLE;
 
   ~FloorObjects() {
     if (device == VK_NULL_HANDLE) return;
     vkDeviceWaitIdle(device);
-    if (fence != VK_NULL_HANDLE) vkDestroyFence(device, fence, nullptr);
-    if (timestamps != VK_NULL_HANDLE) vkDestroyQueryPool(device, timestamps, nullptr);
-    if (commands != VK_NULL_HANDLE) vkDestroyCommandPool(device, commands, nullptr);
     if (pool != VK_NULL_HANDLE) vkDestroyDescriptorPool(device, pool, nullptr);
     if (pipeline != VK_NULL_HANDLE) vkDestroyPipeline(device, pipeline, nullptr);
     if (layout != VK_NULL_HANDLE) vkDestroyPipelineLayout(device, layout, nullptr);
@@ -54,19 +71,40 @@ struct FloorObjects {
   }
 };
 
-FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int repeats) {
-  const ComputeDevice device(candidate);
-  const VkPhysicalDeviceLimits& limits = device.limits();
-  const std::uint32_t workgroup =
-      std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations});
-  points = std::min({points, std::size_t{limits.maxStorageBufferRange} / (3 * sizeof(float)),
-                     std::size_t{limits.maxComputeWorkGroupCount[0]} * workgroup});
-  points = std::max<std::size_t>(points, 1);
-  MappedBuffer rest(device, 3 * points, HostAccess::Write), deformed(device, 3 * points, HostAccess::ReadWrite);
-  const std::span<float> in = rest.floats();
-  for (std::size_t i = 0; i < in.size(); ++i) in[i] = static_cast<float>(i % 1024) / 512.0f - 1.0f;
+// One buffer of the floor in the memory of its role, and the memory type it took (as
+// MappedBuffer chose it: the role's, or host memory where the role's had no room).
+struct FloorBuffer {
+  MappedBuffer buffer;
+  std::uint32_t type = 0;
+};
 
-  FloorObjects objects;
+FloorBuffer make_buffer(const ComputeDevice& device, std::size_t floats, HostAccess access) {
+  MemoryEvents events;
+  FloorBuffer made{MappedBuffer(device, floats, access, 0, &events), 0};
+  VkMemoryRequirements requirements;
+  vkGetBufferMemoryRequirements(device.handle(), made.buffer.handle(), &requirements);
+  made.type = events.fallbacks > 0 ? device.host_fallback_type(requirements.memoryTypeBits)
+                                   : device.memory_type(requirements.memoryTypeBits, access);
+  return made;
+}
+
+void barrier(VkCommandBuffer commands, VkPipelineStageFlags from, VkAccessFlags written, VkPipelineStageFlags to,
+             VkAccessFlags accessed) {
+  VkMemoryBarrier memory{};
+  memory.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
+  memory.srcAccessMask = written;
+  memory.dstAccessMask = accessed;
+  vkCmdPipelineBarrier(commands, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
+}
+
+void copy(VkCommandBuffer commands, const MappedBuffer& from, const MappedBuffer& to) {
+  const VkBufferCopy region{0, 0, std::min(from.size(), to.size()) * sizeof(float)};
+  vkCmdCopyBuffer(commands, from.handle(), to.handle(), 1, &region);
+}
+
+// The pipeline and its descriptor set over `rest` and `result`, into `objects`; the set.
+VkDescriptorSet make_pipeline(const ComputeDevice& device, std::uint32_t workgroup, const MappedBuffer& rest,
+                              const MappedBuffer& result, FloorObjects& objects) {
   objects.device = device.handle();
   const VkDevice handle = device.handle();
   VkShaderModuleCreateInfo module{};
@@ -125,7 +163,7 @@ FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int 
   VkDescriptorSet set = VK_NULL_HANDLE;
   check(vkAllocateDescriptorSets(handle, &allocate, &set), "vkAllocateDescriptorSets");
   const std::array<VkDescriptorBufferInfo, 2> infos = {
-      {{rest.handle(), 0, VK_WHOLE_SIZE}, {deformed.handle(), 0, VK_WHOLE_SIZE}}};
+      {{rest.handle(), 0, VK_WHOLE_SIZE}, {result.handle(), 0, VK_WHOLE_SIZE}}};
   std::array<VkWriteDescriptorSet, 2> writes{};
   for (std::uint32_t b = 0; b < writes.size(); ++b) {
     writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -137,82 +175,111 @@ FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int 
   }
   vkUpdateDescriptorSets(handle, static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
 
-  VkCommandPoolCreateInfo command_pool{};
-  command_pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-  command_pool.queueFamilyIndex = device.queue_family();
-  check(vkCreateCommandPool(handle, &command_pool, nullptr, &objects.commands), "vkCreateCommandPool");
-  VkCommandBufferAllocateInfo buffer{};
-  buffer.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-  buffer.commandPool = objects.commands;
-  buffer.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-  buffer.commandBufferCount = 1;
-  VkCommandBuffer commands = VK_NULL_HANDLE;
-  check(vkAllocateCommandBuffers(handle, &buffer, &commands), "vkAllocateCommandBuffers");
-  const bool timestamps = device.timestamp_bits() > 0;
-  if (timestamps) {
-    VkQueryPoolCreateInfo queries{};
-    queries.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
-    queries.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    queries.queryCount = 2;
-    check(vkCreateQueryPool(handle, &queries, nullptr, &objects.timestamps), "vkCreateQueryPool");
-  }
-  VkFenceCreateInfo fence{};
-  fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-  check(vkCreateFence(handle, &fence, nullptr, &objects.fence), "vkCreateFence");
+  return set;
+}
 
-  // A turn of about 20 degrees about z, a 10% stretch in x and a small shift.
-  const TransformPush push{{1.034f, -0.342f, 0.0f, 0.1f, 0.376f, 0.940f, 0.0f, -0.05f, 0.0f, 0.0f, 1.0f, 0.02f},
-                           static_cast<std::uint32_t>(points),
-                           {0, 0, 0}};
-  VkCommandBufferBeginInfo begin{};
-  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-  check(vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
-  if (timestamps) {
-    vkCmdResetQueryPool(commands, objects.timestamps, 0, 2);
-    vkCmdWriteTimestamp(commands, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, objects.timestamps, 0);
-  }
-  vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, objects.pipeline);
-  vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, objects.layout, 0, 1, &set, 0, nullptr);
-  vkCmdPushConstants(commands, objects.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
-  vkCmdDispatch(commands, static_cast<std::uint32_t>((points + workgroup - 1) / workgroup), 1, 1);
-  if (timestamps) vkCmdWriteTimestamp(commands, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, objects.timestamps, 1);
-  check(vkEndCommandBuffer(commands), "vkEndCommandBuffer");
-
-  const std::uint32_t bits = device.timestamp_bits();
-  const std::uint64_t mask = bits >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
-  double best = 1e300;
-  for (int r = 0; r <= std::max(1, repeats); ++r) {  // r = 0: the untimed first dispatch
-    VkSubmitInfo submit{};
-    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-    submit.commandBufferCount = 1;
-    submit.pCommandBuffers = &commands;
-    const auto start = std::chrono::steady_clock::now();
-    check(vkQueueSubmit(device.queue(), 1, &submit, objects.fence), "vkQueueSubmit");
-    check(vkWaitForFences(handle, 1, &objects.fence, VK_TRUE, UINT64_MAX), "vkWaitForFences");
-    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    check(vkResetFences(handle, 1, &objects.fence), "vkResetFences");
-    if (timestamps) {
-      std::array<std::uint64_t, 2> ticks{};
-      check(vkGetQueryPoolResults(handle, objects.timestamps, 0, 2, sizeof(ticks), ticks.data(), sizeof(std::uint64_t),
-                                  VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
-            "vkGetQueryPoolResults");
-      seconds = static_cast<double>(((ticks[1] & mask) - (ticks[0] & mask)) & mask) * limits.timestampPeriod * 1e-9;
+// Whether the sampled points of `result` are A x + t of the rest, within float rounding.
+bool results_hold(std::span<const float> result, std::size_t points) {
+  const std::size_t step = std::max<std::size_t>(1, points / kCheckedPoints);
+  for (std::size_t p = 0; p < points; p += step) {
+    for (std::size_t k = 0; k < 3; ++k) {
+      double expected = kRows[4 * k + 3];
+      for (std::size_t j = 0; j < 3; ++j) expected += double{kRows[4 * k + j]} * double{rest_value(3 * p + j)};
+      if (!(std::abs(result[3 * p + k] - expected) <= 1e-5 * (1.0 + std::abs(expected)))) return false;
     }
-    if (r > 0) best = std::min(best, seconds);
   }
-  return {points, best, static_cast<double>(points) / best};
+  return true;
+}
+
+FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int repeats, FloorPlacement placement) {
+  const ComputeDevice device(candidate);
+  const VkPhysicalDeviceLimits& limits = device.limits();
+  VkPhysicalDeviceMaintenance3Properties maintenance3{};
+  maintenance3.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES;
+  VkPhysicalDeviceProperties2 properties{};
+  properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
+  properties.pNext = &maintenance3;
+  vkGetPhysicalDeviceProperties2(candidate.device, &properties);
+  const std::uint32_t workgroup =
+      std::min({kPreferredWorkgroupSize, limits.maxComputeWorkGroupSize[0], limits.maxComputeWorkGroupInvocations});
+  // One dispatch over one binding: what a binding, an allocation and the group count allow.
+  points = std::min({points, std::size_t{limits.maxStorageBufferRange} / (3 * sizeof(float)),
+                     static_cast<std::size_t>(maintenance3.maxMemoryAllocationSize / (3 * sizeof(float))),
+                     std::size_t{limits.maxComputeWorkGroupCount[0]} * workgroup});
+  points = std::max<std::size_t>(points, 1);
+  const Roles roles = roles_of(placement);
+  FloorBuffer rest = make_buffer(device, 3 * points, roles.rest);
+  FloorBuffer result = make_buffer(device, 3 * points, roles.result);
+
+  FloorObjects objects;
+  const VkDescriptorSet set = make_pipeline(device, workgroup, rest.buffer, result.buffer, objects);
+  CommandTimer timer(device);
+
+  // The rest positions: written in place where the host maps the buffer, else through a
+  // staging buffer and a copy, made visible to the shader before any timing.
+  {
+    MappedBuffer staging;
+    if (!rest.buffer.mapped()) staging = MappedBuffer(device, 3 * points, HostAccess::Stage);
+    const std::span<float> in = rest.buffer.mapped() ? rest.buffer.floats() : staging.floats();
+    for (std::size_t i = 0; i < 3 * points; ++i) in[i] = rest_value(i);
+    if (!rest.buffer.mapped()) {
+      timer.run_once([&](VkCommandBuffer commands) {
+        copy(commands, staging, rest.buffer);
+        barrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+      });
+    }
+  }
+
+  // The dispatch alone between the timestamps.
+  const TransformPush push{kRows, static_cast<std::uint32_t>(points), {0, 0, 0}};
+  const double best = timer.time(repeats, [&](VkCommandBuffer commands) {
+    vkCmdBindPipeline(commands, VK_PIPELINE_BIND_POINT_COMPUTE, objects.pipeline);
+    vkCmdBindDescriptorSets(commands, VK_PIPELINE_BIND_POINT_COMPUTE, objects.layout, 0, 1, &set, 0, nullptr);
+    vkCmdPushConstants(commands, objects.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), &push);
+    vkCmdDispatch(commands, static_cast<std::uint32_t>((points + workgroup - 1) / workgroup), 1, 1);
+  });
+
+  // The result where the host reads it: in place, or copied into host memory.
+  MappedBuffer readback;
+  if (!result.buffer.mapped()) readback = MappedBuffer(device, 3 * points, HostAccess::ReadWrite);
+  timer.run_once([&](VkCommandBuffer commands) {
+    barrier(commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+            VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
+            VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT);
+    if (result.buffer.mapped()) return;
+    copy(commands, result.buffer, readback);
+    barrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+            VK_ACCESS_HOST_READ_BIT);
+  });
+  if (!results_hold(result.buffer.mapped() ? result.buffer.floats() : readback.floats(), points)) {
+    throw VulkanError(std::string("the one-matrix floor in ") + floor_placement_name(placement) +
+                      ": the device's results are not A x + t");
+  }
+
+  FloorTiming timing;
+  timing.points = points;
+  timing.seconds = best;
+  timing.points_per_second = static_cast<double>(points) / best;
+  timing.bytes_per_second = kBytesPerPoint * static_cast<double>(points) / best;
+  timing.rest_type = rest.type;
+  timing.result_type = result.type;
+  timing.rest_device_local = device.device_local(rest.type);
+  timing.result_device_local = device.device_local(result.type);
+  return timing;
 }
 
 }  // namespace
 
-Result<FloorTiming> time_transform_floor(const std::optional<std::string>& device, std::size_t points, int repeats) {
+Result<FloorTiming> time_transform_floor(const std::optional<std::string>& device, std::size_t points, int repeats,
+                                         FloorPlacement placement) {
   Result<VulkanInstance> instance = VulkanInstance::create(false);
   if (!instance) return Result<FloorTiming>::failure(instance.reason());
   const std::vector<DeviceCandidate> ranked = rank_devices(instance.value().handle());
   Result<DeviceCandidate> chosen = choose_device(ranked, device);
   if (!chosen) return Result<FloorTiming>::failure(chosen.reason());
   try {
-    return run_floor(chosen.value(), points, repeats);
+    return run_floor(chosen.value(), points, repeats, placement);
   } catch (const VulkanError& error) {
     return Result<FloorTiming>::failure(chosen.value().report.name + ": " + error.what());
   }

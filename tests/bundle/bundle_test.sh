@@ -73,12 +73,15 @@ cat "$tmp/run.log"
 previous=0
 for pattern in '^== 1\. Vulkan devices' '^0: llvmpipe' '^  heap 0: ' '^  resizable BAR: ' \
     '^  maxStorageBufferRange: [0-9]' '^  maxMemoryAllocationSize: [0-9]' \
-    '^  floor, device-local memory +[0-9.]+ ms' '^  floor, host memory .* [0-9.]+ ms' \
-    '^  host -> device +[0-9.]+ ms' '^  device -> host +[0-9.]+ ms' '^== 5\. Parity tests' \
-    '^\[  PASSED  \] [1-9][0-9]* test' '^== 6\. Deform rates' \
+    '^== The one-matrix floor on device-local memory' \
+    '^  floor, device-local memory +[0-9.]+ ms +[0-9.]+ GB/s +[0-9.]+M points/s' \
+    '^== The one-matrix floor across PCIe' '^  floor, host memory .* [0-9.]+ ms +[0-9.]+ GB/s +[0-9.]+M points/s' \
+    '^  host -> device +[0-9.]+ ms' '^  device -> host +[0-9.]+ ms' '^== 6\. Parity tests' \
+    '^\[  PASSED  \] [1-9][0-9]* test' '^== 7\. Deform rates' \
+    '^   floors: device-local [0-9.]+M points/s \([0-9.]+ GB/s\), across PCIe [0-9.]+M points/s \([0-9.]+ GB/s\)$' \
     '^   bench/lie/probes:8/points:1000000 +[0-9.]+M +[0-9.]+M +[0-9.]+ ' \
     '^   bench/lie/probes:10000/points:1000000 +[0-9.]+M +[0-9.]+M +[0-9.]+ ' \
-    '^   gpu/linear +- +[0-9.]+M +[0-9.]+ ' '^== 7\. Summary' \
+    '^   gpu/linear +- +[0-9.]+M +[0-9.]+ ' '^== 8\. Summary' \
     '^aim lie 8 probes >= 50% of the device-local floor, 1000000 points: [0-9.]+ of it: (met|missed)$' \
     '^aim 10,000 probes within 2x of 8, 1000000 points: [0-9.]+ of the 8-probe rate: (met|missed)$' \
     '^aim parity <= 1e-5 of the diagonal: [1-9][0-9]* tests passed \(exit 0\), largest deviation [0-9.e+-]+: met$'; do
