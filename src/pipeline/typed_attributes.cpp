@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include <tbb/enumerable_thread_specific.h>
@@ -32,6 +33,9 @@ constexpr std::size_t kPointsPerProbe = 8;
 // Points whose scalars are gathered from their columns at a time (a planned attribute's a
 // point after another, a splat's a block of lanes at a time), deformed and stored back.
 constexpr std::size_t kTilePoints = 64;
+// Scalars of a row between two prefetches of the next splat block's rows: 8 floats are 32
+// bytes, so every cache line of a row is asked for.
+constexpr std::size_t kPrefetchStep = 8;
 
 // The lists of scalar names TypedBatch holds, in its order.
 std::vector<const std::vector<std::string>*> component_lists(const AttributePlan& plan) {
@@ -219,7 +223,9 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
   };
   const auto store = [&](const Scalar& scalar, const Number* values) {
     const std::size_t step = scalar.stride;
-    if (scalar.floats != nullptr) {
+    if (scalar.floats != nullptr && std::is_same_v<Number, float>) {
+      for (std::size_t l = 0; l < lanes; ++l) scalar.floats[(from + l) * step] = static_cast<float>(values[l]);
+    } else if (scalar.floats != nullptr) {
       for (std::size_t l = 0; l < lanes; ++l) scalar.floats[(from + l) * step] = to_float(values[l]);
     } else {
       for (std::size_t l = 0; l < lanes; ++l) scalar.doubles[(from + l) * step] = values[l];
@@ -239,6 +245,22 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
     for (auto& values : block.log_scale) values[l] = 0;
     for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1 : 0;
     for (std::size_t c = 0; c < rest_count; ++c) block.f_rest[c][l] = 0;
+  }
+  // The values of the block after the next on their way from memory while this one is
+  // deformed (one block ahead came too late): in a PLY's rows (a splat file's 62 floats a
+  // splat, 4 or 5 cache lines) every 8th of them touches each line of a row; columns the
+  // hardware's prefetcher follows by itself.
+  const Scalar* const splat_scalars = scale;
+  const std::size_t splat_count = list_starts_[splat_list + 3] - list_starts_[splat_list];
+  if (splat_scalars[0].stride > 1) {
+    for (std::size_t i = from + 2 * kLanes; i < std::min(from + 3 * kLanes, count_); ++i) {
+      for (std::size_t c = 0; c < splat_count; c += kPrefetchStep) {
+        const Scalar& scalar = splat_scalars[c];
+        if (scalar.floats != nullptr) __builtin_prefetch(scalar.floats + i * scalar.stride, 1);
+      }
+      const Scalar& last = splat_scalars[splat_count - 1];
+      if (last.floats != nullptr) __builtin_prefetch(last.floats + i * last.stride, 1);
+    }
   }
   deform_splat_block(block, plan.splats->degree);
   for (std::size_t k = 0; k < 3; ++k) store(scale[k], block.log_scale[k].data());
