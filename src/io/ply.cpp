@@ -1,10 +1,13 @@
 #include "io/ply.hpp"
 
+#include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <bit>
+#include <cerrno>
 #include <cmath>
 #include <compare>
 #include <cstdint>
@@ -13,6 +16,7 @@
 #include <iterator>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -112,6 +116,13 @@ std::uint64_t max_list_length(ScalarType type) {
 // column took every row's cache line from memory again: 62 float columns of 1M rows read in
 // 0.40-0.50 s and serialised in 0.27-0.30 s here, 0.22-0.32 s and 0.18-0.23 s in blocks.
 constexpr std::size_t kBlockBytes = std::size_t{1} << 18;
+
+// load() reads the header from the file's first bytes, up to this many (more goes through
+// the mapping); then binary rows of fixed size are read straight into their buffers, with
+// no mapping of the data: mapping a 744 MB file and copying out of it took 0.8-3 s here,
+// reading it into the same fresh memory 0.25-0.33 s (every page of a mapping is a page
+// table entry to set up and take down; a buffer of huge pages has one per 2 MiB).
+constexpr std::size_t kHeaderLimit = std::size_t{1} << 20;
 
 bool needs_swap(PlyEncoding encoding) {
   const bool big = encoding == PlyEncoding::BinaryBigEndian;
@@ -379,6 +390,37 @@ struct StridedValues {
   friend auto operator<=>(const StridedValues& a, const StridedValues& b) { return a.at <=> b.at; }
 };
 
+// An element's rows of fixed size made by `fill` (which writes its bytes as the file has
+// them, from file offset `offset`), turned into the machine's byte order where `swap`, and
+// given to `element` with a property in them each.
+template <class Fill>
+void add_fixed_rows(const HeaderElement& header, PlyElement& element, std::size_t offset, bool swap, Fill&& fill) {
+  std::size_t row_size = 0, largest = 1;
+  for (const auto& property : header.properties) {
+    row_size += scalar_size(property.type);
+    largest = std::max(largest, scalar_size(property.type));
+  }
+  auto rows = std::make_shared<detail::PlyRows>(header.count, row_size, offset, largest);
+  fill(rows->data(), rows->bytes);
+  if (swap) {
+    std::size_t at = 0;
+    for (const auto& property : header.properties) {
+      visit_scalar_type(property.type, [&](auto tag) {
+        using T = decltype(tag);
+        std::byte* value = rows->data() + at;
+        for (std::size_t row = 0; row < header.count; ++row, value += row_size) {
+          store_scalar(value, load_scalar<T>(value, true), false);
+        }
+      });
+      at += scalar_size(property.type);
+    }
+  }
+  std::vector<std::pair<std::string, ScalarType>> properties;
+  properties.reserve(header.properties.size());
+  for (const auto& property : header.properties) properties.emplace_back(property.name, property.type);
+  element.add_rows(std::move(rows), properties);
+}
+
 class BinaryReader {
  public:
   // `data`: what follows the header, which is `data_offset` bytes long.
@@ -401,39 +443,17 @@ class BinaryReader {
 
  private:
   // Rows of equal size: the whole element is checked once, then copied as it is (one
-  // memcpy in the machine's byte order, value by value where the file's differs) into rows
-  // of its own, where every property stays until its column is asked for.
+  // memcpy, then value by value into the machine's byte order where the file's differs)
+  // into rows of its own, where every property stays until its column is asked for.
   void read_fixed(const HeaderElement& header, PlyElement& element) {
-    std::size_t row_size = 0, largest = 1;
-    for (const auto& property : header.properties) {
-      row_size += scalar_size(property.type);
-      largest = std::max(largest, scalar_size(property.type));
-    }
-    const std::size_t count = header.count;
-    const std::size_t needed = saturating_product(count, row_size);
+    std::size_t row_size = 0;
+    for (const auto& property : header.properties) row_size += scalar_size(property.type);
+    const std::size_t needed = saturating_product(header.count, row_size);
     if (needed > left()) fail_truncated(source_, header.name, needed, left());
-
     const std::byte* source = data_.data() + position_;
-    auto rows = std::make_shared<detail::PlyRows>(count, row_size, data_offset_ + position_, largest);
-    if (!swap_) {
-      if (needed != 0) std::memcpy(rows->data(), source, needed);
-    } else {
-      std::size_t offset = 0;
-      for (const auto& property : header.properties) {
-        visit_scalar_type(property.type, [&](auto tag) {
-          using T = decltype(tag);
-          for (std::size_t row = 0; row < count; ++row) {
-            const std::size_t at = row * row_size + offset;
-            store_scalar(rows->data() + at, load_scalar<T>(source + at, true), false);
-          }
-        });
-        offset += scalar_size(property.type);
-      }
-    }
-    std::vector<std::pair<std::string, ScalarType>> properties;
-    properties.reserve(header.properties.size());
-    for (const auto& property : header.properties) properties.emplace_back(property.name, property.type);
-    element.add_rows(std::move(rows), properties);
+    add_fixed_rows(header, element, data_offset_ + position_, swap_, [&](std::byte* rows, std::size_t bytes) {
+      if (bytes != 0) std::memcpy(rows, source, bytes);
+    });
     position_ += needed;
   }
 
@@ -1254,8 +1274,73 @@ bool PlyElement::remove_property(std::string_view property) { return remove_name
 PlyFile::PlyFile(PlyEncoding encoding) : encoding_(encoding) {}
 
 PlyFile PlyFile::load(const std::filesystem::path& path) {
+  if (auto file = read_rows(path)) return std::move(*file);
   const detail::MappedFile file(path);
   return parse(file.bytes(), path.string());
+}
+
+std::optional<PlyFile> PlyFile::read_rows(const std::filesystem::path& path) {
+  // Anything else, and any problem with the file, is parse()'s, which says what it is.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::nullopt;
+  const struct Closed {
+    int fd;
+    ~Closed() { ::close(fd); }
+  } closed{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode)) return std::nullopt;
+  const auto size = static_cast<std::size_t>(info.st_size);
+  ::posix_fadvise(fd, 0, 0, POSIX_FADV_SEQUENTIAL);
+  const std::string source = path.string();
+  const auto read_at = [&](void* into, std::size_t count, std::size_t offset) {
+    auto* at = static_cast<char*>(into);
+    while (count > 0) {
+      const ::ssize_t got = ::pread(fd, at, count, static_cast<::off_t>(offset));
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw IoError(source + ": cannot read: " + std::strerror(errno));
+      if (got == 0) throw IoError(source + ": cannot read: the file was cut short while it was read");
+      at += got;
+      offset += static_cast<std::size_t>(got);
+      count -= static_cast<std::size_t>(got);
+    }
+  };
+  std::string head(std::min(size, kHeaderLimit), '\0');
+  read_at(head.data(), head.size(), 0);
+  Header header;
+  try {
+    header = parse_header(head, source);
+  } catch (const InputError&) {
+    return std::nullopt;  // a header past the first kHeaderLimit bytes, or a bad one
+  }
+  if (header.encoding == PlyEncoding::Ascii) return std::nullopt;
+  std::uint64_t needed = header.size;
+  for (const auto& element : header.elements) {
+    std::uint64_t row = 0;
+    for (const auto& property : element.properties) {
+      if (property.is_list) return std::nullopt;
+      row += scalar_size(property.type);
+    }
+    if (row != 0 && element.count > (std::numeric_limits<std::uint64_t>::max() - needed) / row) return std::nullopt;
+    needed += element.count * row;
+  }
+  if (needed != size) return std::nullopt;  // truncated or too long: parse() says by how much
+  check_vertex_element(header, source);
+
+  PlyFile file(header.encoding);
+  file.source_name_ = source;
+  file.comments_ = header.comments;
+  std::size_t offset = header.size;
+  for (const auto& element : header.elements) {
+    PlyElement& added = file.add_element(element.name, element.count);
+    if (element.properties.empty()) continue;
+    add_fixed_rows(element, added, offset, needs_swap(header.encoding), [&](std::byte* rows, std::size_t bytes) {
+      read_at(rows, bytes, offset);
+      offset += bytes;
+    });
+  }
+  file.original_header_ = head.substr(0, header.size);
+  file.original_canonical_header_ = file.canonical_header();
+  return file;
 }
 
 void PlyFile::check_header(const std::filesystem::path& path) {

@@ -62,6 +62,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <string>
@@ -276,6 +277,9 @@ class PlyFile final : public PointFile {
  private:
   // The header text for the current structure, in our canonical spelling.
   std::string canonical_header() const;
+  // load() for a binary file whose elements are all rows of fixed size, read into their
+  // rows without a mapping; nothing where it is another file, for parse() to read.
+  static std::optional<PlyFile> read_rows(const std::filesystem::path& path);
 
   PlyEncoding encoding_;
   std::string source_name_ = "(new ply)";
