@@ -221,7 +221,8 @@ class PlyFile final : public PointFile {
   // a point file, other elements for a mesh, then save().
   explicit PlyFile(PlyEncoding encoding = PlyEncoding::BinaryLittleEndian);
 
-  // Reads a file (memory-mapped). Throws IoError if it cannot be read, InputError
+  // Reads a file: a binary one of fixed-size rows only straight into its rows, anything
+  // else memory-mapped and parsed. Throws IoError if it cannot be read, InputError
   // "<path>: ..." if it is not a valid PLY point file (see the header comment).
   static PlyFile load(const std::filesystem::path& path);
   // Reads only the header (and, for binary rows of fixed size, checks that the data the

@@ -10,6 +10,7 @@
 
 #include "io/ply.hpp"
 #include "io/test_support.hpp"
+#include "util/error.hpp"
 
 namespace probedeform::io {
 namespace {
@@ -80,6 +81,38 @@ TEST(PlyRows, ASplatFileStaysInItsRowsAndComesBackByteForByte) {
     EXPECT_EQ(file.serialize(), bytes);
     for (const auto& property : file.find_element("vertex")->properties()) EXPECT_TRUE(property.in_rows());
   }
+}
+
+TEST(PlyRows, LoadReadsAnyHeaderAndSaysWhatIsWrongWithTheData) {
+  // A header past the first MiB load() looks at (60,000 comments), and data one byte short
+  // and one byte long: read as before, with parse()'s words for what is wrong.
+  const auto folder = test_support::scratch_folder("ply_rows_load");
+  std::string comments;
+  for (int i = 0; i < 60000; ++i) comments += "comment line " + std::to_string(i) + " of a long header\n";
+  auto bytes = splat_file(30, false);
+  const std::size_t magic = std::string("ply\nformat binary_little_endian 1.0\n").size();
+  bytes.insert(bytes.begin() + magic, reinterpret_cast<const std::byte*>(comments.data()),
+               reinterpret_cast<const std::byte*>(comments.data() + comments.size()));
+  ASSERT_GT(data_start(bytes), std::size_t{1} << 20);
+  test_support::write_file(folder / "long.ply", bytes);
+  const PlyFile file = PlyFile::load(folder / "long.ply");
+  EXPECT_EQ(file.comments().size(), 60000u);
+  EXPECT_EQ(file.read_scalar("rot_3")[29], splat_value(29, 61));
+  EXPECT_EQ(file.serialize(), bytes);
+
+  auto shorter = splat_file(30, false);
+  shorter.pop_back();
+  test_support::write_file(folder / "short.ply", shorter);
+  EXPECT_NE(
+      test_support::message_of<InputError>([&] { (void)PlyFile::load(folder / "short.ply"); }).find("1 bytes more"),
+      std::string::npos);
+  auto longer = splat_file(30, false);
+  longer.push_back(std::byte{0});
+  test_support::write_file(folder / "long_data.ply", longer);
+  EXPECT_NE(test_support::message_of<InputError>([&] {
+              (void)PlyFile::load(folder / "long_data.ply");
+            }).find("1 bytes after the last element"),
+            std::string::npos);
 }
 
 TEST(PlyRows, ChangesInPlaceAndThroughPointFileChangeOnlyTheirOwnBytes) {
