@@ -23,6 +23,7 @@
 #include <numbers>
 #include <span>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -151,50 +152,38 @@ void register_attribute_rules() {
     benchmark::DoNotOptimize(out);
   });
   // A block of kSplatLanes splats, one splat a lane: both rules in double, the same bits as
-  // deform_splat_shape and rotate_splat_sh; divide by kSplatLanes for a splat's share.
-  for (int degree = 1; degree <= 3; ++degree) {
-    const std::string name = "splat/deform_splat_block/" + std::to_string(kSplatLanes) + "_splats/degree:";
-    add_row(name + std::to_string(degree), [&in, degree](std::size_t i) {
-      SplatBlock block;
-      for (std::size_t l = 0; l < kSplatLanes; ++l) {
-        const std::size_t s = (i + l * 31) % kInputs;
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) {
-            block.linear[static_cast<std::size_t>(3 * r + c)][l] = in.linears[s](r, c);
-            block.rotation[static_cast<std::size_t>(3 * r + c)][l] = in.rotations[s](r, c);
+  // deform_splat_shape and rotate_splat_sh; then the float block (SplatBlockFloat, the simd
+  // backend's) of kSplatFloatLanes. Divide by the lanes for a splat's share.
+  const auto add_block_rows = [&]<class Block>(const std::string& kind) {
+    using Number = typename Block::Lanes::value_type;
+    constexpr std::size_t kLanes = std::tuple_size_v<typename Block::Lanes>;
+    for (int degree = 1; degree <= 3; ++degree) {
+      const std::string name = "splat/" + kind + "/" + std::to_string(kLanes) + "_splats/degree:";
+      add_row(name + std::to_string(degree), [&in, degree](std::size_t i) {
+        Block block;
+        for (std::size_t l = 0; l < kLanes; ++l) {
+          const std::size_t s = (i + l * 31) % kInputs;
+          for (int r = 0; r < 3; ++r) {
+            for (int c = 0; c < 3; ++c) {
+              block.linear[static_cast<std::size_t>(3 * r + c)][l] = static_cast<Number>(in.linears[s](r, c));
+              block.rotation[static_cast<std::size_t>(3 * r + c)][l] = static_cast<Number>(in.rotations[s](r, c));
+            }
           }
-        }
-        for (std::size_t k = 0; k < 3; ++k)
-          block.log_scale[k][l] = in.splats[s].log_scale(static_cast<Eigen::Index>(k));
-        for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = in.splats[s].rotation(static_cast<Eigen::Index>(k));
-        for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = in.f_rest[s][c];
-      }
-      deform_splat_block(block, degree);
-      benchmark::DoNotOptimize(block);
-    });
-  }
-  // The same in float (SplatBlockFloat, the simd backend's), kSplatFloatLanes splats a block.
-  for (int degree = 1; degree <= 3; ++degree) {
-    const std::string name = "splat/deform_splat_block_float/" + std::to_string(kSplatFloatLanes) + "_splats/degree:";
-    add_row(name + std::to_string(degree), [&in, degree](std::size_t i) {
-      SplatBlockFloat block;
-      for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
-        const std::size_t s = (i + l * 31) % kInputs;
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) {
-            block.linear[static_cast<std::size_t>(3 * r + c)][l] = static_cast<float>(in.linears[s](r, c));
-            block.rotation[static_cast<std::size_t>(3 * r + c)][l] = static_cast<float>(in.rotations[s](r, c));
+          for (std::size_t k = 0; k < 3; ++k) {
+            block.log_scale[k][l] = static_cast<Number>(in.splats[s].log_scale(static_cast<Eigen::Index>(k)));
           }
+          for (std::size_t k = 0; k < 4; ++k) {
+            block.rot[k][l] = static_cast<Number>(in.splats[s].rotation(static_cast<Eigen::Index>(k)));
+          }
+          for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = in.f_rest[s][c];
         }
-        for (std::size_t k = 0; k < 3; ++k) block.log_scale[k][l] = in.splats_float[s].log_scale[k];
-        const auto& q = in.splats_float[s].rotation;
-        block.rot[0][l] = q.w, block.rot[1][l] = q.x, block.rot[2][l] = q.y, block.rot[3][l] = q.z;
-        for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = in.f_rest[s][c];
-      }
-      deform_splat_block(block, degree);
-      benchmark::DoNotOptimize(block);
-    });
-  }
+        deform_splat_block(block, degree);
+        benchmark::DoNotOptimize(block);
+      });
+    }
+  };
+  add_block_rows.template operator()<SplatBlock>("deform_splat_block");
+  add_block_rows.template operator()<SplatBlockFloat>("deform_splat_block_float");
   add_row("attribute/deform_normal", [&in](std::size_t i) {
     Vec3 out = deform_normal(in.linears[i], in.normals[i]);
     benchmark::DoNotOptimize(out);

@@ -277,8 +277,12 @@ LanesKernel lanes_kernel(detail::SplatIsa isa) {
   return deform_lanes_baseline;
 }
 
-// The scalar rules for lane l.
-void deform_lane(SplatBlock& block, int degree, std::size_t l) {
+}  // namespace
+
+namespace detail {
+
+template <class T, std::size_t N>
+void deform_lane_by_double_rules(SplatBlockOf<T, N>& block, int degree, std::size_t l) {
   Mat3 j, r;
   for (int i = 0; i < 3; ++i) {
     for (int k = 0; k < 3; ++k) {
@@ -289,18 +293,19 @@ void deform_lane(SplatBlock& block, int degree, std::size_t l) {
   const SplatShape shape =
       deform_splat_shape(j, SplatShape{Vec3(block.log_scale[0][l], block.log_scale[1][l], block.log_scale[2][l]),
                                        Vec4(block.rot[0][l], block.rot[1][l], block.rot[2][l], block.rot[3][l])});
-  for (std::size_t k = 0; k < 3; ++k) block.log_scale[k][l] = shape.log_scale(static_cast<Eigen::Index>(k));
-  for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = shape.rotation(static_cast<Eigen::Index>(k));
+  for (std::size_t k = 0; k < 3; ++k)
+    block.log_scale[k][l] = static_cast<T>(shape.log_scale(static_cast<Eigen::Index>(k)));
+  for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = static_cast<T>(shape.rotation(static_cast<Eigen::Index>(k)));
+  // f_rest in T: rotate_splat_sh computes in double and rounds to T once.
   const std::size_t count = 3 * sh_rest_count(degree);
-  std::array<double, 45> f_rest;
+  std::array<T, 45> f_rest;
   for (std::size_t c = 0; c < count; ++c) f_rest[c] = block.f_rest[c][l];
   rotate_splat_sh(r, std::span(f_rest.data(), count));
   for (std::size_t c = 0; c < count; ++c) block.f_rest[c][l] = f_rest[c];
 }
 
-}  // namespace
-
-namespace detail {
+template void deform_lane_by_double_rules(SplatBlock&, int, std::size_t);
+template void deform_lane_by_double_rules(SplatBlockFloat&, int, std::size_t);
 
 bool splat_isa_supported(SplatIsa isa) {
 #if defined(__x86_64__)
@@ -323,7 +328,7 @@ void deform_splat_block(SplatBlock& block, int degree, SplatIsa isa) {
   if (!splat_isa_supported(isa)) throw std::invalid_argument("deform_splat_block: instruction set not supported");
   const std::uint64_t scalar = lanes_kernel(isa)(block, degree);
   for (std::size_t l = 0; l < kSplatLanes; ++l) {
-    if (scalar & (std::uint64_t{1} << l)) deform_lane(block, degree, l);
+    if (scalar & (std::uint64_t{1} << l)) deform_lane_by_double_rules(block, degree, l);
   }
 }
 

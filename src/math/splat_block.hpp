@@ -12,17 +12,19 @@
 
 namespace probedeform {
 
-inline constexpr std::size_t kSplatLanes = 16;
-
-// A block's numbers, structure of arrays: [component][lane].
-struct SplatBlock {
-  using Lanes = std::array<double, kSplatLanes>;
+// A block's numbers, structure of arrays: [component][lane], N lanes of T.
+template <class T, std::size_t N>
+struct SplatBlockOf {
+  using Lanes = std::array<T, N>;
   std::array<Lanes, 9> linear;     // J, row by row
   std::array<Lanes, 9> rotation;   // R_J, row by row
   std::array<Lanes, 3> log_scale;  // scale_0..2, in place
   std::array<Lanes, 4> rot;        // rot_0..3 (w x y z), in place
   std::array<Lanes, 45> f_rest;    // 3 channels of sh_rest_count(degree) coefficients, in place
 };
+
+inline constexpr std::size_t kSplatLanes = 16;
+using SplatBlock = SplatBlockOf<double, kSplatLanes>;
 
 // Deforms every lane of `block` (a lane not in use may hold anything finite, e.g. the
 // identity). `degree`: of the harmonics, 0..3 (0: f_rest is left alone); any other throws
@@ -40,18 +42,18 @@ void deform_splat_block(SplatBlock& block, int degree);
 inline constexpr std::size_t kSplatFloatLanes = 32;
 inline constexpr float kSplatFloatScaleRange = 16.0F;
 
-struct SplatBlockFloat {
-  using Lanes = std::array<float, kSplatFloatLanes>;
-  std::array<Lanes, 9> linear;     // J, row by row
-  std::array<Lanes, 9> rotation;   // R_J, row by row
-  std::array<Lanes, 3> log_scale;  // scale_0..2, in place
-  std::array<Lanes, 4> rot;        // rot_0..3 (w x y z), in place
-  std::array<Lanes, 45> f_rest;    // 3 channels of sh_rest_count(degree) coefficients, in place
-};
+using SplatBlockFloat = SplatBlockOf<float, kSplatFloatLanes>;
 
 void deform_splat_block(SplatBlockFloat& block, int degree);
 
 namespace detail {
+
+// Lane l of `block` by the double rules themselves (deform_splat_shape, rotate_splat_sh),
+// rounded to the block's type: the lanes the vector code hands back.
+template <class T, std::size_t N>
+void deform_lane_by_double_rules(SplatBlockOf<T, N>& block, int degree, std::size_t l);
+extern template void deform_lane_by_double_rules(SplatBlock&, int, std::size_t);
+extern template void deform_lane_by_double_rules(SplatBlockFloat&, int, std::size_t);
 
 // The instruction sets deform_splat_block chooses from (the widest this CPU runs), each
 // callable alone so that tests compare every one this CPU runs with the scalar rules.

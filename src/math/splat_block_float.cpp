@@ -26,30 +26,6 @@ LanesKernel lanes_kernel(detail::SplatIsa isa) {
   return detail::splat_float_lanes_baseline;
 }
 
-// The double rules for lane l, rounded to float.
-void deform_lane(SplatBlockFloat& block, int degree, std::size_t l) {
-  Mat3 j, r;
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      j(i, k) = block.linear[static_cast<std::size_t>(3 * i + k)][l];
-      r(i, k) = block.rotation[static_cast<std::size_t>(3 * i + k)][l];
-    }
-  }
-  const SplatShape shape =
-      deform_splat_shape(j, SplatShape{Vec3(block.log_scale[0][l], block.log_scale[1][l], block.log_scale[2][l]),
-                                       Vec4(block.rot[0][l], block.rot[1][l], block.rot[2][l], block.rot[3][l])});
-  for (std::size_t k = 0; k < 3; ++k) {
-    block.log_scale[k][l] = static_cast<float>(shape.log_scale(static_cast<Eigen::Index>(k)));
-  }
-  for (std::size_t k = 0; k < 4; ++k)
-    block.rot[k][l] = static_cast<float>(shape.rotation(static_cast<Eigen::Index>(k)));
-  const std::size_t count = 3 * sh_rest_count(degree);
-  std::array<float, 45> f_rest;
-  for (std::size_t c = 0; c < count; ++c) f_rest[c] = block.f_rest[c][l];
-  rotate_splat_sh(r, std::span(f_rest.data(), count));
-  for (std::size_t c = 0; c < count; ++c) block.f_rest[c][l] = f_rest[c];
-}
-
 }  // namespace
 
 namespace detail {
@@ -73,7 +49,7 @@ void deform_splat_block(SplatBlockFloat& block, int degree, SplatIsa isa) {
   }
   const std::uint64_t scalar = lanes_kernel(isa)(block, degree);
   for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
-    if (scalar & (std::uint64_t{1} << l)) deform_lane(block, degree, l);
+    if (scalar & (std::uint64_t{1} << l)) deform_lane_by_double_rules(block, degree, l);
   }
 }
 

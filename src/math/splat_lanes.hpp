@@ -48,6 +48,16 @@ PD_INLINE V broadcast(typename V::Scalar x) {
   return each<V>([&](std::size_t) { return typename V::Native{} + x; });
 }
 
+// a op b lane by lane, and with either side a T broadcast to every lane.
+#define PD_LANES_BROADCAST(op)                                                     \
+  template <class T, std::size_t W, std::size_t N>                                 \
+  PD_INLINE auto operator op(const Lanes<T, W, N>& a, std::type_identity_t<T> b) { \
+    return a op broadcast<Lanes<T, W, N>>(b);                                      \
+  }                                                                                \
+  template <class T, std::size_t W, std::size_t N>                                 \
+  PD_INLINE auto operator op(std::type_identity_t<T> a, const Lanes<T, W, N>& b) { \
+    return broadcast<Lanes<T, W, N>>(a) op b;                                      \
+  }
 #define PD_LANES_OPERATOR(op)                                                          \
   template <class T, std::size_t W, std::size_t N>                                     \
   PD_INLINE auto operator op(const Lanes<T, W, N>& a, const Lanes<T, W, N>& b) {       \
@@ -56,26 +66,8 @@ PD_INLINE V broadcast(typename V::Scalar x) {
     for (std::size_t k = 0; k < R::kParts; ++k) r.part[k] = a.part[k] op b.part[k];    \
     return r;                                                                          \
   }                                                                                    \
-  template <class T, std::size_t W, std::size_t N>                                     \
-  PD_INLINE auto operator op(const Lanes<T, W, N>& a, std::type_identity_t<T> b) {     \
-    return a op broadcast<Lanes<T, W, N>>(b);                                          \
-  }                                                                                    \
-  template <class T, std::size_t W, std::size_t N>                                     \
-  PD_INLINE auto operator op(std::type_identity_t<T> a, const Lanes<T, W, N>& b) {     \
-    return broadcast<Lanes<T, W, N>>(a) op b;                                          \
-  }
-PD_LANES_OPERATOR(+)
-PD_LANES_OPERATOR(-)
-PD_LANES_OPERATOR(*)
-PD_LANES_OPERATOR(/)
-PD_LANES_OPERATOR(&)
-PD_LANES_OPERATOR(|)
-PD_LANES_OPERATOR(<<)
-PD_LANES_OPERATOR(>>)
-#undef PD_LANES_OPERATOR
-
-// Compares as an explicit select of all ones or zeros: GCC 12 takes a mask of AVX-512 compares
-// combined with & lane by lane otherwise.
+  PD_LANES_BROADCAST(op)
+// Compares as an explicit select of all ones or zeros, in integer lanes of T's width.
 #define PD_LANES_COMPARE(op)                                                                       \
   template <class T, std::size_t W, std::size_t N>                                                 \
   PD_INLINE auto operator op(const Lanes<T, W, N>& a, const Lanes<T, W, N>& b) {                   \
@@ -85,20 +77,23 @@ PD_LANES_OPERATOR(>>)
     for (std::size_t k = 0; k < R::kParts; ++k) r.part[k] = a.part[k] op b.part[k] ? ones : zeros; \
     return r;                                                                                      \
   }                                                                                                \
-  template <class T, std::size_t W, std::size_t N>                                                 \
-  PD_INLINE auto operator op(const Lanes<T, W, N>& a, std::type_identity_t<T> b) {                 \
-    return a op broadcast<Lanes<T, W, N>>(b);                                                      \
-  }                                                                                                \
-  template <class T, std::size_t W, std::size_t N>                                                 \
-  PD_INLINE auto operator op(std::type_identity_t<T> a, const Lanes<T, W, N>& b) {                 \
-    return broadcast<Lanes<T, W, N>>(a) op b;                                                      \
-  }
+  PD_LANES_BROADCAST(op)
+PD_LANES_OPERATOR(+)
+PD_LANES_OPERATOR(-)
+PD_LANES_OPERATOR(*)
+PD_LANES_OPERATOR(/)
+PD_LANES_OPERATOR(&)
+PD_LANES_OPERATOR(|)
+PD_LANES_OPERATOR(<<)
+PD_LANES_OPERATOR(>>)
 PD_LANES_COMPARE(<)
 PD_LANES_COMPARE(>)
 PD_LANES_COMPARE(<=)
 PD_LANES_COMPARE(>=)
 PD_LANES_COMPARE(==)
+#undef PD_LANES_OPERATOR
 #undef PD_LANES_COMPARE
+#undef PD_LANES_BROADCAST
 
 template <class T, std::size_t W, std::size_t N>
 PD_INLINE Lanes<T, W, N> operator-(const Lanes<T, W, N>& a) {

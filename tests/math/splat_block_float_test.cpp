@@ -18,53 +18,28 @@
 #include "math/splat_block.hpp"
 #include "math/splat_covariance.hpp"
 #include "support/random_rig.hpp"
+#include "support/random_splat.hpp"
 
 namespace probedeform {
 namespace {
 
+using testing::put;
+using testing::random_splat;
 using testing::RandomGeometry;
-
-// One splat's inputs, float as a splat file holds them, and kept in double for the reference.
-struct Splat {
-  Mat3 j = Mat3::Identity(), r = Mat3::Identity();
-  SplatShape shape;
-  std::array<double, 45> f_rest{};
-};
+using testing::Splat;
 
 double to_float(double x) { return static_cast<float>(x); }
 
-Splat random_splat(RandomGeometry& random) {
-  Splat s;
-  s.r = random.rotation();
-  s.j = random.rotation() * random.stretch(0.2, 5.0) * random.rotation();
-  if (random.uniform(0, 1) < 0.2) s.j(0, 1) += random.uniform(-2, 2);  // a shear
-  if (random.uniform(0, 1) < 0.2) s.j.col(0) = -s.j.col(0);            // a mirror
-  s.shape.log_scale = Vec3(random.uniform(-9, 2), random.uniform(-9, 2), random.uniform(-9, 2));
-  const Eigen::Quaterniond q(random.rotation());
-  s.shape.rotation = Vec4(q.w(), q.x(), q.y(), q.z()) * random.uniform(-20.0, 20.0);  // unnormalised
-  for (double& c : s.f_rest) c = random.uniform(-0.5, 0.5);
-  // Every input as the float block sees it, so that the double reference starts there too.
+// A random splat whose every input is a float, as the float block sees it, so that the
+// double reference starts there too.
+Splat random_float_splat(RandomGeometry& random) {
+  Splat s = random_splat(random);
   s.j = s.j.unaryExpr(&to_float);
   s.r = s.r.unaryExpr(&to_float);
   s.shape.log_scale = s.shape.log_scale.unaryExpr(&to_float);
   s.shape.rotation = s.shape.rotation.unaryExpr(&to_float);
   for (double& c : s.f_rest) c = to_float(c);
   return s;
-}
-
-void put(SplatBlockFloat& block, std::size_t l, const Splat& s) {
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      block.linear[static_cast<std::size_t>(3 * i + k)][l] = static_cast<float>(s.j(i, k));
-      block.rotation[static_cast<std::size_t>(3 * i + k)][l] = static_cast<float>(s.r(i, k));
-    }
-  }
-  for (std::size_t k = 0; k < 3; ++k) {
-    block.log_scale[k][l] = static_cast<float>(s.shape.log_scale(static_cast<Eigen::Index>(k)));
-  }
-  for (std::size_t k = 0; k < 4; ++k)
-    block.rot[k][l] = static_cast<float>(s.shape.rotation(static_cast<Eigen::Index>(k)));
-  for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = static_cast<float>(s.f_rest[c]);
 }
 
 SplatShape shape_at(const SplatBlockFloat& block, std::size_t l) {
@@ -125,7 +100,7 @@ void expect_double_rules(const std::vector<Splat>& splats, int degree, detail::S
 TEST(SplatBlockFloat, AgreesWithTheDoubleRules) {
   RandomGeometry random(71);
   std::vector<Splat> splats;
-  for (int i = 0; i < 2048; ++i) splats.push_back(random_splat(random));
+  for (int i = 0; i < 2048; ++i) splats.push_back(random_float_splat(random));
   for (const detail::SplatIsa isa : supported_isas()) {
     SCOPED_TRACE("instruction set " + std::to_string(static_cast<int>(isa)));
     for (int degree = 1; degree <= 3; ++degree) expect_double_rules(splats, degree, isa, random);
@@ -140,7 +115,7 @@ TEST(SplatBlockFloat, ThinSplatsKeepTheirThinAxis) {
     SplatBlockFloat block;
     std::vector<Splat> splats;
     for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
-      Splat s = random_splat(random);
+      Splat s = random_float_splat(random);
       s.shape.log_scale = Vec3(-1.0, -2.5, -15.0);
       splats.push_back(s);
       put(block, l, s);
@@ -172,7 +147,7 @@ TEST(SplatBlockFloat, IdentityAndRareLanes) {
     SplatBlockFloat block;
     std::vector<Splat> splats;
     for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
-      Splat s = random_splat(random);
+      Splat s = random_float_splat(random);
       switch (l % 10) {
         case 0:
           s.j = Mat3::Identity();

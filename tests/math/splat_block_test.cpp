@@ -15,43 +15,15 @@
 #include "math/sh_rotation.hpp"
 #include "math/splat_covariance.hpp"
 #include "support/random_rig.hpp"
+#include "support/random_splat.hpp"
 
 namespace probedeform {
 namespace {
 
+using testing::put;
+using testing::random_splat;
 using testing::RandomGeometry;
-
-// One splat's inputs, as the scalar rules take them.
-struct Splat {
-  Mat3 j = Mat3::Identity(), r = Mat3::Identity();
-  SplatShape shape;
-  std::array<double, 45> f_rest{};
-};
-
-Splat random_splat(RandomGeometry& random) {
-  Splat s;
-  s.r = random.rotation();
-  s.j = random.rotation() * random.stretch(0.2, 5.0) * random.rotation();
-  if (random.uniform(0, 1) < 0.2) s.j(0, 1) += random.uniform(-2, 2);  // a shear
-  if (random.uniform(0, 1) < 0.2) s.j.col(0) = -s.j.col(0);            // a mirror
-  s.shape.log_scale = Vec3(random.uniform(-9, 2), random.uniform(-9, 2), random.uniform(-9, 2));
-  const Eigen::Quaterniond q(random.rotation());
-  s.shape.rotation = Vec4(q.w(), q.x(), q.y(), q.z()) * random.uniform(-20.0, 20.0);  // unnormalised
-  for (double& c : s.f_rest) c = random.uniform(-0.5, 0.5);
-  return s;
-}
-
-void put(SplatBlock& block, std::size_t l, const Splat& s) {
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      block.linear[static_cast<std::size_t>(3 * i + k)][l] = s.j(i, k);
-      block.rotation[static_cast<std::size_t>(3 * i + k)][l] = s.r(i, k);
-    }
-  }
-  for (std::size_t k = 0; k < 3; ++k) block.log_scale[k][l] = s.shape.log_scale(static_cast<Eigen::Index>(k));
-  for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = s.shape.rotation(static_cast<Eigen::Index>(k));
-  for (std::size_t c = 0; c < 45; ++c) block.f_rest[c][l] = s.f_rest[c];
-}
+using testing::Splat;
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
