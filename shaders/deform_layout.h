@@ -3,7 +3,8 @@
 // which checks sizes and offsets with static_assert) read. Plain scalars and scalar arrays
 // only: every buffer is an array of float, so std430, scalar and C++ layouts agree.
 //
-// Bindings (descriptor set 0; 0-5 storage buffers, 6-7 uniform texel buffers; all float32):
+// Bindings (descriptor set 0; 0-5 storage buffers, 6-7 uniform texel buffers, 8 a uniform
+// buffer; all float32):
 //   0 rest       3N  input positions x - o, relative to the chunk's origin o
 //   1 deformed   3N  output positions y - o
 //   2 mask       N   mask values (spec constant kHasMask), else a dummy buffer
@@ -15,8 +16,11 @@
 //                record float k of probe p, component k % 4
 //   7 frame as R32UI texels (kSpecTexelRecords): texel k is float k's bit pattern (the
 //                grid's cell starts and candidate lists)
+//   8 frame as a uniform block of vec4s (kSpecUniformFrame): float k is component k % 4
+//                of vec4 k / 4 (std140 strides a vec4 array by 16 bytes: the same floats)
 // Bindings 6 and 7 are views of binding 5's buffer, from offset 0, as many texels as the
-// buffer holds up to maxTexelBufferElements; bound whether or not the shader reads them.
+// buffer holds up to maxTexelBufferElements; binding 8 is its first kSpecUniformFrameVec4s
+// vec4s (the buffer is never shorter). All are bound whether or not the shader reads them.
 //
 // Every position-like quantity in a probe record (its centre, and the offsets of linear,
 // log4 and the twist of se3) is already relative to o, prepared on the CPU in double, so
@@ -43,7 +47,8 @@ PROBEDEFORM_CONSTANT uint kBindingFrame = 5u;
 PROBEDEFORM_CONSTANT uint kBindingStorageCount = 6u;  // bindings below it: storage buffers
 PROBEDEFORM_CONSTANT uint kBindingRecordTexels = 6u;  // the frame, RGBA32F texels
 PROBEDEFORM_CONSTANT uint kBindingGridTexels = 7u;    // the frame, R32UI texels
-PROBEDEFORM_CONSTANT uint kBindingCount = 8u;
+PROBEDEFORM_CONSTANT uint kBindingFrameUniform = 8u;  // the frame, a uniform buffer
+PROBEDEFORM_CONSTANT uint kBindingCount = 9u;
 
 // Specialisation constant ids. Blend mode, falloff and normalisation take the numbers of
 // the C++ enums BlendMode, Falloff and Normalisation (src/math/blend.hpp,
@@ -94,6 +99,20 @@ PROBEDEFORM_CONSTANT uint kSpecProbeGrid = 14u;
 //   guarantees only 65536; lavapipe has 128M), and for any loop when measuring one
 //   (GpuOptions::straight_line).
 PROBEDEFORM_CONSTANT uint kSpecTexelRecords = 15u;
+// kSpecUniformFrame (bool, default false): the records and curves are read from binding 8,
+//   the uniform block, instead of the storage buffer (the grid's loop keeps the storage
+//   buffer or the texels: its lanes read different probes). Same floats, so the same result
+//   to the bit. On GPUs a uniform block goes through the constant cache (NVIDIA: 64 KiB),
+//   which serves a read that every lane makes at once, as the straight-line passes and the
+//   loop over every probe make; llvmpipe reads it once for all lanes where a loop reads a
+//   storage buffer lane by lane. The host sets it where the frame buffer fits the block, on
+//   a GPU for every pass, on a CPU device for the loop (src/gpu/frame_read.hpp says why).
+// kSpecUniformFrameVec4s: the block's length in vec4s, the device's maxUniformBufferRange / 16
+//   capped at kMaxUniformFrameBytes / 16 (default: Vulkan's guaranteed 16 KiB).
+PROBEDEFORM_CONSTANT uint kSpecUniformFrame = 16u;
+PROBEDEFORM_CONSTANT uint kSpecUniformFrameVec4s = 17u;
+PROBEDEFORM_CONSTANT uint kMinUniformFrameBytes = 16384u;  // Vulkan's least maxUniformBufferRange
+PROBEDEFORM_CONSTANT uint kMaxUniformFrameBytes = 65536u;  // NVIDIA's constant cache
 PROBEDEFORM_CONSTANT uint kRuntimeCount = 0xffffffffu;
 PROBEDEFORM_CONSTANT uint kMaxUnrolledProbes = 32u;
 // The curve falloff reads at most this many (u, f) points per curve (curve_count); a longer

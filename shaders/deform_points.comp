@@ -44,6 +44,8 @@ layout(constant_id = kSpecVectorCount) const uint kVectorCount = kRuntimeCount;
 layout(constant_id = kSpecNormalCount) const uint kNormalCount = kRuntimeCount;
 layout(constant_id = kSpecProbeGrid) const bool kProbeGrid = false;
 layout(constant_id = kSpecTexelRecords) const bool kTexelRecords = false;
+layout(constant_id = kSpecUniformFrame) const bool kUniformFrame = false;
+layout(constant_id = kSpecUniformFrameVec4s) const uint kUniformFrameVec4s = kMinUniformFrameBytes / 16u;
 
 layout(std430, set = 0, binding = kBindingRest) restrict readonly buffer RestBuffer { float rest[]; };
 // The deformed positions as their bits: a NaN position (a broken precondition, a blend out
@@ -59,6 +61,10 @@ layout(std430, set = 0, binding = kBindingFrame) restrict readonly buffer FrameB
 layout(set = 0, binding = kBindingRecordTexels) uniform samplerBuffer record_texels;
 layout(set = 0, binding = kBindingGridTexels) uniform usamplerBuffer grid_texels;
 
+// The frame buffer again, as a uniform block (deform_layout.h, kSpecUniformFrame): the
+// records and curves, four floats a vec4, as the device's constant cache serves them.
+layout(std140, set = 0, binding = kBindingFrameUniform) uniform FrameUniform { vec4 frame_vec4[kUniformFrameVec4s]; };
+
 layout(push_constant) uniform PushConstants { DeformPush push; };
 
 // Float k of probe p's record (weights.glsl and blend.glsl read records only through it). k
@@ -71,9 +77,19 @@ layout(push_constant) uniform PushConstants { DeformPush push; };
 // Zen 5, best CPU-time rates of 3): lie 0.44-0.69M -> 1.34-1.67M points/s, linear
 // 0.48-0.75M -> 1.42-1.73M, 2-3.5x. The straight-line passes (kSpecUnrolledProbes) read at
 // constant indices, one scalar read each: the storage buffer serves them best.
+// With kSpecUniformFrame (no grid: every lane reads the same probe), the uniform block at
+// the texels' indices, so that the component is a constant too.
 float record_float(uint p, uint k) {
   if (kTexelRecords) return texelFetch(record_texels, int(p * kProbeTexels + k / 4u))[k % 4u];
+  if (kUniformFrame) return frame_vec4[p * kProbeTexels + k / 4u][k % 4u];
   return frame[p * kProbeFloats + k];
+}
+
+// Float `at` of the frame buffer past the records (the curves, weights.glsl), from the
+// uniform block where the records come from it.
+float frame_float(uint at) {
+  if (kUniformFrame) return frame_vec4[at / 4u][at % 4u];
+  return frame[at];
 }
 
 #include "blend.glsl"

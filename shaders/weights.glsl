@@ -8,9 +8,9 @@
 // weight from the squared distance and normalises it on the fly, for the blend to
 // accumulate. What both passes read of a probe is in WeightProbe.
 //
-// Expects the including shader to declare the float array `frame` (the frame buffer: the
-// curves), `float record_float(uint probe, uint k)` (float k of a probe's record, k a
-// constant) and deform_layout.h's constants.
+// Expects the including shader to declare `float frame_float(uint at)` (float `at` of the
+// frame buffer: the curves), `float record_float(uint probe, uint k)` (float k of a probe's
+// record, k a constant) and deform_layout.h's constants.
 #ifndef PROBEDEFORM_WEIGHTS_GLSL
 #define PROBEDEFORM_WEIGHTS_GLSL
 
@@ -23,7 +23,7 @@ struct Ramp {
   uint normalisation;
   bool square_power;  // specialisation constant: power is known to be 2
   float power;
-  uint curve_offset;  // in floats, into `frame`
+  uint curve_offset;  // in floats, into the frame buffer
   uint curve_count;   // (u, f) points, >= 1 for the curve falloff
 };
 
@@ -59,8 +59,8 @@ WeightProbe load_weight_probe(uint p) {
 #define PROBEDEFORM_CURVE_SEGMENT(J)                                          \
   {                                                                           \
     const uint at = offset + 2u * min((J), last);                             \
-    const float u_hi = frame[at];                                             \
-    const float f_hi = frame[at + 1u];                                        \
+    const float u_hi = frame_float(at);                                       \
+    const float f_hi = frame_float(at + 1u);                                  \
     const float width = u_hi - u_lo;                                          \
     const float s = (u - u_lo) / (width > 0.0 ? width : 1.0);                 \
     f = u > u_lo ? (u >= u_hi ? f_hi : f_lo + s * (f_hi - f_lo)) : f;         \
@@ -70,8 +70,8 @@ WeightProbe load_weight_probe(uint p) {
 
 float evaluate_curve(uint offset, uint count, float u) {
   const uint last = max(count, 1u) - 1u;
-  float u_lo = frame[offset];
-  float f_lo = frame[offset + 1u];
+  float u_lo = frame_float(offset);
+  float f_lo = frame_float(offset + 1u);
   float f = f_lo;  // u <= u_0
   PROBEDEFORM_CURVE_SEGMENT(1u) PROBEDEFORM_CURVE_SEGMENT(2u) PROBEDEFORM_CURVE_SEGMENT(3u)
   PROBEDEFORM_CURVE_SEGMENT(4u) PROBEDEFORM_CURVE_SEGMENT(5u) PROBEDEFORM_CURVE_SEGMENT(6u)

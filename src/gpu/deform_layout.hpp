@@ -35,11 +35,19 @@ static_assert(kNormalisationCap == static_cast<uint>(Normalisation::Cap));
 static_assert(kNormalisationNone == static_cast<uint>(Normalisation::None));
 static_assert(kNormalisationSoftmax == static_cast<uint>(Normalisation::Softmax));
 
-// The storage buffers first, then the two texel views of the frame buffer.
+// The storage buffers first, then the two texel views of the frame buffer, then its uniform
+// block.
 static_assert(kBindingFrame < kBindingStorageCount);
 static_assert(kBindingRecordTexels == kBindingStorageCount);
 static_assert(kBindingGridTexels == kBindingRecordTexels + 1);
-static_assert(kBindingCount == kBindingGridTexels + 1);
+static_assert(kBindingFrameUniform == kBindingGridTexels + 1);
+static_assert(kBindingCount == kBindingFrameUniform + 1);
+
+// The uniform block is whole vec4s (std140 strides a vec4 array by 16 bytes, so float k is
+// component k % 4 of vec4 k / 4, as in the float array), and record p starts at vec4
+// p · kProbeTexels, as at texel p · kProbeTexels (binding 6).
+static_assert(kMinUniformFrameBytes % 16 == 0 && kMaxUniformFrameBytes % 16 == 0);
+static_assert(kMinUniformFrameBytes <= kMaxUniformFrameBytes);
 
 // A record is whole RGBA32F texels, so record p starts at texel p · kProbeTexels (binding 6).
 static_assert(kProbeFloats % 4 == 0);

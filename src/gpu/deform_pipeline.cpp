@@ -1,5 +1,6 @@
 #include "gpu/deform_pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <span>
 #include <vector>
@@ -18,6 +19,29 @@ std::span<const std::uint32_t> deform_shader() {
 
 }  // namespace
 
+VkDescriptorType descriptor_type(std::uint32_t binding) {
+  if (binding < kBindingStorageCount) return VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+  if (binding == kBindingFrameUniform) return VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  return VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+}
+
+bool reads_uniform_frame(FrameRead read, VkPhysicalDeviceType type, bool straight_line) {
+  switch (read) {
+    case FrameRead::Uniform:
+      return true;
+    case FrameRead::Storage:
+      return false;
+    case FrameRead::Auto:
+      break;
+  }
+  return type != VK_PHYSICAL_DEVICE_TYPE_CPU || !straight_line;
+}
+
+std::uint32_t uniform_frame_bytes(const VkPhysicalDeviceLimits& limits) {
+  const std::uint32_t bytes = std::min(limits.maxUniformBufferRange, kMaxUniformFrameBytes);
+  return bytes / 16 * 16;
+}
+
 DeformPipelines::DeformPipelines(const ComputeDevice& device, const std::optional<std::filesystem::path>& cache_folder)
     : device_(device.handle()),
       feedback_(device.creation_feedback()),
@@ -32,8 +56,7 @@ DeformPipelines::DeformPipelines(const ComputeDevice& device, const std::optiona
   std::array<VkDescriptorSetLayoutBinding, kBindingCount> bindings{};
   for (uint i = 0; i < kBindingCount; ++i) {
     bindings[i].binding = i;
-    bindings[i].descriptorType =
-        i < kBindingStorageCount ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    bindings[i].descriptorType = descriptor_type(i);
     bindings[i].descriptorCount = 1;
     bindings[i].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
   }
@@ -64,7 +87,7 @@ DeformPipelines::~DeformPipelines() {
 
 VkPipeline DeformPipelines::pipeline(const SpecialisationKey& key) {
   if (const auto found = pipelines_.find(key); found != pipelines_.end()) return found->second;
-  static_assert(std::tuple_size_v<SpecialisationKey> == kSpecTexelRecords + 1, "a value for every constant id");
+  static_assert(std::tuple_size_v<SpecialisationKey> == kSpecUniformFrameVec4s + 1, "a value for every constant id");
   std::array<VkSpecializationMapEntry, std::tuple_size_v<SpecialisationKey>> entries{};
   for (uint i = 0; i < entries.size(); ++i) {
     entries[i].constantID = i;

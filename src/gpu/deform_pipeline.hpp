@@ -14,12 +14,25 @@
 #include <vulkan/vulkan.h>
 
 #include "gpu/compute_device.hpp"
+#include "gpu/frame_read.hpp"
 #include "gpu/pipeline_cache.hpp"
 
 namespace probedeform::gpu {
 
 // Values of the specialisation constants, indexed by their ids (kSpec* of deform_layout.h).
-using SpecialisationKey = std::array<std::uint32_t, 16>;
+using SpecialisationKey = std::array<std::uint32_t, 18>;
+
+// The descriptor type of each binding (deform_layout.h): storage buffers, the two texel
+// views of the frame buffer, and the frame buffer as a uniform buffer.
+VkDescriptorType descriptor_type(std::uint32_t binding);
+
+// Whether a frame that fits the uniform block is read from it on a device of `type`, by
+// passes that run as straight-line code (`straight_line`) or as a loop over every probe.
+bool reads_uniform_frame(FrameRead read, VkPhysicalDeviceType type, bool straight_line);
+
+// The bytes of the uniform block on a device of these limits (kSpecUniformFrameVec4s · 16):
+// maxUniformBufferRange, at most kMaxUniformFrameBytes, in whole vec4s.
+std::uint32_t uniform_frame_bytes(const VkPhysicalDeviceLimits& limits);
 
 // The pipelines created so far, for the start-up phase of a report.
 struct PipelineStats {

@@ -26,6 +26,7 @@
 #include "gpu/deform_layout.hpp"
 #include "gpu/deform_pipeline.hpp"
 #include "gpu/device_selection.hpp"
+#include "gpu/frame_read.hpp"
 #include "gpu/gpu_tuning.hpp"
 #include "gpu/mapped_buffer.hpp"
 #include "gpu/probe_grid_buffer.hpp"
@@ -118,6 +119,16 @@ bool staging_forced_by_environment() {
   return value != nullptr && std::string(value) == "1";
 }
 
+// Where the records and curves are read: the tuning's choice, else
+// PROBEDEFORM_GPU_PROBE_RECORDS=uniform or =storage (gpu/frame_read.hpp), else the device's.
+Result<FrameRead> frame_read_for(const detail::GpuTuning& tuning) {
+  const char* value = std::getenv("PROBEDEFORM_GPU_PROBE_RECORDS");
+  if (tuning.frame_read != FrameRead::Auto || value == nullptr) return tuning.frame_read;
+  if (const std::optional<FrameRead> read = parse_frame_read(value)) return *read;
+  return Result<FrameRead>::failure(std::string("PROBEDEFORM_GPU_PROBE_RECORDS=") + value +
+                                    ": expected uniform, storage or auto");
+}
+
 }  // namespace
 
 // A buffer the shader binds, and where the host cannot map it (device-local memory of a
@@ -155,6 +166,10 @@ struct Slot {
   VkBufferView record_view = VK_NULL_HANDLE, grid_view = VK_NULL_HANDLE;
   VkDescriptorSet set = VK_NULL_HANDLE;
   VkCommandBuffer commands = VK_NULL_HANDLE;
+  // Where the copies back go apart (Impl::split_copy_out_): their command buffer, and the
+  // semaphore the dispatch signals and they wait on.
+  VkCommandBuffer copy_commands = VK_NULL_HANDLE;
+  VkSemaphore dispatched = VK_NULL_HANDLE;
   VkFence fence = VK_NULL_HANDLE;
   bool in_flight = false;
   Chunk chunk;
@@ -200,6 +215,7 @@ class GpuDeformer::Impl {
   void set_frame_buffer(Slot& slot, std::size_t floats);
   void destroy_frame_views(Slot& slot);
   bool texel_records_fit(std::size_t frame_floats) const;
+  bool uniform_frame_fits(std::size_t frame_floats) const;
   SpecialisationKey pipeline_key(const DeformFrame& frame, const ProbeGrid* grid, bool has_mask, std::size_t vectors,
                                  std::size_t normals) const;
   std::size_t frame_floats(const DeformFrame& frame, const ProbeGrid* grid) const;
@@ -212,12 +228,20 @@ class GpuDeformer::Impl {
   PointBuffers stage(const PointBuffers& points);
   void unstage(const PointBuffers& visited, const PointBuffers& points);
   void abandon_in_flight();
+  void make_semaphore(Slot& slot);
 
   VulkanInstance instance_;  // first: destroyed last
   ComputeDevice device_;
   DeformPipelines pipelines_;
   VkDescriptorPool descriptor_pool_ = VK_NULL_HANDLE;
   VkCommandPool command_pool_ = VK_NULL_HANDLE;
+  // The staged path's copies back to the host in a command buffer of their own, submitted to
+  // copy_queue_ after the dispatch's semaphore, with the slot's fence: on the transfer queue
+  // where the device has one, so that they overlap the next chunk's dispatch; else, with
+  // GpuTuning::split_copy_out, on the compute queue itself (the same structure, on lavapipe).
+  bool split_copy_out_ = false;
+  VkQueue copy_queue_ = VK_NULL_HANDLE;
+  VkCommandPool copy_pool_ = VK_NULL_HANDLE;
   VkQueryPool timestamps_ = VK_NULL_HANDLE;  // two per slot, where the queue has timestamps
   std::array<Slot, kSlots> slots_;
   std::size_t chunk_points_;
@@ -226,6 +250,9 @@ class GpuDeformer::Impl {
   // Device-local buffers and staging copies (a discrete GPU, or forced), or mapped buffers
   // the shader reads and writes in place (the device's memory is the host's).
   bool staged_ = false;
+  // Where a frame that fits the uniform block (uniform_frame_bytes_) is read.
+  FrameRead frame_read_ = FrameRead::Auto;
+  std::uint32_t uniform_frame_bytes_ = kMinUniformFrameBytes;
   MemoryEvents memory_events_;
   bool fallback_said_ = false;
   std::ostream* log_;
@@ -245,6 +272,8 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
       tuning_(tuning),
       log_(options.log != nullptr ? options.log : &std::cerr) {
   staged_ = !device_.unified_memory() || tuning.force_staging || staging_forced_by_environment();
+  frame_read_ = tuning.frame_read;
+  uniform_frame_bytes_ = uniform_frame_bytes(device_.limits());
   memory_events_.fail_device_local = tuning.fail_device_local;
   const std::size_t chunk_points = options.chunk_points;
   const VkPhysicalDeviceLimits& limits = device_.limits();
@@ -262,9 +291,14 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
                             std::size_t{std::numeric_limits<std::uint32_t>::max()}});
   const VkDevice device = device_.handle();
 
-  const std::array<VkDescriptorPoolSize, 2> sizes = {
-      {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSlots * kBindingStorageCount},
-       {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kSlots * (kBindingCount - kBindingStorageCount)}}};
+  std::array<VkDescriptorPoolSize, 3> sizes = {{{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 0},
+                                                {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 0},
+                                                {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 0}}};
+  for (uint b = 0; b < kBindingCount; ++b) {
+    for (VkDescriptorPoolSize& size : sizes) {
+      if (size.type == descriptor_type(b)) size.descriptorCount += static_cast<uint>(kSlots);
+    }
+  }
   VkDescriptorPoolCreateInfo pool{};
   pool.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
   pool.maxSets = kSlots;
@@ -277,6 +311,12 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
   commands.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
   commands.queueFamilyIndex = device_.queue_family();
   check(vkCreateCommandPool(device, &commands, nullptr, &command_pool_), "vkCreateCommandPool");
+  split_copy_out_ = staged_ && (device_.transfer_family() || tuning.split_copy_out);
+  if (split_copy_out_) {
+    copy_queue_ = device_.transfer_family() ? device_.transfer_queue() : device_.queue();
+    commands.queueFamilyIndex = device_.transfer_family().value_or(device_.queue_family());
+    check(vkCreateCommandPool(device, &commands, nullptr, &copy_pool_), "vkCreateCommandPool");
+  }
 
   if (device_.timestamp_bits() > 0) {
     VkQueryPoolCreateInfo queries{};
@@ -304,6 +344,11 @@ GpuDeformer::Impl::Impl(VulkanInstance instance, const DeviceCandidate& candidat
     buffer.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     buffer.commandBufferCount = 1;
     check(vkAllocateCommandBuffers(device, &buffer, &slot.commands), "vkAllocateCommandBuffers");
+    if (split_copy_out_) {
+      buffer.commandPool = copy_pool_;
+      check(vkAllocateCommandBuffers(device, &buffer, &slot.copy_commands), "vkAllocateCommandBuffers");
+      make_semaphore(slot);
+    }
 
     VkFenceCreateInfo fence{};
     fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
@@ -316,10 +361,12 @@ GpuDeformer::Impl::~Impl() {
   vkDeviceWaitIdle(device);
   for (Slot& slot : slots_) {
     if (slot.fence != VK_NULL_HANDLE) vkDestroyFence(device, slot.fence, nullptr);
+    if (slot.dispatched != VK_NULL_HANDLE) vkDestroySemaphore(device, slot.dispatched, nullptr);
     destroy_frame_views(slot);
   }
   if (timestamps_ != VK_NULL_HANDLE) vkDestroyQueryPool(device, timestamps_, nullptr);
   if (command_pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device, command_pool_, nullptr);
+  if (copy_pool_ != VK_NULL_HANDLE) vkDestroyCommandPool(device, copy_pool_, nullptr);
   if (descriptor_pool_ != VK_NULL_HANDLE) vkDestroyDescriptorPool(device, descriptor_pool_, nullptr);
   for (Slot& slot : slots_) slot = Slot{};  // buffers before the device
 }
@@ -439,6 +486,7 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
       ++timings.chunks;
       if (grid) ++timings.grid_chunks;
       if (key[kSpecTexelRecords] != 0) ++timings.texel_chunks;
+      if (key[kSpecUniformFrame] != 0) ++timings.uniform_chunks;
     }
     // The chunks still in flight, oldest first.
     for (std::size_t k = 0; k < kSlots; ++k) {
@@ -503,8 +551,10 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
     changed = true;
   }
   changed = grow(slot.deformed, 3 * count, Role::Output) || changed;
-  changed = grow(slot.vectors, 3 * count * points.vectors.size(), Role::InOut) || changed;
-  changed = grow(slot.normals, 3 * count * points.normals.size(), Role::InOut) || changed;
+  // At least one float each, as the mask: a binding the pipeline declares takes a buffer
+  // even where no attribute uses it (a null one is valid only with nullDescriptor).
+  changed = grow(slot.vectors, std::max<std::size_t>(1, 3 * count * points.vectors.size()), Role::InOut) || changed;
+  changed = grow(slot.normals, std::max<std::size_t>(1, 3 * count * points.normals.size()), Role::InOut) || changed;
   const std::size_t floats = frame_floats(frame, grid);
   if (slot.frame.size() < floats || slot.record_view == VK_NULL_HANDLE || slot.grid_view == VK_NULL_HANDLE) {
     set_frame_buffer(slot, std::max(floats, slot.frame.size()));
@@ -515,23 +565,31 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
     return;
   }
 
-  const std::array<VkBuffer, kBindingStorageCount> buffers = {
-      slot.rest.device.handle(),    slot.deformed.device.handle(), slot.mask.device.handle(),
-      slot.vectors.device.handle(), slot.normals.device.handle(),  slot.frame.handle()};
-  std::array<VkDescriptorBufferInfo, kBindingStorageCount> infos{};
+  // The frame buffer's uniform binding: its first uniform_frame_bytes_, the block the
+  // shader declares (set_frame_buffer makes the buffer no shorter).
+  const VkBuffer none = VK_NULL_HANDLE;
+  const std::array<VkBuffer, kBindingCount> buffers = {slot.rest.device.handle(),
+                                                       slot.deformed.device.handle(),
+                                                       slot.mask.device.handle(),
+                                                       slot.vectors.device.handle(),
+                                                       slot.normals.device.handle(),
+                                                       slot.frame.handle(),
+                                                       none,
+                                                       none,
+                                                       slot.frame.handle()};
+  std::array<VkDescriptorBufferInfo, kBindingCount> infos{};
   std::array<VkWriteDescriptorSet, kBindingCount> writes{};
   for (uint b = 0; b < kBindingCount; ++b) {
     writes[b].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
     writes[b].dstSet = slot.set;
     writes[b].dstBinding = b;
     writes[b].descriptorCount = 1;
-    if (b < kBindingStorageCount) {
-      infos[b] = {buffers[b], 0, VK_WHOLE_SIZE};
-      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-      writes[b].pBufferInfo = &infos[b];
-    } else {
-      writes[b].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    writes[b].descriptorType = descriptor_type(b);
+    if (writes[b].descriptorType == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
       writes[b].pTexelBufferView = b == kBindingRecordTexels ? &slot.record_view : &slot.grid_view;
+    } else {
+      infos[b] = {buffers[b], 0, b == kBindingFrameUniform ? VkDeviceSize{uniform_frame_bytes_} : VK_WHOLE_SIZE};
+      writes[b].pBufferInfo = &infos[b];
     }
   }
   vkUpdateDescriptorSets(device_.handle(), kBindingCount, writes.data(), 0, nullptr);
@@ -545,7 +603,8 @@ void GpuDeformer::Impl::prepare(Slot& slot, const DeformFrame& frame, const Prob
 // texel_records_fit). Called when no command of the slot is in flight; should it throw, the
 // slot is left without views, which prepare() remakes.
 void GpuDeformer::Impl::set_frame_buffer(Slot& slot, std::size_t floats) {
-  MappedBuffer buffer(device_, floats, HostAccess::Write, VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT, &memory_events_);
+  MappedBuffer buffer(device_, std::max<std::size_t>(floats, uniform_frame_bytes_ / sizeof(float)), HostAccess::Write,
+                      VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, &memory_events_);
   note_fallbacks();
   destroy_frame_views(slot);  // before their buffer
   slot.frame = std::move(buffer);
@@ -589,6 +648,11 @@ SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, cons
   passes.probe_grid = grid != nullptr;
   passes.texel_records = tuning_.texel_records && texel_records_fit(frame_floats(frame, grid));
   passes.straight_line = tuning_.straight_line;
+  const bool fits = uniform_frame_fits(frame_floats(frame, grid));
+  const VkPhysicalDeviceType type = device_.properties().deviceType;
+  passes.uniform_straight_line = fits && reads_uniform_frame(frame_read_, type, true);
+  passes.uniform_loop = fits && reads_uniform_frame(frame_read_, type, false);
+  passes.uniform_frame_vec4s = uniform_frame_bytes_ / 16;
   PointLayout layout;
   layout.has_mask = has_mask;
   layout.vectors = static_cast<std::uint32_t>(vectors);
@@ -600,6 +664,11 @@ SpecialisationKey GpuDeformer::Impl::pipeline_key(const DeformFrame& frame, cons
 // view has a texel per float (maxTexelBufferElements is at least 65536, 128M on lavapipe).
 bool GpuDeformer::Impl::texel_records_fit(std::size_t frame_floats) const {
   return frame_floats <= device_.limits().maxTexelBufferElements;
+}
+
+// Whether a frame buffer of `frame_floats` floats lies within the uniform block.
+bool GpuDeformer::Impl::uniform_frame_fits(std::size_t frame_floats) const {
+  return frame_floats * sizeof(float) <= uniform_frame_bytes_;
 }
 
 // Positions relative to the chunk's origin, then rounded to float: the rounding error is
@@ -661,7 +730,9 @@ void GpuDeformer::Impl::set_probes(Slot& slot, const DeformFrame& frame, const s
 
 // Records and submits the slot's chunk: the copies from staging (the rest positions and
 // mask only where `rest_and_mask`), the dispatch between two timestamps, the copies back to
-// staging, then a barrier that makes it all visible to the host after the fence.
+// staging, then a barrier that makes it all visible to the host after the fence. Where the
+// copies back go apart (split_copy_out_), they are a second submit, to copy_queue_, that
+// waits for the first's semaphore and signals the fence.
 void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const DeformFrame& frame,
                                  const PointBuffers& points, bool rest_and_mask) {
   Slot& slot = slots_[index];
@@ -673,30 +744,38 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
       make_push(frame, slot.chunk.origin, static_cast<std::uint32_t>(count),
                 static_cast<std::uint32_t>(points.vectors.size()), static_cast<std::uint32_t>(points.normals.size()));
   const VkCommandBuffer commands = slot.commands;
-  check(vkResetCommandBuffer(commands, 0), "vkResetCommandBuffer");
-  VkCommandBufferBeginInfo begin{};
-  begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-  begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-  check(vkBeginCommandBuffer(commands, &begin), "vkBeginCommandBuffer");
+  const auto begin = [](VkCommandBuffer buffer) {
+    check(vkResetCommandBuffer(buffer, 0), "vkResetCommandBuffer");
+    VkCommandBufferBeginInfo info{};
+    info.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+    info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    check(vkBeginCommandBuffer(buffer, &info), "vkBeginCommandBuffer");
+  };
+  begin(commands);
   if (timestamps_ != VK_NULL_HANDLE) vkCmdResetQueryPool(commands, timestamps_, query, 2);
-  const auto barrier = [&](VkPipelineStageFlags from, VkAccessFlags written, VkPipelineStageFlags to,
-                           VkAccessFlags accessed) {
+  const auto barrier_in = [](VkCommandBuffer buffer, VkPipelineStageFlags from, VkAccessFlags written,
+                             VkPipelineStageFlags to, VkAccessFlags accessed) {
     VkMemoryBarrier memory{};
     memory.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
     memory.srcAccessMask = written;
     memory.dstAccessMask = accessed;
-    vkCmdPipelineBarrier(commands, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
+    vkCmdPipelineBarrier(buffer, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
   };
+  const auto barrier = [&](VkPipelineStageFlags from, VkAccessFlags written, VkPipelineStageFlags to,
+                           VkAccessFlags accessed) { barrier_in(commands, from, written, to, accessed); };
   // Where the host cannot reach the buffer the shader binds: a copy between it and staging.
-  const auto copy = [&](const RoleBuffer& buffer, std::size_t floats, bool up) {
+  const auto copy_in = [](VkCommandBuffer into, const RoleBuffer& buffer, std::size_t floats, bool up) {
     if (!buffer.staged() || floats == 0) return false;
     const VkBufferCopy region{0, 0, floats * sizeof(float)};
     if (up) {
-      vkCmdCopyBuffer(commands, buffer.staging.handle(), buffer.device.handle(), 1, &region);
+      vkCmdCopyBuffer(into, buffer.staging.handle(), buffer.device.handle(), 1, &region);
     } else {
-      vkCmdCopyBuffer(commands, buffer.device.handle(), buffer.staging.handle(), 1, &region);
+      vkCmdCopyBuffer(into, buffer.device.handle(), buffer.staging.handle(), 1, &region);
     }
     return true;
+  };
+  const auto copy = [&](const RoleBuffer& buffer, std::size_t floats, bool up) {
+    return copy_in(commands, buffer, floats, up);
   };
   bool copied_in = false;
   if (rest_and_mask) {
@@ -727,26 +806,68 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
   }
   const bool copies_out = slot.deformed.staged() || (slot.vectors.staged() && vector_floats > 0) ||
                           (slot.normals.staged() && normal_floats > 0);
-  if (copies_out) {
+  const bool split = split_copy_out_ && copies_out;
+  // The copies back: in this command buffer after a barrier, or in the slot's copy buffer,
+  // whose submit waits for this one's semaphore (which makes the shader's writes visible to
+  // the copies; the buffers are shared by both queues' families, ComputeDevice).
+  const VkCommandBuffer out = split ? slot.copy_commands : commands;
+  if (split) {
+    begin(out);
+  } else if (copies_out) {
     barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
             VK_ACCESS_TRANSFER_READ_BIT);
-    copy(slot.deformed, 3 * count, false);
-    copy(slot.vectors, vector_floats, false);
-    copy(slot.normals, normal_floats, false);
   }
-  // The shader's writes and the copies', visible to the host's reads after the fence.
+  copy_in(out, slot.deformed, 3 * count, false);
+  copy_in(out, slot.vectors, vector_floats, false);
+  copy_in(out, slot.normals, normal_floats, false);
+  // The shader's writes and the copies', visible to the host's reads after the fence: each
+  // queue's own (a transfer queue's stages hold no compute shader), the shader's for a buffer
+  // that went to host memory.
   barrier(VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
           VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
           VK_ACCESS_HOST_READ_BIT);
   check(vkEndCommandBuffer(commands), "vkEndCommandBuffer");
+  if (split) {
+    barrier_in(out, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+               VK_ACCESS_HOST_READ_BIT);
+    check(vkEndCommandBuffer(out), "vkEndCommandBuffer");
+  }
 
   VkSubmitInfo submit{};
   submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &commands;
-  check(vkQueueSubmit(device_.queue(), 1, &submit, slot.fence), "vkQueueSubmit");
-  slot.in_flight = true;
+  submit.signalSemaphoreCount = split ? 1 : 0;
+  submit.pSignalSemaphores = split ? &slot.dispatched : nullptr;
+  check(vkQueueSubmit(device_.queue(), 1, &submit, split ? VK_NULL_HANDLE : slot.fence), "vkQueueSubmit");
   ++timings.submits;
+  if (split) {
+    const VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
+    VkSubmitInfo copies{};
+    copies.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+    copies.waitSemaphoreCount = 1;
+    copies.pWaitSemaphores = &slot.dispatched;
+    copies.pWaitDstStageMask = &wait_stage;
+    copies.commandBufferCount = 1;
+    copies.pCommandBuffers = &out;
+    if (const VkResult result = vkQueueSubmit(copy_queue_, 1, &copies, slot.fence); result != VK_SUCCESS) {
+      // The dispatch runs on and signals a semaphore that nothing waits for: wait for it,
+      // and make the semaphore anew (a signalled binary semaphore takes no second signal).
+      vkQueueWaitIdle(device_.queue());
+      vkDestroySemaphore(device_.handle(), slot.dispatched, nullptr);
+      slot.dispatched = VK_NULL_HANDLE;
+      make_semaphore(slot);
+      check(result, "vkQueueSubmit");
+    }
+    ++timings.submits;
+  }
+  slot.in_flight = true;
+}
+
+void GpuDeformer::Impl::make_semaphore(Slot& slot) {
+  VkSemaphoreCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO;
+  check(vkCreateSemaphore(device_.handle(), &info, nullptr, &slot.dispatched), "vkCreateSemaphore");
 }
 
 // Waits for the slot's chunk, adds its device time and downloads it.
@@ -875,7 +996,11 @@ GpuStartup GpuDeformer::Impl::startup() const {
   return startup;
 }
 
-Result<GpuDeformer> detail::create_tuned(const GpuOptions& options, const GpuTuning& tuning) {
+Result<GpuDeformer> detail::create_tuned(const GpuOptions& options, const GpuTuning& tuning_asked) {
+  Result<FrameRead> frame_read = frame_read_for(tuning_asked);
+  if (!frame_read) return Result<GpuDeformer>::failure(frame_read.reason());
+  GpuTuning tuning = tuning_asked;
+  tuning.frame_read = frame_read.value();
   const Clock::time_point start = Clock::now();
   Result<VulkanInstance> instance = VulkanInstance::create(options.validation);
   if (!instance) return Result<GpuDeformer>::failure(instance.reason());

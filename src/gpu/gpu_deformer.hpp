@@ -18,8 +18,10 @@
 // Elsewhere (a discrete GPU; or PROBEDEFORM_GPU_FORCE_STAGING=1, docs/gpu.md) the points'
 // buffers live in device-local memory, filled from and emptied into host-memory staging
 // buffers (host-cached for what comes back) by vkCmdCopyBuffer in the chunk's own command
-// buffer, and only the probe records are written by the host into mapped memory (the BAR
-// window where there is one). A buffer whose memory runs short (OUT_OF_DEVICE_MEMORY) goes to
+// buffer (the copies back on a dedicated transfer queue where the device has one,
+// gpu/queue_families.hpp: a second submit after a semaphore, so that they overlap the next
+// chunk's dispatch), and only the probe records are written by the host into mapped memory
+// (the BAR window where there is one). A buffer whose memory runs short (OUT_OF_DEVICE_MEMORY) goes to
 // host memory, which the shader then reads in place; the first such is said once on the log
 // (GpuOptions::log). The host never reads device-local memory: download_points reads the
 // staging or the mapped host-cached buffer, and compares with the rest positions rounded
@@ -37,8 +39,12 @@
 // point's cell (gpu/probe_grid_buffer.hpp): the cost grows with the probes in reach. That
 // loop reads the records and the grid through texel views of the frame buffer where the
 // device's maxTexelBufferElements allows (shaders/deform_layout.h, kSpecTexelRecords): on
-// lavapipe about twice the points/s of storage-buffer reads. With a grid the points also go
-// up in grid order (deform/grid_order.hpp) and come back to their own places, so that the
+// lavapipe about twice the points/s of storage-buffer reads. Without a grid, where the frame
+// buffer fits the device's uniform range (at most 64 KiB: about 500 probes), the shader reads
+// the records and curves from a uniform block of the same buffer, which a GPU serves from its
+// constant cache (on a CPU device in the loop only: gpu/frame_read.hpp;
+// PROBEDEFORM_GPU_PROBE_RECORDS=uniform or =storage forces either). With a grid the points
+// also go up in grid order (deform/grid_order.hpp) and come back to their own places, so that the
 // lanes of a subgroup are neighbours in space: they share a cell's list, loop as often as
 // one point does, and read the same records. The host's copies take them from, and give
 // them back to, the arrays staged in the sort's partition (deform/grid_staging.hpp), not
@@ -98,7 +104,8 @@ struct GpuTimings {
   std::size_t chunks = 0;
   std::size_t grid_chunks = 0;        // of `chunks`, those whose shader visited a probe grid's candidates
   std::size_t texel_chunks = 0;       // of `chunks`, those whose loop read records (and grid) as texels
-  std::size_t submits = 0;            // vkQueueSubmit calls: one a chunk
+  std::size_t uniform_chunks = 0;     // of `chunks`, those that read records and curves from the uniform block
+  std::size_t submits = 0;            // vkQueueSubmit calls: one a chunk, two where its copies back go apart
   std::size_t descriptor_writes = 0;  // vkUpdateDescriptorSets calls: one a new buffer set
   std::size_t rest_uploads = 0;       // of `chunks`, those whose rest positions (and mask) went to the device
   std::size_t rest_kept = 0;          // of `chunks`, those that found them there from the call before (keep_input)

@@ -2,6 +2,7 @@
 // Switches that turn one part of the GPU deformer off, so that bench/ can measure the part
 // against its alternative and tests can prove that both give the same result. Not for
 // users: every default is the deformer's own choice, and GpuDeformer::create takes none.
+#include "gpu/frame_read.hpp"
 #include "gpu/gpu_deformer.hpp"
 #include "gpu/result.hpp"
 
@@ -23,6 +24,14 @@ struct GpuTuning {
   // true: every allocation from device-local memory fails as if the heap were full, so
   // that each buffer falls back to host memory (MemoryEvents::fail_device_local).
   bool fail_device_local = false;
+  // true: with staging, the copies back to the host go in a command buffer of their own,
+  // submitted after a semaphore the dispatch signals, on the compute queue where the device
+  // has no transfer family (as they go on a dedicated transfer queue where it has one): that
+  // path's structure, run on lavapipe.
+  bool split_copy_out = false;
+  // Where the records and curves are read (frame_read.hpp); Auto: the device's choice, or
+  // PROBEDEFORM_GPU_PROBE_RECORDS where it is set.
+  FrameRead frame_read = FrameRead::Auto;
 };
 
 // As GpuDeformer::create, with `tuning`.

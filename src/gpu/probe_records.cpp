@@ -159,6 +159,9 @@ SpecialisationKey specialisation_key(const DeformFrame& frame, const PointLayout
       straight_line && !probe_grid && probes <= kMaxUnrolledProbes ? static_cast<uint>(probes) : 0u;
   key[kSpecProbeGrid] = probe_grid ? 1u : 0u;
   key[kSpecTexelRecords] = (probe_grid || !straight_line) && passes.texel_records ? 1u : 0u;
+  const bool uniform = key[kSpecUnrolledProbes] != 0 ? passes.uniform_straight_line : passes.uniform_loop;
+  key[kSpecUniformFrame] = uniform && !probe_grid && key[kSpecTexelRecords] == 0 ? 1u : 0u;
+  key[kSpecUniformFrameVec4s] = passes.uniform_frame_vec4s;
   for (int component = 0; component < 3; ++component) {
     if (ramp(frame.weights, component).power == 2.0) key[kSpecSquarePowers] |= 1u << component;
   }

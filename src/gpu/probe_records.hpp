@@ -56,6 +56,16 @@ struct PassChoice {
   // A rig small enough runs as straight-line passes; false: in the loop, as a grid's
   // candidates are (detail::GpuTuning::straight_line).
   bool straight_line = true;
+  // The records and curves come from the frame buffer's uniform block (kSpecUniformFrame)
+  // where the passes are straight-line code (`uniform_straight_line`) or a loop over every
+  // probe (`uniform_loop`); the caller sets them only where the frame buffer fits the block,
+  // as the device takes it (deform_pipeline.hpp: uniform_frame_bytes, reads_uniform_frame).
+  // Ignored with a grid, whose lanes read different probes, and where the loop reads texels.
+  bool uniform_straight_line = false;
+  bool uniform_loop = false;
+  // The uniform block's length in vec4s (kSpecUniformFrameVec4s), whether or not it is read:
+  // the device's uniform_frame_bytes / 16, the range of its binding.
+  std::uint32_t uniform_frame_vec4s = kMinUniformFrameBytes / 16;
 };
 
 // The specialisation constants of `frame`'s blend and weights for `points`.

@@ -22,6 +22,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -29,6 +30,7 @@
 #include "deform/deform_frame.hpp"
 #include "deform/vertex_deformer.hpp"
 #include "gpu/device_list.hpp"
+#include "gpu/frame_read.hpp"
 #include "gpu/gpu_tuning.hpp"
 #include "gpu/probe_grid_buffer.hpp"
 #include "io/point_file.hpp"
@@ -39,6 +41,7 @@
 #include "support/exact_values.hpp"
 #include "support/point_difference.hpp"
 #include "support/random_rig.hpp"
+#include "support/scoped_env.hpp"
 #include "weights/probe_grid.hpp"
 #include "weights/weight_settings.hpp"
 
@@ -1201,6 +1204,162 @@ TEST_F(GpuDeformerTest, LoopedPassesGiveTheStraightLinePassesResult) {
     EXPECT_NE(in_loop.positions, cloud.rest) << what << ": nothing moved";
   }
   EXPECT_EQ(looped.validation_messages(), 0u);
+}
+
+// ---------------------------------------------------------------------------------------
+// Where the records are read: the uniform block or the storage buffer (gpu/frame_read.hpp).
+
+// A deformer whose records and curves come from `read` (GpuTuning::frame_read), every
+// probe visited in the loop where `brute_force` (GpuTuning::probe_grid = false).
+gpu::Result<gpu::GpuDeformer> deformer_reading(gpu::FrameRead read, bool brute_force = false) {
+  gpu::detail::GpuTuning tuning;
+  tuning.frame_read = read;
+  tuning.probe_grid = !brute_force;
+  return gpu::detail::create_tuned(options_with(0), tuning);
+}
+
+// The uniform block holds the frame buffer's floats at the same places (std140's vec4
+// array: float k is component k % 4 of vec4 k / 4), so a frame read from it gives the
+// storage buffer's result: to the bit on a CPU device, where both pipelines compile to the
+// same arithmetic (expect_same_across_pipelines), and the CPU's within kTolerance. Cases:
+// straight-line passes and the loop (40 probes), one pass and softmax's two, records read as
+// vec3 (lie), vec4 (dq) and strided rows (log4, linear), the curves (read from the block too)
+// per component, with a mask, vectors and normals.
+TEST_F(GpuDeformerTest, UniformBlockGivesTheStorageBuffersResult) {
+  gpu::Result<gpu::GpuDeformer> uniform_created = deformer_reading(gpu::FrameRead::Uniform);
+  gpu::Result<gpu::GpuDeformer> storage_created = deformer_reading(gpu::FrameRead::Storage);
+  ASSERT_TRUE(uniform_created) << uniform_created.reason();
+  ASSERT_TRUE(storage_created) << storage_created.reason();
+  gpu::GpuDeformer& uniform = uniform_created.value();
+  gpu::GpuDeformer& storage = storage_created.value();
+  RandomGeometry random(331);
+  using enum Normalisation;
+  WeightConfig per_component;
+  per_component.rotation = curve(Linear);
+  per_component.stretch = inverse(3.0, Softmax);
+  per_component.translation = curve(Cap);
+  struct Case {
+    int probes;
+    BlendMode mode;
+    WeightConfig weights;
+    bool attributes;  // a mask, a vector and a normal attribute (each case compiles two pipelines, with
+                      // every attribute about 2 s each on lavapipe)
+  };
+  const Case cases[] = {{8, BlendMode::Lie, one_ramp(inverse(2.0, Linear)), true},
+                        {8, BlendMode::Dq, per_component, false},
+                        {40, BlendMode::Log4, one_ramp(curve(Softmax)), false},
+                        {40, BlendMode::Linear, one_ramp(inverse(2.0, Cap)), true}};
+  for (const Case& c : cases) {
+    const DeformFrame frame = make_frame(random_probes(random, c.probes), c.mode, c.weights);
+    const std::size_t n = 2'000;
+    Cloud cloud{random_points(random, n), {}, {}, {}};
+    if (c.attributes)
+      cloud = {cloud.rest, random_mask(random, n), {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
+    const std::string what = describe(frame) + ", " + std::to_string(c.probes) + " probes";
+    uniform.reset_timings();
+    const Deformed from_block = deform_on_gpu(uniform, frame, cloud);
+    EXPECT_EQ(uniform.timings().uniform_chunks, uniform.timings().chunks) << what;
+    storage.reset_timings();
+    const Deformed from_buffer = deform_on_gpu(storage, frame, cloud);
+    EXPECT_EQ(storage.timings().uniform_chunks, 0u) << what;
+    expect_same_across_pipelines(uniform, from_block, from_buffer, cloud, what + ", uniform block against storage");
+    expect_close(from_block, deform_on_cpu(frame, cloud), cloud, bounding_box_diagonal(cloud.rest), kTolerance,
+                 what + ", uniform block against the CPU");
+    EXPECT_NE(from_block.positions, cloud.rest) << what << ": nothing moved";
+  }
+  EXPECT_EQ(uniform.validation_messages(), 0u);
+  EXPECT_EQ(storage.validation_messages(), 0u);
+}
+
+// A frame larger than the uniform block (64 KiB at most: 10,648 records of 128 bytes are
+// 1.3 MiB) is read from the storage buffer even where the block is forced, every probe
+// visited in the loop (no grid), and matches the CPU. Cutoff weights, so that each point
+// sums the few probes in reach, as the CPU does, not 10,648 tiny weights in float32.
+TEST_F(GpuDeformerTest, FrameLargerThanTheUniformBlockIsReadFromTheStorageBuffer) {
+  gpu::Result<gpu::GpuDeformer> created = deformer_reading(gpu::FrameRead::Uniform, true);
+  ASSERT_TRUE(created) << created.reason();
+  gpu::GpuDeformer& uniform = created.value();
+  RandomGeometry random(332);
+  const auto probes = lattice_probes(random, 22, 1.0, 8.0, 0.6);
+  ASSERT_EQ(probes.size(), 10'648u);
+  const DeformFrame frame = make_frame(probes, BlendMode::Lie, one_ramp(cutoff(2.0, Normalisation::Linear)));
+  const Cloud cloud{random_points_in(random, 1'000, 10.0), {}, {}, {}};
+  uniform.reset_timings();
+  const Deformed actual = deform_on_gpu(uniform, frame, cloud);
+  EXPECT_GT(uniform.timings().chunks, 0u);
+  EXPECT_EQ(uniform.timings().uniform_chunks, 0u);
+  EXPECT_EQ(uniform.timings().grid_chunks, 0u);
+  expect_close(actual, deform_on_cpu(frame, cloud), cloud, bounding_box_diagonal(cloud.rest), kTolerance,
+               describe(frame) + ", 10648 probes, uniform block forced");
+  EXPECT_NE(actual.positions, cloud.rest) << "nothing moved";
+  EXPECT_EQ(uniform.validation_messages(), 0u);
+}
+
+// The default reads the uniform block on a GPU, and on a CPU device in the loop only (40
+// probes), not in straight-line passes (4 probes); PROBEDEFORM_GPU_PROBE_RECORDS=uniform or
+// =storage forces either for the deformers created while it is set, and any other value is
+// refused with a reason naming the variable.
+TEST_F(GpuDeformerTest, ProbeRecordsVariableForcesWhereTheRecordsAreRead) {
+  RandomGeometry random(333);
+  const DeformFrame frame = make_frame(random_probes(random, 4), BlendMode::Lie);
+  const DeformFrame looped = make_frame(random_probes(random, 40), BlendMode::Lie);
+  const Cloud cloud{random_points(random, 500), {}, {}, {}};
+  const auto uniform_share = [&](gpu::GpuDeformer& d, const DeformFrame& f) {
+    d.reset_timings();
+    deform_on_gpu(d, f, cloud);
+    return std::pair{d.timings().uniform_chunks, d.timings().chunks};
+  };
+  const auto [by_default, chunks] = uniform_share(deformer(), frame);
+  EXPECT_EQ(by_default, runs_on_cpu_device(deformer()) ? 0u : chunks) << deformer().device_name();
+  const auto [loop_by_default, loop_chunks] = uniform_share(deformer(), looped);
+  EXPECT_EQ(loop_by_default, loop_chunks) << deformer().device_name();
+  for (const char* value : {"uniform", "storage"}) {
+    const testing::ScopedEnv forced("PROBEDEFORM_GPU_PROBE_RECORDS", value);
+    gpu::Result<gpu::GpuDeformer> created = gpu::GpuDeformer::create(options_with(0));
+    ASSERT_TRUE(created) << value << ": " << created.reason();
+    const auto [uniform_chunks, all_chunks] = uniform_share(created.value(), frame);
+    EXPECT_EQ(uniform_chunks, std::string_view(value) == "uniform" ? all_chunks : 0u) << value;
+  }
+  const testing::ScopedEnv bad("PROBEDEFORM_GPU_PROBE_RECORDS", "constant");
+  const gpu::Result<gpu::GpuDeformer> refused = gpu::GpuDeformer::create(options_with(0));
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.reason().find("PROBEDEFORM_GPU_PROBE_RECORDS=constant"), std::string::npos) << refused.reason();
+}
+
+// The staged path's copies back in a command buffer of their own, submitted after a
+// semaphore that the dispatch signals (as on a dedicated transfer queue; here on the compute
+// queue, GpuTuning::split_copy_out, since lavapipe has one queue family): the same bytes as
+// the copies in the dispatch's own command buffer, in 11 chunks three at a time in flight,
+// twice over (each slot's semaphore signalled and waited again), with a mask, vectors and
+// normals, and two submits a chunk.
+TEST_F(GpuDeformerTest, CopiesBackInASubmitOfTheirOwnGiveTheSameBytes) {
+  gpu::detail::GpuTuning tuning;
+  tuning.force_staging = true;
+  gpu::Result<gpu::GpuDeformer> one_created = gpu::detail::create_tuned(options_with(kSmallChunk), tuning);
+  tuning.split_copy_out = true;
+  gpu::Result<gpu::GpuDeformer> split_created = gpu::detail::create_tuned(options_with(kSmallChunk), tuning);
+  ASSERT_TRUE(one_created) << one_created.reason();
+  ASSERT_TRUE(split_created) << split_created.reason();
+  gpu::GpuDeformer& one = one_created.value();
+  gpu::GpuDeformer& split = split_created.value();
+  ASSERT_TRUE(one.staged());
+  ASSERT_TRUE(split.staged());
+  RandomGeometry random(334);
+  const DeformFrame frame = make_frame(random_probes(random, 6), BlendMode::Lie);
+  const std::size_t n = 10'500;
+  const Cloud cloud{
+      random_points(random, n), random_mask(random, n), {random_vectors(random, n, 1.0)}, {random.unit_vectors(n)}};
+  const Deformed expected = deform_on_gpu(one, frame, cloud);
+  EXPECT_NE(expected.positions, cloud.rest) << "nothing moved";
+  for (int call = 0; call < 2; ++call) {
+    split.reset_timings();
+    const Deformed actual = deform_on_gpu(split, frame, cloud);
+    EXPECT_EQ(split.timings().chunks, 11u);
+    EXPECT_EQ(split.timings().submits, 2 * split.timings().chunks);
+    expect_same_bits(actual, expected, "copies back apart, call " + std::to_string(call));
+  }
+  EXPECT_EQ(one.validation_messages(), 0u);
+  EXPECT_EQ(split.validation_messages(), 0u);
 }
 
 // With a grid the points go up in grid order and come back to their own places; the chunk
