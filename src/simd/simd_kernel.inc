@@ -573,7 +573,7 @@ PD_INLINE bool try_folded_sums(const KernelFrame& frame, Probes probes, const Bl
 
 // The sums by the stored weights (weighted_sums), where the folded sums refuse the slice: out
 // of line, so that in the folded path the sums stay in registers (inlined, with the two paths
-// merging into one Sums, GCC kept copies of them on the stack: 1.0x the folded path's time).
+// merging into one Sums, GCC kept copies of them on the stack).
 template <class Probes>
 __attribute__((noinline)) Sums unfolded_sums(const KernelFrame& frame, Probes probes, const Block& b, float* scratch) {
   Sums s{};
