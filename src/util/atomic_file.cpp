@@ -134,10 +134,13 @@ AtomicFile::AtomicFile(const std::filesystem::path& destination) : state_(std::m
   remove_stale(s.folder, prefix);
   for (int attempt = 0;; ++attempt) {
     s.temporary = prefix + random_suffix();
-    // Registered before it exists: a signal, in any thread, at any moment after the file
-    // appears removes it (and the destructor does, after any failure).
-    s.on_signal = std::make_unique<RemovedOnSignal>((folder / s.temporary).string());
-    s.fd = ::openat(s.folder, s.temporary.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    // Created and registered as one step: a signal, in any thread, at any moment after the
+    // file appears removes it (and the destructor does, after any failure).
+    s.on_signal.reset();
+    s.on_signal = std::make_unique<RemovedOnSignal>((folder / s.temporary).string(), [&s] {
+      return ::openat(s.folder, s.temporary.c_str(), O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    });
+    s.fd = s.on_signal->descriptor();
     if (s.fd >= 0) {
       ::flock(s.fd, LOCK_EX);
       // Another run's stale sweep may have taken the lock first, in the moment before ours,

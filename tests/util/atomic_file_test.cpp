@@ -6,13 +6,16 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <climits>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -228,6 +231,51 @@ TEST(SignalCleanup, ASignalRemovesTheTemporaryFilesAndExits128PlusTheSignal) {
     EXPECT_EQ(entries(dir), 0u);
     ::close(ready[0]);
     ::close(ready[1]);
+  }
+}
+
+// Signals while threads keep creating and dropping temporary files: whatever moment the
+// signal lands at (before a file appears, while it is created, between the handler's sweep
+// and the end), the process exits 128 + the signal and leaves no file behind.
+TEST(SignalCleanup, ASignalWhileThreadsCreateFilesLeavesNone) {
+  const fs::path dir = scratch("signal_cleanup_threads");
+  std::mt19937 random(20261225);
+  std::uniform_int_distribution<int> delay_us(0, 3000);
+  const int signals[] = {SIGINT, SIGTERM, SIGHUP};
+  for (int trial = 0; trial < 150; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    const int signal = signals[trial % 3];
+    int ready[2];
+    ASSERT_EQ(::pipe(ready), 0);
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      install_signal_cleanup();
+      const auto churn = [&dir](int thread) {
+        for (long i = 0;; ++i) {
+          AtomicFile file(dir / ("out" + std::to_string(thread) + ".bin"));
+          file.stream() << i;
+          file.flush();
+        }  // never committed: each one is removed by its destructor
+      };
+      std::thread first(churn, 0), second(churn, 1);
+      const char byte = 1;
+      (void)!::write(ready[1], &byte, 1);
+      first.join();  // never returns: the signal ends the process
+      second.join();
+      ::_exit(0);
+    }
+    char byte = 0;
+    ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(random)));
+    ::kill(child, signal);
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ::close(ready[0]);
+    ::close(ready[1]);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 128 + signal);
+    ASSERT_EQ(entries(dir), 0u);
   }
 }
 
