@@ -20,7 +20,6 @@
 #include <cstddef>
 #include <memory>
 #include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -135,8 +134,8 @@ class PROBEDEFORM_API Deformer {
   // `mask`, to the same bits. Nothing else is read or written, nothing noted. Throws
   // InputError where the sizes do not match, for the rig's errors at `frame`, and for a
   // point deformed to a non-finite position ("point 17: ...", its index in `rest`).
-  void deform_positions(std::span<const double> rest, std::span<const double> mask, double frame,
-                        std::span<double> deformed);
+  void deform_positions(const std::vector<double>& rest, const std::vector<double>& mask, double frame,
+                        std::vector<double>& deformed);
 
   // What runs the deformation: "vulkan (NAME)", "simd (avx2, 8 threads)" or "cpu".
   std::string backend() const;

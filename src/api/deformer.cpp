@@ -99,8 +99,8 @@ void Deformer::set_rig(const Rig& rig) {
   impl.rig_path = rig.path();
 }
 
-void Deformer::deform_positions(std::span<const double> rest, std::span<const double> mask, double frame,
-                                std::span<double> deformed) {
+void Deformer::deform_positions(const std::vector<double>& rest, const std::vector<double>& mask, double frame,
+                                std::vector<double>& deformed) {
   const std::size_t n = rest.size() / 3;
   if (rest.size() % 3 != 0 || deformed.size() != rest.size() || (!mask.empty() && mask.size() != n)) {
     throw InputError("deform_positions: " + std::to_string(rest.size()) + " rest coordinates, " +

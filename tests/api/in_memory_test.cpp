@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
@@ -69,7 +68,8 @@ TEST(InMemory, PositionsAloneAreWhatDeformWritesAndTheRigCanChange) {
   EXPECT_NEAR(deformed[0], -1.0, 1e-6);
   EXPECT_NEAR(deformed[1], 0.0, 1e-6);
   // Sizes that do not match are refused.
-  EXPECT_THROW(deformer.deform_positions(rest, {}, 1.0, std::span(deformed).first(3)), probedeform::InputError);
+  std::vector<double> too_few(3);
+  EXPECT_THROW(deformer.deform_positions(rest, {}, 1.0, too_few), probedeform::InputError);
   EXPECT_THROW(deformer.deform_positions(rest, std::vector<double>{1}, 1.0, deformed), probedeform::InputError);
 }
 
