@@ -12,6 +12,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -202,26 +204,38 @@ TEST(AtomicFile, TheStreamSeeksAndTheDescriptorReadsWhatWasWritten) {
   EXPECT_EQ(std::string(read_back, 3), "aXc");
 }
 
+// A child process with the signal handlers installed that runs `start`, then tells the
+// parent it is ready and waits to be signalled; returns once the child is ready, -1 if it
+// could not start.
+pid_t start_child(const std::function<void()>& start) {
+  int ready[2];
+  if (::pipe(ready) != 0) return -1;
+  const pid_t child = ::fork();
+  if (child == 0) {
+    install_signal_cleanup();
+    start();
+    const char byte = 1;
+    (void)!::write(ready[1], &byte, 1);
+    for (;;) ::pause();
+  }
+  char byte = 0;
+  if (child > 0 && ::read(ready[0], &byte, 1) != 1) ::waitpid(child, nullptr, 0);
+  ::close(ready[0]);
+  ::close(ready[1]);
+  return byte == 1 ? child : -1;
+}
+
 // SIGTERM while a temporary file is open: the handler removes it and exits 143.
 TEST(SignalCleanup, ASignalRemovesTheTemporaryFilesAndExits128PlusTheSignal) {
   const fs::path dir = scratch("signal_cleanup");
   for (int signal : {SIGINT, SIGTERM, SIGHUP}) {
-    int ready[2];
-    ASSERT_EQ(::pipe(ready), 0);
-    const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-      install_signal_cleanup();
-      AtomicFile file(dir / "out.bin");
-      file.stream() << std::string(1000, 'x');
-      file.flush();
-      const char byte = 1;
-      (void)!::write(ready[1], &byte, 1);
-      ::pause();
-      ::_exit(0);
-    }
-    char byte = 0;
-    ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+    std::unique_ptr<AtomicFile> file;
+    const pid_t child = start_child([&] {
+      file = std::make_unique<AtomicFile>(dir / "out.bin");
+      file->stream() << std::string(1000, 'x');
+      file->flush();
+    });
+    ASSERT_GT(child, 0);
     EXPECT_EQ(entries(dir), 1u);  // the temporary file, mid-write
     ::kill(child, signal);
     int status = 0;
@@ -229,8 +243,6 @@ TEST(SignalCleanup, ASignalRemovesTheTemporaryFilesAndExits128PlusTheSignal) {
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 128 + signal);
     EXPECT_EQ(entries(dir), 0u);
-    ::close(ready[0]);
-    ::close(ready[1]);
   }
 }
 
@@ -245,34 +257,23 @@ TEST(SignalCleanup, ASignalWhileThreadsCreateFilesLeavesNone) {
   for (int trial = 0; trial < 150; ++trial) {
     SCOPED_TRACE("trial " + std::to_string(trial));
     const int signal = signals[trial % 3];
-    int ready[2];
-    ASSERT_EQ(::pipe(ready), 0);
-    const pid_t child = ::fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
-      install_signal_cleanup();
-      const auto churn = [&dir](int thread) {
-        for (long i = 0;; ++i) {
-          AtomicFile file(dir / ("out" + std::to_string(thread) + ".bin"));
-          file.stream() << i;
-          file.flush();
-        }  // never committed: each one is removed by its destructor
-      };
-      std::thread first(churn, 0), second(churn, 1);
-      const char byte = 1;
-      (void)!::write(ready[1], &byte, 1);
-      first.join();  // never returns: the signal ends the process
-      second.join();
-      ::_exit(0);
-    }
-    char byte = 0;
-    ASSERT_EQ(::read(ready[0], &byte, 1), 1);
+    const auto churn = [&dir](int thread) {
+      for (long i = 0;; ++i) {
+        AtomicFile file(dir / ("out" + std::to_string(thread) + ".bin"));
+        file.stream() << i;
+        file.flush();
+      }  // never committed: each one is removed by its destructor
+    };
+    // Never joined: the signal ends the process.
+    const pid_t child = start_child([&] {
+      std::thread(churn, 0).detach();
+      std::thread(churn, 1).detach();
+    });
+    ASSERT_GT(child, 0);
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us(random)));
     ::kill(child, signal);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
-    ::close(ready[0]);
-    ::close(ready[1]);
     ASSERT_TRUE(WIFEXITED(status));
     EXPECT_EQ(WEXITSTATUS(status), 128 + signal);
     ASSERT_EQ(entries(dir), 0u);
