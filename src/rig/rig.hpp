@@ -83,6 +83,8 @@ struct Rig {
 // Keys come back sorted by frame. load_rig throws IoError when the file cannot be read.
 Rig parse_rig(std::string_view json_text, std::string_view source);
 Rig load_rig(const std::filesystem::path& path);
+// The rig file's text as read (what load_rig parses); throws IoError as load_rig does.
+std::string read_rig_text(const std::filesystem::path& path);
 
 // One probe at one frame: its frames, and the rotation vector whose branch its ω takes
 // (absent: principal).

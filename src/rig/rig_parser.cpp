@@ -521,7 +521,7 @@ Rig parse_rig(std::string_view json_text, std::string_view source) {
   return rig;
 }
 
-Rig load_rig(const std::filesystem::path& path) {
+std::string read_rig_text(const std::filesystem::path& path) {
   const std::string source = path.string();
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) {
@@ -529,9 +529,11 @@ Rig load_rig(const std::filesystem::path& path) {
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(source + ": cannot read: " + std::generic_category().message(errno));
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) throw IoError(source + ": cannot read");
-  return parse_rig(text, source);
+  return text;
 }
+
+Rig load_rig(const std::filesystem::path& path) { return parse_rig(read_rig_text(path), path.string()); }
 
 }  // namespace probedeform

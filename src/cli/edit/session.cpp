@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
-#include <fstream>
-#include <iterator>
+#include <ostream>
 #include <random>
-#include <sstream>
 #include <utility>
 
 #include <tbb/blocked_range.h>
@@ -25,12 +23,6 @@
 namespace probedeform::edit {
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 // Points a chunk of the weights' loop: enough to outweigh a task's cost at 2 probes.
 constexpr std::size_t kWeightChunk = 16384;
@@ -85,7 +77,7 @@ std::vector<std::size_t> stratified_subset(std::size_t count, std::size_t budget
 
 Session::Session(std::string rig_path, std::string input_path, std::size_t budget)
     : rig_path_(std::move(rig_path)), input_path_(std::move(input_path)) {
-  rig_text_ = read_text(rig_path_);
+  rig_text_ = read_rig_text(rig_path_);
   const api::Rig rig = api::parse_rig(rig_text_, rig_path_);
   const api::Points points = api::load_points(input_path_);
   input_points_ = points.point_count();
