@@ -70,6 +70,26 @@ float to_float(double value) {
 
 }  // namespace
 
+template <class T>
+void TypedBatch::Scalar::load(std::size_t from, std::size_t m, T* to, std::size_t step) const {
+  if (floats != nullptr) {
+    for (std::size_t t = 0; t < m; ++t) to[step * t] = floats[(from + t) * stride];
+  } else {
+    for (std::size_t t = 0; t < m; ++t) to[step * t] = static_cast<T>(doubles[(from + t) * stride]);
+  }
+}
+
+template <class T>
+void TypedBatch::Scalar::store(std::size_t from, std::size_t m, const T* values, std::size_t step) const {
+  if (floats != nullptr && std::is_same_v<T, float>) {
+    for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = static_cast<float>(values[step * t]);
+  } else if (floats != nullptr) {
+    for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = to_float(values[step * t]);
+  } else {
+    for (std::size_t t = 0; t < m; ++t) doubles[(from + t) * stride] = values[step * t];
+  }
+}
+
 void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count,
                       bool in_place) {
   begin_ = begin;
@@ -131,30 +151,12 @@ void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std:
   const auto list_tile = [&](std::size_t l) { return tile.data() + kTilePoints * list_starts_[l]; };
   const auto width = [&](std::size_t l) { return list_starts_[l + 1] - list_starts_[l]; };
   const auto in_tile = [&](std::size_t l) { return l < typed.size() || (jacobian && l + 1 == lists); };
-  const auto load = [&](const Scalar& scalar, std::size_t from, std::size_t m, double* to, std::size_t stride) {
-    const std::size_t step = scalar.stride;
-    if (scalar.floats != nullptr) {
-      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.floats[(from + t) * step];
-    } else {
-      for (std::size_t t = 0; t < m; ++t) to[stride * t] = scalar.doubles[(from + t) * step];
-    }
-  };
-  const auto store = [&](const Scalar& scalar, std::size_t from, std::size_t m, const double* values,
-                         std::size_t stride) {
-    const std::size_t step = scalar.stride;
-    if (scalar.floats != nullptr) {
-      for (std::size_t t = 0; t < m; ++t) scalar.floats[(from + t) * step] = to_float(values[stride * t]);
-    } else {
-      for (std::size_t t = 0; t < m; ++t) scalar.doubles[(from + t) * step] = values[stride * t];
-    }
-  };
-
   for (std::size_t t0 = 0; t0 < n; t0 += kTilePoints) {
     const std::size_t m = std::min(kTilePoints, n - t0);
     const std::size_t base = first + t0;  // in the batch
     for (std::size_t l = 0; l < typed.size(); ++l) {
       const std::size_t k = width(l);
-      for (std::size_t c = 0; c < k; ++c) load(scalars_[list_starts_[l] + c], base, m, list_tile(l) + c, k);
+      for (std::size_t c = 0; c < k; ++c) scalars_[list_starts_[l] + c].load(base, m, list_tile(l) + c, k);
     }
     for (std::size_t t = 0; t < m && (jacobian || !typed.empty()); ++t) {
       const std::size_t i = base + t;
@@ -182,7 +184,7 @@ void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std:
     for (std::size_t l = 0; l < lists; ++l) {
       if (!in_tile(l)) continue;
       const std::size_t k = width(l);
-      for (std::size_t c = 0; c < k; ++c) store(scalars_[list_starts_[l] + c], base, m, list_tile(l) + c, k);
+      for (std::size_t c = 0; c < k; ++c) scalars_[list_starts_[l] + c].store(base, m, list_tile(l) + c, k);
     }
     if (!plan.splats) continue;
     // The splats, a block of lanes at a time; a point left unchanged (and a lane past the
@@ -213,24 +215,6 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
   const Scalar* scale = &scalars_[list_starts_[splat_list]];
   const Scalar* rot = &scalars_[list_starts_[splat_list + 1]];
   const Scalar* f_rest = &scalars_[list_starts_[splat_list + 2]];
-  const auto load = [&](const Scalar& scalar, Number* to) {
-    const std::size_t step = scalar.stride;  // in the file's rows: a row's values apart
-    if (scalar.floats != nullptr) {
-      for (std::size_t l = 0; l < lanes; ++l) to[l] = scalar.floats[(from + l) * step];
-    } else {
-      for (std::size_t l = 0; l < lanes; ++l) to[l] = static_cast<Number>(scalar.doubles[(from + l) * step]);
-    }
-  };
-  const auto store = [&](const Scalar& scalar, const Number* values) {
-    const std::size_t step = scalar.stride;
-    if (scalar.floats != nullptr && std::is_same_v<Number, float>) {
-      for (std::size_t l = 0; l < lanes; ++l) scalar.floats[(from + l) * step] = static_cast<float>(values[l]);
-    } else if (scalar.floats != nullptr) {
-      for (std::size_t l = 0; l < lanes; ++l) scalar.floats[(from + l) * step] = to_float(values[l]);
-    } else {
-      for (std::size_t l = 0; l < lanes; ++l) scalar.doubles[(from + l) * step] = values[l];
-    }
-  };
   for (std::size_t l = 0; l < kLanes; ++l) {
     const bool moved = l < lanes && vec3_at(rest, from + l).allFinite();
     for (std::size_t k = 0; k < 9; ++k) {
@@ -238,9 +222,9 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
       block.rotation[k][l] = moved ? static_cast<Number>(rotations[9 * l + k]) : Number(k % 4 == 0 ? 1 : 0);
     }
   }
-  for (std::size_t k = 0; k < 3; ++k) load(scale[k], block.log_scale[k].data());
-  for (std::size_t k = 0; k < 4; ++k) load(rot[k], block.rot[k].data());
-  for (std::size_t c = 0; c < rest_count; ++c) load(f_rest[c], block.f_rest[c].data());
+  for (std::size_t k = 0; k < 3; ++k) scale[k].load(from, lanes, block.log_scale[k].data(), 1);
+  for (std::size_t k = 0; k < 4; ++k) rot[k].load(from, lanes, block.rot[k].data(), 1);
+  for (std::size_t c = 0; c < rest_count; ++c) f_rest[c].load(from, lanes, block.f_rest[c].data(), 1);
   for (std::size_t l = lanes; l < kLanes; ++l) {
     for (auto& values : block.log_scale) values[l] = 0;
     for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1 : 0;
@@ -263,9 +247,9 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
     }
   }
   deform_splat_block(block, plan.splats->degree);
-  for (std::size_t k = 0; k < 3; ++k) store(scale[k], block.log_scale[k].data());
-  for (std::size_t k = 0; k < 4; ++k) store(rot[k], block.rot[k].data());
-  for (std::size_t c = 0; c < rest_count; ++c) store(f_rest[c], block.f_rest[c].data());
+  for (std::size_t k = 0; k < 3; ++k) scale[k].store(from, lanes, block.log_scale[k].data(), 1);
+  for (std::size_t k = 0; k < 4; ++k) rot[k].store(from, lanes, block.rot[k].data(), 1);
+  for (std::size_t c = 0; c < rest_count; ++c) f_rest[c].store(from, lanes, block.f_rest[c].data(), 1);
 }
 
 void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest, std::span<const double> deformed,

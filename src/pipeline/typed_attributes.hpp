@@ -61,6 +61,12 @@ class TypedBatch {
     std::size_t stride = 1;
     std::vector<double> buffer;
     double at(std::size_t point) const { return floats != nullptr ? floats[point * stride] : doubles[point * stride]; }
+    // The values of points [from, from + m) to `to` (a `step` apart) and back from `values`,
+    // in double or float (a float column rounds a double as io::convert_from_double does).
+    template <class T>
+    void load(std::size_t from, std::size_t m, T* to, std::size_t step) const;
+    template <class T>
+    void store(std::size_t from, std::size_t m, const T* values, std::size_t step) const;
   };
   // The rules for points [first, first + n) of the batch; `maps`, `rotations`: their J and
   // R_J (9n each). With `float_rules`, the splats' in float (SplatBlockFloat) where all their
