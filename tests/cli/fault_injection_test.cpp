@@ -151,6 +151,29 @@ TEST(FaultInjection, AFullDiskLosesNothingInEveryFormat) {
   EXPECT_TRUE(temporaries(disk_dir).empty());
 }
 
+// A file large enough that its rows go to the disk in one direct write (8 MiB or more) on a
+// disk of 4 MiB: the same exit 3, the old file untouched, nothing left.
+TEST(FaultInjection, AFullDiskUnderOneLargeWriteLosesNothing) {
+  const fs::path dir = scratch("fault_full_disk_large");
+  write_text(dir / "rig.json", kRig);
+  write_points_ply(dir / "large.ply", 800000);  // 9.6 MB of rows
+  const fs::path disk_dir = dir / "disk";
+  fs::create_directories(disk_dir);
+  const SmallFileSystem disk(disk_dir, "4m");
+  if (!disk.mounted()) GTEST_SKIP() << disk.reason();
+  for (const char* backend : {"cpu", "simd"}) {
+    SCOPED_TRACE(backend);
+    const fs::path output = disk_dir / "out.ply";
+    write_text(output, "old");
+    const RunResult r = run("deform " + (dir / "rig.json").string() + " " + (dir / "large.ply").string() + " -o " +
+                                output.string() + " --backend " + backend,
+                            dir);
+    expect_one_line(r, 3, output.string(), "No space left on device");
+    EXPECT_EQ(read_file(output), "old");
+    EXPECT_TRUE(temporaries(disk_dir).empty());
+  }
+}
+
 // In place (-o the input) on a disk with no room for a second copy: the input survives.
 TEST(FaultInjection, AFullDiskInPlaceKeepsTheInput) {
   const Inputs inputs = make_inputs("fault_in_place");
