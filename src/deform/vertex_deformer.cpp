@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include "deform/lie_kernel.hpp"
+#include "deform/point_scale.hpp"
 #include "math/attribute_rules.hpp"
 #include "math/lanes.hpp"
 #include "math/polar.hpp"
@@ -176,11 +177,6 @@ class GenericBlend {
   const ProbeGrid* grid_;
   std::vector<double> reach2_;  // with a grid: the squared reach, grown by kNearSlack
 };
-
-double point_scale(const DeformFrame& frame, std::span<const double> mask, std::size_t i) {
-  const double m = mask.empty() ? 1.0 : std::clamp(mask[i], 0.0, 1.0);
-  return m * frame.weights.envelope;
-}
 
 void store_rows(std::span<double> rows, std::size_t i, const Mat3& m) {
   for (int r = 0; r < 3; ++r) {

@@ -13,6 +13,7 @@
 #include "api/handles.hpp"
 #include "deform/deform_frame.hpp"
 #include "deform/non_finite_point.hpp"
+#include "deform/point_scale.hpp"
 #include "math/probe.hpp"
 #include "probedeform/probedeform.hpp"
 #include "rig/rig.hpp"
@@ -152,17 +153,16 @@ std::string Session::weights(const std::string& rig_json, double frame, std::siz
   const std::vector<double>& mask = mask_values(parsed);
   const std::size_t n = subset_.size(), count = deform_frame.weight_probes.size();
   std::string values(sizeof(float) * n, '\0');
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, n, kWeightChunk), [&](const tbb::blocked_range<std::size_t>& range) {
-        std::vector<double> scratch(count), weights(count);
-        for (std::size_t v = range.begin(); v < range.end(); ++v) {
-          const Vec3 x(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
-          // The mask and envelope as the deformer scales each weight (deform/vertex_deformer.cpp).
-          const double scale = (mask.empty() ? 1.0 : std::clamp(mask[v], 0.0, 1.0)) * rig.weights.envelope;
-          point_weights(rig.weights.rotation, deform_frame.weight_probes, x, scale, scratch, weights);
-          put_float(values, v, weights[probe]);
-        }
-      });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kWeightChunk),
+                    [&](const tbb::blocked_range<std::size_t>& range) {
+                      std::vector<double> scratch(count), weights(count);
+                      for (std::size_t v = range.begin(); v < range.end(); ++v) {
+                        const Vec3 x(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
+                        point_weights(rig.weights.rotation, deform_frame.weight_probes, x,
+                                      point_scale(deform_frame, mask, v), scratch, weights);
+                        put_float(values, v, weights[probe]);
+                      }
+                    });
   return values;
 }
 
