@@ -160,6 +160,15 @@ struct SequenceSummary {
   std::size_t points = 0;  // of every frame together
   std::string backend;
   std::vector<std::string> notes;
+  // On the Vulkan backend (0 elsewhere), as deform --json's "gpu" counts them: the chunks
+  // of points sent to the device, those of them that sent their rest positions and mask,
+  // and those that found them there from the frame before. A frame of up to two chunks
+  // (lavapipe: 4M points) whose rest positions and mask are the frame before's, bit for bit
+  // (one input read at every frame), sends only the rig's records; one whose points differ
+  // sends them again.
+  std::size_t gpu_chunks = 0;
+  std::size_t rest_uploads = 0;
+  std::size_t rest_kept = 0;
 };
 
 // The frames of a sequence given as the command line gives them: `input` and `output` with
@@ -171,7 +180,9 @@ PROBEDEFORM_API std::vector<SequenceFrame> sequence_frames(const std::string& in
 
 // Every frame in turn on one backend: read, deformed, written. Every input is checked to
 // exist before anything is written; an error stops the sequence, the frames before it are
-// complete on disk.
+// complete on disk. On the Vulkan backend the frames' points stay on the device while they
+// do not change (SequenceSummary::rest_uploads), as in deform --frames; the results are
+// the bits of deforming each frame alone.
 PROBEDEFORM_API SequenceSummary deform_sequence(const Rig& rig, const std::vector<SequenceFrame>& frames,
                                                 DeformerOptions options = {});
 

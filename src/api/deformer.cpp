@@ -35,9 +35,9 @@ BackendRequest backend_request(const DeformerOptions& options) {
   return {name, options.device};
 }
 
-}  // namespace
-
-struct Deformer::Impl {
+// What a Deformer holds: one backend, the rig and its options, and the notes so far.
+// deform_sequence takes one of its own, to pass its frames a KeptInput.
+struct Session {
   // Where the backends write their notes; before `backend`, which keeps a pointer to it.
   std::ostringstream log;
   Backend backend;
@@ -46,11 +46,32 @@ struct Deformer::Impl {
   bool planned = false;  // the plan's notes are said for the first file only
   std::string rig_path;  // what messages about the rig's probes name
 
-  Impl(const Rig& rig, const DeformerOptions& options)
-      : backend(Backend::choose(backend_request(options), log)),
+  // Throws as Deformer's constructor says.
+  Session(const Rig& rig, const DeformerOptions& options)
+      : backend(Backend::choose(checked_request(rig, options), log)),
         file_deformer(rig.impl().rig, rig.path(), file_options(options)),
         rig_path(rig.path()) {
     take_log();
+  }
+
+  // Deformer::deform; with `kept`, the rest positions and mask stay on a Vulkan device for
+  // the next call with it (FileDeformer::deform).
+  void deform(Points& points, double frame, KeptInput* kept) {
+    io::PointFile& file = *points.impl().file;
+    const std::string& path = points.path();
+    const FilePlan plan = file_deformer.plan(file, path);
+    if (!planned) {
+      for (std::string& note : FileDeformer::notes(plan, backend, path)) notes.push_back(std::move(note));
+      planned = true;
+    }
+    try {
+      const FileDeformation result = file_deformer.deform(file, plan, frame, path, backend, nullptr, {}, kept);
+      take_log();
+      if (!result.isolated_warning.empty()) notes.push_back("probedeform: warning: " + result.isolated_warning);
+    } catch (...) {
+      take_log();
+      throw;
+    }
   }
 
   // The lines the backends wrote since the last call, appended to the notes.
@@ -61,36 +82,29 @@ struct Deformer::Impl {
     }
     log.str("");
   }
+
+ private:
+  static BackendRequest checked_request(const Rig& rig, const DeformerOptions& options) {
+    BackendRequest request = backend_request(options);
+    Backend::check_name(request.backend);
+    check_point_rig(rig);
+    return request;
+  }
 };
 
-Deformer::Deformer(const Rig& rig, DeformerOptions options) {
-  Backend::check_name(backend_request(options).backend);
-  check_point_rig(rig);
-  impl_ = std::make_unique<Impl>(rig, options);
-}
+}  // namespace
+
+struct Deformer::Impl : Session {
+  using Session::Session;
+};
+
+Deformer::Deformer(const Rig& rig, DeformerOptions options) : impl_(std::make_unique<Impl>(rig, options)) {}
 
 Deformer::Deformer(Deformer&&) noexcept = default;
 Deformer& Deformer::operator=(Deformer&&) noexcept = default;
 Deformer::~Deformer() = default;
 
-void Deformer::deform(Points& points, double frame) {
-  Impl& impl = *impl_;
-  io::PointFile& file = *points.impl().file;
-  const std::string& path = points.path();
-  const FilePlan plan = impl.file_deformer.plan(file, path);
-  if (!impl.planned) {
-    for (std::string& note : FileDeformer::notes(plan, impl.backend, path)) impl.notes.push_back(std::move(note));
-    impl.planned = true;
-  }
-  try {
-    const FileDeformation result = impl.file_deformer.deform(file, plan, frame, path, impl.backend);
-    impl.take_log();
-    if (!result.isolated_warning.empty()) impl.notes.push_back("probedeform: warning: " + result.isolated_warning);
-  } catch (...) {
-    impl.take_log();
-    throw;
-  }
-}
+void Deformer::deform(Points& points, double frame) { impl_->deform(points, frame, nullptr); }
 
 void Deformer::set_rig(const Rig& rig) {
   check_point_rig(rig);
@@ -142,17 +156,25 @@ SequenceSummary deform_sequence(const Rig& rig, const std::vector<SequenceFrame>
     if (!std::filesystem::exists(frame.input)) throw IoError(frame.input + ": cannot open: No such file or directory");
     (void)format_of_path(frame.output);
   }
-  Deformer deformer(rig, std::move(options));
+  Session session(rig, options);
+  // The frames' rest positions and mask stay on a Vulkan device while they are the frame
+  // before's, bit for bit; a frame whose points differ sends them.
+  KeptInput kept;
   SequenceSummary summary;
   for (const SequenceFrame& frame : frames) {
     Points points = load_points(frame.input);
-    deformer.deform(points, frame.frame);
+    session.deform(points, frame.frame, &kept);
     save_points(points, frame.output);
     ++summary.frames;
     summary.points += points.point_count();
   }
-  summary.backend = deformer.backend();
-  summary.notes = deformer.notes();
+  summary.backend = session.backend.description();
+  summary.notes = session.notes;
+  if (const gpu::GpuDeformer* gpu = session.backend.gpu()) {
+    summary.gpu_chunks = gpu->timings().chunks;
+    summary.rest_uploads = gpu->timings().rest_uploads;
+    summary.rest_kept = gpu->timings().rest_kept;
+  }
   return summary;
 }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -198,6 +199,7 @@ TEST(ApiDeformer, SequenceWritesEveryFrameOnOneBackend) {
   const pd::SequenceSummary summary = pd::deform_sequence(rig, frames, options);
   EXPECT_EQ(summary.frames, 3u);
   EXPECT_EQ(summary.backend, "cpu");
+  EXPECT_EQ(summary.gpu_chunks + summary.rest_uploads + summary.rest_kept, 0u);  // no device
   const std::vector<double> rest = pd::load_points(input).positions();
   EXPECT_EQ(summary.points, 3 * rest.size() / 3);
   for (int f = 1; f <= 3; ++f) {
@@ -209,6 +211,122 @@ TEST(ApiDeformer, SequenceWritesEveryFrameOnOneBackend) {
   frames[0].output = (dir / "first.ply").string();
   EXPECT_THROW(pd::deform_sequence(rig, frames, options), probedeform::IoError);
   EXPECT_FALSE(std::filesystem::exists(dir / "first.ply"));
+}
+
+pd::DeformerOptions vulkan() {
+  pd::DeformerOptions options;
+  options.backend = "vulkan";
+  return options;
+}
+
+// deform_sequence on the Vulkan backend (lavapipe counts), or none where this machine has
+// no Vulkan device.
+std::optional<pd::SequenceSummary> vulkan_sequence(const pd::Rig& rig, const std::vector<pd::SequenceFrame>& frames) {
+  try {
+    return pd::deform_sequence(rig, frames, vulkan());
+  } catch (const probedeform::UnsupportedError&) {
+    return std::nullopt;
+  }
+}
+
+// `frames` deformed one by one on a Deformer of their own, into "alone.N.ply": the bytes
+// each frame gives when it sends its points to the device.
+std::vector<std::string> deformed_alone(const pd::Rig& rig, const std::vector<pd::SequenceFrame>& frames,
+                                        const std::filesystem::path& dir) {
+  pd::Deformer deformer(rig, vulkan());
+  std::vector<std::string> bytes;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    pd::Points points = pd::load_points(frames[k].input);
+    deformer.deform(points, frames[k].frame);
+    const auto path = dir / ("alone." + std::to_string(k) + ".ply");
+    pd::save_points(points, path.string());
+    bytes.push_back(bytes_of(path));
+  }
+  return bytes;
+}
+
+// One input at every frame: its rest positions go to the device with the first frame only,
+// as deform --frames sends them, and every frame comes out as when it is deformed alone.
+TEST(ApiDeformer, VulkanSequenceOfOneInputSendsItOnceWithTheBytesOfEachFrameAlone) {
+  const auto dir = scratch();
+  const pd::Rig rig = pd::load_rig(kAssets + "/rigs/tentacle_swirl.json");
+  constexpr int kFrames = 6;
+  const std::vector<pd::SequenceFrame> frames =
+      pd::sequence_frames(kAssets + "/tentacle.ply", (dir / "kept.####.ply").string(), "1-" + std::to_string(kFrames));
+  ASSERT_EQ(frames.size(), std::size_t{kFrames});
+  const std::optional<pd::SequenceSummary> sequence = vulkan_sequence(rig, frames);
+  if (!sequence) GTEST_SKIP() << "no Vulkan device on this machine";
+  const pd::SequenceSummary& summary = *sequence;
+  EXPECT_EQ(summary.frames, std::size_t{kFrames});
+  EXPECT_EQ(summary.backend.rfind("vulkan", 0), 0u) << summary.backend;
+  // The tentacle is one chunk a frame.
+  EXPECT_EQ(summary.gpu_chunks, std::size_t{kFrames});
+  EXPECT_EQ(summary.rest_uploads, 1u);
+  EXPECT_EQ(summary.rest_kept, std::size_t{kFrames - 1});
+  const std::vector<std::string> alone = deformed_alone(rig, frames, dir);
+  for (int k = 0; k < kFrames; ++k) {
+    const std::string bytes = bytes_of(frames[k].output);
+    ASSERT_FALSE(bytes.empty()) << frames[k].output;
+    EXPECT_TRUE(bytes == alone[k]) << "frame " << frames[k].frame;
+  }
+  // The rig moves: the frames differ, so equal bytes say something.
+  EXPECT_NE(alone.front(), alone.back());
+}
+
+// A cloud of `n` points on a line through both probes' reach, moved by `shift`, with mask
+// m = `mask` * t, as an ASCII PLY file.
+void write_masked_cloud(const std::filesystem::path& path, std::size_t n, double shift, double mask) {
+  std::ofstream out(path);
+  out << "ply\nformat ascii 1.0\nelement vertex " << n
+      << "\nproperty double x\nproperty double y\nproperty double z\nproperty double m\nend_header\n";
+  out.precision(17);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / static_cast<double>(n);
+    out << 2.0 * t - 1.0 + shift << ' ' << 0.3 * t << ' ' << 0.5 - t << ' ' << mask * t << '\n';
+  }
+}
+
+// Inputs that change from frame to frame: a frame sends its rest positions and mask where
+// they differ from the frame before's, bit for bit (another file of the same points finds
+// them on the device), and every frame has the bytes it has deformed alone.
+TEST(ApiDeformer, VulkanSequenceSendsThePointsAgainWhereTheyChange) {
+  const auto dir = scratch();
+  const pd::Rig rig = pd::parse_rig(R"({ "version": 1, "blend": "lie",
+    "weights": { "mode": "inverse", "power": 2, "mask": "m" },
+    "probes": [
+      { "name": "still", "rest": { "position": [-1, 0, 0] } },
+      { "name": "turn", "rest": { "position": [1, 0, 0] },
+        "keys": [ { "frame": 1, "pose": { "rotate": { "axis": [0, 0, 1], "degrees": 0 } } },
+                  { "frame": 6, "pose": { "rotate": { "axis": [0, 0, 1], "degrees": 90 } } } ] } ] })",
+                                    "masked.json");
+  constexpr std::size_t kPoints = 3000;
+  write_masked_cloud(dir / "a.ply", kPoints, 0.0, 1.0);
+  write_masked_cloud(dir / "b.ply", kPoints, 0.01, 1.0);      // moved
+  write_masked_cloud(dir / "b_too.ply", kPoints, 0.01, 1.0);  // b's bytes in another file
+  write_masked_cloud(dir / "c.ply", kPoints, 0.01, 0.5);      // b's positions, another mask
+  write_masked_cloud(dir / "d.ply", kPoints + 1, 0.0, 1.0);   // a point more
+  // Each frame's input, and whether its rest positions and mask go to the device.
+  const std::vector<std::pair<std::string, bool>> inputs = {{"a.ply", true},      {"a.ply", false}, {"b.ply", true},
+                                                            {"b_too.ply", false}, {"c.ply", true},  {"c.ply", false},
+                                                            {"d.ply", true},      {"a.ply", true}};
+  std::vector<pd::SequenceFrame> frames;
+  std::size_t uploads = 0;
+  for (std::size_t k = 0; k < inputs.size(); ++k) {
+    frames.push_back({1.0 + static_cast<double>(k % 6), (dir / inputs[k].first).string(),
+                      (dir / ("seq." + std::to_string(k) + ".ply")).string()});
+    uploads += inputs[k].second ? 1 : 0;
+  }
+  const std::optional<pd::SequenceSummary> sequence = vulkan_sequence(rig, frames);
+  if (!sequence) GTEST_SKIP() << "no Vulkan device on this machine";
+  const pd::SequenceSummary& summary = *sequence;
+  EXPECT_EQ(summary.gpu_chunks, inputs.size());
+  EXPECT_EQ(summary.rest_uploads, uploads);
+  EXPECT_EQ(summary.rest_kept, inputs.size() - uploads);
+  const std::vector<std::string> alone = deformed_alone(rig, frames, dir);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    EXPECT_TRUE(bytes_of(frames[k].output) == alone[k]) << "frame " << k << ", " << inputs[k].first;
+  }
+  EXPECT_NE(alone[0], alone[1]);  // the rig moves from frame to frame
 }
 
 // Paths with frame tokens and a range, as the command line takes them: every token
