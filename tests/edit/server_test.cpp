@@ -218,6 +218,31 @@ TEST_F(EditServerTest, PreviewIsWhatDeformWritesForTheSubset) {
   EXPECT_GT(moved, 0.1);     // the swirl moves the tip at frame 12: the preview is no copy of the rest
 }
 
+TEST_F(EditServerTest, AnswersHeldAtOnceAreEachTheirOwnAndTheirBuffersAreReused) {
+  // The server sends an answer from the session's buffer after preview returns: a later
+  // request, on another connection, must not write into an answer still being sent.
+  const std::string text = read_file(rig);
+  edit::Session::Floats at_12 = session->preview(text, 12.0);
+  const std::vector<float> kept = *at_12;
+  edit::Session::Floats at_1 = session->preview(text, 1.0);
+  ASSERT_NE(at_1->data(), at_12->data());
+  EXPECT_EQ(*at_12, kept);
+  EXPECT_NE(*at_1, kept);  // the swirl moves the tip between frames 1 and 12
+  // Once dropped, the next answer writes into memory already there, with the same values.
+  const float* memory = at_12->data();
+  at_12.reset();
+  const edit::Session::Floats again = session->preview(text, 12.0);
+  EXPECT_EQ(again->data(), memory);
+  EXPECT_EQ(*again, kept);
+  // Weights likewise, in buffers of their own (one value a point, not three).
+  const edit::Session::Floats probe_1 = session->weights(text, 12.0, 1);
+  const std::vector<float> weights = *probe_1;
+  ASSERT_EQ(weights.size(), 500u);
+  const edit::Session::Floats probe_0 = session->weights(text, 12.0, 0);
+  EXPECT_EQ(*probe_1, weights);
+  EXPECT_NE(*probe_0, weights);
+}
+
 // A binary PLY of float x y z mask, the tentacle's box sampled on a lattice, the mask running
 // from below 0 to above 1 (clamped by the deformer) along the points.
 fs::path write_masked_ply(const fs::path& path, std::size_t n) {

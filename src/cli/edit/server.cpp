@@ -36,6 +36,21 @@ std::string bytes_of(const std::vector<T>& values) {
   return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
 }
 
+// `floats` as the answer's body, sent straight from the session's buffer, which is held until
+// the answer is gone (then the next answer reuses it).
+void send_floats(httplib::Response& response, Session::Floats floats) {
+  const std::size_t size = sizeof(float) * floats->size();
+  if (size == 0) {  // httplib asks a provider for a length above 0
+    response.set_content("", "application/octet-stream");
+    return;
+  }
+  response.set_content_provider(
+      size, "application/octet-stream",
+      [floats = std::move(floats)](std::size_t offset, std::size_t length, httplib::DataSink& sink) {
+        return sink.write(reinterpret_cast<const char*>(floats->data()) + offset, length);
+      });
+}
+
 // A query parameter as a finite number; InputError naming it otherwise.
 double number_parameter(const httplib::Request& request, const char* name, double fallback) {
   if (!request.has_param(name)) return fallback;
@@ -141,15 +156,13 @@ struct Server::State {
     } else if (get && api == "faces") {
       response.set_content(bytes_of(session.triangles()), "application/octet-stream");
     } else if (post && api == "preview") {
-      response.body = session.preview(request.body, frame);  // moved, not copied: 12 bytes a point
-      response.set_header("Content-Type", "application/octet-stream");
+      send_floats(response, session.preview(request.body, frame));
     } else if (post && api == "weights") {
       const double probe = number_parameter(request, "probe", 0.0);
       if (probe < 0 || probe != static_cast<double>(static_cast<std::size_t>(probe))) {
         throw InputError("probe: expected an index");
       }
-      response.body = session.weights(request.body, frame, static_cast<std::size_t>(probe));
-      response.set_header("Content-Type", "application/octet-stream");
+      send_floats(response, session.weights(request.body, frame, static_cast<std::size_t>(probe)));
     } else if (post && api == "frames") {
       response.set_content(session.probe_frames(request.body, frame), "application/json");
     } else if (post && api == "save") {

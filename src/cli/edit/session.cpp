@@ -1,7 +1,6 @@
 #include "cli/edit/session.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <ostream>
 #include <random>
 #include <utility>
@@ -29,13 +28,6 @@ namespace {
 constexpr std::size_t kWeightChunk = 16384;
 
 std::vector<float> to_floats(const std::vector<double>& values) { return {values.begin(), values.end()}; }
-
-// One float32 value into `bytes` at value `i`, in the machine's order (little-endian on every
-// machine this builds for, x86-64 and arm64).
-void put_float(std::string& bytes, std::size_t i, double value) {
-  const float f = static_cast<float>(value);
-  std::memcpy(bytes.data() + sizeof(float) * i, &f, sizeof f);
-}
 
 // The polygons fanned into triangles (corner 0, k - 1, k), as the mesh deformer takes them.
 std::vector<std::uint32_t> fanned_triangles(const io::Polygons& polygons) {
@@ -121,7 +113,7 @@ const std::vector<double>& Session::mask_values(const api::Rig& rig) {
   return masks_.at(*name);
 }
 
-std::string Session::preview(const std::string& rig_json, double frame) {
+Session::Floats Session::preview(const std::string& rig_json, double frame) {
   const api::Rig rig = api::parse_rig(rig_json, rig_path_);
   const std::lock_guard lock(mutex_);
   if (deformer_) {
@@ -137,12 +129,12 @@ std::string Session::preview(const std::string& rig_json, double frame) {
     throw InputError(input_path_ + ": " +
                      NonFinitePointError(subset_[error.point()], error.result(), error.probe()).what());
   }
-  std::string bytes(sizeof(float) * deformed_.size(), '\0');
-  for (std::size_t i = 0; i < deformed_.size(); ++i) put_float(bytes, i, deformed_[i]);
-  return bytes;
+  const std::shared_ptr<std::vector<float>> floats = previews_.take(deformed_.size());
+  std::transform(deformed_.begin(), deformed_.end(), floats->begin(), [](double x) { return static_cast<float>(x); });
+  return floats;
 }
 
-std::string Session::weights(const std::string& rig_json, double frame, std::size_t probe) {
+Session::Floats Session::weights(const std::string& rig_json, double frame, std::size_t probe) {
   const api::Rig parsed = api::parse_rig(rig_json, rig_path_);
   const Rig& rig = parsed.impl().rig;
   if (probe >= rig.probes.size()) {
@@ -152,7 +144,7 @@ std::string Session::weights(const std::string& rig_json, double frame, std::siz
   const std::lock_guard lock(mutex_);
   const std::vector<double>& mask = mask_values(parsed);
   const std::size_t n = subset_.size(), count = deform_frame.weight_probes.size();
-  std::string values(sizeof(float) * n, '\0');
+  const std::shared_ptr<std::vector<float>> values = weights_.take(n);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kWeightChunk),
                     [&](const tbb::blocked_range<std::size_t>& range) {
                       std::vector<double> scratch(count), weights(count);
@@ -160,7 +152,7 @@ std::string Session::weights(const std::string& rig_json, double frame, std::siz
                         const Vec3 x(rest_[3 * v], rest_[3 * v + 1], rest_[3 * v + 2]);
                         point_weights(rig.weights.rotation, deform_frame.weight_probes, x,
                                       point_scale(deform_frame, mask, v), scratch, weights);
-                        put_float(values, v, weights[probe]);
+                        (*values)[v] = static_cast<float>(weights[probe]);
                       }
                     });
   return values;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/edit/float_buffers.hpp"
 #include "probedeform/probedeform.hpp"
 
 namespace probedeform::edit {
@@ -39,16 +40,21 @@ class Session {
   // is a mesh (OBJ, OFF, PLY with faces) and the subset holds every point; else empty.
   const std::vector<std::uint32_t>& triangles() const { return triangles_; }
 
-  // The subset deformed by the rig `rig_json` at `frame`, x y z a point as float32 bytes
-  // (little-endian, as the page reads them), on the simd backend
+  // An answer of float32 values, little-endian as the page reads them (the machine's order on
+  // every machine this builds for, x86-64 and arm64), in one of the session's kept buffers: it
+  // goes back to them when its last copy is dropped (cli/edit/float_buffers.hpp), so that the
+  // server sends straight from it and the next answer writes into the same memory.
+  using Floats = std::shared_ptr<const std::vector<float>>;
+
+  // The subset deformed by the rig `rig_json` at `frame`, x y z a point, on the simd backend
   // through the library's facade: what `probedeform deform --backend simd` writes for them,
   // bit for bit, a weights.mask's attribute read from INPUT. One Deformer serves every call
   // (Deformer::set_rig, deform_positions into kept buffers); calls take turns.
   // Throws probedeform::Error for a rig that deform would refuse.
-  std::string preview(const std::string& rig_json, double frame);
+  Floats preview(const std::string& rig_json, double frame);
   // Probe `probe`'s weight at each subset point (the rotation component's, with the mask and
-  // the envelope), as float32 bytes likewise.
-  std::string weights(const std::string& rig_json, double frame, std::size_t probe);
+  // the envelope), one value a point.
+  Floats weights(const std::string& rig_json, double frame, std::size_t probe);
   // Each probe's rest and posed frame at `frame`, as JSON:
   // [{"name": N, "rest": [16 numbers, row-major], "posed": [16]}, ...].
   std::string probe_frames(const std::string& rig_json, double frame) const;
@@ -75,6 +81,7 @@ class Session {
   std::unique_ptr<api::Deformer> deformer_;
   std::vector<double> deformed_;                      // 3 per subset point
   std::map<std::string, std::vector<double>> masks_;  // by attribute name, 1 per subset point
+  FloatBuffers previews_, weights_;                   // what preview and weights answer in
   std::mutex save_mutex_;
 };
 
