@@ -6,6 +6,7 @@
 #include <iterator>
 #include <optional>
 
+#include "deform/point_scale.hpp"
 #include "math/lanes.hpp"
 #include "math/lie_compose.hpp"
 #include "math/sym3_closed_form.hpp"
@@ -300,8 +301,7 @@ void LieKernel::blend_block(std::span<const double> rest, std::span<const double
     block.x[e] = rest[3 * i];
     block.y[e] = rest[3 * i + 1];
     block.z[e] = rest[3 * i + 2];
-    const double m = mask.empty() ? 1.0 : std::clamp(mask[i], 0.0, 1.0);
-    block.scale[e] = m * frame_.weights.envelope;
+    block.scale[e] = point_scale(frame_, mask, i);
   }
   const ProbeSet probes = grid_ == nullptr ? all_probes() : near_probes(block, count, scratch);
   const std::size_t n = probes.count;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "deform/point_isolation.hpp"
+#include "deform/point_scale.hpp"
 #include "math/blend.hpp"
 #include "weights/point_weights.hpp"
 
@@ -110,11 +111,10 @@ std::optional<std::size_t> first_non_finite(std::span<const double> rest, std::s
 void throw_non_finite(std::span<const DeformFrame* const> frames, std::span<const double> rest,
                       std::span<const double> mask, std::size_t point, const std::string& result, bool in_float) {
   const Vec3 x(rest[3 * point], rest[3 * point + 1], rest[3 * point + 2]);
-  const double m = mask.empty() ? 1.0 : std::clamp(mask[point], 0.0, 1.0);
   // A far point was computed in double, on any backend.
   in_float = in_float && point_kind(rest, mask, point) == PointKind::Ordinary;
   for (const DeformFrame* frame : frames) {
-    const std::optional<std::size_t> culprit = culprit_probe(*frame, x, m * frame->weights.envelope, in_float);
+    const std::optional<std::size_t> culprit = culprit_probe(*frame, x, point_scale(*frame, mask, point), in_float);
     if (!culprit) continue;
     const std::string name =
         *culprit < frame->probe_names.size() ? frame->probe_names[*culprit] : "probe" + std::to_string(*culprit);

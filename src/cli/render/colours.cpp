@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 
+#include "deform/point_scale.hpp"
 #include "math/blend.hpp"
 #include "mesh/triangle_mesh.hpp"
 #include "pipeline/point_attributes.hpp"
@@ -92,8 +93,7 @@ std::vector<double> point_weight_values(const Rig& rig, const DeformFrame& frame
   std::vector<double> scratch(count), weights(count), values(n);
   for (std::size_t v = 0; v < n; ++v) {
     const Vec3 x(geometry.rest[3 * v], geometry.rest[3 * v + 1], geometry.rest[3 * v + 2]);
-    const double scale = (mask.empty() ? 1.0 : std::clamp(mask[v], 0.0, 1.0)) * rig.weights.envelope;
-    point_weights(rig.weights.rotation, frame.weight_probes, x, scale, scratch, weights);
+    point_weights(rig.weights.rotation, frame.weight_probes, x, point_scale(frame, mask, v), scratch, weights);
     values[v] = weights[probe];
   }
   return values;
