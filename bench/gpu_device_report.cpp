@@ -30,6 +30,7 @@
 
 #include "gpu/command_timer.hpp"
 #include "gpu/compute_device.hpp"
+#include "gpu/copy_buffer.hpp"
 #include "gpu/device_selection.hpp"
 #include "gpu/transform_floor.hpp"
 #include "gpu/vulkan_error.hpp"
@@ -230,11 +231,6 @@ class Buffer {
   void* data_ = nullptr;
 };
 
-void copy(VkCommandBuffer commands, const Buffer& from, const Buffer& to, VkDeviceSize bytes) {
-  const VkBufferCopy region{0, 0, bytes};
-  vkCmdCopyBuffer(commands, from.handle(), to.handle(), 1, &region);
-}
-
 struct Options {
   std::optional<std::string> device;
   std::size_t points = 32'000'000;
@@ -297,8 +293,9 @@ void measure_copies(const Device& d, const Options& options, Summary& summary, b
       Buffer source(device, d, bytes, from), target(device, d, bytes, to);
       if (source.data() != nullptr) std::memset(source.data(), 0x5a, bytes);
       gpu::CommandTimer timer(device);
-      const double seconds =
-          timer.time(options.repeats, [&](VkCommandBuffer commands) { copy(commands, source, target, bytes); });
+      const double seconds = timer.time(options.repeats, [&](VkCommandBuffer commands) {
+        gpu::copy_buffer(commands, source.handle(), target.handle(), bytes);
+      });
       print_rate(what, seconds, counted * static_cast<double>(bytes), 0,
                  std::to_string(source.type()) + " -> " + std::to_string(target.type()));
       if (first) summary.add(std::string(key) + "_bytes_per_second", counted * static_cast<double>(bytes) / seconds);

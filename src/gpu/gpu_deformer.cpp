@@ -23,12 +23,14 @@
 #include "deform/grid_staging.hpp"
 #include "deform/point_isolation.hpp"
 #include "gpu/compute_device.hpp"
+#include "gpu/copy_buffer.hpp"
 #include "gpu/deform_layout.hpp"
 #include "gpu/deform_pipeline.hpp"
 #include "gpu/device_selection.hpp"
 #include "gpu/frame_read.hpp"
 #include "gpu/gpu_tuning.hpp"
 #include "gpu/mapped_buffer.hpp"
+#include "gpu/memory_barrier.hpp"
 #include "gpu/probe_grid_buffer.hpp"
 #include "gpu/probe_records.hpp"
 #include "gpu/vulkan_error.hpp"
@@ -753,24 +755,16 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
   };
   begin(commands);
   if (timestamps_ != VK_NULL_HANDLE) vkCmdResetQueryPool(commands, timestamps_, query, 2);
-  const auto barrier_in = [](VkCommandBuffer buffer, VkPipelineStageFlags from, VkAccessFlags written,
-                             VkPipelineStageFlags to, VkAccessFlags accessed) {
-    VkMemoryBarrier memory{};
-    memory.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-    memory.srcAccessMask = written;
-    memory.dstAccessMask = accessed;
-    vkCmdPipelineBarrier(buffer, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
-  };
   const auto barrier = [&](VkPipelineStageFlags from, VkAccessFlags written, VkPipelineStageFlags to,
-                           VkAccessFlags accessed) { barrier_in(commands, from, written, to, accessed); };
+                           VkAccessFlags accessed) { memory_barrier(commands, from, written, to, accessed); };
   // Where the host cannot reach the buffer the shader binds: a copy between it and staging.
   const auto copy_in = [](VkCommandBuffer into, const RoleBuffer& buffer, std::size_t floats, bool up) {
     if (!buffer.staged() || floats == 0) return false;
-    const VkBufferCopy region{0, 0, floats * sizeof(float)};
+    const VkDeviceSize bytes = floats * sizeof(float);
     if (up) {
-      vkCmdCopyBuffer(into, buffer.staging.handle(), buffer.device.handle(), 1, &region);
+      copy_buffer(into, buffer.staging.handle(), buffer.device.handle(), bytes);
     } else {
-      vkCmdCopyBuffer(into, buffer.device.handle(), buffer.staging.handle(), 1, &region);
+      copy_buffer(into, buffer.device.handle(), buffer.staging.handle(), bytes);
     }
     return true;
   };
@@ -828,8 +822,8 @@ void GpuDeformer::Impl::dispatch(std::size_t index, VkPipeline pipeline, const D
           VK_ACCESS_HOST_READ_BIT);
   check(vkEndCommandBuffer(commands), "vkEndCommandBuffer");
   if (split) {
-    barrier_in(out, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-               VK_ACCESS_HOST_READ_BIT);
+    memory_barrier(out, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                   VK_ACCESS_HOST_READ_BIT);
     check(vkEndCommandBuffer(out), "vkEndCommandBuffer");
   }
 

@@ -8,8 +8,10 @@
 
 #include "gpu/command_timer.hpp"
 #include "gpu/compute_device.hpp"
+#include "gpu/copy_buffer.hpp"
 #include "gpu/device_selection.hpp"
 #include "gpu/mapped_buffer.hpp"
+#include "gpu/memory_barrier.hpp"
 #include "gpu/vulkan_error.hpp"
 #include "gpu/vulkan_instance.hpp"
 #include "shaders/transform_points_spv.h"
@@ -88,18 +90,8 @@ FloorBuffer make_buffer(const ComputeDevice& device, std::size_t floats, HostAcc
   return made;
 }
 
-void barrier(VkCommandBuffer commands, VkPipelineStageFlags from, VkAccessFlags written, VkPipelineStageFlags to,
-             VkAccessFlags accessed) {
-  VkMemoryBarrier memory{};
-  memory.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER;
-  memory.srcAccessMask = written;
-  memory.dstAccessMask = accessed;
-  vkCmdPipelineBarrier(commands, from, to, 0, 1, &memory, 0, nullptr, 0, nullptr);
-}
-
 void copy(VkCommandBuffer commands, const MappedBuffer& from, const MappedBuffer& to) {
-  const VkBufferCopy region{0, 0, std::min(from.size(), to.size()) * sizeof(float)};
-  vkCmdCopyBuffer(commands, from.handle(), to.handle(), 1, &region);
+  copy_buffer(commands, from.handle(), to.handle(), std::min(from.size(), to.size()) * sizeof(float));
 }
 
 // The pipeline and its descriptor set over `rest` and `result`, into `objects`; the set.
@@ -225,8 +217,8 @@ FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int 
     if (!rest.buffer.mapped()) {
       timer.run_once([&](VkCommandBuffer commands) {
         copy(commands, staging, rest.buffer);
-        barrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+        memory_barrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+                       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
       });
     }
   }
@@ -244,13 +236,13 @@ FloorTiming run_floor(const DeviceCandidate& candidate, std::size_t points, int 
   MappedBuffer readback;
   if (!result.buffer.mapped()) readback = MappedBuffer(device, 3 * points, HostAccess::ReadWrite);
   timer.run_once([&](VkCommandBuffer commands) {
-    barrier(commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-            VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
-            VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT);
+    memory_barrier(commands, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+                   VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_HOST_BIT,
+                   VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_HOST_READ_BIT);
     if (result.buffer.mapped()) return;
     copy(commands, result.buffer, readback);
-    barrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-            VK_ACCESS_HOST_READ_BIT);
+    memory_barrier(commands, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+                   VK_ACCESS_HOST_READ_BIT);
   });
   if (!results_hold(result.buffer.mapped() ? result.buffer.floats() : readback.floats(), points)) {
     throw VulkanError(std::string("the one-matrix floor in ") + floor_placement_name(placement) +
