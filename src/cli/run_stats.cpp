@@ -36,12 +36,13 @@ std::uint64_t peak_resident_bytes() {
 }
 
 std::string gpu_stats_line(const gpu::GpuTimings& timings) {
-  char line[240];
+  char line[400];
   std::snprintf(line, sizeof line,
                 "probedeform: stats: vulkan: rest positions sent with %zu of %zu chunks (%zu found on the device), "
+                "probe records read from the uniform block by %zu, the storage buffer by %zu, texel views by %zu, "
                 "upload %.3f s, dispatch %.3f s, download %.3f s",
-                timings.rest_uploads, timings.chunks, timings.rest_kept, timings.upload, timings.dispatch,
-                timings.download);
+                timings.rest_uploads, timings.chunks, timings.rest_kept, timings.uniform_chunks,
+                timings.storage_chunks(), timings.texel_chunks, timings.upload, timings.dispatch, timings.download);
   return line;
 }
 

@@ -29,7 +29,9 @@ std::uint64_t peak_resident_bytes();
 std::string memory_stats_line(std::uint64_t peak, std::uint64_t decoded);
 
 // "probedeform: stats: vulkan: rest positions sent with 1 of 48 chunks (47 found on the
-// device), upload 0.012 s, dispatch 0.250 s, download 0.160 s": the run's GpuTimings.
+// device), probe records read from the uniform block by 48, the storage buffer by 0, texel
+// views by 0, upload 0.012 s, dispatch 0.250 s, download 0.160 s": the run's GpuTimings
+// (where each chunk's shader read the probe records: gpu/frame_read.hpp).
 std::string gpu_stats_line(const gpu::GpuTimings& timings);
 
 }  // namespace probedeform

@@ -71,8 +71,15 @@ std::string summary_json(const RunSummary& summary, const RunReport& report) {
   nlohmann::json gpu = nullptr;
   if (report.gpu) {
     const gpu::GpuTimings& t = *report.gpu;
-    gpu = {{"chunks", t.chunks},         {"rest_uploads", t.rest_uploads}, {"rest_kept", t.rest_kept},
-           {"upload_seconds", t.upload}, {"dispatch_seconds", t.dispatch}, {"download_seconds", t.download}};
+    gpu = {{"chunks", t.chunks},
+           {"rest_uploads", t.rest_uploads},
+           {"rest_kept", t.rest_kept},
+           {"uniform_chunks", t.uniform_chunks},
+           {"storage_chunks", t.storage_chunks()},
+           {"texel_chunks", t.texel_chunks},
+           {"upload_seconds", t.upload},
+           {"dispatch_seconds", t.dispatch},
+           {"download_seconds", t.download}};
   }
   const nlohmann::json object = {{"frames", summary.frames()},
                                  {"points", summary.points()},

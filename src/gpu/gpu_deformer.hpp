@@ -108,7 +108,11 @@ struct GpuTimings {
   std::size_t submits = 0;            // vkQueueSubmit calls: one a chunk, two where its copies back go apart
   std::size_t descriptor_writes = 0;  // vkUpdateDescriptorSets calls: one a new buffer set
   std::size_t rest_uploads = 0;       // of `chunks`, those whose rest positions (and mask) went to the device
-  std::size_t rest_kept = 0;          // of `chunks`, those that found them there from the call before (keep_input)
+  std::size_t rest_kept = 0;          // of `chunks`, those that found them there from an earlier call (keep_input)
+
+  // Of `chunks`, those that read records and curves from the storage buffer: neither from the
+  // uniform block nor as texels (the two never meet in one chunk).
+  std::size_t storage_chunks() const { return chunks - uniform_chunks - texel_chunks; }
 };
 
 // What it took to get ready, once per deformer (reset_timings leaves it): the instance,

@@ -106,11 +106,16 @@ TEST(SummaryJson, HoldsTheReportsKeys) {
   report.gpu->chunks = 48;
   report.gpu->rest_uploads = 1;
   report.gpu->rest_kept = 47;
+  report.gpu->uniform_chunks = 40;
+  report.gpu->texel_chunks = 5;
   report.gpu->upload = 0.25;
   object = nlohmann::json::parse(summary_json(summary, report));
   EXPECT_EQ(object["gpu"]["chunks"], 48);
   EXPECT_EQ(object["gpu"]["rest_uploads"], 1);
   EXPECT_EQ(object["gpu"]["rest_kept"], 47);
+  EXPECT_EQ(object["gpu"]["uniform_chunks"], 40);
+  EXPECT_EQ(object["gpu"]["storage_chunks"], 3);  // neither the uniform block nor texels
+  EXPECT_EQ(object["gpu"]["texel_chunks"], 5);
   EXPECT_EQ(object["gpu"]["upload_seconds"], 0.25);
   EXPECT_TRUE(object["gpu"].contains("dispatch_seconds") && object["gpu"].contains("download_seconds"));
 }
