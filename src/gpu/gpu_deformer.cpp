@@ -11,6 +11,7 @@
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -182,6 +183,39 @@ struct Slot {
   std::size_t grid_at = 0;
 };
 
+namespace {
+
+// The slot of a call's first chunk (chunk i goes to slot start + i, modulo kSlots), from what
+// the slots hold and `firsts`, the input of each of the call's first kSlots chunks (fewer
+// where the call has fewer). Where the caller keeps its input: the start at which the most
+// of them find their rest positions and mask where an earlier call left them; then the one
+// that overwrites the fewest slots holding another kept input, so that a sequence that
+// alternates two inputs of a chunk or two (a file's points and its shared normals' hosts,
+// pipeline/file_deformer.cpp) finds both on the device; then the lowest (0 where no slot
+// holds a kept input, as with no input kept at all).
+std::size_t first_slot(const std::array<Slot, kSlots>& slots, std::span<const KeptInput> firsts, bool keep) {
+  std::size_t best = 0, best_found = 0, best_overwritten = kSlots + 1;
+  for (std::size_t start = 0; start < kSlots; ++start) {
+    std::size_t found = 0, overwritten = 0;
+    for (std::size_t i = 0; i < firsts.size(); ++i) {
+      const KeptInput& held = slots[(start + i) % kSlots].kept;
+      if (keep && firsts[i].valid && held == firsts[i]) {
+        ++found;
+      } else if (held.valid) {
+        ++overwritten;
+      }
+    }
+    if (found > best_found || (found == best_found && overwritten < best_overwritten)) {
+      best = start;
+      best_found = found;
+      best_overwritten = overwritten;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 class GpuDeformer::Impl {
  public:
   Impl(VulkanInstance instance, const DeviceCandidate& candidate, const GpuOptions& options,
@@ -201,8 +235,10 @@ class GpuDeformer::Impl {
   bool staged() const { return staged_; }
   std::size_t host_fallbacks() const { return memory_events_.fallbacks; }
   bool keep_input = false;
-  void forget_input() {
-    for (Slot& slot : slots_) slot.kept = {};
+  void forget_input(std::span<const double> rest, std::span<const double> mask) {
+    for (Slot& slot : slots_) {
+      if (slot.kept.rest == rest.data() || (!mask.empty() && slot.kept.mask == mask.data())) slot.kept = {};
+    }
   }
   GpuTimings timings;
   GpuStartup startup() const;
@@ -456,30 +492,39 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
         pipeline_key(frame, grid.get(), !points.mask.empty(), points.vectors.size(), points.normals.size());
     const VkPipeline pipeline = n == 0 ? VK_NULL_HANDLE : pipelines_.pipeline(key);
     const ProbeGrid* grid_or_null = grid.get();
+    // The rest positions and mask of the chunk from `first`: what a slot holds from an
+    // earlier call, where the caller keeps its input and the chunk is the same part of the
+    // same arrays at the same origin.
+    const auto input_of = [&](std::size_t first) {
+      if (order != nullptr) return KeptInput{};
+      return KeptInput{arrays.rest.data(),
+                       arrays.mask.data(),
+                       arrays.rest.size(),
+                       arrays.mask.size(),
+                       first,
+                       std::min(chunk, n - first),
+                       {origin.x(), origin.y(), origin.z()},
+                       true};
+    };
+    std::array<KeptInput, kSlots> firsts{};
+    std::size_t first_chunks = 0;
+    for (; first_chunks < kSlots && first_chunks * chunk < n; ++first_chunks) {
+      firsts[first_chunks] = input_of(first_chunks * chunk);
+    }
+    const std::size_t start = first_slot(slots_, std::span(firsts).first(first_chunks), keep_input);
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
-      Slot& slot = slots_[index % kSlots];
-      if (slot.in_flight) finish(index % kSlots, arrays, census);
+      const std::size_t at = (start + index) % kSlots;
+      Slot& slot = slots_[at];
+      if (slot.in_flight) finish(at, arrays, census);
       slot.chunk = {first, std::min(chunk, n - first), origin, order};
       prepare(slot, frame, grid_or_null, arrays);
-      // The rest positions and mask the slot holds from an earlier call, where the caller
-      // keeps its input and this chunk is the same part of the same arrays at the same origin.
-      KeptInput input;
-      if (order == nullptr) {
-        input = {arrays.rest.data(),
-                 arrays.mask.data(),
-                 arrays.rest.size(),
-                 arrays.mask.size(),
-                 slot.chunk.first,
-                 slot.chunk.count,
-                 {origin.x(), origin.y(), origin.z()},
-                 true};
-      }
+      const KeptInput input = input_of(first);
       const bool rest_and_mask = !(keep_input && input.valid && slot.kept == input);
       slot.kept = keep_input ? input : KeptInput{};
       upload_points(slot, arrays, rest_and_mask);
       set_probes(slot, frame, grid);
-      dispatch(index % kSlots, pipeline, frame, arrays, rest_and_mask);
+      dispatch(at, pipeline, frame, arrays, rest_and_mask);
       if (rest_and_mask) {
         ++timings.rest_uploads;
       } else {
@@ -492,7 +537,7 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
     }
     // The chunks still in flight, oldest first.
     for (std::size_t k = 0; k < kSlots; ++k) {
-      const std::size_t oldest = (index + k) % kSlots;
+      const std::size_t oldest = (start + index + k) % kSlots;
       if (slots_[oldest].in_flight) finish(oldest, arrays, census);
     }
     if (sorted) unstage(visited, points);
@@ -1041,7 +1086,9 @@ IsolatedPoints GpuDeformer::add_motion_velocity(const DeformFrame& before, const
 }
 
 void GpuDeformer::keep_input(bool keep) { impl_->keep_input = keep; }
-void GpuDeformer::forget_input() { impl_->forget_input(); }
+void GpuDeformer::forget_input(std::span<const double> rest, std::span<const double> mask) {
+  impl_->forget_input(rest, mask);
+}
 bool GpuDeformer::staged() const { return impl_->staged(); }
 std::size_t GpuDeformer::host_fallbacks() const { return impl_->host_fallbacks(); }
 

@@ -28,9 +28,13 @@
 // again from the caller's doubles.
 //
 // A sequence: with keep_input(true), a call that deforms the same arrays (the same data
-// pointers and sizes) at the same origin as the call before finds their rest positions and
-// mask on the device and sends only the frame's records (and vectors and normals, which the
-// shader overwrites in place); GpuTimings::rest_uploads and rest_kept count the chunks.
+// pointers and sizes) at the same origin as an earlier call finds their rest positions and
+// mask on the device where no call in between overwrote them, and sends only the frame's
+// records (and vectors and normals, which the shader overwrites in place);
+// GpuTimings::rest_uploads and rest_kept count the chunks. A call's chunks go to the slots
+// that hold them, and a new input's to slots that hold no kept input where there are such,
+// so that a sequence alternating two small inputs (a file's points and its shared normals'
+// hosts) finds both there.
 //
 // Many probes: where the weights reach a bounded distance (cutoff, curve ending at
 // 0, no softmax) and the rig has more probes than the shader runs as straight-line code, a
@@ -167,14 +171,16 @@ class GpuDeformer {
                                      std::span<const double> rest, std::span<const double> mask,
                                      std::span<double> velocity);
 
-  // true: a call of the same input arrays as the call before (same data pointers and sizes,
+  // true: a call of the same input arrays as an earlier call (same data pointers and sizes,
   // the same rig origin) takes their rest positions and mask as the device holds them from
-  // that call, so the caller must not have changed their values in between. false (the
-  // default): every call sends them.
+  // that call, so the caller must not have changed their values in between (or must
+  // forget_input them). false (the default): every call sends them.
   void keep_input(bool keep);
-  // Forgets the rest positions and mask the device holds from earlier calls: the next call
-  // sends them whatever keep_input says (for a caller whose kept arrays changed in place).
-  void forget_input();
+  // Forgets what the device holds from earlier calls of these arrays (by address: of
+  // `rest`, or of `mask` where not empty): the next call of them sends them whatever
+  // keep_input says (for a caller whose kept arrays changed in place). Other arrays kept
+  // stay kept.
+  void forget_input(std::span<const double> rest, std::span<const double> mask);
   // Whether the points' buffers are device-local with staging copies (a discrete GPU, or
   // forced), not mapped memory the shader reads in place.
   bool staged() const;

@@ -48,7 +48,7 @@ IsolatedPoints GpuDeformer::add_motion_velocity(const DeformFrame&, const Deform
   unreachable();
 }
 void GpuDeformer::keep_input(bool) { unreachable(); }
-void GpuDeformer::forget_input() { unreachable(); }
+void GpuDeformer::forget_input(std::span<const double>, std::span<const double>) { unreachable(); }
 bool GpuDeformer::staged() const { unreachable(); }
 std::size_t GpuDeformer::host_fallbacks() const { unreachable(); }
 const GpuTimings& GpuDeformer::timings() const { unreachable(); }

@@ -184,44 +184,17 @@ void check_attributes(const Batch& batch, Batch& reference, std::span<const doub
   batch.typed.compare(plan.typed, reference.typed, check);
 }
 
-// Normals shared by index (OBJ's vn) follow J^-T at the point each is first used with:
-// deformed as normals of points at those points' rest positions.
-void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span<const double> rest,
-                            const DeformFrame& frame, Backend& backend) {
-  io::PointFile::IndexedNormals shared = file.indexed_normals();
-  if (shared.xyz.empty()) return;
-  std::vector<double> hosts(shared.xyz.size()), deformed(shared.xyz.size()), mask;
-  const std::vector<double> point_mask = plan.mask ? file.read_scalar(*plan.mask) : std::vector<double>{};
-  if (plan.mask) mask.assign(shared.host.size(), 0.0);
-  for (std::size_t k = 0; k < shared.host.size(); ++k) {
-    // A normal no face uses is deformed at the origin and then put back unchanged.
-    if (shared.host[k] == io::PointFile::kNoHost) continue;
-    std::copy_n(rest.begin() + 3 * static_cast<std::ptrdiff_t>(shared.host[k]), 3,
-                hosts.begin() + 3 * static_cast<std::ptrdiff_t>(k));
-    if (plan.mask) mask[k] = point_mask[shared.host[k]];
-  }
-  std::vector<double> normals = shared.xyz;
-  try {
-    backend.deform_points(frame, PointBuffers{hosts, deformed, mask, {}, {normals}});
-  } catch (const NonFinitePointError& error) {
-    throw NonFinitePointError(shared.host[error.point()], error.result(), error.probe());
-  }
-  (void)backend.take_isolated_points();  // the hosts are counted with the batches
-  for (std::size_t k = 0; k < shared.host.size(); ++k) {
-    if (shared.host[k] == io::PointFile::kNoHost) std::copy_n(shared.xyz.begin() + 3 * k, 3, normals.begin() + 3 * k);
-  }
-  file.write_indexed_normals(normals);
-}
-
-// The Vulkan backend keeps its input on the device for the calls of a kept batch, and for
-// no other (a later call's arrays might take the addresses of freed ones). Where the batch's
-// rest positions or mask changed since the last frame, what the device holds goes first:
-// the same buffers may hold other values now.
+// The Vulkan backend keeps its input on the device for the calls of a kept batch (and of a
+// kept file's shared normals' hosts), and for no other (a later call's arrays might take
+// the addresses of freed ones). Where the batch's rest positions or mask changed since the
+// last frame, what the device holds of them goes first: the same buffers may hold other
+// values now.
 class KeepingInput {
  public:
-  KeepingInput(Backend& backend, bool keep, bool same_input) : gpu_(keep ? backend.gpu() : nullptr) {
+  KeepingInput(Backend& backend, bool keep, bool same_input, std::span<const double> rest, std::span<const double> mask)
+      : gpu_(keep ? backend.gpu() : nullptr) {
     if (gpu_ == nullptr) return;
-    if (!same_input) gpu_->forget_input();
+    if (!same_input) gpu_->forget_input(rest, mask);
     gpu_->keep_input(true);
   }
   KeepingInput(const KeepingInput&) = delete;
@@ -234,6 +207,45 @@ class KeepingInput {
   gpu::GpuDeformer* gpu_;
 };
 
+// Normals shared by index (OBJ's vn) follow J^-T at the point each is first used with:
+// deformed as normals of points at those points' rest positions. With `kept`, those
+// positions and their mask stay on a Vulkan backend's device as the batch's do (KeptInput).
+void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span<const double> rest,
+                            const DeformFrame& frame, Backend& backend, KeptInput* kept) {
+  io::PointFile::IndexedNormals shared = file.indexed_normals();
+  if (shared.xyz.empty()) return;
+  HugePageVector<double> hosts(shared.xyz.size()), mask;
+  std::vector<double> deformed(shared.xyz.size());
+  const std::vector<double> point_mask = plan.mask ? file.read_scalar(*plan.mask) : std::vector<double>{};
+  if (plan.mask) mask.assign(shared.host.size(), 0.0);
+  for (std::size_t k = 0; k < shared.host.size(); ++k) {
+    // A normal no face uses is deformed at the origin and then put back unchanged.
+    if (shared.host[k] == io::PointFile::kNoHost) continue;
+    std::copy_n(rest.begin() + 3 * static_cast<std::ptrdiff_t>(shared.host[k]), 3,
+                hosts.begin() + 3 * static_cast<std::ptrdiff_t>(k));
+    if (plan.mask) mask[k] = point_mask[shared.host[k]];
+  }
+  const bool same_input = kept != nullptr && same_bits(hosts, kept->hosts) && same_bits(mask, kept->host_mask);
+  if (kept != nullptr && !same_input) {
+    std::swap(hosts, kept->hosts);
+    std::swap(mask, kept->host_mask);
+  }
+  const std::span<const double> at = kept != nullptr ? kept->hosts : hosts;
+  const std::span<const double> at_mask = kept != nullptr ? kept->host_mask : mask;
+  std::vector<double> normals = shared.xyz;
+  try {
+    const KeepingInput keeping(backend, kept != nullptr, same_input, at, at_mask);
+    backend.deform_points(frame, PointBuffers{at, deformed, at_mask, {}, {normals}});
+  } catch (const NonFinitePointError& error) {
+    throw NonFinitePointError(shared.host[error.point()], error.result(), error.probe());
+  }
+  (void)backend.take_isolated_points();  // the hosts are counted with the batches
+  for (std::size_t k = 0; k < shared.host.size(); ++k) {
+    if (shared.host[k] == io::PointFile::kNoHost) std::copy_n(shared.xyz.begin() + 3 * k, 3, normals.begin() + 3 * k);
+  }
+  file.write_indexed_normals(normals);
+}
+
 // Every point of `file`, batch by batch. `prepared` is the backends' pipeline compile,
 // waited for before the first batch. With `kept` and a Vulkan backend, a file of one batch
 // takes its rest positions and mask buffers from `kept` and leaves them there.
@@ -243,7 +255,7 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
   const std::size_t n = file.point_count();
   HugePageVector<double> positions(3 * n);  // rest, then deformed in place
   file.read_vec3_range(kPositionNames, 0, positions);
-  deform_indexed_normals(file, plan, positions, maps.frame, backend);
+  deform_indexed_normals(file, plan, positions, maps.frame, backend, kept);
   const std::size_t batch_points = backend.batch_points();
   FileDeformation result;
   if (second) result.diagonal = bounds_of(positions).diagonal();
@@ -265,7 +277,7 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
       if (prepared.valid()) prepared.get();
       const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
       {
-        const KeepingInput keeping(backend, keeps, same_input);
+        const KeepingInput keeping(backend, keeps, same_input, batch.rest, batch.mask);
         deform_batch(batch, deformed, plan, maps, fps, backend);
       }
       deform_typed(batch, deformed, plan, maps.frame, backend);

@@ -40,6 +40,9 @@ struct FileDeformation {
 // again and is kept for the next. The buffers are FileDeformer's alone to touch.
 struct KeptInput {
   HugePageVector<double> rest, mask;
+  // Likewise the positions and mask of the points that a file's shared normals (OBJ's vn)
+  // are deformed at.
+  HugePageVector<double> hosts, host_mask;
 };
 
 class FileDeformer {

@@ -249,6 +249,34 @@ TEST_F(GpuMemoryTest, ASequenceSendsItsRestPositionsOnce) {
   EXPECT_EQ(kept.timings().rest_uploads, 9u);
 }
 
+TEST_F(GpuMemoryTest, TwoInputsAlternatedStayOnTheDeviceSideBySide) {
+  // A file's shared normals' hosts and its points, a frame after another: one chunk, then
+  // two, of the three slots. Each goes to slots the other does not hold, and stays there.
+  auto created = make_deformer(kChunk, true, false);
+  ASSERT_TRUE(created) << created.reason();
+  gpu::GpuDeformer& kept = created.value();
+  kept.keep_input(true);
+  RandomGeometry random(2704);
+  const std::vector<DeformFrame> frames = posed_frames(random, 8, 4);
+  const BadCloud hosts = testing::random_bad_cloud(random, 800, -3.0, 3.0);
+  const BadCloud points = testing::random_bad_cloud(random, 1500, -3.0, 3.0);
+  for (std::size_t f = 0; f < frames.size(); ++f) {
+    for (const BadCloud* cloud : {&hosts, &points}) {
+      const std::string what = "frame " + std::to_string(f) + (cloud == &hosts ? ", hosts" : ", points");
+      expect_same_bits(deform_on(kept, frames[f], *cloud), deform_on(zero_copy(), frames[f], *cloud), what);
+    }
+  }
+  EXPECT_EQ(kept.timings().chunks, 3u * frames.size());
+  EXPECT_EQ(kept.timings().rest_uploads, 3u);
+  EXPECT_EQ(kept.timings().rest_kept, 3u * (frames.size() - 1));
+  // Forgetting the hosts sends them again, and leaves the points where they are.
+  kept.forget_input(hosts.rest, hosts.mask);
+  (void)deform_on(kept, frames[0], hosts);
+  (void)deform_on(kept, frames[0], points);
+  EXPECT_EQ(kept.timings().rest_uploads, 4u);
+  EXPECT_EQ(kept.timings().rest_kept, 3u * frames.size() - 1);
+}
+
 TEST_F(GpuMemoryTest, AFrameOfOneChunkIsOneSubmitWithItsDescriptorsWrittenOnce) {
   auto created = make_deformer(0, false, false);
   ASSERT_TRUE(created) << created.reason();
