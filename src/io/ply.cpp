@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cerrno>
 #include <cmath>
@@ -23,6 +24,9 @@
 #include <unordered_set>
 #include <utility>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "io/bulk_write.hpp"
 #include "io/byte_order.hpp"
 #include "io/index_range.hpp"
@@ -31,6 +35,7 @@
 #include "io/text_number.hpp"
 #include "util/atomic_file.hpp"
 #include "util/error.hpp"
+#include "util/parallel_indices.hpp"
 
 namespace probedeform::io {
 
@@ -123,6 +128,14 @@ constexpr std::size_t kBlockBytes = std::size_t{1} << 18;
 // reading it into the same fresh memory 0.25-0.33 s (every page of a mapping is a page
 // table entry to set up and take down; a buffer of huge pages has one per 2 MiB).
 constexpr std::size_t kHeaderLimit = std::size_t{1} << 20;
+
+// Rows of at least kParallelRead bytes are read on every core at once, in pieces of
+// kReadPiece at addresses that are multiples of it (each huge page faulted by one thread):
+// the first touch of fresh memory (the kernel zeroing it, and on a virtual machine the host
+// backing it) costs more than the copy from the page cache, and each core pays it for its
+// own pieces.
+constexpr std::size_t kParallelRead = std::size_t{16} << 20;
+constexpr std::size_t kReadPiece = std::size_t{4} << 20;
 
 bool needs_swap(PlyEncoding encoding) {
   const bool big = encoding == PlyEncoding::BinaryBigEndian;
@@ -989,6 +1002,39 @@ void for_rows_range(Property& property, std::size_t begin, std::size_t count, F&
   visit_scalar_type(property.type(), [&](auto tag) { f(tag, at, rows.row_size); });
 }
 
+// The scalar vertex properties `names` (InputError for the first that is missing, as
+// vertex_scalar), or nothing where one of them is no longer in its rows.
+template <class File>
+auto vec3_in_rows(File& file, const std::array<std::string, 3>& names) {
+  using Property = std::remove_reference_t<decltype(vertex_scalar(file, names[0]))>;
+  std::array<Property*, 3> axes{};
+  for (std::size_t axis = 0; axis < 3; ++axis) axes[axis] = &vertex_scalar(file, names[axis]);
+  const bool in_rows = std::all_of(axes.begin(), axes.end(), [](const Property* p) { return p->in_rows(); });
+  return in_rows ? std::optional(axes) : std::nullopt;
+}
+
+// Calls f(axis, T{}, address of row `first`'s value, stride in bytes, first, last) for
+// three scalar properties in their rows and each block [first, last) of rows [0, count)
+// after `begin` (about kBlockBytes of rows, the three axes one after the other while the
+// block is in cache), the blocks on every core. Axis by axis over a whole element, each
+// axis took every row's cache line from memory again.
+template <class Property, class F>
+void for_vec3_rows(const std::array<Property*, 3>& axes, std::size_t begin, std::size_t count, F&& f) {
+  for (const Property* axis : axes) check_index_range(begin, count, axis->rows()->count, "PlyFile: points");
+  const std::size_t block = std::max<std::size_t>(1, kBlockBytes / axes[0]->rows()->row_size);
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, count, block), [&](const tbb::blocked_range<std::size_t>& range) {
+        for (std::size_t first = range.begin(); first < range.end(); first += block) {
+          const std::size_t last = std::min(range.end(), first + block);
+          for (std::size_t axis = 0; axis < 3; ++axis) {
+            const detail::PlyRows& rows = *axes[axis]->rows();
+            std::byte* at = rows.data() + (begin + first) * rows.row_size + axes[axis]->row_offset();
+            visit_scalar_type(axes[axis]->type(), [&](auto tag) { f(axis, tag, at, rows.row_size, first, last); });
+          }
+        }
+      });
+}
+
 // The face element's index list ("vertex_indices", or "vertex_index"), or null.
 const PlyProperty* face_index_list(const PlyFile& file) {
   const auto* face = file.find_element("face");
@@ -1304,6 +1350,16 @@ std::optional<PlyFile> PlyFile::read_rows(const std::filesystem::path& path) {
       count -= static_cast<std::size_t>(got);
     }
   };
+  // Large rows in pieces, as kParallelRead says; the error of the first piece that fails.
+  const auto read_rows_at = [&](std::byte* into, std::size_t count, std::size_t offset) {
+    if (count < kParallelRead) return read_at(into, count, offset);
+    const auto address = reinterpret_cast<std::uintptr_t>(into);
+    const std::size_t first = kReadPiece - address % kReadPiece;  // to the first boundary
+    parallel_indices(1 + (count - first + kReadPiece - 1) / kReadPiece, [&](std::size_t i) {
+      const std::size_t begin = i == 0 ? 0 : first + (i - 1) * kReadPiece;
+      read_at(into + begin, std::min(i == 0 ? first : kReadPiece, count - begin), offset + begin);
+    });
+  };
   std::string head(std::min(size, kHeaderLimit), '\0');
   read_at(head.data(), head.size(), 0);
   Header header;
@@ -1334,7 +1390,7 @@ std::optional<PlyFile> PlyFile::read_rows(const std::filesystem::path& path) {
     PlyElement& added = file.add_element(element.name, element.count);
     if (element.properties.empty()) continue;
     add_fixed_rows(element, added, offset, needs_swap(header.encoding), [&](std::byte* rows, std::size_t bytes) {
-      read_at(rows, bytes, offset);
+      read_rows_at(rows, bytes, offset);
       offset += bytes;
     });
   }
@@ -1527,6 +1583,42 @@ void PlyFile::write_scalar_range(std::string_view name, std::size_t begin, std::
     for (std::size_t i = 0; i < values.size(); ++i)
       store_scalar(at + i * stride, convert_from_double<T>(values[i]), false);
   });
+}
+
+std::vector<double> PlyFile::read_vec3(const std::array<std::string, 3>& names) const {
+  std::vector<double> out(3 * point_count());
+  read_vec3_range(names, 0, out);
+  return out;
+}
+
+void PlyFile::write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz) {
+  if (xyz.size() != 3 * point_count()) return PointFile::write_vec3(names, xyz);  // its message
+  write_vec3_range(names, 0, xyz);
+}
+
+void PlyFile::read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin, std::span<double> xyz) const {
+  const auto axes = vec3_in_rows(*this, names);
+  if (!axes) return PointFile::read_vec3_range(names, begin, xyz);
+  for_vec3_rows(
+      *axes, begin, xyz.size() / 3,
+      [&](std::size_t axis, auto tag, const std::byte* at, std::size_t stride, std::size_t first, std::size_t last) {
+        using T = decltype(tag);
+        for (std::size_t i = first; i < last; ++i, at += stride)
+          xyz[3 * i + axis] = static_cast<double>(load_scalar<T>(at, false));
+      });
+}
+
+void PlyFile::write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                               std::span<const double> xyz) {
+  const auto axes = vec3_in_rows(*this, names);
+  if (!axes) return PointFile::write_vec3_range(names, begin, xyz);
+  for_vec3_rows(
+      *axes, begin, xyz.size() / 3,
+      [&](std::size_t axis, auto tag, std::byte* at, std::size_t stride, std::size_t first, std::size_t last) {
+        using T = decltype(tag);
+        for (std::size_t i = first; i < last; ++i, at += stride)
+          store_scalar(at, convert_from_double<T>(xyz[3 * i + axis]), false);
+      });
 }
 
 void PlyFile::write_scalar(std::string_view name, std::span<const double> values) {

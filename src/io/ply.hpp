@@ -54,6 +54,7 @@
 // counts are wrong either way) and for ASCII data whose last value has no white space
 // after it (a value cut short would still read). Nothing is allocated beyond what the
 // input's size could hold, whatever the header claims.
+#include <array>
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -265,6 +266,14 @@ class PlyFile final : public PointFile {
   void read_scalar_range(std::string_view name, std::size_t begin, std::span<double> out) const override;
   void write_scalar_range(std::string_view name, std::size_t begin, std::span<const double> values) override;
   void write_scalar(std::string_view name, std::span<const double> values) override;
+  // Three properties still in the vertex rows (x y z, nx ny nz) in one pass over the rows,
+  // on every core; others axis by axis, as PointFile's.
+  std::vector<double> read_vec3(const std::array<std::string, 3>& names) const override;
+  void write_vec3(const std::array<std::string, 3>& names, std::span<const double> xyz) override;
+  void read_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                       std::span<double> xyz) const override;
+  void write_vec3_range(const std::array<std::string, 3>& names, std::size_t begin,
+                        std::span<const double> xyz) override;
   std::vector<std::string> add_float_attribute(const std::string& name, std::size_t components) override;
   void save(const std::filesystem::path& path) const override;
   // The rows of the face element's index list, as they are now (empty without one).

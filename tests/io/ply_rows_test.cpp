@@ -2,6 +2,7 @@
 // and out of the rows gives what a file of columns gives, bit for bit.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -237,6 +238,101 @@ TEST(PlyRows, ThreadsGatheringOneColumnAtOnceAgree) {
   EXPECT_EQ(seen[0], seen[1]);
   EXPECT_EQ(opacity.values().values<float>()[19999], splat_value(19999, 54));
   EXPECT_EQ(file.serialize(), bytes);
+}
+
+// Rows of mixed types, unaligned (a uchar first), over several blocks of rows: x float,
+// y double, z short (which rounds and clamps).
+std::vector<std::byte> mixed_file(std::size_t count, bool big_endian) {
+  ByteBuilder b(big_endian);
+  b.text("ply\n").text(big_endian ? "format binary_big_endian 1.0\n" : "format binary_little_endian 1.0\n");
+  b.text("element vertex " + std::to_string(count) + "\nproperty uchar tag\nproperty float x\n");
+  b.text("property double y\nproperty short z\nend_header\n");
+  for (std::size_t r = 0; r < count; ++r) {
+    b.put(static_cast<std::uint8_t>(r % 251)).put(0.25f * static_cast<float>(r) - 3.0f);
+    b.put(-0.1 * static_cast<double>(r)).put(static_cast<std::int16_t>(static_cast<int>(r % 30000) - 15000));
+  }
+  return b.bytes();
+}
+
+TEST(PlyRows, Vec3CallsOnRowsAgreeWithTheAxisByAxisCalls) {
+  // The one-pass vec3 calls on rows against the same file whose x, y and z were gathered
+  // into columns (which PointFile's axis-by-axis calls serve): the same values read, and
+  // the same bytes after the same writes, at ranges that start and end inside blocks.
+  const std::array<std::string, 3> names{"x", "y", "z"};
+  const std::size_t n = 40000;  // 15-byte rows: about 17,000 a block
+  for (const bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big endian" : "little endian");
+    const auto bytes = mixed_file(n, big);
+    auto rows = PlyFile::parse(bytes, "mixed.ply");
+    auto columns = PlyFile::parse(bytes, "mixed.ply");
+    for (const auto& name : names) (void)columns.find_element("vertex")->find(name)->values();
+    ASSERT_TRUE(rows.find_element("vertex")->find("y")->in_rows());
+    ASSERT_FALSE(columns.find_element("vertex")->find("y")->in_rows());
+
+    const std::size_t begin = 123, count = n - begin - 5;
+    std::vector<double> from_rows(3 * count), from_columns(3 * count), axis(count);
+    rows.read_vec3_range(names, begin, from_rows);
+    columns.read_vec3_range(names, begin, from_columns);
+    EXPECT_EQ(from_rows, from_columns);
+    rows.read_scalar_range("z", begin, axis);
+    for (std::size_t i = 0; i < count; ++i) ASSERT_EQ(from_rows[3 * i + 2], axis[i]) << i;
+    EXPECT_EQ(rows.read_vec3(names), columns.read_vec3(names));
+
+    // Values a float and a short round, and beyond a short's range.
+    std::vector<double> values(3 * count);
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = (static_cast<double>(i) * 0.37 - 20000.0) * 2.5 + 0.1;
+    rows.write_vec3_range(names, begin, values);
+    columns.write_vec3_range(names, begin, values);
+    EXPECT_TRUE(rows.find_element("vertex")->find("x")->in_rows());
+    EXPECT_EQ(rows.serialize(), columns.serialize());
+    EXPECT_NE(rows.serialize(), bytes);
+    rows.read_scalar_range("z", begin, axis);
+    EXPECT_EQ(axis[0], -32768.0);         // clamped
+    EXPECT_EQ(axis[count - 1], 32767.0);  // clamped
+    std::vector<double> all(3 * n);
+    for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<double>(i % 1000) - 0.5;
+    rows.write_vec3(names, all);
+    columns.write_vec3(names, all);
+    EXPECT_EQ(rows.serialize(), columns.serialize());
+  }
+}
+
+TEST(PlyRows, Vec3CallsOnRowsRefuseWhatTheAxisByAxisCallsRefuse) {
+  const auto bytes = mixed_file(100, false);
+  auto file = PlyFile::parse(bytes, "mixed.ply");
+  // A missing name changes nothing, whichever axis it is.
+  EXPECT_TRUE(test_support::contains_all(test_support::message_of<InputError>([&] {
+                                           file.write_vec3_range({"x", "y", "w"}, 0, std::vector<double>(300, 1.0));
+                                         }),
+                                         {"mixed.ply", "'w'"}));
+  EXPECT_EQ(file.serialize(), bytes);
+  std::vector<double> xyz(6);
+  EXPECT_THROW(file.read_vec3_range({"x", "y", "z"}, 99, xyz), std::out_of_range);
+  EXPECT_THROW(file.write_vec3_range({"x", "y", "z"}, 99, xyz), std::out_of_range);
+  EXPECT_THROW(file.write_vec3({"x", "y", "z"}, xyz), std::invalid_argument);
+  EXPECT_EQ(file.serialize(), bytes);
+}
+
+TEST(PlyRows, LargeRowsAreReadInPiecesIntoTheirPlaces) {
+  // More than 16 MiB of rows: read on every core in pieces of 4 MiB, each at its own offset.
+  // Every byte differs from the one a piece (4 MiB) or a row (7 bytes) away, so a piece
+  // read to the wrong place would show; the file comes back byte for byte.
+  const auto folder = test_support::scratch_folder("ply_rows_large");
+  const std::size_t count = (std::size_t{17} << 20) / 7;
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment odd length\nelement vertex ";
+  header += std::to_string(count) + "\nproperty uchar x\nproperty ushort y\nproperty uint z\nend_header\n";
+  std::vector<std::byte> bytes(header.size() + 7 * count);
+  std::memcpy(bytes.data(), header.data(), header.size());
+  for (std::size_t k = 0; k < 7 * count; ++k) {
+    bytes[header.size() + k] = static_cast<std::byte>((static_cast<std::uint32_t>(k) * 2654435761u) >> 24);
+  }
+  test_support::write_file(folder / "large.ply", bytes);
+  const PlyFile file = PlyFile::load(folder / "large.ply");
+  file.save(folder / "copy.ply");
+  EXPECT_TRUE(test_support::read_file(folder / "copy.ply") == bytes);
+  std::vector<double> a(1);
+  file.read_scalar_range("x", count - 1, a);
+  EXPECT_EQ(a[0], std::to_integer<int>(bytes[bytes.size() - 7]));
 }
 
 }  // namespace
