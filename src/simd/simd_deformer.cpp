@@ -192,6 +192,47 @@ struct MapOutputs {
   double* rotations = nullptr;
 };
 
+// Point i's J and R_J (9 doubles each at 9 i) rounded into PointBuffers::float_maps (n points).
+void round_into_columns(std::span<const double> linear, std::span<const double> rotations, std::size_t i,
+                        std::span<float> columns, std::size_t n) {
+  for (std::size_t k = 0; k < 9; ++k) {
+    columns[k * n + i] = static_cast<float>(linear[9 * i + k]);
+    columns[(9 + k) * n + i] = static_cast<float>(rotations[9 * i + k]);
+  }
+}
+
+// `points` with double maps in place of its float columns: those the caller gave, else
+// `linear` and `rotations` (resized here to 9N each).
+PointBuffers with_double_maps(const PointBuffers& points, std::vector<double>& linear, std::vector<double>& rotations) {
+  const std::size_t n = points.rest.size() / 3;
+  PointBuffers doubles = points;
+  doubles.float_maps = {};
+  if (points.linear_maps.empty()) {
+    linear.resize(9 * n);
+    doubles.linear_maps = linear;
+  }
+  if (points.rotations.empty()) {
+    rotations.resize(9 * n);
+    doubles.rotations = rotations;
+  }
+  return doubles;
+}
+
+// `call` with PointBuffers' float columns asked for as double maps, then rounded into the
+// columns: where the kernel does not write them itself (another mode's reference, the grid
+// path).
+template <class Call>
+IsolatedPoints through_double_maps(const PointBuffers& points, const Call& call) {
+  if (points.float_maps.empty()) return call(points);
+  const std::size_t n = points.rest.size() / 3;
+  std::vector<double> linear, rotations;
+  const PointBuffers doubles = with_double_maps(points, linear, rotations);
+  const IsolatedPoints isolated = call(doubles);
+  for (std::size_t i = 0; i < n; ++i)
+    round_into_columns(doubles.linear_maps, doubles.rotations, i, points.float_maps, n);
+  return isolated;
+}
+
 std::size_t scratch_floats(std::size_t probes, bool reach_filter = false) {
   static_assert(sizeof(std::uint32_t) == sizeof(float));  // the reach filter's kept indices
   return 3 * probes * detail::kBlock + detail::kBlock + (reach_filter ? probes : 0);
@@ -432,10 +473,11 @@ bool SimdDeformer::blends(BlendMode mode) { return mode == BlendMode::Lie; }
 
 IsolatedPoints SimdDeformer::deform_points(const DeformFrame& frame, const PointBuffers& points) const {
   if (!blends(frame.blend)) {
-    return deform_isolated(frame, points);
+    return through_double_maps(points, [&](const PointBuffers& with) { return deform_isolated(frame, with); });
   }
   const std::size_t n = points.rest.size() / 3;
   assert(points.deformed.size() == 3 * n);
+  assert(points.float_maps.empty() || points.float_maps.size() == 18 * n);
   assert(points.mask.empty() || points.mask.size() == n);
   if (n == 0) return {};
   const KernelSettings settings(frame);
@@ -443,6 +485,9 @@ IsolatedPoints SimdDeformer::deform_points(const DeformFrame& frame, const Point
   const MapOutputs maps(points, n);
   CallCensus census;
   if (const std::optional<GridProbes> grid = make_grid(frame, n, search_, kept_grid_)) {
+    if (!points.float_maps.empty()) {
+      return through_double_maps(points, [&](const PointBuffers& with) { return deform_points(frame, with); });
+    }
     GridBuffers buffers = grid_buffers_.take();
     const PointGridOrder& order = buffers.order;
     // Staged (grid_staging.hpp), each in the partition's layout: the positions (deformed in
@@ -521,7 +566,9 @@ IsolatedPoints SimdDeformer::deform_points(const DeformFrame& frame, const Point
                                            normals.data(),
                                            normals.size(),
                                            maps.linear,
-                                           maps.rotations};
+                                           maps.rotations,
+                                           points.float_maps.empty() ? nullptr : points.float_maps.data(),
+                                           n};
   const detail::DeformRange deform = kernel_of(isa_).deform;
   const double origin[3] = {rig_origin.x(), rig_origin.y(), rig_origin.z()};
   std::vector<ProbeRecord> records;
@@ -535,7 +582,18 @@ IsolatedPoints SimdDeformer::deform_points(const DeformFrame& frame, const Point
                              scratch.data(), task);
                       census.add(task);
                     });
-  return finish_float_deform(frame, points, census.total());
+  const FloatCensus total = census.total();
+  if (points.float_maps.empty() || total.special == 0) return finish_float_deform(frame, points, total);
+  // The far points' maps come from the reference, in double: rounded into the columns (the
+  // kernel gave the others', and the identity to the points left unchanged).
+  std::vector<double> linear, rotations;
+  const PointBuffers doubles = with_double_maps(points, linear, rotations);
+  const IsolatedPoints isolated = finish_float_deform(frame, doubles, total);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (point_kind(points.rest, points.mask, i) == PointKind::Far)
+      round_into_columns(doubles.linear_maps, doubles.rotations, i, points.float_maps, n);
+  }
+  return isolated;
 }
 
 IsolatedPoints SimdDeformer::add_motion_velocity(const DeformFrame& before, const DeformFrame& after, double fps,

@@ -10,7 +10,10 @@
 // softmax), separate rotation / stretch / translation ramps, the mask and the envelope,
 // the inverse falloff's on-centre rule, vectors (v -> J v), normals (J^-T n scaled back to its length)
 // and --velocity-from-motion; and where PointBuffers asks for them, J and R_J (exp([ω̄]x)) of
-// each point for the attribute rules (simd_jacobian_kernel.inc), widened to double.
+// each point for the attribute rules (simd_jacobian_kernel.inc), widened to double, or as
+// they are, float columns (PointBuffers::float_maps: the float splat rules' input; written
+// by the kernel itself on the brute-force path, rounded from double maps on the grid path
+// and for the far points the reference takes).
 //
 // Other blend modes run the double-precision reference (probedeform::deform_points)
 // instead: blends(mode) says which, and the CLI says so once on stderr.

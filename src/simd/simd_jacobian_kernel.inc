@@ -26,6 +26,23 @@ PD_INLINE void store_block_maps(const Maps& maps, const BlockInput& in, std::siz
   for (std::size_t l = 0; l < count; ++l) store_lane_maps(maps, in, l, linear + 9 * l, rotations + 9 * l);
 }
 
+// Points 0 .. count - 1 of a block into float columns, component k of point l at
+// columns[k * stride + l] (J's nine row by row, then R_J's): the values store_lane_maps
+// widens, the same identity for a lane left alone.
+PD_INLINE void store_block_float_maps(const Maps& maps, const BlockInput& in, std::size_t count, float* columns,
+                                      std::size_t stride) {
+  for (std::size_t k = 0; k < 9; ++k) {
+    const float identity = k % 4 == 0 ? 1.0f : 0.0f;
+    float* linear = columns + k * stride;
+    float* rotation = columns + (9 + k) * stride;
+    for (std::size_t l = 0; l < count; ++l) {
+      const bool alone = (in.special >> l & 1u) != 0;
+      linear[l] = alone ? identity : maps.j[k][l];
+      rotation[l] = alone ? identity : maps.r[k][l];
+    }
+  }
+}
+
 // The grid path's: point l's maps at its index, indices[l].
 PD_INLINE void scatter_block_maps(const Maps& maps, const BlockInput& in, const std::uint32_t* indices,
                                   std::size_t count, double* linear, double* rotations) {

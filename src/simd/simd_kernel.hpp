@@ -73,6 +73,11 @@ struct KernelPoints {
   // J and R_J of each point (9N each, row by row; simd_jacobian_kernel.inc), or both null.
   double* linear_maps = nullptr;
   double* rotations = nullptr;
+  // The same J and R_J in float columns (deform/vertex_deformer.hpp PointBuffers::float_maps:
+  // component k of point i at float_maps[k * float_map_stride + i], J's nine row by row,
+  // then R_J's), or null. Written by DeformRange only (the grid path's callers widen).
+  float* float_maps = nullptr;
+  std::size_t float_map_stride = 0;
 };
 
 // A point the kernel leaves alone (deform/point_isolation.hpp float_special, which

@@ -775,7 +775,7 @@ PD_INLINE std::size_t keep_in_reach(const ProbeRecord* probes, std::size_t n, co
 }
 
 PD_INLINE BlendOutput blend_output(const KernelPoints& points) {
-  if (points.linear_maps != nullptr) return kMapsAndRotations;
+  if (points.linear_maps != nullptr || points.float_maps != nullptr) return kMapsAndRotations;
   return points.vector_count + points.normal_count > 0 ? kMaps : kDisplacements;
 }
 
@@ -1085,6 +1085,9 @@ void deform_range(const KernelFrame& frame_in, const ProbeRecord* probes, const 
       transform_block_normals(maps, in, count, points.normals[a] + 3 * first);
     if (points.linear_maps != nullptr) {
       store_block_maps(maps, in, count, points.linear_maps + 9 * first, points.rotations + 9 * first);
+    }
+    if (points.float_maps != nullptr) {
+      store_block_float_maps(maps, in, count, points.float_maps + first, points.float_map_stride);
     }
   }
 }
