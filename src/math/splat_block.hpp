@@ -46,6 +46,16 @@ using SplatBlockFloat = SplatBlockOf<float, kSplatFloatLanes>;
 
 void deform_splat_block(SplatBlockFloat& block, int degree);
 
+// A float block's values between a file's rows and a tile, for the splats' scalars where
+// they all lie in one window of each row (pipeline/typed_attributes.cpp): floats [0, width)
+// of lanes [0, lanes) (lane l's row at rows + l * stride; width a multiple of
+// kSplatRowTile), float t of lane l at tile[t * kSplatFloatLanes + l], and back; a
+// transpose in registers, kSplatRowTile rows at a time, on the widest instruction set this
+// CPU runs. Bits unchanged both ways.
+inline constexpr std::size_t kSplatRowTile = 8;
+void splat_rows_to_tile(const float* rows, std::size_t stride, std::size_t lanes, std::size_t width, float* tile);
+void splat_tile_to_rows(const float* tile, std::size_t lanes, std::size_t width, float* rows, std::size_t stride);
+
 namespace detail {
 
 // Lane l of `block` by the double rules themselves (deform_splat_shape, rotate_splat_sh),

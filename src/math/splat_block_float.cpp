@@ -26,7 +26,46 @@ LanesKernel lanes_kernel(detail::SplatIsa isa) {
   return detail::splat_float_lanes_baseline;
 }
 
+struct RowsKernels {
+  void (*to_tile)(const float*, std::size_t, std::size_t, std::size_t, float*);
+  void (*to_rows)(const float*, std::size_t, std::size_t, float*, std::size_t);
+};
+
+RowsKernels rows_kernels(detail::SplatIsa isa) {
+#if defined(PROBEDEFORM_SPLAT_X86)
+  if (isa == detail::SplatIsa::Avx512) {
+    return {detail::splat_float_lanes_avx512_rows_to_tile, detail::splat_float_lanes_avx512_tile_to_rows};
+  }
+  if (isa == detail::SplatIsa::Avx2) {
+    return {detail::splat_float_lanes_avx2_rows_to_tile, detail::splat_float_lanes_avx2_tile_to_rows};
+  }
+#endif
+  static_cast<void>(isa);
+  return {detail::splat_float_lanes_baseline_rows_to_tile, detail::splat_float_lanes_baseline_tile_to_rows};
+}
+
+// The widest float kernel this CPU runs.
+detail::SplatIsa widest_float_isa() {
+  static const detail::SplatIsa isa = [] {
+    for (const detail::SplatIsa candidate : {detail::SplatIsa::Avx512, detail::SplatIsa::Avx2}) {
+      if (detail::splat_float_isa_supported(candidate)) return candidate;
+    }
+    return detail::SplatIsa::Baseline;
+  }();
+  return isa;
+}
+
 }  // namespace
+
+void splat_rows_to_tile(const float* rows, std::size_t stride, std::size_t lanes, std::size_t width, float* tile) {
+  static const RowsKernels kernels = rows_kernels(widest_float_isa());
+  kernels.to_tile(rows, stride, lanes, width, tile);
+}
+
+void splat_tile_to_rows(const float* tile, std::size_t lanes, std::size_t width, float* rows, std::size_t stride) {
+  static const RowsKernels kernels = rows_kernels(widest_float_isa());
+  kernels.to_rows(tile, lanes, width, rows, stride);
+}
 
 namespace detail {
 
@@ -56,13 +95,7 @@ void deform_splat_block(SplatBlockFloat& block, int degree, SplatIsa isa) {
 }  // namespace detail
 
 void deform_splat_block(SplatBlockFloat& block, int degree) {
-  static const detail::SplatIsa isa = [] {
-    for (const detail::SplatIsa candidate : {detail::SplatIsa::Avx512, detail::SplatIsa::Avx2}) {
-      if (detail::splat_float_isa_supported(candidate)) return candidate;
-    }
-    return detail::SplatIsa::Baseline;
-  }();
-  detail::deform_splat_block(block, degree, isa);
+  detail::deform_splat_block(block, degree, widest_float_isa());
 }
 
 }  // namespace probedeform

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "math/sh_rotation.hpp"
 #include "math/splat_block.hpp"
@@ -315,12 +316,72 @@ PD_INLINE std::uint64_t deform_lanes(SplatBlockFloat& block, int degree) {
   return lane_bits(scalar);
 }
 
+// --- a block's values between a file's rows and the block's tile (splat_rows_to_tile) ---
+
+// The tiles' transposes take W x W floats at a time: up to 8 (a row's window is rounded up
+// to kSplatRowTile floats, and a splat row of 62 floats holds 56, not 64).
+constexpr std::size_t kTileWidth = PROBEDEFORM_SPLAT_WIDTH < kSplatRowTile ? PROBEDEFORM_SPLAT_WIDTH : kSplatRowTile;
+static_assert(kSplatRowTile % kTileWidth == 0 && kSplatFloatLanes % kTileWidth == 0);
+
+template <std::size_t W>
+struct TileRows {
+  using Vector __attribute__((vector_size(sizeof(float) * W))) = float;
+};
+
+// One level of the transpose: for each pair of rows D apart, the D x D blocks off the
+// diagonal swapped (element j of the first row with bit D set takes the second's j - D, and
+// so on); every level once, W / 2 down to 1, transposes the W rows.
+template <std::size_t W, std::size_t D, std::size_t... J>
+PD_INLINE void swap_blocks(typename TileRows<W>::Vector (&r)[W], std::index_sequence<J...> lanes) {
+  for (std::size_t i = 0; i < W; ++i) {
+    if ((i & D) != 0) continue;
+    const typename TileRows<W>::Vector a = r[i], b = r[i + D];
+    r[i] = __builtin_shufflevector(a, b, ((J & D) != 0 ? W + J - D : J)...);
+    r[i + D] = __builtin_shufflevector(a, b, ((J & D) != 0 ? W + J : J + D)...);
+  }
+  if constexpr (D > 1) swap_blocks<W, D / 2>(r, lanes);
+}
+
+// W x W floats, row i at in + i * in_stride, to out with row i at out + i * out_stride
+// holding column i.
+PD_INLINE void transpose_tile(const float* in, std::size_t in_stride, float* out, std::size_t out_stride) {
+  constexpr std::size_t W = kTileWidth;
+  typename TileRows<W>::Vector r[W];
+  for (std::size_t i = 0; i < W; ++i) std::memcpy(&r[i], in + i * in_stride, sizeof r[i]);
+  if constexpr (W > 1) swap_blocks<W, W / 2>(r, std::make_index_sequence<W>{});
+  for (std::size_t i = 0; i < W; ++i) std::memcpy(out + i * out_stride, &r[i], sizeof r[i]);
+}
+
 }  // namespace
 
 namespace detail {
 
 std::uint64_t PROBEDEFORM_SPLAT_ISA(SplatBlockFloat& block, int degree) {
   return deform_lanes<PROBEDEFORM_SPLAT_WIDTH>(block, degree);
+}
+
+void PD_SPLAT_ENTRY(PROBEDEFORM_SPLAT_ISA, _rows_to_tile)(const float* rows, std::size_t stride, std::size_t lanes,
+                                                          std::size_t width, float* tile) {
+  const std::size_t whole = lanes / kTileWidth * kTileWidth;
+  for (std::size_t l = 0; l < whole; l += kTileWidth) {
+    for (std::size_t t = 0; t < width; t += kTileWidth)
+      transpose_tile(rows + l * stride + t, stride, tile + t * kSplatFloatLanes + l, kSplatFloatLanes);
+  }
+  for (std::size_t l = whole; l < lanes; ++l) {
+    for (std::size_t t = 0; t < width; ++t) tile[t * kSplatFloatLanes + l] = rows[l * stride + t];
+  }
+}
+
+void PD_SPLAT_ENTRY(PROBEDEFORM_SPLAT_ISA, _tile_to_rows)(const float* tile, std::size_t lanes, std::size_t width,
+                                                          float* rows, std::size_t stride) {
+  const std::size_t whole = lanes / kTileWidth * kTileWidth;
+  for (std::size_t l = 0; l < whole; l += kTileWidth) {
+    for (std::size_t t = 0; t < width; t += kTileWidth)
+      transpose_tile(tile + t * kSplatFloatLanes + l, kSplatFloatLanes, rows + l * stride + t, stride);
+  }
+  for (std::size_t l = whole; l < lanes; ++l) {
+    for (std::size_t t = 0; t < width; ++t) rows[l * stride + t] = tile[t * kSplatFloatLanes + l];
+  }
 }
 
 }  // namespace detail

@@ -218,3 +218,43 @@ TEST(SplatBlockFloat, IdentityAndRareLanes) {
 
 }  // namespace
 }  // namespace probedeform
+
+namespace probedeform {
+namespace {
+
+// splat_rows_to_tile transposes each lane's window into the tile and splat_tile_to_rows puts
+// it back, bit for bit, touching nothing else: every width, any number of lanes, NaNs and
+// denormals among the values.
+TEST(SplatBlockFloat, RowsToTileAndBack) {
+  constexpr std::size_t kStride = 70, kMaxWidth = 64;
+  std::vector<float> rows(kSplatFloatLanes * kStride);
+  for (std::size_t i = 0; i < rows.size(); ++i) rows[i] = static_cast<float>(i) * 0.5F - 3.0F;
+  rows[5] = std::numeric_limits<float>::quiet_NaN();
+  rows[kStride + 9] = std::numeric_limits<float>::denorm_min();
+  for (std::size_t width = kSplatRowTile; width <= kMaxWidth; width += kSplatRowTile) {
+    for (const std::size_t lanes :
+         {std::size_t{1}, std::size_t{7}, std::size_t{8}, std::size_t{19}, kSplatFloatLanes}) {
+      SCOPED_TRACE("width " + std::to_string(width) + ", lanes " + std::to_string(lanes));
+      const std::size_t start = kStride - width;  // the window at the rows' end
+      std::vector<float> tile(kMaxWidth * kSplatFloatLanes, -1.0F);
+      splat_rows_to_tile(rows.data() + start, kStride, lanes, width, tile.data());
+      for (std::size_t l = 0; l < kSplatFloatLanes; ++l) {
+        for (std::size_t t = 0; t < width; ++t) {
+          const float expected = l < lanes ? rows[l * kStride + start + t] : -1.0F;
+          ASSERT_EQ(std::memcmp(&tile[t * kSplatFloatLanes + l], &expected, sizeof(float)), 0) << l << " " << t;
+        }
+      }
+      std::vector<float> back(rows.size(), 9.0F);
+      for (std::size_t l = 0; l < lanes; ++l) std::fill_n(back.begin() + l * kStride, start, 11.0F);
+      splat_tile_to_rows(tile.data(), lanes, width, back.data() + start, kStride);
+      for (std::size_t i = 0; i < back.size(); ++i) {
+        const std::size_t l = i / kStride, at = i % kStride;
+        const float expected = l >= lanes ? 9.0F : at < start ? 11.0F : rows[i];
+        ASSERT_EQ(std::memcmp(&back[i], &expected, sizeof(float)), 0) << i;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace probedeform
