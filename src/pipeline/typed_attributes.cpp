@@ -1,7 +1,10 @@
 #include "pipeline/typed_attributes.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <stdexcept>
@@ -18,6 +21,7 @@
 #include "io/column.hpp"
 #include "io/ply.hpp"
 #include "math/splat_block.hpp"
+#include "pipeline/row_vectors.hpp"
 
 namespace probedeform {
 
@@ -60,14 +64,6 @@ Mat3 rows_at(const double* rows) {
 
 Vec3 vec3_at(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 
-// `value` rounded to float as a float column rounds it (io::convert_from_double): the
-// common case inline, values beyond float's range by the column's own rule.
-float to_float(double value) {
-  constexpr double kLargest = std::numeric_limits<float>::max();
-  if (!(std::fabs(value) > kLargest)) return static_cast<float>(value);  // NaN included
-  return io::convert_from_double<float>(value);
-}
-
 }  // namespace
 
 template <class T>
@@ -84,7 +80,7 @@ void TypedBatch::Scalar::store(std::size_t from, std::size_t m, const T* values,
   if (floats != nullptr && std::is_same_v<T, float>) {
     for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = static_cast<float>(values[step * t]);
   } else if (floats != nullptr) {
-    for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = to_float(values[step * t]);
+    for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = round_to_float(values[step * t]);
   } else {
     for (std::size_t t = 0; t < m; ++t) doubles[(from + t) * stride] = values[step * t];
   }
@@ -109,6 +105,7 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
       scalar.floats = nullptr;
       scalar.doubles = nullptr;
       scalar.stride = 1;
+      scalar.in_rows = false;
       io::PlyProperty* property = vertex == nullptr ? nullptr : vertex->find(name);
       if (property != nullptr && !property->is_list()) {
         // Where the values lie: in the file's rows as read, or in the property's column.
@@ -116,6 +113,8 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
           if (view.first == nullptr) return;
           first = view.first + begin * view.stride;
           scalar.stride = view.stride;
+          scalar.in_rows = property->in_rows();
+          scalar.row_offset = property->row_offset();
         };
         if (property->type() == io::ScalarType::Float32) bind(scalar.floats, property->in_place<float>());
         if (property->type() == io::ScalarType::Float64) bind(scalar.doubles, property->in_place<double>());
@@ -129,6 +128,29 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
       scalar.doubles = scalar.buffer.data();
     }
   }
+  splat_rows_ = {};
+  if (!plan.splats) return;
+  // The splats' scalars in one set of rows, all floats at a whole float's offset.
+  const std::size_t first = list_starts_[plan.attributes.size()], last = list_starts_[plan.attributes.size() + 3];
+  const Scalar& lead = scalars_[first];
+  if (lead.floats == nullptr || !lead.in_rows || lead.row_offset % sizeof(float) != 0) return;
+  std::vector<std::size_t> offsets;
+  std::size_t low = lead.stride, high = 0;
+  for (std::size_t c = first; c < last; ++c) {
+    const Scalar& scalar = scalars_[c];
+    const std::size_t at = scalar.row_offset / sizeof(float);
+    if (scalar.floats == nullptr || !scalar.in_rows || scalar.stride != lead.stride ||
+        scalar.row_offset % sizeof(float) != 0 || at >= lead.stride ||
+        scalar.floats != lead.floats - lead.row_offset / sizeof(float) + at)
+      return;
+    offsets.push_back(at);
+    low = std::min(low, at);
+    high = std::max(high, at + 1);
+  }
+  const std::size_t window = (high - low + kSplatRowTile - 1) / kSplatRowTile * kSplatRowTile;
+  if (window > SplatRows::kMaxWindow || window > lead.stride) return;
+  splat_rows_ = {lead.floats - lead.row_offset / sizeof(float), lead.stride, std::min(low, lead.stride - window),
+                 window, std::move(offsets)};
 }
 
 void TypedBatch::deform_range(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
@@ -210,11 +232,6 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
                                std::span<const double> rest, std::size_t from, std::size_t lanes) {
   using Number = typename Block::Lanes::value_type;
   constexpr std::size_t kLanes = std::tuple_size_v<typename Block::Lanes>;
-  const std::size_t splat_list = plan.attributes.size();  // scale, then rot, then f_rest
-  const std::size_t rest_count = plan.splats->f_rest.size();
-  const Scalar* scale = &scalars_[list_starts_[splat_list]];
-  const Scalar* rot = &scalars_[list_starts_[splat_list + 1]];
-  const Scalar* f_rest = &scalars_[list_starts_[splat_list + 2]];
   for (std::size_t l = 0; l < kLanes; ++l) {
     const bool moved = l < lanes && vec3_at(rest, from + l).allFinite();
     for (std::size_t k = 0; k < 9; ++k) {
@@ -222,9 +239,41 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
       block.rotation[k][l] = moved ? static_cast<Number>(rotations[9 * l + k]) : Number(k % 4 == 0 ? 1 : 0);
     }
   }
-  for (std::size_t k = 0; k < 3; ++k) scale[k].load(from, lanes, block.log_scale[k].data(), 1);
-  for (std::size_t k = 0; k < 4; ++k) rot[k].load(from, lanes, block.rot[k].data(), 1);
-  for (std::size_t c = 0; c < rest_count; ++c) f_rest[c].load(from, lanes, block.f_rest[c].data(), 1);
+  deform_splat_values(plan, block, from, lanes, false);
+}
+
+template <class Block>
+void TypedBatch::deform_splat_values(const AttributePlan& plan, Block& block, std::size_t from, std::size_t lanes,
+                                     bool by_rows) {
+  by_rows = by_rows && std::is_same_v<typename Block::Lanes::value_type, float>;
+  constexpr std::size_t kLanes = std::tuple_size_v<typename Block::Lanes>;
+  const std::size_t splat_list = plan.attributes.size();  // scale, then rot, then f_rest
+  const std::size_t rest_count = plan.splats->f_rest.size();
+  const Scalar* scale = &scalars_[list_starts_[splat_list]];
+  const Scalar* rot = &scalars_[list_starts_[splat_list + 1]];
+  const Scalar* f_rest = &scalars_[list_starts_[splat_list + 2]];
+  // The block's lanes of each splat scalar, in scalars_' order.
+  std::array<typename Block::Lanes*, 52> values{};
+  for (std::size_t k = 0; k < 3; ++k) values[k] = &block.log_scale[k];
+  for (std::size_t k = 0; k < 4; ++k) values[3 + k] = &block.rot[k];
+  for (std::size_t c = 0; c < rest_count; ++c) values[7 + c] = &block.f_rest[c];
+  const std::size_t value_count = 7 + rest_count;
+  // With `by_rows`, the rows' window transposed into a tile and the values taken from it;
+  // the tile keeps the window's other scalars for the way back, which writes their bits as
+  // they were read.
+  alignas(64) float tile[SplatRows::kMaxWindow * kSplatFloatLanes];
+  float* const rows = splat_rows_.base + from * splat_rows_.stride + splat_rows_.window_start;
+  const auto in_tile = [&](std::size_t c) {
+    return tile + (splat_rows_.offsets[c] - splat_rows_.window_start) * kSplatFloatLanes;
+  };
+  if (by_rows) {
+    splat_rows_to_tile(rows, splat_rows_.stride, lanes, splat_rows_.window, tile);
+    for (std::size_t c = 0; c < value_count; ++c) std::memcpy(values[c]->data(), in_tile(c), sizeof(*values[c]));
+  } else {
+    for (std::size_t k = 0; k < 3; ++k) scale[k].load(from, lanes, block.log_scale[k].data(), 1);
+    for (std::size_t k = 0; k < 4; ++k) rot[k].load(from, lanes, block.rot[k].data(), 1);
+    for (std::size_t c = 0; c < rest_count; ++c) f_rest[c].load(from, lanes, block.f_rest[c].data(), 1);
+  }
   for (std::size_t l = lanes; l < kLanes; ++l) {
     for (auto& values : block.log_scale) values[l] = 0;
     for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1 : 0;
@@ -233,10 +282,11 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
   // The values of the block after the next on their way from memory while this one is
   // deformed (one block ahead came too late): in a PLY's rows (a splat file's 62 floats a
   // splat, 4 or 5 cache lines) every 8th of them touches each line of a row; columns the
-  // hardware's prefetcher follows by itself.
+  // hardware's prefetcher follows by itself, and so it does rows read a row at a time (by_rows:
+  // the same time without these prefetches, which then stalled on their own).
   const Scalar* const splat_scalars = scale;
   const std::size_t splat_count = list_starts_[splat_list + 3] - list_starts_[splat_list];
-  if (splat_scalars[0].stride > 1) {
+  if (!by_rows && splat_scalars[0].stride > 1) {
     for (std::size_t i = from + 2 * kLanes; i < std::min(from + 3 * kLanes, count_); ++i) {
       for (std::size_t c = 0; c < splat_count; c += kPrefetchStep) {
         const Scalar& scalar = splat_scalars[c];
@@ -247,9 +297,43 @@ void TypedBatch::deform_splats(const AttributePlan& plan, Block& block, const do
     }
   }
   deform_splat_block(block, plan.splats->degree);
+  if (by_rows) {
+    for (std::size_t c = 0; c < value_count; ++c) std::memcpy(in_tile(c), values[c]->data(), sizeof(*values[c]));
+    splat_tile_to_rows(tile, lanes, splat_rows_.window, rows, splat_rows_.stride);
+    return;
+  }
   for (std::size_t k = 0; k < 3; ++k) scale[k].store(from, lanes, block.log_scale[k].data(), 1);
   for (std::size_t k = 0; k < 4; ++k) rot[k].store(from, lanes, block.rot[k].data(), 1);
   for (std::size_t c = 0; c < rest_count; ++c) f_rest[c].store(from, lanes, block.f_rest[c].data(), 1);
+}
+
+bool TypedBatch::float_splats_only(const AttributePlan& plan) const {
+  if (!plan.splats || !plan.attributes.empty() || !plan.jacobian.empty()) return false;
+  for (std::size_t c = list_starts_[0]; c < list_starts_[3]; ++c) {
+    if (scalars_[c].floats == nullptr) return false;
+  }
+  return true;
+}
+
+void TypedBatch::deform_float_splats(const AttributePlan& plan, std::size_t first, std::size_t n,
+                                     std::span<const double> rest, const float* columns, std::size_t stride) {
+  SplatBlockFloat block;
+  for (std::size_t b0 = 0; b0 < n; b0 += kSplatFloatLanes) {
+    const std::size_t lanes = std::min(kSplatFloatLanes, n - b0);
+    // A point left unchanged (and a lane past the last point) takes the identity, which gives
+    // its values back bit for bit.
+    bool moved[kSplatFloatLanes];
+    for (std::size_t l = 0; l < kSplatFloatLanes; ++l)
+      moved[l] = l < lanes && vec3_at(rest, first + b0 + l).allFinite();
+    for (std::size_t k = 0; k < 18; ++k) {
+      const float* from = columns + k * stride + b0;
+      float* to = k < 9 ? block.linear[k].data() : block.rotation[k - 9].data();
+      const float identity = k % 9 % 4 == 0 ? 1.0F : 0.0F;
+      for (std::size_t l = 0; l < lanes; ++l) to[l] = moved[l] ? from[l] : identity;
+      for (std::size_t l = lanes; l < kSplatFloatLanes; ++l) to[l] = identity;
+    }
+    deform_splat_values(plan, block, first + b0, lanes, splat_rows_.base != nullptr);
+  }
 }
 
 void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest, std::span<const double> deformed,
@@ -262,14 +346,17 @@ void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest,
 }
 
 void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
-                        std::span<const double> mask, std::span<const double> deformed,
-                        const simd::SimdDeformer* simd) {
+                        std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd,
+                        bool float_columns) {
   struct Maps {
     std::vector<double> positions, linear, rotations;
+    std::vector<float> columns;
   };
   tbb::enumerable_thread_specific<Maps> scratch;
-  // The splats' rules in float where the simd backend's float kernel gave J and R_J.
+  // The splats' rules in float where the simd backend's float kernel gave J and R_J; with
+  // nothing but splats, J and R_J as its float columns.
   const bool float_rules = simd != nullptr && simd::SimdDeformer::blends(frame.blend);
+  float_columns = float_columns && float_rules && float_splats_only(plan);
   const std::size_t piece =
       (std::max(kPiecePoints, kPointsPerProbe * frame.probes.size()) + kPiecePoints - 1) / kPiecePoints * kPiecePoints;
   const std::size_t pieces = (count_ + piece - 1) / piece;
@@ -282,8 +369,9 @@ void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std
     tbb::this_task_arena::isolate([&] {
       Maps& maps = scratch.local();
       maps.positions.resize(3 * n);
-      maps.linear.resize(9 * n);
-      maps.rotations.resize(9 * n);
+      maps.linear.resize(float_columns ? 0 : 9 * n);
+      maps.rotations.resize(float_columns ? 0 : 9 * n);
+      maps.columns.resize(float_columns ? 18 * n : 0);
       try {
         // Isolated as the positions are: a point left unchanged gets the identity's J and R_J.
         const PointBuffers points{rest.subspan(3 * first, 3 * n),
@@ -292,10 +380,18 @@ void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std
                                   {},
                                   {},
                                   maps.linear,
-                                  maps.rotations};
+                                  maps.rotations,
+                                  maps.columns};
         (void)(simd != nullptr ? simd->deform_points(frame, points) : deform_isolated(frame, points));
       } catch (const NonFinitePointError& error) {
         errors[p] = std::make_exception_ptr(error.offset_by(first));
+        return;
+      }
+      if (float_columns) {
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, n, kPiecePoints), [&](const tbb::blocked_range<std::size_t>& r) {
+              deform_float_splats(plan, first + r.begin(), r.size(), rest, maps.columns.data() + r.begin(), n);
+            });
         return;
       }
       // The rules of a large piece on every core too.

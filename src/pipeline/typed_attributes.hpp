@@ -6,8 +6,11 @@
 // double-precision reference, whichever backend moved the positions; or the mesh
 // deformer's), computed in double and stored in the file's own type; the splats' rules in
 // float (math/splat_block.hpp, SplatBlockFloat) where the simd backend's float kernel gave J
-// and R_J and every splat column is float. A point whose rest position is not finite keeps
-// every value.
+// and R_J and every splat column is float; where the plan is splats alone, with J and R_J
+// as the kernel's own float columns (no double round trip) and, where the splats' scalars
+// lie in one window of the file's rows, each block's rows transposed into the block in
+// registers (math/splat_block.hpp splat_rows_to_tile) instead of a strided walk a scalar.
+// A point whose rest position is not finite keeps every value.
 //
 // A PLY file's float and double values are changed where they lie (its rows as read, or
 // its columns); any other scalar (a VDB attribute, an integer column) goes through a
@@ -41,8 +44,13 @@ class TypedBatch {
   // which blends lie itself and hands other modes to the reference; else from the
   // double-precision reference (deform_isolated). Throws NonFinitePointError, with the
   // point's index in the batch, for the lowest point deformed to a non-finite position.
+  // Where the plan is splats alone, every one of their scalars a float and simd blends the
+  // mode, the kernel hands J and R_J over as float columns (PointBuffers::float_maps) and each
+  // splat's row is read once for all its scalars (with `float_columns` false, through double
+  // rows and scalar by scalar as for any other plan: the same bits, which tests compare).
   void deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
-              std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd = nullptr);
+              std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd = nullptr,
+              bool float_columns = true);
   // The buffered scalars back into the file (the in-place ones are there already).
   void write(io::PointFile& file, const AttributePlan& plan) const;
   // Every deformed attribute of this batch against `reference` (the same plan and points,
@@ -59,6 +67,8 @@ class TypedBatch {
     float* floats = nullptr;
     double* doubles = nullptr;
     std::size_t stride = 1;
+    std::size_t row_offset = 0;  // in the file's rows: its byte offset in each row
+    bool in_rows = false;
     std::vector<double> buffer;
     double at(std::size_t point) const { return floats != nullptr ? floats[point * stride] : doubles[point * stride]; }
     // The values of points [from, from + m) to `to` (a `step` apart) and back from `values`,
@@ -78,12 +88,35 @@ class TypedBatch {
   template <class Block>
   void deform_splats(const AttributePlan& plan, Block& block, const double* maps, const double* rotations,
                      std::span<const double> rest, std::size_t from, std::size_t lanes);
+  // The rest of it, J and R_J in the block: the values loaded (with `by_rows`, from
+  // splat_rows_ a row at a time), deformed and stored back.
+  template <class Block>
+  void deform_splat_values(const AttributePlan& plan, Block& block, std::size_t from, std::size_t lanes, bool by_rows);
+  // Whether the plan is splats alone with every scalar of theirs a float (in the file's rows
+  // or columns): the plans whose maps the simd kernel can hand over as float columns.
+  bool float_splats_only(const AttributePlan& plan) const;
+  // The splat rules in float for points [first, first + n) of the batch, whose J and R_J are
+  // float columns (PointBuffers::float_maps: component k of point first + t at
+  // columns[k * stride + t]).
+  void deform_float_splats(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
+                           const float* columns, std::size_t stride);
 
   std::size_t begin_ = 0, count_ = 0;
   // Per planned attribute, then the splats' scale, rot and f_rest, then --write-jacobian's J:
   // the index of its first scalar in scalars_, and one past its last at the end.
   std::vector<std::size_t> list_starts_;
   std::vector<Scalar> scalars_;
+  // Where the splats' scalars (scale, rot, f_rest) all lie in the file's float rows and
+  // within one window of kSplatRowTile-rounded width (at most kMaxWindow floats) of each
+  // row: the batch's first row (`base`), the rows' stride, the window's first float and
+  // width, and each scalar's float in the row, in scalars_' order; base null otherwise.
+  struct SplatRows {
+    static constexpr std::size_t kMaxWindow = 64;
+    float* base = nullptr;
+    std::size_t stride = 0, window_start = 0, window = 0;
+    std::vector<std::size_t> offsets;
+  };
+  SplatRows splat_rows_;
 };
 
 }  // namespace probedeform

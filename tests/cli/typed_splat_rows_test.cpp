@@ -1,0 +1,119 @@
+// The splats' float path of TypedBatch (pipeline/typed_attributes.hpp) where the simd
+// kernel hands J and R_J over as float columns and each splat's row is read once (a tile
+// transposed in registers, math/splat_block.hpp splat_rows_to_tile) against the path every
+// other plan takes (double maps, scalar by scalar): the same bits in every property, on a
+// 3DGS file kept in its rows as read and on one held in columns.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cli/cli_support.hpp"
+#include "io/column.hpp"
+#include "io/ply.hpp"
+#include "pipeline/attribute_plan.hpp"
+#include "pipeline/typed_attributes.hpp"
+#include "simd/simd_deformer.hpp"
+#include "support/random_rig.hpp"
+
+namespace probedeform::testing {
+namespace {
+
+constexpr std::size_t kSplats = 2100;  // not a whole number of blocks or pieces
+
+// The 3DGS layout: x y z nx ny nz f_dc_0..2 f_rest_0..44 opacity scale_0..2 rot_0..3.
+io::PlyFile splats(RandomGeometry& random) {
+  io::PlyFile file;
+  auto& vertex = file.add_element("vertex", kSplats);
+  std::vector<std::string> names = {"x", "y", "z", "nx", "ny", "nz", "f_dc_0", "f_dc_1", "f_dc_2"};
+  for (int c = 0; c < 45; ++c) names.push_back("f_rest_" + std::to_string(c));
+  for (const char* name : {"opacity", "scale_0", "scale_1", "scale_2", "rot_0", "rot_1", "rot_2", "rot_3"})
+    names.emplace_back(name);
+  for (const std::string& name : names) {
+    const bool scale = name.starts_with("scale_"), position = name.size() == 1;
+    std::vector<float> values(kSplats);
+    for (float& v : values) {
+      v = static_cast<float>(scale ? random.uniform(-6.0, -1.0) : random.uniform(position ? -2.0 : -1.0, 2.0));
+    }
+    if (name == "x") values[9] = std::numeric_limits<float>::quiet_NaN();  // left unchanged
+    vertex.add_property(name, io::Column(values));
+  }
+  return file;
+}
+
+DeformFrame lie_frame(RandomGeometry& random) {
+  DeformFrame frame;
+  frame.blend = BlendMode::Lie;
+  for (int i = 0; i < 6; ++i) {
+    const Mat4 rest = random.frame(1.5);
+    const ProbeParameters p = parametrise(rest, random.pose_of(rest, 2.0));
+    frame.probes.push_back(prepare_blend_probe(BlendMode::Lie, p, "p"));
+    frame.weight_probes.push_back({p.centre, random.uniform(0.8, 2.0), random.uniform(0.5, 1.5)});
+  }
+  return frame;
+}
+
+// Points [begin, end) of `file` deformed by the splat rules, by the float columns or not.
+void deform_splats(io::PlyFile& file, const DeformFrame& frame, std::size_t begin, std::size_t end,
+                   bool float_columns) {
+  AttributePlan plan = plan_attributes(file, AttributeRequest{}, "splats.ply");
+  ASSERT_TRUE(plan.splats.has_value());
+  // nx ny nz are the backend's normals in a deform run (pipeline/file_plan.cpp): splats alone.
+  plan.attributes.clear();
+  const std::size_t n = end - begin;
+  std::vector<double> rest(3 * n), deformed(3 * n);
+  file.read_vec3_range({"x", "y", "z"}, begin, rest);
+  const simd::SimdDeformer simd;
+  (void)simd.deform_points(frame, {rest, deformed, {}, {}, {}});
+  TypedBatch batch;
+  batch.read(file, plan, begin, n);
+  batch.deform(plan, frame, rest, {}, deformed, &simd, float_columns);
+  batch.write(file, plan);
+}
+
+void expect_same_bits(const io::PlyFile& a, const io::PlyFile& b, const io::PlyFile& input) {
+  std::size_t changed = 0;
+  for (const io::AttributeInfo& info : a.attributes()) {
+    const std::vector<double> x = a.read_scalar(info.name), y = b.read_scalar(info.name);
+    ASSERT_EQ(x.size(), y.size());
+    EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0) << info.name;
+    const std::vector<double> before = input.read_scalar(info.name);
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const bool same = std::memcmp(&x[i], &before[i], sizeof(double)) == 0;
+      changed += same ? 0 : 1;
+      // Outside the batch, the unchanged splat, and what no rule touches: as they were.
+      const bool kept =
+          i < 3 || i >= kSplats - 5 || i == 9 ||
+          !(info.name.starts_with("scale_") || info.name.starts_with("rot_") || info.name.starts_with("f_rest_"));
+      if (kept) EXPECT_TRUE(same) << info.name << " of splat " << i;
+    }
+  }
+  EXPECT_GT(changed, 40 * kSplats);  // the rules did change the splats
+}
+
+TEST(TypedSplatRows, FloatColumnsAndRowsGiveTheSameBits) {
+  RandomGeometry random(12);
+  const io::PlyFile input = splats(random);
+  const DeformFrame frame = lie_frame(random);
+  // In its columns, as made.
+  io::PlyFile columns_new = input, columns_old = input;
+  deform_splats(columns_new, frame, 3, kSplats - 5, true);
+  deform_splats(columns_old, frame, 3, kSplats - 5, false);
+  expect_same_bits(columns_new, columns_old, input);
+  // In its rows as read.
+  const fs::path dir = scratch("typed_splat_rows");
+  input.save(dir / "splats.ply");
+  io::PlyFile rows_new = io::PlyFile::load(dir / "splats.ply"), rows_old = io::PlyFile::load(dir / "splats.ply");
+  ASSERT_TRUE(rows_new.find_element("vertex")->find("rot_0")->in_rows());
+  deform_splats(rows_new, frame, 3, kSplats - 5, true);
+  deform_splats(rows_old, frame, 3, kSplats - 5, false);
+  ASSERT_TRUE(rows_new.find_element("vertex")->find("rot_0")->in_rows());
+  expect_same_bits(rows_new, rows_old, input);
+  expect_same_bits(rows_new, columns_new, input);
+}
+
+}  // namespace
+}  // namespace probedeform::testing
