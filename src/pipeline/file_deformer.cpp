@@ -15,7 +15,6 @@
 #include "pipeline/bounds.hpp"
 #include "pipeline/non_finite_match.hpp"
 #include "pipeline/point_files.hpp"
-#include "pipeline/row_vectors.hpp"
 #include "pipeline/typed_attributes.hpp"
 #include "util/error.hpp"
 #include "util/huge_page_allocator.hpp"
@@ -67,11 +66,11 @@ bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
   batch.vectors.resize(plan.vectors.size());
   for (std::size_t i = 0; i < plan.vectors.size(); ++i) {
     batch.vectors[i].resize(3 * count);
-    read_vec3_rows(file, plan.vectors[i], begin, batch.vectors[i]);
+    file.read_vec3_range(plan.vectors[i], begin, batch.vectors[i]);
   }
   if (plan.normals) {
     batch.normals.resize(3 * count);
-    read_vec3_rows(file, *plan.normals, begin, batch.normals);
+    file.read_vec3_range(*plan.normals, begin, batch.normals);
   }
   if (!plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count, in_place);
   return same;
@@ -79,8 +78,8 @@ bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
 
 void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
   for (std::size_t i = 0; i < plan.vectors.size(); ++i)
-    write_vec3_rows(file, plan.vectors[i], batch.begin, batch.vectors[i]);
-  if (plan.normals) write_vec3_rows(file, *plan.normals, batch.begin, batch.normals);
+    file.write_vec3_range(plan.vectors[i], batch.begin, batch.vectors[i]);
+  if (plan.normals) file.write_vec3_range(*plan.normals, batch.begin, batch.normals);
   if (!plan.typed.empty()) batch.typed.write(file, plan.typed);
 }
 
@@ -255,7 +254,7 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
                                  const std::function<void(std::size_t)>& advance, KeptInput* kept) {
   const std::size_t n = file.point_count();
   HugePageVector<double> positions(3 * n);  // rest, then deformed in place
-  read_vec3_rows(file, kPositionNames, 0, positions);
+  file.read_vec3_range(kPositionNames, 0, positions);
   deform_indexed_normals(file, plan, positions, maps.frame, backend, kept);
   const std::size_t batch_points = backend.batch_points();
   FileDeformation result;

@@ -21,7 +21,6 @@
 #include "io/column.hpp"
 #include "io/ply.hpp"
 #include "math/splat_block.hpp"
-#include "pipeline/row_vectors.hpp"
 
 namespace probedeform {
 
@@ -64,6 +63,14 @@ Mat3 rows_at(const double* rows) {
 
 Vec3 vec3_at(std::span<const double> xyz, std::size_t i) { return {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]}; }
 
+// `value` rounded to float as a float column rounds it (io::convert_from_double): the
+// common case inline, values beyond float's range by the column's own rule.
+float to_float(double value) {
+  constexpr double kLargest = std::numeric_limits<float>::max();
+  if (!(std::fabs(value) > kLargest)) return static_cast<float>(value);  // NaN included
+  return io::convert_from_double<float>(value);
+}
+
 }  // namespace
 
 template <class T>
@@ -80,7 +87,7 @@ void TypedBatch::Scalar::store(std::size_t from, std::size_t m, const T* values,
   if (floats != nullptr && std::is_same_v<T, float>) {
     for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = static_cast<float>(values[step * t]);
   } else if (floats != nullptr) {
-    for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = round_to_float(values[step * t]);
+    for (std::size_t t = 0; t < m; ++t) floats[(from + t) * stride] = to_float(values[step * t]);
   } else {
     for (std::size_t t = 0; t < m; ++t) doubles[(from + t) * stride] = values[step * t];
   }
