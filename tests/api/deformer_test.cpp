@@ -15,8 +15,10 @@
 #include <vector>
 
 #include "probedeform/probedeform.hpp"
+#include "support/masked_cloud.hpp"
 
 namespace pd = probedeform::api;
+using probedeform::testing::write_masked_cloud;
 
 namespace {
 
@@ -271,19 +273,6 @@ TEST(ApiDeformer, VulkanSequenceOfOneInputSendsItOnceWithTheBytesOfEachFrameAlon
   }
   // The rig moves: the frames differ, so equal bytes say something.
   EXPECT_NE(alone.front(), alone.back());
-}
-
-// A cloud of `n` points on a line through both probes' reach, moved by `shift`, with mask
-// m = `mask` * t, as an ASCII PLY file.
-void write_masked_cloud(const std::filesystem::path& path, std::size_t n, double shift, double mask) {
-  std::ofstream out(path);
-  out << "ply\nformat ascii 1.0\nelement vertex " << n
-      << "\nproperty double x\nproperty double y\nproperty double z\nproperty double m\nend_header\n";
-  out.precision(17);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) / static_cast<double>(n);
-    out << 2.0 * t - 1.0 + shift << ' ' << 0.3 * t << ' ' << 0.5 - t << ' ' << mask * t << '\n';
-  }
 }
 
 // Inputs that change from frame to frame: a frame sends its rest positions and mask where

@@ -15,6 +15,7 @@
 #include "pipeline/point_attributes.hpp"
 #include "pipeline/point_files.hpp"
 #include "rig/rig.hpp"
+#include "support/masked_cloud.hpp"
 
 namespace probedeform {
 namespace {
@@ -25,6 +26,7 @@ using testing::have_vulkan;
 using testing::read_file;
 using testing::run;
 using testing::scratch;
+using testing::write_masked_cloud;
 
 constexpr int kFrames = 6;
 
@@ -132,19 +134,6 @@ TEST(VulkanSequence, NotAVulkanRunHasNoGpuReport) {
   EXPECT_EQ(r.err.find("stats: vulkan"), std::string::npos) << r.err;
 }
 
-// A cloud of `n` points on a line through the probe's reach, moved by `shift`, with mask m.
-void write_cloud(const fs::path& path, std::size_t n, double shift, double mask) {
-  std::ostringstream text;
-  text << "ply\nformat ascii 1.0\nelement vertex " << n
-       << "\nproperty double x\nproperty double y\nproperty double z\nproperty double m\nend_header\n";
-  text.precision(17);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) / static_cast<double>(n);
-    text << 2.0 * t - 1.0 + shift << ' ' << 0.3 * t << ' ' << 0.5 - t << ' ' << mask * t << '\n';
-  }
-  testing::write_text(path, text.str());
-}
-
 constexpr const char* kMaskedRig = R"({
   "version": 1,
   "blend": "lie",
@@ -167,10 +156,10 @@ TEST(VulkanSequence, AnInputThatChangesBetweenFramesGoesUpAgain) {
   const fs::path dir = scratch("kept_input_changed");
   if (!have_vulkan(dir)) GTEST_SKIP() << "no Vulkan device on this machine";
   constexpr std::size_t kPoints = 3000;
-  write_cloud(dir / "a.ply", kPoints, 0.0, 1.0);
-  write_cloud(dir / "b.ply", kPoints, 0.01, 1.0);     // moved
-  write_cloud(dir / "c.ply", kPoints, 0.01, 0.5);     // b's positions, another mask
-  write_cloud(dir / "d.ply", kPoints + 1, 0.0, 1.0);  // a point more
+  write_masked_cloud(dir / "a.ply", kPoints, 0.0, 1.0);
+  write_masked_cloud(dir / "b.ply", kPoints, 0.01, 1.0);     // moved
+  write_masked_cloud(dir / "c.ply", kPoints, 0.01, 0.5);     // b's positions, another mask
+  write_masked_cloud(dir / "d.ply", kPoints + 1, 0.0, 1.0);  // a point more
   const Rig rig = parse_rig(kMaskedRig, "rig.json");
   const FileDeformer deformer(rig, "rig.json", FileOptions{});
   gpu::Result<Backend> kept_backend = Backend::vulkan(std::nullopt), fresh_backend = Backend::vulkan(std::nullopt);
