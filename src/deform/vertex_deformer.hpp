@@ -29,8 +29,8 @@ struct PointBuffers {
   std::span<double> rotations = {};
   // The same J and R_J in float, 18N or empty, column by column: component k of point i at
   // float_maps[k N + i], J's nine row by row (k 0..8), then R_J's (9..17); each the double
-  // map rounded to float. Only the simd backend's deform_points (simd/simd_deformer.hpp)
-  // fills it (for the lie blend straight from its float kernel, without the double round
+  // map rounded to float (the identity's for a point left unchanged). Only the simd backend's deform_points
+  // (simd/simd_deformer.hpp) fills it (for the lie blend straight from its float kernel, without the double round
   // trip): the float splat rules' input (pipeline/typed_attributes.hpp).
   std::span<float> float_maps = {};
 };

@@ -322,22 +322,18 @@ bool TypedBatch::float_splats_only(const AttributePlan& plan) const {
   return true;
 }
 
-void TypedBatch::deform_float_splats(const AttributePlan& plan, std::size_t first, std::size_t n,
-                                     std::span<const double> rest, const float* columns, std::size_t stride) {
+void TypedBatch::deform_float_splats(const AttributePlan& plan, std::size_t first, std::size_t n, const float* columns,
+                                     std::size_t stride) {
   SplatBlockFloat block;
   for (std::size_t b0 = 0; b0 < n; b0 += kSplatFloatLanes) {
     const std::size_t lanes = std::min(kSplatFloatLanes, n - b0);
-    // A point left unchanged (and a lane past the last point) takes the identity, which gives
-    // its values back bit for bit.
-    bool moved[kSplatFloatLanes];
-    for (std::size_t l = 0; l < kSplatFloatLanes; ++l)
-      moved[l] = l < lanes && vec3_at(rest, first + b0 + l).allFinite();
+    // A point left unchanged has the identity's maps already (the kernel's, as
+    // PointBuffers::float_maps says), and a lane past the last point takes it: both give
+    // their values back bit for bit.
     for (std::size_t k = 0; k < 18; ++k) {
-      const float* from = columns + k * stride + b0;
       float* to = k < 9 ? block.linear[k].data() : block.rotation[k - 9].data();
-      const float identity = k % 9 % 4 == 0 ? 1.0F : 0.0F;
-      for (std::size_t l = 0; l < lanes; ++l) to[l] = moved[l] ? from[l] : identity;
-      for (std::size_t l = lanes; l < kSplatFloatLanes; ++l) to[l] = identity;
+      std::memcpy(to, columns + k * stride + b0, lanes * sizeof(float));
+      std::fill(to + lanes, to + kSplatFloatLanes, k % 9 % 4 == 0 ? 1.0F : 0.0F);
     }
     deform_splat_values(plan, block, first + b0, lanes, splat_rows_.base != nullptr);
   }
@@ -395,10 +391,10 @@ void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std
         return;
       }
       if (float_columns) {
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, n, kPiecePoints), [&](const tbb::blocked_range<std::size_t>& r) {
-              deform_float_splats(plan, first + r.begin(), r.size(), rest, maps.columns.data() + r.begin(), n);
-            });
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
+                          [&](const tbb::blocked_range<std::size_t>& r) {
+                            deform_float_splats(plan, first + r.begin(), r.size(), maps.columns.data() + r.begin(), n);
+                          });
         return;
       }
       // The rules of a large piece on every core too.

@@ -97,9 +97,9 @@ class TypedBatch {
   bool float_splats_only(const AttributePlan& plan) const;
   // The splat rules in float for points [first, first + n) of the batch, whose J and R_J are
   // float columns (PointBuffers::float_maps: component k of point first + t at
-  // columns[k * stride + t]).
-  void deform_float_splats(const AttributePlan& plan, std::size_t first, std::size_t n, std::span<const double> rest,
-                           const float* columns, std::size_t stride);
+  // columns[k * stride + t]; the identity's for a point left unchanged).
+  void deform_float_splats(const AttributePlan& plan, std::size_t first, std::size_t n, const float* columns,
+                           std::size_t stride);
 
   std::size_t begin_ = 0, count_ = 0;
   // Per planned attribute, then the splats' scale, rot and f_rest, then --write-jacobian's J:
