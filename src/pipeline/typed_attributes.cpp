@@ -282,7 +282,7 @@ void TypedBatch::deform_splat_values(const AttributePlan& plan, Block& block, st
     for (std::size_t c = 0; c < rest_count; ++c) f_rest[c].load(from, lanes, block.f_rest[c].data(), 1);
   }
   for (std::size_t l = lanes; l < kLanes; ++l) {
-    for (auto& values : block.log_scale) values[l] = 0;
+    for (auto& scale_lanes : block.log_scale) scale_lanes[l] = 0;
     for (std::size_t k = 0; k < 4; ++k) block.rot[k][l] = k == 0 ? 1 : 0;
     for (std::size_t c = 0; c < rest_count; ++c) block.f_rest[c][l] = 0;
   }
