@@ -48,8 +48,8 @@ namespace detail {
 // aligned (`alignment`: their largest type's size): written back at that place, they go
 // to the disk directly (io/bulk_write.hpp).
 struct PlyRows {
-  PlyRows(std::size_t rows, std::size_t size, std::size_t file_offset, std::size_t alignment)
-      : count(rows), row_size(size), bytes(rows * size), file_offset(file_offset), alignment(alignment) {
+  PlyRows(std::size_t rows, std::size_t size, std::size_t offset, std::size_t largest_type)
+      : count(rows), row_size(size), bytes(rows * size), file_offset(offset), alignment(largest_type) {
     constexpr std::size_t kHugePage = std::size_t{2} << 20;
     if (bytes == 0) return;
     if (bytes < kHugePage) {

@@ -93,7 +93,7 @@ TEST(SummaryJson, HoldsTheReportsKeys) {
   EXPECT_EQ(object["warnings"], nlohmann::json::array({"a.ply: 1 point ..."}));
   EXPECT_TRUE(object["check"].is_null());
   EXPECT_TRUE(object["gpu"].is_null());  // not the Vulkan backend
-  report.check = CheckResult{false, 2e-3, 1e-5, "vulkan (llvmpipe)"};
+  report.check = CheckResult{false, 2e-3, 1e-5, "vulkan (llvmpipe)", {}};
   object = nlohmann::json::parse(summary_json(summary, report));
   EXPECT_EQ(object["check"]["passed"], false);
   EXPECT_EQ(object["check"]["largest_deviation"], 2e-3);

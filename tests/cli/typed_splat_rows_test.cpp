@@ -88,7 +88,9 @@ void expect_same_bits(const io::PlyFile& a, const io::PlyFile& b, const io::PlyF
       const bool kept =
           i < 3 || i >= kSplats - 5 || i == 9 ||
           !(info.name.starts_with("scale_") || info.name.starts_with("rot_") || info.name.starts_with("f_rest_"));
-      if (kept) EXPECT_TRUE(same) << info.name << " of splat " << i;
+      if (kept) {
+        EXPECT_TRUE(same) << info.name << " of splat " << i;
+      }
     }
   }
   EXPECT_GT(changed, 40 * kSplats);  // the rules did change the splats

@@ -172,7 +172,9 @@ class GpuMemoryTest : public ::testing::Test {
 
 TEST_F(GpuMemoryTest, StagingCopiesGiveTheZeroCopyBits) {
   EXPECT_TRUE(staged().staged());
-  if (host_memory_device()) EXPECT_FALSE(zero_copy().staged());
+  if (host_memory_device()) {
+    EXPECT_FALSE(zero_copy().staged());
+  }
   RandomGeometry random(2701);
   const DeformFrame frame = testing::lie_frame(random, 8);
   BadCloud cloud = testing::random_bad_cloud(random, kPoints, -3.0, 3.0);
