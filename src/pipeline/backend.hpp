@@ -62,6 +62,9 @@ class Backend {
   // The points the calls since the last take left unchanged or computed in double; a
   // velocity call's points are counted by its deform call and not again.
   IsolatedPoints take_isolated_points() { return std::exchange(isolated_, IsolatedPoints{}); }
+  // Points deformed through simd() directly (TypedBatch::deform_one_pass), counted as this
+  // backend's own calls count theirs.
+  void count_isolated(const IsolatedPoints& points) { isolated_ += points; }
   gpu::GpuDeformer* gpu() { return gpu_ ? &*gpu_ : nullptr; }
   const simd::SimdDeformer* simd() const { return simd_ ? &*simd_ : nullptr; }
   // One line, "probedeform: backend: ...", where auto chose; empty otherwise.

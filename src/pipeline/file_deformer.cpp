@@ -36,6 +36,9 @@ struct Batch {
   HugePageVector<double> mask_read;  // the file's mask, before it is compared with `mask`
   std::vector<HugePageVector<double>> vectors;
   TypedBatch typed;  // what follows J and R_J: read only where the plan has any
+  // Deformed by TypedBatch::deform_one_pass: `rest` is not copied (the positions are
+  // deformed in place a piece at a time).
+  bool one_pass = false;
 };
 
 bool same_bits(std::span<const double> a, std::span<const double> b) {
@@ -43,15 +46,23 @@ bool same_bits(std::span<const double> a, std::span<const double> b) {
 }
 
 // The typed attributes are bound in place where `in_place` (the backend that writes its
-// batch), copied otherwise (--check's reference). Returns whether the rest positions and
-// mask are those the batch held already, bit for bit (then left where they are).
+// batch), copied otherwise (--check's reference). With `one_pass_allowed` (the simd backend
+// blending the frame's mode, no velocity from motion), a plan that TypedBatch::deform_one_pass
+// takes is marked so, and its rest positions are not copied. Returns whether the rest
+// positions and mask are those the batch held already, bit for bit (then left where they are).
 bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const double> positions, std::size_t begin,
-                std::size_t count, Batch& batch, bool in_place) {
+                std::size_t count, Batch& batch, bool in_place, bool one_pass_allowed = false) {
   batch.begin = begin;
   batch.count = count;
+  if (!plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count, in_place);
+  batch.one_pass = one_pass_allowed && !plan.typed.empty() && batch.typed.float_splats_only(plan.typed);
   const auto rest = positions.subspan(3 * begin, 3 * count);
-  bool same = same_bits(rest, batch.rest);
-  if (!same) batch.rest.assign(rest.begin(), rest.end());
+  bool same = !batch.one_pass && same_bits(rest, batch.rest);
+  if (batch.one_pass) {
+    batch.rest.clear();
+  } else if (!same) {
+    batch.rest.assign(rest.begin(), rest.end());
+  }
   if (plan.mask) {
     batch.mask_read.resize(count);
     file.read_scalar_range(*plan.mask, begin, batch.mask_read);
@@ -72,7 +83,6 @@ bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
     batch.normals.resize(3 * count);
     file.read_vec3_range(*plan.normals, begin, batch.normals);
   }
-  if (!plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count, in_place);
   return same;
 }
 
@@ -143,6 +153,21 @@ void deform_batch(Batch& batch, std::span<double> deformed, const FilePlan& plan
       backend.add_motion_velocity(*maps.before, *maps.after, fps, batch.rest, batch.mask,
                                   batch.vectors[*plan.velocity]);
     }
+  } catch (const NonFinitePointError& error) {
+    throw error.offset_by(batch.begin);  // the point's index in its file
+  }
+}
+
+// deform_batch and deform_typed of a one-pass batch (Batch::one_pass) in one kernel pass:
+// `deformed` holds the rest positions, deformed in place.
+void deform_one_pass(Batch& batch, std::span<double> deformed, const FilePlan& plan, const DeformFrame& frame,
+                     Backend& backend) {
+  const std::vector<std::span<double>> vectors(batch.vectors.begin(), batch.vectors.end());
+  std::vector<std::span<double>> normals;
+  if (plan.normals) normals.emplace_back(batch.normals);
+  try {
+    backend.count_isolated(
+        batch.typed.deform_one_pass(plan.typed, frame, deformed, batch.mask, vectors, normals, *backend.simd()));
   } catch (const NonFinitePointError& error) {
     throw error.offset_by(batch.begin);  // the point's index in its file
   }
@@ -269,18 +294,25 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
       std::swap(batch.rest, kept->rest);
       std::swap(batch.mask, kept->mask);
     }
+    // One kernel pass for the float splat plan: the simd backend blending the frame's mode
+    // itself, and no second deformation (velocity from motion) after the positions.
+    const bool one_pass_allowed = backend.is_simd() && simd::SimdDeformer::blends(maps.frame.blend) && !maps.before;
     for (std::size_t begin = 0; begin < n; begin += batch_points) {
       const std::size_t count = std::min(batch_points, n - begin);
-      const bool same_input = read_batch(file, plan, positions, begin, count, batch, true);
+      const bool same_input = read_batch(file, plan, positions, begin, count, batch, true, one_pass_allowed);
       // Before the in-place vectors, normals and typed attributes change.
       if (second) read_batch(file, plan, positions, begin, count, reference_batch, false);
       if (prepared.valid()) prepared.get();
       const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
-      {
-        const KeepingInput keeping(backend, keeps, same_input, batch.rest, batch.mask);
-        deform_batch(batch, deformed, plan, maps, fps, backend);
+      if (batch.one_pass) {
+        deform_one_pass(batch, deformed, plan, maps.frame, backend);
+      } else {
+        {
+          const KeepingInput keeping(backend, keeps, same_input, batch.rest, batch.mask);
+          deform_batch(batch, deformed, plan, maps, fps, backend);
+        }
+        deform_typed(batch, deformed, plan, maps.frame, backend);
       }
-      deform_typed(batch, deformed, plan, maps.frame, backend);
       if (second) {
         reference.resize(3 * count);
         deform_batch(reference_batch, reference, plan, maps, fps, *second);

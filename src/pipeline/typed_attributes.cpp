@@ -348,66 +348,111 @@ void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest,
                     });
 }
 
-void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
-                        std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd,
-                        bool float_columns) {
-  struct Maps {
-    std::vector<double> positions, linear, rotations;
-    std::vector<float> columns;
-  };
-  tbb::enumerable_thread_specific<Maps> scratch;
-  // The splats' rules in float where the simd backend's float kernel gave J and R_J; with
-  // nothing but splats, J and R_J as its float columns.
-  const bool float_rules = simd != nullptr && simd::SimdDeformer::blends(frame.blend);
-  float_columns = float_columns && float_rules && float_splats_only(plan);
-  const std::size_t piece =
+namespace {
+
+// A thread's buffers for its pieces' kernel calls.
+struct PieceScratch {
+  std::vector<double> rest, positions, linear, rotations;
+  std::vector<float> columns;
+};
+
+}  // namespace
+
+template <class Piece>
+void TypedBatch::in_pieces(const DeformFrame& frame, const Piece& piece) {
+  const std::size_t size =
       (std::max(kPiecePoints, kPointsPerProbe * frame.probes.size()) + kPiecePoints - 1) / kPiecePoints * kPiecePoints;
-  const std::size_t pieces = (count_ + piece - 1) / piece;
+  const std::size_t pieces = (count_ + size - 1) / size;
   // Each piece's error, so that the lowest point's is the one thrown whatever the schedule.
   std::vector<std::exception_ptr> errors(pieces);
   tbb::parallel_for(std::size_t{0}, pieces, [&](std::size_t p) {
-    const std::size_t first = p * piece, n = std::min(piece, count_ - first);
+    const std::size_t first = p * size, n = std::min(size, count_ - first);
     // Isolated: while the reference waits on its own tasks, this thread runs no other piece,
     // which would take the same scratch.
     tbb::this_task_arena::isolate([&] {
-      Maps& maps = scratch.local();
-      maps.positions.resize(3 * n);
-      maps.linear.resize(float_columns ? 0 : 9 * n);
-      maps.rotations.resize(float_columns ? 0 : 9 * n);
-      maps.columns.resize(float_columns ? 18 * n : 0);
       try {
-        // Isolated as the positions are: a point left unchanged gets the identity's J and R_J.
-        const PointBuffers points{rest.subspan(3 * first, 3 * n),
-                                  maps.positions,
-                                  mask.empty() ? mask : mask.subspan(first, n),
-                                  {},
-                                  {},
-                                  maps.linear,
-                                  maps.rotations,
-                                  maps.columns};
-        (void)(simd != nullptr ? simd->deform_points(frame, points) : deform_isolated(frame, points));
+        piece(p, first, n);
       } catch (const NonFinitePointError& error) {
         errors[p] = std::make_exception_ptr(error.offset_by(first));
-        return;
       }
-      if (float_columns) {
-        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
-                          [&](const tbb::blocked_range<std::size_t>& r) {
-                            deform_float_splats(plan, first + r.begin(), r.size(), maps.columns.data() + r.begin(), n);
-                          });
-        return;
-      }
-      // The rules of a large piece on every core too.
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, n, kPiecePoints), [&](const tbb::blocked_range<std::size_t>& r) {
-            deform_range(plan, first + r.begin(), r.size(), rest, deformed, maps.linear.data() + 9 * r.begin(),
-                         maps.rotations.data() + 9 * r.begin(), float_rules);
-          });
     });
   });
   for (const std::exception_ptr& error : errors) {
     if (error) std::rethrow_exception(error);
   }
+}
+
+void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
+                        std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd,
+                        bool float_columns) {
+  tbb::enumerable_thread_specific<PieceScratch> scratch;
+  // The splats' rules in float where the simd backend's float kernel gave J and R_J; with
+  // nothing but splats, J and R_J as its float columns.
+  const bool float_rules = simd != nullptr && simd::SimdDeformer::blends(frame.blend);
+  float_columns = float_columns && float_rules && float_splats_only(plan);
+  in_pieces(frame, [&](std::size_t, std::size_t first, std::size_t n) {
+    PieceScratch& maps = scratch.local();
+    maps.positions.resize(3 * n);
+    maps.linear.resize(float_columns ? 0 : 9 * n);
+    maps.rotations.resize(float_columns ? 0 : 9 * n);
+    maps.columns.resize(float_columns ? 18 * n : 0);
+    // Isolated as the positions are: a point left unchanged gets the identity's J and R_J.
+    const PointBuffers points{rest.subspan(3 * first, 3 * n),
+                              maps.positions,
+                              mask.empty() ? mask : mask.subspan(first, n),
+                              {},
+                              {},
+                              maps.linear,
+                              maps.rotations,
+                              maps.columns};
+    (void)(simd != nullptr ? simd->deform_points(frame, points) : deform_isolated(frame, points));
+    if (float_columns) {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          deform_float_splats(plan, first + r.begin(), r.size(), maps.columns.data() + r.begin(), n);
+                        });
+      return;
+    }
+    // The rules of a large piece on every core too.
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, kPiecePoints), [&](const tbb::blocked_range<std::size_t>& r) {
+          deform_range(plan, first + r.begin(), r.size(), rest, deformed, maps.linear.data() + 9 * r.begin(),
+                       maps.rotations.data() + 9 * r.begin(), float_rules);
+        });
+  });
+}
+
+IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const DeformFrame& frame,
+                                           std::span<double> positions, std::span<const double> mask,
+                                           const std::vector<std::span<double>>& vectors,
+                                           const std::vector<std::span<double>>& normals,
+                                           const simd::SimdDeformer& simd) {
+  tbb::enumerable_thread_specific<PieceScratch> scratch;
+  // Each piece's count, added up in order after.
+  std::vector<IsolatedPoints> isolated((count_ + kPiecePoints - 1) / kPiecePoints);
+  in_pieces(frame, [&](std::size_t p, std::size_t first, std::size_t n) {
+    PieceScratch& maps = scratch.local();
+    // The piece's rest positions copied: the kernel writes the deformed ones over them, and
+    // its output may not alias its input. A piece's copy stays in cache, where a copy of
+    // the whole batch's was another pass over fresh memory.
+    maps.rest.assign(positions.begin() + static_cast<std::ptrdiff_t>(3 * first),
+                     positions.begin() + static_cast<std::ptrdiff_t>(3 * (first + n)));
+    maps.columns.resize(18 * n);
+    PointBuffers points{
+        maps.rest,   positions.subspan(3 * first, 3 * n), mask.empty() ? mask : mask.subspan(first, n), {}, {}, {}, {},
+        maps.columns};
+    for (const std::span<double>& v : vectors) points.vectors.push_back(v.subspan(3 * first, 3 * n));
+    for (const std::span<double>& v : normals) points.normals.push_back(v.subspan(3 * first, 3 * n));
+    isolated[p] = simd.deform_points(frame, points);
+    // The rules right after, while the piece's maps and rows are in cache.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        deform_float_splats(plan, first + r.begin(), r.size(), maps.columns.data() + r.begin(), n);
+                      });
+  });
+  IsolatedPoints total;
+  for (const IsolatedPoints& piece : isolated) total += piece;
+  return total;
 }
 
 void TypedBatch::write(io::PointFile& file, const AttributePlan& plan) const {

@@ -9,7 +9,9 @@
 // and R_J and every splat column is float; where the plan is splats alone, with J and R_J
 // as the kernel's own float columns (no double round trip) and, where the splats' scalars
 // lie in one window of the file's rows, each block's rows transposed into the block in
-// registers (math/splat_block.hpp splat_rows_to_tile) instead of a strided walk a scalar.
+// registers (math/splat_block.hpp splat_rows_to_tile) instead of a strided walk a scalar;
+// and there the file deformer hands the batch's positions, vectors and normals to the same
+// kernel calls (deform_one_pass): one kernel pass a point.
 // A point whose rest position is not finite keeps every value.
 //
 // A PLY file's float and double values are changed where they lie (its rows as read, or
@@ -22,6 +24,7 @@
 #include <vector>
 
 #include "deform/deform_frame.hpp"
+#include "deform/point_isolation.hpp"
 #include "io/point_file.hpp"
 #include "pipeline/attribute_check.hpp"
 #include "pipeline/attribute_plan.hpp"
@@ -51,6 +54,20 @@ class TypedBatch {
   void deform(const AttributePlan& plan, const DeformFrame& frame, std::span<const double> rest,
               std::span<const double> mask, std::span<const double> deformed, const simd::SimdDeformer* simd = nullptr,
               bool float_columns = true);
+  // Whether the plan is splats alone with every scalar of theirs a float (in the file's rows
+  // or columns): the plans whose maps the simd kernel can hand over as float columns, and so
+  // the plans deform_one_pass takes.
+  bool float_splats_only(const AttributePlan& plan) const;
+  // deform's float-column plan (float_splats_only, and `simd` blends the frame's mode) with
+  // the batch's positions, vectors and normals deformed in the same kernel calls: one kernel
+  // pass a point, where simd.deform_points for the whole batch and then deform (which asks
+  // the kernel again for J and R_J) take two. `positions` (3N): the rest positions, deformed
+  // in place; `mask` (N or empty), `vectors`, `normals` (3N each, in place) as PointBuffers'.
+  // The same bits as those two calls (every point's result is its own, whatever the call's
+  // other points); returns what the kernel isolated, and throws as deform does.
+  IsolatedPoints deform_one_pass(const AttributePlan& plan, const DeformFrame& frame, std::span<double> positions,
+                                 std::span<const double> mask, const std::vector<std::span<double>>& vectors,
+                                 const std::vector<std::span<double>>& normals, const simd::SimdDeformer& simd);
   // The buffered scalars back into the file (the in-place ones are there already).
   void write(io::PointFile& file, const AttributePlan& plan) const;
   // Every deformed attribute of this batch against `reference` (the same plan and points,
@@ -92,9 +109,10 @@ class TypedBatch {
   // splat_rows_ a row at a time), deformed and stored back.
   template <class Block>
   void deform_splat_values(const AttributePlan& plan, Block& block, std::size_t from, std::size_t lanes, bool by_rows);
-  // Whether the plan is splats alone with every scalar of theirs a float (in the file's rows
-  // or columns): the plans whose maps the simd kernel can hand over as float columns.
-  bool float_splats_only(const AttributePlan& plan) const;
+  // The pieces of the batch (frame's piece size), `piece(p, first, n)` for each on every
+  // core; the lowest point's NonFinitePointError (index in the batch) is thrown after all.
+  template <class Piece>
+  void in_pieces(const DeformFrame& frame, const Piece& piece);
   // The splat rules in float for points [first, first + n) of the batch, whose J and R_J are
   // float columns (PointBuffers::float_maps: component k of point first + t at
   // columns[k * stride + t]; the identity's for a point left unchanged).

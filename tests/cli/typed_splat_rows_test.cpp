@@ -2,7 +2,10 @@
 // kernel hands J and R_J over as float columns and each splat's row is read once (a tile
 // transposed in registers, math/splat_block.hpp splat_rows_to_tile) against the path every
 // other plan takes (double maps, scalar by scalar): the same bits in every property, on a
-// 3DGS file kept in its rows as read and on one held in columns.
+// 3DGS file kept in its rows as read and on one held in columns. And TypedBatch::deform_one_pass
+// (the positions, normals and splats in one kernel pass) against the two calls it stands for
+// (SimdDeformer::deform_points for the batch, then deform): the same bits, the same points
+// isolated, the same point named where one is deformed to a non-finite position.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,11 +15,13 @@
 #include <vector>
 
 #include "cli/cli_support.hpp"
+#include "deform/non_finite_point.hpp"
 #include "io/column.hpp"
 #include "io/ply.hpp"
 #include "pipeline/attribute_plan.hpp"
 #include "pipeline/typed_attributes.hpp"
 #include "simd/simd_deformer.hpp"
+#include "support/bad_points.hpp"
 #include "support/random_rig.hpp"
 
 namespace probedeform::testing {
@@ -115,6 +120,104 @@ TEST(TypedSplatRows, FloatColumnsAndRowsGiveTheSameBits) {
   ASSERT_TRUE(rows_new.find_element("vertex")->find("rot_0")->in_rows());
   expect_same_bits(rows_new, rows_old, input);
   expect_same_bits(rows_new, columns_new, input);
+}
+
+// What a batch of all of `file`'s splats comes out as: positions, normals, what was
+// isolated, or the error's text and point.
+struct Deformed {
+  std::vector<double> positions, normals;
+  IsolatedPoints isolated;
+  std::string error;
+  std::size_t error_point = 0;
+};
+
+// The splats of `file` deformed with `mask`, in one kernel pass or in the two calls.
+Deformed deform_batch(io::PlyFile& file, const DeformFrame& frame, std::span<const double> mask, bool one_pass) {
+  AttributePlan plan = plan_attributes(file, AttributeRequest{}, "splats.ply");
+  plan.attributes.clear();  // nx ny nz are the backend's normals
+  const std::size_t n = file.point_count();
+  std::vector<double> rest(3 * n);
+  file.read_vec3_range({"x", "y", "z"}, 0, rest);
+  Deformed out{rest, std::vector<double>(3 * n), {}, {}, 0};
+  file.read_vec3_range({"nx", "ny", "nz"}, 0, out.normals);
+  const simd::SimdDeformer simd;
+  TypedBatch batch;
+  batch.read(file, plan, 0, n);
+  EXPECT_TRUE(batch.float_splats_only(plan));
+  try {
+    if (one_pass) {
+      out.isolated = batch.deform_one_pass(plan, frame, out.positions, mask, {}, {out.normals}, simd);
+    } else {
+      out.isolated = simd.deform_points(frame, {rest, out.positions, mask, {}, {out.normals}});
+      batch.deform(plan, frame, rest, mask, out.positions, &simd);
+    }
+  } catch (const NonFinitePointError& error) {
+    out.error = error.what();
+    out.error_point = error.point();
+  }
+  return out;
+}
+
+void expect_same(const std::vector<double>& a, const std::vector<double>& b, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << what;
+}
+
+// With a mask (one NaN), a NaN splat and one beyond float's reach (computed in double), by
+// brute force (6 probes) and with the probe grid (125 probes, cutoff weights).
+TEST(TypedSplatRows, OnePassGivesTheTwoCallsBits) {
+  RandomGeometry random(13);
+  io::PlyFile input = splats(random);
+  auto& vertex = *input.find_element("vertex");
+  vertex.find("y")->values().values<float>()[20] = 0x1p61F;  // far: the reference takes it
+  std::vector<double> mask(kSplats);
+  for (double& m : mask) m = random.uniform(0.0, 1.0);
+  mask[30] = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::pair<std::string, DeformFrame>> frames = {{"brute force", lie_frame(random)},
+                                                                   {"grid", lattice_frame(random, 5)}};
+  const fs::path dir = scratch("typed_splat_one_pass");
+  input.save(dir / "splats.ply");
+  for (const auto& [what, frame] : frames) {
+    for (const bool rows : {false, true}) {
+      const std::string name = what + (rows ? ", rows" : ", columns");
+      io::PlyFile one = rows ? io::PlyFile::load(dir / "splats.ply") : input;
+      io::PlyFile two = rows ? io::PlyFile::load(dir / "splats.ply") : input;
+      const Deformed a = deform_batch(one, frame, mask, true), b = deform_batch(two, frame, mask, false);
+      EXPECT_TRUE(a.error.empty() && b.error.empty()) << name << ": " << a.error << b.error;
+      expect_same(a.positions, b.positions, name + ": positions");
+      expect_same(a.normals, b.normals, name + ": normals");
+      EXPECT_EQ(a.isolated.non_finite, 1u) << name;
+      EXPECT_EQ(a.isolated.nan_mask, 1u) << name;
+      EXPECT_EQ(a.isolated.far, 1u) << name;
+      EXPECT_EQ(b.isolated.non_finite, a.isolated.non_finite) << name;
+      EXPECT_EQ(b.isolated.nan_mask, a.isolated.nan_mask) << name;
+      EXPECT_EQ(b.isolated.far, a.isolated.far) << name;
+      std::size_t changed = 0;
+      for (const io::AttributeInfo& info : one.attributes()) {
+        const std::vector<double> x = one.read_scalar(info.name), y = two.read_scalar(info.name);
+        expect_same(x, y, name + ": " + info.name);
+        const std::vector<double> before = input.read_scalar(info.name);
+        for (std::size_t i = 0; i < x.size(); ++i) changed += std::memcmp(&x[i], &before[i], sizeof(double)) ? 1 : 0;
+      }
+      EXPECT_GT(changed, 20 * kSplats) << name;  // the rules did change the splats (the lattice: some)
+    }
+  }
+}
+
+// Two splats deformed to non-finite positions, in different pieces: the lower is named.
+TEST(TypedSplatRows, OnePassNamesTheLowestNonFinitePoint) {
+  RandomGeometry random(14);
+  io::PlyFile input = splats(random);
+  auto& vertex = *input.find_element("vertex");
+  for (const std::size_t k : {std::size_t{2060}, std::size_t{1500}}) {
+    for (const char* axis : {"x", "y", "z"}) vertex.find(axis)->values().values<float>()[k] = 10.1F;  // at the tip
+  }
+  const DeformFrame frame = overflowing_frame(random, 8);
+  io::PlyFile one = input, two = input;
+  const Deformed a = deform_batch(one, frame, {}, true), b = deform_batch(two, frame, {}, false);
+  EXPECT_EQ(a.error_point, 1500u);
+  EXPECT_EQ(a.error, b.error);
+  EXPECT_EQ(a.error, "point 1500: deformed to a non-finite position (probe 'tip')");
 }
 
 }  // namespace
