@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <utility>
 
 #include "deform/non_finite_point.hpp"
@@ -37,8 +38,9 @@ struct Batch {
   std::vector<HugePageVector<double>> vectors;
   TypedBatch typed;  // what follows J and R_J: read only where the plan has any
   // Deformed by TypedBatch::deform_one_pass: `rest` is not copied (the positions are
-  // deformed in place a piece at a time).
-  bool one_pass = false;
+  // deformed in place a piece at a time), and where typed.bind_normals bound the normals in
+  // the file, `normals` is not used (each piece's are read and written there).
+  bool one_pass = false, normals_bound = false;
 };
 
 bool same_bits(std::span<const double> a, std::span<const double> b) {
@@ -56,12 +58,13 @@ bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
   batch.count = count;
   if (!plan.typed.empty()) batch.typed.read(file, plan.typed, begin, count, in_place);
   batch.one_pass = one_pass_allowed && !plan.typed.empty() && batch.typed.float_splats_only(plan.typed);
-  const auto rest = positions.subspan(3 * begin, 3 * count);
-  bool same = !batch.one_pass && same_bits(rest, batch.rest);
+  bool same = false;
   if (batch.one_pass) {
     batch.rest.clear();
-  } else if (!same) {
-    batch.rest.assign(rest.begin(), rest.end());
+  } else {
+    const auto rest = positions.subspan(3 * begin, 3 * count);
+    same = same_bits(rest, batch.rest);
+    if (!same) batch.rest.assign(rest.begin(), rest.end());
   }
   if (plan.mask) {
     batch.mask_read.resize(count);
@@ -79,7 +82,8 @@ bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
     batch.vectors[i].resize(3 * count);
     file.read_vec3_range(plan.vectors[i], begin, batch.vectors[i]);
   }
-  if (plan.normals) {
+  batch.normals_bound = batch.one_pass && plan.normals && batch.typed.bind_normals(file, *plan.normals);
+  if (plan.normals && !batch.normals_bound) {
     batch.normals.resize(3 * count);
     file.read_vec3_range(*plan.normals, begin, batch.normals);
   }
@@ -89,7 +93,7 @@ bool read_batch(io::PointFile& file, const FilePlan& plan, std::span<const doubl
 void write_batch(io::PointFile& file, const FilePlan& plan, const Batch& batch) {
   for (std::size_t i = 0; i < plan.vectors.size(); ++i)
     file.write_vec3_range(plan.vectors[i], batch.begin, batch.vectors[i]);
-  if (plan.normals) file.write_vec3_range(*plan.normals, batch.begin, batch.normals);
+  if (plan.normals && !batch.normals_bound) file.write_vec3_range(*plan.normals, batch.begin, batch.normals);
   if (!plan.typed.empty()) batch.typed.write(file, plan.typed);
 }
 
@@ -164,7 +168,7 @@ void deform_one_pass(Batch& batch, std::span<double> deformed, const FilePlan& p
                      Backend& backend) {
   const std::vector<std::span<double>> vectors(batch.vectors.begin(), batch.vectors.end());
   std::vector<std::span<double>> normals;
-  if (plan.normals) normals.emplace_back(batch.normals);
+  if (plan.normals && !batch.normals_bound) normals.emplace_back(batch.normals);
   try {
     backend.count_isolated(
         batch.typed.deform_one_pass(plan.typed, frame, deformed, batch.mask, vectors, normals, *backend.simd()));
@@ -271,6 +275,19 @@ void deform_indexed_normals(io::PointFile& file, const FilePlan& plan, std::span
   file.write_indexed_normals(normals);
 }
 
+// Whether the file's positions stay where they lie: every batch takes the one pass, and the
+// positions are float or double values of the file (a PLY file's) that each piece reads and
+// writes there (TypedBatch::bind_positions), instead of a whole-file buffer filled before
+// (fresh memory, its pages zeroed on one core) and written back after. Probed on the first
+// point: the binding is the properties', the same for every batch.
+bool positions_in_file(io::PointFile& file, const FilePlan& plan, bool one_pass_allowed) {
+  if (!one_pass_allowed || plan.typed.empty() || file.point_count() == 0) return false;
+  TypedBatch probe;
+  probe.read(file, plan.typed, 0, 1);
+  return probe.float_splats_only(plan.typed) && probe.bind_positions(file, kPositionNames) &&
+         file.indexed_normals().xyz.empty();
+}
+
 // Every point of `file`, batch by batch. `prepared` is the backends' pipeline compile,
 // waited for before the first batch. With `kept` and a Vulkan backend, a file of one batch
 // takes its rest positions and mask buffers from `kept` and leaves them there.
@@ -278,9 +295,17 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
                                  Backend& backend, Backend* second, std::future<void>& prepared,
                                  const std::function<void(std::size_t)>& advance, KeptInput* kept) {
   const std::size_t n = file.point_count();
-  HugePageVector<double> positions(3 * n);  // rest, then deformed in place
-  file.read_vec3_range(kPositionNames, 0, positions);
-  deform_indexed_normals(file, plan, positions, maps.frame, backend, kept);
+  // One kernel pass for the float splat plan: the simd backend blending the frame's mode
+  // itself, no second deformation (velocity from motion) after the positions, and no
+  // --check (which compares the batch's normals buffer).
+  const bool one_pass_allowed =
+      backend.is_simd() && simd::SimdDeformer::blends(maps.frame.blend) && !maps.before && second == nullptr;
+  const bool in_file = positions_in_file(file, plan, one_pass_allowed);
+  HugePageVector<double> positions(in_file ? 0 : 3 * n);  // rest, then deformed in place
+  if (!in_file) {
+    file.read_vec3_range(kPositionNames, 0, positions);
+    deform_indexed_normals(file, plan, positions, maps.frame, backend, kept);
+  }
   const std::size_t batch_points = backend.batch_points();
   FileDeformation result;
   if (second) result.diagonal = bounds_of(positions).diagonal();
@@ -294,16 +319,16 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
       std::swap(batch.rest, kept->rest);
       std::swap(batch.mask, kept->mask);
     }
-    // One kernel pass for the float splat plan: the simd backend blending the frame's mode
-    // itself, and no second deformation (velocity from motion) after the positions.
-    const bool one_pass_allowed = backend.is_simd() && simd::SimdDeformer::blends(maps.frame.blend) && !maps.before;
     for (std::size_t begin = 0; begin < n; begin += batch_points) {
       const std::size_t count = std::min(batch_points, n - begin);
       const bool same_input = read_batch(file, plan, positions, begin, count, batch, true, one_pass_allowed);
+      if (in_file && !(batch.one_pass && batch.typed.bind_positions(file, kPositionNames))) {
+        throw std::logic_error("FileDeformer: a batch's positions are not where the first point's are");
+      }
       // Before the in-place vectors, normals and typed attributes change.
       if (second) read_batch(file, plan, positions, begin, count, reference_batch, false);
       if (prepared.valid()) prepared.get();
-      const auto deformed = std::span(positions).subspan(3 * begin, 3 * count);
+      const auto deformed = in_file ? std::span<double>() : std::span(positions).subspan(3 * begin, 3 * count);
       if (batch.one_pass) {
         deform_one_pass(batch, deformed, plan, maps.frame, backend);
       } else {
@@ -327,6 +352,7 @@ FileDeformation deform_points_of(io::PointFile& file, const FilePlan& plan, cons
       std::swap(batch.mask, kept->mask);
     }
   }
+  if (in_file) return result;  // written already
   const auto move_start = Clock::now();
   file.write_positions(std::move(positions));
   result.move_seconds = seconds_since(move_start);

@@ -93,10 +93,45 @@ void TypedBatch::Scalar::store(std::size_t from, std::size_t m, const T* values,
   }
 }
 
+bool TypedBatch::bind_in_place(io::PlyElement* vertex, const std::string& name, std::size_t begin, Scalar& scalar) {
+  scalar.floats = nullptr;
+  scalar.doubles = nullptr;
+  scalar.stride = 1;
+  scalar.in_rows = false;
+  io::PlyProperty* property = vertex == nullptr ? nullptr : vertex->find(name);
+  if (property == nullptr || property->is_list()) return false;
+  // Where the values lie: in the file's rows as read, or in the property's column.
+  const auto bind = [&](auto*& first, auto view) {
+    if (view.first == nullptr) return;
+    first = view.first + begin * view.stride;
+    scalar.stride = view.stride;
+    scalar.in_rows = property->in_rows();
+    scalar.row_offset = property->row_offset();
+  };
+  if (property->type() == io::ScalarType::Float32) bind(scalar.floats, property->in_place<float>());
+  if (property->type() == io::ScalarType::Float64) bind(scalar.doubles, property->in_place<double>());
+  return scalar.floats != nullptr || scalar.doubles != nullptr;
+}
+
+bool TypedBatch::bind_triple(io::PointFile& file, const std::array<std::string, 3>& names, std::vector<Scalar>& to) {
+  to.assign(3, Scalar{});
+  auto* ply = dynamic_cast<io::PlyFile*>(&file);
+  io::PlyElement* vertex = ply == nullptr ? nullptr : ply->find_element("vertex");
+  for (std::size_t a = 0; a < 3; ++a) {
+    if (!bind_in_place(vertex, names[a], begin_, to[a])) {
+      to.clear();
+      return false;
+    }
+  }
+  return true;
+}
+
 void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_t begin, std::size_t count,
                       bool in_place) {
   begin_ = begin;
   count_ = count;
+  positions_.clear();
+  normals_.clear();
   const auto lists = component_lists(plan);
   list_starts_.assign(1, 0);
   for (const auto* names : lists) list_starts_.push_back(list_starts_.back() + names->size());
@@ -109,24 +144,7 @@ void TypedBatch::read(io::PointFile& file, const AttributePlan& plan, std::size_
     const bool written_only = !plan.jacobian.empty() && l + 1 == lists.size();
     for (const std::string& name : *lists[l]) {
       Scalar& scalar = scalars_[s++];
-      scalar.floats = nullptr;
-      scalar.doubles = nullptr;
-      scalar.stride = 1;
-      scalar.in_rows = false;
-      io::PlyProperty* property = vertex == nullptr ? nullptr : vertex->find(name);
-      if (property != nullptr && !property->is_list()) {
-        // Where the values lie: in the file's rows as read, or in the property's column.
-        const auto bind = [&](auto*& first, auto view) {
-          if (view.first == nullptr) return;
-          first = view.first + begin * view.stride;
-          scalar.stride = view.stride;
-          scalar.in_rows = property->in_rows();
-          scalar.row_offset = property->row_offset();
-        };
-        if (property->type() == io::ScalarType::Float32) bind(scalar.floats, property->in_place<float>());
-        if (property->type() == io::ScalarType::Float64) bind(scalar.doubles, property->in_place<double>());
-      }
-      if (scalar.floats != nullptr || scalar.doubles != nullptr) {
+      if (bind_in_place(vertex, name, begin, scalar)) {
         scalar.buffer = {};
         continue;
       }
@@ -352,7 +370,7 @@ namespace {
 
 // A thread's buffers for its pieces' kernel calls.
 struct PieceScratch {
-  std::vector<double> rest, positions, linear, rotations;
+  std::vector<double> rest, positions, normals, linear, rotations;
   std::vector<float> columns;
 };
 
@@ -434,16 +452,37 @@ IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const Defo
     PieceScratch& maps = scratch.local();
     // The piece's rest positions copied: the kernel writes the deformed ones over them, and
     // its output may not alias its input. A piece's copy stays in cache, where a copy of
-    // the whole batch's was another pass over fresh memory.
-    maps.rest.assign(positions.begin() + static_cast<std::ptrdiff_t>(3 * first),
-                     positions.begin() + static_cast<std::ptrdiff_t>(3 * (first + n)));
+    // the whole batch's was another pass over fresh memory. Bound positions and normals
+    // are loaded from the file's values and stored back, the positions through the piece's
+    // own output buffer.
+    const bool bound = !positions_.empty();
+    if (bound) {
+      maps.rest.resize(3 * n);
+      maps.positions.resize(3 * n);
+      for (std::size_t a = 0; a < 3; ++a) positions_[a].load(first, n, maps.rest.data() + a, 3);
+    } else {
+      maps.rest.assign(positions.begin() + static_cast<std::ptrdiff_t>(3 * first),
+                       positions.begin() + static_cast<std::ptrdiff_t>(3 * (first + n)));
+    }
     maps.columns.resize(18 * n);
-    PointBuffers points{
-        maps.rest,   positions.subspan(3 * first, 3 * n), mask.empty() ? mask : mask.subspan(first, n), {}, {}, {}, {},
-        maps.columns};
+    PointBuffers points{maps.rest,
+                        bound ? std::span<double>(maps.positions) : positions.subspan(3 * first, 3 * n),
+                        mask.empty() ? mask : mask.subspan(first, n),
+                        {},
+                        {},
+                        {},
+                        {},
+                        maps.columns};
     for (const std::span<double>& v : vectors) points.vectors.push_back(v.subspan(3 * first, 3 * n));
     for (const std::span<double>& v : normals) points.normals.push_back(v.subspan(3 * first, 3 * n));
+    if (!normals_.empty()) {
+      maps.normals.resize(3 * n);
+      for (std::size_t a = 0; a < 3; ++a) normals_[a].load(first, n, maps.normals.data() + a, 3);
+      points.normals.emplace_back(maps.normals);
+    }
     isolated[p] = simd.deform_points(frame, points);
+    for (std::size_t a = 0; a < normals_.size(); ++a) normals_[a].store(first, n, maps.normals.data() + a, 3);
+    for (std::size_t a = 0; a < positions_.size(); ++a) positions_[a].store(first, n, maps.positions.data() + a, 3);
     // The rules right after, while the piece's maps and rows are in cache.
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kPiecePoints),
                       [&](const tbb::blocked_range<std::size_t>& r) {

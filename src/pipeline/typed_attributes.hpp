@@ -19,8 +19,10 @@
 // buffer of doubles, read_scalar_range before and write_scalar_range after. Either way a
 // value is rounded to its type once, as write_scalar_range rounds it, so both give the
 // same bits.
+#include <array>
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "deform/deform_frame.hpp"
@@ -31,6 +33,10 @@
 #include "simd/simd_deformer.hpp"
 
 namespace probedeform {
+
+namespace io {
+class PlyElement;
+}
 
 class TypedBatch {
  public:
@@ -58,13 +64,25 @@ class TypedBatch {
   // or columns): the plans whose maps the simd kernel can hand over as float columns, and so
   // the plans deform_one_pass takes.
   bool float_splats_only(const AttributePlan& plan) const;
+  // After read, in place: the batch's positions or normals `names` where all three lie in the
+  // file's float or double columns or rows (a PLY file's, bound as read binds its scalars),
+  // for deform_one_pass to read and write a piece at a time. Returns whether it bound them.
+  bool bind_positions(io::PointFile& file, const std::array<std::string, 3>& names) {
+    return bind_triple(file, names, positions_);
+  }
+  bool bind_normals(io::PointFile& file, const std::array<std::string, 3>& names) {
+    return bind_triple(file, names, normals_);
+  }
   // deform's float-column plan (float_splats_only, and `simd` blends the frame's mode) with
   // the batch's positions, vectors and normals deformed in the same kernel calls: one kernel
   // pass a point, where simd.deform_points for the whole batch and then deform (which asks
   // the kernel again for J and R_J) take two. `positions` (3N): the rest positions, deformed
-  // in place; `mask` (N or empty), `vectors`, `normals` (3N each, in place) as PointBuffers'.
-  // The same bits as those two calls (every point's result is its own, whatever the call's
-  // other points); returns what the kernel isolated, and throws as deform does.
+  // in place (empty where bind_positions bound them); `mask` (N or empty), `vectors`,
+  // `normals` (3N each, in place) as PointBuffers'; and the positions and normals bound, each
+  // piece's loaded before its call and stored after (rounded as write_vec3_range rounds
+  // them), while its rows are in cache. The same bits as
+  // those two calls (every point's result is its own, whatever the call's other points);
+  // returns what the kernel isolated, and throws as deform does.
   IsolatedPoints deform_one_pass(const AttributePlan& plan, const DeformFrame& frame, std::span<double> positions,
                                  std::span<const double> mask, const std::vector<std::span<double>>& vectors,
                                  const std::vector<std::span<double>>& normals, const simd::SimdDeformer& simd);
@@ -124,6 +142,11 @@ class TypedBatch {
   // the index of its first scalar in scalars_, and one past its last at the end.
   std::vector<std::size_t> list_starts_;
   std::vector<Scalar> scalars_;
+  std::vector<Scalar> positions_, normals_;  // bind_positions', bind_normals': x, y, z, or empty
+  bool bind_triple(io::PointFile& file, const std::array<std::string, 3>& names, std::vector<Scalar>& to);
+  // `scalar` bound to `name`'s values from point `begin` where they lie in `vertex` (a PLY
+  // file's vertex element, or null): a float or double scalar property. Returns whether.
+  static bool bind_in_place(io::PlyElement* vertex, const std::string& name, std::size_t begin, Scalar& scalar);
   // Where the splats' scalars (scale, rot, f_rest) all lie in the file's float rows and
   // within one window of kSplatRowTile-rounded width (at most kMaxWindow floats) of each
   // row: the batch's first row (`base`), the rows' stride, the window's first float and

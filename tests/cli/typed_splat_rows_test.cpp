@@ -19,6 +19,7 @@
 #include "io/column.hpp"
 #include "io/ply.hpp"
 #include "pipeline/attribute_plan.hpp"
+#include "pipeline/point_attributes.hpp"
 #include "pipeline/typed_attributes.hpp"
 #include "simd/simd_deformer.hpp"
 #include "support/bad_points.hpp"
@@ -131,29 +132,43 @@ struct Deformed {
   std::size_t error_point = 0;
 };
 
-// The splats of `file` deformed with `mask`, in one kernel pass or in the two calls.
-Deformed deform_batch(io::PlyFile& file, const DeformFrame& frame, std::span<const double> mask, bool one_pass) {
+enum class Pass { Two, One, OneBound };
+
+// The splats of `file` deformed with `mask`: in the two calls, or in one kernel pass with the
+// positions and normals in buffers or bound in the file (TypedBatch::bind_positions,
+// bind_normals); the positions and normals written to the file after, where not bound
+// (bound, `positions` and `normals` are left as they were read).
+Deformed deform_batch(io::PlyFile& file, const DeformFrame& frame, std::span<const double> mask, Pass pass) {
   AttributePlan plan = plan_attributes(file, AttributeRequest{}, "splats.ply");
   plan.attributes.clear();  // nx ny nz are the backend's normals
   const std::size_t n = file.point_count();
+  const AttributeTriple xyz = {"x", "y", "z"}, nxyz = {"nx", "ny", "nz"};
   std::vector<double> rest(3 * n);
-  file.read_vec3_range({"x", "y", "z"}, 0, rest);
+  file.read_vec3_range(xyz, 0, rest);
   Deformed out{rest, std::vector<double>(3 * n), {}, {}, 0};
-  file.read_vec3_range({"nx", "ny", "nz"}, 0, out.normals);
+  file.read_vec3_range(nxyz, 0, out.normals);
   const simd::SimdDeformer simd;
   TypedBatch batch;
   batch.read(file, plan, 0, n);
   EXPECT_TRUE(batch.float_splats_only(plan));
+  const bool bound = pass == Pass::OneBound;
+  EXPECT_EQ(bound && batch.bind_positions(file, xyz) && batch.bind_normals(file, nxyz), bound);
   try {
-    if (one_pass) {
-      out.isolated = batch.deform_one_pass(plan, frame, out.positions, mask, {}, {out.normals}, simd);
-    } else {
+    if (pass == Pass::Two) {
       out.isolated = simd.deform_points(frame, {rest, out.positions, mask, {}, {out.normals}});
       batch.deform(plan, frame, rest, mask, out.positions, &simd);
+    } else if (bound) {
+      out.isolated = batch.deform_one_pass(plan, frame, {}, mask, {}, {}, simd);
+    } else {
+      out.isolated = batch.deform_one_pass(plan, frame, out.positions, mask, {}, {out.normals}, simd);
     }
   } catch (const NonFinitePointError& error) {
     out.error = error.what();
     out.error_point = error.point();
+  }
+  if (!bound) {
+    file.write_vec3_range(xyz, 0, out.positions);
+    file.write_vec3_range(nxyz, 0, out.normals);
   }
   return out;
 }
@@ -179,27 +194,31 @@ TEST(TypedSplatRows, OnePassGivesTheTwoCallsBits) {
   input.save(dir / "splats.ply");
   for (const auto& [what, frame] : frames) {
     for (const bool rows : {false, true}) {
-      const std::string name = what + (rows ? ", rows" : ", columns");
-      io::PlyFile one = rows ? io::PlyFile::load(dir / "splats.ply") : input;
-      io::PlyFile two = rows ? io::PlyFile::load(dir / "splats.ply") : input;
-      const Deformed a = deform_batch(one, frame, mask, true), b = deform_batch(two, frame, mask, false);
-      EXPECT_TRUE(a.error.empty() && b.error.empty()) << name << ": " << a.error << b.error;
-      expect_same(a.positions, b.positions, name + ": positions");
-      expect_same(a.normals, b.normals, name + ": normals");
-      EXPECT_EQ(a.isolated.non_finite, 1u) << name;
-      EXPECT_EQ(a.isolated.nan_mask, 1u) << name;
-      EXPECT_EQ(a.isolated.far, 1u) << name;
-      EXPECT_EQ(b.isolated.non_finite, a.isolated.non_finite) << name;
-      EXPECT_EQ(b.isolated.nan_mask, a.isolated.nan_mask) << name;
-      EXPECT_EQ(b.isolated.far, a.isolated.far) << name;
-      std::size_t changed = 0;
-      for (const io::AttributeInfo& info : one.attributes()) {
-        const std::vector<double> x = one.read_scalar(info.name), y = two.read_scalar(info.name);
-        expect_same(x, y, name + ": " + info.name);
-        const std::vector<double> before = input.read_scalar(info.name);
-        for (std::size_t i = 0; i < x.size(); ++i) changed += std::memcmp(&x[i], &before[i], sizeof(double)) ? 1 : 0;
+      for (const Pass pass : {Pass::One, Pass::OneBound}) {
+        const std::string name = what + (rows ? ", rows" : ", columns") + (pass == Pass::One ? "" : ", bound");
+        io::PlyFile one = rows ? io::PlyFile::load(dir / "splats.ply") : input;
+        io::PlyFile two = rows ? io::PlyFile::load(dir / "splats.ply") : input;
+        const Deformed a = deform_batch(one, frame, mask, pass), b = deform_batch(two, frame, mask, Pass::Two);
+        EXPECT_TRUE(a.error.empty() && b.error.empty()) << name << ": " << a.error << b.error;
+        if (pass == Pass::One) {  // the doubles; bound, they are the file's values, compared below
+          expect_same(a.positions, b.positions, name + ": positions");
+          expect_same(a.normals, b.normals, name + ": normals");
+        }
+        EXPECT_EQ(a.isolated.non_finite, 1u) << name;
+        EXPECT_EQ(a.isolated.nan_mask, 1u) << name;
+        EXPECT_EQ(a.isolated.far, 1u) << name;
+        EXPECT_EQ(b.isolated.non_finite, a.isolated.non_finite) << name;
+        EXPECT_EQ(b.isolated.nan_mask, a.isolated.nan_mask) << name;
+        EXPECT_EQ(b.isolated.far, a.isolated.far) << name;
+        std::size_t changed = 0;
+        for (const io::AttributeInfo& info : one.attributes()) {
+          const std::vector<double> x = one.read_scalar(info.name), y = two.read_scalar(info.name);
+          expect_same(x, y, name + ": " + info.name);
+          const std::vector<double> before = input.read_scalar(info.name);
+          for (std::size_t i = 0; i < x.size(); ++i) changed += std::memcmp(&x[i], &before[i], sizeof(double)) ? 1 : 0;
+        }
+        EXPECT_GT(changed, 20 * kSplats) << name;  // the rules did change the splats (the lattice: some)
       }
-      EXPECT_GT(changed, 20 * kSplats) << name;  // the rules did change the splats (the lattice: some)
     }
   }
 }
@@ -213,11 +232,59 @@ TEST(TypedSplatRows, OnePassNamesTheLowestNonFinitePoint) {
     for (const char* axis : {"x", "y", "z"}) vertex.find(axis)->values().values<float>()[k] = 10.1F;  // at the tip
   }
   const DeformFrame frame = overflowing_frame(random, 8);
-  io::PlyFile one = input, two = input;
-  const Deformed a = deform_batch(one, frame, {}, true), b = deform_batch(two, frame, {}, false);
-  EXPECT_EQ(a.error_point, 1500u);
-  EXPECT_EQ(a.error, b.error);
-  EXPECT_EQ(a.error, "point 1500: deformed to a non-finite position (probe 'tip')");
+  io::PlyFile two = input;
+  const Deformed b = deform_batch(two, frame, {}, Pass::Two);
+  for (const Pass pass : {Pass::One, Pass::OneBound}) {
+    io::PlyFile one = input;
+    const Deformed a = deform_batch(one, frame, {}, pass);
+    EXPECT_EQ(a.error_point, 1500u);
+    EXPECT_EQ(a.error, b.error);
+    EXPECT_EQ(a.error, "point 1500: deformed to a non-finite position (probe 'tip')");
+  }
+}
+
+// The command line: a splat file with normals, a mask (one NaN), a NaN splat and a far one,
+// deformed on the simd backend in one pass, positions and normals where they lie in the
+// file's rows, against the same with --check (which takes the two calls): the same bytes,
+// and the same points reported left unchanged or computed in double.
+TEST(TypedSplatRows, OnePassWritesWhatTheTwoCallsWrite) {
+  RandomGeometry random(15);
+  io::PlyFile input = splats(random);
+  auto& vertex = *input.find_element("vertex");
+  vertex.find("y")->values().values<float>()[20] = 0x1p61F;
+  std::vector<float> stiffness(kSplats);
+  for (float& m : stiffness) m = static_cast<float>(random.uniform(0.0, 1.0));
+  stiffness[30] = std::numeric_limits<float>::quiet_NaN();
+  vertex.add_property("stiffness", io::Column(stiffness));
+  const fs::path dir = scratch("typed_splat_one_pass_cli");
+  input.save(dir / "splats.ply");
+  write_text(dir / "rig.json", R"({"version": 1, "blend": "lie", "weights": {"mode": "inverse", "mask": "stiffness"},
+    "probes": [{"name": "a", "radius": 2, "rest": {"position": [-1, 0, 0]},
+                "pose": {"rotate": {"axis": [0, 0, 1], "degrees": 70}, "scale": [2, 1, 1]}},
+               {"name": "b", "radius": 2, "rest": {"position": [1, 0.5, 0]},
+                "pose": {"rotate": {"axis": [1, 0, 0], "degrees": -50}, "translate": [0, 0.5, 0]}}]})");
+  const auto deform = [&](const std::string& out, const std::string& options) {
+    const RunResult r = run("deform " + (dir / "rig.json").string() + " " + (dir / "splats.ply").string() + " -o " +
+                                (dir / out).string() + " --backend simd" + options,
+                            dir);
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::string warning;  // the line about the points left unchanged
+    for (std::size_t at = 0, end = 0; at < r.err.size(); at = end + 1) {
+      end = r.err.find('\n', at);
+      const std::string line = r.err.substr(at, end - at);
+      if (line.find("left unchanged") != std::string::npos) warning = line;
+      if (end == std::string::npos) break;
+    }
+    return warning;
+  };
+  const std::string one = deform("one.ply", ""), two = deform("two.ply", " --check");
+  EXPECT_NE(one.find("1 point with non-finite coordinates left unchanged"), std::string::npos) << one;
+  EXPECT_NE(one.find("1 point with a NaN mask left unchanged"), std::string::npos) << one;
+  EXPECT_NE(one.find("computed in double"), std::string::npos) << one;
+  EXPECT_EQ(one, two);
+  const std::string written = read_file(dir / "one.ply");
+  EXPECT_EQ(written, read_file(dir / "two.ply"));
+  EXPECT_NE(written, read_file(dir / "splats.ply"));
 }
 
 }  // namespace
