@@ -368,6 +368,13 @@ void TypedBatch::deform(const AttributePlan& plan, std::span<const double> rest,
 
 namespace {
 
+// Rows ahead of the one loaded whose cache lines load_triples asks for. Its walk is the first
+// touch of a piece's rows in the one pass, and the splat rules read the rest of each row
+// right after: without the prefetch each row's lines were misses waited on, by the load and
+// again by the rules' tiles (3M splats, deform stage 0.157-0.166 -> 0.143-0.148 s; 8 or 32
+// rows ahead no better).
+constexpr std::size_t kRowsAhead = 16;
+
 // A thread's buffers for its pieces' kernel calls.
 struct PieceScratch {
   std::vector<double> rest, positions, normals, linear, rotations;
@@ -375,6 +382,22 @@ struct PieceScratch {
 };
 
 }  // namespace
+
+void TypedBatch::load_triples(const std::vector<Scalar>& xyz, std::size_t first, std::size_t n, double* to,
+                              bool prefetch) const {
+  const Scalar& lead = xyz[0];
+  // A row's width from the first value, in floats (a cache line every 16).
+  const std::size_t row_floats = lead.floats != nullptr ? lead.stride : 2 * lead.stride;
+  const auto* base = lead.floats != nullptr ? static_cast<const void*>(lead.floats) : lead.doubles;
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::size_t ahead = first + t + kRowsAhead;
+    if (prefetch && ahead < count_ && lead.in_rows) {
+      const float* row = static_cast<const float*>(base) + ahead * row_floats;
+      for (std::size_t f = 0; f < row_floats; f += 16) __builtin_prefetch(row + f, 1);
+    }
+    for (std::size_t a = 0; a < 3; ++a) to[3 * t + a] = xyz[a].at(first + t);
+  }
+}
 
 template <class Piece>
 void TypedBatch::in_pieces(const DeformFrame& frame, const Piece& piece) {
@@ -459,7 +482,7 @@ IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const Defo
     if (bound) {
       maps.rest.resize(3 * n);
       maps.positions.resize(3 * n);
-      for (std::size_t a = 0; a < 3; ++a) positions_[a].load(first, n, maps.rest.data() + a, 3);
+      load_triples(positions_, first, n, maps.rest.data(), true);
     } else {
       maps.rest.assign(positions.begin() + static_cast<std::ptrdiff_t>(3 * first),
                        positions.begin() + static_cast<std::ptrdiff_t>(3 * (first + n)));
@@ -477,7 +500,7 @@ IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const Defo
     for (const std::span<double>& v : normals) points.normals.push_back(v.subspan(3 * first, 3 * n));
     if (!normals_.empty()) {
       maps.normals.resize(3 * n);
-      for (std::size_t a = 0; a < 3; ++a) normals_[a].load(first, n, maps.normals.data() + a, 3);
+      load_triples(normals_, first, n, maps.normals.data(), !bound);
       points.normals.emplace_back(maps.normals);
     }
     isolated[p] = simd.deform_points(frame, points);

@@ -144,6 +144,9 @@ class TypedBatch {
   std::vector<Scalar> scalars_;
   std::vector<Scalar> positions_, normals_;  // bind_positions', bind_normals': x, y, z, or empty
   bool bind_triple(io::PointFile& file, const std::array<std::string, 3>& names, std::vector<Scalar>& to);
+  // Points [first, first + n) of bound `xyz` into `to` (3n), a point at a time; with
+  // `prefetch`, where they lie in the file's rows, every cache line of the rows kRowsAhead on.
+  void load_triples(const std::vector<Scalar>& xyz, std::size_t first, std::size_t n, double* to, bool prefetch) const;
   // `scalar` bound to `name`'s values from point `begin` where they lie in `vertex` (a PLY
   // file's vertex element, or null): a float or double scalar property. Returns whether.
   static bool bind_in_place(io::PlyElement* vertex, const std::string& name, std::size_t begin, Scalar& scalar);
