@@ -80,9 +80,9 @@ class TypedBatch {
   // in place (empty where bind_positions bound them); `mask` (N or empty), `vectors`,
   // `normals` (3N each, in place) as PointBuffers'; and the positions and normals bound, each
   // piece's loaded before its call and stored after (rounded as write_vec3_range rounds
-  // them), while its rows are in cache. The same bits as
-  // those two calls (every point's result is its own, whatever the call's other points);
-  // returns what the kernel isolated, and throws as deform does.
+  // them), while its rows are in cache. The same bits as those two calls (every point's
+  // result is its own, whatever the call's other points); returns what the kernel isolated,
+  // and throws as deform does.
   IsolatedPoints deform_one_pass(const AttributePlan& plan, const DeformFrame& frame, std::span<double> positions,
                                  std::span<const double> mask, const std::vector<std::span<double>>& vectors,
                                  const std::vector<std::span<double>>& normals, const simd::SimdDeformer& simd);
