@@ -8,6 +8,14 @@
 // namespace and always inlined, so that no symbol compiled for one ISA can stand in for
 // another's (see simd_kernel.hpp); the only external symbol is kernel_table().
 //
+// With AVX-512 the kernel skips the selects no lane of a block takes (branches on the
+// compare masks), and tests, converts and builds 2^k by the instructions AVX-512 has for them
+// (vptestmd, vpmaxuq, vscalefps, vinsertf32x8). The branches split the code GCC contracts
+// (-ffp-contract=fast fuses a product into an add only within one basic block), so that
+// AVX-512's bits are not the AVX2 kernel's (each path's own, the same whichever path, block or
+// thread a point takes; the backends agree within the contract's tolerance). The baseline and
+// AVX2 kernels are as before, bit for bit.
+//
 // How it vectorises: V is GCC's generic vector (vector_size) of kW floats, the target's
 // native width (16 with AVX-512, 8 with AVX2, 4 with SSE2), so that the arithmetic, the
 // compares and selects (c ? a : b, lane by lane) and the bit tricks of scalar.glsl, all
@@ -64,6 +72,27 @@ PD_INLINE VI splat_int(std::int32_t a) { return VI{} + a; }
 PD_INLINE V as_float(VI a) { return __builtin_bit_cast(V, a); }
 PD_INLINE VI as_int(V a) { return __builtin_bit_cast(VI, a); }
 PD_INLINE V select(VI c, V a, V b) { return c ? a : b; }
+#if defined(__AVX512F__)
+// The same with the lanes' choice in a mask register (the test and compare builtins below
+// give one in an instruction where the vector compares took two).
+PD_INLINE V select(__mmask16 c, V a, V b) { return __builtin_ia32_blendmps_512_mask(b, a, c); }
+constexpr __mmask16 kAllLanes = static_cast<__mmask16>(-1);
+// The lanes where a & b is not 0 (vptestmd).
+PD_INLINE __mmask16 test_lanes(VI a, VI b) { return __builtin_ia32_ptestmd512(a, b, kAllLanes); }
+// The lanes where a > b, a < b, a == b, ordered (vcmpps), as the vector compares' lanes.
+PD_INLINE __mmask16 greater_lanes(V a, V b) {
+  return __builtin_ia32_cmpps512_mask(a, b, _CMP_GT_OQ, kAllLanes, _MM_FROUND_CUR_DIRECTION);
+}
+PD_INLINE __mmask16 less_lanes(V a, V b) {
+  return __builtin_ia32_cmpps512_mask(a, b, _CMP_LT_OQ, kAllLanes, _MM_FROUND_CUR_DIRECTION);
+}
+PD_INLINE __mmask16 equal_lanes(V a, V b) {
+  return __builtin_ia32_cmpps512_mask(a, b, _CMP_EQ_OQ, kAllLanes, _MM_FROUND_CUR_DIRECTION);
+}
+// c ? -a : a by lanes, the sign flipped under the mask (one masked vxorps for a vxorps and a
+// blend).
+PD_INLINE V negated_lanes(__mmask16 c, V a) { return __builtin_ia32_xorps512_mask(a, splat(-0.0f), a, c); }
+#endif
 // a < b ? a : b and a > b ? a : b, as minps and maxps define them (the second operand where
 // either is NaN, or both are zeros): one instruction, where GCC made some a compare and a
 // blend. (The builtins, not _mm512_min_ps, whose undefined pass-through GCC 12 warns of.)
@@ -90,7 +119,20 @@ PD_INLINE V vmax(V a, V b) {
 #endif
 }
 PD_INLINE V clamp(V x, float lo, float hi) { return vmin(vmax(x, splat(lo)), splat(hi)); }
+#if defined(__AVX512F__)
+// An integer constant in every lane, broadcast from memory: a load, where GCC built it from a
+// general register at each use in the loop (a mov and a vpbroadcastd, a vector operation).
+template <std::int32_t C>
+PD_INLINE VI loaded_int() {
+  static constexpr std::int32_t value = C;
+  VI r;
+  asm("vpbroadcastd %1, %0" : "=v"(r) : "m"(value));
+  return r;
+}
+PD_INLINE V vabs(V a) { return as_float(as_int(a) & loaded_int<0x7fffffff>()); }
+#else
 PD_INLINE V vabs(V a) { return as_float(as_int(a) & 0x7fffffff); }
+#endif
 PD_INLINE V load(const float* p) { return *reinterpret_cast<const V*>(p); }
 PD_INLINE void store(float* p, V v) { *reinterpret_cast<V*>(p) = v; }
 
@@ -127,11 +169,19 @@ PD_INLINE void sin_cos(V x, V& s, V& c) {
   const V sin_r = PROBEDEFORM_SIN_REDUCED(r, z);
   const V cos_r = PROBEDEFORM_COS_REDUCED(z);
   const VI quadrant = to_int(q);
+#if defined(__AVX512F__)
+  const __mmask16 swap = test_lanes(quadrant, splat_int(1));
+  const V sin_abs = select(swap, cos_r, sin_r);
+  const V cos_abs = select(swap, sin_r, cos_r);
+  s = negated_lanes(test_lanes(quadrant, splat_int(2)), sin_abs);
+  c = negated_lanes(test_lanes(quadrant + 1, splat_int(2)), cos_abs);
+#else
   const VI swap = (quadrant & 1) != 0;
   const V sin_abs = select(swap, cos_r, sin_r);
   const V cos_abs = select(swap, sin_r, cos_r);
   s = select((quadrant & 2) != 0, -sin_abs, sin_abs);
   c = select(((quadrant + 1) & 2) != 0, -cos_abs, cos_abs);
+#endif
 }
 
 // sin x and cos x for |x| <= π/3 (Smith's angle) by Taylor series through x^11 and x^12.
@@ -152,13 +202,26 @@ PD_INLINE V acos_accurate(V x) {
   return select(x < 0.0f, kPi - acos_a, acos_a);
 }
 
+// Which ends of [kExpArgumentMin, kExpArgumentMax] an argument is clamped to: an argument of
+// known sign needs one (exp_sym's h1 >= 0, -h2 <= 0).
+enum ExpClamp : int { kClampBoth = 0, kClampAbove = 1, kClampBelow = 2 };
+
 // x = k ln 2 + r, |r| <= ln2/2: returns expm1(r) and 2^k (exactly; +inf from y > 88.38).
+template <int Clamp = kClampBoth>
 PD_INLINE V expm1_reduced(V x, V& two_k) {
-  const V y = clamp(x, kExpArgumentMin, kExpArgumentMax);
+  const V y = Clamp == kClampAbove   ? vmin(x, splat(kExpArgumentMax))
+              : Clamp == kClampBelow ? vmax(x, splat(kExpArgumentMin))
+                                     : clamp(x, kExpArgumentMin, kExpArgumentMax);
   const V k = round_nearest_small(y * kInverseLn2);  // |y| <= 88.8: |k| <= 129
   V r = y - k * kLn2Hi;
   r = r - k * kLn2Lo;
+#if defined(__AVX512F__)
+  // 1 · 2^k by vscalefps, one instruction for three: the same power, k being in [-126, 128]
+  // (kExpArgumentMin / ln 2 >= -126), and +inf at 128 as the exponent field's all ones.
+  two_k = __builtin_ia32_scalefps512_mask(splat(1.0f), k, V{}, kAllLanes, _MM_FROUND_CUR_DIRECTION);
+#else
   two_k = as_float((to_int(k) + 127) << 23);
+#endif
   return PROBEDEFORM_EXPM1_REDUCED(r);
 }
 
@@ -168,9 +231,10 @@ PD_INLINE V exp_accurate(V x) {
   return two_k + two_k * em;
 }
 
+template <int Clamp = kClampBoth>
 PD_INLINE V expm1(V x) {
   V two_k;
-  const V em = expm1_reduced(x, two_k);
+  const V em = expm1_reduced<Clamp>(x, two_k);
   return two_k * em + (two_k - 1.0f);
 }
 
@@ -214,6 +278,17 @@ PD_INLINE bool any_lane(VI m) {
   m |= __builtin_shufflevector(m, m, 2, 3, 0, 1);
   m |= __builtin_shufflevector(m, m, 1, 0, 3, 2);
   return m[0] != 0;
+#endif
+}
+
+// Whether any lane of a is above b (an ordered compare): with AVX-512 into a mask alone
+// (any_lane of the compare's vector took a mask to a vector and back).
+PD_INLINE bool any_above(V a, float b) {
+#if defined(__AVX512F__)
+  return __builtin_ia32_cmpps512_mask(a, splat(b), _CMP_GT_OQ, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION) !=
+         0;
+#else
+  return any_lane(a > b);
 #endif
 }
 
@@ -343,13 +418,27 @@ struct Sym3 {
 PD_INLINE void exp_so3(V x, V y, V z, V (&r)[3][3]) {
   const V xx = x * x, yy = y * y, zz = z * z;
   const V theta2 = xx + yy + zz;
+#if !defined(__AVX512F__)
   const VI small = theta2 < kSmallAngle2;
+#endif
   const V theta = vsqrt(theta2);
   V sin_half, cos_half;
   sin_cos(0.5f * theta, sin_half, cos_half);
   const V sin_half_over_theta = sin_half / theta;  // discarded (series) at θ = 0
+#if defined(__AVX512F__)
+  // The series only where some lane takes it (the selects' values; a branch, though, moves
+  // which products GCC fuses into adds: see the note at the top).
+  V a = 2.0f * cos_half * sin_half_over_theta;
+  V b = 2.0f * sin_half_over_theta * sin_half_over_theta;
+  const __mmask16 small_lanes = less_lanes(theta2, splat(kSmallAngle2));
+  if (small_lanes != 0) {
+    a = select(small_lanes, 1.0f - theta2 * kRodriguesA2, a);
+    b = select(small_lanes, 0.5f - theta2 * kRodriguesB2, b);
+  }
+#else
   const V a = select(small, 1.0f - theta2 * kRodriguesA2, 2.0f * cos_half * sin_half_over_theta);
   const V b = select(small, 0.5f - theta2 * kRodriguesB2, 2.0f * sin_half_over_theta * sin_half_over_theta);
+#endif
   const V bxy = b * (x * y), bxz = b * (x * z), byz = b * (y * z);
   const V ax = a * x, ay = a * y, az = a * z;
   r[0][0] = 1.0f - b * (yy + zz);
@@ -373,18 +462,40 @@ PD_INLINE void eigenvalues_sym(const Sym3& y, V& l1, V& l2, V& l3) {
   const V xx = bxx * inverse_p, yy = byy * inverse_p, zz = bzz * inverse_p;
   const V xy = y.xy * inverse_p, xz = y.xz * inverse_p, yz = y.yz * inverse_p;
   const V det = xx * (yy * zz - yz * yz) - xy * (xy * zz - yz * xz) + xz * (xy * yz - yy * xz);
+#if defined(__AVX512F__)
+  // The selects only where some lane takes them (a scalar Y: p 0), as in exp_so3.
+  V p = p_raw, r = clamp(0.5f * det, -1.0f, 1.0f);
+  const __mmask16 scalar = equal_lanes(p2, V{});
+  if (scalar != 0) {
+    p = select(scalar, splat(0.0f), p);
+    r = select(scalar, splat(0.0f), r);
+  }
+#else
   const VI scalar = p2 == 0.0f;
   const V p = select(scalar, splat(0.0f), p_raw);
   const V r = select(scalar, splat(0.0f), clamp(0.5f * det, -1.0f, 1.0f));
+#endif
   V sin_phi, cos_phi;
   sin_cos_small(acos_accurate(r) * (1.0f / 3.0f), sin_phi, cos_phi);
   const V largest = q + 2.0f * p * cos_phi;
   const V smallest = q - p * (cos_phi + kSqrt3 * sin_phi);
   const V middle = vmin(vmax(3.0f * q - largest - smallest, smallest), largest);
+#if defined(__AVX512F__)
+  l1 = largest;
+  l2 = middle;
+  l3 = smallest;
+  const __mmask16 zero_p = equal_lanes(p, V{});
+  if (zero_p != 0) {
+    l1 = select(zero_p, q, l1);
+    l2 = select(zero_p, q, l2);
+    l3 = select(zero_p, q, l3);
+  }
+#else
   const VI zero_p = p == 0.0f;
   l1 = select(zero_p, q, largest);
   l2 = select(zero_p, q, middle);
   l3 = select(zero_p, q, smallest);
+#endif
 }
 
 // exp(Y) in Newton's divided-difference form (sym3.glsl exp_sym).
@@ -392,14 +503,29 @@ PD_INLINE Sym3 exp_sym(const Sym3& y) {
   V l1, l2, l3;
   eigenvalues_sym(y, l1, l2, l3);
   const V h1 = l1 - l2, h2 = l2 - l3, spread = l1 - l3;
-  const V mean = (l1 + l2 + l3) * (1.0f / 3.0f);
   const V exp_l2 = exp_accurate(l2);
+#if defined(__AVX512F__)
+  const V expm1_h1 = expm1<kClampAbove>(h1);   // h1 >= 0 (or NaN)
+  const V expm1_h2 = expm1<kClampBelow>(-h2);  // -h2 <= 0 (or NaN)
+#else
   const V expm1_h1 = expm1(h1);
   const V expm1_h2 = expm1(-h2);
+#endif
   const V f1 = exp_l2 + exp_l2 * expm1_h1;
   const V d1 = select(h1 == 0.0f, exp_l2, exp_l2 * (expm1_h1 / h1));
   const V d23 = select(h2 == 0.0f, exp_l2, exp_l2 * (-expm1_h2 / h2));
+#if defined(__AVX512F__)
+  // The confluent form only where some lane takes it, as in exp_so3.
+  V d2 = (d1 - d23) / spread;
+  const __mmask16 confluent = less_lanes(spread, splat(kConfluentSpread));
+  if (confluent != 0) {
+    const V mean = (l1 + l2 + l3) * (1.0f / 3.0f);
+    d2 = select(confluent, 0.5f * (exp_l2 + exp_l2 * (mean - l2)), d2);
+  }
+#else
+  const V mean = (l1 + l2 + l3) * (1.0f / 3.0f);
   const V d2 = select(spread < kConfluentSpread, 0.5f * (exp_l2 + exp_l2 * (mean - l2)), (d1 - d23) / spread);
+#endif
   // f1 I + d1 A + d2 A B, A = Y - λ1 I, B = Y - λ2 I, A B symmetrised.
   const V ax = y.xx - l1, ay = y.yy - l1, az = y.zz - l1;
   const V bx = y.xx - l2, by = y.yy - l2, bz = y.zz - l2;
@@ -512,13 +638,28 @@ PD_INLINE bool folded_sums(const KernelRamp& ramp, Probes probes, std::size_t n,
     for (; i < n; ++i) add_folded<Falloff, Square, Signed, Screened, Probes>(ramp, probes[i], b, total, on_any, s);
   }
   if constexpr (!Signed) s.c_weight = total;
-  if (any_lane(on_any | (s.c_weight > kFoldedWeightLimit))) return false;
+  if constexpr (Screened) {
+    if (any_lane(on_any | (s.c_weight > kFoldedWeightLimit))) return false;
+  } else if (any_above(s.c_weight, kFoldedWeightLimit)) {
+    return false;
+  }
   // Linear with every weight >= 0: the scale times 1 / Σ w, the reciprocal that c̄ takes too
   // (one division for both: blend_slice reads it from s).
   s.inverse_c_weight = 1.0f / s.c_weight;
+#if defined(__AVX512F__)
+  V factor;
+  if (!Signed && ramp.normalisation == kLinear) {
+    const __mmask16 positive = greater_lanes(total, V{});  // mostly all: no select
+    factor = positive == kAllLanes ? b.scale * s.inverse_c_weight
+                                   : b.scale * select(positive, s.inverse_c_weight, splat(1.0f));
+  } else {
+    factor = b.scale / weight_divisor(ramp, total);
+  }
+#else
   const V factor = !Signed && ramp.normalisation == kLinear
                        ? b.scale * select(total > 0.0f, s.inverse_c_weight, splat(1.0f))
                        : b.scale / weight_divisor(ramp, total);
+#endif
   for (V& v : s.omega) v *= factor;
   for (V& v : s.y) v *= factor;
   for (V& v : s.t) v *= factor;
@@ -593,17 +734,39 @@ PD_INLINE void blend_slice(const KernelFrame& frame, Probes probes, const Block&
                            float* scratch, BlendOutput output, Maps& maps, std::size_t at, V (&d)[3]) {
   Sums s{};
   if (!try_folded_sums(frame, probes, b, s)) s = unfolded_sums(frame, probes, b, scratch);
-  // c̄ = Σ |w| c / Σ |w|; with no translation weight the world origin, -o here.
+  // c̄ = Σ |w| c / Σ |w|; with no translation weight the world origin, -o here; v = x - c̄.
+  V c[3], v[3];
+  const V x[3] = {b.x, b.y, b.z};
+#if defined(__AVX512F__)
+  // v in one fused x - Σ |w| c · (1 / Σ |w|), the same in every lane's path (c̄ itself for
+  // the offsets only); where every lane has a centre (any weight > 0: as a rig's points
+  // mostly), no selects.
+  const __mmask16 has_centre = greater_lanes(s.c_weight, V{});
+  if (has_centre == kAllLanes) {
+    for (int k = 0; k < 3; ++k) {
+      c[k] = s.c[k] * s.inverse_c_weight;
+      v[k] = __builtin_ia32_vfnmaddps512_mask(s.c[k], s.inverse_c_weight, x[k], kAllLanes, _MM_FROUND_CUR_DIRECTION);
+    }
+  } else {
+    for (int k = 0; k < 3; ++k) {
+      c[k] = select(has_centre, s.c[k] * s.inverse_c_weight, splat(-origin_f[k]));
+      v[k] = select(
+          has_centre,
+          __builtin_ia32_vfnmaddps512_mask(s.c[k], s.inverse_c_weight, x[k], kAllLanes, _MM_FROUND_CUR_DIRECTION),
+          x[k] - splat(-origin_f[k]));
+    }
+  }
+#else
   const VI has_centre = s.c_weight > 0.0f;
-  V c[3];
   for (int k = 0; k < 3; ++k) c[k] = select(has_centre, s.c[k] * s.inverse_c_weight, splat(-origin_f[k]));
+  for (int k = 0; k < 3; ++k) v[k] = x[k] - c[k];
+#endif
 
   V r[3][3];
   exp_so3(s.omega[0], s.omega[1], s.omega[2], r);
   const Sym3 y = exp_sym({s.y[0], s.y[1], s.y[2], s.y[3], s.y[4], s.y[5]});
   // The displacement by one expression whatever else is asked for, so that a point's bits
   // do not depend on whether J, R_J, vectors or normals are wanted beside it.
-  const V v[3] = {b.x - c[0], b.y - c[1], b.z - c[2]};
   const V sv[3] = {y.xx * v[0] + y.xy * v[1] + y.xz * v[2], y.xy * v[0] + y.yy * v[1] + y.yz * v[2],
                    y.xz * v[0] + y.yz * v[1] + y.zz * v[2]};
   for (int i = 0; i < 3; ++i) d[i] = (r[i][0] * sv[0] + r[i][1] * sv[1] + r[i][2] * sv[2] - v[i]) + s.t[i];
@@ -679,22 +842,49 @@ static_assert(kW == 16 && kBlock == 16);
 // The six 8-double vectors of a block begin at components 0, 2, 1, 0, 2, 1 of x y z.
 PD_INLINE int first_component(int j) { return (8 * j) % 3; }
 
-// (x - o) of the 16 points into x, y, z; whether a coordinate passes kLimitCarry's test.
-PD_INLINE bool load_whole_block(const double* p, const double* o, V& x, V& y, V& z) {
-  const D8 pattern[3] = {D8{o[0], o[1], o[2], o[0], o[1], o[2], o[0], o[1]},
-                         D8{o[1], o[2], o[0], o[1], o[2], o[0], o[1], o[2]},
-                         D8{o[2], o[0], o[1], o[2], o[0], o[1], o[2], o[0]}};
+// The origin as the six 8-double vectors of a block meet it (o, then o from its second and
+// its third component), built once a range: the loads' stores may alias the origin, so that
+// GCC built them again at every block.
+struct OriginPattern {
+  D8 v[3];
+  PD_INLINE explicit OriginPattern(const double* o)
+      : v{D8{o[0], o[1], o[2], o[0], o[1], o[2], o[0], o[1]}, D8{o[1], o[2], o[0], o[1], o[2], o[0], o[1], o[2]},
+          D8{o[2], o[0], o[1], o[2], o[0], o[1], o[2], o[0]}} {}
+};
+
+// loaded_int's for 64-bit lanes.
+template <std::uint64_t C>
+PD_INLINE U8 loaded_u64() {
+  static constexpr std::uint64_t value = C;
+  U8 r;
+  asm("vpbroadcastq %1, %0" : "=v"(r) : "m"(value));
+  return r;
+}
+// A double's bits without the sign: unsigned, in the order of the magnitudes, NaN above
+// infinity above every finite value.
+PD_INLINE U8 magnitude_bits(D8 v) { return reinterpret_cast<U8>(v) & loaded_u64<~(std::uint64_t{1} << 63)>(); }
+using I8 = long long __attribute__((vector_size(64)));  // the builtins' type
+PD_INLINE U8 larger(U8 a, U8 b) {
+  return reinterpret_cast<U8>(
+      __builtin_ia32_pmaxuq512_mask(reinterpret_cast<I8>(a), reinterpret_cast<I8>(b), I8{}, static_cast<__mmask8>(-1)));
+}
+
+// (x - o) of the 16 points into x, y, z; whether a coordinate passes kLimitCarry's test: an
+// exponent field of 1023 + kFloatLimitExponent or more is magnitude bits of at least that field's,
+// which the largest shows (12 operations where the carries took 19).
+PD_INLINE bool load_whole_block(const double* p, const OriginPattern& o, V& x, V& y, V& z) {
   V f[3];
-  U8 carries = U8{} + 0;
+  U8 largest = U8{};
   for (int k = 0; k < 3; ++k) {
     D8 a, b;
     __builtin_memcpy(&a, p + 16 * k, sizeof(a));
     __builtin_memcpy(&b, p + 16 * k + 8, sizeof(b));
-    carries |= (reinterpret_cast<U8>(a) & kExponentField) + kLimitCarry;
-    carries |= (reinterpret_cast<U8>(b) & kExponentField) + kLimitCarry;
-    const F8 fa = __builtin_convertvector(a - pattern[first_component(2 * k)], F8);
-    const F8 fb = __builtin_convertvector(b - pattern[first_component(2 * k + 1)], F8);
-    f[k] = __builtin_shufflevector(fa, fb, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const U8 pair = larger(magnitude_bits(a), magnitude_bits(b));
+    largest = k == 0 ? pair : larger(largest, pair);
+    const F8 fa = __builtin_convertvector(a - o.v[first_component(2 * k)], F8);
+    const F8 fb = __builtin_convertvector(b - o.v[first_component(2 * k + 1)], F8);
+    // One vinsertf32x8 (a shufflevector of the halves added a move a half to clear its upper lanes).
+    f[k] = __builtin_ia32_insertf32x8_mask(__builtin_ia32_ps512_256ps(fa), fb, 1, V{}, static_cast<__mmask16>(-1));
   }
   // Floats 16 k .. 16 k + 15 of the 48 in f[k]: x at 3 l, y at 3 l + 1, z at 3 l + 2.
   const V x01 = __builtin_shufflevector(f[0], f[1], 0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0);
@@ -703,8 +893,9 @@ PD_INLINE bool load_whole_block(const double* p, const double* o, V& x, V& y, V&
   y = __builtin_shufflevector(y01, f[2], 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 18, 21, 24, 27, 30);
   const V z01 = __builtin_shufflevector(f[0], f[1], 2, 5, 8, 11, 14, 17, 20, 23, 26, 29, 0, 0, 0, 0, 0, 0);
   z = __builtin_shufflevector(z01, f[2], 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 16, 19, 22, 25, 28, 31);
-  const U8 sign = U8{} + (std::uint64_t{1} << 63);
-  return _mm512_test_epi64_mask(reinterpret_cast<__m512i>(carries), reinterpret_cast<__m512i>(sign)) != 0;
+  const U8 limit = loaded_u64<std::uint64_t{1023 + kFloatLimitExponent} << 52>();
+  return __builtin_ia32_ucmpq512_mask(reinterpret_cast<I8>(largest), reinterpret_cast<I8>(limit), _MM_CMPINT_NLT,
+                                      static_cast<__mmask8>(-1)) != 0;
 }
 #endif
 
@@ -717,7 +908,7 @@ PD_INLINE void load_block(const double* rest, const double* mask, float envelope
     const double* p = rest + 3 * first;
 #if defined(__AVX512F__)
     V x, y, z;
-    beyond = load_whole_block(p, o, x, y, z);
+    beyond = load_whole_block(p, OriginPattern(o), x, y, z);
     store(in.x, x);
     store(in.y, y);
     store(in.z, z);
@@ -821,8 +1012,13 @@ PD_INLINE double negated(float displacement) { return static_cast<double>(0.0f -
 // widened 8 at a time (GCC's loop did it by 24 double permutes and extracts).
 PD_INLINE bool store_positions(const V (&d)[3], const double* rest, double* out) {
   const V dx = 0.0f - d[0], dy = 0.0f - d[1], dz = 0.0f - d[2];  // negated, as in negated()
-  const VI carried = ((as_int(dx) & 0x7f800000) + 0x00800000) | ((as_int(dy) & 0x7f800000) + 0x00800000) |
-                     ((as_int(dz) & 0x7f800000) + 0x00800000);
+  // NaN in the lanes where a displacement is NaN or infinite (v · 0 is a zero for a finite v,
+  // NaN else; a sum of zeros is a zero): three operations where the exponent tests took eight.
+  const V zero = V{};
+  const __mmask16 all = static_cast<__mmask16>(-1);
+  const V product = __builtin_ia32_vfmaddps512_mask(
+      dz, zero, __builtin_ia32_vfmaddps512_mask(dy, zero, dx * zero, all, _MM_FROUND_CUR_DIRECTION), all,
+      _MM_FROUND_CUR_DIRECTION);
   // Floats 16 k .. 16 k + 15 of the 48 (x y z a point) in f[k].
   const V xy0 = __builtin_shufflevector(dx, dy, 0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5);
   const V xy1 = __builtin_shufflevector(dx, dy, 21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26);
@@ -843,7 +1039,7 @@ PD_INLINE bool store_positions(const V (&d)[3], const double* rest, double* out)
     __builtin_memcpy(out + 16 * k, &a, sizeof(a));
     __builtin_memcpy(out + 16 * k + 8, &b, sizeof(b));
   }
-  return any_lane(carried < 0);
+  return __builtin_ia32_cmpps512_mask(product, product, _CMP_UNORD_Q, all, _MM_FROUND_CUR_DIRECTION) != 0;
 }
 PD_INLINE bool store_positions(const Maps& m, const double* rest, double* out) {
   const V d[3] = {load(m.displacement[0]), load(m.displacement[1]), load(m.displacement[2])};
@@ -1061,6 +1257,8 @@ void deform_range(const KernelFrame& frame_in, const ProbeRecord* probes, const 
   // Maps, each vector's store and reload took a tenth of the time: perf, Zen 5). The same
   // arithmetic as the path below, bit for bit.
   const bool direct = points.mask == nullptr && output == kDisplacements && !frame.reach_filter;
+  const OriginPattern pattern(origin);
+  const V envelope = splat(frame.envelope);
 #endif
   for (std::size_t first = begin; first < end; first += kBlock) {
     const std::size_t count = end - first < kBlock ? end - first : kBlock;
@@ -1068,9 +1266,9 @@ void deform_range(const KernelFrame& frame_in, const ProbeRecord* probes, const 
     if (direct && count == kBlock) {
       const double* p = points.rest + 3 * first;
       V x, y, z;
-      if (!load_whole_block(p, origin, x, y, z)) {  // else a point to leave alone: below
+      if (!load_whole_block(p, pattern, x, y, z)) {  // else a point to leave alone: below
         V d[3];
-        blend_slice(frame, probes, Block{x, y, z, splat(frame.envelope)}, origin_f, scratch, output, maps, 0, d);
+        blend_slice(frame, probes, Block{x, y, z, envelope}, origin_f, scratch, output, maps, 0, d);
         census.non_finite += store_positions(d, p, points.deformed + 3 * first) ? 1 : 0;
         continue;
       }
