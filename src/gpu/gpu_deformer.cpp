@@ -511,10 +511,10 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
     for (; first_chunks < kSlots && first_chunks * chunk < n; ++first_chunks) {
       firsts[first_chunks] = input_of(first_chunks * chunk);
     }
-    const std::size_t start = first_slot(slots_, std::span(firsts).first(first_chunks), keep_input);
+    const std::size_t first_at = first_slot(slots_, std::span(firsts).first(first_chunks), keep_input);
     std::size_t index = 0;
     for (std::size_t first = 0; first < n; first += chunk, ++index) {
-      const std::size_t at = (start + index) % kSlots;
+      const std::size_t at = (first_at + index) % kSlots;
       Slot& slot = slots_[at];
       if (slot.in_flight) finish(at, arrays, census);
       slot.chunk = {first, std::min(chunk, n - first), origin, order};
@@ -537,7 +537,7 @@ FloatCensus GpuDeformer::Impl::deform_points(const DeformFrame& frame, const Poi
     }
     // The chunks still in flight, oldest first.
     for (std::size_t k = 0; k < kSlots; ++k) {
-      const std::size_t oldest = (start + index + k) % kSlots;
+      const std::size_t oldest = (first_at + index + k) % kSlots;
       if (slots_[oldest].in_flight) finish(oldest, arrays, census);
     }
     if (sorted) unstage(visited, points);

@@ -375,7 +375,9 @@ TEST(GpuFloatControls, SaysWhetherSpirv14CouldPreserveInfAndNan) {
     vkGetPhysicalDeviceProperties(device, &properties);
     const FloatControls controls = float_controls_of(device);
     // VK_KHR_spirv_1_4 requires VK_KHR_shader_float_controls (its extension dependency).
-    if (controls.spirv_1_4) EXPECT_TRUE(controls.float_controls) << properties.deviceName;
+    if (controls.spirv_1_4) {
+      EXPECT_TRUE(controls.float_controls) << properties.deviceName;
+    }
     const bool available = controls.spirv_1_4 && controls.float_controls && controls.preserve_float32;
     std::string line = std::string(properties.deviceName) + ": SPIR-V 1.4 with SignedZeroInfNanPreserve ";
     line += available ? "available" : "not available";

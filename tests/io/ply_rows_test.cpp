@@ -54,7 +54,8 @@ std::vector<std::byte> unaligned_file(bool big_endian) {
   b.text("element vertex 3\nproperty uchar tag\nproperty float x\nproperty float y\nproperty float z\n");
   b.text("property short s\nend_header\n");
   for (int r = 0; r < 3; ++r) {
-    b.put(static_cast<std::uint8_t>(200 + r)).put(1.5f * r).put(-2.0f * r).put(0.25f + r);
+    const auto f = static_cast<float>(r);
+    b.put(static_cast<std::uint8_t>(200 + r)).put(1.5f * f).put(-2.0f * f).put(0.25f + f);
     b.put(static_cast<std::int16_t>(-300 * r));
   }
   return b.bytes();
