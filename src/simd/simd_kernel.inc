@@ -98,7 +98,7 @@ PD_INLINE V negated_lanes(__mmask16 c, V a) { return __builtin_ia32_xorps512_mas
 // blend. (The builtins, not _mm512_min_ps, whose undefined pass-through GCC 12 warns of.)
 PD_INLINE V vmin(V a, V b) {
 #if defined(__AVX512F__)
-  return __builtin_ia32_minps512_mask(a, b, a, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION);
+  return __builtin_ia32_minps512_mask(a, b, a, kAllLanes, _MM_FROUND_CUR_DIRECTION);
 #elif defined(__AVX2__)
   return __builtin_ia32_minps256(a, b);
 #elif defined(__SSE2__)
@@ -109,7 +109,7 @@ PD_INLINE V vmin(V a, V b) {
 }
 PD_INLINE V vmax(V a, V b) {
 #if defined(__AVX512F__)
-  return __builtin_ia32_maxps512_mask(a, b, a, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION);
+  return __builtin_ia32_maxps512_mask(a, b, a, kAllLanes, _MM_FROUND_CUR_DIRECTION);
 #elif defined(__AVX2__)
   return __builtin_ia32_maxps256(a, b);
 #elif defined(__SSE2__)
@@ -285,8 +285,7 @@ PD_INLINE bool any_lane(VI m) {
 // (any_lane of the compare's vector took a mask to a vector and back).
 PD_INLINE bool any_above(V a, float b) {
 #if defined(__AVX512F__)
-  return __builtin_ia32_cmpps512_mask(a, splat(b), _CMP_GT_OQ, static_cast<__mmask16>(-1), _MM_FROUND_CUR_DIRECTION) !=
-         0;
+  return greater_lanes(a, splat(b)) != 0;
 #else
   return any_lane(a > b);
 #endif
@@ -884,7 +883,7 @@ PD_INLINE bool load_whole_block(const double* p, const OriginPattern& o, V& x, V
     const F8 fa = __builtin_convertvector(a - o.v[first_component(2 * k)], F8);
     const F8 fb = __builtin_convertvector(b - o.v[first_component(2 * k + 1)], F8);
     // One vinsertf32x8 (a shufflevector of the halves added a move a half to clear its upper lanes).
-    f[k] = __builtin_ia32_insertf32x8_mask(__builtin_ia32_ps512_256ps(fa), fb, 1, V{}, static_cast<__mmask16>(-1));
+    f[k] = __builtin_ia32_insertf32x8_mask(__builtin_ia32_ps512_256ps(fa), fb, 1, V{}, kAllLanes);
   }
   // Floats 16 k .. 16 k + 15 of the 48 in f[k]: x at 3 l, y at 3 l + 1, z at 3 l + 2.
   const V x01 = __builtin_shufflevector(f[0], f[1], 0, 3, 6, 9, 12, 15, 18, 21, 24, 27, 30, 0, 0, 0, 0, 0);
@@ -1015,9 +1014,8 @@ PD_INLINE bool store_positions(const V (&d)[3], const double* rest, double* out)
   // NaN in the lanes where a displacement is NaN or infinite (v · 0 is a zero for a finite v,
   // NaN else; a sum of zeros is a zero): three operations where the exponent tests took eight.
   const V zero = V{};
-  const __mmask16 all = static_cast<__mmask16>(-1);
   const V product = __builtin_ia32_vfmaddps512_mask(
-      dz, zero, __builtin_ia32_vfmaddps512_mask(dy, zero, dx * zero, all, _MM_FROUND_CUR_DIRECTION), all,
+      dz, zero, __builtin_ia32_vfmaddps512_mask(dy, zero, dx * zero, kAllLanes, _MM_FROUND_CUR_DIRECTION), kAllLanes,
       _MM_FROUND_CUR_DIRECTION);
   // Floats 16 k .. 16 k + 15 of the 48 (x y z a point) in f[k].
   const V xy0 = __builtin_shufflevector(dx, dy, 0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5);
@@ -1039,7 +1037,7 @@ PD_INLINE bool store_positions(const V (&d)[3], const double* rest, double* out)
     __builtin_memcpy(out + 16 * k, &a, sizeof(a));
     __builtin_memcpy(out + 16 * k + 8, &b, sizeof(b));
   }
-  return __builtin_ia32_cmpps512_mask(product, product, _CMP_UNORD_Q, all, _MM_FROUND_CUR_DIRECTION) != 0;
+  return __builtin_ia32_cmpps512_mask(product, product, _CMP_UNORD_Q, kAllLanes, _MM_FROUND_CUR_DIRECTION) != 0;
 }
 PD_INLINE bool store_positions(const Maps& m, const double* rest, double* out) {
   const V d[3] = {load(m.displacement[0]), load(m.displacement[1]), load(m.displacement[2])};
