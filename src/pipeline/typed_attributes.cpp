@@ -412,7 +412,7 @@ void TypedBatch::in_pieces(const DeformFrame& frame, const Piece& piece) {
     // which would take the same scratch.
     tbb::this_task_arena::isolate([&] {
       try {
-        piece(p, first, n);
+        piece(first, n);
       } catch (const NonFinitePointError& error) {
         errors[p] = std::make_exception_ptr(error.offset_by(first));
       }
@@ -431,7 +431,7 @@ void TypedBatch::deform(const AttributePlan& plan, const DeformFrame& frame, std
   // nothing but splats, J and R_J as its float columns.
   const bool float_rules = simd != nullptr && simd::SimdDeformer::blends(frame.blend);
   float_columns = float_columns && float_rules && float_splats_only(plan);
-  in_pieces(frame, [&](std::size_t, std::size_t first, std::size_t n) {
+  in_pieces(frame, [&](std::size_t first, std::size_t n) {
     PieceScratch& maps = scratch.local();
     maps.positions.resize(3 * n);
     maps.linear.resize(float_columns ? 0 : 9 * n);
@@ -469,9 +469,8 @@ IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const Defo
                                            const std::vector<std::span<double>>& normals,
                                            const simd::SimdDeformer& simd) {
   tbb::enumerable_thread_specific<PieceScratch> scratch;
-  // Each piece's count, added up in order after.
-  std::vector<IsolatedPoints> isolated((count_ + kPiecePoints - 1) / kPiecePoints);
-  in_pieces(frame, [&](std::size_t p, std::size_t first, std::size_t n) {
+  tbb::enumerable_thread_specific<IsolatedPoints> isolated;  // each thread's pieces', added up after
+  in_pieces(frame, [&](std::size_t first, std::size_t n) {
     PieceScratch& maps = scratch.local();
     // The piece's rest positions copied: the kernel writes the deformed ones over them, and
     // its output may not alias its input. A piece's copy stays in cache, where a copy of
@@ -503,7 +502,7 @@ IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const Defo
       load_triples(normals_, first, n, maps.normals.data(), !bound);
       points.normals.emplace_back(maps.normals);
     }
-    isolated[p] = simd.deform_points(frame, points);
+    isolated.local() += simd.deform_points(frame, points);
     for (std::size_t a = 0; a < normals_.size(); ++a) normals_[a].store(first, n, maps.normals.data() + a, 3);
     for (std::size_t a = 0; a < positions_.size(); ++a) positions_[a].store(first, n, maps.positions.data() + a, 3);
     // The rules right after, while the piece's maps and rows are in cache.
@@ -513,7 +512,7 @@ IsolatedPoints TypedBatch::deform_one_pass(const AttributePlan& plan, const Defo
                       });
   });
   IsolatedPoints total;
-  for (const IsolatedPoints& piece : isolated) total += piece;
+  for (const IsolatedPoints& counts : isolated) total += counts;
   return total;
 }
 

@@ -127,7 +127,7 @@ class TypedBatch {
   // splat_rows_ a row at a time), deformed and stored back.
   template <class Block>
   void deform_splat_values(const AttributePlan& plan, Block& block, std::size_t from, std::size_t lanes, bool by_rows);
-  // The pieces of the batch (frame's piece size), `piece(p, first, n)` for each on every
+  // The pieces of the batch (frame's piece size), `piece(first, n)` for each on every
   // core; the lowest point's NonFinitePointError (index in the batch) is thrown after all.
   template <class Piece>
   void in_pieces(const DeformFrame& frame, const Piece& piece);
